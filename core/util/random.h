@@ -1,0 +1,61 @@
+// Deterministic random streams. Every stream is keyed by hashing
+// (scenario seed, trial/frame index, stream name), so a value never depends on
+// thread count, shard count or evaluation order. Hand-written because the
+// standard distributions are implementation-defined (results would differ
+// between standard libraries) and a counter-based generator lets each pixel
+// draw its own numbers without shared state.
+#pragma once
+
+#include <cstdint>
+#include <string_view>
+
+namespace procamsim {
+
+// SplitMix64 finalizer: a bijective 64-bit mix.
+constexpr uint64_t Mix64(uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+// FNV-1a of a name, then mixed.
+uint64_t HashName(std::string_view name);
+
+// Key of the stream `name` for `index` (trial, frame, ...) under `seed`.
+uint64_t StreamKey(uint64_t seed, uint64_t index, std::string_view name);
+
+// Counter-based draws: the n-th number of stream `key`.
+inline uint64_t BitsAt(uint64_t key, uint64_t n) { return Mix64(key ^ Mix64(n)); }
+inline double UniformAt(uint64_t key, uint64_t n) { return double(BitsAt(key, n) >> 11) * 0x1.0p-53; }
+
+// Standard normal draw from 64 random bits by a tabulated inverse CDF (16384
+// bins, linear within a bin, tails cut at 3.99 sigma, rescaled so that the
+// variance is exactly 1). Fast enough for one draw per pixel per frame.
+float NormalFromBits(uint64_t bits);
+inline float NormalAt(uint64_t key, uint64_t n) { return NormalFromBits(BitsAt(key, n)); }
+
+// Inverse of the standard normal CDF, accurate to ~1e-15 (Acklam + Newton).
+double InverseNormalCdf(double p);
+
+// Sequential generator for code that is not per pixel.
+class Rng {
+ public:
+  explicit Rng(uint64_t key) : key_(key) {}
+  uint64_t Bits() { return BitsAt(key_, n_++); }
+  double Uniform() { return double(Bits() >> 11) * 0x1.0p-53; }
+  double Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }
+  // Exact Gaussian via the inverse CDF.
+  double Normal() {
+    double u;
+    do u = Uniform(); while (u <= 0.0);
+    return InverseNormalCdf(u);
+  }
+  double Normal(double mean, double stddev) { return mean + stddev * Normal(); }
+
+ private:
+  uint64_t key_;
+  uint64_t n_ = 0;
+};
+
+}  // namespace procamsim

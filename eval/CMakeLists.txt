@@ -1,0 +1,1 @@
+add_library(procamsim_eval INTERFACE)

@@ -1,0 +1,16 @@
+add_library(procamsim_sim
+  thread_pool.cc
+  scene.cc
+  gltf_mesh.cc
+  raytracer.cc
+  depth_sensor.cc
+  gl_rasterizer.cc)
+target_link_libraries(procamsim_sim PUBLIC procamsim_core embree TinyGLTF::TinyGLTF PkgConfig::OSMESA Threads::Threads)
+target_include_directories(procamsim_sim PRIVATE /usr/include/stb)
+
+procamsim_test(sim/thread_pool_test thread_pool_test.cc procamsim_sim)
+procamsim_test(sim/scene_test scene_test.cc procamsim_sim)
+procamsim_test(sim/gltf_mesh_test gltf_mesh_test.cc procamsim_sim)
+procamsim_test(sim/raytracer_test raytracer_test.cc procamsim_sim)
+procamsim_test(sim/depth_sensor_test depth_sensor_test.cc procamsim_sim)
+procamsim_test(sim/gl_rasterizer_test gl_rasterizer_test.cc procamsim_sim)

@@ -1,0 +1,25 @@
+// glTF 2.0 (.gltf / .glb) triangle meshes via tinygltf. Node transforms of the
+// default scene are honoured (matrix or TRS, composed down the hierarchy).
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+#include "sim/scene.h"
+
+namespace procamsim {
+
+// A missing, unreadable or unsupported asset. The message names the file.
+struct AssetError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// All triangle primitives of the default scene, in the glTF's root frame (metres).
+TriangleMesh LoadGltfMesh(const std::string& path);
+
+// Writes `mesh` as a single-node glTF (binary if the path ends in .glb), with
+// `node_translation` / `node_scale` stored as the node's TRS.
+void SaveGltfMesh(const TriangleMesh& mesh, const std::string& path,
+                  const Eigen::Vector3d& node_translation = Eigen::Vector3d::Zero(), double node_scale = 1.0);
+
+}  // namespace procamsim

@@ -1,0 +1,245 @@
+#include "sim/raytracer.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <stdexcept>
+
+#include <embree3/rtcore.h>
+
+namespace procamsim {
+
+CameraRays CameraRays::For(const CameraIntrinsics& k) {
+  CameraRays r;
+  r.width = k.width, r.height = k.height;
+  const size_t n = size_t(k.width) * k.height;
+  r.dx.resize(n), r.dy.resize(n), r.dz.resize(n);
+  for (int v = 0; v < k.height; ++v)
+    for (int u = 0; u < k.width; ++u) {
+      const Eigen::Vector3d d = k.Unproject({double(u), double(v)}).normalized();
+      const size_t i = size_t(v) * k.width + u;
+      r.dx[i] = float(d.x()), r.dy[i] = float(d.y()), r.dz[i] = float(d.z());
+    }
+  return r;
+}
+
+void HitBuffer::Resize(int w, int h, bool with_visibility) {
+  width = w, height = h;
+  const size_t n = size_t(w) * h;
+  distance_m.assign(n, 0.f);
+  planar_z_m.assign(n, 0.f);
+  cos_incidence.assign(n, 0.f);
+  object_id.assign(n, 0);
+  object_index.assign(n, 0);
+  if (with_visibility) visible.assign(n, 0); else visible.clear();
+}
+
+struct RayTracer::Impl {
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  std::vector<uint16_t> geom_to_object;  // geomID -> index in Scene::objects
+};
+
+namespace {
+// Embree errors here are programmer bugs (bad buffers, bad flags): abort loudly.
+void ErrorFunction(void*, RTCError code, const char* str) {
+  std::fprintf(stderr, "embree error %d: %s\n", int(code), str ? str : "");
+  std::abort();
+}
+}  // namespace
+
+RayTracer::RayTracer(const Scene& scene) : scene_(scene), impl_(std::make_unique<Impl>()) {
+  impl_->device = rtcNewDevice("threads=1");  // BVH build single-threaded: deterministic and cheap for our scenes
+  if (!impl_->device) throw std::runtime_error("cannot create Embree device");
+  rtcSetDeviceErrorFunction(impl_->device, ErrorFunction, nullptr);
+  impl_->scene = rtcNewScene(impl_->device);
+  rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
+  rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
+  for (size_t oi = 0; oi < scene_.objects.size(); ++oi) {
+    const SceneObject& o = scene_.objects[oi];
+    RTCGeometry g;
+    if (o.type == ShapeType::kSphere) {
+      g = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
+      float* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, 16, 1));
+      const Eigen::Vector3d c = o.world_from_object.translation();
+      v[0] = float(c.x()), v[1] = float(c.y()), v[2] = float(c.z()), v[3] = float(o.radius_m);
+    } else {
+      const TriangleMesh m = o.WorldTriangles();
+      g = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+      float* v = static_cast<float*>(
+          rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 12, m.vertices.size()));
+      for (size_t i = 0; i < m.vertices.size(); ++i)
+        v[3 * i] = m.vertices[i].x(), v[3 * i + 1] = m.vertices[i].y(), v[3 * i + 2] = m.vertices[i].z();
+      unsigned* idx = static_cast<unsigned*>(
+          rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, m.triangles.size()));
+      for (size_t i = 0; i < m.triangles.size(); ++i)
+        for (int j = 0; j < 3; ++j) idx[3 * i + j] = unsigned(m.triangles[i][j]);
+    }
+    rtcCommitGeometry(g);
+    const unsigned id = rtcAttachGeometry(impl_->scene, g);
+    rtcReleaseGeometry(g);
+    if (impl_->geom_to_object.size() <= id) impl_->geom_to_object.resize(id + 1);
+    impl_->geom_to_object[id] = uint16_t(oi);
+  }
+  rtcCommitScene(impl_->scene);
+}
+
+RayTracer::~RayTracer() {
+  if (impl_->scene) rtcReleaseScene(impl_->scene);
+  if (impl_->device) rtcReleaseDevice(impl_->device);
+}
+
+namespace {
+
+constexpr int kTile = 8;
+// Shadow rays stop this far short of the hit point so they do not find the
+// surface they are aimed at.
+constexpr float kShadowEpsilonM = 2e-4f;
+
+struct CastContext {
+  RTCScene scene;
+  const CameraRays* rays;
+  Eigen::Matrix3f R;
+  Eigen::Vector3f origin;
+  const Eigen::Vector3d* vis_point;
+  HitBuffer* out;
+  const std::vector<uint16_t>* geom_to_object;
+  const Scene* scene_desc;
+};
+
+inline void StoreHit(const CastContext& c, size_t p, float t, float ngx, float ngy, float ngz, unsigned geom) {
+  HitBuffer& o = *c.out;
+  const Eigen::Vector3f d_cam(c.rays->dx[p], c.rays->dy[p], c.rays->dz[p]);
+  const Eigen::Vector3f n_world(ngx, ngy, ngz);
+  const Eigen::Vector3f d_world = c.R * d_cam;
+  const float nn = n_world.norm();
+  o.distance_m[p] = t;
+  o.planar_z_m[p] = t * d_cam.z();
+  o.cos_incidence[p] = nn > 0 ? std::abs(n_world.dot(d_world)) / nn : 0.f;
+  const uint16_t oi = (*c.geom_to_object)[geom];
+  o.object_index[p] = oi;
+  o.object_id[p] = uint16_t(c.scene_desc->objects[oi].id);
+}
+
+// One 4x4 block at (x0, y0) as a 16-wide packet (primary, then shadow).
+void CastBlock16(const CastContext& c, int x0, int y0) {
+  const int W = c.rays->width, H = c.rays->height;
+  alignas(64) int valid[16];
+  alignas(64) RTCRayHit16 rh;
+  size_t pix[16];
+  for (int i = 0; i < 16; ++i) {
+    const int x = x0 + (i & 3), y = y0 + (i >> 2);
+    valid[i] = (x < W && y < H) ? -1 : 0;
+    pix[i] = valid[i] ? size_t(y) * W + x : 0;
+    const Eigen::Vector3f d = c.R * Eigen::Vector3f(c.rays->dx[pix[i]], c.rays->dy[pix[i]], c.rays->dz[pix[i]]);
+    rh.ray.org_x[i] = c.origin.x(), rh.ray.org_y[i] = c.origin.y(), rh.ray.org_z[i] = c.origin.z();
+    rh.ray.dir_x[i] = d.x(), rh.ray.dir_y[i] = d.y(), rh.ray.dir_z[i] = d.z();
+    rh.ray.tnear[i] = 0.f;
+    rh.ray.tfar[i] = std::numeric_limits<float>::infinity();
+    rh.ray.time[i] = 0.f;
+    rh.ray.mask[i] = 0xFFFFFFFFu;
+    rh.ray.id[i] = unsigned(i);
+    rh.ray.flags[i] = 0;
+    rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+  }
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  rtcIntersect16(valid, c.scene, &ctx, &rh);
+  if (!c.vis_point) {
+    for (int i = 0; i < 16; ++i)
+      if (valid[i] && rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID)
+        StoreHit(c, pix[i], rh.ray.tfar[i], rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i], rh.hit.geomID[i]);
+    return;
+  }
+  alignas(64) int svalid[16];
+  alignas(64) RTCRay16 sr;
+  const Eigen::Vector3f e = c.vis_point->cast<float>();
+  for (int i = 0; i < 16; ++i) {
+    const bool hit = valid[i] && rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+    svalid[i] = hit ? -1 : 0;
+    if (hit) StoreHit(c, pix[i], rh.ray.tfar[i], rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i], rh.hit.geomID[i]);
+    const float t = rh.ray.tfar[i];
+    const Eigen::Vector3f p = c.origin + t * Eigen::Vector3f(rh.ray.dir_x[i], rh.ray.dir_y[i], rh.ray.dir_z[i]);
+    const Eigen::Vector3f d = hit ? Eigen::Vector3f(p - e) : Eigen::Vector3f(0, 0, 1);
+    const float len = d.norm();
+    sr.org_x[i] = e.x(), sr.org_y[i] = e.y(), sr.org_z[i] = e.z();
+    sr.dir_x[i] = d.x(), sr.dir_y[i] = d.y(), sr.dir_z[i] = d.z();
+    sr.tnear[i] = 0.f;
+    sr.tfar[i] = hit ? std::max(0.f, 1.f - kShadowEpsilonM / len) : 0.f;
+    sr.time[i] = 0.f;
+    sr.mask[i] = 0xFFFFFFFFu;
+    sr.id[i] = unsigned(i);
+    sr.flags[i] = 0;
+  }
+  rtcOccluded16(svalid, c.scene, &ctx, &sr);
+  for (int i = 0; i < 16; ++i)
+    if (svalid[i]) c.out->visible[pix[i]] = sr.tfar[i] >= 0.f ? 1 : 0;  // occluded rays get tfar = -inf
+}
+
+void CastPixelSingle(const CastContext& c, int x, int y) {
+  const size_t p = size_t(y) * c.rays->width + x;
+  const Eigen::Vector3f d = c.R * Eigen::Vector3f(c.rays->dx[p], c.rays->dy[p], c.rays->dz[p]);
+  RTCRayHit rh;
+  rh.ray.org_x = c.origin.x(), rh.ray.org_y = c.origin.y(), rh.ray.org_z = c.origin.z();
+  rh.ray.dir_x = d.x(), rh.ray.dir_y = d.y(), rh.ray.dir_z = d.z();
+  rh.ray.tnear = 0.f;
+  rh.ray.tfar = std::numeric_limits<float>::infinity();
+  rh.ray.time = 0.f;
+  rh.ray.mask = 0xFFFFFFFFu;
+  rh.ray.id = 0;
+  rh.ray.flags = 0;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  rtcIntersect1(c.scene, &ctx, &rh);
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return;
+  StoreHit(c, p, rh.ray.tfar, rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z, rh.hit.geomID);
+  if (!c.vis_point) return;
+  const Eigen::Vector3f e = c.vis_point->cast<float>();
+  const Eigen::Vector3f hitp = c.origin + rh.ray.tfar * d;
+  const Eigen::Vector3f sd = hitp - e;
+  RTCRay sr;
+  sr.org_x = e.x(), sr.org_y = e.y(), sr.org_z = e.z();
+  sr.dir_x = sd.x(), sr.dir_y = sd.y(), sr.dir_z = sd.z();
+  sr.tnear = 0.f;
+  sr.tfar = std::max(0.f, 1.f - kShadowEpsilonM / sd.norm());
+  sr.time = 0.f;
+  sr.mask = 0xFFFFFFFFu;
+  sr.id = 0;
+  sr.flags = 0;
+  rtcOccluded1(c.scene, &ctx, &sr);
+  c.out->visible[p] = sr.tfar >= 0.f ? 1 : 0;
+}
+
+}  // namespace
+
+void RayTracer::CastCamera(const CameraRays& rays, const Rigid3& world_from_camera,
+                           const Eigen::Vector3d* visibility_point_in_world, ThreadPool& pool, HitBuffer* out,
+                           CastMode mode) const {
+  out->Resize(rays.width, rays.height, visibility_point_in_world != nullptr);
+  CastContext c{impl_->scene,
+                &rays,
+                world_from_camera.linear().cast<float>(),
+                world_from_camera.translation().cast<float>(),
+                visibility_point_in_world,
+                out,
+                &impl_->geom_to_object,
+                &scene_};
+  const int tiles_x = (rays.width + kTile - 1) / kTile, tiles_y = (rays.height + kTile - 1) / kTile;
+  pool.ParallelFor(tiles_x * tiles_y, [&](int tile) {
+    const int tx = (tile % tiles_x) * kTile, ty = (tile / tiles_x) * kTile;
+    if (mode == CastMode::kPackets16) {
+      for (int by = 0; by < kTile; by += 4)
+        for (int bx = 0; bx < kTile; bx += 4) CastBlock16(c, tx + bx, ty + by);
+    } else {
+      for (int y = ty; y < std::min(ty + kTile, rays.height); ++y)
+        for (int x = tx; x < std::min(tx + kTile, rays.width); ++x) CastPixelSingle(c, x, y);
+    }
+  });
+}
+
+}  // namespace procamsim

@@ -1,0 +1,62 @@
+// Embree 3 ray tracer over a Scene. Camera casts go out in coherent 16-wide
+// packets (4x4 pixel blocks, four per 8x8 tile), tiles spread over a thread
+// pool. Every pixel's result depends only on its own ray, so the output is
+// identical whatever the thread count.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/geometry/camera.h"
+#include "core/geometry/pose.h"
+#include "sim/scene.h"
+#include "sim/thread_pool.h"
+
+namespace procamsim {
+
+// Unit ray directions in the camera frame, one per pixel centre (row-major);
+// distortion is applied exactly (each pixel is undistorted).
+struct CameraRays {
+  int width = 0, height = 0;
+  std::vector<float> dx, dy, dz;
+  static CameraRays For(const CameraIntrinsics& k);
+};
+
+struct HitBuffer {
+  int width = 0, height = 0;
+  std::vector<float> distance_m;     // along the unit ray; 0 where nothing was hit
+  std::vector<float> planar_z_m;     // camera-frame z of the hit; 0 where nothing was hit
+  std::vector<float> cos_incidence;  // |cos| of the angle between ray and surface normal
+  std::vector<uint16_t> object_id;   // 0 where nothing was hit
+  std::vector<uint16_t> object_index;  // index into Scene::objects (valid where object_id != 0)
+  std::vector<uint8_t> visible;      // 1 if the visibility point sees the hit (when requested)
+  void Resize(int w, int h, bool with_visibility);
+};
+
+enum class CastMode { kPackets16, kSingleRays };
+
+class RayTracer {
+ public:
+  explicit RayTracer(const Scene& scene);
+  ~RayTracer();
+  RayTracer(const RayTracer&) = delete;
+  RayTracer& operator=(const RayTracer&) = delete;
+
+  // Casts one ray per pixel from the camera at `world_from_camera`. If
+  // `visibility_point_in_world` is given, also casts a shadow ray from that
+  // point (e.g. a structured-light emitter or a projector) to each hit.
+  void CastCamera(const CameraRays& rays, const Rigid3& world_from_camera, const Eigen::Vector3d* visibility_point_in_world,
+                  ThreadPool& pool, HitBuffer* out, CastMode mode = CastMode::kPackets16) const;
+
+  const Scene& scene() const { return scene_; }
+
+ private:
+  struct Impl;
+  Scene scene_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace procamsim

@@ -1,0 +1,123 @@
+#include "sim/raytracer.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "sim/test_scenes.h"
+
+namespace procamsim {
+namespace {
+
+TEST(RayTracerTest, TopDownOnPlaneGivesExactPlanarDepth) {
+  Scene s;
+  s.objects.push_back(MakeBox(7, {4, 4, 0.02}, {0, 0, -0.01}));
+  RayTracer tracer(s);
+  CameraIntrinsics k;
+  k.distortion = {0.1, -0.2, 0.001, 0.001, 0.05};  // planar z must not care
+  const CameraRays rays = CameraRays::For(k);
+  ThreadPool pool(2);
+  HitBuffer hits;
+  tracer.CastCamera(rays, WorldFromCameraLookAt({0.1, -0.2, 1.3}, {0.1, -0.2, 0}), nullptr, pool, &hits);
+  double worst = 0;
+  for (size_t p = 0; p < hits.planar_z_m.size(); ++p) {
+    ASSERT_EQ(hits.object_id[p], 7);
+    worst = std::max(worst, std::abs(hits.planar_z_m[p] - 1.3));
+    EXPECT_NEAR(hits.distance_m[p] * rays.dz[p], hits.planar_z_m[p], 1e-6);
+    EXPECT_NEAR(hits.cos_incidence[p], rays.dz[p], 1e-5);
+  }
+  EXPECT_LT(worst, 2e-6);
+}
+
+TEST(RayTracerTest, SphereIsExact) {
+  Scene s;
+  SceneObject sph;
+  sph.id = 3;
+  sph.type = ShapeType::kSphere;
+  sph.radius_m = 0.25;
+  sph.world_from_object.translation() = Eigen::Vector3d(0, 0, 0);
+  s.objects.push_back(sph);
+  RayTracer tracer(s);
+  CameraIntrinsics k;
+  const CameraRays rays = CameraRays::For(k);
+  ThreadPool pool(1);
+  HitBuffer hits;
+  const Eigen::Vector3d eye(0, 0, 2);
+  tracer.CastCamera(rays, WorldFromCameraLookAt(eye, {0, 0, 0}), nullptr, pool, &hits);
+  double worst = 0, worst_limb = 0;
+  int n = 0;
+  for (size_t p = 0; p < hits.planar_z_m.size(); ++p) {
+    if (!hits.object_id[p]) continue;
+    // Analytic ray-sphere distance.
+    const Eigen::Vector3d d = WorldFromCameraLookAt(eye, {0, 0, 0}).linear() *
+                              Eigen::Vector3d(rays.dx[p], rays.dy[p], rays.dz[p]);
+    const double b = eye.dot(d), c = eye.squaredNorm() - 0.0625;
+    const double t = -b - std::sqrt(b * b - c);
+    // Near the limb the float32 intersection loses digits (the root of a
+    // near-zero discriminant); elsewhere it is exact to float precision.
+    if (hits.cos_incidence[p] > 0.1) {
+      worst = std::max(worst, std::abs(hits.distance_m[p] - t));
+      ++n;
+    } else {
+      worst_limb = std::max(worst_limb, std::abs(hits.distance_m[p] - t));
+    }
+  }
+  EXPECT_GT(n, 1000);
+  EXPECT_LT(worst, 2e-6);
+  EXPECT_LT(worst_limb, 5e-5);
+}
+
+TEST(RayTracerTest, PacketsSingleRaysAndThreadCountsAgree) {
+  RayTracer tracer(TableWithClutter());
+  CameraIntrinsics k;
+  k.width = 203;  // not a multiple of the tile size
+  k.height = 157;
+  k.cx = 101, k.cy = 78, k.fx = k.fy = 190;
+  const CameraRays rays = CameraRays::For(k);
+  const Rigid3 pose = WorldFromCameraLookAt({0.05, -0.3, 0.9}, {0, 0, 0});
+  const Eigen::Vector3d emitter = pose * Eigen::Vector3d(0.075, 0, 0);
+  ThreadPool one(1), two(2);
+  HitBuffer a, b, c;
+  tracer.CastCamera(rays, pose, &emitter, one, &a, CastMode::kPackets16);
+  tracer.CastCamera(rays, pose, &emitter, two, &b, CastMode::kPackets16);
+  tracer.CastCamera(rays, pose, &emitter, two, &c, CastMode::kSingleRays);
+  EXPECT_EQ(a.planar_z_m, b.planar_z_m);
+  EXPECT_EQ(a.object_id, b.object_id);
+  EXPECT_EQ(a.visible, b.visible);
+  int id_diff = 0, vis_diff = 0;
+  double z_diff = 0;
+  for (size_t p = 0; p < a.planar_z_m.size(); ++p) {
+    id_diff += a.object_id[p] != c.object_id[p];
+    vis_diff += a.visible[p] != c.visible[p];
+    if (a.object_id[p] == c.object_id[p]) z_diff = std::max(z_diff, double(std::abs(a.planar_z_m[p] - c.planar_z_m[p])));
+  }
+  EXPECT_EQ(id_diff, 0);
+  EXPECT_EQ(vis_diff, 0);
+  EXPECT_LT(z_diff, 1e-6);
+}
+
+TEST(RayTracerTest, VisibilityPointSeesOpenTableAndNotUnderObjects) {
+  Scene s;
+  s.objects.push_back(MakeBox(1, {2, 2, 0.02}, {0, 0, -0.01}));
+  s.objects.push_back(MakeBox(2, {0.02, 0.02, 0.02}, {0, 0, 0.5}));  // a floating occluder
+  RayTracer tracer(s);
+  CameraIntrinsics k;
+  const CameraRays rays = CameraRays::For(k);
+  ThreadPool pool(2);
+  HitBuffer hits;
+  // Camera beside the light; the occluder's shadow on the table is at x = -0.2 * 1/(1-0.5)... seen obliquely.
+  const Rigid3 pose = WorldFromCameraLookAt({0.3, 0, 1}, {0.3, 0, 0});
+  const Eigen::Vector3d light(0, 0, 1);
+  tracer.CastCamera(rays, pose, &light, pool, &hits);
+  // The table point straight below the occluder is in shadow.
+  const Eigen::Vector2d px = k.Project(pose.inverse() * Eigen::Vector3d(0, 0, 0));
+  const size_t p = size_t(std::lround(px.y())) * k.width + size_t(std::lround(px.x()));
+  EXPECT_EQ(hits.object_id[p], 1);
+  EXPECT_EQ(hits.visible[p], 0);
+  // A table point far from it is lit.
+  const Eigen::Vector2d q = k.Project(pose.inverse() * Eigen::Vector3d(0.3, 0.2, 0));
+  EXPECT_EQ(hits.visible[size_t(std::lround(q.y())) * k.width + size_t(std::lround(q.x()))], 1);
+}
+
+}  // namespace
+}  // namespace procamsim

@@ -1,0 +1,150 @@
+#include "sim/scene.h"
+
+#include <cmath>
+#include <set>
+#include <sstream>
+
+namespace procamsim {
+
+const char* ShapeTypeName(ShapeType t) {
+  switch (t) {
+    case ShapeType::kBox: return "box";
+    case ShapeType::kPlane: return "plane";
+    case ShapeType::kCylinder: return "cylinder";
+    case ShapeType::kSphere: return "sphere";
+    case ShapeType::kMesh: return "mesh";
+  }
+  return "?";
+}
+
+void TriangleMesh::Append(const TriangleMesh& o) {
+  const int base = int(vertices.size());
+  vertices.insert(vertices.end(), o.vertices.begin(), o.vertices.end());
+  for (const auto& t : o.triangles) triangles.push_back(t + Eigen::Vector3i::Constant(base));
+}
+
+void TriangleMesh::Transform(const Rigid3& T) {
+  for (auto& v : vertices) v = (T * v.cast<double>()).cast<float>();
+}
+
+namespace {
+
+TriangleMesh BoxMesh(const Eigen::Vector3d& size) {
+  TriangleMesh m;
+  const Eigen::Vector3d h = size / 2;
+  for (int i = 0; i < 8; ++i)
+    m.vertices.emplace_back(float(i & 1 ? h.x() : -h.x()), float(i & 2 ? h.y() : -h.y()), float(i & 4 ? h.z() : -h.z()));
+  // Outward-facing (counter-clockwise seen from outside).
+  const int f[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                        {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  for (auto& t : f) m.triangles.emplace_back(t[0], t[1], t[2]);
+  return m;
+}
+
+TriangleMesh PlaneMesh(const Eigen::Vector3d& size) {
+  TriangleMesh m;
+  const float hx = float(size.x() / 2), hy = float(size.y() / 2);
+  m.vertices = {{-hx, -hy, 0}, {hx, -hy, 0}, {hx, hy, 0}, {-hx, hy, 0}};
+  m.triangles = {{0, 1, 2}, {0, 2, 3}};
+  return m;
+}
+
+TriangleMesh CylinderMesh(double r, double height, int n) {
+  TriangleMesh m;
+  const float hz = float(height / 2);
+  m.vertices.emplace_back(0.f, 0.f, -hz);
+  m.vertices.emplace_back(0.f, 0.f, hz);
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * M_PI * i / n;
+    const float x = float(r * std::cos(a)), y = float(r * std::sin(a));
+    m.vertices.emplace_back(x, y, -hz);
+    m.vertices.emplace_back(x, y, hz);
+  }
+  for (int i = 0; i < n; ++i) {
+    const int j = (i + 1) % n;
+    const int b0 = 2 + 2 * i, t0 = b0 + 1, b1 = 2 + 2 * j, t1 = b1 + 1;
+    m.triangles.emplace_back(0, b1, b0);
+    m.triangles.emplace_back(1, t0, t1);
+    m.triangles.emplace_back(b0, b1, t1);
+    m.triangles.emplace_back(b0, t1, t0);
+  }
+  return m;
+}
+
+TriangleMesh SphereMesh(double r, int n_around) {
+  TriangleMesh m;
+  const int n_along = std::max(4, n_around / 2);
+  for (int j = 0; j <= n_along; ++j) {
+    const double th = M_PI * j / n_along;
+    for (int i = 0; i < n_around; ++i) {
+      const double ph = 2 * M_PI * i / n_around;
+      m.vertices.emplace_back(float(r * std::sin(th) * std::cos(ph)), float(r * std::sin(th) * std::sin(ph)),
+                              float(r * std::cos(th)));
+    }
+  }
+  for (int j = 0; j < n_along; ++j)
+    for (int i = 0; i < n_around; ++i) {
+      const int i1 = (i + 1) % n_around;
+      const int a = j * n_around + i, b = j * n_around + i1, c = (j + 1) * n_around + i, d = (j + 1) * n_around + i1;
+      m.triangles.emplace_back(a, c, b);
+      m.triangles.emplace_back(b, c, d);
+    }
+  return m;
+}
+
+}  // namespace
+
+TriangleMesh SceneObject::WorldTriangles() const {
+  TriangleMesh m;
+  switch (type) {
+    case ShapeType::kBox: m = BoxMesh(size_m); break;
+    case ShapeType::kPlane: m = PlaneMesh(size_m); break;
+    case ShapeType::kCylinder: m = CylinderMesh(radius_m, height_m, segments); break;
+    case ShapeType::kSphere: m = SphereMesh(radius_m, segments); break;
+    case ShapeType::kMesh: m = mesh; break;
+  }
+  m.Transform(world_from_object);
+  return m;
+}
+
+std::string Scene::Validate() const {
+  std::ostringstream e;
+  std::set<int> ids;
+  for (const auto& o : objects) {
+    const std::string what = std::string(ShapeTypeName(o.type)) + " id " + std::to_string(o.id);
+    if (o.id < 1 || o.id > 65535) return what + ": id must be in 1..65535";
+    if (!ids.insert(o.id).second) return what + ": id used twice";
+    const auto& a = o.material.albedo;
+    if (!(a.minCoeff() >= 0 && a.maxCoeff() <= 1)) return what + ": albedo must be in [0, 1]";
+    if (!(o.material.ir_reflectivity >= 0 && o.material.ir_reflectivity <= 1))
+      return what + ": ir_reflectivity must be in [0, 1]";
+    switch (o.type) {
+      case ShapeType::kBox:
+        if (!(o.size_m.minCoeff() > 0) || !o.size_m.allFinite()) return what + ": size_m must be positive";
+        break;
+      case ShapeType::kPlane:
+        if (!(o.size_m.x() > 0 && o.size_m.y() > 0)) return what + ": size_m must be positive";
+        break;
+      case ShapeType::kCylinder:
+        if (!(o.radius_m > 0 && o.height_m > 0)) return what + ": radius_m and height_m must be positive";
+        if (o.segments < 8) return what + ": segments must be >= 8";
+        break;
+      case ShapeType::kSphere:
+        if (!(o.radius_m > 0)) return what + ": radius_m must be positive";
+        break;
+      case ShapeType::kMesh:
+        if (o.mesh.triangles.empty()) return what + ": mesh has no triangles";
+        break;
+    }
+  }
+  return "";
+}
+
+size_t Scene::TriangleCount() const {
+  size_t n = 0;
+  for (const auto& o : objects)
+    if (o.type != ShapeType::kSphere) n += o.WorldTriangles().size();
+  return n;
+}
+
+}  // namespace procamsim

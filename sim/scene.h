@@ -1,0 +1,58 @@
+// The virtual world: primitives and triangle meshes with a pose, a material and
+// an integer id (ids >= 1; 0 means "nothing" in id images).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/geometry/pose.h"
+
+namespace procamsim {
+
+struct Material {
+  Eigen::Vector3d albedo{0.8, 0.8, 0.8};  // linear RGB reflectance, 0..1
+  double ir_reflectivity = 0.8;            // near-IR reflectance seen by the depth camera, 0..1
+};
+
+struct TriangleMesh {
+  std::vector<Eigen::Vector3f> vertices;
+  std::vector<Eigen::Vector3i> triangles;
+  size_t size() const { return triangles.size(); }
+  void Append(const TriangleMesh& other);
+  void Transform(const Rigid3& target_from_source);
+};
+
+enum class ShapeType { kBox, kPlane, kCylinder, kSphere, kMesh };
+const char* ShapeTypeName(ShapeType t);
+
+// Shapes in their own frame:
+//   box:      centred at the origin, full extents size_m.
+//   plane:    finite rectangle size_m.x by size_m.y in the xy plane, normal +z.
+//   cylinder: axis along z, centred, radius_m and height_m (a disk is a short cylinder).
+//   sphere:   centred, radius_m (traced exactly, not tessellated).
+//   mesh:     vertices in metres (already scaled).
+struct SceneObject {
+  int id = 1;
+  ShapeType type = ShapeType::kBox;
+  Rigid3 world_from_object = Rigid3::Identity();
+  Material material;
+  Eigen::Vector3d size_m{1, 1, 1};
+  double radius_m = 0.1;
+  double height_m = 0.1;
+  TriangleMesh mesh;
+  int segments = 128;  // tessellation of cylinders (and of spheres for rasterizers)
+
+  // Triangles in world coordinates. Spheres are tessellated with `segments`
+  // around and segments/2 along, for consumers that need triangles.
+  TriangleMesh WorldTriangles() const;
+};
+
+struct Scene {
+  std::vector<SceneObject> objects;
+  std::string Validate() const;  // empty if valid
+  size_t TriangleCount() const;  // of the ray-traced representation
+};
+
+}  // namespace procamsim

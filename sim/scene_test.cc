@@ -1,0 +1,52 @@
+#include "sim/scene.h"
+
+#include <gtest/gtest.h>
+
+#include "sim/test_scenes.h"
+
+namespace procamsim {
+namespace {
+
+TEST(SceneTest, BoxTrianglesSpanItsExtentsInWorld) {
+  const SceneObject b = MakeBox(1, {0.2, 0.4, 0.6}, {1, 2, 3});
+  const TriangleMesh m = b.WorldTriangles();
+  EXPECT_EQ(m.size(), 12u);
+  Eigen::Vector3f lo = m.vertices[0], hi = m.vertices[0];
+  for (const auto& v : m.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+  EXPECT_NEAR(lo.x(), 0.9, 1e-6);
+  EXPECT_NEAR(hi.y(), 2.2, 1e-6);
+  EXPECT_NEAR(hi.z() - lo.z(), 0.6, 1e-6);
+}
+
+TEST(SceneTest, CylinderVerticesLieOnItsRadius) {
+  SceneObject c;
+  c.type = ShapeType::kCylinder;
+  c.radius_m = 0.015;
+  c.height_m = 0.005;
+  c.segments = 64;
+  const TriangleMesh m = c.WorldTriangles();
+  EXPECT_EQ(m.size(), 4u * 64);
+  for (size_t i = 2; i < m.vertices.size(); ++i)
+    EXPECT_NEAR(m.vertices[i].head<2>().norm(), 0.015, 1e-7);
+}
+
+TEST(SceneTest, ValidateNamesTheProblem) {
+  Scene s = TableWithClutter();
+  EXPECT_EQ(s.Validate(), "");
+  s.objects[1].id = 1;
+  EXPECT_NE(s.Validate().find("id used twice"), std::string::npos);
+  s = TableWithClutter();
+  s.objects[2].radius_m = -1;
+  EXPECT_NE(s.Validate().find("radius_m"), std::string::npos);
+  s = TableWithClutter();
+  s.objects[0].material.albedo.x() = 1.5;
+  EXPECT_NE(s.Validate().find("albedo"), std::string::npos);
+}
+
+TEST(SceneTest, TriangleCountSkipsExactSpheres) {
+  const Scene s = TableWithClutter();
+  EXPECT_EQ(s.TriangleCount(), 12u + 12u + 4u * 128);
+}
+
+}  // namespace
+}  // namespace procamsim

@@ -1,0 +1,38 @@
+// Small scenes shared by the sim tests and the benchmarks.
+#pragma once
+
+#include "sim/scene.h"
+
+namespace procamsim {
+
+inline SceneObject MakeBox(int id, const Eigen::Vector3d& size, const Eigen::Vector3d& centre) {
+  SceneObject o;
+  o.id = id;
+  o.type = ShapeType::kBox;
+  o.size_m = size;
+  o.world_from_object.translation() = centre;
+  return o;
+}
+
+// A 1.2 x 0.8 m table (top at z = 0) with a few objects on it.
+inline Scene TableWithClutter() {
+  Scene s;
+  s.objects.push_back(MakeBox(1, {1.2, 0.8, 0.03}, {0, 0, -0.015}));
+  s.objects.push_back(MakeBox(2, {0.10, 0.15, 0.08}, {-0.2, 0.1, 0.04}));
+  SceneObject cyl;
+  cyl.id = 3;
+  cyl.type = ShapeType::kCylinder;
+  cyl.radius_m = 0.05;
+  cyl.height_m = 0.12;
+  cyl.world_from_object.translation() = Eigen::Vector3d(0.15, -0.1, 0.06);
+  s.objects.push_back(cyl);
+  SceneObject sph;
+  sph.id = 4;
+  sph.type = ShapeType::kSphere;
+  sph.radius_m = 0.06;
+  sph.world_from_object.translation() = Eigen::Vector3d(0.1, 0.15, 0.06);
+  s.objects.push_back(sph);
+  return s;
+}
+
+}  // namespace procamsim
