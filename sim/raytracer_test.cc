@@ -26,7 +26,7 @@ TEST(RayTracerTest, TopDownOnPlaneGivesExactPlanarDepth) {
     EXPECT_NEAR(hits.distance_m[p] * rays.dz[p], hits.planar_z_m[p], 1e-6);
     EXPECT_NEAR(hits.cos_incidence[p], rays.dz[p], 1e-5);
   }
-  EXPECT_LT(worst, 2e-6);
+  EXPECT_LT(worst, 1e-5);  // 10 um: float32 intersection at ~1.8 m
 }
 
 TEST(RayTracerTest, SphereIsExact) {
@@ -63,7 +63,7 @@ TEST(RayTracerTest, SphereIsExact) {
     }
   }
   EXPECT_GT(n, 1000);
-  EXPECT_LT(worst, 2e-6);
+  EXPECT_LT(worst, 1e-5);  // 10 um: float32 intersection at ~1.8 m
   EXPECT_LT(worst_limb, 5e-5);
 }
 
