@@ -1,1 +1,20 @@
-add_library(procamsim_eval INTERFACE)
+add_library(procamsim_eval
+  yaml_reader.cc
+  scenario.cc
+  progress.cc
+  depth_accuracy.cc
+  output.cc
+  golden.cc
+  experiment.cc
+  cli.cc)
+target_link_libraries(procamsim_eval PUBLIC procamsim_sim procamsim_core yaml-cpp nlohmann_json::nlohmann_json CLI11::CLI11)
+
+add_executable(procamsim main.cc)
+target_link_libraries(procamsim PRIVATE procamsim_eval)
+
+procamsim_test(eval/yaml_reader_test yaml_reader_test.cc procamsim_eval)
+procamsim_test(eval/scenario_test scenario_test.cc procamsim_eval)
+procamsim_test(eval/depth_accuracy_test depth_accuracy_test.cc procamsim_eval)
+procamsim_test(eval/golden_test golden_test.cc procamsim_eval)
+procamsim_test(eval/output_test output_test.cc procamsim_eval)
+procamsim_test(eval/cli_test cli_test.cc procamsim_eval)

@@ -1,6 +1,7 @@
 #include "sim/depth_sensor.h"
 
 #include <cmath>
+#include <cstring>
 #include <sstream>
 
 #include "core/util/random.h"
@@ -61,11 +62,29 @@ void DepthSensor::CastOnly(const RayTracer& tracer, const Rigid3& world_from_cam
   }
 }
 
+namespace {
+
+// acos to ~7e-5 rad (Abramowitz & Stegun 4.4.45) for the noise sigmas, where
+// that is far below what the published models resolve.
+inline float FastAcos(float x) {
+  const float ax = std::min(1.f, std::abs(x));
+  const float r = std::sqrt(1.f - ax) * (1.5707288f + ax * (-0.2121144f + ax * (0.0742610f - 0.0187293f * ax)));
+  return x >= 0 ? r : float(M_PI) - r;
+}
+
+// Round half up without a libm call (x within +-2^22).
+inline int RoundToInt(float x) { return int(x + 8388608.5f) - 8388608; }
+
+}  // namespace
+
 DepthCapture DepthSensor::Capture(const RayTracer& tracer, const Rigid3& world_from_camera, uint64_t noise_key,
                                   double timestamp_s, ThreadPool& pool, CastMode mode) const {
   const DepthSensorOptions& o = options_;
   const int W = o.intrinsics.width, H = o.intrinsics.height;
-  HitBuffer hits;
+  // Reused across frames: fresh 5 MB buffers cost page faults on every frame.
+  // (Lambdas below must see this thread's buffer, not their own thread_local.)
+  thread_local HitBuffer scratch;
+  HitBuffer& hits = scratch;
   CastOnly(tracer, world_from_camera, pool, &hits, mode);
 
   DepthCapture cap;
@@ -82,30 +101,40 @@ DepthCapture DepthSensor::Capture(const RayTracer& tracer, const Rigid3& world_f
   const float zmin = float(o.min_range_m), zmax = float(o.max_range_m);
   const float cos_max = float(std::cos(o.max_incidence_deg * M_PI / 180.0));
   const float min_ir = float(o.min_ir_return);
+  // Axial sigma = a0 + a1 (z - z0)^2 (+ Nguyen's angle term beyond 60 deg).
+  const bool noisy = kinect && o.axial_noise != AxialNoise::kNone;
+  const bool nguyen = o.axial_noise == AxialNoise::kNguyen2012;
+  const float a0 = nguyen ? 0.0012f : 0.f, a1 = nguyen ? 0.0019f : 1.425e-3f, z0 = nguyen ? 0.4f : 0.f;
+  // Depth quantization step at z is z^2 * step / fb; its variance is step_z^2 / 12.
+  const float q2 = step * step / (fb * fb * 12.f);
   std::vector<float> ir(tracer.scene().objects.size());
   for (size_t i = 0; i < ir.size(); ++i) ir[i] = float(tracer.scene().objects[i].material.ir_reflectivity);
 
   constexpr int kRows = 8;
   pool.ParallelFor((H + kRows - 1) / kRows, [&](int block) {
     for (int v = block * kRows; v < std::min(H, (block + 1) * kRows); ++v) {
+      const size_t row = size_t(v) * W;
+      std::memcpy(cap.gt_planar_z_m.ptr<float>(v), &hits.planar_z_m[row], W * sizeof(float));
+      std::memcpy(cap.gt_ids.ptr<uint16_t>(v), &hits.object_id[row], W * sizeof(uint16_t));
       uint16_t* out = cap.frame.depth_mm.ptr<uint16_t>(v);
-      float* gtz = cap.gt_planar_z_m.ptr<float>(v);
-      uint16_t* gti = cap.gt_ids.ptr<uint16_t>(v);
-      for (int u = 0; u < W; ++u) {
-        const size_t p = size_t(v) * W + u;
-        gtz[u] = hits.planar_z_m[p];
-        gti[u] = hits.object_id[p];
-        if (!kinect) {
-          const float mm = std::round(hits.planar_z_m[p] * 1000.f);
-          out[u] = hits.object_id[p] && mm <= 65535.f ? uint16_t(mm) : 0;
-          continue;
+      if (!kinect) {
+        for (int u = 0; u < W; ++u) {
+          const float mm = hits.planar_z_m[row + u] * 1000.f + 0.5f;
+          out[u] = hits.object_id[row + u] && mm < 65535.5f ? uint16_t(mm) : 0;
         }
+        continue;
+      }
+      for (int u = 0; u < W; ++u) {
+        const size_t p = row + u;
+        // One draw per pixel: lateral x, lateral y, axial.
+        float n_u, n_v, n_z;
+        ThreeNormalsFromBits(BitsAt(noise_key, p), &n_u, &n_v, &n_z);
         size_t s = p;
         if (lateral && hits.object_id[p]) {
-          const float theta = std::acos(std::min(1.f, hits.cos_incidence[p]));
-          const float sl = 0.8f + 0.035f * theta / (float(M_PI / 2) - theta);
-          const int su = u + int(std::lround(sl * NormalAt(noise_key, 3 * p)));
-          const int sv = v + int(std::lround(sl * NormalAt(noise_key, 3 * p + 1)));
+          const float theta = FastAcos(hits.cos_incidence[p]);
+          const float sl = 0.8f + 0.035f * theta / std::max(1e-3f, float(M_PI / 2) - theta);
+          const int su = u + RoundToInt(sl * n_u);
+          const int sv = v + RoundToInt(sl * n_v);
           if (su >= 0 && su < W && sv >= 0 && sv < H) s = size_t(sv) * W + su;
         }
         const float z = hits.planar_z_m[s];
@@ -115,17 +144,17 @@ DepthCapture DepthSensor::Capture(const RayTracer& tracer, const Rigid3& world_f
           out[u] = 0;
           continue;
         }
-        float d = fb / z;
-        if (o.axial_noise != AxialNoise::kNone) {
-          const double sigma_z = AxialSigmaM(z, c >= 0.5f ? 0.0 : std::acos(double(c)));
-          const double step_z = double(z) * z / fb * step;
-          const double inj2 = sigma_z * sigma_z - step_z * step_z / 12;
-          if (inj2 > 0) d += float(std::sqrt(inj2)) * fb / (z * z) * NormalAt(noise_key, 3 * p + 2);
+        const float inv_z = 1.f / z;
+        float d = fb * inv_z;
+        if (noisy) {
+          float sigma = a0 + a1 * (z - z0) * (z - z0);
+          if (nguyen && c < 0.5f) sigma = float(NguyenAxialSigmaM(z, FastAcos(c)));
+          const float inj2 = sigma * sigma - q2 * z * z * z * z;
+          if (inj2 > 0) d += std::sqrt(inj2) * fb * inv_z * inv_z * n_z;
         }
-        const float dq = std::round(d * inv_step) * step;
-        const float zq = dq > 0 ? fb / dq : 0.f;
-        const float mm = std::round(zq * 1000.f);
-        out[u] = (dq > 0 && mm <= 65535.f) ? uint16_t(mm) : 0;
+        const float dq = float(RoundToInt(d * inv_step)) * step;
+        const float mm = dq > 0 ? fb / dq * 1000.f + 0.5f : 0.f;
+        out[u] = mm >= 1.f && mm < 65535.5f ? uint16_t(mm) : 0;
       }
     }
   });

@@ -27,18 +27,20 @@ CameraRays CameraRays::For(const CameraIntrinsics& k) {
 void HitBuffer::Resize(int w, int h, bool with_visibility) {
   width = w, height = h;
   const size_t n = size_t(w) * h;
-  distance_m.assign(n, 0.f);
-  planar_z_m.assign(n, 0.f);
-  cos_incidence.assign(n, 0.f);
-  object_id.assign(n, 0);
-  object_index.assign(n, 0);
-  if (with_visibility) visible.assign(n, 0); else visible.clear();
+  // No clearing: a cast writes every pixel, hit or miss.
+  distance_m.resize(n);
+  planar_z_m.resize(n);
+  cos_incidence.resize(n);
+  object_index.resize(n);
+  object_id.resize(n);
+  if (with_visibility) visible.resize(n); else visible.clear();
 }
 
 struct RayTracer::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
   std::vector<uint16_t> geom_to_object;  // geomID -> index in Scene::objects
+  std::vector<uint16_t> object_ids;      // Scene::objects[i].id
 };
 
 namespace {
@@ -55,9 +57,12 @@ RayTracer::RayTracer(const Scene& scene) : scene_(scene), impl_(std::make_unique
   rtcSetDeviceErrorFunction(impl_->device, ErrorFunction, nullptr);
   impl_->scene = rtcNewScene(impl_->device);
   rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
+  // Watertight traversal: without it primary rays leak through the shared
+  // edges of adjacent triangles (seen: 34 pixels of a frontal wall hit its back face).
   rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
   for (size_t oi = 0; oi < scene_.objects.size(); ++oi) {
     const SceneObject& o = scene_.objects[oi];
+    impl_->object_ids.push_back(uint16_t(o.id));
     RTCGeometry g;
     if (o.type == ShapeType::kSphere) {
       g = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
@@ -105,21 +110,30 @@ struct CastContext {
   const Eigen::Vector3d* vis_point;
   HitBuffer* out;
   const std::vector<uint16_t>* geom_to_object;
-  const Scene* scene_desc;
+  const std::vector<uint16_t>* object_ids;
 };
 
-inline void StoreHit(const CastContext& c, size_t p, float t, float ngx, float ngy, float ngz, unsigned geom) {
+// d_world is the unit ray direction in world, dz_cam its camera-frame z.
+inline void StoreHit(const CastContext& c, size_t p, float t, float dwx, float dwy, float dwz, float dz_cam, float ngx,
+                     float ngy, float ngz, unsigned geom) {
   HitBuffer& o = *c.out;
-  const Eigen::Vector3f d_cam(c.rays->dx[p], c.rays->dy[p], c.rays->dz[p]);
-  const Eigen::Vector3f n_world(ngx, ngy, ngz);
-  const Eigen::Vector3f d_world = c.R * d_cam;
-  const float nn = n_world.norm();
+  const float nn2 = ngx * ngx + ngy * ngy + ngz * ngz;
   o.distance_m[p] = t;
-  o.planar_z_m[p] = t * d_cam.z();
-  o.cos_incidence[p] = nn > 0 ? std::abs(n_world.dot(d_world)) / nn : 0.f;
+  o.planar_z_m[p] = t * dz_cam;
+  o.cos_incidence[p] = nn2 > 0 ? std::abs(ngx * dwx + ngy * dwy + ngz * dwz) / std::sqrt(nn2) : 0.f;
   const uint16_t oi = (*c.geom_to_object)[geom];
   o.object_index[p] = oi;
-  o.object_id[p] = uint16_t(c.scene_desc->objects[oi].id);
+  o.object_id[p] = (*c.object_ids)[oi];
+}
+
+inline void StoreMiss(const CastContext& c, size_t p) {
+  HitBuffer& o = *c.out;
+  o.distance_m[p] = 0.f;
+  o.planar_z_m[p] = 0.f;
+  o.cos_incidence[p] = 0.f;
+  o.object_index[p] = 0;
+  o.object_id[p] = 0;
+  if (c.vis_point) o.visible[p] = 0;
 }
 
 // One 4x4 block at (x0, y0) as a 16-wide packet (primary, then shadow).
@@ -128,13 +142,17 @@ void CastBlock16(const CastContext& c, int x0, int y0) {
   alignas(64) int valid[16];
   alignas(64) RTCRayHit16 rh;
   size_t pix[16];
+  float dz_cam[16];
   for (int i = 0; i < 16; ++i) {
-    const int x = x0 + (i & 3), y = y0 + (i >> 2);
-    valid[i] = (x < W && y < H) ? -1 : 0;
-    pix[i] = valid[i] ? size_t(y) * W + x : 0;
-    const Eigen::Vector3f d = c.R * Eigen::Vector3f(c.rays->dx[pix[i]], c.rays->dy[pix[i]], c.rays->dz[pix[i]]);
+    const int u = x0 + (i & 3), v = y0 + (i >> 2);
+    valid[i] = (u < W && v < H) ? -1 : 0;
+    pix[i] = valid[i] ? size_t(v) * W + u : 0;
+    const float x = c.rays->dx[pix[i]], y = c.rays->dy[pix[i]], z = c.rays->dz[pix[i]];
+    dz_cam[i] = z;
     rh.ray.org_x[i] = c.origin.x(), rh.ray.org_y[i] = c.origin.y(), rh.ray.org_z[i] = c.origin.z();
-    rh.ray.dir_x[i] = d.x(), rh.ray.dir_y[i] = d.y(), rh.ray.dir_z[i] = d.z();
+    rh.ray.dir_x[i] = c.R(0, 0) * x + c.R(0, 1) * y + c.R(0, 2) * z;
+    rh.ray.dir_y[i] = c.R(1, 0) * x + c.R(1, 1) * y + c.R(1, 2) * z;
+    rh.ray.dir_z[i] = c.R(2, 0) * x + c.R(2, 1) * y + c.R(2, 2) * z;
     rh.ray.tnear[i] = 0.f;
     rh.ray.tfar[i] = std::numeric_limits<float>::infinity();
     rh.ray.time[i] = 0.f;
@@ -148,10 +166,13 @@ void CastBlock16(const CastContext& c, int x0, int y0) {
   rtcInitIntersectContext(&ctx);
   ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   rtcIntersect16(valid, c.scene, &ctx, &rh);
+  for (int i = 0; i < 16; ++i)
+    if (valid[i] && rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) StoreMiss(c, pix[i]);
   if (!c.vis_point) {
     for (int i = 0; i < 16; ++i)
       if (valid[i] && rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID)
-        StoreHit(c, pix[i], rh.ray.tfar[i], rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i], rh.hit.geomID[i]);
+        StoreHit(c, pix[i], rh.ray.tfar[i], rh.ray.dir_x[i], rh.ray.dir_y[i], rh.ray.dir_z[i], dz_cam[i],
+                 rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i], rh.hit.geomID[i]);
     return;
   }
   alignas(64) int svalid[16];
@@ -160,7 +181,9 @@ void CastBlock16(const CastContext& c, int x0, int y0) {
   for (int i = 0; i < 16; ++i) {
     const bool hit = valid[i] && rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
     svalid[i] = hit ? -1 : 0;
-    if (hit) StoreHit(c, pix[i], rh.ray.tfar[i], rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i], rh.hit.geomID[i]);
+    if (hit)
+      StoreHit(c, pix[i], rh.ray.tfar[i], rh.ray.dir_x[i], rh.ray.dir_y[i], rh.ray.dir_z[i], dz_cam[i], rh.hit.Ng_x[i],
+               rh.hit.Ng_y[i], rh.hit.Ng_z[i], rh.hit.geomID[i]);
     const float t = rh.ray.tfar[i];
     const Eigen::Vector3f p = c.origin + t * Eigen::Vector3f(rh.ray.dir_x[i], rh.ray.dir_y[i], rh.ray.dir_z[i]);
     const Eigen::Vector3f d = hit ? Eigen::Vector3f(p - e) : Eigen::Vector3f(0, 0, 1);
@@ -196,8 +219,8 @@ void CastPixelSingle(const CastContext& c, int x, int y) {
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   rtcIntersect1(c.scene, &ctx, &rh);
-  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return;
-  StoreHit(c, p, rh.ray.tfar, rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z, rh.hit.geomID);
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return StoreMiss(c, p);
+  StoreHit(c, p, rh.ray.tfar, d.x(), d.y(), d.z(), c.rays->dz[p], rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z, rh.hit.geomID);
   if (!c.vis_point) return;
   const Eigen::Vector3f e = c.vis_point->cast<float>();
   const Eigen::Vector3f hitp = c.origin + rh.ray.tfar * d;
@@ -228,16 +251,24 @@ void RayTracer::CastCamera(const CameraRays& rays, const Rigid3& world_from_came
                 visibility_point_in_world,
                 out,
                 &impl_->geom_to_object,
-                &scene_};
+                &impl_->object_ids};
   const int tiles_x = (rays.width + kTile - 1) / kTile, tiles_y = (rays.height + kTile - 1) / kTile;
-  pool.ParallelFor(tiles_x * tiles_y, [&](int tile) {
-    const int tx = (tile % tiles_x) * kTile, ty = (tile / tiles_x) * kTile;
-    if (mode == CastMode::kPackets16) {
-      for (int by = 0; by < kTile; by += 4)
-        for (int bx = 0; bx < kTile; bx += 4) CastBlock16(c, tx + bx, ty + by);
-    } else {
-      for (int y = ty; y < std::min(ty + kTile, rays.height); ++y)
-        for (int x = tx; x < std::min(tx + kTile, rays.width); ++x) CastPixelSingle(c, x, y);
+  // A work item is a strip of tiles wide enough that two threads never write
+  // the same cache line of the output (which costs more than the rays).
+  const int strip = std::max(1, std::min(tiles_x, 8));
+  const int strips_x = (tiles_x + strip - 1) / strip;
+  pool.ParallelFor(strips_x * tiles_y, [&](int item) {
+    const int ty = (item / strips_x) * kTile;
+    const int first = (item % strips_x) * strip;
+    for (int t = first; t < std::min(first + strip, tiles_x); ++t) {
+      const int tx = t * kTile;
+      if (mode == CastMode::kPackets16) {
+        for (int by = 0; by < kTile; by += 4)
+          for (int bx = 0; bx < kTile; bx += 4) CastBlock16(c, tx + bx, ty + by);
+      } else {
+        for (int y = ty; y < std::min(ty + kTile, rays.height); ++y)
+          for (int x = tx; x < std::min(tx + kTile, rays.width); ++x) CastPixelSingle(c, x, y);
+      }
     }
   });
 }

@@ -47,42 +47,30 @@ double InverseNormalCdf(double p) {
   return x - u / (1 + x * u / 2);
 }
 
+namespace detail {
+
+float normal_knots[(1 << kNormalBinsLog2) + 1];
+
 namespace {
-
-constexpr int kBinsLog2 = 14;
-constexpr int kBins = 1 << kBinsLog2;
-
-struct NormalTable {
-  std::array<float, kBins + 1> q;
-  NormalTable() {
-    std::vector<double> t(kBins + 1);
-    for (int i = 0; i <= kBins; ++i) {
-      const double p = (std::min(std::max(i, 0), kBins) + 0.0) / kBins;
-      // Knots at the bin edges, except the outermost, which sit at half a bin.
-      const double pp = i == 0 ? 0.5 / kBins : i == kBins ? 1 - 0.5 / kBins : p;
-      t[i] = InverseNormalCdf(pp);
-    }
-    // Variance of the piecewise-linear distribution (each bin equally likely).
-    double var = 0;
-    for (int i = 0; i < kBins; ++i) var += (t[i] * t[i] + t[i] * t[i + 1] + t[i + 1] * t[i + 1]) / 3;
-    var /= kBins;
-    const double s = 1 / std::sqrt(var);
-    for (int i = 0; i <= kBins; ++i) q[i] = float(t[i] * s);
+// Fills normal_knots during static initialization of this library.
+const bool kNormalKnotsReady = [] {
+  constexpr int kBins = 1 << kNormalBinsLog2;
+  std::vector<double> t(kBins + 1);
+  for (int i = 0; i <= kBins; ++i) {
+    // Knots at the bin edges, except the outermost, which sit half a bin in.
+    const double p = i == 0 ? 0.5 / kBins : i == kBins ? 1 - 0.5 / kBins : double(i) / kBins;
+    t[i] = InverseNormalCdf(p);
   }
-};
-
-const NormalTable& Table() {
-  static const NormalTable table;
-  return table;
-}
-
+  // Variance of the piecewise-linear distribution (each bin equally likely).
+  double var = 0;
+  for (int i = 0; i < kBins; ++i) var += (t[i] * t[i] + t[i] * t[i + 1] + t[i + 1] * t[i + 1]) / 3;
+  var /= kBins;
+  const double s = 1 / std::sqrt(var);
+  for (int i = 0; i <= kBins; ++i) normal_knots[i] = float(t[i] * s);
+  return true;
+}();
 }  // namespace
 
-float NormalFromBits(uint64_t bits) {
-  static const NormalTable& t = Table();
-  const uint32_t bin = uint32_t(bits >> (64 - kBinsLog2));
-  const float f = float((bits >> 16) & 0xffffff) * 0x1.0p-24f;
-  return t.q[bin] + (t.q[bin + 1] - t.q[bin]) * f;
-}
+}  // namespace detail
 
 }  // namespace procamsim

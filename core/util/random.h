@@ -25,15 +25,42 @@ uint64_t HashName(std::string_view name);
 // Key of the stream `name` for `index` (trial, frame, ...) under `seed`.
 uint64_t StreamKey(uint64_t seed, uint64_t index, std::string_view name);
 
-// Counter-based draws: the n-th number of stream `key`.
-inline uint64_t BitsAt(uint64_t key, uint64_t n) { return Mix64(key ^ Mix64(n)); }
+// Counter-based draws: the n-th number of stream `key` (SplitMix64 with the
+// key as its seed: one mix per draw).
+inline uint64_t BitsAt(uint64_t key, uint64_t n) { return Mix64(key + n * 0x9e3779b97f4a7c15ULL); }
 inline double UniformAt(uint64_t key, uint64_t n) { return double(BitsAt(key, n) >> 11) * 0x1.0p-53; }
+
+namespace detail {
+constexpr int kNormalBinsLog2 = 14;
+// Inverse-CDF knots, filled before main() runs (see random.cc).
+extern float normal_knots[(1 << kNormalBinsLog2) + 1];
+}  // namespace detail
 
 // Standard normal draw from 64 random bits by a tabulated inverse CDF (16384
 // bins, linear within a bin, tails cut at 3.99 sigma, rescaled so that the
-// variance is exactly 1). Fast enough for one draw per pixel per frame.
-float NormalFromBits(uint64_t bits);
+// variance is exactly 1). Fast enough for several draws per pixel per frame.
+inline float NormalFromBits(uint64_t bits) {
+  const uint32_t bin = uint32_t(bits >> (64 - detail::kNormalBinsLog2));
+  const float f = float((bits >> 16) & 0xffffff) * 0x1.0p-24f;
+  const float* q = detail::normal_knots;
+  return q[bin] + (q[bin + 1] - q[bin]) * f;
+}
 inline float NormalAt(uint64_t key, uint64_t n) { return NormalFromBits(BitsAt(key, n)); }
+
+// Three standard normals from one 64-bit draw, 21 bits each (14 bits of bin,
+// 7 of position inside it): for per-pixel noise, where a draw costs more than
+// the rest of the sensor model.
+inline void ThreeNormalsFromBits(uint64_t bits, float* a, float* b, float* c) {
+  const float* q = detail::normal_knots;
+  auto one = [q](uint32_t v21) {
+    const uint32_t bin = v21 >> 7;
+    const float f = float(v21 & 127) * (1.f / 128) + (1.f / 256);
+    return q[bin] + (q[bin + 1] - q[bin]) * f;
+  };
+  *a = one(uint32_t(bits >> 43));
+  *b = one(uint32_t(bits >> 22) & 0x1fffff);
+  *c = one(uint32_t(bits >> 1) & 0x1fffff);
+}
 
 // Inverse of the standard normal CDF, accurate to ~1e-15 (Acklam + Newton).
 double InverseNormalCdf(double p);

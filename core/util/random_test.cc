@@ -41,6 +41,25 @@ TEST(RandomTest, TabulatedNormalHasUnitMomentsAndGaussianTails) {
   EXPECT_NEAR(double(beyond2) / n, 0.0455, 0.0015);  // P(|x| > 2)
 }
 
+TEST(RandomTest, ThreeNormalsPerDrawAreUnitAndUncorrelated) {
+  const uint64_t key = StreamKey(5, 0, "three");
+  const int n = 1000000;
+  double s[3] = {0, 0, 0}, s2[3] = {0, 0, 0}, cross01 = 0, cross12 = 0;
+  for (int i = 0; i < n; ++i) {
+    float x[3];
+    ThreeNormalsFromBits(BitsAt(key, i), &x[0], &x[1], &x[2]);
+    for (int j = 0; j < 3; ++j) s[j] += x[j], s2[j] += double(x[j]) * x[j];
+    cross01 += double(x[0]) * x[1];
+    cross12 += double(x[1]) * x[2];
+  }
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_NEAR(s[j] / n, 0, 4e-3);
+    EXPECT_NEAR(s2[j] / n, 1, 5e-3);
+  }
+  EXPECT_NEAR(cross01 / n, 0, 4e-3);
+  EXPECT_NEAR(cross12 / n, 0, 4e-3);
+}
+
 TEST(RandomTest, SequentialUniformInRangeAndNormalMoments) {
   Rng rng(StreamKey(2, 0, "seq"));
   double s = 0, s2 = 0;

@@ -1,0 +1,63 @@
+// procamsim benchmarks (Google Benchmark). Goals are ratios measured in one run:
+//   BM_KinectV1Frame <= 1.25 x BM_RaycastPrimary, BM_RaycastPrimary >= 3x faster
+//   than BM_RaycastSingleRay, BM_KinectV1Frame >= 100 frames/s on 2 threads.
+#include <benchmark/benchmark.h>
+
+#include "bench/bench_scenes.h"
+#include "core/util/random.h"
+#include "sim/depth_sensor.h"
+
+namespace procamsim {
+namespace {
+
+struct Fixture {
+  Scene scene = BenchTableScene();
+  RayTracer tracer{scene};
+  DepthSensor sensor{DepthSensorOptions()};
+  Rigid3 pose = WorldFromCameraLookAt({0.02, -0.03, 1.0}, {0, 0, 0});
+  ThreadPool pool{2};
+  static Fixture& Get() {
+    static Fixture f;
+    return f;
+  }
+};
+
+void BM_RaycastSingleRay(benchmark::State& state) {
+  Fixture& f = Fixture::Get();
+  HitBuffer hits;
+  for (auto _ : state) {
+    f.sensor.CastOnly(f.tracer, f.pose, f.pool, &hits, CastMode::kSingleRays);
+    benchmark::DoNotOptimize(hits.planar_z_m.data());
+  }
+  state.counters["triangles"] = double(f.scene.TriangleCount());
+  state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+void BM_RaycastPrimary(benchmark::State& state) {
+  Fixture& f = Fixture::Get();
+  HitBuffer hits;
+  for (auto _ : state) {
+    f.sensor.CastOnly(f.tracer, f.pose, f.pool, &hits, CastMode::kPackets16);
+    benchmark::DoNotOptimize(hits.planar_z_m.data());
+  }
+  state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+void BM_KinectV1Frame(benchmark::State& state) {
+  Fixture& f = Fixture::Get();
+  uint64_t i = 0;
+  for (auto _ : state) {
+    DepthCapture c = f.sensor.Capture(f.tracer, f.pose, StreamKey(1, i++, "bench"), 0, f.pool);
+    benchmark::DoNotOptimize(c.frame.depth_mm.data);
+  }
+  state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+BENCHMARK(BM_RaycastSingleRay)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RaycastPrimary)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_KinectV1Frame)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+}  // namespace procamsim
+
+BENCHMARK_MAIN();

@@ -1,0 +1,188 @@
+#include "eval/cli.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "eval/experiment.h"
+#include "eval/golden.h"
+#include "eval/input_error.h"
+#include "eval/output.h"
+#include "eval/scenario.h"
+#include "sim/gltf_mesh.h"
+
+namespace procamsim {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+int DefaultThreads() { return int(std::max(1u, std::thread::hardware_concurrency())); }
+
+nlohmann::json MetricsJson(const Scenario& sc, const std::map<std::string, double>& metrics) {
+  nlohmann::json m = nlohmann::json::object();
+  for (const auto& [k, v] : metrics) m[k] = v;
+  return {{"scenario", sc.name}, {"seed", sc.seed}, {"experiment", sc.experiment}, {"metrics", m}};
+}
+
+struct Timed {
+  std::map<std::string, double> metrics;
+  RunStats stats;
+  double wall_s = 0;
+};
+
+Timed RunTimed(const Scenario& sc, int threads, bool progress) {
+  ThreadPool pool(threads);
+  Timed t;
+  const auto start = std::chrono::steady_clock::now();
+  t.metrics = RunExperiment(sc, pool, progress, &t.stats);
+  t.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return t;
+}
+
+std::vector<fs::path> FilesIn(const std::string& dir, const std::string& ext) {
+  if (!fs::is_directory(dir)) throw InputError(dir, "no such directory");
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.is_regular_file() && e.path().extension() == ext) files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+int CmdRun(const std::string& path, const std::string& out, std::optional<uint64_t> seed, int threads, bool progress) {
+  Scenario sc = LoadScenario(path);
+  if (seed) sc.seed = *seed;
+  const Timed t = RunTimed(sc, threads, progress);
+  OutputDir dir(out);
+  WriteJson(dir.Path("metrics.json"), MetricsJson(sc, t.metrics));
+  WriteJson(dir.Path("timing.json"), {{"scenario", sc.name},
+                                      {"threads", threads},
+                                      {"wall_s", t.wall_s},
+                                      {"frames", t.stats.frames},
+                                      {"frames_per_s", t.stats.frames / t.wall_s},
+                                      {"simulated_s", t.stats.simulated_s},
+                                      {"realtime_factor", t.stats.simulated_s / t.wall_s}});
+  dir.Commit();
+  for (const auto& [k, v] : t.metrics) std::printf("%-36s %.6g\n", k.c_str(), v);
+  std::printf("wrote %s/metrics.json (%d frames in %.2f s, realtime factor %.1f)\n", out.c_str(), t.stats.frames,
+              t.wall_s, t.stats.simulated_s / t.wall_s);
+  return 0;
+}
+
+int CmdRender(const std::string& path, const std::string& out, int frames, int threads, bool progress) {
+  const Scenario sc = LoadScenario(path);
+  ThreadPool pool(threads);
+  OutputDir dir(out);
+  const int n = RenderExperiment(sc, frames, pool, dir, progress);
+  dir.Commit();
+  std::printf("wrote %d frames to %s\n", n, out.c_str());
+  return 0;
+}
+
+int CmdRegress(const std::string& golden_dir, const std::string& scenario_dir, const std::string& junit, int threads,
+               bool progress) {
+  std::vector<Golden> goldens;
+  for (const auto& f : FilesIn(golden_dir, ".json")) goldens.push_back(LoadGolden(f.string()));
+  if (goldens.empty()) throw InputError(golden_dir, "no golden files (*.json)");
+  std::vector<Scenario> scenarios;
+  for (const auto& g : goldens) {
+    const fs::path p = fs::path(scenario_dir) / (g.scenario + ".yaml");
+    if (!fs::exists(p)) throw InputError(g.file, "golden for '" + g.scenario + "' but no " + p.string());
+    scenarios.push_back(LoadScenario(p.string()));
+    if (scenarios.back().name != g.scenario)
+      throw InputError(p.string(), "scenario is named '" + scenarios.back().name + "', golden expects '" + g.scenario + "'");
+  }
+  std::vector<Verdict> all;
+  std::map<std::string, double> seconds;
+  for (size_t i = 0; i < goldens.size(); ++i) {
+    const Timed t = RunTimed(scenarios[i], threads, progress);
+    seconds[goldens[i].scenario] = t.wall_s;
+    const auto v = Compare(goldens[i], t.metrics);
+    all.insert(all.end(), v.begin(), v.end());
+  }
+  std::fputs(FormatVerdictTable(all).c_str(), stdout);
+  int failed = 0, improved = 0;
+  for (const auto& v : all) failed += v.failed(), improved += v.verdict == "improved";
+  std::printf("%zu scenarios, %zu metrics: %d regressed or missing, %d improved beyond tolerance\n", goldens.size(),
+              all.size(), failed, improved);
+  if (!junit.empty()) {
+    const std::string tmp = junit + ".partial";
+    std::ofstream(tmp) << JunitXml(all, seconds);
+    fs::rename(tmp, junit);
+  }
+  return failed ? 1 : 0;
+}
+
+int CmdList(const std::string& scenario_dir) {
+  for (const auto& f : FilesIn(scenario_dir, ".yaml")) {
+    const Scenario sc = LoadScenario(f.string());
+    std::printf("%-32s %-16s %s\n", sc.name.c_str(), sc.experiment.c_str(), sc.description.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+int RunCli(int argc, const char* const* argv) {
+  CLI::App app{"procamsim: simulate projector-camera rigs and score the real algorithms against ground truth"};
+  app.require_subcommand(1);
+  int threads = DefaultThreads();
+  bool no_progress = false;
+  app.add_option("--threads", threads, "worker threads (results do not depend on it)")->check(CLI::Range(1, 256));
+  app.add_flag("--no-progress", no_progress, "no progress lines on stderr");
+
+  std::string scenario, out;
+  std::optional<uint64_t> seed;
+  auto* run = app.add_subcommand("run", "run a scenario, write DIR/metrics.json and DIR/timing.json");
+  run->add_option("scenario", scenario, "scenario YAML file")->required();
+  run->add_option("--out", out, "output directory (replaced whole on success)")->required();
+  run->add_option("--seed", seed, "override the scenario's seed");
+  run->add_option("--threads", threads, "worker threads (results do not depend on it)")->check(CLI::Range(1, 256));
+
+  int frames = -1;
+  auto* render = app.add_subcommand("render", "write a scenario's frames: depth PNG + JSON sidecar, truth EXR, id PNG");
+  render->add_option("scenario", scenario, "scenario YAML file")->required();
+  render->add_option("--out", out, "output directory (replaced whole on success)")->required();
+  render->add_option("--frames", frames, "number of frames (default: all)")->check(CLI::NonNegativeNumber);
+  render->add_option("--threads", threads, "worker threads")->check(CLI::Range(1, 256));
+
+  std::string golden_dir = "golden", scenario_dir = "scenarios", junit;
+  auto* regress = app.add_subcommand("regress", "run every scenario with a golden file and compare; exit 1 on regression");
+  regress->add_option("--golden", golden_dir, "directory of golden JSON files");
+  regress->add_option("--scenarios", scenario_dir, "directory of scenario YAML files");
+  regress->add_option("--junit", junit, "also write JUnit XML here");
+  regress->add_option("--threads", threads, "worker threads")->check(CLI::Range(1, 256));
+
+  auto* list = app.add_subcommand("list", "print the scenario catalogue");
+  list->add_option("--scenarios", scenario_dir, "directory of scenario YAML files");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  const bool progress = !no_progress;
+  try {
+    if (*run) return CmdRun(scenario, out, seed, threads, progress);
+    if (*render) return CmdRender(scenario, out, frames, threads, progress);
+    if (*regress) return CmdRegress(golden_dir, scenario_dir, junit, threads, progress);
+    if (*list) return CmdList(scenario_dir);
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  } catch (const fs::filesystem_error& e) {
+    std::fprintf(stderr, "procamsim: error: %s\n", e.what());
+    return 2;
+  }
+  return 2;
+}
+
+}  // namespace procamsim

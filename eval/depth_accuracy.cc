@@ -1,0 +1,116 @@
+#include "eval/depth_accuracy.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "core/util/random.h"
+#include "eval/progress.h"
+
+namespace procamsim {
+
+std::string LengthTag(double m) {
+  char buf[32];
+  if (std::abs(m - std::round(m)) < 1e-9) {
+    std::snprintf(buf, sizeof buf, "%dm", int(std::lround(m)));
+  } else {
+    std::snprintf(buf, sizeof buf, "%.2fm", m);
+    for (char* c = buf; *c; ++c)
+      if (*c == '.') *c = 'p';
+  }
+  return buf;
+}
+
+DepthAccuracyRunner::DepthAccuracyRunner(const Scenario& scenario)
+    : scenario_(scenario),
+      trials_(std::get<DepthAccuracyTrials>(scenario.trials)),
+      sensor_(scenario.depth_camera.sensor) {
+  tracers_.push_back(std::make_unique<RayTracer>(scenario.world));
+  const DepthCameraSpec& cam = scenario.depth_camera;
+  const Eigen::Vector3d view = (cam.position_m - cam.look_at_m).normalized();
+  const double dt = 1.0 / cam.sensor.fps;
+  int index = 0;
+  for (size_t h = 0; h < trials_.heights_m.size(); ++h)
+    for (int f = 0; f < trials_.frames_per_height; ++f, ++index)
+      frames_.push_back({index, 0, int(h),
+                         WorldFromCameraLookAt(cam.look_at_m + trials_.heights_m[h] * view, cam.look_at_m, cam.up_m),
+                         index * dt});
+  for (size_t d = 0; d < trials_.frontal_plane_distances_m.size(); ++d) {
+    // A wall of its own: the plane z = 0 seen head-on from z = distance.
+    Scene wall;
+    SceneObject plane;
+    plane.id = 1;
+    plane.type = ShapeType::kPlane;
+    plane.size_m = {trials_.frontal_plane_size_m.x(), trials_.frontal_plane_size_m.y(), 0};
+    plane.material = trials_.frontal_plane_material;
+    wall.objects.push_back(plane);
+    tracers_.push_back(std::make_unique<RayTracer>(wall));
+    const double dist = trials_.frontal_plane_distances_m[d];
+    for (int f = 0; f < trials_.frames_per_distance; ++f, ++index)
+      frames_.push_back({index, int(d) + 1, int(d), WorldFromCameraLookAt({0, 0, dist}, {0, 0, 0}, {0, 1, 0}), index * dt});
+  }
+}
+
+DepthAccuracyRunner::~DepthAccuracyRunner() = default;
+
+DepthCapture DepthAccuracyRunner::Render(const DepthAccuracyFrame& f, ThreadPool& pool) const {
+  return sensor_.Capture(*tracers_[f.world], f.world_from_camera, StreamKey(scenario_.seed, f.index, "depth_noise"),
+                         f.timestamp_s, pool);
+}
+
+namespace {
+struct Accum {
+  double sum = 0, sum_abs = 0, sum_sq = 0;
+  int64_t valid = 0, seen = 0;
+};
+}  // namespace
+
+Metrics DepthAccuracyRunner::Run(ThreadPool& pool, bool progress) const {
+  std::vector<Accum> heights(trials_.heights_m.size()), walls(trials_.frontal_plane_distances_m.size());
+  Progress bar(scenario_.name, int(frames_.size()), progress);
+  for (const DepthAccuracyFrame& f : frames_) {
+    const DepthCapture c = Render(f, pool);
+    Accum& a = f.world == 0 ? heights[f.group] : walls[f.group];
+    const int target_id = f.world == 0 ? trials_.ground_object_id : 1;
+    for (int v = 0; v < c.gt_ids.rows; ++v) {
+      const uint16_t* ids = c.gt_ids.ptr<uint16_t>(v);
+      const uint16_t* mm = c.frame.depth_mm.ptr<uint16_t>(v);
+      const float* z = c.gt_planar_z_m.ptr<float>(v);
+      for (int u = 0; u < c.gt_ids.cols; ++u) {
+        if (ids[u] != target_id) continue;
+        ++a.seen;
+        if (!mm[u]) continue;
+        const double e = double(mm[u]) - 1000.0 * double(z[u]);
+        ++a.valid;
+        a.sum += e, a.sum_abs += std::abs(e), a.sum_sq += e * e;
+      }
+    }
+    bar.Step();
+  }
+  Metrics m;
+  double worst = 0, min_valid = 1;
+  for (size_t h = 0; h < heights.size(); ++h) {
+    const Accum& a = heights[h];
+    const std::string tag = LengthTag(trials_.heights_m[h]);
+    const double mae = a.valid ? a.sum_abs / a.valid : NAN;
+    const double vf = a.seen ? double(a.valid) / a.seen : 0;
+    m["mean_abs_error_mm_at_" + tag] = mae;
+    m["valid_fraction_at_" + tag] = vf;
+    worst = std::max(worst, mae);
+    min_valid = std::min(min_valid, vf);
+  }
+  if (!heights.empty()) {
+    m["worst_mean_abs_error_mm"] = worst;
+    m["min_valid_fraction"] = min_valid;
+  }
+  for (size_t d = 0; d < walls.size(); ++d) {
+    const Accum& a = walls[d];
+    const std::string tag = LengthTag(trials_.frontal_plane_distances_m[d]);
+    const double mean = a.valid ? a.sum / a.valid : NAN;
+    m["bias_mm_at_" + tag] = mean;
+    m["noise_std_mm_at_" + tag] = a.valid ? std::sqrt(std::max(0.0, a.sum_sq / a.valid - mean * mean)) : NAN;
+  }
+  return m;
+}
+
+}  // namespace procamsim

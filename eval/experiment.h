@@ -1,0 +1,24 @@
+// Dispatch from a parsed scenario to its experiment's runner.
+#pragma once
+
+#include <map>
+#include <string>
+
+#include "eval/output.h"
+#include "eval/scenario.h"
+#include "sim/thread_pool.h"
+
+namespace procamsim {
+
+struct RunStats {
+  int frames = 0;
+  double simulated_s = 0;  // sensor time the frames cover (frames / fps)
+};
+
+std::map<std::string, double> RunExperiment(const Scenario& scenario, ThreadPool& pool, bool progress, RunStats* stats);
+
+// Writes the first `max_frames` frames (all if < 0) of the scenario into `out`;
+// returns how many were written.
+int RenderExperiment(const Scenario& scenario, int max_frames, ThreadPool& pool, const OutputDir& out, bool progress);
+
+}  // namespace procamsim

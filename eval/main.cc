@@ -1,0 +1,3 @@
+#include "eval/cli.h"
+
+int main(int argc, char** argv) { return procamsim::RunCli(argc, argv); }
