@@ -56,10 +56,7 @@ std::vector<fs::path> FilesIn(const std::string& dir, const std::string& ext) {
   return files;
 }
 
-int CmdRun(const std::string& path, const std::string& out, std::optional<uint64_t> seed, int threads, bool progress) {
-  Scenario sc = LoadScenario(path);
-  if (seed) sc.seed = *seed;
-  const Timed t = RunTimed(sc, threads, progress);
+void WriteRunOutputs(const std::string& out, const Scenario& sc, const Timed& t, int threads) {
   OutputDir dir(out);
   WriteJson(dir.Path("metrics.json"), MetricsJson(sc, t.metrics));
   WriteJson(dir.Path("timing.json"), {{"scenario", sc.name},
@@ -70,6 +67,13 @@ int CmdRun(const std::string& path, const std::string& out, std::optional<uint64
                                       {"simulated_s", t.stats.simulated_s},
                                       {"realtime_factor", t.stats.simulated_s / t.wall_s}});
   dir.Commit();
+}
+
+int CmdRun(const std::string& path, const std::string& out, std::optional<uint64_t> seed, int threads, bool progress) {
+  Scenario sc = LoadScenario(path);
+  if (seed) sc.seed = *seed;
+  const Timed t = RunTimed(sc, threads, progress);
+  WriteRunOutputs(out, sc, t, threads);
   for (const auto& [k, v] : t.metrics) std::printf("%-36s %.6g\n", k.c_str(), v);
   std::printf("wrote %s/metrics.json (%d frames in %.2f s, realtime factor %.1f)\n", out.c_str(), t.stats.frames,
               t.wall_s, t.stats.simulated_s / t.wall_s);
@@ -86,8 +90,8 @@ int CmdRender(const std::string& path, const std::string& out, int frames, int t
   return 0;
 }
 
-int CmdRegress(const std::string& golden_dir, const std::string& scenario_dir, const std::string& junit, int threads,
-               bool progress) {
+int CmdRegress(const std::string& golden_dir, const std::string& scenario_dir, const std::string& junit,
+               const std::string& out, int threads, bool progress) {
   std::vector<Golden> goldens;
   for (const auto& f : FilesIn(golden_dir, ".json")) goldens.push_back(LoadGolden(f.string()));
   if (goldens.empty()) throw InputError(golden_dir, "no golden files (*.json)");
@@ -104,6 +108,7 @@ int CmdRegress(const std::string& golden_dir, const std::string& scenario_dir, c
   for (size_t i = 0; i < goldens.size(); ++i) {
     const Timed t = RunTimed(scenarios[i], threads, progress);
     seconds[goldens[i].scenario] = t.wall_s;
+    if (!out.empty()) WriteRunOutputs((fs::path(out) / scenarios[i].name).string(), scenarios[i], t, threads);
     const auto v = Compare(goldens[i], t.metrics);
     all.insert(all.end(), v.begin(), v.end());
   }
@@ -158,6 +163,8 @@ int RunCli(int argc, const char* const* argv) {
   regress->add_option("--golden", golden_dir, "directory of golden JSON files");
   regress->add_option("--scenarios", scenario_dir, "directory of scenario YAML files");
   regress->add_option("--junit", junit, "also write JUnit XML here");
+  std::string regress_out;
+  regress->add_option("--out", regress_out, "also write each scenario's metrics.json and timing.json to DIR/<scenario>/");
   regress->add_option("--threads", threads, "worker threads")->check(CLI::Range(1, 256));
 
   auto* list = app.add_subcommand("list", "print the scenario catalogue");
@@ -173,7 +180,7 @@ int RunCli(int argc, const char* const* argv) {
   try {
     if (*run) return CmdRun(scenario, out, seed, threads, progress);
     if (*render) return CmdRender(scenario, out, frames, threads, progress);
-    if (*regress) return CmdRegress(golden_dir, scenario_dir, junit, threads, progress);
+    if (*regress) return CmdRegress(golden_dir, scenario_dir, junit, regress_out, threads, progress);
     if (*list) return CmdList(scenario_dir);
   } catch (const InputError& e) {
     std::fprintf(stderr, "%s\n", e.what());

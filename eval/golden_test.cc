@@ -1,2 +1,73 @@
+#include "eval/golden.h"
+
+#include <filesystem>
+#include <fstream>
+
 #include <gtest/gtest.h>
-TEST(X, Y) {}
+
+#include "eval/input_error.h"
+
+namespace procamsim {
+namespace {
+
+Golden MakeGolden() {
+  Golden g;
+  g.scenario = "s";
+  g.metrics["err_mm"] = {2.0, 0.3, "lower"};
+  g.metrics["rate"] = {0.9, 0.02, "higher"};
+  g.metrics["bias"] = {0.0, 0.1, "either"};
+  return g;
+}
+
+std::map<std::string, std::string> VerdictsOf(const std::vector<Verdict>& vs) {
+  std::map<std::string, std::string> m;
+  for (const auto& v : vs) m[v.metric] = v.verdict;
+  return m;
+}
+
+TEST(GoldenTest, DirectionAwareVerdicts) {
+  const Golden g = MakeGolden();
+  auto v = VerdictsOf(Compare(g, {{"err_mm", 2.29}, {"rate", 0.881}, {"bias", -0.1}}));
+  EXPECT_EQ(v["err_mm"], "ok");
+  EXPECT_EQ(v["rate"], "ok");
+  EXPECT_EQ(v["bias"], "ok");
+  v = VerdictsOf(Compare(g, {{"err_mm", 2.31}, {"rate", 0.95}, {"bias", 0.11}}));
+  EXPECT_EQ(v["err_mm"], "REGRESSED");
+  EXPECT_EQ(v["rate"], "improved");
+  EXPECT_EQ(v["bias"], "REGRESSED");
+  v = VerdictsOf(Compare(g, {{"err_mm", 1.0}, {"rate", 0.85}}));
+  EXPECT_EQ(v["err_mm"], "improved");
+  EXPECT_EQ(v["rate"], "REGRESSED");
+  EXPECT_EQ(v["bias"], "MISSING");
+}
+
+TEST(GoldenTest, JunitCountsFailures) {
+  const auto vs = Compare(MakeGolden(), {{"err_mm", 9.0}, {"rate", 0.9}, {"bias", 0}});
+  const std::string xml = JunitXml(vs, {{"s", 1.5}});
+  EXPECT_NE(xml.find("<testsuites name=\"procamsim regress\" tests=\"3\" failures=\"1\">"), std::string::npos);
+  EXPECT_NE(xml.find("<testcase classname=\"s\" name=\"err_mm\">"), std::string::npos);
+  EXPECT_NE(xml.find("<failure message=\"REGRESSED: golden 2, got 9, tolerance 0.3\"/>"), std::string::npos);
+  EXPECT_NE(xml.find("<testcase classname=\"s\" name=\"rate\"/>"), std::string::npos);
+  const std::string table = FormatVerdictTable(vs);
+  EXPECT_NE(table.find("s/err_mm"), std::string::npos);
+  EXPECT_NE(table.find("REGRESSED"), std::string::npos);
+}
+
+TEST(GoldenTest, LoadValidatesShape) {
+  const std::string path = (std::filesystem::temp_directory_path() / "procamsim_golden_test.json").string();
+  std::ofstream(path) << R"({"scenario": "s", "metrics": {"a": {"value": 1.5, "tol_abs": 0.1, "better": "lower"}}})";
+  const Golden g = LoadGolden(path);
+  EXPECT_EQ(g.scenario, "s");
+  EXPECT_EQ(g.metrics.at("a").value, 1.5);
+  EXPECT_EQ(g.metrics.at("a").better, "lower");
+  std::ofstream(path) << R"({"scenario": "s", "metrics": {"a": {"value": 1.5, "tol_abs": 0.1, "better": "smaller"}}})";
+  EXPECT_THROW(LoadGolden(path), InputError);
+  std::ofstream(path) << R"({"scenario": "s", "metrics": {"a": {"value": 1.5}}})";
+  EXPECT_THROW(LoadGolden(path), InputError);
+  std::ofstream(path) << "{not json";
+  EXPECT_THROW(LoadGolden(path), InputError);
+  std::filesystem::remove(path);
+}
+
+}  // namespace
+}  // namespace procamsim

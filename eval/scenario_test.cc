@@ -1,2 +1,144 @@
+#include "eval/scenario.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+
 #include <gtest/gtest.h>
-TEST(X, Y) {}
+
+#include "eval/input_error.h"
+#include "sim/gltf_mesh.h"
+#include "sim/test_scenes.h"
+
+namespace procamsim {
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* kGood = R"(name: tiny
+description: a tiny scenario
+experiment: depth_accuracy
+seed: 3
+world:
+  objects:
+    - {type: box, id: 1, size_m: [2, 2, 0.02], position_m: [0, 0, -0.01]}
+    - {type: sphere, id: 2, radius_m: 0.05, position_m: [0.1, 0, 0.05], albedo: [1, 0, 0]}
+    - {type: disk, id: 3, diameter_m: 0.03, thickness_m: 0.005, position_m: [-0.1, 0, 0.0025]}
+    - {type: mesh, id: 4, file: MESH, scale: 0.5, position_m: [0, 0.2, 0]}
+rig:
+  depth_camera: {model: kinect_v1, noise: khoshelham2012, width: 160, height: 120, fx: 145, position_m: [0, 0, 1], look_at_m: [0, 0, 0]}
+trials:
+  heights_m: [0.8, 1.0]
+  frames_per_height: 2
+)";
+
+class ScenarioTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("procamsim_scenario_test_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+    SaveGltfMesh(MakeBox(1, {0.1, 0.1, 0.1}, {0, 0, 0.05}).WorldTriangles(), (dir_ / "box.glb").string());
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string Write(std::string text) {
+    const auto pos = text.find("MESH");
+    if (pos != std::string::npos) text.replace(pos, 4, "box.glb");
+    const std::string path = (dir_ / "s.yaml").string();
+    std::ofstream(path) << text;
+    return path;
+  }
+  // Replaces `from` by `to` in the good scenario; returns the error and sets
+  // last_ to where `to` sits in the file (1-based "line:column").
+  std::string ErrorFor(const std::string& from, const std::string& to, size_t offset_in_to = 0) {
+    std::string text = kGood;
+    const auto pos = text.find(from);
+    EXPECT_NE(pos, std::string::npos) << from;
+    if (pos == std::string::npos) return "";
+    text.replace(pos, from.size(), to);
+    const size_t at = pos + offset_in_to;
+    const size_t line_start = text.rfind('\n', at);
+    const int line = 1 + int(std::count(text.begin(), text.begin() + at, '\n'));
+    const int col = int(at - (line_start == std::string::npos ? 0 : line_start + 1)) + 1;
+    last_ = std::to_string(line) + ":" + std::to_string(col);
+    try {
+      LoadScenario(Write(text));
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  }
+  fs::path dir_;
+  std::string last_;
+};
+
+TEST_F(ScenarioTest, ParsesIntoTypedStructs) {
+  const Scenario sc = LoadScenario(Write(kGood));
+  EXPECT_EQ(sc.name, "tiny");
+  EXPECT_EQ(sc.seed, 3u);
+  ASSERT_EQ(sc.world.objects.size(), 4u);
+  EXPECT_EQ(sc.world.objects[1].type, ShapeType::kSphere);
+  EXPECT_EQ(sc.world.objects[1].material.albedo, Eigen::Vector3d(1, 0, 0));
+  EXPECT_DOUBLE_EQ(sc.world.objects[2].radius_m, 0.015);
+  EXPECT_EQ(sc.world.objects[3].mesh.size(), 12u);
+  EXPECT_NEAR(sc.world.objects[3].mesh.vertices[0].z(), 0.0, 1e-6);  // box 0..0.1 scaled by 0.5
+  EXPECT_EQ(sc.depth_camera.sensor.axial_noise, AxialNoise::kKhoshelham2012);
+  EXPECT_EQ(sc.depth_camera.sensor.intrinsics.width, 160);
+  EXPECT_DOUBLE_EQ(sc.depth_camera.sensor.intrinsics.fy, 145);
+  EXPECT_DOUBLE_EQ(sc.depth_camera.sensor.intrinsics.cx, 79.5);
+  const auto& t = std::get<DepthAccuracyTrials>(sc.trials);
+  EXPECT_EQ(t.heights_m, (std::vector<double>{0.8, 1.0}));
+  EXPECT_EQ(t.frames_per_height, 2);
+}
+
+TEST_F(ScenarioTest, BadInputIsOneLineWithFileLineColumn) {
+  const std::string f = (dir_ / "s.yaml").string();
+  std::string e = ErrorFor("frames_per_height", "frames_per_hieght");
+  EXPECT_EQ(e, f + ":" + last_ + ": error: unknown key 'frames_per_hieght' in trials (did you mean 'frames_per_height'?)");
+  EXPECT_EQ(last_, "15:3");
+  e = ErrorFor("fx: 145", "fx: -145", 4);
+  EXPECT_EQ(e, f + ":" + last_ + ": error: 'fx' in rig.depth_camera: expected a value in (0, 1e+06], got -145");
+  e = ErrorFor("width: 160", "width: 0", 7);
+  EXPECT_EQ(e, f + ":" + last_ + ": error: 'width' in rig.depth_camera: expected an integer in [1, 16384], got 0");
+  e = ErrorFor("seed: 3", "seed: three", 6);
+  EXPECT_EQ(e, f + ":4:7: error: 'seed': expected an integer, got 'three'");
+  e = ErrorFor("radius_m: 0.05", "radius_m: .nan", 10);
+  EXPECT_EQ(e, f + ":" + last_ + ": error: 'radius_m' in world.objects[1]: expected a finite number, got .nan");
+  EXPECT_NE(ErrorFor("MESH", "nothere.glb").find("'file' in world.objects[3]: cannot load mesh"), std::string::npos);
+  EXPECT_NE(ErrorFor("type: sphere", "type: sphear").find("did you mean 'sphere'"), std::string::npos);
+  EXPECT_NE(ErrorFor("model: kinect_v1", "model: kinect_v3").find("did you mean 'kinect_v1'"), std::string::npos);
+  EXPECT_NE(ErrorFor("experiment: depth_accuracy", "experiment: depth_acuracy").find("did you mean 'depth_accuracy'"),
+            std::string::npos);
+  EXPECT_NE(ErrorFor("id: 3,", "id: 2,").find("id used twice"), std::string::npos);
+  EXPECT_NE(ErrorFor("heights_m: [0.8, 1.0]", "heights_m: [0.8, -1.0]").find("positive"), std::string::npos);
+  EXPECT_NE(ErrorFor("rig:", "rigg:").find("missing required key 'rig'"), std::string::npos);
+}
+
+TEST_F(ScenarioTest, CorruptMeshAndBrokenYaml) {
+  std::ofstream((dir_ / "box.glb").string()) << "glTF garbage";
+  std::string text = kGood;
+  text.replace(text.find("MESH"), 4, "box.glb");
+  const std::string path = (dir_ / "s.yaml").string();
+  std::ofstream(path) << text;
+  try {
+    LoadScenario(path);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ":10:"), std::string::npos) << e.what();
+  }
+  std::ofstream(path) << "name: [unclosed\n";
+  try {
+    LoadScenario(path);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("YAML syntax error"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(LoadScenario((dir_ / "missing.yaml").string()), InputError);
+}
+
+TEST_F(ScenarioTest, ShippedScenariosParse) {
+  for (const auto& e : fs::directory_iterator("scenarios"))
+    if (e.path().extension() == ".yaml") EXPECT_NO_THROW(LoadScenario(e.path().string())) << e.path();
+}
+
+}  // namespace
+}  // namespace procamsim

@@ -1,2 +1,87 @@
+#include "eval/yaml_reader.h"
+
 #include <gtest/gtest.h>
-TEST(X, Y) {}
+
+namespace procamsim {
+namespace {
+
+YamlMap Parse(const std::string& text) { return YamlMap(YAML::Load(text), "f.yaml", ""); }
+
+std::string ErrorOf(const std::function<void()>& fn) {
+  try {
+    fn();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(YamlReaderTest, EditDistanceAndSuggestions) {
+  EXPECT_EQ(EditDistance("heights_m", "hieghts_m"), 2);
+  EXPECT_EQ(EditDistance("", "abc"), 3);
+  EXPECT_EQ(DidYouMean("hieghts_m", {"heights_m", "frames_per_height"}), "heights_m");
+  EXPECT_EQ(DidYouMean("zzzzzz", {"heights_m", "frames_per_height"}), "");
+}
+
+TEST(YamlReaderTest, TypedReadsWithDefaults) {
+  YamlMap m = Parse("a: 1.5\nb: 3\nc: hello\nd: [1, 2, 3]\ne: true\n");
+  EXPECT_EQ(m.Double("a"), 1.5);
+  EXPECT_EQ(m.Int("b"), 3);
+  EXPECT_EQ(m.String("c"), "hello");
+  EXPECT_EQ(m.Vec3("d"), Eigen::Vector3d(1, 2, 3));
+  EXPECT_TRUE(m.Bool("e", false));
+  EXPECT_EQ(m.Double("missing", 7.0), 7.0);
+  m.ReportUnused();
+}
+
+TEST(YamlReaderTest, UnknownKeyNamesLineColumnAndSuggestion) {
+  YamlMap m = Parse("alpha: 1\nbeta: 2\n  \ngamam: 3\n");
+  m.Double("alpha");
+  m.Double("beta");
+  m.Double("gamma", 0);
+  const std::string e = ErrorOf([&] { m.ReportUnused(); });
+  EXPECT_EQ(e, "f.yaml:4:1: error: unknown key 'gamam' (did you mean 'gamma'?)");
+}
+
+TEST(YamlReaderTest, WrongTypesAndRanges) {
+  {
+    YamlMap m = Parse("x: abc\n");
+    EXPECT_EQ(ErrorOf([&] { m.Double("x"); }), "f.yaml:1:4: error: 'x': expected a number, got 'abc'");
+  }
+  {
+    YamlMap m = Parse("x: .nan\n");
+    EXPECT_NE(ErrorOf([&] { m.Double("x"); }).find("expected a finite number"), std::string::npos);
+  }
+  {
+    YamlMap m = Parse("n: 1.5\n");
+    EXPECT_NE(ErrorOf([&] { m.Int("n"); }).find("expected an integer"), std::string::npos);
+  }
+  {
+    YamlMap m = Parse("f: -3\n");
+    EXPECT_EQ(ErrorOf([&] { m.DoubleIn("f", 1, 0, 10, true); }),
+              "f.yaml:1:4: error: 'f': expected a value in (0, 10], got -3");
+  }
+  {
+    YamlMap m = Parse("v: [1, 2]\n");
+    EXPECT_NE(ErrorOf([&] { m.Vec3("v"); }).find("expected a list of 3 numbers"), std::string::npos);
+  }
+  {
+    YamlMap m = Parse("model: kinect_v2\n");
+    EXPECT_NE(ErrorOf([&] { m.Choice("model", "", {"kinect_v1", "ideal"}); }).find("did you mean 'kinect_v1'"),
+              std::string::npos);
+  }
+  {
+    YamlMap m = Parse("a: 1\n");
+    EXPECT_EQ(ErrorOf([&] { m.Double("b"); }), "f.yaml:1:1: error: missing required key 'b'");
+  }
+}
+
+TEST(YamlReaderTest, NestedContextsAppearInMessages) {
+  YamlMap m = Parse("rig:\n  depth_camera:\n    fx: -1\n");
+  YamlMap cam = m.Map("rig").Map("depth_camera");
+  EXPECT_EQ(ErrorOf([&] { cam.DoubleIn("fx", 580, 0, 1e6, true); }),
+            "f.yaml:3:9: error: 'fx' in rig.depth_camera: expected a value in (0, 1e+06], got -1");
+}
+
+}  // namespace
+}  // namespace procamsim
