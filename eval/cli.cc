@@ -138,6 +138,7 @@ int CmdList(const std::string& scenario_dir) {
 int RunCli(int argc, const char* const* argv) {
   CLI::App app{"procamsim: simulate projector-camera rigs and score the real algorithms against ground truth"};
   app.require_subcommand(1);
+  app.fallthrough();  // global flags may also follow the subcommand
   int threads = DefaultThreads();
   bool no_progress = false;
   app.add_option("--threads", threads, "worker threads (results do not depend on it)")->check(CLI::Range(1, 256));

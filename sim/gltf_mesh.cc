@@ -1,6 +1,7 @@
 #include "sim/gltf_mesh.h"
 
 #include <cstring>
+#include <filesystem>
 #include <functional>
 
 #include <Eigen/Geometry>
@@ -42,6 +43,7 @@ const unsigned char* AccessorData(const tinygltf::Model& model, const tinygltf::
 }  // namespace
 
 TriangleMesh LoadGltfMesh(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) throw AssetError(path + ": no such file");
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
   std::string err, warn;
