@@ -117,6 +117,7 @@ int CmdRegress(const std::string& golden_dir, const std::string& scenario_dir, c
   for (const auto& v : all) failed += v.failed(), improved += v.verdict == "improved";
   std::printf("%zu scenarios, %zu metrics: %d regressed or missing, %d improved beyond tolerance\n", goldens.size(),
               all.size(), failed, improved);
+  std::printf("regress: %zu passed, %d failed\n", all.size() - failed, failed);
   if (!junit.empty()) {
     const std::string tmp = junit + ".partial";
     std::ofstream(tmp) << JunitXml(all, seconds);

@@ -1,10 +1,12 @@
 #include "sim/gltf_mesh.h"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 
 #include <gtest/gtest.h>
+#include <tiny_gltf.h>
 
 #include "sim/test_scenes.h"
 
@@ -29,6 +31,40 @@ TEST(GltfMeshTest, RoundTripHonoursNodeTransform) {
     }
     std::filesystem::remove(path);
   }
+}
+
+// A two-level hierarchy: parent translates, child rotates 90 deg about z and
+// scales by 2, mesh on the child; plus an unreferenced node that must be ignored.
+TEST(GltfMeshTest, NodeHierarchyComposesParentAndChild) {
+  const std::string one = TempPath("one.glb");
+  SaveGltfMesh(MakeBox(1, {0.2, 0.2, 0.2}, {0, 0, 0}).WorldTriangles(), one);
+  tinygltf::Model model;
+  tinygltf::TinyGLTF io;
+  std::string err, warn;
+  ASSERT_TRUE(io.LoadBinaryFromFile(&model, &err, &warn, one));
+  tinygltf::Node child = model.nodes[0];
+  child.translation.clear();
+  child.scale = {2, 2, 2};
+  child.rotation = {0, 0, std::sin(M_PI / 4), std::cos(M_PI / 4)};  // xyzw
+  tinygltf::Node parent;
+  parent.translation = {1, 0, 0};
+  parent.children = {1};
+  tinygltf::Node stray = model.nodes[0];  // not in the scene
+  stray.translation = {100, 0, 0};
+  model.nodes = {parent, child, stray};
+  model.scenes[0].nodes = {0};
+  const std::string path = TempPath("tree.gltf");
+  ASSERT_TRUE(io.WriteGltfSceneToFile(&model, path, true, true, true, false));
+  const TriangleMesh m = LoadGltfMesh(path);
+  const TriangleMesh box = MakeBox(1, {0.2, 0.2, 0.2}, {0, 0, 0}).WorldTriangles();
+  ASSERT_EQ(m.vertices.size(), box.vertices.size());
+  for (size_t i = 0; i < m.vertices.size(); ++i) {
+    const Eigen::Vector3f b = box.vertices[i];
+    const Eigen::Vector3f expect(1 - 2 * b.y(), 2 * b.x(), 2 * b.z());
+    EXPECT_NEAR((m.vertices[i] - expect).norm(), 0, 1e-5);
+  }
+  std::filesystem::remove(one);
+  std::filesystem::remove(path);
 }
 
 TEST(GltfMeshTest, MissingAndCorruptFilesThrowNamingTheFile) {
