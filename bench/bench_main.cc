@@ -22,26 +22,20 @@ struct Fixture {
   }
 };
 
-void BM_RaycastSingleRay(benchmark::State& state) {
+// The bare cast a Kinect frame needs (primary + emitter visibility).
+void CastLoop(benchmark::State& state, CastMode mode) {
   Fixture& f = Fixture::Get();
   HitBuffer hits;
   for (auto _ : state) {
-    f.sensor.CastOnly(f.tracer, f.pose, f.pool, &hits, CastMode::kSingleRays);
+    f.sensor.CastOnly(f.tracer, f.pose, f.pool, &hits, mode);
     benchmark::DoNotOptimize(hits.planar_z_m.data());
   }
   state.counters["triangles"] = double(f.scene.TriangleCount());
   state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
 
-void BM_RaycastPrimary(benchmark::State& state) {
-  Fixture& f = Fixture::Get();
-  HitBuffer hits;
-  for (auto _ : state) {
-    f.sensor.CastOnly(f.tracer, f.pose, f.pool, &hits, CastMode::kPackets16);
-    benchmark::DoNotOptimize(hits.planar_z_m.data());
-  }
-  state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
-}
+void BM_RaycastSingleRay(benchmark::State& state) { CastLoop(state, CastMode::kSingleRays); }
+void BM_RaycastPrimary(benchmark::State& state) { CastLoop(state, CastMode::kPackets16); }
 
 void BM_KinectV1Frame(benchmark::State& state) {
   Fixture& f = Fixture::Get();

@@ -26,17 +26,12 @@ TEST(RayTracerTest, TopDownOnPlaneGivesExactPlanarDepth) {
     EXPECT_NEAR(hits.distance_m[p] * rays.dz[p], hits.planar_z_m[p], 1e-6);
     EXPECT_NEAR(hits.cos_incidence[p], rays.dz[p], 1e-5);
   }
-  EXPECT_LT(worst, 1e-5);  // 10 um: float32 intersection at ~1.8 m
+  EXPECT_LT(worst, 2e-6);
 }
 
 TEST(RayTracerTest, SphereIsExact) {
   Scene s;
-  SceneObject sph;
-  sph.id = 3;
-  sph.type = ShapeType::kSphere;
-  sph.radius_m = 0.25;
-  sph.world_from_object.translation() = Eigen::Vector3d(0, 0, 0);
-  s.objects.push_back(sph);
+  s.objects.push_back(MakeSphere(3, 0.25, {0, 0, 0}));
   RayTracer tracer(s);
   CameraIntrinsics k;
   const CameraRays rays = CameraRays::For(k);

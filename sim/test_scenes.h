@@ -14,6 +14,15 @@ inline SceneObject MakeBox(int id, const Eigen::Vector3d& size, const Eigen::Vec
   return o;
 }
 
+inline SceneObject MakeSphere(int id, double radius, const Eigen::Vector3d& centre) {
+  SceneObject o;
+  o.id = id;
+  o.type = ShapeType::kSphere;
+  o.radius_m = radius;
+  o.world_from_object.translation() = centre;
+  return o;
+}
+
 // A 1.2 x 0.8 m table (top at z = 0) with a few objects on it.
 inline Scene TableWithClutter() {
   Scene s;
@@ -26,12 +35,7 @@ inline Scene TableWithClutter() {
   cyl.height_m = 0.12;
   cyl.world_from_object.translation() = Eigen::Vector3d(0.15, -0.1, 0.06);
   s.objects.push_back(cyl);
-  SceneObject sph;
-  sph.id = 4;
-  sph.type = ShapeType::kSphere;
-  sph.radius_m = 0.06;
-  sph.world_from_object.translation() = Eigen::Vector3d(0.1, 0.15, 0.06);
-  s.objects.push_back(sph);
+  s.objects.push_back(MakeSphere(4, 0.06, {0.1, 0.15, 0.06}));
   return s;
 }
 
