@@ -10,21 +10,21 @@
 
 namespace procamsim {
 
-CameraRays CameraRays::For(const CameraIntrinsics& k) {
+CameraRays CameraRays::For(const CameraIntrinsics& k, double offset_u, double offset_v) {
   CameraRays r;
   r.width = k.width, r.height = k.height;
   const size_t n = size_t(k.width) * k.height;
   r.dx.resize(n), r.dy.resize(n), r.dz.resize(n);
   for (int v = 0; v < k.height; ++v)
     for (int u = 0; u < k.width; ++u) {
-      const Eigen::Vector3d d = k.Unproject({double(u), double(v)}).normalized();
+      const Eigen::Vector3d d = k.Unproject({u + offset_u, v + offset_v}).normalized();
       const size_t i = size_t(v) * k.width + u;
       r.dx[i] = float(d.x()), r.dy[i] = float(d.y()), r.dz[i] = float(d.z());
     }
   return r;
 }
 
-void HitBuffer::Resize(int w, int h, bool with_visibility) {
+void HitBuffer::Resize(int w, int h, bool with_visibility, bool with_normals) {
   width = w, height = h;
   const size_t n = size_t(w) * h;
   // No clearing: a cast writes every pixel, hit or miss.
@@ -34,6 +34,8 @@ void HitBuffer::Resize(int w, int h, bool with_visibility) {
   object_index.resize(n);
   object_id.resize(n);
   if (with_visibility) visible.resize(n); else visible.clear();
+  for (auto* c : {&nx, &ny, &nz})
+    if (with_normals) c->resize(n); else c->clear();
 }
 
 struct RayTracer::Impl {
@@ -120,7 +122,13 @@ inline void StoreHit(const CastContext& c, size_t p, float t, float dwx, float d
   const float nn2 = ngx * ngx + ngy * ngy + ngz * ngz;
   o.distance_m[p] = t;
   o.planar_z_m[p] = t * dz_cam;
-  o.cos_incidence[p] = nn2 > 0 ? std::abs(ngx * dwx + ngy * dwy + ngz * dwz) / std::sqrt(nn2) : 0.f;
+  const float inv_n = nn2 > 0 ? 1.f / std::sqrt(nn2) : 0.f;
+  const float cosine = (ngx * dwx + ngy * dwy + ngz * dwz) * inv_n;
+  o.cos_incidence[p] = std::abs(cosine);
+  if (!o.nx.empty()) {
+    const float s = cosine > 0 ? -inv_n : inv_n;  // face the ray
+    o.nx[p] = ngx * s, o.ny[p] = ngy * s, o.nz[p] = ngz * s;
+  }
   const uint16_t oi = (*c.geom_to_object)[geom];
   o.object_index[p] = oi;
   o.object_id[p] = (*c.object_ids)[oi];
@@ -134,6 +142,7 @@ inline void StoreMiss(const CastContext& c, size_t p) {
   o.object_index[p] = 0;
   o.object_id[p] = 0;
   if (c.vis_point) o.visible[p] = 0;
+  if (!o.nx.empty()) o.nx[p] = o.ny[p] = o.nz[p] = 0.f;
 }
 
 // One 4x4 block at (x0, y0) as a 16-wide packet (primary, then shadow).
@@ -242,8 +251,8 @@ void CastPixelSingle(const CastContext& c, int x, int y) {
 
 void RayTracer::CastCamera(const CameraRays& rays, const Rigid3& world_from_camera,
                            const Eigen::Vector3d* visibility_point_in_world, ThreadPool& pool, HitBuffer* out,
-                           CastMode mode) const {
-  out->Resize(rays.width, rays.height, visibility_point_in_world != nullptr);
+                           CastMode mode, bool with_normals) const {
+  out->Resize(rays.width, rays.height, visibility_point_in_world != nullptr, with_normals);
   CastContext c{impl_->scene,
                 &rays,
                 world_from_camera.linear().cast<float>(),

@@ -22,7 +22,8 @@ namespace procamsim {
 struct CameraRays {
   int width = 0, height = 0;
   std::vector<float> dx, dy, dz;
-  static CameraRays For(const CameraIntrinsics& k);
+  // Rays through (u + offset_u, v + offset_v): sub-pixel samples for anti-aliasing.
+  static CameraRays For(const CameraIntrinsics& k, double offset_u = 0, double offset_v = 0);
 };
 
 struct HitBuffer {
@@ -33,7 +34,9 @@ struct HitBuffer {
   std::vector<uint16_t> object_id;   // 0 where nothing was hit
   std::vector<uint16_t> object_index;  // index into Scene::objects (valid where object_id != 0)
   std::vector<uint8_t> visible;      // 1 if the visibility point sees the hit (when requested)
-  void Resize(int w, int h, bool with_visibility);
+  std::vector<float> nx, ny, nz;     // unit world normal facing the ray (when requested; 0 on miss)
+  void Resize(int w, int h, bool with_visibility, bool with_normals = false);
+  bool has_normals() const { return !nx.empty(); }
 };
 
 enum class CastMode { kPackets16, kSingleRays };
@@ -49,7 +52,8 @@ class RayTracer {
   // `visibility_point_in_world` is given, also casts a shadow ray from that
   // point (e.g. a structured-light emitter or a projector) to each hit.
   void CastCamera(const CameraRays& rays, const Rigid3& world_from_camera, const Eigen::Vector3d* visibility_point_in_world,
-                  ThreadPool& pool, HitBuffer* out, CastMode mode = CastMode::kPackets16) const;
+                  ThreadPool& pool, HitBuffer* out, CastMode mode = CastMode::kPackets16,
+                  bool with_normals = false) const;
 
   const Scene& scene() const { return scene_; }
 

@@ -1,0 +1,98 @@
+#include "sim/projector.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace procamsim {
+
+std::string ProjectorOptions::Validate() const {
+  const std::string k = intrinsics.Validate();
+  if (!k.empty()) return k;
+  if (!(brightness_lm > 0 && std::isfinite(brightness_lm))) return "brightness_lm must be positive";
+  if (!(black_level >= 0 && black_level < 1)) return "black_level must be in [0, 1)";
+  if (!(gamma > 0 && gamma < 10)) return "gamma must be in (0, 10)";
+  if (!(refresh_hz > 0 && refresh_hz < 1000)) return "refresh_hz must be in (0, 1000)";
+  return "";
+}
+
+Projector::Projector(const ProjectorOptions& options, const Rigid3& world_from_projector)
+    : options_(options),
+      world_from_projector_(world_from_projector),
+      projector_from_world_(world_from_projector.inverse()),
+      flux_per_pixel_lm_(options.brightness_lm / (double(options.intrinsics.width) * options.intrinsics.height)) {
+  const float b = float(options.black_level);
+  black_ = cv::Mat3f(options.intrinsics.height, options.intrinsics.width, cv::Vec3f(b, b, b));
+}
+
+double Projector::VsyncAtOrAfter(double t) const {
+  const double k = std::ceil(t * options_.refresh_hz - 1e-9);
+  return k / options_.refresh_hz;
+}
+
+void Projector::Submit(const cv::Mat3b& image, double t_submit_s) {
+  CV_Assert(image.cols == options_.intrinsics.width && image.rows == options_.intrinsics.height);
+  // 8-bit BGR -> linear RGB with black level, via a 256-entry table.
+  float lut[256];
+  const double b = options_.black_level;
+  for (int i = 0; i < 256; ++i) lut[i] = float(b + (1 - b) * std::pow(i / 255.0, options_.gamma));
+  cv::Mat3f linear(image.rows, image.cols);
+  for (int v = 0; v < image.rows; ++v)
+    for (int u = 0; u < image.cols; ++u) {
+      const cv::Vec3b px = image(v, u);
+      linear(v, u) = cv::Vec3f(lut[px[2]], lut[px[1]], lut[px[0]]);
+    }
+  const double t = VsyncAtOrAfter(t_submit_s);
+  while (!shown_.empty() && shown_.back().first >= t) shown_.pop_back();  // replaced before it was shown
+  shown_.emplace_back(t, linear);
+}
+
+const cv::Mat3f& Projector::LinearImageAt(double t) const {
+  for (auto it = shown_.rbegin(); it != shown_.rend(); ++it)
+    if (it->first <= t + 1e-12) return it->second;
+  return black_;
+}
+
+bool Projector::ProjectToPixel(const Eigen::Vector3d& p_world, Eigen::Vector2d* pixel) const {
+  const Eigen::Vector3d p = projector_from_world_ * p_world;
+  if (p.z() <= 1e-9) return false;
+  *pixel = options_.intrinsics.Project(p);
+  const auto& k = options_.intrinsics;
+  return pixel->x() >= -0.5 && pixel->x() <= k.width - 0.5 && pixel->y() >= -0.5 && pixel->y() <= k.height - 0.5;
+}
+
+Eigen::Vector3f SampleBilinear(const cv::Mat3f& img, const Eigen::Vector2d& px) {
+  const double x = px.x(), y = px.y();
+  if (!(x >= -0.5 && y >= -0.5 && x <= img.cols - 0.5 && y <= img.rows - 0.5)) return Eigen::Vector3f::Zero();
+  // Within half a pixel of the border the edge pixel's value extends outwards.
+  const double xc = std::clamp(x, 0.0, double(img.cols - 1)), yc = std::clamp(y, 0.0, double(img.rows - 1));
+  const int x0 = std::min(int(xc), std::max(0, img.cols - 2)), y0 = std::min(int(yc), std::max(0, img.rows - 2));
+  const int x1 = std::min(x0 + 1, img.cols - 1), y1 = std::min(y0 + 1, img.rows - 1);
+  const float fx = float(xc - x0), fy = float(yc - y0);
+  const cv::Vec3f a = img(y0, x0) * (1 - fx) + img(y0, x1) * fx;
+  const cv::Vec3f b = img(y1, x0) * (1 - fx) + img(y1, x1) * fx;
+  const cv::Vec3f c = a * (1 - fy) + b * fy;
+  return {c[0], c[1], c[2]};
+}
+
+Eigen::Vector3f Projector::Irradiance(const cv::Mat3f& linear, const Eigen::Vector3d& p_world,
+                                      const Eigen::Vector3d& n_world, Eigen::Vector2d* pixel_out) const {
+  Eigen::Vector2d pixel;
+  if (!ProjectToPixel(p_world, &pixel)) return Eigen::Vector3f::Zero();
+  if (pixel_out) *pixel_out = pixel;
+  const Eigen::Vector3d p_proj = projector_from_world_ * p_world;
+  const Eigen::Vector3d to_proj = centre_in_world() - p_world;
+  const double d2 = to_proj.squaredNorm();
+  const double cos_theta = n_world.dot(to_proj) / std::sqrt(d2);
+  if (cos_theta <= 0) return Eigen::Vector3f::Zero();
+  const double cos_alpha = p_proj.z() / p_proj.norm();
+  const auto& k = options_.intrinsics;
+  const double e_white = flux_per_pixel_lm_ * k.fx * k.fy / (cos_alpha * cos_alpha * cos_alpha) * cos_theta / d2;
+  return SampleBilinear(linear, pixel) * float(e_white);
+}
+
+void Projector::PixelRay(const Eigen::Vector2d& pixel, Eigen::Vector3d* origin, Eigen::Vector3d* direction) const {
+  *origin = centre_in_world();
+  *direction = (world_from_projector_.linear() * options_.intrinsics.Unproject(pixel)).normalized();
+}
+
+}  // namespace procamsim

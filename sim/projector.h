@@ -1,0 +1,81 @@
+// A projector: a pinhole (with Brown-Conrady distortion) run backwards. It
+// shows an image handed to it by the application under test, from the next
+// vsync on; its light reaches a point only if the point sees the projector's
+// centre (the caller casts that shadow ray).
+//
+// Photometry: a full-white image emits `brightness_lm` lumens spread evenly
+// over its pixels (flux per pixel Phi). A pixel covers a solid angle
+// cos^3(alpha) / (fx fy) (alpha: angle from the optical axis), so the
+// irradiance it gives a surface at distance d, lit at incidence theta, is
+//   E = Phi * fx * fy / cos^3(alpha) * cos(theta) / d^2   [lux]
+// -- uniform on a frontal screen, as a real projector is. Lens distortion
+// moves where pixels land but its effect on pixel solid angle is ignored.
+// Pixel values are sRGB-like with gamma `gamma`; black pixels still emit
+// `black_level` of white.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/geometry/camera.h"
+#include "core/geometry/pose.h"
+
+namespace procamsim {
+
+struct ProjectorOptions {
+  CameraIntrinsics intrinsics = [] {
+    CameraIntrinsics k;
+    k.width = 1024, k.height = 768;
+    k.fx = k.fy = 1450;  // throw ratio ~1.4
+    k.cx = 511.5, k.cy = 383.5;
+    return k;
+  }();
+  double brightness_lm = 1000;
+  double black_level = 0.002;
+  double gamma = 2.2;
+  double refresh_hz = 60;
+  std::string Validate() const;
+};
+
+class Projector {
+ public:
+  Projector(const ProjectorOptions& options, const Rigid3& world_from_projector);
+
+  const ProjectorOptions& options() const { return options_; }
+  const Rigid3& world_from_projector() const { return world_from_projector_; }
+  Eigen::Vector3d centre_in_world() const { return world_from_projector_.translation(); }
+
+  // The app hands over an 8-bit BGR image at time t; it is shown from the
+  // first vsync at or after t (vsyncs at k / refresh_hz).
+  void Submit(const cv::Mat3b& image, double t_submit_s);
+  double VsyncAtOrAfter(double t_s) const;
+  // Linear-light RGB image (0..1, black level applied) on screen at time t;
+  // black before anything was shown.
+  const cv::Mat3f& LinearImageAt(double t_s) const;
+
+  // Where a world point lands in the projector image (distorted pixels);
+  // false if behind the projector or outside the image.
+  bool ProjectToPixel(const Eigen::Vector3d& point_in_world, Eigen::Vector2d* pixel) const;
+  // Irradiance (lux, per RGB channel) at a world point with unit normal n,
+  // given that the point sees the projector. Zero outside the image.
+  Eigen::Vector3f Irradiance(const cv::Mat3f& linear, const Eigen::Vector3d& point_in_world,
+                             const Eigen::Vector3d& normal_in_world, Eigen::Vector2d* pixel = nullptr) const;
+
+  // The world ray (origin, unit direction) through a projector pixel.
+  void PixelRay(const Eigen::Vector2d& pixel, Eigen::Vector3d* origin, Eigen::Vector3d* direction) const;
+
+ private:
+  ProjectorOptions options_;
+  Rigid3 world_from_projector_, projector_from_world_;
+  double flux_per_pixel_lm_;
+  cv::Mat3f black_;
+  std::vector<std::pair<double, cv::Mat3f>> shown_;  // (visible from, linear image), in time order
+};
+
+// Bilinear sample of a 3-channel float image at a pixel position (pixel
+// centres at integers); zero outside.
+Eigen::Vector3f SampleBilinear(const cv::Mat3f& image, const Eigen::Vector2d& pixel);
+
+}  // namespace procamsim

@@ -1,0 +1,167 @@
+#include "sim/rgb_camera.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "core/util/random.h"
+
+namespace procamsim {
+
+namespace {
+const std::vector<std::pair<std::string, double>>& AmbientTable() {
+  // Typical illuminance on a work surface.
+  static const std::vector<std::pair<std::string, double>> t = {
+      {"dark", 0}, {"dim", 100}, {"office", 400}, {"bright", 2000}, {"overcast_daylight", 10000}, {"sunlight", 50000}};
+  return t;
+}
+}  // namespace
+
+const std::vector<std::string>& AmbientNames() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    for (const auto& [k, _] : AmbientTable()) n.push_back(k);
+    return n;
+  }();
+  return names;
+}
+
+double AmbientLux(const std::string& name) {
+  for (const auto& [k, v] : AmbientTable())
+    if (k == name) return v;
+  throw std::invalid_argument("unknown ambient level " + name);
+}
+
+std::string RgbCameraOptions::Validate() const {
+  const std::string k = intrinsics.Validate();
+  if (!k.empty()) return k;
+  if (!(fps > 0 && fps < 10000)) return "fps must be in (0, 10000)";
+  if (!(exposure_s > 0 && exposure_s <= 1)) return "exposure_s must be in (0, 1]";
+  if (!(ae_percentile > 0 && ae_percentile <= 1)) return "ae_percentile must be in (0, 1]";
+  if (!(ae_target > 0 && ae_target <= 1)) return "ae_target must be in (0, 1]";
+  if (!(sensitivity_e_per_nit_s > 0)) return "sensitivity_e_per_nit_s must be positive";
+  if (!(gain > 0)) return "gain must be positive";
+  if (!(full_well_e >= 10)) return "full_well_e must be >= 10";
+  if (!(read_noise_e >= 0)) return "read_noise_e must be >= 0";
+  if (samples_per_axis < 1 || samples_per_axis > 8) return "samples_per_axis must be in 1..8";
+  return "";
+}
+
+RgbCamera::RgbCamera(const RgbCameraOptions& options)
+    : options_(options), centre_rays_(CameraRays::For(options.intrinsics)) {
+  const int n = options.samples_per_axis;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i)
+      sample_rays_.push_back(CameraRays::For(options.intrinsics, (i + 0.5) / n - 0.5, (j + 0.5) / n - 0.5));
+}
+
+void RgbCamera::CastOnly(const RayTracer& tracer, const Rigid3& pose, const Projector* projector,
+                         ThreadPool& pool) const {
+  thread_local HitBuffer scratch;
+  const Eigen::Vector3d c = projector ? projector->centre_in_world() : Eigen::Vector3d::Zero();
+  for (const CameraRays& rays : sample_rays_)
+    tracer.CastCamera(rays, pose, projector ? &c : nullptr, pool, &scratch, CastMode::kPackets16, true);
+}
+
+namespace {
+inline float SrgbEncode(float x) {
+  return x <= 0.0031308f ? 12.92f * x : 1.055f * std::pow(x, 1.f / 2.4f) - 0.055f;
+}
+}  // namespace
+
+RgbCapture RgbCamera::Capture(const RayTracer& tracer, const Rigid3& world_from_camera, const Projector* projector,
+                              double timestamp_s, double ambient_lux, uint64_t noise_key, ThreadPool& pool,
+                              bool with_truth) const {
+  const RgbCameraOptions& o = options_;
+  const int W = o.intrinsics.width, H = o.intrinsics.height;
+  const size_t N = size_t(W) * H;
+  const Scene& scene = tracer.scene();
+  const cv::Mat3f* shown = projector ? &projector->LinearImageAt(timestamp_s) : nullptr;
+  const Eigen::Vector3d proj_centre = projector ? projector->centre_in_world() : Eigen::Vector3d::Zero();
+  const Eigen::Matrix3d R = world_from_camera.linear();
+  const Eigen::Vector3d C = world_from_camera.translation();
+
+  // Linear radiance (cd/m^2), averaged over the sub-pixel samples.
+  std::vector<Eigen::Vector3f> radiance(N, Eigen::Vector3f::Zero());
+  thread_local HitBuffer scratch;
+  HitBuffer& hits = scratch;
+  const float inv_samples = 1.f / float(sample_rays_.size());
+  for (const CameraRays& rays : sample_rays_) {
+    tracer.CastCamera(rays, world_from_camera, projector ? &proj_centre : nullptr, pool, &hits, CastMode::kPackets16,
+                      true);
+    pool.ParallelFor(H, [&](int v) {
+      for (int u = 0; u < W; ++u) {
+        const size_t p = size_t(v) * W + u;
+        if (!hits.object_id[p]) continue;
+        const Material& m = scene.objects[hits.object_index[p]].material;
+        Eigen::Vector3f e = Eigen::Vector3f::Constant(float(ambient_lux));
+        if (projector && hits.visible[p]) {
+          const Eigen::Vector3d d = R * Eigen::Vector3d(rays.dx[p], rays.dy[p], rays.dz[p]);
+          const Eigen::Vector3d point = C + double(hits.distance_m[p]) * d;
+          e += projector->Irradiance(*shown, point, Eigen::Vector3d(hits.nx[p], hits.ny[p], hits.nz[p]));
+        }
+        radiance[p] += (m.albedo.cast<float>().cwiseProduct(e) * float(inv_samples / M_PI));
+      }
+    });
+  }
+
+  RgbCapture cap;
+  cap.timestamp_s = timestamp_s;
+  const double k = o.sensitivity_e_per_nit_s;
+  if (o.auto_exposure) {
+    std::vector<float> peak(N);
+    for (size_t p = 0; p < N; ++p) peak[p] = radiance[p].maxCoeff();
+    const size_t nth = std::min(N - 1, size_t(o.ae_percentile * double(N - 1)));
+    std::nth_element(peak.begin(), peak.begin() + nth, peak.end());
+    const double level = std::max(1e-6, double(peak[nth]));
+    cap.exposure_s = std::clamp(o.ae_target * o.full_well_e / (o.gain * level * k), 1e-6, 1.0 / o.fps);
+  } else {
+    cap.exposure_s = o.exposure_s;
+  }
+  const float e_scale = float(k * cap.exposure_s);
+  const float to_unit = float(o.gain / o.full_well_e);
+  const float read = float(o.read_noise_e);
+  cap.image.create(H, W);
+  pool.ParallelFor(H, [&](int v) {
+    cv::Vec3b* row = cap.image.ptr<cv::Vec3b>(v);
+    for (int u = 0; u < W; ++u) {
+      const size_t p = size_t(v) * W + u;
+      float n[6] = {0, 0, 0, 0, 0, 0};
+      if (o.noise) {
+        ThreeNormalsFromBits(BitsAt(noise_key, 2 * p), &n[0], &n[1], &n[2]);
+        ThreeNormalsFromBits(BitsAt(noise_key, 2 * p + 1), &n[3], &n[4], &n[5]);
+      }
+      for (int c = 0; c < 3; ++c) {
+        const float e = radiance[p][c] * e_scale;
+        const float noisy = o.noise ? e + std::sqrt(e) * n[c] + read * n[3 + c] : e;
+        const float x = std::clamp(noisy * to_unit, 0.f, 1.f);
+        row[u][2 - c] = uint8_t(std::lround(SrgbEncode(x) * 255.f));
+      }
+    }
+  });
+
+  if (with_truth) {
+    tracer.CastCamera(centre_rays_, world_from_camera, projector ? &proj_centre : nullptr, pool, &hits,
+                      CastMode::kPackets16, true);
+    cap.gt_ids.create(H, W);
+    cap.gt_projector_uv.create(H, W);
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    for (int v = 0; v < H; ++v)
+      for (int u = 0; u < W; ++u) {
+        const size_t p = size_t(v) * W + u;
+        cap.gt_ids(v, u) = hits.object_id[p];
+        cv::Vec2f uv(nan, nan);
+        Eigen::Vector2d px;
+        if (projector && hits.object_id[p] && hits.visible[p]) {
+          const Eigen::Vector3d d = R * Eigen::Vector3d(centre_rays_.dx[p], centre_rays_.dy[p], centre_rays_.dz[p]);
+          const Eigen::Vector3d point = C + double(hits.distance_m[p]) * d;
+          const Eigen::Vector3d n(hits.nx[p], hits.ny[p], hits.nz[p]);
+          if (projector->ProjectToPixel(point, &px) && n.dot(proj_centre - point) > 0) uv = cv::Vec2f(float(px.x()), float(px.y()));
+        }
+        cap.gt_projector_uv(v, u) = uv;
+      }
+  }
+  return cap;
+}
+
+}  // namespace procamsim

@@ -1,0 +1,78 @@
+// An RGB camera seeing the scene lit by ambient light and by the projector.
+//
+// Radiance of a Lambertian surface: L = albedo * (E_ambient + E_projector) / pi,
+// with E_projector from Projector::Irradiance where the surface point sees the
+// projector (shadow ray), so a hand casts a real shadow and projected content
+// lands on whatever is nearest the projector. Each pixel averages n x n
+// stratified sub-pixel rays (anti-aliasing). The sensor collects
+// e = L * sensitivity * exposure electrons, adds shot noise (Gaussian with
+// variance e) and read noise, applies gain, clips at the full well, and encodes
+// sRGB to 8 bits. Auto exposure picks the exposure that puts a percentile of
+// the frame's signal at a target fraction of full scale (no longer than a frame).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "sim/projector.h"
+#include "sim/raytracer.h"
+
+namespace procamsim {
+
+// Named ambient levels (lux), from an office to direct sunlight.
+double AmbientLux(const std::string& name);  // throws std::invalid_argument on an unknown name
+const std::vector<std::string>& AmbientNames();
+
+struct RgbCameraOptions {
+  CameraIntrinsics intrinsics = [] {
+    CameraIntrinsics k;
+    k.fx = k.fy = 600;
+    return k;
+  }();
+  double fps = 30;
+  bool auto_exposure = true;
+  double exposure_s = 1.0 / 60;  // used when auto_exposure is off
+  double ae_percentile = 0.99;
+  double ae_target = 0.8;
+  double sensitivity_e_per_nit_s = 2400;  // electrons per (cd/m^2 * s)
+  double gain = 1.0;
+  double full_well_e = 10000;
+  double read_noise_e = 2.0;
+  bool noise = true;
+  int samples_per_axis = 2;
+  std::string Validate() const;
+};
+
+struct RgbCapture {
+  cv::Mat3b image;             // sRGB, BGR channel order (OpenCV's)
+  double exposure_s = 0;
+  double timestamp_s = 0;
+  // Truth at pixel centres (only when requested):
+  cv::Mat2f gt_projector_uv;   // projector pixel lighting each camera pixel, NaN where none
+  cv::Mat1w gt_ids;            // object id, 0 where nothing was hit
+};
+
+class RgbCamera {
+ public:
+  explicit RgbCamera(const RgbCameraOptions& options);
+  const RgbCameraOptions& options() const { return options_; }
+
+  // `projector` may be null (ambient light only). `noise_key` seeds shot and read noise.
+  RgbCapture Capture(const RayTracer& tracer, const Rigid3& world_from_camera, const Projector* projector,
+                     double timestamp_s, double ambient_lux, uint64_t noise_key, ThreadPool& pool,
+                     bool with_truth = false) const;
+
+  // The rays alone (every sub-pixel sample, with projector visibility and
+  // normals, no shading), for benchmarks.
+  void CastOnly(const RayTracer& tracer, const Rigid3& world_from_camera, const Projector* projector,
+                ThreadPool& pool) const;
+
+ private:
+  RgbCameraOptions options_;
+  std::vector<CameraRays> sample_rays_;  // one set per sub-pixel sample
+  CameraRays centre_rays_;
+};
+
+}  // namespace procamsim

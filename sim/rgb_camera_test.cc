@@ -1,0 +1,139 @@
+#include "sim/rgb_camera.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include <gtest/gtest.h>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "sim/test_scenes.h"
+
+namespace procamsim {
+namespace {
+
+double SrgbDecode(double v) { return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4); }
+
+RgbCameraOptions Exact() {
+  RgbCameraOptions o;
+  o.noise = false;
+  o.auto_exposure = false;
+  o.exposure_s = 1e-3;
+  return o;
+}
+
+// White plane lit by a white projector straight above; the camera beside it.
+double MeasuredIrradiance(double projector_height, double tilt_deg) {
+  Scene s;
+  SceneObject plane;
+  plane.id = 1;
+  plane.type = ShapeType::kPlane;
+  plane.size_m = {3, 3, 0};
+  plane.material.albedo = {1, 1, 1};
+  plane.world_from_object.linear() = RotationFromEulerXyzDeg({tilt_deg, 0, 0});
+  s.objects.push_back(plane);
+  const RayTracer tracer(s);
+  ProjectorOptions po;
+  po.black_level = 0;
+  Projector proj(po, WorldFromCameraLookAt({0, 0, projector_height}, {0, 0, 0}));
+  proj.Submit(cv::Mat3b(768, 1024, cv::Vec3b(255, 255, 255)), 0);
+  const RgbCameraOptions o = Exact();
+  const RgbCamera cam(o);
+  ThreadPool pool(2);
+  const Rigid3 pose = WorldFromCameraLookAt({0.0, -0.3, 1.0}, {0, 0, 0});
+  const RgbCapture c = cam.Capture(tracer, pose, &proj, 0.0, 0.0, 1, pool);
+  // The camera pixel that sees the origin.
+  const Eigen::Vector2d px = o.intrinsics.Project(pose.inverse() * Eigen::Vector3d::Zero());
+  const double dn = c.image(int(std::lround(px.y())), int(std::lround(px.x())))[1] / 255.0;
+  const double electrons = SrgbDecode(dn) * o.full_well_e / o.gain;
+  const double radiance = electrons / (o.sensitivity_e_per_nit_s * o.exposure_s);
+  return radiance * M_PI;  // albedo 1
+}
+
+TEST(RgbCameraTest, WhitePlaneShowsInverseSquareAndCosineLaws) {
+  ProjectorOptions po;
+  const double e1 = po.brightness_lm / (1024.0 * 768) * po.intrinsics.fx * po.intrinsics.fy;  // lux at 1 m, frontal
+  const double near = MeasuredIrradiance(1.0, 0), far = MeasuredIrradiance(2.0, 0), tilted = MeasuredIrradiance(1.0, 60);
+  // 8-bit sRGB steps are ~0.5% of the value here.
+  EXPECT_NEAR(near / e1, 1.0, 0.01);
+  EXPECT_NEAR(far / (e1 / 4), 1.0, 0.01);
+  EXPECT_NEAR(tilted / (e1 * 0.5), 1.0, 0.01);
+}
+
+TEST(RgbCameraTest, ProjectedCheckerboardMapsThroughTheTrueHomography) {
+  Scene s;
+  s.objects.push_back(MakeBox(1, {2, 2, 0.02}, {0, 0, -0.01}));
+  s.objects[0].material.albedo = {0.8, 0.8, 0.8};
+  const RayTracer tracer(s);
+  ProjectorOptions po;
+  Projector proj(po, WorldFromCameraLookAt({0.05, 0.0, 1.2}, {0, 0, 0}));
+  // 9 x 7 squares of 96 projector px, centred: 8 x 6 inner corners.
+  const int sq = 96, cols = 9, rows = 7, x0 = (1024 - cols * sq) / 2, y0 = (768 - rows * sq) / 2;
+  cv::Mat3b board(768, 1024, cv::Vec3b(255, 255, 255));
+  for (int v = y0; v < y0 + rows * sq; ++v)
+    for (int u = x0; u < x0 + cols * sq; ++u)
+      if ((((u - x0) / sq) + ((v - y0) / sq)) % 2 == 0) board(v, u) = cv::Vec3b(0, 0, 0);
+  proj.Submit(board, 0);
+  RgbCameraOptions o = Exact();
+  o.auto_exposure = true;
+  o.samples_per_axis = 4;
+  const RgbCamera cam(o);
+  ThreadPool pool(2);
+  const Rigid3 pose = WorldFromCameraLookAt({-0.25, -0.2, 1.0}, {0, 0, 0});
+  const RgbCapture c = cam.Capture(tracer, pose, &proj, 0.0, 100.0, 1, pool);
+  cv::Mat gray;
+  cv::cvtColor(c.image, gray, cv::COLOR_BGR2GRAY);
+  std::vector<cv::Point2f> corners;
+  ASSERT_TRUE(cv::findChessboardCorners(gray, cv::Size(cols - 1, rows - 1), corners));
+  cv::cornerSubPix(gray, corners, cv::Size(7, 7), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4));
+  // Truth: projector corner pixel -> ray -> table z = 0 -> camera pixel.
+  double sum2 = 0, worst = 0;
+  std::vector<Eigen::Vector2d> truth;
+  for (int j = 1; j < rows; ++j)
+    for (int i = 1; i < cols; ++i) {
+      Eigen::Vector3d org, dir;
+      proj.PixelRay({x0 + i * sq - 0.5, y0 + j * sq - 0.5}, &org, &dir);  // corner between pixels
+      const Eigen::Vector3d p = org + dir * (-org.z() / dir.z());
+      truth.push_back(o.intrinsics.Project(pose.inverse() * p));
+    }
+  // Match each detection to the nearest truth (the detector's order may flip).
+  for (const auto& q : corners) {
+    double best = 1e9;
+    for (const auto& t : truth) best = std::min(best, (t - Eigen::Vector2d(q.x, q.y)).norm());
+    sum2 += best * best;
+    worst = std::max(worst, best);
+  }
+  const double rms = std::sqrt(sum2 / corners.size());
+  EXPECT_EQ(corners.size(), 48u);
+  EXPECT_LT(rms, 0.05) << "worst " << worst;
+  std::printf("checkerboard corners: rms %.4f px, worst %.4f px\n", rms, worst);
+}
+
+TEST(RgbCameraTest, ShadowOfAnOccluderAndTruthUv) {
+  Scene s;
+  s.objects.push_back(MakeBox(1, {2, 2, 0.02}, {0, 0, -0.01}));
+  s.objects.push_back(MakeBox(2, {0.05, 0.05, 0.01}, {0, 0, 0.5}));  // floats between projector and table
+  const RayTracer tracer(s);
+  Projector proj(ProjectorOptions(), WorldFromCameraLookAt({0, 0, 1.0}, {0, 0, 0}));
+  proj.Submit(cv::Mat3b(768, 1024, cv::Vec3b(255, 255, 255)), 0);
+  RgbCameraOptions o = Exact();
+  o.auto_exposure = true;
+  const RgbCamera cam(o);
+  ThreadPool pool(2);
+  const Rigid3 pose = WorldFromCameraLookAt({0.3, 0, 1.0}, {0.3, 0, 0});  // sees past the occluder's shadow
+  const RgbCapture c = cam.Capture(tracer, pose, &proj, 0.0, 50.0, 1, pool, true);
+  const Eigen::Vector2d in_shadow = o.intrinsics.Project(pose.inverse() * Eigen::Vector3d(0, 0, 0));
+  const Eigen::Vector2d lit = o.intrinsics.Project(pose.inverse() * Eigen::Vector3d(0.3, 0.1, 0));
+  const cv::Vec3b a = c.image(int(in_shadow.y()), int(in_shadow.x())), b = c.image(int(lit.y()), int(lit.x()));
+  EXPECT_LT(a[1] * 3, b[1]);
+  EXPECT_TRUE(std::isnan(c.gt_projector_uv(int(in_shadow.y()), int(in_shadow.x()))[0]));
+  const cv::Vec2f uv = c.gt_projector_uv(int(lit.y()), int(lit.x()));
+  Eigen::Vector2d expect;
+  ASSERT_TRUE(proj.ProjectToPixel(pose * (o.intrinsics.Unproject({double(int(lit.x())), double(int(lit.y()))}) * 1.0), &expect));
+  EXPECT_NEAR(uv[0], expect.x(), 0.01);
+  EXPECT_NEAR(uv[1], expect.y(), 0.01);
+}
+
+}  // namespace
+}  // namespace procamsim
