@@ -84,9 +84,8 @@ TEST(RgbCameraTest, ProjectedCheckerboardMapsThroughTheTrueHomography) {
   cv::Mat gray;
   cv::cvtColor(c.image, gray, cv::COLOR_BGR2GRAY);
   std::vector<cv::Point2f> corners;
-  ASSERT_TRUE(cv::findChessboardCorners(gray, cv::Size(cols - 1, rows - 1), corners));
-  cv::cornerSubPix(gray, corners, cv::Size(7, 7), cv::Size(-1, -1),
-                   cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4));
+  // The sector-based detector, which fits each corner rather than following the gradient.
+  ASSERT_TRUE(cv::findChessboardCornersSB(gray, cv::Size(cols - 1, rows - 1), corners, cv::CALIB_CB_ACCURACY));
   // Truth: projector corner pixel -> ray -> table z = 0 -> camera pixel.
   double sum2 = 0, worst = 0;
   std::vector<Eigen::Vector2d> truth;
@@ -98,16 +97,20 @@ TEST(RgbCameraTest, ProjectedCheckerboardMapsThroughTheTrueHomography) {
       truth.push_back(o.intrinsics.Project(pose.inverse() * p));
     }
   // Match each detection to the nearest truth (the detector's order may flip).
+  Eigen::Vector2d bias = Eigen::Vector2d::Zero();
   for (const auto& q : corners) {
     double best = 1e9;
-    for (const auto& t : truth) best = std::min(best, (t - Eigen::Vector2d(q.x, q.y)).norm());
+    Eigen::Vector2d best_d;
+    for (const auto& t : truth)
+      if ((t - Eigen::Vector2d(q.x, q.y)).norm() < best) best = (t - Eigen::Vector2d(q.x, q.y)).norm(), best_d = Eigen::Vector2d(q.x, q.y) - t;
+    bias += best_d / corners.size();
     sum2 += best * best;
     worst = std::max(worst, best);
   }
   const double rms = std::sqrt(sum2 / corners.size());
   EXPECT_EQ(corners.size(), 48u);
   EXPECT_LT(rms, 0.05) << "worst " << worst;
-  std::printf("checkerboard corners: rms %.4f px, worst %.4f px\n", rms, worst);
+  std::printf("checkerboard corners: rms %.4f px, worst %.4f px, mean offset (%.4f, %.4f) px\n", rms, worst, bias.x(), bias.y());
 }
 
 TEST(RgbCameraTest, ShadowOfAnOccluderAndTruthUv) {
