@@ -9,24 +9,12 @@
 
 namespace procamsim {
 
-std::string LengthTag(double m) {
-  char buf[32];
-  if (std::abs(m - std::round(m)) < 1e-9) {
-    std::snprintf(buf, sizeof buf, "%dm", int(std::lround(m)));
-  } else {
-    std::snprintf(buf, sizeof buf, "%.2fm", m);
-    for (char* c = buf; *c; ++c)
-      if (*c == '.') *c = 'p';
-  }
-  return buf;
-}
-
 DepthAccuracyRunner::DepthAccuracyRunner(const Scenario& scenario)
     : scenario_(scenario),
       trials_(std::get<DepthAccuracyTrials>(scenario.trials)),
-      sensor_(scenario.depth_camera.sensor) {
+      sensor_(scenario.depth_camera->sensor) {
   tracers_.push_back(std::make_unique<RayTracer>(scenario.world));
-  const DepthCameraSpec& cam = scenario.depth_camera;
+  const DepthCameraSpec& cam = *scenario.depth_camera;
   const Eigen::Vector3d view = (cam.position_m - cam.look_at_m).normalized();
   const double dt = 1.0 / cam.sensor.fps;
   int index = 0;

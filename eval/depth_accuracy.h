@@ -17,14 +17,12 @@
 #include <string>
 #include <vector>
 
+#include "eval/metrics.h"
 #include "eval/scenario.h"
 #include "sim/depth_sensor.h"
 
 namespace procamsim {
 
-using Metrics = std::map<std::string, double>;
-
-std::string LengthTag(double metres);
 
 struct DepthAccuracyFrame {
   int index = 0;         // frame number in the scenario

@@ -16,7 +16,8 @@ Scenario SmallScenario(AxialNoise axial, LateralNoise lateral) {
   sc.seed = 11;
   sc.world = TableWithClutter();
   sc.world.objects[0].size_m = {3, 3, 0.03};
-  DepthSensorOptions& s = sc.depth_camera.sensor;
+  sc.depth_camera.emplace();
+  DepthSensorOptions& s = sc.depth_camera->sensor;
   s.axial_noise = axial;
   s.lateral_noise = lateral;
   DepthAccuracyTrials t;
@@ -26,13 +27,6 @@ Scenario SmallScenario(AxialNoise axial, LateralNoise lateral) {
   t.frames_per_distance = 2;
   sc.trials = t;
   return sc;
-}
-
-TEST(DepthAccuracyTest, LengthTags) {
-  EXPECT_EQ(LengthTag(1), "1m");
-  EXPECT_EQ(LengthTag(3.0), "3m");
-  EXPECT_EQ(LengthTag(0.7), "0p70m");
-  EXPECT_EQ(LengthTag(1.25), "1p25m");
 }
 
 TEST(DepthAccuracyTest, NoiselessSensorErrorIsBoundedByQuantization) {

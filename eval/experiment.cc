@@ -2,38 +2,71 @@
 
 #include <cstdio>
 
-#include <opencv2/imgcodecs.hpp>
-
+#include "eval/aruco_experiments.h"
 #include "eval/depth_accuracy.h"
 #include "eval/progress.h"
 
 namespace procamsim {
 
-std::map<std::string, double> RunExperiment(const Scenario& sc, ThreadPool& pool, bool progress, RunStats* stats) {
-  const DepthAccuracyRunner runner(sc);
-  const Metrics m = runner.Run(pool, progress);
-  if (stats) {
+namespace {
+std::string Stem(const char* prefix, int i) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%s_%04d", prefix, i);
+  return buf;
+}
+}  // namespace
+
+Metrics RunExperiment(const Scenario& sc, ThreadPool& pool, bool progress, RunStats* stats) {
+  if (sc.experiment == "depth_accuracy") {
+    const DepthAccuracyRunner runner(sc);
+    const Metrics m = runner.Run(pool, progress);
     stats->frames = int(runner.frames().size());
-    stats->simulated_s = stats->frames / sc.depth_camera.sensor.fps;
+    stats->simulated_s = stats->frames / sc.depth_camera->sensor.fps;
+    return m;
   }
+  const ArucoRunner runner(sc);
+  const Metrics m = runner.Run(pool, progress, &stats->frames);
+  stats->simulated_s = stats->frames / sc.rgb_camera->options.fps;
   return m;
 }
 
 int RenderExperiment(const Scenario& sc, int max_frames, ThreadPool& pool, const OutputDir& out, bool progress) {
-  const DepthAccuracyRunner runner(sc);
-  const auto& frames = runner.frames();
-  const int n = max_frames < 0 ? int(frames.size()) : std::min<int>(max_frames, int(frames.size()));
+  auto count = [&](size_t available) { return max_frames < 0 ? int(available) : std::min<int>(max_frames, int(available)); };
+  if (sc.experiment == "depth_accuracy") {
+    const DepthAccuracyRunner runner(sc);
+    const int n = count(runner.frames().size());
+    Progress bar(sc.name + " render", n, progress);
+    for (int i = 0; i < n; ++i) {
+      const DepthAccuracyFrame& f = runner.frames()[i];
+      const DepthCapture c = runner.Render(f, pool);
+      WriteImage(out.Path(Stem("depth", i) + ".png"), c.frame.depth_mm);
+      WriteJson(out.Path(Stem("depth", i) + ".json"),
+                DepthSidecar(sc.depth_camera->sensor, f.world_from_camera, f.timestamp_s, f.index));
+      WriteImage(out.Path(Stem("gt_depth", i) + ".exr"), c.gt_planar_z_m);
+      WriteImage(out.Path(Stem("gt_ids", i) + ".png"), c.gt_ids);
+      bar.Step();
+    }
+    return n;
+  }
+  const ArucoRunner runner(sc);
+  const int n = count(runner.frames().size());
   Progress bar(sc.name + " render", n, progress);
   for (int i = 0; i < n; ++i) {
-    const DepthAccuracyFrame& f = frames[i];
-    const DepthCapture c = runner.Render(f, pool);
-    char stem[32];
-    std::snprintf(stem, sizeof stem, "%04d", i);
-    WriteImage(out.Path(std::string("depth_") + stem + ".png"), c.frame.depth_mm);
-    WriteJson(out.Path(std::string("depth_") + stem + ".json"),
-              DepthSidecar(sc.depth_camera.sensor, f.world_from_camera, f.timestamp_s, f.index));
-    WriteImage(out.Path(std::string("gt_depth_") + stem + ".exr"), c.gt_planar_z_m);
-    WriteImage(out.Path(std::string("gt_ids_") + stem + ".png"), c.gt_ids);
+    const RgbFrameSpec& f = runner.frames()[i];
+    const RgbCapture c = runner.Render(f, pool, true);
+    WriteImage(out.Path(Stem("color", i) + ".png"), c.image);
+    WriteJson(out.Path(Stem("color", i) + ".json"),
+              ColorSidecar(sc.rgb_camera->options, f.world_from_camera, f.world_from_projector,
+                           sc.projector->options, f.timestamp_s, c.exposure_s, f.ambient_lux, f.index));
+    // (u, v, 1) where a projector pixel lights the camera pixel, NaN elsewhere.
+    cv::Mat3f uv(c.gt_projector_uv.rows, c.gt_projector_uv.cols);
+    for (int v = 0; v < uv.rows; ++v)
+      for (int u = 0; u < uv.cols; ++u) {
+        const cv::Vec2f q = c.gt_projector_uv(v, u);
+        uv(v, u) = cv::Vec3f(q[0], q[1], std::isnan(q[0]) ? NAN : 1.f);
+      }
+    WriteImage(out.Path(Stem("gt_projector_uv", i) + ".exr"), uv);
+    WriteImage(out.Path(Stem("gt_ids", i) + ".png"), c.gt_ids);
     bar.Step();
   }
   return n;

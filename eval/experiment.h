@@ -4,6 +4,7 @@
 #include <map>
 #include <string>
 
+#include "eval/metrics.h"
 #include "eval/output.h"
 #include "eval/scenario.h"
 #include "sim/thread_pool.h"
@@ -15,7 +16,7 @@ struct RunStats {
   double simulated_s = 0;  // sensor time the frames cover (frames / fps)
 };
 
-std::map<std::string, double> RunExperiment(const Scenario& scenario, ThreadPool& pool, bool progress, RunStats* stats);
+Metrics RunExperiment(const Scenario& scenario, ThreadPool& pool, bool progress, RunStats* stats);
 
 // Writes the first `max_frames` frames (all if < 0) of the scenario into `out`;
 // returns how many were written.

@@ -80,20 +80,47 @@ nlohmann::json DepthSensorJson(const DepthSensorOptions& o) {
           {"min_ir_return", o.min_ir_return}};
 }
 
-nlohmann::json DepthSidecar(const DepthSensorOptions& o, const Rigid3& world_from_sensor, double timestamp_s, int frame) {
-  const CameraIntrinsics& k = o.intrinsics;
-  return {{"frame", frame},
-          {"timestamp_s", timestamp_s},
-          {"width", k.width},
+nlohmann::json IntrinsicsJson(const CameraIntrinsics& k) {
+  return {{"width", k.width},
           {"height", k.height},
-          {"intrinsics", {{"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}}},
+          {"fx", k.fx},
+          {"fy", k.fy},
+          {"cx", k.cx},
+          {"cy", k.cy},
           {"distortion",
            {{"model", "brown_conrady"},
             {"k1", k.distortion.k1},
             {"k2", k.distortion.k2},
             {"p1", k.distortion.p1},
             {"p2", k.distortion.p2},
-            {"k3", k.distortion.k3}}},
+            {"k3", k.distortion.k3}}}};
+}
+
+nlohmann::json ColorSidecar(const RgbCameraOptions& c, const Rigid3& world_from_camera,
+                            const Rigid3& world_from_projector, const ProjectorOptions& p, double timestamp_s,
+                            double exposure_s, double ambient_lux, int frame) {
+  return {{"frame", frame},
+          {"timestamp_s", timestamp_s},
+          {"exposure_s", exposure_s},
+          {"ambient_lux", ambient_lux},
+          {"encoding", "sRGB 8-bit"},
+          {"camera", {{"intrinsics", IntrinsicsJson(c.intrinsics)}, {"pose", PoseJson(world_from_camera)},
+                      {"gain", c.gain}, {"full_well_e", c.full_well_e}, {"read_noise_e", c.read_noise_e},
+                      {"samples_per_pixel", c.samples_per_axis * c.samples_per_axis}}},
+          {"projector", {{"intrinsics", IntrinsicsJson(p.intrinsics)}, {"pose", PoseJson(world_from_projector)},
+                         {"brightness_lm", p.brightness_lm}, {"black_level", p.black_level}, {"gamma", p.gamma},
+                         {"refresh_hz", p.refresh_hz}}}};
+}
+
+nlohmann::json DepthSidecar(const DepthSensorOptions& o, const Rigid3& world_from_sensor, double timestamp_s, int frame) {
+  const CameraIntrinsics& k = o.intrinsics;
+  const nlohmann::json intr = IntrinsicsJson(k);
+  return {{"frame", frame},
+          {"timestamp_s", timestamp_s},
+          {"width", k.width},
+          {"height", k.height},
+          {"intrinsics", {{"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}}},
+          {"distortion", intr["distortion"]},
           {"depth_scale", 0.001},
           {"depth_unit", "mm"},
           {"invalid_value", 0},

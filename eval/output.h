@@ -10,6 +10,8 @@
 
 #include "core/geometry/pose.h"
 #include "sim/depth_sensor.h"
+#include "sim/projector.h"
+#include "sim/rgb_camera.h"
 
 namespace procamsim {
 
@@ -33,6 +35,11 @@ void WriteImage(const std::string& path, const cv::Mat& image);  // throws std::
 
 nlohmann::json PoseJson(const Rigid3& world_from_sensor);
 nlohmann::json DepthSensorJson(const DepthSensorOptions& o);
+// Sidecar of color_NNNN.png.
+nlohmann::json ColorSidecar(const RgbCameraOptions& camera, const Rigid3& world_from_camera,
+                            const Rigid3& world_from_projector, const ProjectorOptions& projector, double timestamp_s,
+                            double exposure_s, double ambient_lux, int frame);
+nlohmann::json IntrinsicsJson(const CameraIntrinsics& k);
 // Sidecar of depth_NNNN.png.
 nlohmann::json DepthSidecar(const DepthSensorOptions& o, const Rigid3& world_from_sensor, double timestamp_s, int frame);
 

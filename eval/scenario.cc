@@ -1,5 +1,6 @@
 #include "eval/scenario.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -8,10 +9,18 @@
 
 namespace procamsim {
 
-Rigid3 DepthCameraSpec::WorldFromCamera() const { return WorldFromCameraLookAt(position_m, look_at_m, up_m); }
+double Distribution::Sample(Rng& rng) const {
+  switch (kind) {
+    case kFixed: return a;
+    case kUniform: return rng.Uniform(a, b);
+    case kNormal: return rng.Normal(a, b);
+  }
+  return a;
+}
 
 const std::vector<std::string>& ExperimentNames() {
-  static const std::vector<std::string> names = {"depth_accuracy"};
+  static const std::vector<std::string> names = {"depth_accuracy", "aruco_homography", "aruco_ambient",
+                                                 "platform_pose_update"};
   return names;
 }
 
@@ -71,6 +80,35 @@ SceneObject ParseObject(YamlMap& m, const std::string& scenario_dir) {
   return o;
 }
 
+// width, height, fx, fy, cx, cy, distortion: defaults from `k`.
+CameraIntrinsics ParseIntrinsics(YamlMap& m, CameraIntrinsics k) {
+  k.width = int(m.IntIn("width", k.width, 1, 16384));
+  k.height = int(m.IntIn("height", k.height, 1, 16384));
+  k.fx = m.DoubleIn("fx", k.fx, 0, 1e6, true);
+  k.fy = m.DoubleIn("fy", k.fx, 0, 1e6, true);
+  k.cx = m.Double("cx", (k.width - 1) / 2.0);
+  k.cy = m.Double("cy", (k.height - 1) / 2.0);
+  if (m.Has("distortion")) {
+    const std::vector<double> d = m.Doubles("distortion", 5);
+    if (d.size() != 5) throw m.Error("distortion", "expected five coefficients [k1, k2, p1, p2, k3]");
+    k.distortion = {d[0], d[1], d[2], d[3], d[4]};
+  }
+  return k;
+}
+
+void ParsePlacement(YamlMap& m, SensorPlacement* p) {
+  p->position_m = m.Vec3("position_m", p->position_m);
+  p->look_at_m = m.Vec3("look_at_m", p->look_at_m);
+  p->up_m = m.Vec3("up_m", p->up_m);
+  if ((p->position_m - p->look_at_m).norm() < 1e-6) throw m.Error("look_at_m", "must differ from position_m");
+  if (p->up_m.norm() < 1e-9) throw m.Error("up_m", "must be a non-zero vector");
+}
+
+void Finish(YamlMap& m, const std::string& validation) {
+  if (!validation.empty()) throw InputError(m.WhereMap(), m.context() + ": " + validation);
+  m.ReportUnused();
+}
+
 DepthCameraSpec ParseDepthCamera(YamlMap& m) {
   DepthCameraSpec spec;
   DepthSensorOptions& s = spec.sensor;
@@ -84,18 +122,7 @@ DepthCameraSpec ParseDepthCamera(YamlMap& m) {
   s.lateral_noise = lateral == "none" ? LateralNoise::kNone : LateralNoise::kNguyen2012;
   if (s.model == DepthModel::kIdeal && (s.axial_noise != AxialNoise::kNone || s.lateral_noise != LateralNoise::kNone))
     throw m.Error(m.Has("noise") ? "noise" : "lateral_noise", "the ideal model has no noise; use model: kinect_v1");
-  CameraIntrinsics& k = s.intrinsics;
-  k.width = int(m.IntIn("width", 640, 1, 16384));
-  k.height = int(m.IntIn("height", 480, 1, 16384));
-  k.fx = m.DoubleIn("fx", 580, 0, 1e6, true);
-  k.fy = m.DoubleIn("fy", k.fx, 0, 1e6, true);
-  k.cx = m.Double("cx", (k.width - 1) / 2.0);
-  k.cy = m.Double("cy", (k.height - 1) / 2.0);
-  if (m.Has("distortion")) {
-    const std::vector<double> d = m.Doubles("distortion", 5);
-    if (d.size() != 5) throw m.Error("distortion", "expected five coefficients [k1, k2, p1, p2, k3]");
-    k.distortion = {d[0], d[1], d[2], d[3], d[4]};
-  }
+  s.intrinsics = ParseIntrinsics(m, s.intrinsics);
   s.fps = m.DoubleIn("fps", 30, 0, 1000, true);
   s.emitter_in_camera_m = {m.DoubleIn("baseline_m", 0.075, 0, 1, s.model == DepthModel::kKinectV1), 0, 0};
   s.min_range_m = m.DoubleIn("min_range_m", 0.5, 0, 100);
@@ -104,15 +131,141 @@ DepthCameraSpec ParseDepthCamera(YamlMap& m) {
   s.max_incidence_deg = m.DoubleIn("max_incidence_deg", 80, 0, 90, true);
   s.disparity_step_px = m.DoubleIn("disparity_step_px", 0.125, 0, 1, true);
   s.min_ir_return = m.DoubleIn("min_ir_return", 0.02, 0, 1, false, true);
-  spec.position_m = m.Vec3("position_m", spec.position_m);
-  spec.look_at_m = m.Vec3("look_at_m", spec.look_at_m);
-  spec.up_m = m.Vec3("up_m", spec.up_m);
-  if ((spec.position_m - spec.look_at_m).norm() < 1e-6) throw m.Error("look_at_m", "must differ from position_m");
-  if (spec.up_m.norm() < 1e-9) throw m.Error("up_m", "must be a non-zero vector");
-  const std::string err = s.Validate();
-  if (!err.empty()) throw InputError(m.WhereMap(), m.context() + ": " + err);
-  m.ReportUnused();
+  ParsePlacement(m, &spec);
+  Finish(m, s.Validate());
   return spec;
+}
+
+ProjectorSpec ParseProjector(YamlMap& m) {
+  ProjectorSpec spec;
+  ProjectorOptions& o = spec.options;
+  o.intrinsics = ParseIntrinsics(m, o.intrinsics);
+  o.brightness_lm = m.DoubleIn("brightness_lm", o.brightness_lm, 0, 1e6, true);
+  o.black_level = m.DoubleIn("black_level", o.black_level, 0, 1, false, true);
+  o.gamma = m.DoubleIn("gamma", o.gamma, 0, 10, true, true);
+  o.refresh_hz = m.DoubleIn("refresh_hz", o.refresh_hz, 0, 1000, true, true);
+  ParsePlacement(m, &spec);
+  Finish(m, o.Validate());
+  return spec;
+}
+
+RgbCameraSpec ParseRgbCamera(YamlMap& m) {
+  RgbCameraSpec spec;
+  RgbCameraOptions& o = spec.options;
+  o.intrinsics = ParseIntrinsics(m, o.intrinsics);
+  o.fps = m.DoubleIn("fps", o.fps, 0, 10000, true, true);
+  o.auto_exposure = m.Bool("auto_exposure", o.auto_exposure);
+  o.exposure_s = m.DoubleIn("exposure_s", o.exposure_s, 0, 1, true);
+  o.ae_percentile = m.DoubleIn("ae_percentile", o.ae_percentile, 0, 1, true);
+  o.ae_target = m.DoubleIn("ae_target", o.ae_target, 0, 1, true);
+  o.sensitivity_e_per_nit_s = m.DoubleIn("sensitivity_e_per_nit_s", o.sensitivity_e_per_nit_s, 0, 1e9, true);
+  o.gain = m.DoubleIn("gain", o.gain, 0, 1e4, true);
+  o.full_well_e = m.DoubleIn("full_well_e", o.full_well_e, 10, 1e9);
+  o.read_noise_e = m.DoubleIn("read_noise_e", o.read_noise_e, 0, 1e6);
+  o.noise = m.Bool("noise", o.noise);
+  o.samples_per_axis = int(m.IntIn("samples_per_axis", o.samples_per_axis, 1, 8));
+  ParsePlacement(m, &spec);
+  Finish(m, o.Validate());
+  return spec;
+}
+
+Distribution ParseDistribution(YamlMap& parent, const std::string& key, Distribution fallback) {
+  if (!parent.Has(key)) return fallback;
+  if (auto sub = parent.OptionalMapIfMap(key)) {
+    Distribution d;
+    if (sub->Has("uniform")) {
+      const std::vector<double> r = sub->Doubles("uniform", 2);
+      if (r.size() != 2 || !(r[0] <= r[1])) throw sub->Error("uniform", "expected [low, high] with low <= high");
+      d = {Distribution::kUniform, r[0], r[1]};
+    } else if (auto n = sub->OptionalMap("normal")) {
+      d = {Distribution::kNormal, n->Double("mean"), n->DoubleIn("std", 0, 0, 1e9)};
+      n->ReportUnused();
+    } else {
+      throw parent.Error(key, "expected a number, {uniform: [low, high]} or {normal: {mean: m, std: s}}");
+    }
+    sub->ReportUnused();
+    return d;
+  }
+  return Distribution::Fixed(parent.Double(key));
+}
+
+ArucoSpec ParseAruco(std::optional<YamlMap> m) {
+  ArucoSpec a;
+  if (!m) return a;
+  a.pattern.marker_px = int(m->IntIn("marker_px", a.pattern.marker_px, 16, 4096));
+  a.pattern.margin_px = int(m->IntIn("margin_px", a.pattern.margin_px, 0, 4096));
+  a.calibration.ransac_threshold_px = m->DoubleIn("ransac_threshold_px", 5.0, 0, 1e3, true);
+  a.calibration.stable_frames = int(m->IntIn("stable_frames", 5, 1, 1000));
+  a.calibration.stable_tolerance_px = m->DoubleIn("stable_tolerance_px", 1.0, 0, 1e3, true);
+  a.max_frames = int(m->IntIn("max_frames", a.max_frames, 1, 100000));
+  if (a.max_frames < a.calibration.stable_frames) throw m->Error("max_frames", "must be >= stable_frames");
+  Finish(*m, a.calibration.Validate());
+  return a;
+}
+
+std::string ParseAmbient(YamlMap& m, const std::string& key, const std::string& fallback) {
+  return m.Choice(key, fallback, AmbientNames());
+}
+
+int ParseSurfaceId(YamlMap& m, const Scene& world) {
+  const int id = int(m.IntIn("surface_object_id", 1, 1, 65535));
+  for (const auto& o : world.objects)
+    if (o.id == id) return id;
+  throw m.Error("surface_object_id", "no object in world.objects has this id");
+}
+
+void ParseGrid(YamlMap& m, int* cols, int* rows) {
+  if (!m.Has("grid")) return;
+  const std::vector<double> g = m.Doubles("grid", 2);
+  if (g.size() != 2 || g[0] < 1 || g[1] < 1 || g[0] != std::floor(g[0]) || g[1] != std::floor(g[1]))
+    throw m.Error("grid", "expected [columns, rows], whole numbers >= 1");
+  *cols = int(g[0]), *rows = int(g[1]);
+}
+
+ArucoHomographyTrials ParseArucoHomography(YamlMap& m, const Scene& world) {
+  ArucoHomographyTrials t;
+  t.aruco = ParseAruco(m.OptionalMap("aruco"));
+  t.ambient = ParseAmbient(m, "ambient", t.ambient);
+  t.surface_object_id = ParseSurfaceId(m, world);
+  ParseGrid(m, &t.grid_cols, &t.grid_rows);
+  if (m.Has("offplane_heights_mm")) t.offplane_heights_mm = m.Doubles("offplane_heights_mm");
+  for (double h : t.offplane_heights_mm)
+    if (!(h > 0)) throw m.Error("offplane_heights_mm", "heights must be positive, in millimetres");
+  m.ReportUnused();
+  return t;
+}
+
+ArucoAmbientTrials ParseArucoAmbient(YamlMap& m, const Scene& world) {
+  ArucoAmbientTrials t;
+  t.aruco = ParseAruco(m.OptionalMap("aruco"));
+  if (!m.Has("ambient_levels")) throw InputError(m.WhereMap(), "missing required key 'ambient_levels' in trials");
+  t.ambient_levels = m.Strings("ambient_levels");
+  for (const auto& l : t.ambient_levels)
+    if (std::find(AmbientNames().begin(), AmbientNames().end(), l) == AmbientNames().end()) {
+      const std::string hint = DidYouMean(l, AmbientNames());
+      throw m.Error("ambient_levels", "unknown ambient level '" + l + "'" + (hint.empty() ? "" : "; did you mean '" + hint + "'?"));
+    }
+  t.trials_per_level = int(m.IntIn("trials_per_level", t.trials_per_level, 1, 1000000));
+  t.surface_object_id = ParseSurfaceId(m, world);
+  t.albedo = ParseDistribution(m, "albedo", t.albedo);
+  t.position_jitter_m = ParseDistribution(m, "position_jitter_m", t.position_jitter_m);
+  t.angle_jitter_deg = ParseDistribution(m, "angle_jitter_deg", t.angle_jitter_deg);
+  m.ReportUnused();
+  return t;
+}
+
+PlatformPoseTrials ParsePlatformPose(YamlMap& m, const Scene& world) {
+  PlatformPoseTrials t;
+  t.aruco = ParseAruco(m.OptionalMap("aruco"));
+  t.ambient = ParseAmbient(m, "ambient", t.ambient);
+  t.surface_object_id = ParseSurfaceId(m, world);
+  t.angles_deg = m.Doubles("angles_deg");
+  for (double a : t.angles_deg)
+    if (!(a >= 0 && a <= 45)) throw m.Error("angles_deg", "angles must be in [0, 45] degrees");
+  t.move_camera = m.Bool("move_camera", t.move_camera);
+  ParseGrid(m, &t.grid_cols, &t.grid_rows);
+  m.ReportUnused();
+  return t;
 }
 
 DepthAccuracyTrials ParseDepthAccuracy(YamlMap& m, const Scene& world) {
@@ -166,12 +319,26 @@ Scenario LoadScenario(const std::string& path) {
   if (!werr.empty()) throw InputError(world.WhereMap(), "world: " + werr);
 
   YamlMap rig = root.Map("rig");
-  YamlMap cam = rig.Map("depth_camera");
-  sc.depth_camera = ParseDepthCamera(cam);
+  if (auto m = rig.OptionalMap("depth_camera")) sc.depth_camera = ParseDepthCamera(*m);
+  if (auto m = rig.OptionalMap("projector")) sc.projector = ParseProjector(*m);
+  if (auto m = rig.OptionalMap("rgb_camera")) sc.rgb_camera = ParseRgbCamera(*m);
   rig.ReportUnused();
+  auto need = [&](bool present, const char* sensor) {
+    if (!present)
+      throw InputError(rig.WhereMap(), "experiment " + sc.experiment + " needs rig." + sensor);
+  };
 
   YamlMap trials = root.Map("trials");
-  if (sc.experiment == "depth_accuracy") sc.trials = ParseDepthAccuracy(trials, sc.world);
+  if (sc.experiment == "depth_accuracy") {
+    need(sc.depth_camera.has_value(), "depth_camera");
+    sc.trials = ParseDepthAccuracy(trials, sc.world);
+  } else {
+    need(sc.projector.has_value(), "projector");
+    need(sc.rgb_camera.has_value(), "rgb_camera");
+    if (sc.experiment == "aruco_homography") sc.trials = ParseArucoHomography(trials, sc.world);
+    else if (sc.experiment == "aruco_ambient") sc.trials = ParseArucoAmbient(trials, sc.world);
+    else sc.trials = ParsePlatformPose(trials, sc.world);
+  }
   root.ReportUnused();
   return sc;
 }

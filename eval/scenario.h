@@ -3,21 +3,45 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <variant>
 #include <vector>
 
+#include "core/calib/aruco_homography.h"
+#include "core/util/random.h"
 #include "sim/depth_sensor.h"
+#include "sim/projector.h"
+#include "sim/rgb_camera.h"
 #include "sim/scene.h"
 
 namespace procamsim {
 
-struct DepthCameraSpec {
-  DepthSensorOptions sensor;
+// A value that is fixed or drawn per trial from the trial's own stream:
+// `0.5`, `{uniform: [a, b]}` or `{normal: {mean: m, std: s}}`.
+struct Distribution {
+  enum Kind { kFixed, kUniform, kNormal } kind = kFixed;
+  double a = 0, b = 0;  // fixed: a; uniform: [a, b]; normal: mean a, std b
+  double Sample(Rng& rng) const;
+  static Distribution Fixed(double v) { return {kFixed, v, 0}; }
+};
+
+// Where a sensor sits: at position_m, looking at look_at_m, image up towards up_m.
+struct SensorPlacement {
   Eigen::Vector3d position_m{0, 0, 1};
   Eigen::Vector3d look_at_m{0, 0, 0};
   Eigen::Vector3d up_m{0, 1, 0};
-  Rigid3 WorldFromCamera() const;
+  Rigid3 WorldFromSensor() const { return WorldFromCameraLookAt(position_m, look_at_m, up_m); }
+};
+
+struct DepthCameraSpec : SensorPlacement {
+  DepthSensorOptions sensor;
+};
+struct ProjectorSpec : SensorPlacement {
+  ProjectorOptions options;
+};
+struct RgbCameraSpec : SensorPlacement {
+  RgbCameraOptions options;
 };
 
 // experiment: depth_accuracy. The camera looks at rig.depth_camera.look_at_m
@@ -34,7 +58,50 @@ struct DepthAccuracyTrials {
   Material frontal_plane_material;
 };
 
-using ExperimentTrials = std::variant<DepthAccuracyTrials>;
+// Shared by the ArUco experiments: the pattern the app projects and how it calibrates.
+struct ArucoSpec {
+  ArucoPatternOptions pattern;
+  ArucoCalibrationOptions calibration;
+  int max_frames = 30;  // give up calibrating after this many camera frames
+};
+
+// experiment: aruco_homography. Calibrate through render -> detect -> fit,
+// then score the homography on a grid of projector points inside the marker
+// quadrilateral, on the surface and at heights above it.
+struct ArucoHomographyTrials {
+  ArucoSpec aruco;
+  std::string ambient = "office";
+  int surface_object_id = 1;
+  int grid_cols = 8, grid_rows = 6;
+  std::vector<double> offplane_heights_mm{10, 25, 50};
+};
+
+// experiment: aruco_ambient. Per ambient level, randomized trials (rig pose
+// jitter, surface albedo); a trial succeeds if one frame shows all four markers.
+struct ArucoAmbientTrials {
+  ArucoSpec aruco;
+  std::vector<std::string> ambient_levels;
+  int trials_per_level = 30;
+  int surface_object_id = 1;
+  Distribution albedo = Distribution::Fixed(0.8);
+  Distribution position_jitter_m = Distribution::Fixed(0);
+  Distribution angle_jitter_deg = Distribution::Fixed(0);
+};
+
+// experiment: platform_pose_update. Calibrate at rest, then yaw and pitch the
+// projector (and the camera with it, if move_camera) by each angle about the
+// projector's centre; compare the paper's translational update and a full
+// recalibration with the true mapping.
+struct PlatformPoseTrials {
+  ArucoSpec aruco;
+  std::string ambient = "office";
+  int surface_object_id = 1;
+  std::vector<double> angles_deg;
+  bool move_camera = false;
+  int grid_cols = 8, grid_rows = 6;
+};
+
+using ExperimentTrials = std::variant<DepthAccuracyTrials, ArucoHomographyTrials, ArucoAmbientTrials, PlatformPoseTrials>;
 
 struct Scenario {
   std::string file;
@@ -43,7 +110,9 @@ struct Scenario {
   std::string experiment;
   uint64_t seed = 0;
   Scene world;
-  DepthCameraSpec depth_camera;
+  std::optional<DepthCameraSpec> depth_camera;
+  std::optional<ProjectorSpec> projector;
+  std::optional<RgbCameraSpec> rgb_camera;
   ExperimentTrials trials;
 };
 

@@ -81,10 +81,10 @@ TEST_F(ScenarioTest, ParsesIntoTypedStructs) {
   EXPECT_DOUBLE_EQ(sc.world.objects[2].radius_m, 0.015);
   EXPECT_EQ(sc.world.objects[3].mesh.size(), 12u);
   EXPECT_NEAR(sc.world.objects[3].mesh.vertices[0].z(), 0.0, 1e-6);  // box 0..0.1 scaled by 0.5
-  EXPECT_EQ(sc.depth_camera.sensor.axial_noise, AxialNoise::kKhoshelham2012);
-  EXPECT_EQ(sc.depth_camera.sensor.intrinsics.width, 160);
-  EXPECT_DOUBLE_EQ(sc.depth_camera.sensor.intrinsics.fy, 145);
-  EXPECT_DOUBLE_EQ(sc.depth_camera.sensor.intrinsics.cx, 79.5);
+  EXPECT_EQ(sc.depth_camera->sensor.axial_noise, AxialNoise::kKhoshelham2012);
+  EXPECT_EQ(sc.depth_camera->sensor.intrinsics.width, 160);
+  EXPECT_DOUBLE_EQ(sc.depth_camera->sensor.intrinsics.fy, 145);
+  EXPECT_DOUBLE_EQ(sc.depth_camera->sensor.intrinsics.cx, 79.5);
   const auto& t = std::get<DepthAccuracyTrials>(sc.trials);
   EXPECT_EQ(t.heights_m, (std::vector<double>{0.8, 1.0}));
   EXPECT_EQ(t.frames_per_height, 2);
@@ -133,6 +133,65 @@ TEST_F(ScenarioTest, CorruptMeshAndBrokenYaml) {
     EXPECT_NE(std::string(e.what()).find("YAML syntax error"), std::string::npos) << e.what();
   }
   EXPECT_THROW(LoadScenario((dir_ / "missing.yaml").string()), InputError);
+}
+
+TEST_F(ScenarioTest, ProcamScenarioWithDistributions) {
+  const std::string text = R"(name: amb
+experiment: aruco_ambient
+seed: 1
+world:
+  objects:
+    - {type: box, id: 1, size_m: [1, 1, 0.02]}
+rig:
+  projector: {position_m: [0, 0, 1.2], brightness_lm: 800, fx: 1400}
+  rgb_camera: {position_m: [0.1, 0, 1], samples_per_axis: 3, noise: false}
+trials:
+  ambient_levels: [office, sunlight]
+  trials_per_level: 7
+  albedo: {uniform: [0.3, 0.9]}
+  position_jitter_m: {normal: {mean: 0, std: 0.01}}
+  angle_jitter_deg: 2
+  aruco: {stable_frames: 2, max_frames: 4, marker_px: 120}
+)";
+  const Scenario sc = LoadScenario(Write(text));
+  ASSERT_TRUE(sc.projector && sc.rgb_camera);
+  EXPECT_FALSE(sc.depth_camera);
+  EXPECT_EQ(sc.projector->options.brightness_lm, 800);
+  EXPECT_EQ(sc.projector->options.intrinsics.fy, 1400);
+  EXPECT_EQ(sc.rgb_camera->options.samples_per_axis, 3);
+  EXPECT_FALSE(sc.rgb_camera->options.noise);
+  const auto& t = std::get<ArucoAmbientTrials>(sc.trials);
+  EXPECT_EQ(t.ambient_levels, (std::vector<std::string>{"office", "sunlight"}));
+  EXPECT_EQ(t.albedo.kind, Distribution::kUniform);
+  EXPECT_EQ(t.position_jitter_m.kind, Distribution::kNormal);
+  EXPECT_EQ(t.position_jitter_m.b, 0.01);
+  EXPECT_EQ(t.angle_jitter_deg.kind, Distribution::kFixed);
+  EXPECT_EQ(t.aruco.pattern.marker_px, 120);
+  Rng rng(1);
+  for (int i = 0; i < 100; ++i) {
+    const double a = t.albedo.Sample(rng);
+    EXPECT_GE(a, 0.3);
+    EXPECT_LE(a, 0.9);
+  }
+  auto error = [&](const std::string& from, const std::string& to) {
+    std::string bad = text;
+    bad.replace(bad.find(from), from.size(), to);
+    try {
+      LoadScenario(Write(bad));
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error("[office, sunlight]", "[office, sunlite]").find("did you mean 'sunlight'"), std::string::npos);
+  EXPECT_NE(error("{uniform: [0.3, 0.9]}", "{uniform: [0.9, 0.3]}").find("low <= high"), std::string::npos);
+  EXPECT_NE(error("{uniform: [0.3, 0.9]}", "{uniform: [0.3, 0.9], extra: 1}").find("unknown key 'extra'"),
+            std::string::npos);
+  EXPECT_NE(error("samples_per_axis: 3", "samples_per_axis: 0").find("samples_per_axis"), std::string::npos);
+  EXPECT_NE(error("brightness_lm: 800", "brightness_lm: -1").find("brightness_lm"), std::string::npos);
+  EXPECT_NE(error("  projector: {position_m: [0, 0, 1.2], brightness_lm: 800, fx: 1400}\n", "").find("needs rig.projector"),
+            std::string::npos);
+  EXPECT_NE(error("max_frames: 4", "max_frames: 1").find("must be >= stable_frames"), std::string::npos);
 }
 
 TEST_F(ScenarioTest, ShippedScenariosParse) {

@@ -26,7 +26,7 @@ std::string DidYouMean(const std::string& word, const std::vector<std::string>& 
     const int d = EditDistance(word, c);
     if (d < best_d) best_d = d, best = c;
   }
-  const int allowed = std::max<int>(2, int(word.size()) / 3);
+  const int allowed = std::max<int>(2, (int(word.size()) + 2) / 3);
   return best_d <= allowed ? best : "";
 }
 
@@ -171,6 +171,18 @@ std::vector<double> YamlMap::Doubles(const std::string& key, size_t min_count) {
   return out;
 }
 
+std::vector<std::string> YamlMap::Strings(const std::string& key, size_t min_count) {
+  const YAML::Node n = Required(key);
+  if (!n.IsSequence()) throw Error(key, "expected a list of names");
+  if (n.size() < min_count) throw Error(key, "expected at least " + std::to_string(min_count) + " names");
+  std::vector<std::string> out;
+  for (const auto& e : n) {
+    if (!e.IsScalar()) throw InputError(Where(e.Mark()), Describe(key) + ": expected a name");
+    out.push_back(e.Scalar());
+  }
+  return out;
+}
+
 Eigen::Vector3d YamlMap::Vec3(const std::string& key) {
   const YAML::Node n = Required(key);
   if (!n.IsSequence() || n.size() != 3) throw Error(key, "expected a list of 3 numbers [x, y, z]");
@@ -189,6 +201,13 @@ YamlMap YamlMap::Map(const std::string& key) {
 
 std::optional<YamlMap> YamlMap::OptionalMap(const std::string& key) {
   if (!Has(key)) return std::nullopt;
+  return Map(key);
+}
+
+std::optional<YamlMap> YamlMap::OptionalMapIfMap(const std::string& key) {
+  if (!Has(key)) return std::nullopt;
+  const YAML::Node& map = node_;
+  if (!map[key].IsMap()) return std::nullopt;
   return Map(key);
 }
 

@@ -49,10 +49,13 @@ class YamlMap {
   // One of `choices`, with a did-you-mean on a miss.
   std::string Choice(const std::string& key, const std::string& fallback, const std::vector<std::string>& choices);
   std::vector<double> Doubles(const std::string& key, size_t min_count = 1);
+  std::vector<std::string> Strings(const std::string& key, size_t min_count = 1);
   Eigen::Vector3d Vec3(const std::string& key);
   Eigen::Vector3d Vec3(const std::string& key, const Eigen::Vector3d& fallback);
   YamlMap Map(const std::string& key);
   std::optional<YamlMap> OptionalMap(const std::string& key);
+  // The key's value as a map if it is one (for keys that take a number or a map).
+  std::optional<YamlMap> OptionalMapIfMap(const std::string& key);
   std::vector<YamlMap> MapList(const std::string& key);
 
   // Throws at the first (in document order) key that nothing asked for.

@@ -249,6 +249,31 @@ void CastPixelSingle(const CastContext& c, int x, int y) {
 
 }  // namespace
 
+bool RayTracer::Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, Hit* hit) const {
+  const Eigen::Vector3d d = direction.normalized();
+  RTCRayHit rh;
+  rh.ray.org_x = float(origin.x()), rh.ray.org_y = float(origin.y()), rh.ray.org_z = float(origin.z());
+  rh.ray.dir_x = float(d.x()), rh.ray.dir_y = float(d.y()), rh.ray.dir_z = float(d.z());
+  rh.ray.tnear = 0.f;
+  rh.ray.tfar = std::numeric_limits<float>::infinity();
+  rh.ray.time = 0.f;
+  rh.ray.mask = 0xFFFFFFFFu;
+  rh.ray.id = 0;
+  rh.ray.flags = 0;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  rtcIntersect1(impl_->scene, &ctx, &rh);
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+  hit->distance_m = rh.ray.tfar;
+  hit->object_id = impl_->object_ids[impl_->geom_to_object[rh.hit.geomID]];
+  Eigen::Vector3d n(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
+  n.normalize();
+  hit->normal_world = n.dot(d) > 0 ? -n : n;
+  return true;
+}
+
 void RayTracer::CastCamera(const CameraRays& rays, const Rigid3& world_from_camera,
                            const Eigen::Vector3d* visibility_point_in_world, ThreadPool& pool, HitBuffer* out,
                            CastMode mode, bool with_normals) const {

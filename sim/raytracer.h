@@ -55,6 +55,15 @@ class RayTracer {
                   ThreadPool& pool, HitBuffer* out, CastMode mode = CastMode::kPackets16,
                   bool with_normals = false) const;
 
+  // One ray (unit direction); false if it hits nothing. For sparse queries
+  // (ground-truth lookups), not for images.
+  struct Hit {
+    double distance_m = 0;
+    int object_id = 0;
+    Eigen::Vector3d normal_world = Eigen::Vector3d::Zero();  // unit, facing the ray
+  };
+  bool Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, Hit* hit) const;
+
   const Scene& scene() const { return scene_; }
 
  private:

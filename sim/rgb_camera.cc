@@ -12,7 +12,8 @@ namespace {
 const std::vector<std::pair<std::string, double>>& AmbientTable() {
   // Typical illuminance on a work surface.
   static const std::vector<std::pair<std::string, double>> t = {
-      {"dark", 0}, {"dim", 100}, {"office", 400}, {"bright", 2000}, {"overcast_daylight", 10000}, {"sunlight", 50000}};
+      {"dark", 0},          {"dim", 100},          {"office", 400},       {"bright", 2000},
+      {"window_daylight", 5000}, {"overcast_daylight", 10000}, {"sunlight", 50000}};
   return t;
 }
 }  // namespace

@@ -1,0 +1,247 @@
+#include "eval/aruco_experiments.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "eval/progress.h"
+
+namespace procamsim {
+
+std::vector<Eigen::Vector2d> MarkerGrid(const ArucoPattern& pat, int cols, int rows) {
+  const auto c = pat.centres;  // TL, TR, BR, BL
+  std::vector<Eigen::Vector2d> out;
+  for (int j = 0; j < rows; ++j)
+    for (int i = 0; i < cols; ++i) {
+      const double s = (i + 0.5) / cols, t = (j + 0.5) / rows;
+      const cv::Point2f top = c[0] * float(1 - s) + c[1] * float(s), bottom = c[3] * float(1 - s) + c[2] * float(s);
+      const cv::Point2f p = top * float(1 - t) + bottom * float(t);
+      out.emplace_back(p.x, p.y);
+    }
+  return out;
+}
+
+Rigid3 YawPitch(const Rigid3& T, double yaw, double pitch) {
+  Rigid3 out = T;
+  out.linear() = T.linear() * Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()).toRotationMatrix() *
+                 Eigen::AngleAxisd(-pitch, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  return out;
+}
+
+namespace {
+
+const ArucoSpec& SpecOf(const Scenario& sc) {
+  return std::visit(
+      [](const auto& t) -> const ArucoSpec& {
+        if constexpr (requires { t.aruco; }) return t.aruco;
+        else throw std::logic_error("not an ArUco experiment");
+      },
+      sc.trials);
+}
+
+Scene WithAlbedo(Scene s, int id, double albedo) {
+  for (auto& o : s.objects)
+    if (o.id == id) o.material.albedo = Eigen::Vector3d::Constant(std::clamp(albedo, 0.0, 1.0));
+  return s;
+}
+
+}  // namespace
+
+ArucoRunner::ArucoRunner(const Scenario& sc)
+    : sc_(sc),
+      aruco_(SpecOf(sc)),
+      pattern_(MakeArucoCalibrationPattern([&] {
+        ArucoPatternOptions p = SpecOf(sc).pattern;
+        p.width = sc.projector->options.intrinsics.width;
+        p.height = sc.projector->options.intrinsics.height;
+        return p;
+      }())),
+      camera_(sc.rgb_camera->options) {
+  const Rigid3 proj0 = sc.projector->WorldFromSensor(), cam0 = sc.rgb_camera->WorldFromSensor();
+  const double dt = 1.0 / sc.rgb_camera->options.fps;
+  int index = 0;
+  if (const auto* t = std::get_if<ArucoHomographyTrials>(&sc.trials)) {
+    surface_id_ = t->surface_object_id, grid_cols_ = t->grid_cols, grid_rows_ = t->grid_rows;
+    tracers_.push_back(std::make_unique<RayTracer>(sc.world));
+    for (int k = 0; k < aruco_.max_frames; ++k, ++index)
+      frames_.push_back({index, 0, proj0, cam0, AmbientLux(t->ambient), k * dt, 0, 0});
+  } else if (const auto* t = std::get_if<ArucoAmbientTrials>(&sc.trials)) {
+    surface_id_ = t->surface_object_id;
+    for (size_t l = 0; l < t->ambient_levels.size(); ++l)
+      for (int i = 0; i < t->trials_per_level; ++i, ++index) {
+        // Every trial draws from its own stream: (seed, level, trial).
+        Rng rng(StreamKey(sc.seed, l * 1000003 + i, "aruco_ambient_trial"));
+        const double albedo = t->albedo.Sample(rng);
+        const Eigen::Vector3d shift(t->position_jitter_m.Sample(rng), t->position_jitter_m.Sample(rng),
+                                    t->position_jitter_m.Sample(rng));
+        const double yaw = t->angle_jitter_deg.Sample(rng) * M_PI / 180;
+        // The whole rig moves: rotate about the vertical through the look-at point, then shift.
+        Rigid3 move = Rigid3::Identity();
+        move.translation() = sc.projector->look_at_m;
+        move.rotate(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
+        move.translate(-sc.projector->look_at_m);
+        Rigid3 shift_t = Rigid3::Identity();
+        shift_t.translation() = shift;
+        tracers_.push_back(std::make_unique<RayTracer>(WithAlbedo(sc.world, surface_id_, albedo)));
+        frames_.push_back({index, int(tracers_.size()) - 1, shift_t * move * proj0, shift_t * move * cam0,
+                           AmbientLux(t->ambient_levels[l]), 0.0, i, int(l)});
+      }
+  } else if (const auto* t = std::get_if<PlatformPoseTrials>(&sc.trials)) {
+    surface_id_ = t->surface_object_id, grid_cols_ = t->grid_cols, grid_rows_ = t->grid_rows;
+    tracers_.push_back(std::make_unique<RayTracer>(sc.world));
+    for (int k = 0; k < aruco_.max_frames; ++k, ++index)
+      frames_.push_back({index, 0, proj0, cam0, AmbientLux(t->ambient), k * dt, -1, -1});
+    for (size_t a = 0; a < t->angles_deg.size(); ++a) {
+      const double r = t->angles_deg[a] * M_PI / 180;
+      const Rigid3 proj = YawPitch(proj0, r, r);
+      const Rigid3 cam = t->move_camera ? Rigid3(proj * proj0.inverse() * cam0) : cam0;
+      for (int k = 0; k < aruco_.max_frames; ++k, ++index)
+        frames_.push_back({index, 0, proj, cam, AmbientLux(t->ambient), k * dt, int(a), int(a)});
+    }
+  }
+}
+
+ArucoRunner::~ArucoRunner() = default;
+
+RgbCapture ArucoRunner::Render(const RgbFrameSpec& f, ThreadPool& pool, bool with_truth) const {
+  Projector projector(sc_.projector->options, f.world_from_projector);
+  projector.Submit(pattern_.image, 0.0);  // the app shows its pattern from the first vsync
+  return camera_.Capture(*tracers_[f.world], f.world_from_camera, &projector, f.timestamp_s, f.ambient_lux,
+                         StreamKey(sc_.seed, f.index, "rgb_noise"), pool, with_truth);
+}
+
+ArucoRunner::Calibration ArucoRunner::Calibrate(int trial, ThreadPool& pool, int* frames_rendered) const {
+  ArucoHomographyCalibrator cal(aruco_.calibration, pattern_, aruco_.pattern.dictionary);
+  Calibration out;
+  for (const RgbFrameSpec& f : frames_) {
+    if (f.trial != trial) continue;
+    const RgbCapture c = Render(f, pool, false);
+    ++out.frames;
+    ++*frames_rendered;
+    if (cal.AddFrame(c.image)) {
+      out.camera_to_projector = cal.camera_to_projector();
+      break;
+    }
+  }
+  return out;
+}
+
+ArucoRunner::MappingError ArucoRunner::Score(const std::optional<cv::Matx33d>& H, const Rigid3& world_from_projector,
+                                             const Rigid3& world_from_camera, double height_m) const {
+  MappingError e;
+  if (!H) return e;
+  const Projector projector(sc_.projector->options, world_from_projector);
+  const CameraIntrinsics& k = camera_.options().intrinsics;
+  const Rigid3 camera_from_world = world_from_camera.inverse();
+  double sum2 = 0, worst = 0;
+  int n = 0;
+  for (const Eigen::Vector2d& q : MarkerGrid(pattern_, grid_cols_, grid_rows_)) {
+    Eigen::Vector3d o, d;
+    projector.PixelRay(q, &o, &d);
+    RayTracer::Hit hit;
+    if (!tracers_[0]->Intersect(o, d, &hit) || hit.object_id != surface_id_) continue;
+    // A point `height_m` above the surface where projector pixel q lands (a fingertip, say).
+    const Eigen::Vector3d p = o + hit.distance_m * d + height_m * hit.normal_world;
+    Eigen::Vector2d q_true;
+    if (!projector.ProjectToPixel(p, &q_true)) continue;
+    const Eigen::Vector2d cam_px = k.Project(camera_from_world * p);
+    const cv::Point2d mapped = ApplyHomography(*H, {cam_px.x(), cam_px.y()});
+    const double err = std::hypot(mapped.x - q_true.x(), mapped.y - q_true.y());
+    sum2 += err * err, worst = std::max(worst, err), ++n;
+  }
+  if (n) e.rms_px = std::sqrt(sum2 / n), e.max_px = worst;
+  return e;
+}
+
+Metrics ArucoRunner::Run(ThreadPool& pool, bool progress, int* frames_rendered) const {
+  *frames_rendered = 0;
+  if (std::holds_alternative<ArucoHomographyTrials>(sc_.trials)) return RunHomography(pool, progress, frames_rendered);
+  if (std::holds_alternative<ArucoAmbientTrials>(sc_.trials)) return RunAmbient(pool, progress, frames_rendered);
+  return RunPlatform(pool, progress, frames_rendered);
+}
+
+Metrics ArucoRunner::RunHomography(ThreadPool& pool, bool progress, int* frames_rendered) const {
+  const auto& t = std::get<ArucoHomographyTrials>(sc_.trials);
+  const Rigid3 proj = sc_.projector->WorldFromSensor(), cam = sc_.rgb_camera->WorldFromSensor();
+  Progress bar(sc_.name, 1, progress);
+  const Calibration c = Calibrate(0, pool, frames_rendered);
+  bar.Step();
+  Metrics m;
+  m["calibrated"] = c.camera_to_projector ? 1 : 0;
+  m["frames_to_accept"] = c.camera_to_projector ? c.frames : NAN;
+  const std::string grid = "grid" + std::to_string(grid_cols_ * grid_rows_);
+  const MappingError on = Score(c.camera_to_projector, proj, cam, 0.0);
+  m[grid + "_rms_px"] = on.rms_px;
+  m[grid + "_max_px"] = on.max_px;
+  for (double h : t.offplane_heights_mm)
+    m["offplane_rms_px_at_" + ValueTag(h, "mm")] = Score(c.camera_to_projector, proj, cam, h / 1000).rms_px;
+  return m;
+}
+
+Metrics ArucoRunner::RunAmbient(ThreadPool& pool, bool progress, int* frames_rendered) const {
+  const auto& t = std::get<ArucoAmbientTrials>(sc_.trials);
+  std::vector<int> found(t.ambient_levels.size(), 0), markers(t.ambient_levels.size(), 0);
+  Progress bar(sc_.name, int(frames_.size()), progress);
+  for (const RgbFrameSpec& f : frames_) {
+    const RgbCapture c = Render(f, pool, false);
+    ++*frames_rendered;
+    const auto centres = DetectMarkerCentres(c.image, aruco_.pattern.dictionary);
+    found[f.group] += centres.size() == 4;
+    markers[f.group] += int(centres.size());
+    bar.Step();
+  }
+  Metrics m;
+  for (size_t l = 0; l < t.ambient_levels.size(); ++l) {
+    m["detect_rate_" + t.ambient_levels[l]] = double(found[l]) / t.trials_per_level;
+    m["markers_found_rate_" + t.ambient_levels[l]] = double(markers[l]) / (4.0 * t.trials_per_level);
+  }
+  return m;
+}
+
+Metrics ArucoRunner::RunPlatform(ThreadPool& pool, bool progress, int* frames_rendered) const {
+  const auto& t = std::get<PlatformPoseTrials>(sc_.trials);
+  const Rigid3 proj0 = sc_.projector->WorldFromSensor(), cam0 = sc_.rgb_camera->WorldFromSensor();
+  Progress bar(sc_.name, int(t.angles_deg.size()) + 1, progress);
+  const Calibration rest = Calibrate(-1, pool, frames_rendered);
+  bar.Step();
+  const CameraIntrinsics& k = camera_.options().intrinsics;
+  const double fov_v = 2 * std::atan(k.height / (2 * k.fy));
+  Metrics m;
+  m["calibrated_at_rest"] = rest.camera_to_projector ? 1 : 0;
+  for (size_t a = 0; a < t.angles_deg.size(); ++a) {
+    const double r = t.angles_deg[a] * M_PI / 180;
+    const Rigid3 proj = YawPitch(proj0, r, r);
+    const Rigid3 cam = t.move_camera ? Rigid3(proj * proj0.inverse() * cam0) : cam0;
+    const std::string tag = ValueTag(t.angles_deg[a], "deg");
+    std::optional<cv::Matx33d> updated;
+    // Yaw turning the axis towards image +x moves a fixed point towards -x in
+    // the projector image, hence the minus sign.
+    if (rest.camera_to_projector)
+      updated = TranslationalPoseUpdate(*rest.camera_to_projector, r, r, k.width, k.height, fov_v, -1.0);
+    m["update_error_px_at_" + tag] = Score(updated, proj, cam, 0).rms_px;
+    // The same formula fed the projector's image size and field of view, which
+    // is what converts its rotation into projector-pixel offsets.
+    std::optional<cv::Matx33d> updated_proj;
+    const CameraIntrinsics& pk = sc_.projector->options.intrinsics;
+    if (rest.camera_to_projector)
+      updated_proj = TranslationalPoseUpdate(*rest.camera_to_projector, r, r, pk.width, pk.height,
+                                             2 * std::atan(pk.height / (2 * pk.fy)), -1.0);
+    m["update_projector_fov_error_px_at_" + tag] = Score(updated_proj, proj, cam, 0).rms_px;
+    // ... and with each axis's own field of view (the paper's dx uses the
+    // vertical one): first-order exact, so what remains is the model's own
+    // error (rotation is not a translation of the image).
+    std::optional<cv::Matx33d> updated_hv;
+    if (rest.camera_to_projector)
+      updated_hv = TranslationalPoseUpdate(
+          TranslationalPoseUpdate(*rest.camera_to_projector, r, 0, pk.width, pk.height,
+                                  2 * std::atan(pk.width / (2 * pk.fx)), -1.0),
+          0, r, pk.width, pk.height, 2 * std::atan(pk.height / (2 * pk.fy)), -1.0);
+    m["update_per_axis_fov_error_px_at_" + tag] = Score(updated_hv, proj, cam, 0).rms_px;
+    m["stale_error_px_at_" + tag] = Score(rest.camera_to_projector, proj, cam, 0).rms_px;
+    const Calibration re = Calibrate(int(a), pool, frames_rendered);
+    m["recalib_error_px_at_" + tag] = Score(re.camera_to_projector, proj, cam, 0).rms_px;
+    bar.Step();
+  }
+  return m;
+}
+
+}  // namespace procamsim

@@ -1,0 +1,81 @@
+// The ArUco projector-camera experiments (ECE 445 reproduction, seed 003):
+//   aruco_homography      grid and off-plane mapping error of a calibration made
+//                         through render -> detect -> fit
+//   aruco_ambient         marker detection rate per ambient light level
+//   platform_pose_update  the paper's translational homography update after a
+//                         yaw/pitch of the projector vs full recalibration vs truth
+// The app under test (core/calib) produces the projector image; the sim shows it.
+#pragma once
+
+#include <cmath>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "eval/metrics.h"
+#include "eval/output.h"
+#include "eval/scenario.h"
+
+namespace procamsim {
+
+// One RGB frame of an experiment: which world, where the rig is, what light.
+struct RgbFrameSpec {
+  int index = 0;
+  int world = 0;  // index into the runner's tracers
+  Rigid3 world_from_projector = Rigid3::Identity();
+  Rigid3 world_from_camera = Rigid3::Identity();
+  double ambient_lux = 0;
+  double timestamp_s = 0;
+  int trial = 0;   // what the frame belongs to (trial / angle; -1: the rest pose)
+  int group = 0;
+};
+
+class ArucoRunner {
+ public:
+  explicit ArucoRunner(const Scenario& scenario);
+  ~ArucoRunner();
+
+  const std::vector<RgbFrameSpec>& frames() const { return frames_; }
+  RgbCapture Render(const RgbFrameSpec& f, ThreadPool& pool, bool with_truth) const;
+  Metrics Run(ThreadPool& pool, bool progress, int* frames_rendered) const;
+
+  const ArucoPattern& pattern() const { return pattern_; }
+
+  // RMS and max of |H(camera pixel) - projector pixel| over the marker grid,
+  // for points `height_m` above the surface; NaN if H is missing.
+  struct MappingError {
+    double rms_px = NAN, max_px = NAN;
+  };
+  MappingError Score(const std::optional<cv::Matx33d>& H, const Rigid3& world_from_projector,
+                     const Rigid3& world_from_camera, double height_m) const;
+
+ private:
+  struct Calibration {
+    std::optional<cv::Matx33d> camera_to_projector;
+    int frames = 0;
+  };
+  // The app's calibration loop over the frames of `trial` (one rig pose):
+  // frames until accepted or max_frames.
+  Calibration Calibrate(int trial, ThreadPool& pool, int* frames_rendered) const;
+  Metrics RunHomography(ThreadPool& pool, bool progress, int* frames_rendered) const;
+  Metrics RunAmbient(ThreadPool& pool, bool progress, int* frames_rendered) const;
+  Metrics RunPlatform(ThreadPool& pool, bool progress, int* frames_rendered) const;
+
+  const Scenario& sc_;
+  const ArucoSpec& aruco_;
+  int surface_id_ = 1;
+  int grid_cols_ = 8, grid_rows_ = 6;
+  ArucoPattern pattern_;
+  RgbCamera camera_;
+  std::vector<std::unique_ptr<RayTracer>> tracers_;
+  std::vector<RgbFrameSpec> frames_;
+};
+
+// Projector pixels on a cols x rows grid of cell centres inside the quadrilateral of marker centres.
+std::vector<Eigen::Vector2d> MarkerGrid(const ArucoPattern& pattern, int cols, int rows);
+
+// Rotates a pose about its own centre: yaw turns the optical axis towards
+// image +x, pitch towards image +y.
+Rigid3 YawPitch(const Rigid3& world_from_sensor, double yaw_rad, double pitch_rad);
+
+}  // namespace procamsim

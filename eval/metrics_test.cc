@@ -1,0 +1,18 @@
+#include "eval/metrics.h"
+
+#include <gtest/gtest.h>
+
+namespace procamsim {
+namespace {
+
+TEST(MetricsTest, Tags) {
+  EXPECT_EQ(LengthTag(1), "1m");
+  EXPECT_EQ(LengthTag(3.0), "3m");
+  EXPECT_EQ(LengthTag(0.7), "0p70m");
+  EXPECT_EQ(LengthTag(1.25), "1p25m");
+  EXPECT_EQ(ValueTag(10, "mm"), "10mm");
+  EXPECT_EQ(ValueTag(2.5, "deg"), "2p50deg");
+}
+
+}  // namespace
+}  // namespace procamsim
