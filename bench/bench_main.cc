@@ -1,11 +1,13 @@
 // procamsim benchmarks (Google Benchmark). Goals are ratios measured in one run:
 //   BM_KinectV1Frame <= 1.25 x BM_RaycastPrimary, BM_RaycastPrimary >= 3x faster
-//   than BM_RaycastSingleRay, BM_KinectV1Frame >= 100 frames/s on 2 threads.
+//   than BM_RaycastSingleRay, BM_KinectV1Frame >= 100 frames/s on 2 threads;
+//   BM_RgbProjectorFrame <= 1.5 x BM_RaycastRgb.
 #include <benchmark/benchmark.h>
 
 #include "bench/bench_scenes.h"
 #include "core/util/random.h"
 #include "sim/depth_sensor.h"
+#include "sim/rgb_camera.h"
 
 namespace procamsim {
 namespace {
@@ -47,9 +49,47 @@ void BM_KinectV1Frame(benchmark::State& state) {
   state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
 
+// RGB camera + projector over the same table: 640x480, 2x2 samples per pixel,
+// projector visibility by shadow rays.
+struct RgbFixture {
+  Scene scene = BenchTableScene();
+  RayTracer tracer{scene};
+  RgbCamera camera{RgbCameraOptions()};
+  Projector projector{ProjectorOptions(), WorldFromCameraLookAt({0, 0, 1.2}, {0, 0, 0})};
+  Rigid3 pose = WorldFromCameraLookAt({0.15, -0.25, 1.1}, {0, 0, 0});
+  ThreadPool pool{2};
+  RgbFixture() {
+    cv::Mat3b img(768, 1024);
+    cv::randu(img, 0, 255);
+    projector.Submit(img, 0);
+  }
+  static RgbFixture& Get() {
+    static RgbFixture f;
+    return f;
+  }
+};
+
+void BM_RaycastRgb(benchmark::State& state) {
+  RgbFixture& f = RgbFixture::Get();
+  for (auto _ : state) f.camera.CastOnly(f.tracer, f.pose, &f.projector, f.pool);
+  state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+void BM_RgbProjectorFrame(benchmark::State& state) {
+  RgbFixture& f = RgbFixture::Get();
+  uint64_t i = 0;
+  for (auto _ : state) {
+    RgbCapture c = f.camera.Capture(f.tracer, f.pose, &f.projector, 0.0, 400.0, StreamKey(2, i++, "bench"), f.pool);
+    benchmark::DoNotOptimize(c.image.data);
+  }
+  state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+}
+
 BENCHMARK(BM_RaycastSingleRay)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RaycastPrimary)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_KinectV1Frame)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RaycastRgb)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RgbProjectorFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace procamsim

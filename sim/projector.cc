@@ -20,6 +20,10 @@ Projector::Projector(const ProjectorOptions& options, const Rigid3& world_from_p
       world_from_projector_(world_from_projector),
       projector_from_world_(world_from_projector.inverse()),
       flux_per_pixel_lm_(options.brightness_lm / (double(options.intrinsics.width) * options.intrinsics.height)) {
+  R_pw_ = projector_from_world_.linear().cast<float>();
+  t_pw_ = projector_from_world_.translation().cast<float>();
+  centre_f_ = world_from_projector_.translation().cast<float>();
+  white_lux_at_1m_ = float(flux_per_pixel_lm_ * options.intrinsics.fx * options.intrinsics.fy);
   const float b = float(options.black_level);
   black_ = cv::Mat3f(options.intrinsics.height, options.intrinsics.width, cv::Vec3f(b, b, b));
 }
@@ -74,20 +78,21 @@ Eigen::Vector3f SampleBilinear(const cv::Mat3f& img, const Eigen::Vector2d& px) 
   return {c[0], c[1], c[2]};
 }
 
-Eigen::Vector3f Projector::Irradiance(const cv::Mat3f& linear, const Eigen::Vector3d& p_world,
-                                      const Eigen::Vector3d& n_world, Eigen::Vector2d* pixel_out) const {
-  Eigen::Vector2d pixel;
-  if (!ProjectToPixel(p_world, &pixel)) return Eigen::Vector3f::Zero();
-  if (pixel_out) *pixel_out = pixel;
-  const Eigen::Vector3d p_proj = projector_from_world_ * p_world;
-  const Eigen::Vector3d to_proj = centre_in_world() - p_world;
-  const double d2 = to_proj.squaredNorm();
-  const double cos_theta = n_world.dot(to_proj) / std::sqrt(d2);
+Eigen::Vector3f Projector::Irradiance(const cv::Mat3f& linear, const Eigen::Vector3f& p_world,
+                                      const Eigen::Vector3f& n_world) const {
+  const Eigen::Vector3f p = R_pw_ * p_world + t_pw_;
+  if (p.z() <= 1e-6f) return Eigen::Vector3f::Zero();
+  const CameraIntrinsics& k = options_.intrinsics;
+  Eigen::Vector2d xy(p.x() / p.z(), p.y() / p.z());
+  if (!k.distortion.IsZero()) xy = k.distortion.Distort(xy);
+  const Eigen::Vector2d pixel(k.fx * xy.x() + k.cx, k.fy * xy.y() + k.cy);
+  const Eigen::Vector3f to_proj = centre_f_ - p_world;
+  const float d2 = to_proj.squaredNorm();
+  const float cos_theta = n_world.dot(to_proj) / std::sqrt(d2);
   if (cos_theta <= 0) return Eigen::Vector3f::Zero();
-  const double cos_alpha = p_proj.z() / p_proj.norm();
-  const auto& k = options_.intrinsics;
-  const double e_white = flux_per_pixel_lm_ * k.fx * k.fy / (cos_alpha * cos_alpha * cos_alpha) * cos_theta / d2;
-  return SampleBilinear(linear, pixel) * float(e_white);
+  const float cos_alpha = p.z() / p.norm();
+  const float e_white = white_lux_at_1m_ / (cos_alpha * cos_alpha * cos_alpha) * cos_theta / d2;
+  return SampleBilinear(linear, pixel) * e_white;
 }
 
 void Projector::PixelRay(const Eigen::Vector2d& pixel, Eigen::Vector3d* origin, Eigen::Vector3d* direction) const {

@@ -60,8 +60,9 @@ class Projector {
   bool ProjectToPixel(const Eigen::Vector3d& point_in_world, Eigen::Vector2d* pixel) const;
   // Irradiance (lux, per RGB channel) at a world point with unit normal n,
   // given that the point sees the projector. Zero outside the image.
-  Eigen::Vector3f Irradiance(const cv::Mat3f& linear, const Eigen::Vector3d& point_in_world,
-                             const Eigen::Vector3d& normal_in_world, Eigen::Vector2d* pixel = nullptr) const;
+  // Single precision: it runs once per camera sample.
+  Eigen::Vector3f Irradiance(const cv::Mat3f& linear, const Eigen::Vector3f& point_in_world,
+                             const Eigen::Vector3f& normal_in_world) const;
 
   // The world ray (origin, unit direction) through a projector pixel.
   void PixelRay(const Eigen::Vector2d& pixel, Eigen::Vector3d* origin, Eigen::Vector3d* direction) const;
@@ -70,6 +71,10 @@ class Projector {
   ProjectorOptions options_;
   Rigid3 world_from_projector_, projector_from_world_;
   double flux_per_pixel_lm_;
+  // Float copies for Irradiance().
+  Eigen::Matrix3f R_pw_;
+  Eigen::Vector3f t_pw_, centre_f_;
+  float white_lux_at_1m_;  // flux_per_pixel * fx * fy
   cv::Mat3f black_;
   std::vector<std::pair<double, cv::Mat3f>> shown_;  // (visible from, linear image), in time order
 };

@@ -19,8 +19,8 @@ TEST(ProjectorTest, FrontalScreenIsUniformAndCatchesAllTheFlux) {
     Eigen::Vector3d o3, d;
     proj.PixelRay(px, &o3, &d);
     const Eigen::Vector3d p = o3 + d * (-o3.z() / d.z());
-    const Eigen::Vector3f e = proj.Irradiance(img, p, {0, 0, 1});
-    EXPECT_NEAR(e.x() / expect, 1.0, 1e-6) << px.transpose();
+    const Eigen::Vector3f e = proj.Irradiance(img, p.cast<float>(), {0, 0, 1});
+    EXPECT_NEAR(e.x() / expect, 1.0, 1e-5) << px.transpose();  // float32
   }
   // Energy conservation on a screen tilted by 35 deg: integrate E over the plane.
   const Eigen::Matrix3d tilt = RotationFromEulerXyzDeg({35, 0, 0});
@@ -30,7 +30,7 @@ TEST(ProjectorTest, FrontalScreenIsUniformAndCatchesAllTheFlux) {
   double flux = 0;
   for (double a = -1.5; a < 1.5; a += step)
     for (double b = -1.5; b < 1.5; b += step)
-      flux += proj.Irradiance(img, a * ax + b * ay, n).x() * step * step;
+      flux += proj.Irradiance(img, (a * ax + b * ay).cast<float>(), n.cast<float>()).x() * step * step;
   EXPECT_NEAR(flux / o.brightness_lm, 1.0, 0.005);
 }
 

@@ -65,8 +65,20 @@ void RgbCamera::CastOnly(const RayTracer& tracer, const Rigid3& pose, const Proj
 }
 
 namespace {
-inline float SrgbEncode(float x) {
-  return x <= 0.0031308f ? 12.92f * x : 1.055f * std::pow(x, 1.f / 2.4f) - 0.055f;
+// 8-bit sRGB code of a linear value in [0, 1], tabulated at 2^16 steps (finer
+// than the encoding's steepest step near black).
+constexpr int kSrgbSteps = 1 << 16;
+const std::vector<uint8_t>& SrgbTable() {
+  static const std::vector<uint8_t> t = [] {
+    std::vector<uint8_t> lut(kSrgbSteps + 1);
+    for (int i = 0; i <= kSrgbSteps; ++i) {
+      const double x = double(i) / kSrgbSteps;
+      const double s = x <= 0.0031308 ? 12.92 * x : 1.055 * std::pow(x, 1 / 2.4) - 0.055;
+      lut[i] = uint8_t(std::lround(s * 255));
+    }
+    return lut;
+  }();
+  return t;
 }
 }  // namespace
 
@@ -81,6 +93,8 @@ RgbCapture RgbCamera::Capture(const RayTracer& tracer, const Rigid3& world_from_
   const Eigen::Vector3d proj_centre = projector ? projector->centre_in_world() : Eigen::Vector3d::Zero();
   const Eigen::Matrix3d R = world_from_camera.linear();
   const Eigen::Vector3d C = world_from_camera.translation();
+  const Eigen::Matrix3f Rf = R.cast<float>();
+  const Eigen::Vector3f Cf = C.cast<float>();
 
   // Linear radiance (cd/m^2), averaged over the sub-pixel samples.
   std::vector<Eigen::Vector3f> radiance(N, Eigen::Vector3f::Zero());
@@ -97,9 +111,9 @@ RgbCapture RgbCamera::Capture(const RayTracer& tracer, const Rigid3& world_from_
         const Material& m = scene.objects[hits.object_index[p]].material;
         Eigen::Vector3f e = Eigen::Vector3f::Constant(float(ambient_lux));
         if (projector && hits.visible[p]) {
-          const Eigen::Vector3d d = R * Eigen::Vector3d(rays.dx[p], rays.dy[p], rays.dz[p]);
-          const Eigen::Vector3d point = C + double(hits.distance_m[p]) * d;
-          e += projector->Irradiance(*shown, point, Eigen::Vector3d(hits.nx[p], hits.ny[p], hits.nz[p]));
+          const Eigen::Vector3f d = Rf * Eigen::Vector3f(rays.dx[p], rays.dy[p], rays.dz[p]);
+          const Eigen::Vector3f point = Cf + hits.distance_m[p] * d;
+          e += projector->Irradiance(*shown, point, Eigen::Vector3f(hits.nx[p], hits.ny[p], hits.nz[p]));
         }
         radiance[p] += (m.albedo.cast<float>().cwiseProduct(e) * float(inv_samples / M_PI));
       }
@@ -123,6 +137,7 @@ RgbCapture RgbCamera::Capture(const RayTracer& tracer, const Rigid3& world_from_
   const float to_unit = float(o.gain / o.full_well_e);
   const float read = float(o.read_noise_e);
   cap.image.create(H, W);
+  const uint8_t* srgb = SrgbTable().data();
   pool.ParallelFor(H, [&](int v) {
     cv::Vec3b* row = cap.image.ptr<cv::Vec3b>(v);
     for (int u = 0; u < W; ++u) {
@@ -136,7 +151,7 @@ RgbCapture RgbCamera::Capture(const RayTracer& tracer, const Rigid3& world_from_
         const float e = radiance[p][c] * e_scale;
         const float noisy = o.noise ? e + std::sqrt(e) * n[c] + read * n[3 + c] : e;
         const float x = std::clamp(noisy * to_unit, 0.f, 1.f);
-        row[u][2 - c] = uint8_t(std::lround(SrgbEncode(x) * 255.f));
+        row[u][2 - c] = srgb[int(x * kSrgbSteps + 0.5f)];
       }
     }
   });
