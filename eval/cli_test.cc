@@ -1,5 +1,6 @@
 #include "eval/cli.h"
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -100,6 +101,41 @@ TEST_F(CliTest, RenderWritesFramesSidecarsAndTruth) {
   const auto side = nlohmann::json::parse(ReadFile(dir_ / "r1/depth_0000.json"));
   EXPECT_EQ(side["semantics"], "planar_z");
   EXPECT_EQ(side["sensor"]["model"], "kinect_v1");
+}
+
+TEST_F(CliTest, RenderWritesColorFramesWithProjectorTruth) {
+  Write("scenarios/procam.yaml", R"(name: procam
+experiment: aruco_homography
+seed: 2
+world:
+  objects:
+    - {type: box, id: 1, size_m: [1.6, 1.2, 0.03], position_m: [0, 0, -0.015]}
+rig:
+  projector: {position_m: [0, 0, 1.2], look_at_m: [0, 0, 0]}
+  rgb_camera: {position_m: [0.15, -0.25, 1.1], look_at_m: [0, 0, 0]}
+trials:
+  aruco: {stable_frames: 2, max_frames: 3}
+)");
+  ASSERT_EQ(Cli({"render", P("scenarios/procam.yaml"), "--out", P("rc"), "--frames", "2"}), 0);
+  const cv::Mat c = cv::imread(P("rc/color_0001.png"), cv::IMREAD_UNCHANGED);
+  const cv::Mat uv = cv::imread(P("rc/gt_projector_uv_0001.exr"), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(c.type(), CV_8UC3);
+  ASSERT_EQ(uv.type(), CV_32FC3);
+  EXPECT_FALSE(fs::exists(dir_ / "rc/color_0002.png"));
+  // Looking at the table centre: lit near the projector's principal point. A corner of the view is unlit.
+  const cv::Vec3f centre = uv.at<cv::Vec3f>(240, 320), corner = uv.at<cv::Vec3f>(0, 0);
+  EXPECT_NEAR(centre[0], 511.5, 40);
+  EXPECT_NEAR(centre[1], 383.5, 40);
+  EXPECT_EQ(centre[2], 1.f);
+  EXPECT_TRUE(std::isnan(corner[0]));
+  const auto side = nlohmann::json::parse(ReadFile(dir_ / "rc/color_0001.json"));
+  EXPECT_EQ(side["ambient_lux"], 400.0);
+  EXPECT_GT(side["exposure_s"].get<double>(), 0);
+  EXPECT_EQ(side["projector"]["intrinsics"]["width"], 1024);
+  ASSERT_EQ(Cli({"run", P("scenarios/procam.yaml"), "--out", P("ro")}), 0);
+  const auto m = nlohmann::json::parse(ReadFile(dir_ / "ro/metrics.json"))["metrics"];
+  EXPECT_EQ(m["calibrated"], 1.0);
+  EXPECT_LT(m["grid48_rms_px"].get<double>(), 0.5);
 }
 
 TEST_F(CliTest, BadInputGivesOneLineExitTwoAndNoOutput) {
