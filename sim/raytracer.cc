@@ -211,11 +211,10 @@ void CastBlock16(const CastContext& c, int x0, int y0) {
     if (svalid[i]) c.out->visible[pix[i]] = sr.tfar[i] >= 0.f ? 1 : 0;  // occluded rays get tfar = -inf
 }
 
-void CastPixelSingle(const CastContext& c, int x, int y) {
-  const size_t p = size_t(y) * c.rays->width + x;
-  const Eigen::Vector3f d = c.R * Eigen::Vector3f(c.rays->dx[p], c.rays->dy[p], c.rays->dz[p]);
+// A single ray from `o` along `d`, unbounded, nothing hit yet.
+RTCRayHit SingleRay(const Eigen::Vector3f& o, const Eigen::Vector3f& d) {
   RTCRayHit rh;
-  rh.ray.org_x = c.origin.x(), rh.ray.org_y = c.origin.y(), rh.ray.org_z = c.origin.z();
+  rh.ray.org_x = o.x(), rh.ray.org_y = o.y(), rh.ray.org_z = o.z();
   rh.ray.dir_x = d.x(), rh.ray.dir_y = d.y(), rh.ray.dir_z = d.z();
   rh.ray.tnear = 0.f;
   rh.ray.tfar = std::numeric_limits<float>::infinity();
@@ -225,6 +224,13 @@ void CastPixelSingle(const CastContext& c, int x, int y) {
   rh.ray.flags = 0;
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  return rh;
+}
+
+void CastPixelSingle(const CastContext& c, int x, int y) {
+  const size_t p = size_t(y) * c.rays->width + x;
+  const Eigen::Vector3f d = c.R * Eigen::Vector3f(c.rays->dx[p], c.rays->dy[p], c.rays->dz[p]);
+  RTCRayHit rh = SingleRay(c.origin, d);
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   rtcIntersect1(c.scene, &ctx, &rh);
@@ -234,15 +240,8 @@ void CastPixelSingle(const CastContext& c, int x, int y) {
   const Eigen::Vector3f e = c.vis_point->cast<float>();
   const Eigen::Vector3f hitp = c.origin + rh.ray.tfar * d;
   const Eigen::Vector3f sd = hitp - e;
-  RTCRay sr;
-  sr.org_x = e.x(), sr.org_y = e.y(), sr.org_z = e.z();
-  sr.dir_x = sd.x(), sr.dir_y = sd.y(), sr.dir_z = sd.z();
-  sr.tnear = 0.f;
+  RTCRay sr = SingleRay(e, sd).ray;
   sr.tfar = std::max(0.f, 1.f - kShadowEpsilonM / sd.norm());
-  sr.time = 0.f;
-  sr.mask = 0xFFFFFFFFu;
-  sr.id = 0;
-  sr.flags = 0;
   rtcOccluded1(c.scene, &ctx, &sr);
   c.out->visible[p] = sr.tfar >= 0.f ? 1 : 0;
 }
@@ -251,17 +250,7 @@ void CastPixelSingle(const CastContext& c, int x, int y) {
 
 bool RayTracer::Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, Hit* hit) const {
   const Eigen::Vector3d d = direction.normalized();
-  RTCRayHit rh;
-  rh.ray.org_x = float(origin.x()), rh.ray.org_y = float(origin.y()), rh.ray.org_z = float(origin.z());
-  rh.ray.dir_x = float(d.x()), rh.ray.dir_y = float(d.y()), rh.ray.dir_z = float(d.z());
-  rh.ray.tnear = 0.f;
-  rh.ray.tfar = std::numeric_limits<float>::infinity();
-  rh.ray.time = 0.f;
-  rh.ray.mask = 0xFFFFFFFFu;
-  rh.ray.id = 0;
-  rh.ray.flags = 0;
-  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  RTCRayHit rh = SingleRay(origin.cast<float>(), d.cast<float>());
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   rtcIntersect1(impl_->scene, &ctx, &rh);
