@@ -2,12 +2,16 @@ add_library(procamsim_core
   geometry/camera.cc
   geometry/pose.cc
   util/random.cc
-  calib/aruco_homography.cc)
+  calib/aruco_homography.cc
+  calib/reference_plane.cc
+  calib/dlt.cc)
 target_include_directories(procamsim_core PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(procamsim_core PUBLIC Eigen3::Eigen ${OpenCV_LIBS})
+target_link_libraries(procamsim_core PUBLIC Eigen3::Eigen ${OpenCV_LIBS} Ceres::ceres)
 target_include_directories(procamsim_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 procamsim_test(geometry/camera_test geometry/camera_test.cc procamsim_core)
 procamsim_test(geometry/pose_test geometry/pose_test.cc procamsim_core)
 procamsim_test(util/random_test util/random_test.cc procamsim_core)
 procamsim_test(calib/aruco_homography_test calib/aruco_homography_test.cc procamsim_core)
+procamsim_test(calib/reference_plane_test calib/reference_plane_test.cc procamsim_core)
+procamsim_test(calib/dlt_test calib/dlt_test.cc procamsim_core)

@@ -1,0 +1,96 @@
+#include "core/calib/dlt.h"
+
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "core/geometry/camera.h"
+#include "core/geometry/pose.h"
+#include "core/util/random.h"
+
+namespace procamsim {
+namespace {
+
+// A true projector: camera-frame point -> projector pixel.
+struct TrueProjector {
+  CameraIntrinsics k = [] {
+    CameraIntrinsics c;
+    c.width = 1024, c.height = 768, c.fx = c.fy = 1100, c.cx = 511.5, c.cy = 383.5;
+    return c;
+  }();
+  Rigid3 projector_from_camera = [] {
+    Rigid3 T = Rigid3::Identity();
+    T.linear() = RotationFromEulerXyzDeg({3, -5, 2});
+    T.translation() = Eigen::Vector3d(0.12, -0.03, 0.02);
+    return T;
+  }();
+  Eigen::Vector2d operator()(const Eigen::Vector3d& x) const { return k.Project(projector_from_camera * x); }
+};
+
+std::vector<Eigen::Vector3d> Points(int n, double z_spread, uint64_t seed) {
+  Rng rng(StreamKey(seed, 0, "dlt"));
+  std::vector<Eigen::Vector3d> out;
+  for (int i = 0; i < n; ++i)
+    out.emplace_back(rng.Uniform(-0.3, 0.3), rng.Uniform(-0.2, 0.2), 1.0 - rng.Uniform(0, z_spread));
+  return out;
+}
+
+TEST(DltTest, ExactOnNoiselessNonCoplanarPoints) {
+  const TrueProjector proj;
+  const auto X = Points(30, 0.15, 1);
+  std::vector<Eigen::Vector2d> q;
+  for (const auto& x : X) q.push_back(proj(x));
+  const auto fit = FitDlt11(X, q, {});
+  ASSERT_TRUE(fit);
+  EXPECT_LT(fit->reproj_rms_px, 1e-6);
+  EXPECT_FALSE(fit->coplanar);
+  // And off the calibration points, anywhere in the volume.
+  for (const auto& x : Points(50, 0.3, 2)) EXPECT_LT((fit->dlt.Apply(x) - proj(x)).norm(), 1e-5);
+}
+
+TEST(DltTest, NormalizationAndRefinementHelpUnderNoise) {
+  const TrueProjector proj;
+  const auto X = Points(40, 0.15, 3);
+  Rng rng(StreamKey(4, 0, "noise"));
+  std::vector<Eigen::Vector2d> q;
+  for (const auto& x : X) q.push_back(proj(x) + Eigen::Vector2d(rng.Normal(0, 0.5), rng.Normal(0, 0.5)));
+  q[7] += Eigen::Vector2d(40, -25);  // one gross outlier
+  auto held_out_rms = [&](const Dlt11& d) {
+    double s = 0;
+    const auto Y = Points(200, 0.15, 5);
+    for (const auto& y : Y) s += (d.Apply(y) - proj(y)).squaredNorm();
+    return std::sqrt(s / Y.size());
+  };
+  DltOptions plain;
+  const double linear = held_out_rms(FitDlt11(X, q, plain)->dlt);
+  DltOptions robust;
+  robust.refine = true;
+  const double refined = held_out_rms(FitDlt11(X, q, robust)->dlt);
+  EXPECT_LT(refined, linear);
+  EXPECT_LT(refined, 1.0);
+}
+
+TEST(DltTest, CoplanarPointsAreFlagged) {
+  const TrueProjector proj;
+  const auto X = Points(30, 0.0, 6);
+  std::vector<Eigen::Vector2d> q;
+  for (const auto& x : X) q.push_back(proj(x));
+  const auto fit = FitDlt11(X, q, {});
+  ASSERT_TRUE(fit);
+  EXPECT_TRUE(fit->coplanar);
+  EXPECT_LT(fit->reproj_rms_px, 1e-6);  // fits its own plane perfectly
+  EXPECT_FALSE(FitDlt11({X.begin(), X.begin() + 5}, {q.begin(), q.begin() + 5}, {}));
+}
+
+TEST(DltTest, SaveLoadRoundTrip) {
+  Dlt11 d;
+  d.P << 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12;
+  const std::string path = (std::filesystem::temp_directory_path() / "procamsim_dlt_test.yaml").string();
+  SaveDlt(path, d);
+  EXPECT_EQ(LoadDlt(path).P, d.P);
+  std::filesystem::remove(path);
+  EXPECT_THROW(LoadDlt(path), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace procamsim

@@ -1,0 +1,87 @@
+#include "core/calib/reference_plane.h"
+
+#include <cmath>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "core/util/random.h"
+
+namespace procamsim {
+
+std::string ReferencePlaneOptions::Validate() const {
+  if (iterations < 1) return "iterations must be >= 1";
+  if (!(inlier_threshold_mm > 0)) return "inlier_threshold_mm must be positive";
+  if (pixel_stride < 1) return "pixel_stride must be >= 1";
+  return "";
+}
+
+Eigen::Vector3d BackProject(const CameraIntrinsics& k, double u, double v, double depth_m) {
+  return k.Unproject({u, v}) * depth_m;
+}
+
+namespace {
+Plane Oriented(Eigen::Vector3d n, double d) {
+  // Camera at the origin is above the plane: height of the origin = d - 0 > 0.
+  if (d < 0) n = -n, d = -d;
+  return {n, d};
+}
+}  // namespace
+
+std::optional<Plane> FitReferencePlane(const DepthFrame& f, const ReferencePlaneOptions& o, int* inliers_out) {
+  std::vector<Eigen::Vector3d> pts;
+  for (int v = 0; v < f.depth_mm.rows; v += o.pixel_stride)
+    for (int u = 0; u < f.depth_mm.cols; u += o.pixel_stride)
+      if (const uint16_t mm = f.depth_mm(v, u)) pts.push_back(BackProject(f.intrinsics, u, v, mm * 1e-3));
+  if (pts.size() < 3) return std::nullopt;
+  const double thr = o.inlier_threshold_mm * 1e-3;
+  Rng rng(StreamKey(o.seed, 0, "reference_plane_ransac"));
+  Plane best;
+  int best_count = -1;
+  for (int it = 0; it < o.iterations; ++it) {
+    const auto& a = pts[rng.Bits() % pts.size()];
+    const auto& b = pts[rng.Bits() % pts.size()];
+    const auto& c = pts[rng.Bits() % pts.size()];
+    Eigen::Vector3d n = (b - a).cross(c - a);
+    if (n.norm() < 1e-9) continue;
+    n.normalize();
+    const Plane p = Oriented(n, n.dot(a));
+    int count = 0;
+    for (const auto& x : pts) count += std::abs(p.HeightM(x)) < thr;
+    if (count > best_count) best_count = count, best = p;
+  }
+  if (best_count < 3) return std::nullopt;
+  // Least-squares refit on the inliers (smallest singular vector of the centred points).
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  std::vector<const Eigen::Vector3d*> in;
+  for (const auto& x : pts)
+    if (std::abs(best.HeightM(x)) < thr) in.push_back(&x), mean += x;
+  mean /= double(in.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto* x : in) cov += (*x - mean) * (*x - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  const Eigen::Vector3d n = es.eigenvectors().col(0);
+  if (inliers_out) *inliers_out = int(in.size());
+  return Oriented(n, n.dot(mean));
+}
+
+cv::Mat1f HeightMapMm(const DepthFrame& f, const Plane& plane) {
+  cv::Mat1f h(f.depth_mm.size(), 0.f);
+  for (int v = 0; v < h.rows; ++v)
+    for (int u = 0; u < h.cols; ++u)
+      if (const uint16_t mm = f.depth_mm(v, u)) h(v, u) = float(1e3 * plane.HeightM(BackProject(f.intrinsics, u, v, mm * 1e-3)));
+  return h;
+}
+
+cv::Mat1f PlaneDepthMm(const CameraIntrinsics& k, const Plane& plane) {
+  cv::Mat1f z(k.height, k.width, 0.f);
+  for (int v = 0; v < k.height; ++v)
+    for (int u = 0; u < k.width; ++u) {
+      const Eigen::Vector3d ray = k.Unproject({double(u), double(v)});  // z = 1
+      const double denom = plane.normal.dot(ray);
+      if (std::abs(denom) > 1e-9) z(v, u) = float(1e3 * plane.d / denom);
+    }
+  return z;
+}
+
+}  // namespace procamsim
