@@ -4,7 +4,8 @@ add_library(procamsim_core
   util/random.cc
   calib/aruco_homography.cc
   calib/reference_plane.cc
-  calib/dlt.cc)
+  calib/dlt.cc
+  calib/disk_detector.cc)
 target_include_directories(procamsim_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(procamsim_core PUBLIC Eigen3::Eigen ${OpenCV_LIBS} Ceres::ceres)
 target_include_directories(procamsim_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
@@ -15,3 +16,4 @@ procamsim_test(util/random_test util/random_test.cc procamsim_core)
 procamsim_test(calib/aruco_homography_test calib/aruco_homography_test.cc procamsim_core)
 procamsim_test(calib/reference_plane_test calib/reference_plane_test.cc procamsim_core)
 procamsim_test(calib/dlt_test calib/dlt_test.cc procamsim_core)
+procamsim_test(calib/disk_detector_test calib/disk_detector_test.cc procamsim_core)

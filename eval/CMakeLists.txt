@@ -5,6 +5,7 @@ add_library(procamsim_eval
   metrics.cc
   depth_accuracy.cc
   aruco_experiments.cc
+  calib_dlt.cc
   output.cc
   golden.cc
   experiment.cc
@@ -18,6 +19,7 @@ procamsim_test(eval/yaml_reader_test yaml_reader_test.cc procamsim_eval)
 procamsim_test(eval/scenario_test scenario_test.cc procamsim_eval)
 procamsim_test(eval/metrics_test metrics_test.cc procamsim_eval)
 procamsim_test(eval/aruco_experiments_test aruco_experiments_test.cc procamsim_eval)
+procamsim_test(eval/calib_dlt_test calib_dlt_test.cc procamsim_eval)
 procamsim_test(eval/depth_accuracy_test depth_accuracy_test.cc procamsim_eval)
 procamsim_test(eval/golden_test golden_test.cc procamsim_eval)
 procamsim_test(eval/output_test output_test.cc procamsim_eval)

@@ -3,6 +3,8 @@
 #include <cstdio>
 
 #include "eval/aruco_experiments.h"
+#include "eval/calib_dlt.h"
+#include "eval/input_error.h"
 #include "eval/depth_accuracy.h"
 #include "eval/progress.h"
 
@@ -21,6 +23,12 @@ Metrics RunExperiment(const Scenario& sc, ThreadPool& pool, bool progress, RunSt
     const DepthAccuracyRunner runner(sc);
     const Metrics m = runner.Run(pool, progress);
     stats->frames = int(runner.frames().size());
+    stats->simulated_s = stats->frames / sc.depth_camera->sensor.fps;
+    return m;
+  }
+  if (sc.experiment == "calib_dlt") {
+    const CalibDltRunner runner(sc);
+    const Metrics m = runner.Run(pool, progress, &stats->frames);
     stats->simulated_s = stats->frames / sc.depth_camera->sensor.fps;
     return m;
   }
@@ -48,6 +56,7 @@ int RenderExperiment(const Scenario& sc, int max_frames, ThreadPool& pool, const
     }
     return n;
   }
+  if (sc.experiment == "calib_dlt") throw InputError(sc.file, "render does not support calib_dlt yet (its frames are made while it runs)");
   const ArucoRunner runner(sc);
   const int n = count(runner.frames().size());
   Progress bar(sc.name + " render", n, progress);

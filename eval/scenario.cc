@@ -20,7 +20,7 @@ double Distribution::Sample(Rng& rng) const {
 
 const std::vector<std::string>& ExperimentNames() {
   static const std::vector<std::string> names = {"depth_accuracy", "aruco_homography", "aruco_ambient",
-                                                 "platform_pose_update"};
+                                                 "platform_pose_update", "calib_dlt"};
   return names;
 }
 
@@ -297,6 +297,40 @@ DepthAccuracyTrials ParseDepthAccuracy(YamlMap& m, const Scene& world) {
   return t;
 }
 
+CalibDltTrials ParseCalibDlt(YamlMap& m, const Scene& world) {
+  CalibDltTrials t;
+  t.surface_object_id = ParseSurfaceId(m, world);
+  ParseGrid(m, &t.grid_cols, &t.grid_rows);
+  if (t.grid_cols < 2 || t.grid_rows < 2) throw m.Error("grid", "needs at least 2 x 2 intersections");
+  t.grid_margin_px = int(m.IntIn("grid_margin_px", t.grid_margin_px, 0, 10000));
+  t.disk_diameter_m = m.DoubleIn("disk_diameter_m", t.disk_diameter_m, 0, 1, true);
+  t.disk_thickness_m = m.DoubleIn("disk_thickness_m", t.disk_thickness_m, 0, 1, true);
+  t.placement_sigma_m = m.DoubleIn("placement_sigma_m", t.placement_sigma_m, 0, 0.1);
+  if (m.Has("block_heights_m")) t.block_heights_m = m.Doubles("block_heights_m");
+  for (double h : t.block_heights_m)
+    if (!(h >= 0 && h < 2)) throw m.Error("block_heights_m", "heights must be in [0, 2) metres");
+  t.block_size_m = m.DoubleIn("block_size_m", t.block_size_m, 0, 2, true);
+  t.frames_per_capture = int(m.IntIn("frames_per_capture", t.frames_per_capture, 1, 100));
+  if (m.Has("subsets")) {
+    t.subsets.clear();
+    for (double n : m.Doubles("subsets")) {
+      if (n < 6 || n != std::floor(n)) throw m.Error("subsets", "subset sizes must be whole numbers >= 6 (the DLT needs 6 points)");
+      t.subsets.push_back(int(n));
+    }
+  }
+  for (int n : t.subsets)
+    if (n > t.grid_cols * t.grid_rows)
+      throw m.Error("subsets", "a subset is larger than the grid (" + std::to_string(t.grid_cols * t.grid_rows) + " points)");
+  t.volume_points = int(m.IntIn("volume_points", t.volume_points, 1, 1000000));
+  t.volume_max_height_m = m.DoubleIn("volume_max_height_m", t.volume_max_height_m, 0, 2);
+  t.check_height_m = m.DoubleIn("check_height_m", t.check_height_m, 0, 2);
+  t.dlt.refine = m.Bool("refine", t.dlt.refine);
+  t.dlt.hartley_normalize = m.Bool("hartley_normalize", t.dlt.hartley_normalize);
+  t.detector.min_rise_mm = m.DoubleIn("min_rise_mm", t.detector.min_rise_mm, 0, 1000, true);
+  m.ReportUnused();
+  return t;
+}
+
 }  // namespace
 
 Scenario LoadScenario(const std::string& path) {
@@ -332,6 +366,10 @@ Scenario LoadScenario(const std::string& path) {
   if (sc.experiment == "depth_accuracy") {
     need(sc.depth_camera.has_value(), "depth_camera");
     sc.trials = ParseDepthAccuracy(trials, sc.world);
+  } else if (sc.experiment == "calib_dlt") {
+    need(sc.depth_camera.has_value(), "depth_camera");
+    need(sc.projector.has_value(), "projector");
+    sc.trials = ParseCalibDlt(trials, sc.world);
   } else {
     need(sc.projector.has_value(), "projector");
     need(sc.rgb_camera.has_value(), "rgb_camera");

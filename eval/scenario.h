@@ -9,6 +9,8 @@
 #include <vector>
 
 #include "core/calib/aruco_homography.h"
+#include "core/calib/disk_detector.h"
+#include "core/calib/dlt.h"
 #include "core/util/random.h"
 #include "sim/depth_sensor.h"
 #include "sim/projector.h"
@@ -101,7 +103,31 @@ struct PlatformPoseTrials {
   int grid_cols = 8, grid_rows = 6;
 };
 
-using ExperimentTrials = std::variant<DepthAccuracyTrials, ArucoHomographyTrials, ArucoAmbientTrials, PlatformPoseTrials>;
+// experiment: calib_dlt (POI, seed 000 section 3.4). The app projects a grid;
+// a disk is placed at each intersection (on the table, or on a block of one of
+// `block_heights_m` for the multi-height set), with a seeded placement error;
+// the depth camera sees it before/after; core detects it and fits the
+// 11-parameter DLT. Scored on held-out points filling the working volume.
+struct CalibDltTrials {
+  int surface_object_id = 1;
+  int grid_cols = 10, grid_rows = 6;
+  int grid_margin_px = 96;
+  double disk_diameter_m = 0.03, disk_thickness_m = 0.005;
+  double placement_sigma_m = 0.001;
+  std::vector<double> block_heights_m{0, 0.05, 0.10, 0.15};
+  double block_size_m = 0.06;
+  int frames_per_capture = 3;
+  std::vector<int> subsets{10, 20, 30, 60};
+  int volume_points = 400;
+  double volume_max_height_m = 0.15;
+  double check_height_m = 0.10;
+  DltOptions dlt;
+  DiskDetectorOptions detector;
+  ReferencePlaneOptions plane;
+};
+
+using ExperimentTrials =
+    std::variant<DepthAccuracyTrials, ArucoHomographyTrials, ArucoAmbientTrials, PlatformPoseTrials, CalibDltTrials>;
 
 struct Scenario {
   std::string file;

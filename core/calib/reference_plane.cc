@@ -65,12 +65,33 @@ std::optional<Plane> FitReferencePlane(const DepthFrame& f, const ReferencePlane
   return Oriented(n, n.dot(mean));
 }
 
-cv::Mat1f HeightMapMm(const DepthFrame& f, const Plane& plane) {
-  cv::Mat1f h(f.depth_mm.size(), 0.f);
+cv::Mat1f HeightMapMm(const cv::Mat1f& depth_mm, const CameraIntrinsics& k, const Plane& plane) {
+  cv::Mat1f h(depth_mm.size(), 0.f);
   for (int v = 0; v < h.rows; ++v)
     for (int u = 0; u < h.cols; ++u)
-      if (const uint16_t mm = f.depth_mm(v, u)) h(v, u) = float(1e3 * plane.HeightM(BackProject(f.intrinsics, u, v, mm * 1e-3)));
+      if (const float mm = depth_mm(v, u); mm > 0) h(v, u) = float(1e3 * plane.HeightM(BackProject(k, u, v, mm * 1e-3)));
   return h;
+}
+
+cv::Mat1f HeightMapMm(const DepthFrame& f, const Plane& plane) {
+  cv::Mat1f d;
+  f.depth_mm.convertTo(d, CV_32F);
+  return HeightMapMm(d, f.intrinsics, plane);
+}
+
+cv::Mat1f AverageDepthMm(const std::vector<DepthFrame>& frames) {
+  CV_Assert(!frames.empty());
+  const cv::Size size = frames[0].depth_mm.size();
+  cv::Mat1f sum(size, 0.f), count(size, 0.f);
+  for (const auto& f : frames)
+    for (int v = 0; v < size.height; ++v)
+      for (int u = 0; u < size.width; ++u)
+        if (const uint16_t mm = f.depth_mm(v, u)) sum(v, u) += mm, count(v, u) += 1;
+  cv::Mat1f mean(size, 0.f);
+  for (int v = 0; v < size.height; ++v)
+    for (int u = 0; u < size.width; ++u)
+      if (count(v, u) > 0) mean(v, u) = sum(v, u) / count(v, u);
+  return mean;
 }
 
 cv::Mat1f PlaneDepthMm(const CameraIntrinsics& k, const Plane& plane) {

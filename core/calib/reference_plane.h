@@ -5,6 +5,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
@@ -38,6 +39,11 @@ std::optional<Plane> FitReferencePlane(const DepthFrame& frame, const ReferenceP
 
 // Height above the plane (mm) per pixel; 0 where depth is invalid.
 cv::Mat1f HeightMapMm(const DepthFrame& frame, const Plane& plane);
+// The same from a float depth map in mm (0 = invalid), e.g. an average of frames.
+cv::Mat1f HeightMapMm(const cv::Mat1f& depth_mm, const CameraIntrinsics& k, const Plane& plane);
+
+// Per-pixel mean of the valid (non-zero) depths of several frames, in mm; 0 where none is valid.
+cv::Mat1f AverageDepthMm(const std::vector<DepthFrame>& frames);
 
 // The regenerated background: the planar depth (mm) the plane would give.
 cv::Mat1f PlaneDepthMm(const CameraIntrinsics& k, const Plane& plane);

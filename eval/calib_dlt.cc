@@ -1,0 +1,173 @@
+#include "eval/calib_dlt.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "eval/progress.h"
+#include "sim/depth_sensor.h"
+#include "sim/projector.h"
+
+namespace procamsim {
+
+namespace {
+
+// Where the projector ray through pixel q meets the horizontal plane z = h (world).
+Eigen::Vector3d OnPlaneZ(const Projector& proj, const Eigen::Vector2d& q, double h) {
+  Eigen::Vector3d o, d;
+  proj.PixelRay(q, &o, &d);
+  return o + d * ((h - o.z()) / d.z());
+}
+
+// One correspondence as both kinds of camera point.
+struct Pair {
+  Eigen::Vector3d pixel_height;  // (u px, v px, height mm): the paper's V_C
+  Eigen::Vector3d metric;        // camera frame, metres
+  Eigen::Vector2d projector;
+};
+
+double Rms(const std::optional<DltFit>& fit, const std::vector<Pair>& pts, bool metric) {
+  if (!fit || pts.empty()) return NAN;
+  double s = 0;
+  for (const auto& p : pts) s += (fit->dlt.Apply(metric ? p.metric : p.pixel_height) - p.projector).squaredNorm();
+  return std::sqrt(s / double(pts.size()));
+}
+
+std::optional<DltFit> Fit(const std::vector<Pair>& pts, bool metric, const DltOptions& o) {
+  std::vector<Eigen::Vector3d> x;
+  std::vector<Eigen::Vector2d> q;
+  for (const auto& p : pts) x.push_back(metric ? p.metric : p.pixel_height), q.push_back(p.projector);
+  return FitDlt11(x, q, o);
+}
+
+}  // namespace
+
+CalibDltRunner::CalibDltRunner(const Scenario& sc) : sc_(sc), t_(std::get<CalibDltTrials>(sc.trials)) {}
+
+Metrics CalibDltRunner::Run(ThreadPool& pool, bool progress, int* frames_rendered) const {
+  const DepthSensor sensor(sc_.depth_camera->sensor);
+  const CameraIntrinsics& k = sensor.options().intrinsics;
+  const Rigid3 world_from_camera = sc_.depth_camera->WorldFromSensor();
+  const Rigid3 camera_from_world = world_from_camera.inverse();
+  const Projector proj(sc_.projector->options, sc_.projector->WorldFromSensor());
+  const CameraIntrinsics& pk = proj.options().intrinsics;
+  int frame = 0;
+  *frames_rendered = 0;
+  auto capture = [&](const Scene& scene) {
+    const RayTracer tracer(scene);
+    std::vector<DepthFrame> frames;
+    for (int i = 0; i < t_.frames_per_capture; ++i, ++frame)
+      frames.push_back(sensor.Capture(tracer, world_from_camera, StreamKey(sc_.seed, frame, "depth_noise"),
+                                      frame / sensor.options().fps, pool)
+                           .frame);
+    *frames_rendered += t_.frames_per_capture;
+    return frames;
+  };
+
+  // 3.3: the reference plane from one frame of the empty surface.
+  const std::vector<DepthFrame> empty = capture(sc_.world);
+  ReferencePlaneOptions po = t_.plane;
+  po.seed = StreamKey(sc_.seed, 0, "reference_plane");
+  const auto plane = FitReferencePlane(empty[0], po);
+  Metrics m;
+  if (!plane) {
+    m["reference_plane_found"] = 0;
+    return m;
+  }
+  const cv::Mat1f empty_mm = AverageDepthMm(empty);
+
+  // The projected grid.
+  std::vector<Eigen::Vector2d> grid;
+  for (int j = 0; j < t_.grid_rows; ++j)
+    for (int i = 0; i < t_.grid_cols; ++i)
+      grid.emplace_back(t_.grid_margin_px + i * (pk.width - 1 - 2.0 * t_.grid_margin_px) / (t_.grid_cols - 1),
+                        t_.grid_margin_px + j * (pk.height - 1 - 2.0 * t_.grid_margin_px) / (t_.grid_rows - 1));
+  // Which block height each intersection gets in the multi-height set: a seeded shuffle.
+  std::vector<int> order(grid.size());
+  std::iota(order.begin(), order.end(), 0);
+  Rng shuffle(StreamKey(sc_.seed, 0, "placement_order"));
+  for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[shuffle.Bits() % i]);
+
+  double centre_err2 = 0;
+  int placed = 0, found = 0;
+  Progress bar(sc_.name, int(2 * grid.size()), progress);
+  auto place_all = [&](bool multiheight) {
+    std::vector<Pair> pairs;
+    for (size_t n = 0; n < grid.size(); ++n) {
+      const int idx = order[n];
+      const double block = multiheight ? t_.block_heights_m[n % t_.block_heights_m.size()] : 0.0;
+      Rng rng(StreamKey(sc_.seed, idx + (multiheight ? 100000 : 0), "disk_placement"));
+      // The person centres the disk on the projected crosshair: where the
+      // projector ray meets the disk's top, plus a placement error.
+      const double top = block + t_.disk_thickness_m;
+      Eigen::Vector3d centre = OnPlaneZ(proj, grid[idx], top);
+      centre.x() += rng.Normal(0, t_.placement_sigma_m);
+      centre.y() += rng.Normal(0, t_.placement_sigma_m);
+      Scene before = sc_.world;
+      if (block > 0) {
+        SceneObject b;
+        b.id = 60000;
+        b.type = ShapeType::kBox;
+        b.size_m = {t_.block_size_m, t_.block_size_m, block};
+        b.world_from_object.translation() = Eigen::Vector3d(centre.x(), centre.y(), block / 2);
+        before.objects.push_back(b);
+      }
+      Scene after = before;
+      SceneObject disk;
+      disk.id = 60001;
+      disk.type = ShapeType::kCylinder;
+      disk.radius_m = t_.disk_diameter_m / 2;
+      disk.height_m = t_.disk_thickness_m;
+      disk.world_from_object.translation() = Eigen::Vector3d(centre.x(), centre.y(), block + t_.disk_thickness_m / 2);
+      after.objects.push_back(disk);
+      const cv::Mat1f before_mm = block > 0 ? AverageDepthMm(capture(before)) : empty_mm;
+      const cv::Mat1f after_mm = AverageDepthMm(capture(after));
+      ++placed;
+      const auto det = DetectDisk(before_mm, after_mm, k, *plane, t_.detector);
+      bar.Step();
+      if (!det) continue;
+      ++found;
+      const Eigen::Vector3d metric = det->PointInCamera(k);
+      centre_err2 += (metric - camera_from_world * centre).squaredNorm();
+      pairs.push_back({{det->centre_px.x, det->centre_px.y, det->height_mm}, metric, grid[idx]});
+    }
+    return pairs;
+  };
+  const std::vector<Pair> multi = place_all(true), flat = place_all(false);
+
+  // Held-out points: random projector pixels inside the grid, random heights.
+  auto volume = [&](std::optional<double> fixed_height) {
+    Rng rng(StreamKey(sc_.seed, fixed_height ? 1 : 0, "volume_points"));
+    std::vector<Pair> pts;
+    for (int i = 0; i < t_.volume_points; ++i) {
+      const Eigen::Vector2d q(rng.Uniform(t_.grid_margin_px, pk.width - 1 - t_.grid_margin_px),
+                              rng.Uniform(t_.grid_margin_px, pk.height - 1 - t_.grid_margin_px));
+      const double h = fixed_height ? *fixed_height : rng.Uniform(0, t_.volume_max_height_m);
+      const Eigen::Vector3d p_cam = camera_from_world * OnPlaneZ(proj, q, h);
+      const Eigen::Vector2d px = k.Project(p_cam);
+      pts.push_back({{px.x(), px.y(), 1e3 * plane->HeightM(p_cam)}, p_cam, q});
+    }
+    return pts;
+  };
+  const std::vector<Pair> vol = volume(std::nullopt), check = volume(t_.check_height_m);
+
+  m["detected_fraction"] = double(found) / placed;
+  m["disk_centre_error_mm_rms"] = found ? 1e3 * std::sqrt(centre_err2 / found) : NAN;
+  const std::string at = "at_" + ValueTag(1e3 * t_.check_height_m, "mm");
+  for (const bool metric : {false, true}) {
+    const std::string suffix = metric ? "_metric" : "";
+    const auto fit_multi = Fit(multi, metric, t_.dlt), fit_flat = Fit(flat, metric, t_.dlt);
+    m["reproj_rms_px" + suffix] = fit_multi ? fit_multi->reproj_rms_px : NAN;
+    m["true_rms_px_volume" + suffix] = Rms(fit_multi, vol, metric);
+    for (int n : t_.subsets) {
+      const std::vector<Pair> sub(multi.begin(), multi.begin() + std::min<size_t>(n, multi.size()));
+      m["true_rms_px_n" + std::to_string(n) + suffix] = int(sub.size()) == n ? Rms(Fit(sub, metric, t_.dlt), vol, metric) : NAN;
+    }
+    m["true_rms_px_" + at + "_coplanar" + suffix] = Rms(fit_flat, check, metric);
+    m["true_rms_px_" + at + "_multiheight" + suffix] = Rms(fit_multi, check, metric);
+    if (!metric) m["coplanar_warning"] = fit_flat && fit_flat->coplanar ? 1 : 0;
+  }
+  return m;
+}
+
+}  // namespace procamsim

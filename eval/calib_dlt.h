@@ -1,0 +1,33 @@
+// experiment: calib_dlt -- the POI disk calibration (seed 000, section 3.4)
+// through render -> detect -> fit, scored against the true projector.
+//
+// Metrics (projector pixels unless named otherwise):
+//   reproj_rms_px                     DLT fit on all multi-height points, on those points
+//   true_rms_px_volume                that fit on held-out points filling the volume (0..volume_max_height_m)
+//   true_rms_px_n<N>                  the same for a fit on the first N points (seeded order)
+//   true_rms_px_at_<h>mm_coplanar     a fit on disks all on the table, at points check_height_m above it
+//   true_rms_px_at_<h>mm_multiheight  the multi-height fit at the same points
+//   coplanar_warning                  1 if the coplanar fit raised the coplanarity warning
+//   *_metric variants                 the same with metric 3D camera points instead of the paper's
+//                                     (pixel x, pixel y, height above the plane)
+//   disk_centre_error_mm_rms          detected disk centre (3D, from depth) vs the true one
+//   detected_fraction                 disks found / disks placed
+#pragma once
+
+#include "eval/metrics.h"
+#include "eval/scenario.h"
+#include "sim/thread_pool.h"
+
+namespace procamsim {
+
+class CalibDltRunner {
+ public:
+  explicit CalibDltRunner(const Scenario& scenario);
+  Metrics Run(ThreadPool& pool, bool progress, int* frames_rendered) const;
+
+ private:
+  const Scenario& sc_;
+  const CalibDltTrials& t_;
+};
+
+}  // namespace procamsim
