@@ -44,7 +44,20 @@ std::optional<DltFit> Fit(const std::vector<Pair>& pts, bool metric, const DltOp
 
 CalibDltRunner::CalibDltRunner(const Scenario& sc) : sc_(sc), t_(std::get<CalibDltTrials>(sc.trials)) {}
 
+
 Metrics CalibDltRunner::Run(ThreadPool& pool, bool progress, int* frames_rendered) const {
+  *frames_rendered = 0;
+  Progress bar(sc_.name, t_.repetitions * 2 * t_.grid_cols * t_.grid_rows, progress);
+  Metrics sum;
+  for (int r = 0; r < t_.repetitions; ++r) {
+    // Repetition 0 uses the scenario seed itself; the others derive from it.
+    const uint64_t rep_seed = r == 0 ? sc_.seed : StreamKey(sc_.seed, r, "calib_dlt_repetition");
+    for (const auto& [k, v] : RunOnce(rep_seed, pool, &bar, frames_rendered)) sum[k] += v / t_.repetitions;
+  }
+  return sum;
+}
+
+Metrics CalibDltRunner::RunOnce(uint64_t seed, ThreadPool& pool, Progress* bar, int* frames_rendered) const {
   const DepthSensor sensor(sc_.depth_camera->sensor);
   const CameraIntrinsics& k = sensor.options().intrinsics;
   const Rigid3 world_from_camera = sc_.depth_camera->WorldFromSensor();
@@ -52,12 +65,11 @@ Metrics CalibDltRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
   const Projector proj(sc_.projector->options, sc_.projector->WorldFromSensor());
   const CameraIntrinsics& pk = proj.options().intrinsics;
   int frame = 0;
-  *frames_rendered = 0;
   auto capture = [&](const Scene& scene) {
     const RayTracer tracer(scene);
     std::vector<DepthFrame> frames;
     for (int i = 0; i < t_.frames_per_capture; ++i, ++frame)
-      frames.push_back(sensor.Capture(tracer, world_from_camera, StreamKey(sc_.seed, frame, "depth_noise"),
+      frames.push_back(sensor.Capture(tracer, world_from_camera, StreamKey(seed, frame, "depth_noise"),
                                       frame / sensor.options().fps, pool)
                            .frame);
     *frames_rendered += t_.frames_per_capture;
@@ -67,7 +79,7 @@ Metrics CalibDltRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
   // 3.3: the reference plane from one frame of the empty surface.
   const std::vector<DepthFrame> empty = capture(sc_.world);
   ReferencePlaneOptions po = t_.plane;
-  po.seed = StreamKey(sc_.seed, 0, "reference_plane");
+  po.seed = StreamKey(seed, 0, "reference_plane");
   const auto plane = FitReferencePlane(empty[0], po);
   Metrics m;
   if (!plane) {
@@ -85,18 +97,17 @@ Metrics CalibDltRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
   // Which block height each intersection gets in the multi-height set: a seeded shuffle.
   std::vector<int> order(grid.size());
   std::iota(order.begin(), order.end(), 0);
-  Rng shuffle(StreamKey(sc_.seed, 0, "placement_order"));
+  Rng shuffle(StreamKey(seed, 0, "placement_order"));
   for (size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[shuffle.Bits() % i]);
 
   double centre_err2 = 0;
   int placed = 0, found = 0;
-  Progress bar(sc_.name, int(2 * grid.size()), progress);
   auto place_all = [&](bool multiheight) {
     std::vector<Pair> pairs;
     for (size_t n = 0; n < grid.size(); ++n) {
       const int idx = order[n];
       const double block = multiheight ? t_.block_heights_m[n % t_.block_heights_m.size()] : 0.0;
-      Rng rng(StreamKey(sc_.seed, idx + (multiheight ? 100000 : 0), "disk_placement"));
+      Rng rng(StreamKey(seed, idx + (multiheight ? 100000 : 0), "disk_placement"));
       // The person centres the disk on the projected crosshair: where the
       // projector ray meets the disk's top, plus a placement error.
       const double top = block + t_.disk_thickness_m;
@@ -124,7 +135,7 @@ Metrics CalibDltRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
       const cv::Mat1f after_mm = AverageDepthMm(capture(after));
       ++placed;
       const auto det = DetectDisk(before_mm, after_mm, k, *plane, t_.detector);
-      bar.Step();
+      bar->Step();
       if (!det) continue;
       ++found;
       const Eigen::Vector3d metric = det->PointInCamera(k);
@@ -137,7 +148,7 @@ Metrics CalibDltRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
 
   // Held-out points: random projector pixels inside the grid, random heights.
   auto volume = [&](std::optional<double> fixed_height) {
-    Rng rng(StreamKey(sc_.seed, fixed_height ? 1 : 0, "volume_points"));
+    Rng rng(StreamKey(seed, fixed_height ? 1 : 0, "volume_points"));
     std::vector<Pair> pts;
     for (int i = 0; i < t_.volume_points; ++i) {
       const Eigen::Vector2d q(rng.Uniform(t_.grid_margin_px, pk.width - 1 - t_.grid_margin_px),

@@ -12,9 +12,11 @@
 //                                     (pixel x, pixel y, height above the plane)
 //   disk_centre_error_mm_rms          detected disk centre (3D, from depth) vs the true one
 //   detected_fraction                 disks found / disks placed
+// With `repetitions` > 1 every metric is the mean over independent calibrations.
 #pragma once
 
 #include "eval/metrics.h"
+#include "eval/progress.h"
 #include "eval/scenario.h"
 #include "sim/thread_pool.h"
 
@@ -26,6 +28,7 @@ class CalibDltRunner {
   Metrics Run(ThreadPool& pool, bool progress, int* frames_rendered) const;
 
  private:
+  Metrics RunOnce(uint64_t seed, ThreadPool& pool, Progress* bar, int* frames_rendered) const;
   const Scenario& sc_;
   const CalibDltTrials& t_;
 };

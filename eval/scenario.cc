@@ -324,6 +324,7 @@ CalibDltTrials ParseCalibDlt(YamlMap& m, const Scene& world) {
   t.volume_points = int(m.IntIn("volume_points", t.volume_points, 1, 1000000));
   t.volume_max_height_m = m.DoubleIn("volume_max_height_m", t.volume_max_height_m, 0, 2);
   t.check_height_m = m.DoubleIn("check_height_m", t.check_height_m, 0, 2);
+  t.repetitions = int(m.IntIn("repetitions", t.repetitions, 1, 10000));
   t.dlt.refine = m.Bool("refine", t.dlt.refine);
   t.dlt.hartley_normalize = m.Bool("hartley_normalize", t.dlt.hartley_normalize);
   t.detector.min_rise_mm = m.DoubleIn("min_rise_mm", t.detector.min_rise_mm, 0, 1000, true);

@@ -121,6 +121,7 @@ struct CalibDltTrials {
   int volume_points = 400;
   double volume_max_height_m = 0.15;
   double check_height_m = 0.10;
+  int repetitions = 1;  // independent calibrations (fresh placement and sensor noise); metrics are their means
   DltOptions dlt;
   DiskDetectorOptions detector;
   ReferencePlaneOptions plane;

@@ -21,3 +21,4 @@ trials:
   volume_points: 400
   volume_max_height_m: 0.15
   check_height_m: 0.10
+  repetitions: 4

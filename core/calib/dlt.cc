@@ -14,6 +14,7 @@ namespace procamsim {
 std::string DltOptions::Validate() const {
   if (!(huber_px > 0)) return "huber_px must be positive";
   if (!(coplanar_ratio > 0 && coplanar_ratio < 1)) return "coplanar_ratio must be in (0, 1)";
+  if (!(rank_threshold > 0 && rank_threshold < 1)) return "rank_threshold must be in (0, 1)";
   return "";
 }
 
@@ -74,7 +75,12 @@ std::optional<DltFit> FitDlt11(const std::vector<Eigen::Vector3d>& X, const std:
     A.row(2 * i + 1) << 0, 0, 0, 0, x(0), x(1), x(2), x(3), -v * x(0), -v * x(1), -v * x(2);
     b(2 * i) = u, b(2 * i + 1) = v;
   }
-  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(A);
+  // Complete orthogonal decomposition: column-pivoting QR plus a second QR of
+  // R's leading rows, so directions below the rank threshold get the
+  // minimum-norm (zero) solution. (ColPivHouseholderQR::solve ignores its threshold.)
+  Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> qr(A.rows(), A.cols());
+  qr.setThreshold(o.rank_threshold);
+  qr.compute(A);
   const Eigen::VectorXd p = qr.solve(b);
   if (!p.allFinite()) return std::nullopt;
   Eigen::Matrix<double, 3, 4> Pn;

@@ -4,7 +4,8 @@
 // fixed to 1, solved from >= 6 correspondences by least squares (QR), with
 // Hartley normalization; optionally refined by Ceres on the geometric
 // reprojection error with a robust (Huber) loss. If the camera points are
-// (nearly) coplanar the system is degenerate off that plane: the fit reports it.
+// (nearly) coplanar the system is degenerate off that plane: the fit reports it,
+// and the rank-revealing QR leaves the undetermined direction at zero.
 #pragma once
 
 #include <optional>
@@ -20,6 +21,10 @@ struct DltOptions {
   bool refine = false;         // Ceres refinement of the geometric error
   double huber_px = 2.0;       // robust loss scale for the refinement
   double coplanar_ratio = 1e-4;  // smallest / largest spread of the points below which they count as coplanar
+  // Rank threshold of the (complete orthogonal) QR, relative to its largest pivot:
+  // directions the points do not span (the height, for coplanar points) get
+  // zero coefficients instead of ones fitted to noise.
+  double rank_threshold = 1e-2;
   std::string Validate() const;
 };
 
