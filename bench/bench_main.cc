@@ -6,6 +6,7 @@
 
 #include "bench/bench_scenes.h"
 #include "core/util/random.h"
+#include "core/calib/dlt.h"
 #include "sim/depth_sensor.h"
 #include "sim/rgb_camera.h"
 
@@ -85,11 +86,28 @@ void BM_RgbProjectorFrame(benchmark::State& state) {
   state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
 
+// The POI calibration's solve: 11-parameter DLT from 60 noisy correspondences.
+void BM_DltSolve60(benchmark::State& state) {
+  Rng rng(StreamKey(1, 0, "bench_dlt"));
+  std::vector<Eigen::Vector3d> X;
+  std::vector<Eigen::Vector2d> q;
+  const Eigen::Matrix<double, 3, 4> P = (Eigen::Matrix<double, 3, 4>() << 1100, 0, 512, 60, 0, 1100, 384, 20, 0, 0, 1, 0.05).finished();
+  for (int i = 0; i < 60; ++i) {
+    X.emplace_back(rng.Uniform(-0.4, 0.4), rng.Uniform(-0.3, 0.3), 1.0 - rng.Uniform(0, 0.15));
+    const Eigen::Vector3d h = P * X.back().homogeneous();
+    q.emplace_back(h.x() / h.z() + rng.Normal(0, 0.5), h.y() / h.z() + rng.Normal(0, 0.5));
+  }
+  DltOptions o;
+  o.refine = state.range(0) != 0;
+  for (auto _ : state) benchmark::DoNotOptimize(FitDlt11(X, q, o));
+}
+
 BENCHMARK(BM_RaycastSingleRay)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RaycastPrimary)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_KinectV1Frame)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RaycastRgb)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RgbProjectorFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_DltSolve60)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace procamsim
