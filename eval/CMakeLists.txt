@@ -17,6 +17,8 @@ target_link_libraries(procamsim PRIVATE procamsim_eval)
 
 procamsim_test(eval/yaml_reader_test yaml_reader_test.cc procamsim_eval)
 procamsim_test(eval/scenario_test scenario_test.cc procamsim_eval)
+procamsim_test(eval/progress_test progress_test.cc procamsim_eval)
+procamsim_test(eval/experiment_test experiment_test.cc procamsim_eval)
 procamsim_test(eval/metrics_test metrics_test.cc procamsim_eval)
 procamsim_test(eval/aruco_experiments_test aruco_experiments_test.cc procamsim_eval)
 procamsim_test(eval/calib_dlt_test calib_dlt_test.cc procamsim_eval)
