@@ -2,6 +2,7 @@ add_library(procamsim_core
   geometry/camera.cc
   geometry/pose.cc
   util/random.cc
+  util/matrix_io.cc
   calib/aruco_homography.cc
   calib/reference_plane.cc
   calib/dlt.cc
@@ -17,3 +18,4 @@ procamsim_test(calib/aruco_homography_test calib/aruco_homography_test.cc procam
 procamsim_test(calib/reference_plane_test calib/reference_plane_test.cc procamsim_core)
 procamsim_test(calib/dlt_test calib/dlt_test.cc procamsim_core)
 procamsim_test(calib/disk_detector_test calib/disk_detector_test.cc procamsim_core)
+procamsim_test(util/matrix_io_test util/matrix_io_test.cc procamsim_core)

@@ -1,5 +1,7 @@
 #include "core/calib/aruco_homography.h"
 
+#include "core/util/matrix_io.h"
+
 #include <cmath>
 #include <stdexcept>
 
@@ -114,27 +116,11 @@ cv::Matx33d TranslationalPoseUpdate(const cv::Matx33d& H_old, double dyaw, doubl
 }
 
 void SaveHomography(const std::string& path, const cv::Matx33d& H) {
-  const std::string tmp = path + ".partial.yaml";
-  {
-    cv::FileStorage fs(tmp, cv::FileStorage::WRITE);
-    if (!fs.isOpened()) throw std::runtime_error("cannot write " + path);
-    fs << "camera_to_projector" << cv::Mat(H);
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot write " + path);
+  SaveMatrixYaml(path, "camera_to_projector", cv::Mat(H));
 }
 
 cv::Matx33d LoadHomography(const std::string& path) {
-  cv::FileStorage fs;
-  try {
-    fs.open(path, cv::FileStorage::READ);
-  } catch (const cv::Exception&) {
-    throw std::runtime_error(path + ": not an OpenCV FileStorage file");
-  }
-  if (!fs.isOpened()) throw std::runtime_error(path + ": cannot read");
-  cv::Mat H;
-  fs["camera_to_projector"] >> H;
-  if (H.rows != 3 || H.cols != 3 || H.type() != CV_64F) throw std::runtime_error(path + ": no 3x3 camera_to_projector");
-  return cv::Matx33d(H);
+  return cv::Matx33d(LoadMatrixYaml(path, "camera_to_projector", 3, 3));
 }
 
 }  // namespace procamsim

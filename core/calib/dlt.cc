@@ -1,5 +1,7 @@
 #include "core/calib/dlt.h"
 
+#include "core/util/matrix_io.h"
+
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -127,30 +129,14 @@ std::optional<DltFit> FitDlt11(const std::vector<Eigen::Vector3d>& X, const std:
 }
 
 void SaveDlt(const std::string& path, const Dlt11& dlt) {
-  const std::string tmp = path + ".partial.yaml";
-  {
-    cv::FileStorage fs(tmp, cv::FileStorage::WRITE);
-    if (!fs.isOpened()) throw std::runtime_error("cannot write " + path);
-    cv::Mat P;
-    cv::eigen2cv(Eigen::Matrix<double, 3, 4>(dlt.P), P);
-    fs << "camera_to_projector_dlt" << P;
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot write " + path);
+  cv::Mat P;
+  cv::eigen2cv(Eigen::Matrix<double, 3, 4>(dlt.P), P);
+  SaveMatrixYaml(path, "camera_to_projector_dlt", P);
 }
 
 Dlt11 LoadDlt(const std::string& path) {
-  cv::FileStorage fs;
-  try {
-    fs.open(path, cv::FileStorage::READ);
-  } catch (const cv::Exception&) {
-    throw std::runtime_error(path + ": not an OpenCV FileStorage file");
-  }
-  if (!fs.isOpened()) throw std::runtime_error(path + ": cannot read");
-  cv::Mat P;
-  fs["camera_to_projector_dlt"] >> P;
-  if (P.rows != 3 || P.cols != 4 || P.type() != CV_64F) throw std::runtime_error(path + ": no 3x4 camera_to_projector_dlt");
   Dlt11 d;
-  cv::cv2eigen(P, d.P);
+  cv::cv2eigen(LoadMatrixYaml(path, "camera_to_projector_dlt", 3, 4), d.P);
   return d;
 }
 

@@ -1,0 +1,33 @@
+#include "core/util/matrix_io.h"
+
+#include <cstdio>
+#include <stdexcept>
+
+namespace procamsim {
+
+void SaveMatrixYaml(const std::string& path, const std::string& key, const cv::Mat& m) {
+  const std::string tmp = path + ".partial.yaml";
+  {
+    cv::FileStorage fs(tmp, cv::FileStorage::WRITE);
+    if (!fs.isOpened()) throw std::runtime_error("cannot write " + path);
+    fs << key << m;
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot write " + path);
+}
+
+cv::Mat LoadMatrixYaml(const std::string& path, const std::string& key, int rows, int cols) {
+  cv::FileStorage fs;
+  try {
+    fs.open(path, cv::FileStorage::READ);
+  } catch (const cv::Exception&) {
+    throw std::runtime_error(path + ": not an OpenCV FileStorage file");
+  }
+  if (!fs.isOpened()) throw std::runtime_error(path + ": cannot read");
+  cv::Mat m;
+  fs[key] >> m;
+  if (m.rows != rows || m.cols != cols || m.type() != CV_64F)
+    throw std::runtime_error(path + ": no " + std::to_string(rows) + "x" + std::to_string(cols) + " " + key);
+  return m;
+}
+
+}  // namespace procamsim

@@ -1,0 +1,15 @@
+// Calibration results as OpenCV FileStorage YAML: written to a temporary file
+// and renamed (never half-written), read back with shape checks.
+#pragma once
+
+#include <string>
+
+#include <opencv2/core.hpp>
+
+namespace procamsim {
+
+void SaveMatrixYaml(const std::string& path, const std::string& key, const cv::Mat& m);  // throws std::runtime_error
+// A CV_64F matrix of the given shape stored under `key`; throws std::runtime_error otherwise.
+cv::Mat LoadMatrixYaml(const std::string& path, const std::string& key, int rows, int cols);
+
+}  // namespace procamsim
