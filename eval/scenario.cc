@@ -4,6 +4,8 @@
 #include <cmath>
 #include <filesystem>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include "eval/yaml_reader.h"
 #include "sim/gltf_mesh.h"
 
@@ -42,6 +44,27 @@ SceneObject ParseObject(YamlMap& m, const std::string& scenario_dir) {
   o.world_from_object.linear() = RotationFromEulerXyzDeg(m.Vec3("rotation_deg", Eigen::Vector3d::Zero()));
   o.world_from_object.translation() = m.Vec3("position_m", Eigen::Vector3d::Zero());
   o.material = ParseMaterial(m);
+  if (m.Has("texture")) {
+    if (type != "plane" && type != "box") throw m.Error("texture", "only planes and boxes (their top face) take a texture");
+    const std::string file = m.String("texture");
+    const std::filesystem::path path =
+        std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : std::filesystem::path(scenario_dir) / file;
+    const cv::Mat img = std::filesystem::is_regular_file(path) ? cv::imread(path.string(), cv::IMREAD_COLOR) : cv::Mat();
+    if (img.empty()) throw m.Error("texture", "cannot read image " + path.string() + " (expected an 8-bit PNG or JPEG)");
+    // 8-bit sRGB (BGR) -> linear RGB reflectance.
+    auto tex = std::make_shared<cv::Mat3f>(img.rows, img.cols);
+    float lut[256];
+    for (int i = 0; i < 256; ++i) {
+      const double c = i / 255.0;
+      lut[i] = float(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
+    }
+    for (int v = 0; v < img.rows; ++v)
+      for (int u = 0; u < img.cols; ++u) {
+        const cv::Vec3b px = img.at<cv::Vec3b>(v, u);
+        (*tex)(v, u) = cv::Vec3f(lut[px[2]], lut[px[1]], lut[px[0]]);
+      }
+    o.material.texture = tex;
+  }
   auto positive = [&](const char* key, double fallback) {
     return m.DoubleIn(key, fallback, 0, 1e6, /*open_lo=*/true);
   };

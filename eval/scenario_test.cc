@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "eval/input_error.h"
 #include "sim/gltf_mesh.h"
@@ -192,6 +193,34 @@ trials:
   EXPECT_NE(error("  projector: {position_m: [0, 0, 1.2], brightness_lm: 800, fx: 1400}\n", "").find("needs rig.projector"),
             std::string::npos);
   EXPECT_NE(error("max_frames: 4", "max_frames: 1").find("must be >= stable_frames"), std::string::npos);
+}
+
+TEST_F(ScenarioTest, TexturesLoadAsLinearReflectanceAndBadImagesAreErrors) {
+  cv::Mat3b img(4, 6, cv::Vec3b(255, 255, 255));
+  img(0, 0) = cv::Vec3b(0, 0, 188);  // BGR: red 188 -> linear 0.5
+  ASSERT_TRUE(cv::imwrite((dir_ / "tex.png").string(), img));
+  std::ofstream(dir_ / "bad.png") << "not a png";
+  auto load = [&](const std::string& texture, const std::string& type = "plane, size_m: [0.4, 0.3]") {
+    std::string text = "name: t\nexperiment: depth_accuracy\nworld:\n  objects:\n    - {type: " + type +
+                       ", id: 1, texture: " + texture +
+                       "}\nrig:\n  depth_camera: {model: ideal}\ntrials:\n  heights_m: [1]\n";
+    return LoadScenario(Write(text));
+  };
+  const Scenario sc = load("tex.png");
+  const auto& tex = *sc.world.objects[0].material.texture;
+  EXPECT_EQ(tex.cols, 6);
+  EXPECT_NEAR(tex(0, 0)[0], 0.5, 0.003);
+  EXPECT_NEAR(tex(0, 0)[1], 0.0, 1e-6);
+  EXPECT_NEAR(tex(1, 1)[2], 1.0, 1e-6);
+  for (const std::string bad : {"bad.png", "missing.png"}) {
+    try {
+      load(bad);
+      FAIL() << bad;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("'texture' in world.objects[0]: cannot read image"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_THROW(load("tex.png", "sphere, radius_m: 0.1"), InputError);
 }
 
 TEST_F(ScenarioTest, ShippedScenariosParse) {

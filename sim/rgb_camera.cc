@@ -108,14 +108,15 @@ RgbCapture RgbCamera::Capture(const RayTracer& tracer, const Rigid3& world_from_
       for (int u = 0; u < W; ++u) {
         const size_t p = size_t(v) * W + u;
         if (!hits.object_id[p]) continue;
-        const Material& m = scene.objects[hits.object_index[p]].material;
+        const SceneObject& obj = scene.objects[hits.object_index[p]];
+        const Eigen::Vector3f d = Rf * Eigen::Vector3f(rays.dx[p], rays.dy[p], rays.dz[p]);
+        const Eigen::Vector3f point = Cf + hits.distance_m[p] * d;
         Eigen::Vector3f e = Eigen::Vector3f::Constant(float(ambient_lux));
-        if (projector && hits.visible[p]) {
-          const Eigen::Vector3f d = Rf * Eigen::Vector3f(rays.dx[p], rays.dy[p], rays.dz[p]);
-          const Eigen::Vector3f point = Cf + hits.distance_m[p] * d;
+        if (projector && hits.visible[p])
           e += projector->Irradiance(*shown, point, Eigen::Vector3f(hits.nx[p], hits.ny[p], hits.nz[p]));
-        }
-        radiance[p] += (m.albedo.cast<float>().cwiseProduct(e) * float(inv_samples / M_PI));
+        const Eigen::Vector3f albedo =
+            obj.material.texture ? obj.AlbedoAt(point.cast<double>()) : obj.material.albedo.cast<float>();
+        radiance[p] += albedo.cwiseProduct(e) * float(inv_samples / M_PI);
       }
     });
   }

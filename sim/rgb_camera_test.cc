@@ -113,6 +113,51 @@ TEST(RgbCameraTest, ProjectedCheckerboardMapsThroughTheTrueHomography) {
   std::printf("checkerboard corners: rms %.4f px, worst %.4f px, mean offset (%.4f, %.4f) px\n", rms, worst, bias.x(), bias.y());
 }
 
+TEST(RgbCameraTest, PrintedTextureLandsWhereTheGeometrySaysWithinAFewHundredthsOfAPixel) {
+  // A printed 9 x 7 checkerboard of 40-pixel squares on a 0.36 x 0.28 m plane.
+  const int sq = 40, cols = 9, rows = 7;
+  auto tex = std::make_shared<cv::Mat3f>(rows * sq, cols * sq, cv::Vec3f(0.9f, 0.9f, 0.9f));
+  for (int v = 0; v < tex->rows; ++v)
+    for (int u = 0; u < tex->cols; ++u)
+      if ((u / sq + v / sq) % 2 == 0) (*tex)(v, u) = cv::Vec3f(0.05f, 0.05f, 0.05f);
+  Scene s;
+  SceneObject board;
+  board.id = 1;
+  board.type = ShapeType::kPlane;
+  board.size_m = {0.36, 0.28, 0};
+  board.material.texture = tex;
+  board.world_from_object.linear() = RotationFromEulerXyzDeg({15, -10, 5});
+  s.objects.push_back(board);
+  ASSERT_EQ(s.Validate(), "");
+  const RayTracer tracer(s);
+  RgbCameraOptions o = Exact();
+  o.auto_exposure = true;
+  o.samples_per_axis = 4;
+  const RgbCamera cam(o);
+  ThreadPool pool(2);
+  const Rigid3 pose = WorldFromCameraLookAt({0.05, -0.1, 0.6}, {0, 0, 0});
+  const RgbCapture c = cam.Capture(tracer, pose, nullptr, 0.0, 400.0, 1, pool);
+  cv::Mat gray;
+  cv::cvtColor(c.image, gray, cv::COLOR_BGR2GRAY);
+  std::vector<cv::Point2f> corners;
+  ASSERT_TRUE(cv::findChessboardCornersSB(gray, cv::Size(cols - 1, rows - 1), corners, cv::CALIB_CB_ACCURACY));
+  double sum2 = 0;
+  for (const auto& q : corners) {
+    double best = 1e9;
+    for (int j = 1; j < rows; ++j)
+      for (int i = 1; i < cols; ++i) {
+        const Eigen::Vector3d p_obj(-0.18 + 0.04 * i, 0.14 - 0.04 * j, 0);
+        const Eigen::Vector2d t = o.intrinsics.Project(pose.inverse() * (board.world_from_object * p_obj));
+        best = std::min(best, (t - Eigen::Vector2d(q.x, q.y)).norm());
+      }
+    sum2 += best * best;
+  }
+  const double rms = std::sqrt(sum2 / corners.size());
+  std::printf("printed checkerboard corners: rms %.4f px\n", rms);
+  EXPECT_EQ(corners.size(), 48u);
+  EXPECT_LT(rms, 0.05);
+}
+
 TEST(RgbCameraTest, ShadowOfAnOccluderAndTruthUv) {
   Scene s;
   s.objects.push_back(MakeBox(1, {2, 2, 0.02}, {0, 0, -0.01}));

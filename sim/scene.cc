@@ -1,5 +1,6 @@
 #include "sim/scene.h"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -107,6 +108,22 @@ TriangleMesh SceneObject::WorldTriangles() const {
   return m;
 }
 
+Eigen::Vector3f SceneObject::AlbedoAt(const Eigen::Vector3d& p_world) const {
+  const Eigen::Vector3f plain = material.albedo.cast<float>();
+  if (!material.texture || (type != ShapeType::kPlane && type != ShapeType::kBox)) return plain;
+  const Eigen::Vector3d p = world_from_object.inverse() * p_world;
+  if (type == ShapeType::kBox && std::abs(p.z() - size_m.z() / 2) > 1e-4) return plain;
+  const cv::Mat3f& t = *material.texture;
+  // Pixel centres at integers: the texture's [-0.5, cols - 0.5] spans the full width.
+  const double u = (p.x() / size_m.x() + 0.5) * t.cols - 0.5, v = (0.5 - p.y() / size_m.y()) * t.rows - 0.5;
+  const double uc = std::clamp(u, 0.0, double(t.cols - 1)), vc = std::clamp(v, 0.0, double(t.rows - 1));
+  const int u0 = std::min(int(uc), std::max(0, t.cols - 2)), v0 = std::min(int(vc), std::max(0, t.rows - 2));
+  const int u1 = std::min(u0 + 1, t.cols - 1), v1 = std::min(v0 + 1, t.rows - 1);
+  const float fu = float(uc - u0), fv = float(vc - v0);
+  const cv::Vec3f c = (t(v0, u0) * (1 - fu) + t(v0, u1) * fu) * (1 - fv) + (t(v1, u0) * (1 - fu) + t(v1, u1) * fu) * fv;
+  return {c[0], c[1], c[2]};
+}
+
 std::string Scene::Validate() const {
   std::ostringstream e;
   std::set<int> ids;
@@ -118,6 +135,8 @@ std::string Scene::Validate() const {
     if (!(a.minCoeff() >= 0 && a.maxCoeff() <= 1)) return what + ": albedo must be in [0, 1]";
     if (!(o.material.ir_reflectivity >= 0 && o.material.ir_reflectivity <= 1))
       return what + ": ir_reflectivity must be in [0, 1]";
+    if (o.material.texture && (o.material.texture->empty() || (o.type != ShapeType::kPlane && o.type != ShapeType::kBox)))
+      return what + ": a texture needs a non-empty image on a plane or a box";
     switch (o.type) {
       case ShapeType::kBox:
         if (!(o.size_m.minCoeff() > 0) || !o.size_m.allFinite()) return what + ": size_m must be positive";

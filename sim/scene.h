@@ -2,10 +2,12 @@
 // an integer id (ids >= 1; 0 means "nothing" in id images).
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
+#include <opencv2/core.hpp>
 
 #include "core/geometry/pose.h"
 
@@ -14,6 +16,10 @@ namespace procamsim {
 struct Material {
   Eigen::Vector3d albedo{0.8, 0.8, 0.8};  // linear RGB reflectance, 0..1
   double ir_reflectivity = 0.8;            // near-IR reflectance seen by the depth camera, 0..1
+  // A printed pattern (linear RGB reflectance, 0..1) on a plane, or on a box's
+  // +z face, stretched over its full extent: column 0 at -x, row 0 at +y, so
+  // it reads upright seen from above with +y up. Elsewhere `albedo` applies.
+  std::shared_ptr<const cv::Mat3f> texture;
 };
 
 struct TriangleMesh {
@@ -47,6 +53,9 @@ struct SceneObject {
   // Triangles in world coordinates. Spheres are tessellated with `segments`
   // around and segments/2 along, for consumers that need triangles.
   TriangleMesh WorldTriangles() const;
+
+  // Reflectance at a world point on the object's surface (the texture where it has one).
+  Eigen::Vector3f AlbedoAt(const Eigen::Vector3d& point_in_world) const;
 };
 
 struct Scene {

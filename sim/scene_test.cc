@@ -43,6 +43,22 @@ TEST(SceneTest, ValidateNamesTheProblem) {
   EXPECT_NE(s.Validate().find("albedo"), std::string::npos);
 }
 
+TEST(SceneTest, TextureAppliesToTheTopFaceOnly) {
+  SceneObject b = MakeBox(1, {0.4, 0.2, 0.1}, {1, 2, 0.05});
+  auto tex = std::make_shared<cv::Mat3f>(2, 2, cv::Vec3f(0, 0, 0));
+  (*tex)(0, 1) = cv::Vec3f(1, 1, 1);  // top-right quadrant (+x, +y) white
+  b.material.texture = tex;
+  EXPECT_NEAR(b.AlbedoAt({1.15, 2.08, 0.1}).x(), 1.0, 1e-5);   // +x, +y on top
+  EXPECT_NEAR(b.AlbedoAt({0.85, 1.92, 0.1}).x(), 0.0, 1e-5);   // -x, -y on top
+  EXPECT_NEAR(b.AlbedoAt({1.0, 2.0, 0.1}).x(), 0.25, 1e-5);    // the centre blends all four
+  EXPECT_NEAR(b.AlbedoAt({1.2, 2.0, 0.05}).x(), 0.8, 1e-5);    // a side face keeps the plain albedo
+  Scene s;
+  s.objects.push_back(b);
+  EXPECT_EQ(s.Validate(), "");
+  s.objects[0].type = ShapeType::kSphere;
+  EXPECT_NE(s.Validate(), "");
+}
+
 TEST(SceneTest, TriangleCountSkipsExactSpheres) {
   const Scene s = TableWithClutter();
   EXPECT_EQ(s.TriangleCount(), 12u + 12u + 4u * 128);
