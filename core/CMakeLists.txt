@@ -6,7 +6,8 @@ add_library(procamsim_core
   calib/aruco_homography.cc
   calib/reference_plane.cc
   calib/dlt.cc
-  calib/disk_detector.cc)
+  calib/disk_detector.cc
+  calib/procam_calibration.cc)
 target_include_directories(procamsim_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(procamsim_core PUBLIC Eigen3::Eigen ${OpenCV_LIBS} Ceres::ceres)
 target_include_directories(procamsim_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
@@ -19,3 +20,4 @@ procamsim_test(calib/reference_plane_test calib/reference_plane_test.cc procamsi
 procamsim_test(calib/dlt_test calib/dlt_test.cc procamsim_core)
 procamsim_test(calib/disk_detector_test calib/disk_detector_test.cc procamsim_core)
 procamsim_test(util/matrix_io_test util/matrix_io_test.cc procamsim_core)
+procamsim_test(calib/procam_calibration_test calib/procam_calibration_test.cc procamsim_core)

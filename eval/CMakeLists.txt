@@ -6,6 +6,7 @@ add_library(procamsim_eval
   depth_accuracy.cc
   aruco_experiments.cc
   calib_dlt.cc
+  calib_procam.cc
   output.cc
   golden.cc
   experiment.cc
@@ -21,6 +22,7 @@ procamsim_test(eval/progress_test progress_test.cc procamsim_eval)
 procamsim_test(eval/experiment_test experiment_test.cc procamsim_eval)
 procamsim_test(eval/metrics_test metrics_test.cc procamsim_eval)
 procamsim_test(eval/aruco_experiments_test aruco_experiments_test.cc procamsim_eval)
+procamsim_test(eval/calib_procam_test calib_procam_test.cc procamsim_eval)
 procamsim_test(eval/calib_dlt_test calib_dlt_test.cc procamsim_eval)
 procamsim_test(eval/depth_accuracy_test depth_accuracy_test.cc procamsim_eval)
 procamsim_test(eval/golden_test golden_test.cc procamsim_eval)

@@ -4,6 +4,7 @@
 
 #include "eval/aruco_experiments.h"
 #include "eval/calib_dlt.h"
+#include "eval/calib_procam.h"
 #include "eval/input_error.h"
 #include "eval/depth_accuracy.h"
 #include "eval/progress.h"
@@ -24,6 +25,12 @@ Metrics RunExperiment(const Scenario& sc, ThreadPool& pool, bool progress, RunSt
     const Metrics m = runner.Run(pool, progress);
     stats->frames = int(runner.frames().size());
     stats->simulated_s = stats->frames / sc.depth_camera->sensor.fps;
+    return m;
+  }
+  if (sc.experiment == "calib_procam") {
+    const CalibProcamRunner runner(sc);
+    const Metrics m = runner.Run(pool, progress, &stats->frames);
+    stats->simulated_s = stats->frames / sc.rgb_camera->options.fps;
     return m;
   }
   if (sc.experiment == "calib_dlt") {
@@ -56,17 +63,28 @@ int RenderExperiment(const Scenario& sc, int max_frames, ThreadPool& pool, const
     }
     return n;
   }
-  if (sc.experiment == "calib_dlt") throw InputError(sc.file, "render does not support calib_dlt yet (its frames are made while it runs)");
-  const ArucoRunner runner(sc);
-  const int n = count(runner.frames().size());
+  if (sc.experiment == "calib_dlt")
+    throw InputError(sc.file, "render does not support calib_dlt yet (its frames are made while it runs)");
+  std::unique_ptr<ArucoRunner> aruco;
+  std::unique_ptr<CalibProcamRunner> procam;
+  if (sc.experiment == "calib_procam") procam = std::make_unique<CalibProcamRunner>(sc);
+  else aruco = std::make_unique<ArucoRunner>(sc);
+  const int n = count(procam ? size_t(procam->views()) : aruco->frames().size());
   Progress bar(sc.name + " render", n, progress);
   for (int i = 0; i < n; ++i) {
-    const RgbFrameSpec& f = runner.frames()[i];
-    const RgbCapture c = runner.Render(f, pool, true);
+    RgbFrameSpec f;
+    RgbCapture c;
+    if (procam) {
+      f = {i, 0, sc.projector->WorldFromSensor(), sc.rgb_camera->WorldFromSensor(), 0, i / sc.rgb_camera->options.fps, i, 0};
+      c = procam->RenderView(i, pool, true);
+    } else {
+      f = aruco->frames()[i];
+      c = aruco->Render(f, pool, true);
+    }
     WriteImage(out.Path(Stem("color", i) + ".png"), c.image);
     WriteJson(out.Path(Stem("color", i) + ".json"),
               ColorSidecar(sc.rgb_camera->options, f.world_from_camera, f.world_from_projector,
-                           sc.projector->options, f.timestamp_s, c.exposure_s, f.ambient_lux, f.index));
+                           sc.projector->options, c.timestamp_s, c.exposure_s, f.ambient_lux, f.index));
     // (u, v, 1) where a projector pixel lights the camera pixel, NaN elsewhere.
     cv::Mat3f uv(c.gt_projector_uv.rows, c.gt_projector_uv.cols);
     for (int v = 0; v < uv.rows; ++v)

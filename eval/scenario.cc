@@ -22,7 +22,7 @@ double Distribution::Sample(Rng& rng) const {
 
 const std::vector<std::string>& ExperimentNames() {
   static const std::vector<std::string> names = {"depth_accuracy", "aruco_homography", "aruco_ambient",
-                                                 "platform_pose_update", "calib_dlt"};
+                                                 "platform_pose_update", "calib_dlt", "calib_procam"};
   return names;
 }
 
@@ -355,6 +355,19 @@ CalibDltTrials ParseCalibDlt(YamlMap& m, const Scene& world) {
   return t;
 }
 
+CalibProcamTrials ParseCalibProcam(YamlMap& m) {
+  CalibProcamTrials t;
+  t.views = int(m.IntIn("views", t.views, 3, 1000));
+  t.ambient = ParseAmbient(m, "ambient", t.ambient);
+  t.min_distance_m = m.DoubleIn("min_distance_m", t.min_distance_m, 0.1, 10);
+  t.max_distance_m = m.DoubleIn("max_distance_m", t.max_distance_m, 0.1, 10);
+  if (t.max_distance_m < t.min_distance_m) throw m.Error("max_distance_m", "must be >= min_distance_m");
+  t.tilt_deg = m.DoubleIn("tilt_deg", t.tilt_deg, 0, 60);
+  t.volume_points = int(m.IntIn("volume_points", t.volume_points, 1, 1000000));
+  m.ReportUnused();
+  return t;
+}
+
 }  // namespace
 
 Scenario LoadScenario(const std::string& path) {
@@ -390,6 +403,10 @@ Scenario LoadScenario(const std::string& path) {
   if (sc.experiment == "depth_accuracy") {
     need(sc.depth_camera.has_value(), "depth_camera");
     sc.trials = ParseDepthAccuracy(trials, sc.world);
+  } else if (sc.experiment == "calib_procam") {
+    need(sc.projector.has_value(), "projector");
+    need(sc.rgb_camera.has_value(), "rgb_camera");
+    sc.trials = ParseCalibProcam(trials);
   } else if (sc.experiment == "calib_dlt") {
     need(sc.depth_camera.has_value(), "depth_camera");
     need(sc.projector.has_value(), "projector");

@@ -1,0 +1,94 @@
+#include "core/calib/procam_calibration.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+#include <opencv2/calib3d.hpp>
+
+#include "core/geometry/camera.h"
+#include "core/geometry/pose.h"
+#include "core/util/random.h"
+
+namespace procamsim {
+namespace {
+
+// Exact synthetic views: printed points through a known camera; projected
+// dots found where the known projector's rays meet the board.
+struct Truth {
+  CameraIntrinsics cam = [] {
+    CameraIntrinsics k;
+    k.fx = 620, k.fy = 618, k.distortion = {-0.12, 0.08, 0.0005, -0.0004, 0};
+    return k;
+  }();
+  CameraIntrinsics proj = [] {
+    CameraIntrinsics k;
+    k.width = 1024, k.height = 768, k.fx = k.fy = 1450, k.cx = 511.5, k.cy = 383.5;
+    return k;
+  }();
+  Rigid3 projector_from_camera = [] {
+    Rigid3 T = Rigid3::Identity();
+    T.linear() = RotationFromEulerXyzDeg({1, 4, -1});
+    T.translation() = Eigen::Vector3d(-0.15, 0.01, 0.005);
+    return T;
+  }();
+};
+
+TEST(ProcamCalibrationTest, RecoversBothDevicesFromExactViews) {
+  const Truth t;
+  CircleGrid printed{4, 5, 0.035, -0.175, 0.07};
+  DotPattern dots;
+  dots.cols = 6, dots.rows = 5, dots.spacing_px = 60, dots.centre_px = {600, 400};
+  std::vector<ProcamView> views;
+  Rng rng(StreamKey(1, 0, "views"));
+  const Rigid3 camera_from_projector = t.projector_from_camera.inverse();
+  for (int v = 0; v < 12; ++v) {
+    // Board facing the rig, 0.8-1.0 m away, tilted up to 35 deg.
+    Rigid3 camera_from_board = Rigid3::Identity();
+    camera_from_board.linear() =
+        RotationFromEulerXyzDeg({180 + rng.Uniform(-35, 35), rng.Uniform(-35, 35), rng.Uniform(-10, 10)});
+    camera_from_board.translation() = Eigen::Vector3d(rng.Uniform(-0.05, 0.05), rng.Uniform(-0.05, 0.05), rng.Uniform(0.8, 1.0));
+    ProcamView view;
+    for (const auto& p : printed.Points()) {
+      const Eigen::Vector2d px = t.cam.Project(camera_from_board * Eigen::Vector3d(p.x, p.y, p.z));
+      view.printed_px.emplace_back(float(px.x()), float(px.y()));
+    }
+    // Board plane in the camera frame: n . X = d.
+    const Eigen::Vector3d n = camera_from_board.linear().col(2);
+    const double d = n.dot(camera_from_board.translation());
+    for (const auto& q : dots.Centres()) {
+      const Eigen::Vector3d ray = camera_from_projector.linear() * t.proj.Unproject({q.x, q.y});
+      const Eigen::Vector3d o = camera_from_projector.translation();
+      const Eigen::Vector3d x = o + ray * ((d - n.dot(o)) / n.dot(ray));
+      const Eigen::Vector2d px = t.cam.Project(x);
+      view.projected_px.emplace_back(float(px.x()), float(px.y()));
+    }
+    views.push_back(view);
+  }
+  const auto c = CalibrateProcam(views, printed, dots, {640, 480}, {1024, 768}, {});
+  ASSERT_TRUE(c);
+  EXPECT_LT(c->camera_rms_px, 1e-3);
+  EXPECT_LT(c->stereo_rms_px, 1e-2);
+  EXPECT_NEAR(c->K_camera(0, 0), 620, 0.05);
+  EXPECT_NEAR(c->K_projector(0, 0), 1450, 1.0);
+  EXPECT_NEAR(c->K_projector(0, 2), 511.5, 1.0);
+  EXPECT_NEAR(c->T[0], -0.15, 1e-3);
+  // Maps camera-frame points to the true projector pixels.
+  const Eigen::Vector3d x(0.02, -0.03, 0.9);
+  const Eigen::Vector2d q = t.proj.Project(t.projector_from_camera * x);
+  const cv::Point2d e = ProjectToProjector(*c, {x.x(), x.y(), x.z()});
+  EXPECT_NEAR(e.x, q.x(), 0.5);
+  EXPECT_NEAR(e.y, q.y(), 0.5);
+  EXPECT_FALSE(CalibrateProcam({views.begin(), views.begin() + 2}, printed, dots, {640, 480}, {1024, 768}, {}));
+}
+
+TEST(ProcamCalibrationTest, DotPatternImageHasItsDotsWhereItSays) {
+  DotPattern dots;
+  const cv::Mat3b img = dots.Image();
+  const auto c = dots.Centres();
+  ASSERT_EQ(c.size(), 20u);
+  EXPECT_EQ(img(int(std::lround(c[0].y)), int(std::lround(c[0].x)))[0], 255);
+  EXPECT_EQ(img(10, 10)[0], 0);
+}
+
+}  // namespace
+}  // namespace procamsim

@@ -1,0 +1,31 @@
+#include "eval/calib_procam.h"
+
+#include <gtest/gtest.h>
+
+namespace procamsim {
+namespace {
+
+TEST(CalibProcamTest, RenderedBoardViewsCalibrateBothDevices) {
+  Scenario sc = LoadScenario("scenarios/calib_procam_board.yaml");
+  auto& t = std::get<CalibProcamTrials>(sc.trials);
+  t.views = 8;
+  t.volume_points = 100;
+  ThreadPool one(1), two(2);
+  int n1 = 0, n2 = 0;
+  const CalibProcamRunner runner(sc);
+  const Metrics a = runner.Run(one, false, &n1), b = runner.Run(two, false, &n2);
+  EXPECT_EQ(a, b);
+  EXPECT_EQ(n1, 8);
+  EXPECT_GE(a.at("views_used"), 7);
+  // The fits look excellent on their own points ...
+  EXPECT_LT(a.at("camera_reproj_rms_px"), 0.2);
+  EXPECT_LT(a.at("stereo_reproj_rms_px"), 0.3);
+  // ... and the truth says how good they really are.
+  EXPECT_LT(a.at("camera_fx_rel_error"), 0.01);
+  EXPECT_LT(a.at("rotation_error_deg"), 1.0);
+  EXPECT_LT(a.at("translation_error_mm"), 10);
+  EXPECT_LT(a.at("true_rms_px_volume"), 15);
+}
+
+}  // namespace
+}  // namespace procamsim
