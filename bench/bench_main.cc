@@ -7,6 +7,9 @@
 #include "bench/bench_scenes.h"
 #include "core/util/random.h"
 #include "core/calib/dlt.h"
+#include "core/calib/procam_calibration.h"
+#include "eval/calib_procam.h"
+#include "eval/scenario.h"
 #include "sim/depth_sensor.h"
 #include "sim/rgb_camera.h"
 
@@ -102,12 +105,39 @@ void BM_DltSolve60(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(FitDlt11(X, q, o));
 }
 
+// The full projector-camera bundle adjustment (with covariance) on the 16
+// rendered views of scenarios/calib_procam_board.yaml (run from the repo root).
+void BM_ProcamBundleAdjust(benchmark::State& state) {
+  static const Scenario sc = LoadScenario("scenarios/calib_procam_board.yaml");
+  static const auto& t = std::get<CalibProcamTrials>(sc.trials);
+  static std::vector<ProcamView> views;
+  static std::optional<ProcamCalibration> cal;
+  if (!cal) {
+    ThreadPool pool(2);
+    const CalibProcamRunner runner(sc);
+    for (int i = 0; i < t.views; ++i) {
+      ProcamView v;
+      if (DetectProcamView(runner.RenderView(i, sc.seed, pool, false).image, t.printed, t.projected, &v))
+        views.push_back(v);
+    }
+    const auto& kc = sc.rgb_camera->options.intrinsics;
+    const auto& kp = sc.projector->options.intrinsics;
+    cal = CalibrateProcam(views, t.printed, t.projected, {kc.width, kc.height}, {kp.width, kp.height}, t.calibration);
+  }
+  for (auto _ : state) {
+    ProcamCalibration c = *cal;
+    benchmark::DoNotOptimize(BundleAdjustProcam(views, t.printed, t.projected, t.calibration, &c));
+  }
+  state.counters["views"] = double(views.size());
+}
+
 BENCHMARK(BM_RaycastSingleRay)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RaycastPrimary)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_KinectV1Frame)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RaycastRgb)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RgbProjectorFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_DltSolve60)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ProcamBundleAdjust)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace procamsim

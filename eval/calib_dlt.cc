@@ -1,6 +1,7 @@
 #include "eval/calib_dlt.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numeric>
 
@@ -45,19 +46,20 @@ std::optional<DltFit> Fit(const std::vector<Pair>& pts, bool metric, const DltOp
 CalibDltRunner::CalibDltRunner(const Scenario& sc) : sc_(sc), t_(std::get<CalibDltTrials>(sc.trials)) {}
 
 
-Metrics CalibDltRunner::Run(ThreadPool& pool, bool progress, int* frames_rendered) const {
+Metrics CalibDltRunner::Run(ThreadPool& pool, bool progress, int* frames_rendered, double* solve_s) const {
   *frames_rendered = 0;
   Progress bar(sc_.name, t_.repetitions * 2 * t_.grid_cols * t_.grid_rows, progress);
   Metrics sum;
   for (int r = 0; r < t_.repetitions; ++r) {
     // Repetition 0 uses the scenario seed itself; the others derive from it.
     const uint64_t rep_seed = r == 0 ? sc_.seed : StreamKey(sc_.seed, r, "calib_dlt_repetition");
-    for (const auto& [k, v] : RunOnce(rep_seed, pool, &bar, frames_rendered)) sum[k] += v / t_.repetitions;
+    for (const auto& [k, v] : RunOnce(rep_seed, pool, &bar, frames_rendered, solve_s)) sum[k] += v / t_.repetitions;
   }
   return sum;
 }
 
-Metrics CalibDltRunner::RunOnce(uint64_t seed, ThreadPool& pool, Progress* bar, int* frames_rendered) const {
+Metrics CalibDltRunner::RunOnce(uint64_t seed, ThreadPool& pool, Progress* bar, int* frames_rendered,
+                                double* solve_s) const {
   const DepthSensor sensor(sc_.depth_camera->sensor);
   const CameraIntrinsics& k = sensor.options().intrinsics;
   const Rigid3 world_from_camera = sc_.depth_camera->WorldFromSensor();
@@ -165,6 +167,7 @@ Metrics CalibDltRunner::RunOnce(uint64_t seed, ThreadPool& pool, Progress* bar, 
   m["detected_fraction"] = double(found) / placed;
   m["disk_centre_error_mm_rms"] = found ? 1e3 * std::sqrt(centre_err2 / found) : NAN;
   const std::string at = "at_" + ValueTag(1e3 * t_.check_height_m, "mm");
+  const auto solve_start = std::chrono::steady_clock::now();
   for (const bool metric : {false, true}) {
     const std::string suffix = metric ? "_metric" : "";
     const auto fit_multi = Fit(multi, metric, t_.dlt), fit_flat = Fit(flat, metric, t_.dlt);
@@ -178,6 +181,7 @@ Metrics CalibDltRunner::RunOnce(uint64_t seed, ThreadPool& pool, Progress* bar, 
     m["true_rms_px_" + at + "_multiheight" + suffix] = Rms(fit_multi, check, metric);
     if (!metric) m["coplanar_warning"] = fit_flat && fit_flat->coplanar ? 1 : 0;
   }
+  if (solve_s) *solve_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start).count();
   return m;
 }
 

@@ -25,10 +25,11 @@ namespace procamsim {
 class CalibDltRunner {
  public:
   explicit CalibDltRunner(const Scenario& scenario);
-  Metrics Run(ThreadPool& pool, bool progress, int* frames_rendered) const;
+  // `solve_s` (optional) accumulates the wall time spent fitting.
+  Metrics Run(ThreadPool& pool, bool progress, int* frames_rendered, double* solve_s = nullptr) const;
 
  private:
-  Metrics RunOnce(uint64_t seed, ThreadPool& pool, Progress* bar, int* frames_rendered) const;
+  Metrics RunOnce(uint64_t seed, ThreadPool& pool, Progress* bar, int* frames_rendered, double* solve_s) const;
   const Scenario& sc_;
   const CalibDltTrials& t_;
 };

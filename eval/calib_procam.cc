@@ -1,5 +1,6 @@
 #include "eval/calib_procam.h"
 
+#include <chrono>
 #include <cmath>
 
 #include <opencv2/calib3d.hpp>
@@ -37,15 +38,15 @@ CalibProcamRunner::CalibProcamRunner(const Scenario& sc)
   projector_.Submit(t_.projected.Image(), 0.0);  // the app shows its dot grid
 }
 
-RgbCapture CalibProcamRunner::RenderView(int i, ThreadPool& pool, bool with_truth) const {
-  const RayTracer tracer(BoardScene(i));
+RgbCapture CalibProcamRunner::RenderView(int i, uint64_t seed, ThreadPool& pool, bool with_truth) const {
+  const RayTracer tracer(BoardScene(i, seed));
   return camera_.Capture(tracer, sc_.rgb_camera->WorldFromSensor(), &projector_, i / camera_.options().fps,
-                         AmbientLux(t_.ambient), StreamKey(sc_.seed, i, "rgb_noise"), pool, with_truth);
+                         AmbientLux(t_.ambient), StreamKey(seed, i, "rgb_noise"), pool, with_truth);
 }
 
-Scene CalibProcamRunner::BoardScene(int view) const {
+Scene CalibProcamRunner::BoardScene(int view, uint64_t seed) const {
   // The operator holds the board so the projected dots land on its white part.
-  Rng rng(StreamKey(sc_.seed, view, "board_pose"));
+  Rng rng(StreamKey(seed, view, "board_pose"));
   const Projector& proj = projector_;
   Eigen::Vector3d o, d;
   proj.PixelRay({t_.projected.centre_px.x, t_.projected.centre_px.y}, &o, &d);
@@ -71,55 +72,113 @@ Scene CalibProcamRunner::BoardScene(int view) const {
   return s;
 }
 
-Metrics CalibProcamRunner::Run(ThreadPool& pool, bool progress, int* frames_rendered) const {
-  const RgbCamera& camera = camera_;
+Metrics CalibProcamRunner::Run(ThreadPool& pool, bool progress, int* frames_rendered, double* solve_s) const {
   const Projector& proj = projector_;
   const Rigid3 world_from_camera = sc_.rgb_camera->WorldFromSensor();
-  std::vector<ProcamView> views;
-  Progress bar(sc_.name, t_.views, progress);
+  const Rigid3 camera_from_world = world_from_camera.inverse();
+  const CameraIntrinsics& kc = camera_.options().intrinsics;
+  const CameraIntrinsics& kp = proj.options().intrinsics;
+  const Rigid3 projector_from_camera = proj.world_from_projector().inverse() * world_from_camera;
+  // Held-out points (random projector pixels at random depths) and the fixed
+  // points of the uncertainty check, in the camera frame, with their true pixels.
+  auto sample = [&](const char* stream, int n) {
+    Rng rng(StreamKey(sc_.seed, 0, stream));
+    std::vector<std::pair<Eigen::Vector3d, Eigen::Vector2d>> pts;
+    for (int i = 0; i < n; ++i) {
+      Eigen::Vector3d o, d;
+      const Eigen::Vector2d q(rng.Uniform(0, kp.width - 1), rng.Uniform(0, kp.height - 1));
+      proj.PixelRay(q, &o, &d);
+      const double depth = rng.Uniform(t_.volume_min_depth_m, t_.volume_max_depth_m);
+      const Eigen::Vector3d p_world = o + d * depth / d.dot(proj.world_from_projector().linear().col(2));
+      Eigen::Vector2d q_true;
+      proj.ProjectToPixel(p_world, &q_true);
+      pts.emplace_back(camera_from_world * p_world, q_true);
+    }
+    return pts;
+  };
+  const auto volume = sample("procam_volume", t_.volume_points);
+  const auto probes = sample("procam_uncertainty_probes", 20);
+  auto volume_rms = [&](const ProcamCalibration& c) {
+    double s2 = 0;
+    for (const auto& [x, q] : volume) {
+      const cv::Point2d e = ProjectToProjector(c, cv::Vec3d(x.x(), x.y(), x.z()));
+      s2 += (e.x - q.x()) * (e.x - q.x()) + (e.y - q.y()) * (e.y - q.y());
+    }
+    return std::sqrt(s2 / volume.size());
+  };
+
+  Progress bar(sc_.name, t_.repetitions * t_.views, progress);
   *frames_rendered = 0;
-  for (int i = 0; i < t_.views; ++i) {
-    const RgbCapture c = RenderView(i, pool, false);
-    ++*frames_rendered;
-    ProcamView v;
-    if (DetectProcamView(c.image, t_.printed, t_.projected, &v)) views.push_back(v);
-    bar.Step();
+  Metrics sum;
+  int calibrated = 0;
+  std::vector<std::vector<cv::Point2d>> probe_est;  // [repetition][probe]
+  double pred2 = 0;
+  int pred_n = 0;
+  for (int r = 0; r < t_.repetitions; ++r) {
+    const uint64_t seed = r == 0 ? sc_.seed : StreamKey(sc_.seed, r, "calib_procam_repetition");
+    std::vector<ProcamView> views;
+    for (int i = 0; i < t_.views; ++i) {
+      const RgbCapture c = RenderView(i, seed, pool, false);
+      ++*frames_rendered;
+      ProcamView v;
+      if (DetectProcamView(c.image, t_.printed, t_.projected, &v)) views.push_back(v);
+      bar.Step();
+    }
+    Metrics m;
+    m["views_used"] = double(views.size());
+    const auto solve_start = std::chrono::steady_clock::now();
+    auto cal = CalibrateProcam(views, t_.printed, t_.projected, cv::Size(kc.width, kc.height),
+                               cv::Size(kp.width, kp.height), t_.calibration);
+    if (!cal) continue;
+    m["stereo_reproj_rms_px_opencv"] = cal->stereo_rms_px;
+    m["true_rms_px_volume_opencv"] = volume_rms(*cal);
+    m["fx_rel_error_opencv"] = std::abs(cal->K_projector(0, 0) - kp.fx) / kp.fx;
+    const auto ba = BundleAdjustProcam(views, t_.printed, t_.projected, t_.calibration, &*cal);
+    if (solve_s) *solve_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start).count();
+    if (!ba) continue;
+    ++calibrated;
+    m["camera_reproj_rms_px"] = ba->camera_rms_px;
+    m["projector_reproj_rms_px"] = ba->projector_rms_px;
+    m["stereo_reproj_rms_px"] = ba->rms_after_px;
+    m["camera_fx_rel_error"] = std::abs(cal->K_camera(0, 0) - kc.fx) / kc.fx;
+    m["fx_rel_error"] = std::abs(cal->K_projector(0, 0) - kp.fx) / kp.fx;
+    m["principal_point_error_px"] = std::hypot(cal->K_projector(0, 2) - kp.cx, cal->K_projector(1, 2) - kp.cy);
+    Eigen::Matrix3d R_est;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) R_est(i, j) = cal->R(i, j);
+    m["rotation_error_deg"] = Eigen::AngleAxisd(R_est * projector_from_camera.linear().transpose()).angle() * 180 / M_PI;
+    m["translation_error_mm"] =
+        1e3 * (Eigen::Vector3d(cal->T[0], cal->T[1], cal->T[2]) - projector_from_camera.translation()).norm();
+    m["true_rms_px_volume"] = volume_rms(*cal);
+    for (const auto& [k, v] : m) sum[k] += v;
+    probe_est.emplace_back();
+    for (const auto& [x, q] : probes) {
+      const cv::Vec3d xc(x.x(), x.y(), x.z());
+      probe_est.back().push_back(ProjectToProjector(*cal, xc));
+      if (ba->covariance_ok) {
+        const cv::Vec2d sd = ProjectorPixelStd(*cal, ba->covariance, xc);
+        pred2 += sd[0] * sd[0] + sd[1] * sd[1], pred_n += 2;
+      }
+    }
   }
   Metrics m;
-  m["views_used"] = double(views.size());
-  const CameraIntrinsics& kc = camera.options().intrinsics;
-  const CameraIntrinsics& kp = proj.options().intrinsics;
-  const auto cal = CalibrateProcam(views, t_.printed, t_.projected, cv::Size(kc.width, kc.height),
-                                   cv::Size(kp.width, kp.height), t_.calibration);
-  if (!cal) return m;
-  m["camera_reproj_rms_px"] = cal->camera_rms_px;
-  m["projector_reproj_rms_px"] = cal->projector_rms_px;
-  m["stereo_reproj_rms_px"] = cal->stereo_rms_px;
-  m["camera_fx_rel_error"] = std::abs(cal->K_camera(0, 0) - kc.fx) / kc.fx;
-  m["fx_rel_error"] = std::abs(cal->K_projector(0, 0) - kp.fx) / kp.fx;
-  m["principal_point_error_px"] = std::hypot(cal->K_projector(0, 2) - kp.cx, cal->K_projector(1, 2) - kp.cy);
-  const Rigid3 projector_from_camera = proj.world_from_projector().inverse() * world_from_camera;
-  Eigen::Matrix3d R_est;
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) R_est(r, c) = cal->R(r, c);
-  m["rotation_error_deg"] = Eigen::AngleAxisd(R_est * projector_from_camera.linear().transpose()).angle() * 180 / M_PI;
-  m["translation_error_mm"] =
-      1e3 * (Eigen::Vector3d(cal->T[0], cal->T[1], cal->T[2]) - projector_from_camera.translation()).norm();
-  // Held-out points: random projector pixels at random depths, in the camera frame.
-  Rng rng(StreamKey(sc_.seed, 0, "procam_volume"));
-  double sum2 = 0;
-  for (int i = 0; i < t_.volume_points; ++i) {
-    Eigen::Vector3d o, d;
-    const Eigen::Vector2d q(rng.Uniform(0, kp.width - 1), rng.Uniform(0, kp.height - 1));
-    proj.PixelRay(q, &o, &d);
-    const Eigen::Vector3d p_world = o + d * rng.Uniform(t_.volume_min_depth_m, t_.volume_max_depth_m) / d.dot(proj.world_from_projector().linear().col(2));
-    const Eigen::Vector3d p_cam = world_from_camera.inverse() * p_world;
-    Eigen::Vector2d q_true;
-    proj.ProjectToPixel(p_world, &q_true);
-    const cv::Point2d q_est = ProjectToProjector(*cal, cv::Vec3d(p_cam.x(), p_cam.y(), p_cam.z()));
-    sum2 += (q_est.x - q_true.x()) * (q_est.x - q_true.x()) + (q_est.y - q_true.y()) * (q_est.y - q_true.y());
+  m["calibrated_fraction"] = double(calibrated) / t_.repetitions;
+  for (const auto& [k, v] : sum) m[k] = calibrated ? v / calibrated : NAN;
+  if (probe_est.size() >= 3 && pred_n) {
+    // Empirical spread of each probe's estimate across the repetitions.
+    double emp2 = 0;
+    int emp_n = 0;
+    for (size_t p = 0; p < probes.size(); ++p) {
+      cv::Point2d mean(0, 0);
+      for (const auto& rep : probe_est) mean += rep[p] / double(probe_est.size());
+      double vx = 0, vy = 0;
+      for (const auto& rep : probe_est) vx += (rep[p].x - mean.x) * (rep[p].x - mean.x), vy += (rep[p].y - mean.y) * (rep[p].y - mean.y);
+      emp2 += (vx + vy) / (probe_est.size() - 1), emp_n += 2;
+    }
+    m["uncertainty_predicted_px"] = std::sqrt(pred2 / pred_n);
+    m["uncertainty_empirical_px"] = std::sqrt(emp2 / emp_n);
+    m["uncertainty_predicted_over_empirical"] = std::sqrt(pred2 / pred_n) / std::sqrt(emp2 / emp_n);
   }
-  m["true_rms_px_volume"] = std::sqrt(sum2 / t_.volume_points);
   return m;
 }
 

@@ -5,7 +5,11 @@
 // can: fx_rel_error / principal_point_error_px (projector), camera_fx_rel_error,
 // rotation_error_deg, translation_error_mm (projector_from_camera), and
 // true_rms_px_volume (held-out camera-frame points in the projector's frustum,
-// true vs estimated projector pixel); views_used.
+// true vs estimated projector pixel); views_used. All after the Ceres bundle
+// adjustment; `*_opencv` are the same before it. With repetitions > 1 metrics
+// are means over independent calibrations, and uncertainty_predicted_over_empirical
+// compares the bundle's propagated projector-pixel std at fixed points with
+// the spread the repetitions actually show.
 #pragma once
 
 #include "eval/metrics.h"
@@ -18,11 +22,12 @@ namespace procamsim {
 class CalibProcamRunner {
  public:
   explicit CalibProcamRunner(const Scenario& scenario);
-  // The board and the two device poses of view i.
-  Scene BoardScene(int view) const;
+  // The board in view i of the calibration seeded `seed`.
+  Scene BoardScene(int view, uint64_t seed) const;
   int views() const { return t_.views; }
-  RgbCapture RenderView(int view, ThreadPool& pool, bool with_truth) const;
-  Metrics Run(ThreadPool& pool, bool progress, int* frames_rendered) const;
+  RgbCapture RenderView(int view, uint64_t seed, ThreadPool& pool, bool with_truth) const;
+  // `solve_s` (optional) accumulates the wall time spent calibrating (OpenCV stages + bundle).
+  Metrics Run(ThreadPool& pool, bool progress, int* frames_rendered, double* solve_s = nullptr) const;
 
  private:
   const Scenario& sc_;

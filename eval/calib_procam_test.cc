@@ -10,6 +10,7 @@ TEST(CalibProcamTest, RenderedBoardViewsCalibrateBothDevices) {
   auto& t = std::get<CalibProcamTrials>(sc.trials);
   t.views = 8;
   t.volume_points = 100;
+  t.repetitions = 1;
   ThreadPool one(1), two(2);
   int n1 = 0, n2 = 0;
   const CalibProcamRunner runner(sc);
@@ -25,6 +26,24 @@ TEST(CalibProcamTest, RenderedBoardViewsCalibrateBothDevices) {
   EXPECT_LT(a.at("rotation_error_deg"), 1.0);
   EXPECT_LT(a.at("translation_error_mm"), 10);
   EXPECT_LT(a.at("true_rms_px_volume"), 15);
+  // The bundle adjustment fits its own points better than the OpenCV stages.
+  EXPECT_LT(a.at("stereo_reproj_rms_px"), a.at("stereo_reproj_rms_px_opencv"));
+  EXPECT_EQ(a.count("uncertainty_predicted_over_empirical"), 0u);  // needs >= 3 repetitions
+}
+
+TEST(CalibProcamTest, CovarianceIsCheckedByMonteCarlo) {
+  Scenario sc = LoadScenario("scenarios/calib_procam_board.yaml");
+  auto& t = std::get<CalibProcamTrials>(sc.trials);
+  t.views = 10;
+  t.repetitions = 4;
+  t.volume_points = 50;
+  ThreadPool pool(2);
+  int n = 0;
+  const Metrics m = CalibProcamRunner(sc).Run(pool, false, &n);
+  EXPECT_EQ(n, 40);
+  // Propagated and observed spread of the projector pixel agree within a factor of two.
+  EXPECT_GT(m.at("uncertainty_predicted_over_empirical"), 0.5);
+  EXPECT_LT(m.at("uncertainty_predicted_over_empirical"), 2.0);
 }
 
 }  // namespace

@@ -59,13 +59,15 @@ std::vector<fs::path> FilesIn(const std::string& dir, const std::string& ext) {
 void WriteRunOutputs(const std::string& out, const Scenario& sc, const Timed& t, int threads) {
   OutputDir dir(out);
   WriteJson(dir.Path("metrics.json"), MetricsJson(sc, t.metrics));
-  WriteJson(dir.Path("timing.json"), {{"scenario", sc.name},
-                                      {"threads", threads},
-                                      {"wall_s", t.wall_s},
-                                      {"frames", t.stats.frames},
-                                      {"frames_per_s", t.stats.frames / t.wall_s},
-                                      {"simulated_s", t.stats.simulated_s},
-                                      {"realtime_factor", t.stats.simulated_s / t.wall_s}});
+  nlohmann::json timing = {{"scenario", sc.name},
+                           {"threads", threads},
+                           {"wall_s", t.wall_s},
+                           {"frames", t.stats.frames},
+                           {"frames_per_s", t.stats.frames / t.wall_s},
+                           {"simulated_s", t.stats.simulated_s},
+                           {"realtime_factor", t.stats.simulated_s / t.wall_s}};
+  if (t.stats.solve_s > 0) timing["solve_s"] = t.stats.solve_s, timing["solve_fraction"] = t.stats.solve_s / t.wall_s;
+  WriteJson(dir.Path("timing.json"), timing);
   dir.Commit();
 }
 

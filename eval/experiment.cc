@@ -29,13 +29,13 @@ Metrics RunExperiment(const Scenario& sc, ThreadPool& pool, bool progress, RunSt
   }
   if (sc.experiment == "calib_procam") {
     const CalibProcamRunner runner(sc);
-    const Metrics m = runner.Run(pool, progress, &stats->frames);
+    const Metrics m = runner.Run(pool, progress, &stats->frames, &stats->solve_s);
     stats->simulated_s = stats->frames / sc.rgb_camera->options.fps;
     return m;
   }
   if (sc.experiment == "calib_dlt") {
     const CalibDltRunner runner(sc);
-    const Metrics m = runner.Run(pool, progress, &stats->frames);
+    const Metrics m = runner.Run(pool, progress, &stats->frames, &stats->solve_s);
     stats->simulated_s = stats->frames / sc.depth_camera->sensor.fps;
     return m;
   }
@@ -76,7 +76,7 @@ int RenderExperiment(const Scenario& sc, int max_frames, ThreadPool& pool, const
     RgbCapture c;
     if (procam) {
       f = {i, 0, sc.projector->WorldFromSensor(), sc.rgb_camera->WorldFromSensor(), 0, i / sc.rgb_camera->options.fps, i, 0};
-      c = procam->RenderView(i, pool, true);
+      c = procam->RenderView(i, sc.seed, pool, true);
     } else {
       f = aruco->frames()[i];
       c = aruco->Render(f, pool, true);

@@ -14,6 +14,7 @@ namespace procamsim {
 struct RunStats {
   int frames = 0;
   double simulated_s = 0;  // sensor time the frames cover (frames / fps)
+  double solve_s = 0;      // wall time spent in calibration solvers (calibration experiments)
 };
 
 Metrics RunExperiment(const Scenario& scenario, ThreadPool& pool, bool progress, RunStats* stats);

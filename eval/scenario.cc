@@ -364,6 +364,7 @@ CalibProcamTrials ParseCalibProcam(YamlMap& m) {
   if (t.max_distance_m < t.min_distance_m) throw m.Error("max_distance_m", "must be >= min_distance_m");
   t.tilt_deg = m.DoubleIn("tilt_deg", t.tilt_deg, 0, 60);
   t.volume_points = int(m.IntIn("volume_points", t.volume_points, 1, 1000000));
+  t.repetitions = int(m.IntIn("repetitions", t.repetitions, 1, 10000));
   m.ReportUnused();
   return t;
 }

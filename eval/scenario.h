@@ -143,6 +143,7 @@ struct CalibProcamTrials {
   std::string ambient = "office";
   int volume_points = 400;
   double volume_min_depth_m = 0.6, volume_max_depth_m = 1.2;
+  int repetitions = 1;  // independent calibrations: means of the metrics, and the Monte-Carlo check of the covariance
   ProcamCalibrationOptions calibration;
 };
 

@@ -15,3 +15,4 @@ trials:
   max_distance_m: 1.05
   tilt_deg: 35
   volume_points: 400
+  repetitions: 8

@@ -1,9 +1,12 @@
 #include "core/calib/procam_calibration.h"
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
+#include <ceres/ceres.h>
+#include <ceres/rotation.h>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -116,6 +119,225 @@ std::optional<ProcamCalibration> CalibrateProcam(const std::vector<ProcamView>& 
   c.R = cv::Matx33d(R);
   c.T = cv::Vec3d(T);
   return c;
+}
+
+namespace {
+
+// Pinhole + Brown-Conrady, k = [fx fy cx cy k1 k2 p1 p2 k3], point in the device frame.
+template <typename T>
+void ProjectBc(const T* k, const T* p, T* out) {
+  const T x = p[0] / p[2], y = p[1] / p[2];
+  const T r2 = x * x + y * y;
+  const T radial = T(1) + r2 * (k[4] + r2 * (k[5] + r2 * k[8]));
+  const T xd = x * radial + T(2) * k[6] * x * y + k[7] * (r2 + T(2) * x * x);
+  const T yd = y * radial + k[6] * (r2 + T(2) * y * y) + T(2) * k[7] * x * y;
+  out[0] = k[0] * xd + k[2];
+  out[1] = k[1] * yd + k[3];
+}
+
+// pose = [angle-axis, translation]: device_from_frame.
+template <typename T>
+void Transform(const T* pose, const T* in, T* out) {
+  ceres::AngleAxisRotatePoint(pose, in, out);
+  out[0] += pose[3], out[1] += pose[4], out[2] += pose[5];
+}
+
+struct PrintedResidual {
+  double X, Y, u, v;
+  template <typename T>
+  bool operator()(const T* cam, const T* board_pose, T* r) const {
+    const T pb[3] = {T(X), T(Y), T(0)};
+    T pc[3], q[2];
+    Transform(board_pose, pb, pc);
+    ProjectBc(cam, pc, q);
+    r[0] = q[0] - u, r[1] = q[1] - v;
+    return true;
+  }
+};
+
+struct DotCameraResidual {
+  double u, v;
+  template <typename T>
+  bool operator()(const T* cam, const T* board_pose, const T* dot, T* r) const {
+    const T pb[3] = {dot[0], dot[1], T(0)};
+    T pc[3], q[2];
+    Transform(board_pose, pb, pc);
+    ProjectBc(cam, pc, q);
+    r[0] = q[0] - u, r[1] = q[1] - v;
+    return true;
+  }
+};
+
+struct DotProjectorResidual {
+  double u, v;
+  template <typename T>
+  bool operator()(const T* proj, const T* stereo, const T* board_pose, const T* dot, T* r) const {
+    const T pb[3] = {dot[0], dot[1], T(0)};
+    T pc[3], pp[3], q[2];
+    Transform(board_pose, pb, pc);
+    Transform(stereo, pc, pp);
+    ProjectBc(proj, pp, q);
+    r[0] = q[0] - u, r[1] = q[1] - v;
+    return true;
+  }
+};
+
+void ToParams(const cv::Matx33d& K, const cv::Vec<double, 5>& D, double* k) {
+  k[0] = K(0, 0), k[1] = K(1, 1), k[2] = K(0, 2), k[3] = K(1, 2);
+  k[4] = D[0], k[5] = D[1], k[6] = D[2], k[7] = D[3], k[8] = D[4];
+}
+
+void FromParams(const double* k, cv::Matx33d* K, cv::Vec<double, 5>* D) {
+  *K = cv::Matx33d(k[0], 0, k[2], 0, k[1], k[3], 0, 0, 1);
+  *D = cv::Vec<double, 5>(k[4], k[5], k[6], k[7], k[8]);
+}
+
+void StereoToParams(const ProcamCalibration& c, double* s) {
+  cv::Vec3d rvec;
+  cv::Rodrigues(cv::Mat(c.R), rvec);
+  for (int i = 0; i < 3; ++i) s[i] = rvec[i], s[3 + i] = c.T[i];
+}
+
+cv::Vec2d ProjectWithParams(const double* proj, const double* stereo, const cv::Vec3d& x) {
+  const double p[3] = {x[0], x[1], x[2]};
+  double pp[3], q[2];
+  Transform(stereo, p, pp);
+  ProjectBc(proj, pp, q);
+  return {q[0], q[1]};
+}
+
+}  // namespace
+
+std::optional<ProcamBundleResult> BundleAdjustProcam(const std::vector<ProcamView>& views, const CircleGrid& printed,
+                                                     const DotPattern& projected, const ProcamCalibrationOptions& o,
+                                                     ProcamCalibration* c) {
+  if (views.size() != c->board_rvecs.size()) return std::nullopt;
+  double cam[9], proj[9], stereo[6];
+  ToParams(c->K_camera, c->D_camera, cam);
+  ToParams(c->K_projector, c->D_projector, proj);
+  StereoToParams(*c, stereo);
+  std::vector<std::array<double, 6>> poses(views.size());
+  std::vector<std::vector<std::array<double, 2>>> dots(views.size());
+  const std::vector<cv::Point3f> board = printed.Points();
+  const std::vector<cv::Point2f> pattern = projected.Centres();
+  cv::Mat K(c->K_camera), D(c->D_camera);
+  ceres::Problem problem;
+  std::vector<cv::Point2f> board_xy;
+  for (const auto& p : board) board_xy.emplace_back(p.x, p.y);
+  for (size_t v = 0; v < views.size(); ++v) {
+    for (int i = 0; i < 3; ++i) poses[v][i] = c->board_rvecs[v][i], poses[v][3 + i] = c->board_tvecs[v][i];
+    // Start each dot where the board homography puts it.
+    std::vector<cv::Point2f> printed_u, projected_u, on_board;
+    cv::undistortPoints(views[v].printed_px, printed_u, K, D, cv::noArray(), K);
+    cv::undistortPoints(views[v].projected_px, projected_u, K, D, cv::noArray(), K);
+    const cv::Mat H_cb = cv::findHomography(board_xy, printed_u);
+    if (H_cb.empty()) return std::nullopt;
+    cv::perspectiveTransform(projected_u, on_board, H_cb.inv());
+    for (const auto& p : on_board) dots[v].push_back({p.x, p.y});
+  }
+  for (size_t v = 0; v < views.size(); ++v) {
+    for (size_t i = 0; i < board.size(); ++i)
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PrintedResidual, 2, 9, 6>(new PrintedResidual{
+                                   board[i].x, board[i].y, views[v].printed_px[i].x, views[v].printed_px[i].y}),
+                               nullptr, cam, poses[v].data());
+    for (size_t j = 0; j < pattern.size(); ++j) {
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DotCameraResidual, 2, 9, 6, 2>(
+                                   new DotCameraResidual{views[v].projected_px[j].x, views[v].projected_px[j].y}),
+                               nullptr, cam, poses[v].data(), dots[v][j].data());
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DotProjectorResidual, 2, 9, 6, 6, 2>(
+                                   new DotProjectorResidual{pattern[j].x, pattern[j].y}),
+                               nullptr, proj, stereo, poses[v].data(), dots[v][j].data());
+    }
+  }
+  if (o.fix_k3) {
+    problem.SetManifold(cam, new ceres::SubsetManifold(9, {8}));
+    problem.SetManifold(proj, new ceres::SubsetManifold(9, {8}));
+  }
+  ProcamBundleResult r;
+  const int n_res = problem.NumResiduals();
+  double cost = 0;
+  problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, nullptr);
+  r.rms_before_px = std::sqrt(2 * cost / n_res);
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_SCHUR;
+  so.max_num_iterations = 100;
+  so.num_threads = 1;  // deterministic
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  r.rms_after_px = std::sqrt(2 * summary.final_cost / n_res);
+  FromParams(cam, &c->K_camera, &c->D_camera);
+  FromParams(proj, &c->K_projector, &c->D_projector);
+  cv::Mat R;
+  cv::Rodrigues(cv::Vec3d(stereo[0], stereo[1], stereo[2]), R);
+  c->R = cv::Matx33d(R);
+  c->T = cv::Vec3d(stereo[3], stereo[4], stereo[5]);
+  for (size_t v = 0; v < views.size(); ++v)
+    c->board_rvecs[v] = cv::Vec3d(poses[v][0], poses[v][1], poses[v][2]),
+    c->board_tvecs[v] = cv::Vec3d(poses[v][3], poses[v][4], poses[v][5]);
+  // Per-device RMS after the adjustment.
+  double sc = 0, sp = 0;
+  int nc = 0, np = 0;
+  for (size_t v = 0; v < views.size(); ++v)
+    for (size_t j = 0; j < pattern.size(); ++j) {
+      double rr[2];
+      DotProjectorResidual{pattern[j].x, pattern[j].y}(proj, stereo, poses[v].data(), dots[v][j].data(), rr);
+      sp += rr[0] * rr[0] + rr[1] * rr[1], ++np;
+      DotCameraResidual{views[v].projected_px[j].x, views[v].projected_px[j].y}(cam, poses[v].data(), dots[v][j].data(), rr);
+      sc += rr[0] * rr[0] + rr[1] * rr[1], ++nc;
+    }
+  for (size_t v = 0; v < views.size(); ++v)
+    for (size_t i = 0; i < board.size(); ++i) {
+      double rr[2];
+      PrintedResidual{board[i].x, board[i].y, views[v].printed_px[i].x, views[v].printed_px[i].y}(cam, poses[v].data(), rr);
+      sc += rr[0] * rr[0] + rr[1] * rr[1], ++nc;
+    }
+  r.camera_rms_px = std::sqrt(sc / nc);
+  r.projector_rms_px = std::sqrt(sp / np);
+
+  // Covariance of the projector-side parameters, scaled by the residual variance.
+  ceres::Covariance::Options co;
+  co.algorithm_type = ceres::SPARSE_QR;  // the problem has no gauge freedom: full rank
+  co.num_threads = 1;
+  ceres::Covariance cov(co);
+  const std::vector<std::pair<const double*, const double*>> blocks = {{proj, proj}, {proj, stereo}, {stereo, stereo}};
+  if (cov.Compute(blocks, &problem)) {
+    const int dof = n_res - problem.NumParameters() + (o.fix_k3 ? 2 : 0);
+    const double sigma2 = dof > 0 ? 2 * summary.final_cost / dof : 0;
+    cv::Mat C(15, 15, CV_64F, 0.0);
+    double pp[81], ps[54], ss[36];
+    cov.GetCovarianceBlock(proj, proj, pp);
+    cov.GetCovarianceBlock(proj, stereo, ps);
+    cov.GetCovarianceBlock(stereo, stereo, ss);
+    for (int i = 0; i < 9; ++i)
+      for (int j = 0; j < 9; ++j) C.at<double>(i, j) = pp[9 * i + j];
+    for (int i = 0; i < 9; ++i)
+      for (int j = 0; j < 6; ++j) C.at<double>(i, 9 + j) = C.at<double>(9 + j, i) = ps[6 * i + j];
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 6; ++j) C.at<double>(9 + i, 9 + j) = ss[6 * i + j];
+    r.covariance = C * sigma2;
+    r.covariance_ok = true;
+  }
+  return r;
+}
+
+cv::Vec2d ProjectorPixelStd(const ProcamCalibration& c, const cv::Mat& C, const cv::Vec3d& x) {
+  double params[15];
+  ToParams(c.K_projector, c.D_projector, params);
+  StereoToParams(c, params + 9);
+  // Numeric Jacobian of the projector pixel w.r.t. the 15 parameters.
+  cv::Mat J(2, 15, CV_64F);
+  for (int k = 0; k < 15; ++k) {
+    const double h = 1e-6 * std::max(1.0, std::abs(params[k]));
+    double plus[15], minus[15];
+    std::copy(params, params + 15, plus);
+    std::copy(params, params + 15, minus);
+    plus[k] += h, minus[k] -= h;
+    const cv::Vec2d a = ProjectWithParams(plus, plus + 9, x), b = ProjectWithParams(minus, minus + 9, x);
+    J.at<double>(0, k) = (a[0] - b[0]) / (2 * h);
+    J.at<double>(1, k) = (a[1] - b[1]) / (2 * h);
+  }
+  const cv::Mat S = J * C * J.t();
+  return {std::sqrt(std::max(0.0, S.at<double>(0, 0))), std::sqrt(std::max(0.0, S.at<double>(1, 1)))};
 }
 
 cv::Point2d ProjectToProjector(const ProcamCalibration& c, const cv::Vec3d& x) {

@@ -65,6 +65,29 @@ std::optional<ProcamCalibration> CalibrateProcam(const std::vector<ProcamView>& 
                                                  const DotPattern& projected, cv::Size camera_size,
                                                  cv::Size projector_size, const ProcamCalibrationOptions& options);
 
+// Ceres joint bundle adjustment of everything: both devices' intrinsics and
+// distortion (k3 held at zero with fix_k3), the stereo extrinsics, every board
+// pose and every projected dot's position on its board; residuals are the
+// printed circles in the camera, the projected dots in the camera and the dots
+// in the projector (known pattern pixels). Refines `c` in place and fills the
+// covariance of the projector-side parameters (projector intrinsics +
+// distortion, stereo), scaled by the residuals' estimated variance.
+struct ProcamBundleResult {
+  double rms_before_px = 0, rms_after_px = 0;
+  double camera_rms_px = 0, projector_rms_px = 0;  // after, per device
+  bool covariance_ok = false;
+  // 15 x 15: [fx fy cx cy k1 k2 p1 p2 k3] of the projector, then the stereo
+  // [angle-axis (3), translation (3)] of projector_from_camera.
+  cv::Mat covariance;
+};
+std::optional<ProcamBundleResult> BundleAdjustProcam(const std::vector<ProcamView>& views, const CircleGrid& printed,
+                                                     const DotPattern& projected, const ProcamCalibrationOptions& options,
+                                                     ProcamCalibration* c);
+
+// Standard deviation (px, per axis) of where a camera-frame point lands in the
+// projector, propagated from the bundle's covariance.
+cv::Vec2d ProjectorPixelStd(const ProcamCalibration& c, const cv::Mat& covariance, const cv::Vec3d& point_in_camera);
+
 // Where a camera-frame point lands in the projector, by the calibration.
 cv::Point2d ProjectToProjector(const ProcamCalibration& c, const cv::Vec3d& point_in_camera);
 
