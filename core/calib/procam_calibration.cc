@@ -1,5 +1,7 @@
 #include "core/calib/procam_calibration.h"
 
+#include "core/util/matrix_io.h"
+
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -350,16 +352,15 @@ cv::Point2d ProjectToProjector(const ProcamCalibration& c, const cv::Vec3d& x) {
 }
 
 void SaveProcamCalibration(const std::string& path, const ProcamCalibration& c) {
-  const std::string tmp = path + ".partial.yaml";
-  {
-    cv::FileStorage fs(tmp, cv::FileStorage::WRITE);
-    if (!fs.isOpened()) throw std::runtime_error("cannot write " + path);
-    fs << "camera_matrix" << cv::Mat(c.K_camera) << "camera_distortion" << cv::Mat(c.D_camera)
-       << "projector_matrix" << cv::Mat(c.K_projector) << "projector_distortion" << cv::Mat(c.D_projector)
-       << "R" << cv::Mat(c.R) << "T" << cv::Mat(c.T) << "camera_rms_px" << c.camera_rms_px
-       << "projector_rms_px" << c.projector_rms_px << "stereo_rms_px" << c.stereo_rms_px;
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot write " + path);
+  SaveMatricesYaml(path, {{"camera_matrix", cv::Mat(c.K_camera)},
+                          {"camera_distortion", cv::Mat(c.D_camera)},
+                          {"projector_matrix", cv::Mat(c.K_projector)},
+                          {"projector_distortion", cv::Mat(c.D_projector)},
+                          {"R", cv::Mat(c.R)},
+                          {"T", cv::Mat(c.T)},
+                          {"camera_rms_px", cv::Mat(1, 1, CV_64F, cv::Scalar(c.camera_rms_px))},
+                          {"projector_rms_px", cv::Mat(1, 1, CV_64F, cv::Scalar(c.projector_rms_px))},
+                          {"stereo_rms_px", cv::Mat(1, 1, CV_64F, cv::Scalar(c.stereo_rms_px))}});
 }
 
 }  // namespace procamsim

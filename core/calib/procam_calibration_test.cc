@@ -1,6 +1,7 @@
 #include "core/calib/procam_calibration.h"
 
 #include <cmath>
+#include <filesystem>
 
 #include <gtest/gtest.h>
 #include <opencv2/calib3d.hpp>
@@ -88,6 +89,31 @@ TEST(ProcamCalibrationTest, DotPatternImageHasItsDotsWhereItSays) {
   ASSERT_EQ(c.size(), 20u);
   EXPECT_EQ(img(int(std::lround(c[0].y)), int(std::lround(c[0].x)))[0], 255);
   EXPECT_EQ(img(10, 10)[0], 0);
+}
+
+}  // namespace
+}  // namespace procamsim
+
+namespace procamsim {
+namespace {
+
+TEST(ProcamCalibrationTest, SavesOpenCvFileStorage) {
+  ProcamCalibration c;
+  c.K_camera = cv::Matx33d(600, 0, 320, 0, 601, 240, 0, 0, 1);
+  c.K_projector = cv::Matx33d(1400, 0, 512, 0, 1400, 384, 0, 0, 1);
+  c.D_camera = cv::Vec<double, 5>(-0.1, 0.05, 0, 0, 0);
+  c.R = cv::Matx33d::eye();
+  c.T = cv::Vec3d(-0.15, 0, 0);
+  const std::string path = (std::filesystem::temp_directory_path() / "procamsim_procam_test.yaml").string();
+  SaveProcamCalibration(path, c);
+  cv::FileStorage fs(path, cv::FileStorage::READ);
+  ASSERT_TRUE(fs.isOpened());
+  cv::Mat K, T;
+  fs["projector_matrix"] >> K;
+  fs["T"] >> T;
+  EXPECT_EQ(K.at<double>(0, 0), 1400);
+  EXPECT_EQ(T.at<double>(0), -0.15);
+  std::filesystem::remove(path);
 }
 
 }  // namespace

@@ -5,14 +5,18 @@
 
 namespace procamsim {
 
-void SaveMatrixYaml(const std::string& path, const std::string& key, const cv::Mat& m) {
+void SaveMatricesYaml(const std::string& path, const std::vector<std::pair<std::string, cv::Mat>>& entries) {
   const std::string tmp = path + ".partial.yaml";
   {
     cv::FileStorage fs(tmp, cv::FileStorage::WRITE);
     if (!fs.isOpened()) throw std::runtime_error("cannot write " + path);
-    fs << key << m;
+    for (const auto& [key, m] : entries) fs << key << m;
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot write " + path);
+}
+
+void SaveMatrixYaml(const std::string& path, const std::string& key, const cv::Mat& m) {
+  SaveMatricesYaml(path, {{key, m}});
 }
 
 cv::Mat LoadMatrixYaml(const std::string& path, const std::string& key, int rows, int cols) {
