@@ -107,12 +107,16 @@ void BM_DltSolve60(benchmark::State& state) {
 
 // The full projector-camera bundle adjustment (with covariance) on the 16
 // rendered views of scenarios/calib_procam_board.yaml (run from the repo root).
-void BM_ProcamBundleAdjust(benchmark::State& state) {
-  static const Scenario sc = LoadScenario("scenarios/calib_procam_board.yaml");
-  static const auto& t = std::get<CalibProcamTrials>(sc.trials);
-  static std::vector<ProcamView> views;
-  static std::optional<ProcamCalibration> cal;
-  if (!cal) {
+struct ProcamViews {
+  Scenario sc = LoadScenario("scenarios/calib_procam_board.yaml");
+  const CalibProcamTrials& t = std::get<CalibProcamTrials>(sc.trials);
+  std::vector<ProcamView> views;
+  std::optional<ProcamCalibration> cal;
+  static ProcamViews& Get() {
+    static ProcamViews v;
+    return v;
+  }
+  ProcamViews() {
     ThreadPool pool(2);
     const CalibProcamRunner runner(sc);
     for (int i = 0; i < t.views; ++i) {
@@ -124,11 +128,25 @@ void BM_ProcamBundleAdjust(benchmark::State& state) {
     const auto& kp = sc.projector->options.intrinsics;
     cal = CalibrateProcam(views, t.printed, t.projected, {kc.width, kc.height}, {kp.width, kp.height}, t.calibration);
   }
+};
+
+void BM_ProcamBundleAdjust(benchmark::State& state) {
+  ProcamViews& p = ProcamViews::Get();
   for (auto _ : state) {
-    ProcamCalibration c = *cal;
-    benchmark::DoNotOptimize(BundleAdjustProcam(views, t.printed, t.projected, t.calibration, &c));
+    ProcamCalibration c = *p.cal;
+    benchmark::DoNotOptimize(BundleAdjustProcam(p.views, p.t.printed, p.t.projected, p.t.calibration, &c));
   }
-  state.counters["views"] = double(views.size());
+  state.counters["views"] = double(p.views.size());
+}
+
+// The OpenCV stages before it: camera, projector, stereo.
+void BM_ProcamOpenCvStages(benchmark::State& state) {
+  ProcamViews& p = ProcamViews::Get();
+  const auto& kc = p.sc.rgb_camera->options.intrinsics;
+  const auto& kp = p.sc.projector->options.intrinsics;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(CalibrateProcam(p.views, p.t.printed, p.t.projected, {kc.width, kc.height},
+                                             {kp.width, kp.height}, p.t.calibration));
 }
 
 BENCHMARK(BM_RaycastSingleRay)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -138,6 +156,7 @@ BENCHMARK(BM_RaycastRgb)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RgbProjectorFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_DltSolve60)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ProcamBundleAdjust)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ProcamOpenCvStages)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace procamsim

@@ -84,7 +84,8 @@ std::optional<ProcamCalibration> CalibrateProcam(const std::vector<ProcamView>& 
   for (const auto& v : views) obj_cam.push_back(board), img_cam.push_back(v.printed_px);
   ProcamCalibration c;
   cv::Mat K, D;
-  const int flags = o.fix_k3 ? cv::CALIB_FIX_K3 : 0;
+  // LU instead of SVD inside the Levenberg-Marquardt steps: same minimum, a fraction of the time.
+  const int flags = (o.fix_k3 ? cv::CALIB_FIX_K3 : 0) | cv::CALIB_USE_LU;
   std::vector<cv::Mat> rvecs, tvecs;
   c.camera_rms_px = cv::calibrateCamera(obj_cam, img_cam, camera_size, K, D, rvecs, tvecs, flags);
   c.K_camera = cv::Matx33d(K);
@@ -117,7 +118,7 @@ std::optional<ProcamCalibration> CalibrateProcam(const std::vector<ProcamView>& 
   c.D_projector = cv::Vec<double, 5>(Dp.ptr<double>());
   cv::Mat R, T, E, F;
   c.stereo_rms_px = cv::stereoCalibrate(obj_proj, img_cam_dots, img_proj, K, D, Kp, Dp, camera_size, R, T, E, F,
-                                        cv::CALIB_FIX_INTRINSIC);
+                                        cv::CALIB_FIX_INTRINSIC | cv::CALIB_USE_LU);
   c.R = cv::Matx33d(R);
   c.T = cv::Vec3d(T);
   return c;
