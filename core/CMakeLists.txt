@@ -7,7 +7,8 @@ add_library(procamsim_core
   calib/reference_plane.cc
   calib/dlt.cc
   calib/disk_detector.cc
-  calib/procam_calibration.cc)
+  calib/procam_calibration.cc
+  touch/poi_touch.cc)
 target_include_directories(procamsim_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(procamsim_core PUBLIC Eigen3::Eigen ${OpenCV_LIBS} Ceres::ceres)
 target_include_directories(procamsim_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
@@ -21,3 +22,4 @@ procamsim_test(calib/dlt_test calib/dlt_test.cc procamsim_core)
 procamsim_test(calib/disk_detector_test calib/disk_detector_test.cc procamsim_core)
 procamsim_test(util/matrix_io_test util/matrix_io_test.cc procamsim_core)
 procamsim_test(calib/procam_calibration_test calib/procam_calibration_test.cc procamsim_core)
+procamsim_test(touch/poi_touch_test touch/poi_touch_test.cc procamsim_core)

@@ -1,0 +1,150 @@
+#include "core/touch/poi_touch.h"
+
+#include <algorithm>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace procamsim {
+
+std::string PoiTouchOptions::Validate() const {
+  if (!(band_low_mm >= 0 && band_high_mm > band_low_mm)) return "need 0 <= band_low_mm < band_high_mm";
+  if (min_pixels < 1) return "min_pixels must be >= 1";
+  if (open_iterations < 0) return "open_iterations must be >= 0";
+  if (!(plate_min_height_mm > 0 && plate_max_height_mm > plate_min_height_mm))
+    return "need 0 < plate_min_height_mm < plate_max_height_mm";
+  if (plate_min_area_px < 16) return "plate_min_area_px must be >= 16";
+  if (press_frames < 1 || release_frames < 1) return "press_frames and release_frames must be >= 1";
+  return "";
+}
+
+MenuLayout MenuLayout::Grid(cv::Size size, int cols, int rows, int gap) {
+  MenuLayout m;
+  m.size = size;
+  const int w = (size.width - (cols + 1) * gap) / cols, h = (size.height - (rows + 1) * gap) / rows;
+  for (int j = 0; j < rows; ++j)
+    for (int i = 0; i < cols; ++i) m.buttons.emplace_back(gap + i * (w + gap), gap + j * (h + gap), w, h);
+  return m;
+}
+
+int MenuLayout::ButtonAt(const cv::Point2f& p) const {
+  for (size_t i = 0; i < buttons.size(); ++i)
+    if (buttons[i].contains(cv::Point(int(p.x), int(p.y)))) return int(i);
+  return -1;
+}
+
+PoiTouchPipeline::PoiTouchPipeline(const PoiTouchOptions& options, const MenuLayout& menu, CameraToProjector calibration)
+    : options_(options), menu_(menu), calibration_(std::move(calibration)) {
+  CV_Assert(options_.Check());
+}
+
+bool PoiTouchPipeline::SetReference(const DepthFrame& empty, const ReferencePlaneOptions& options) {
+  reference_ = FitReferencePlane(empty, options);
+  return reference_.has_value();
+}
+
+bool PoiTouchPipeline::DetectPlate(const DepthFrame& frame) {
+  if (!reference_) return false;
+  const cv::Mat1f h = HeightMapMm(frame, *reference_);
+  cv::Mat1b mask = (h > options_.plate_min_height_mm) & (h < options_.plate_max_height_mm);
+  cv::morphologyEx(mask, mask, cv::MORPH_OPEN, cv::Mat::ones(3, 3, CV_8U));
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  int best = -1;
+  double best_area = options_.plate_min_area_px;
+  for (size_t i = 0; i < contours.size(); ++i)
+    if (const double a = cv::contourArea(contours[i]); a >= best_area) best = int(i), best_area = a;
+  if (best < 0) return false;
+  PlateGeometry g;
+  g.outline_camera = cv::minAreaRect(contours[best]);
+  std::vector<float> heights;
+  cv::Mat1b inside(mask.size(), uchar(0));
+  cv::drawContours(inside, contours, best, cv::Scalar(255), cv::FILLED);
+  for (int v = 0; v < h.rows; ++v)
+    for (int u = 0; u < h.cols; ++u)
+      if (inside(v, u) && mask(v, u)) heights.push_back(h(v, u));
+  std::nth_element(heights.begin(), heights.begin() + heights.size() / 2, heights.end());
+  g.height_mm = heights[heights.size() / 2];
+  // Corners in camera pixels, ordered so that the menu's top-left goes to the
+  // corner nearest the image's top-left along the rectangle's long side.
+  cv::Point2f c[4];
+  g.outline_camera.points(c);
+  std::array<cv::Point2f, 4> pc;
+  // Start at the corner with the smallest u + v; go round so that the first edge is the long one.
+  int start = 0;
+  for (int i = 1; i < 4; ++i)
+    if (c[i].x + c[i].y < c[start].x + c[start].y) start = i;
+  const cv::Point2f next = c[(start + 1) % 4], prev = c[(start + 3) % 4];
+  const bool forward = cv::norm(next - c[start]) >= cv::norm(prev - c[start]);
+  for (int i = 0; i < 4; ++i) pc[i] = c[(start + (forward ? i : 4 - i)) % 4];
+  for (int i = 0; i < 4; ++i) {
+    const cv::Point2d q = calibration_(pc[i], g.height_mm);
+    g.corners_projector[i] = cv::Point2f(float(q.x), float(q.y));
+  }
+  const cv::Point2f menu_corners[3] = {{0, 0}, {float(menu_.size.width), 0}, {float(menu_.size.width), float(menu_.size.height)}};
+  const cv::Point2f dst[3] = {g.corners_projector[0], g.corners_projector[1], g.corners_projector[2]};
+  g.menu_to_projector = cv::Matx23d(cv::getAffineTransform(menu_corners, dst));
+  // The band image's warp: camera pixel -> projector (at the band's middle height) -> menu (inverse of M).
+  const double band_h = g.height_mm + (options_.band_low_mm + options_.band_high_mm) / 2;
+  std::vector<cv::Point2f> cam_pts, menu_pts;
+  cv::Matx23d Minv;
+  cv::invertAffineTransform(g.menu_to_projector, Minv);
+  for (const auto& p : pc) {
+    const cv::Point2d q = calibration_(p, band_h);
+    cam_pts.push_back(p);
+    menu_pts.emplace_back(float(Minv(0, 0) * q.x + Minv(0, 1) * q.y + Minv(0, 2)),
+                          float(Minv(1, 0) * q.x + Minv(1, 1) * q.y + Minv(1, 2)));
+  }
+  g.camera_to_menu = cv::Matx33d(cv::getPerspectiveTransform(cam_pts, menu_pts));
+  plate_ = g;
+  return true;
+}
+
+std::vector<TouchEvent> PoiTouchPipeline::Process(const DepthFrame& frame) {
+  std::vector<TouchEvent> events;
+  last_candidate_ = -1, last_count_ = 0;
+  if (reference_ && plate_) {
+    const cv::Mat1f h = HeightMapMm(frame, *reference_);
+    const cv::Mat1b band = (h > plate_->height_mm + options_.band_low_mm) & (h < plate_->height_mm + options_.band_high_mm);
+    cv::warpPerspective(band, menu_mask_, cv::Mat(plate_->camera_to_menu), menu_.size, cv::INTER_NEAREST);
+    if (options_.open_iterations > 0)
+      cv::morphologyEx(menu_mask_, menu_mask_, cv::MORPH_OPEN, cv::Mat::ones(3, 3, CV_8U), cv::Point(-1, -1),
+                       options_.open_iterations);
+    for (size_t b = 0; b < menu_.buttons.size(); ++b) {
+      const int n = cv::countNonZero(menu_mask_(menu_.buttons[b]));
+      if (n > last_count_) last_count_ = n, last_candidate_ = int(b);
+    }
+    if (last_count_ < options_.min_pixels) last_candidate_ = -1;
+  }
+  // Debouncing.
+  const int c = last_candidate_;
+  if (c >= 0 && c == streak_button_) ++streak_;
+  else streak_button_ = c, streak_ = c >= 0 ? 1 : 0;
+  if (pressed_ >= 0) {
+    absent_ = c == pressed_ ? 0 : absent_ + 1;
+    if (absent_ >= options_.release_frames) {
+      events.push_back({TouchEvent::kUp, pressed_, frame.timestamp_s, {}});
+      pressed_ = -1, absent_ = 0;
+    }
+  }
+  if (pressed_ < 0 && c >= 0 && streak_ >= options_.press_frames) {
+    const cv::Moments mo = cv::moments(menu_mask_(menu_.buttons[c]), true);
+    const cv::Point2f centroid = mo.m00 > 0 ? cv::Point2f(float(mo.m10 / mo.m00 + menu_.buttons[c].x),
+                                                            float(mo.m01 / mo.m00 + menu_.buttons[c].y))
+                                            : cv::Point2f();
+    events.push_back({TouchEvent::kDown, c, frame.timestamp_s, centroid});
+    pressed_ = c, absent_ = 0;
+  }
+  return events;
+}
+
+cv::Mat3b PoiTouchPipeline::ProjectorImage(cv::Size projector_size) const {
+  cv::Mat3b menu(menu_.size, cv::Vec3b(40, 40, 40));
+  for (size_t b = 0; b < menu_.buttons.size(); ++b)
+    cv::rectangle(menu, menu_.buttons[b], int(b) == pressed_ ? cv::Scalar(60, 220, 60) : cv::Scalar(200, 200, 200), cv::FILLED);
+  cv::Mat3b out(projector_size, cv::Vec3b(0, 0, 0));
+  if (plate_) cv::warpAffine(menu, out, cv::Mat(plate_->menu_to_projector), projector_size, cv::INTER_LINEAR, cv::BORDER_TRANSPARENT);
+  return out;
+}
+
+}  // namespace procamsim

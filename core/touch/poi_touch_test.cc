@@ -1,0 +1,132 @@
+#include "core/touch/poi_touch.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+namespace procamsim {
+namespace {
+
+// A camera 1 m above a flat reference plane; depths are planar, so a point h
+// mm above the plane reads 1000 - h everywhere.
+DepthFrame Flat(double timestamp = 0) {
+  DepthFrame f;
+  f.depth_mm = cv::Mat1w(480, 640, uint16_t(1000));
+  f.timestamp_s = timestamp;
+  return f;
+}
+
+// camera -> projector: a fixed similarity (what a calibration would provide).
+cv::Point2d CamToProj(const cv::Point2d& c, double) { return {1.6 * c.x + 10, 1.6 * c.y + 5}; }
+cv::Point2d ProjToCam(const cv::Point2d& q) { return {(q.x - 10) / 1.6, (q.y - 5) / 1.6}; }
+
+struct Rig {
+  PoiTouchOptions options;
+  MenuLayout menu = MenuLayout::Grid({600, 400}, 3, 2, 20);
+  cv::RotatedRect plate{{320, 240}, {300, 200}, 30};
+  DepthFrame WithPlate(double t = 0) const {
+    DepthFrame f = Flat(t);
+    cv::Point2f c[4];
+    plate.points(c);
+    std::vector<cv::Point> poly(c, c + 4);
+    cv::fillConvexPoly(f.depth_mm, poly, cv::Scalar(980));  // 20 mm plate
+    return f;
+  }
+  // A fingertip of radius r camera px, `above_mm` over the plate, at button b, plus a hand above it.
+  DepthFrame WithFinger(const PoiTouchPipeline& p, int b, double above_mm, int r, double t) const {
+    DepthFrame f = WithPlate(t);
+    const cv::Rect& br = menu.buttons[b];
+    const cv::Matx23d& M = p.plate()->menu_to_projector;
+    const cv::Point2d m(br.x + br.width / 2.0, br.y + br.height / 2.0);
+    const cv::Point2d q(M(0, 0) * m.x + M(0, 1) * m.y + M(0, 2), M(1, 0) * m.x + M(1, 1) * m.y + M(1, 2));
+    const cv::Point2d cam = ProjToCam(q);
+    cv::circle(f.depth_mm, cam, r, cv::Scalar(980 - above_mm), cv::FILLED);
+    // The rest of the hand, 70 mm up, beside the fingertip: outside the band.
+    cv::circle(f.depth_mm, cam + cv::Point2d(0, 2.5 * r), int(1.5 * r), cv::Scalar(980 - 70), cv::FILLED);
+    return f;
+  }
+};
+
+TEST(PoiTouchTest, FindsThePlateItsHeightAndRotation) {
+  Rig rig;
+  PoiTouchPipeline p(rig.options, rig.menu, CamToProj);
+  ASSERT_TRUE(p.SetReference(Flat()));
+  ASSERT_TRUE(p.DetectPlate(rig.WithPlate()));
+  EXPECT_NEAR(p.plate()->height_mm, 20, 1.0);
+  const cv::RotatedRect r = p.plate()->outline_camera;
+  EXPECT_NEAR(r.size.area(), 300.0 * 200, 0.03 * 300 * 200);
+  // The long side runs at 30 deg (minAreaRect may report it as w or h).
+  const double angle = std::fmod(r.size.width > r.size.height ? r.angle : r.angle + 90, 180.0);
+  EXPECT_NEAR(angle, 30, 1.5);
+}
+
+TEST(PoiTouchTest, TouchOnEachButtonClicksItAndLiftingReleases) {
+  Rig rig;
+  PoiTouchPipeline p(rig.options, rig.menu, CamToProj);
+  ASSERT_TRUE(p.SetReference(Flat()));
+  ASSERT_TRUE(p.DetectPlate(rig.WithPlate()));
+  double t = 0;
+  for (int b = 0; b < 6; ++b) {
+    std::vector<TouchEvent> ev;
+    for (int k = 0; k < 4; ++k, t += 1.0 / 30) {
+      auto e = p.Process(rig.WithFinger(p, b, 12, 9, t));
+      ev.insert(ev.end(), e.begin(), e.end());
+    }
+    ASSERT_EQ(ev.size(), 1u) << "button " << b;
+    EXPECT_EQ(ev[0].kind, TouchEvent::kDown);
+    EXPECT_EQ(ev[0].button, b);
+    EXPECT_NEAR(ev[0].timestamp_s, t - 3.0 / 30, 1e-9);  // on the second frame (press_frames = 2)
+    EXPECT_EQ(rig.menu.ButtonAt(ev[0].menu_px), b);
+    ev.clear();
+    for (int k = 0; k < 3; ++k, t += 1.0 / 30) {
+      auto e = p.Process(rig.WithPlate(t));
+      ev.insert(ev.end(), e.begin(), e.end());
+    }
+    ASSERT_EQ(ev.size(), 1u);
+    EXPECT_EQ(ev[0].kind, TouchEvent::kUp);
+    EXPECT_EQ(ev[0].button, b);
+  }
+}
+
+TEST(PoiTouchTest, HoverAndSmallFingersDoNotClickUnlessTfIsLowered) {
+  Rig rig;
+  PoiTouchPipeline p(rig.options, rig.menu, CamToProj);
+  ASSERT_TRUE(p.SetReference(Flat()));
+  ASSERT_TRUE(p.DetectPlate(rig.WithPlate()));
+  for (int k = 0; k < 5; ++k) EXPECT_TRUE(p.Process(rig.WithFinger(p, 2, 40, 9, k)).empty());  // hover 40 mm
+  for (int k = 0; k < 5; ++k) EXPECT_TRUE(p.Process(rig.WithFinger(p, 2, 12, 3, k)).empty());  // a small finger
+  const int small_count = p.last_count();
+  EXPECT_GT(small_count, 0);
+  EXPECT_LT(small_count, 150);
+  PoiTouchOptions child = rig.options;
+  child.min_pixels = 40;
+  PoiTouchPipeline q(child, rig.menu, CamToProj);
+  ASSERT_TRUE(q.SetReference(Flat()));
+  ASSERT_TRUE(q.DetectPlate(rig.WithPlate()));
+  int downs = 0;
+  for (int k = 0; k < 5; ++k)
+    for (const auto& e : q.Process(rig.WithFinger(q, 2, 12, 3, k))) downs += e.kind == TouchEvent::kDown && e.button == 2;
+  EXPECT_EQ(downs, 1);
+}
+
+TEST(PoiTouchTest, ProjectorImageHighlightsThePressedButtonWhereItLands) {
+  Rig rig;
+  PoiTouchPipeline p(rig.options, rig.menu, CamToProj);
+  ASSERT_TRUE(p.SetReference(Flat()));
+  ASSERT_TRUE(p.DetectPlate(rig.WithPlate()));
+  for (int k = 0; k < 3; ++k) p.Process(rig.WithFinger(p, 4, 12, 9, k));
+  ASSERT_EQ(p.pressed(), 4);
+  const cv::Mat3b img = p.ProjectorImage({1024, 768});
+  const cv::Rect& br = rig.menu.buttons[4];
+  const cv::Matx23d& M = p.plate()->menu_to_projector;
+  const cv::Point2d m(br.x + br.width / 2.0, br.y + br.height / 2.0);
+  const cv::Point q(int(M(0, 0) * m.x + M(0, 1) * m.y + M(0, 2)), int(M(1, 0) * m.x + M(1, 1) * m.y + M(1, 2)));
+  EXPECT_EQ(img(q), cv::Vec3b(60, 220, 60));
+  PoiTouchOptions bad;
+  bad.band_low_mm = 20, bad.band_high_mm = 5;
+  EXPECT_FALSE(bad.Check());
+}
+
+}  // namespace
+}  // namespace procamsim
