@@ -6,6 +6,7 @@ add_library(procamsim_sim
   depth_sensor.cc
   projector.cc
   rgb_camera.cc
+  hand.cc
   gl_rasterizer.cc)
 target_link_libraries(procamsim_sim PUBLIC procamsim_core embree TinyGLTF::TinyGLTF PkgConfig::OSMESA Threads::Threads)
 target_include_directories(procamsim_sim PRIVATE /usr/include/stb)
@@ -18,3 +19,4 @@ procamsim_test(sim/depth_sensor_test depth_sensor_test.cc procamsim_sim)
 procamsim_test(sim/gl_rasterizer_test gl_rasterizer_test.cc procamsim_sim)
 procamsim_test(sim/projector_test projector_test.cc procamsim_sim)
 procamsim_test(sim/rgb_camera_test rgb_camera_test.cc procamsim_sim)
+procamsim_test(sim/hand_test hand_test.cc procamsim_sim)
