@@ -7,6 +7,7 @@ add_library(procamsim_sim
   projector.cc
   rgb_camera.cc
   hand.cc
+  motion.cc
   gl_rasterizer.cc)
 target_link_libraries(procamsim_sim PUBLIC procamsim_core embree TinyGLTF::TinyGLTF PkgConfig::OSMESA Threads::Threads)
 target_include_directories(procamsim_sim PRIVATE /usr/include/stb)
@@ -20,3 +21,4 @@ procamsim_test(sim/gl_rasterizer_test gl_rasterizer_test.cc procamsim_sim)
 procamsim_test(sim/projector_test projector_test.cc procamsim_sim)
 procamsim_test(sim/rgb_camera_test rgb_camera_test.cc procamsim_sim)
 procamsim_test(sim/hand_test hand_test.cc procamsim_sim)
+procamsim_test(sim/motion_test motion_test.cc procamsim_sim)
