@@ -7,6 +7,7 @@ add_library(procamsim_eval
   aruco_experiments.cc
   calib_dlt.cc
   calib_procam.cc
+  poi_click.cc
   output.cc
   golden.cc
   experiment.cc
@@ -22,6 +23,7 @@ procamsim_test(eval/progress_test progress_test.cc procamsim_eval)
 procamsim_test(eval/experiment_test experiment_test.cc procamsim_eval)
 procamsim_test(eval/metrics_test metrics_test.cc procamsim_eval)
 procamsim_test(eval/aruco_experiments_test aruco_experiments_test.cc procamsim_eval)
+procamsim_test(eval/poi_click_test poi_click_test.cc procamsim_eval)
 procamsim_test(eval/calib_procam_test calib_procam_test.cc procamsim_eval)
 procamsim_test(eval/calib_dlt_test calib_dlt_test.cc procamsim_eval)
 procamsim_test(eval/depth_accuracy_test depth_accuracy_test.cc procamsim_eval)

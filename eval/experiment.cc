@@ -5,6 +5,7 @@
 #include "eval/aruco_experiments.h"
 #include "eval/calib_dlt.h"
 #include "eval/calib_procam.h"
+#include "eval/poi_click.h"
 #include "eval/input_error.h"
 #include "eval/depth_accuracy.h"
 #include "eval/progress.h"
@@ -24,6 +25,12 @@ Metrics RunExperiment(const Scenario& sc, ThreadPool& pool, bool progress, RunSt
     const DepthAccuracyRunner runner(sc);
     const Metrics m = runner.Run(pool, progress);
     stats->frames = int(runner.frames().size());
+    stats->simulated_s = stats->frames / sc.depth_camera->sensor.fps;
+    return m;
+  }
+  if (sc.experiment == "poi_click") {
+    const PoiClickRunner runner(sc);
+    const Metrics m = runner.Run(pool, progress, &stats->frames);
     stats->simulated_s = stats->frames / sc.depth_camera->sensor.fps;
     return m;
   }
@@ -63,8 +70,8 @@ int RenderExperiment(const Scenario& sc, int max_frames, ThreadPool& pool, const
     }
     return n;
   }
-  if (sc.experiment == "calib_dlt")
-    throw InputError(sc.file, "render does not support calib_dlt yet (its frames are made while it runs)");
+  if (sc.experiment == "calib_dlt" || sc.experiment == "poi_click")
+    throw InputError(sc.file, "render does not support " + sc.experiment + " yet (its frames are made while it runs)");
   std::unique_ptr<ArucoRunner> aruco;
   std::unique_ptr<CalibProcamRunner> procam;
   if (sc.experiment == "calib_procam") procam = std::make_unique<CalibProcamRunner>(sc);

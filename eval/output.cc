@@ -77,7 +77,8 @@ nlohmann::json DepthSensorJson(const DepthSensorOptions& o) {
           {"max_range_m", o.max_range_m},
           {"max_incidence_deg", o.max_incidence_deg},
           {"disparity_step_px", o.disparity_step_px},
-          {"min_ir_return", o.min_ir_return}};
+          {"min_ir_return", o.min_ir_return},
+          {"lateral_correlation_px", o.lateral_correlation_px}};
 }
 
 nlohmann::json IntrinsicsJson(const CameraIntrinsics& k) {

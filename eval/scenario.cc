@@ -22,7 +22,7 @@ double Distribution::Sample(Rng& rng) const {
 
 const std::vector<std::string>& ExperimentNames() {
   static const std::vector<std::string> names = {"depth_accuracy", "aruco_homography", "aruco_ambient",
-                                                 "platform_pose_update", "calib_dlt", "calib_procam"};
+                                                 "platform_pose_update", "calib_dlt", "calib_procam", "poi_click"};
   return names;
 }
 
@@ -154,6 +154,7 @@ DepthCameraSpec ParseDepthCamera(YamlMap& m) {
   s.max_incidence_deg = m.DoubleIn("max_incidence_deg", 80, 0, 90, true);
   s.disparity_step_px = m.DoubleIn("disparity_step_px", 0.125, 0, 1, true);
   s.min_ir_return = m.DoubleIn("min_ir_return", 0.02, 0, 1, false, true);
+  s.lateral_correlation_px = int(m.IntIn("lateral_correlation_px", s.lateral_correlation_px, 1, 256));
   ParsePlacement(m, &spec);
   Finish(m, s.Validate());
   return spec;
@@ -355,6 +356,40 @@ CalibDltTrials ParseCalibDlt(YamlMap& m, const Scene& world) {
   return t;
 }
 
+PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world) {
+  PoiClickTrials t;
+  t.plate_object_id = int(m.IntIn("plate_object_id", t.plate_object_id, 1, 65535));
+  bool found = false;
+  for (const auto& o : world.objects) found |= o.id == t.plate_object_id && o.type == ShapeType::kBox;
+  if (!found) throw m.Error("plate_object_id", "no box in world.objects has this id");
+  t.plate_rotation_deg = ParseDistribution(m, "plate_rotation_deg", t.plate_rotation_deg);
+  t.menu_cols = int(m.IntIn("menu_cols", t.menu_cols, 1, 20));
+  t.menu_rows = int(m.IntIn("menu_rows", t.menu_rows, 1, 20));
+  t.touch_trials = int(m.IntIn("touch_trials", t.touch_trials, 0, 1000000));
+  t.hover_trials = int(m.IntIn("hover_trials", t.hover_trials, 0, 1000000));
+  t.near_miss_trials = int(m.IntIn("near_miss_trials", t.near_miss_trials, 0, 1000000));
+  t.hand_scale = ParseDistribution(m, "hand_scale", t.hand_scale);
+  t.approach_s = ParseDistribution(m, "approach_s", t.approach_s);
+  t.dwell_s = ParseDistribution(m, "dwell_s", t.dwell_s);
+  t.pitch_deg = ParseDistribution(m, "pitch_deg", t.pitch_deg);
+  t.target_offset_mm = ParseDistribution(m, "target_offset_mm", t.target_offset_mm);
+  t.hover_height_m = ParseDistribution(m, "hover_height_m", t.hover_height_m);
+  t.near_miss_height_m = ParseDistribution(m, "near_miss_height_m", t.near_miss_height_m);
+  t.contact_threshold_mm = m.DoubleIn("contact_threshold_mm", t.contact_threshold_mm, 0, 100, true);
+  t.touch.band_low_mm = m.DoubleIn("band_low_mm", t.touch.band_low_mm, 0, 1000);
+  t.touch.band_high_mm = m.DoubleIn("band_high_mm", t.touch.band_high_mm, 0, 1000, true);
+  t.touch.min_pixels = int(m.IntIn("min_pixels", t.touch.min_pixels, 1, 1000000));
+  t.touch.press_frames = int(m.IntIn("press_frames", t.touch.press_frames, 1, 100));
+  t.touch.release_frames = int(m.IntIn("release_frames", t.touch.release_frames, 1, 100));
+  if (m.Has("extra_min_pixels"))
+    for (double v : m.Doubles("extra_min_pixels")) {
+      if (v < 1 || v != std::floor(v)) throw m.Error("extra_min_pixels", "expected whole pixel counts >= 1");
+      t.extra_min_pixels.push_back(int(v));
+    }
+  Finish(m, t.touch.Validate());
+  return t;
+}
+
 CalibProcamTrials ParseCalibProcam(YamlMap& m) {
   CalibProcamTrials t;
   t.views = int(m.IntIn("views", t.views, 3, 1000));
@@ -404,6 +439,10 @@ Scenario LoadScenario(const std::string& path) {
   if (sc.experiment == "depth_accuracy") {
     need(sc.depth_camera.has_value(), "depth_camera");
     sc.trials = ParseDepthAccuracy(trials, sc.world);
+  } else if (sc.experiment == "poi_click") {
+    need(sc.depth_camera.has_value(), "depth_camera");
+    need(sc.projector.has_value(), "projector");
+    sc.trials = ParsePoiClick(trials, sc.world);
   } else if (sc.experiment == "calib_procam") {
     need(sc.projector.has_value(), "projector");
     need(sc.rgb_camera.has_value(), "rgb_camera");

@@ -12,6 +12,7 @@
 #include "core/calib/disk_detector.h"
 #include "core/calib/dlt.h"
 #include "core/calib/procam_calibration.h"
+#include "core/touch/poi_touch.h"
 #include "core/util/random.h"
 #include "sim/depth_sensor.h"
 #include "sim/projector.h"
@@ -147,8 +148,29 @@ struct CalibProcamTrials {
   ProcamCalibrationOptions calibration;
 };
 
+// experiment: poi_click (POI, seed 000 section 3.5). A pointing hand taps the
+// menu buttons projected onto a plate (touch trials), passes over it (hover)
+// or stops just short of it (near miss); the core POI pipeline runs on the
+// Kinect frames; clicks are scored against contact truth.
+struct PoiClickTrials {
+  int plate_object_id = 2;
+  Distribution plate_rotation_deg = Distribution::Fixed(0);  // drawn once per scenario seed
+  int menu_cols = 3, menu_rows = 2;
+  int touch_trials = 200, hover_trials = 200, near_miss_trials = 100;
+  Distribution hand_scale = Distribution::Fixed(1.0);
+  Distribution approach_s{Distribution::kUniform, 0.3, 0.6};
+  Distribution dwell_s{Distribution::kUniform, 0.25, 0.5};
+  Distribution pitch_deg{Distribution::kUniform, 40, 65};  // finger below horizontal
+  Distribution target_offset_mm{Distribution::kNormal, 0, 8};
+  Distribution hover_height_m{Distribution::kUniform, 0.03, 0.15};
+  Distribution near_miss_height_m{Distribution::kUniform, 0.010, 0.025};
+  double contact_threshold_mm = 1.0;
+  std::vector<int> extra_min_pixels;  // also score these Tf values (click_tpr_tf<N>)
+  PoiTouchOptions touch;
+};
+
 using ExperimentTrials = std::variant<DepthAccuracyTrials, ArucoHomographyTrials, ArucoAmbientTrials,
-                                      PlatformPoseTrials, CalibDltTrials, CalibProcamTrials>;
+                                      PlatformPoseTrials, CalibDltTrials, CalibProcamTrials, PoiClickTrials>;
 
 struct Scenario {
   std::string file;

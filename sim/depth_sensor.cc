@@ -32,6 +32,7 @@ std::string DepthSensorOptions::Validate() const {
   if (!(max_incidence_deg > 0 && max_incidence_deg <= 90)) return "max_incidence_deg must be in (0, 90]";
   if (!(disparity_step_px > 0 && disparity_step_px <= 1)) return "disparity_step_px must be in (0, 1]";
   if (!(min_ir_return >= 0 && min_ir_return < 1)) return "min_ir_return must be in [0, 1)";
+  if (lateral_correlation_px < 1 || lateral_correlation_px > 256) return "lateral_correlation_px must be in 1..256";
   return "";
 }
 
@@ -110,6 +111,19 @@ DepthCapture DepthSensor::Capture(const RayTracer& tracer, const Rigid3& world_f
   std::vector<float> ir(tracer.scene().objects.size());
   for (size_t i = 0; i < ir.size(); ++i) ir[i] = float(tracer.scene().objects[i].material.ir_reflectivity);
 
+  // The lateral offset field's nodes: two unit normals each, drawn by counter.
+  const int B = o.lateral_correlation_px;
+  const int nodes_x = W / B + 2, nodes_y = H / B + 2;
+  std::vector<float> node_u, node_v;
+  if (lateral) {
+    node_u.resize(size_t(nodes_x) * nodes_y), node_v.resize(node_u.size());
+    for (size_t i = 0; i < node_u.size(); ++i) {
+      float unused;
+      ThreeNormalsFromBits(BitsAt(noise_key ^ 0x6c617465726c6eULL, i), &node_u[i], &node_v[i], &unused);
+    }
+  }
+  const float inv_b = 1.f / float(B);
+
   constexpr int kRows = 8;
   pool.ParallelFor((H + kRows - 1) / kRows, [&](int block) {
     for (int v = block * kRows; v < std::min(H, (block + 1) * kRows); ++v) {
@@ -126,15 +140,23 @@ DepthCapture DepthSensor::Capture(const RayTracer& tracer, const Rigid3& world_f
       }
       for (int u = 0; u < W; ++u) {
         const size_t p = row + u;
-        // One draw per pixel: lateral x, lateral y, axial.
+        // One draw per pixel (axial; the lateral offsets come from the node field).
         float n_u, n_v, n_z;
         ThreeNormalsFromBits(BitsAt(noise_key, p), &n_u, &n_v, &n_z);
         size_t s = p;
         if (lateral && hits.object_id[p]) {
+          const float gx = u * inv_b, gy = v * inv_b;
+          const int ix = int(gx), iy = int(gy);
+          const float fx = gx - ix, fy = gy - iy;
+          const float w00 = (1 - fx) * (1 - fy), w10 = fx * (1 - fy), w01 = (1 - fx) * fy, w11 = fx * fy;
+          const size_t n00 = size_t(iy) * nodes_x + ix, n01 = n00 + nodes_x;
+          const float norm = 1.f / std::sqrt(w00 * w00 + w10 * w10 + w01 * w01 + w11 * w11);
+          const float field_u = (w00 * node_u[n00] + w10 * node_u[n00 + 1] + w01 * node_u[n01] + w11 * node_u[n01 + 1]) * norm;
+          const float field_v = (w00 * node_v[n00] + w10 * node_v[n00 + 1] + w01 * node_v[n01] + w11 * node_v[n01 + 1]) * norm;
           const float theta = FastAcos(hits.cos_incidence[p]);
           const float sl = 0.8f + 0.035f * theta / std::max(1e-3f, float(M_PI / 2) - theta);
-          const int su = u + RoundToInt(sl * n_u);
-          const int sv = v + RoundToInt(sl * n_v);
+          const int su = u + RoundToInt(sl * field_u);
+          const int sv = v + RoundToInt(sl * field_v);
           if (su >= 0 && su < W && sv >= 0 && sv < H) s = size_t(sv) * W + su;
         }
         const float z = hits.planar_z_m[s];

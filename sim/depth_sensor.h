@@ -5,8 +5,13 @@
 // `kinect_v1`: a structured-light camera whose IR emitter sits `emitter_in_camera_m`
 // from the IR camera (default 75 mm along +x). Per pixel, in this order:
 //   1. lateral noise (ICL-NUIM style): the pixel takes the clean return of the
-//      pixel at a Gaussian sub-pixel offset (sigma from the lateral model,
-//      nearest pixel). Depth edges therefore jitter by about a pixel; values
+//      pixel at a Gaussian offset (sigma from the lateral model, nearest
+//      pixel). The offsets form a smooth random field, independent Gaussians at
+//      nodes `lateral_correlation_px` apart interpolated bilinearly (and
+//      renormalized to unit variance), because the Kinect's block matcher
+//      correlates ~9x9 windows: edges wobble coherently and flat interiors stay
+//      whole (independent per-pixel shifts would riddle them with holes).
+//      Depth edges therefore jitter by about a pixel; values
 //      are never interpolated across a discontinuity, so there are no
 //      "flying pixels" between foreground and background (the Kinect v1's
 //      block matcher reports one surface or the other, or nothing).
@@ -51,6 +56,7 @@ struct DepthSensorOptions {
   double max_incidence_deg = 80;
   double disparity_step_px = 1.0 / 8;
   double min_ir_return = 0.02;
+  int lateral_correlation_px = 3;  // node spacing of the lateral offset field (1: independent per pixel)
 
   std::string Validate() const;  // empty if valid
   bool Check() const { return Validate().empty(); }

@@ -1,0 +1,46 @@
+#include "eval/poi_click.h"
+
+#include <gtest/gtest.h>
+
+namespace procamsim {
+namespace {
+
+Scenario Small(DepthModel model) {
+  Scenario sc = LoadScenario("scenarios/poi_click_paper.yaml");
+  sc.depth_camera->sensor.model = model;
+  if (model == DepthModel::kIdeal) {
+    sc.depth_camera->sensor.axial_noise = AxialNoise::kNone;
+    sc.depth_camera->sensor.lateral_noise = LateralNoise::kNone;
+  }
+  auto& t = std::get<PoiClickTrials>(sc.trials);
+  t.touch_trials = 4, t.hover_trials = 2, t.near_miss_trials = 2;
+  return sc;
+}
+
+TEST(PoiClickTest, IdealDepthClicksEveryTouchAndNothingElse) {
+  const Scenario sc = Small(DepthModel::kIdeal);
+  ThreadPool pool(2);
+  int frames = 0;
+  const Metrics m = PoiClickRunner(sc).Run(pool, false, &frames);
+  EXPECT_GT(frames, 8 * 20);
+  EXPECT_EQ(m.at("plate_found"), 1);
+  EXPECT_EQ(m.at("click_tpr"), 1.0);
+  EXPECT_EQ(m.at("click_tnr"), 1.0);
+  EXPECT_EQ(m.at("wrong_button_rate"), 0.0);
+  EXPECT_EQ(m.at("extra_click_rate"), 0.0);
+  // A click needs press_frames = 2 frames in the band: one to two frame periods after contact.
+  EXPECT_GT(m.at("latency_ms_mean"), 0);
+  EXPECT_LT(m.at("latency_ms_mean"), 3 * 1000.0 / 30);
+  EXPECT_LT(m.at("position_error_mm_mean"), 10);
+}
+
+TEST(PoiClickTest, KinectRunIsThreadInvariant) {
+  const Scenario sc = Small(DepthModel::kKinectV1);
+  ThreadPool one(1), two(2);
+  int f1 = 0, f2 = 0;
+  EXPECT_EQ(PoiClickRunner(sc).Run(one, false, &f1), PoiClickRunner(sc).Run(two, false, &f2));
+  EXPECT_EQ(f1, f2);
+}
+
+}  // namespace
+}  // namespace procamsim
