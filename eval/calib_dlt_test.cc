@@ -22,7 +22,7 @@ Scenario Small(DepthModel model) {
   CalibDltTrials t;
   t.grid_cols = 4, t.grid_rows = 3;
   t.subsets = {6, 12};
-  t.frames_per_capture = 1;
+  t.frames_per_capture = model == DepthModel::kIdeal ? 1 : 3;  // as the scenario: single Kinect frames flicker at block edges
   t.volume_points = 100;
   t.placement_sigma_m = 0;
   sc.trials = t;

@@ -1,6 +1,7 @@
 #include "core/calib/disk_detector.h"
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
@@ -11,6 +12,7 @@ std::string DiskDetectorOptions::Validate() const {
   if (!(min_rise_mm > 0)) return "min_rise_mm must be positive";
   if (open_iterations < 0) return "open_iterations must be >= 0";
   if (!(min_area_px >= 5 && max_area_px > min_area_px)) return "need 5 <= min_area_px < max_area_px";
+  if (!(min_axis_ratio >= 0 && min_axis_ratio < 1)) return "min_axis_ratio must be in [0, 1)";
   return "";
 }
 
@@ -35,7 +37,10 @@ std::optional<DiskDetection> DetectDisk(const cv::Mat1f& before, const cv::Mat1f
   double best_area = 0;
   for (size_t i = 0; i < contours.size(); ++i) {
     const double a = cv::contourArea(contours[i]);
-    if (a >= o.min_area_px && a <= o.max_area_px && a > best_area && contours[i].size() >= 5) best = int(i), best_area = a;
+    if (a < o.min_area_px || a > o.max_area_px || a <= best_area || contours[i].size() < 5) continue;
+    const cv::RotatedRect e = cv::fitEllipse(contours[i]);
+    const double ratio = std::min(e.size.width, e.size.height) / std::max(1e-9f, std::max(e.size.width, e.size.height));
+    if (ratio >= o.min_axis_ratio) best = int(i), best_area = a;
   }
   if (best < 0) return std::nullopt;
   const cv::RotatedRect e = cv::fitEllipse(contours[best]);

@@ -3,7 +3,8 @@
 // subtraction); pixels that rose by more than a threshold form the disk; its
 // outer contour is fitted with an ellipse (cv::fitEllipse), whose centre is
 // the disk's centre in camera pixels; its height above the reference plane and
-// its depth are the medians over the disk's pixels.
+// its depth are the medians over the disk's pixels. Of several candidates the
+// largest round one wins.
 #pragma once
 
 #include <optional>
@@ -20,6 +21,10 @@ struct DiskDetectorOptions {
   int open_iterations = 1;    // 3x3 morphological opening passes
   double min_area_px = 15;
   double max_area_px = 20000;
+  // Minor / major axis of a candidate's fitted ellipse (1 for a disk seen
+  // head-on). Slivers along depth edges that flicker between the two frames
+  // fall far below it. (Perimeter-based circularity is fooled by ragged edges.)
+  double min_axis_ratio = 0.5;
   std::string Validate() const;
 };
 

@@ -1,6 +1,7 @@
 #include "core/calib/disk_detector.h"
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
 namespace procamsim {
 namespace {
@@ -26,6 +27,12 @@ TEST(DiskDetectorTest, FindsTheCentreAndHeightOfARaisedDisk) {
   EXPECT_NEAR(d->depth_mm, 1000 - rise, 0.5);
   const Eigen::Vector3d p = d->PointInCamera(k);
   EXPECT_NEAR(p.z(), 0.98, 1e-3);
+  // A long sliver that rose more (a flickering depth edge) does not win over the disk.
+  cv::Mat1f sliver = after.clone();
+  cv::rectangle(sliver, cv::Rect(100, 100, 200, 3), cv::Scalar(1000 - 50), cv::FILLED);
+  const auto d2 = DetectDisk(before, sliver, k, floor, {});
+  ASSERT_TRUE(d2);
+  EXPECT_NEAR(d2->centre_px.x, cx, 0.2);
   // Nothing rose: nothing found.
   EXPECT_FALSE(DetectDisk(before, before, k, floor, {}));
   DiskDetectorOptions bad;
