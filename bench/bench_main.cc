@@ -8,6 +8,8 @@
 #include "core/util/random.h"
 #include "core/calib/dlt.h"
 #include "core/calib/procam_calibration.h"
+#include "core/touch/poi_touch.h"
+#include <opencv2/imgproc.hpp>
 #include "eval/calib_procam.h"
 #include "eval/scenario.h"
 #include "sim/depth_sensor.h"
@@ -149,6 +151,28 @@ void BM_ProcamOpenCvStages(benchmark::State& state) {
                                              {kp.width, kp.height}, p.t.calibration));
 }
 
+// The core POI pipeline alone on one 640x480 frame (plate + fingertip), the
+// camera -> projector mapping a fixed similarity. Goal: median <= 1 ms.
+void BM_PoiTouchFrame(benchmark::State& state) {
+  auto flat = [] {
+    DepthFrame f;
+    f.depth_mm = cv::Mat1w(480, 640, uint16_t(1000));
+    return f;
+  };
+  DepthFrame plate = flat();
+  cv::Point2f c[4];
+  cv::RotatedRect({320, 240}, {300, 200}, 30).points(c);
+  std::vector<cv::Point> poly(c, c + 4);
+  cv::fillConvexPoly(plate.depth_mm, poly, cv::Scalar(980));
+  PoiTouchPipeline p({}, MenuLayout::Grid({600, 400}, 3, 2, 20),
+                     [](const cv::Point2d& q, double) { return cv::Point2d(1.6 * q.x + 10, 1.6 * q.y + 5); });
+  p.SetReference(flat());
+  p.DetectPlate(plate);
+  DepthFrame touch = plate;
+  cv::circle(touch.depth_mm, {300, 230}, 9, cv::Scalar(968), cv::FILLED);
+  for (auto _ : state) benchmark::DoNotOptimize(p.Process(touch));
+}
+
 BENCHMARK(BM_RaycastSingleRay)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RaycastPrimary)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_KinectV1Frame)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -157,6 +181,7 @@ BENCHMARK(BM_RgbProjectorFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_DltSolve60)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ProcamBundleAdjust)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ProcamOpenCvStages)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PoiTouchFrame)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
 
 }  // namespace
 }  // namespace procamsim
