@@ -25,6 +25,7 @@ class CalibProcamRunner {
   // The board in view i of the calibration seeded `seed`.
   Scene BoardScene(int view, uint64_t seed) const;
   int views() const { return t_.views; }
+  double ambient_lux() const { return AmbientLux(t_.ambient); }
   RgbCapture RenderView(int view, uint64_t seed, ThreadPool& pool, bool with_truth) const;
   // `solve_s` (optional) accumulates the wall time spent calibrating (OpenCV stages + bundle).
   Metrics Run(ThreadPool& pool, bool progress, int* frames_rendered, double* solve_s = nullptr) const;

@@ -82,7 +82,8 @@ int RenderExperiment(const Scenario& sc, int max_frames, ThreadPool& pool, const
     RgbFrameSpec f;
     RgbCapture c;
     if (procam) {
-      f = {i, 0, sc.projector->WorldFromSensor(), sc.rgb_camera->WorldFromSensor(), 0, i / sc.rgb_camera->options.fps, i, 0};
+      f = {i, 0, sc.projector->WorldFromSensor(), sc.rgb_camera->WorldFromSensor(), procam->ambient_lux(),
+           i / sc.rgb_camera->options.fps, i, 0};
       c = procam->RenderView(i, sc.seed, pool, true);
     } else {
       f = aruco->frames()[i];

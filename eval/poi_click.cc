@@ -84,11 +84,10 @@ Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
   const cv::Matx23d M = base[0].plate()->menu_to_projector;
   cv::Matx23d Minv;
   cv::invertAffineTransform(M, Minv);
-  // Menu pixels per millimetre along the plate.
-  const double px_per_mm = cv::norm(Apply(M, {0, 0}) - Apply(M, {600, 0})) > 0
-                               ? 600.0 / (1000 * (ProjectorRayAtZ(proj, Apply(M, {0, 0}), plate_top) -
-                                                  ProjectorRayAtZ(proj, Apply(M, {600, 0}), plate_top)).norm())
-                               : 1.0;
+  // Menu pixels per millimetre along the plate (the menu's top edge, on the plate).
+  const double px_per_mm = menu.size.width / (1000 * (ProjectorRayAtZ(proj, Apply(M, {0, 0}), plate_top) -
+                                                      ProjectorRayAtZ(proj, Apply(M, {double(menu.size.width), 0}), plate_top))
+                                                         .norm());
 
   const int n_trials = t_.touch_trials + t_.hover_trials + t_.near_miss_trials;
   Progress bar(sc_.name, n_trials, progress);

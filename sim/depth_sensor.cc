@@ -140,9 +140,6 @@ DepthCapture DepthSensor::Capture(const RayTracer& tracer, const Rigid3& world_f
       }
       for (int u = 0; u < W; ++u) {
         const size_t p = row + u;
-        // One draw per pixel (axial; the lateral offsets come from the node field).
-        float n_u, n_v, n_z;
-        ThreeNormalsFromBits(BitsAt(noise_key, p), &n_u, &n_v, &n_z);
         size_t s = p;
         if (lateral && hits.object_id[p]) {
           const float gx = u * inv_b, gy = v * inv_b;
@@ -172,7 +169,8 @@ DepthCapture DepthSensor::Capture(const RayTracer& tracer, const Rigid3& world_f
           float sigma = a0 + a1 * (z - z0) * (z - z0);
           if (nguyen && c < 0.5f) sigma = float(NguyenAxialSigmaM(z, FastAcos(c)));
           const float inj2 = sigma * sigma - q2 * z * z * z * z;
-          if (inj2 > 0) d += std::sqrt(inj2) * fb * inv_z * inv_z * n_z;
+          // The pixel's own axial draw (the lateral offsets come from the node field).
+          if (inj2 > 0) d += std::sqrt(inj2) * fb * inv_z * inv_z * NormalAt(noise_key, p);
         }
         const float dq = float(RoundToInt(d * inv_step)) * step;
         const float mm = dq > 0 ? fb / dq * 1000.f + 0.5f : 0.f;

@@ -65,18 +65,39 @@ std::optional<Plane> FitReferencePlane(const DepthFrame& f, const ReferencePlane
   return Oriented(n, n.dot(mean));
 }
 
-cv::Mat1f HeightMapMm(const cv::Mat1f& depth_mm, const CameraIntrinsics& k, const Plane& plane) {
-  cv::Mat1f h(depth_mm.size(), 0.f);
-  for (int v = 0; v < h.rows; ++v)
-    for (int u = 0; u < h.cols; ++u)
-      if (const float mm = depth_mm(v, u); mm > 0) h(v, u) = float(1e3 * plane.HeightM(BackProject(k, u, v, mm * 1e-3)));
+cv::Mat1f NormalDotRays(const CameraIntrinsics& k, const Plane& plane) {
+  cv::Mat1f t(k.height, k.width);
+  for (int v = 0; v < k.height; ++v)
+    for (int u = 0; u < k.width; ++u) t(v, u) = float(plane.normal.dot(k.Unproject({double(u), double(v)})));
+  return t;
+}
+
+namespace {
+template <typename T>
+cv::Mat1f Heights(const cv::Mat_<T>& depth_mm, const cv::Mat1f& ndr, const Plane& plane) {
+  CV_Assert(depth_mm.size() == ndr.size());
+  cv::Mat1f h(depth_mm.size());
+  const float d_mm = float(1000 * plane.d);
+  for (int v = 0; v < h.rows; ++v) {
+    const T* z = depth_mm.template ptr<T>(v);
+    const float* nr = ndr.ptr<float>(v);
+    float* out = h.ptr<float>(v);
+    for (int u = 0; u < h.cols; ++u) out[u] = z[u] > 0 ? d_mm - float(z[u]) * nr[u] : 0.f;
+  }
   return h;
+}
+}  // namespace
+
+cv::Mat1f HeightMapMm(const cv::Mat1f& depth_mm, const CameraIntrinsics& k, const Plane& plane) {
+  return Heights(depth_mm, NormalDotRays(k, plane), plane);
+}
+
+cv::Mat1f HeightMapMm(const DepthFrame& f, const cv::Mat1f& ndr, const Plane& plane) {
+  return Heights(f.depth_mm, ndr, plane);
 }
 
 cv::Mat1f HeightMapMm(const DepthFrame& f, const Plane& plane) {
-  cv::Mat1f d;
-  f.depth_mm.convertTo(d, CV_32F);
-  return HeightMapMm(d, f.intrinsics, plane);
+  return Heights(f.depth_mm, NormalDotRays(f.intrinsics, plane), plane);
 }
 
 cv::Mat1f AverageDepthMm(const std::vector<DepthFrame>& frames) {

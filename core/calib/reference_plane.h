@@ -41,6 +41,10 @@ std::optional<Plane> FitReferencePlane(const DepthFrame& frame, const ReferenceP
 cv::Mat1f HeightMapMm(const DepthFrame& frame, const Plane& plane);
 // The same from a float depth map in mm (0 = invalid), e.g. an average of frames.
 cv::Mat1f HeightMapMm(const cv::Mat1f& depth_mm, const CameraIntrinsics& k, const Plane& plane);
+// n . ray(u, v) per pixel (ray with z = 1): with it a pixel's height is
+// d - depth * n.ray, one multiply-add; per-frame callers keep the table.
+cv::Mat1f NormalDotRays(const CameraIntrinsics& k, const Plane& plane);
+cv::Mat1f HeightMapMm(const DepthFrame& frame, const cv::Mat1f& normal_dot_rays, const Plane& plane);
 
 // Per-pixel mean of the valid (non-zero) depths of several frames, in mm; 0 where none is valid.
 cv::Mat1f AverageDepthMm(const std::vector<DepthFrame>& frames);

@@ -41,29 +41,13 @@ PoiTouchPipeline::PoiTouchPipeline(const PoiTouchOptions& options, const MenuLay
 bool PoiTouchPipeline::SetReference(const DepthFrame& empty, const ReferencePlaneOptions& options) {
   reference_ = FitReferencePlane(empty, options);
   if (!reference_) return false;
-  const CameraIntrinsics& k = empty.intrinsics;
-  n_dot_ray_.create(k.height, k.width);
-  for (int v = 0; v < k.height; ++v)
-    for (int u = 0; u < k.width; ++u) n_dot_ray_(v, u) = float(reference_->normal.dot(k.Unproject({double(u), double(v)})));
+  n_dot_ray_ = NormalDotRays(empty.intrinsics, *reference_);
   return true;
-}
-
-cv::Mat1f PoiTouchPipeline::Heights(const DepthFrame& f) const {
-  CV_Assert(f.depth_mm.size() == n_dot_ray_.size());
-  cv::Mat1f h(f.depth_mm.size());
-  const float d_mm = float(1000 * reference_->d);
-  for (int v = 0; v < h.rows; ++v) {
-    const uint16_t* z = f.depth_mm.ptr<uint16_t>(v);
-    const float* nr = n_dot_ray_.ptr<float>(v);
-    float* out = h.ptr<float>(v);
-    for (int u = 0; u < h.cols; ++u) out[u] = z[u] ? d_mm - float(z[u]) * nr[u] : 0.f;
-  }
-  return h;
 }
 
 bool PoiTouchPipeline::DetectPlate(const DepthFrame& frame) {
   if (!reference_) return false;
-  const cv::Mat1f h = Heights(frame);
+  const cv::Mat1f h = HeightMapMm(frame, n_dot_ray_, *reference_);
   cv::Mat1b mask = (h > options_.plate_min_height_mm) & (h < options_.plate_max_height_mm);
   cv::morphologyEx(mask, mask, cv::MORPH_OPEN, cv::Mat::ones(3, 3, CV_8U));
   std::vector<std::vector<cv::Point>> contours;
@@ -122,7 +106,7 @@ std::vector<TouchEvent> PoiTouchPipeline::Process(const DepthFrame& frame) {
   std::vector<TouchEvent> events;
   last_candidate_ = -1, last_count_ = 0;
   if (reference_ && plate_) {
-    const cv::Mat1f h = Heights(frame);
+    const cv::Mat1f h = HeightMapMm(frame, n_dot_ray_, *reference_);
     const cv::Mat1b band = (h > plate_->height_mm + options_.band_low_mm) & (h < plate_->height_mm + options_.band_high_mm);
     cv::warpPerspective(band, menu_mask_, cv::Mat(plate_->camera_to_menu), menu_.size, cv::INTER_NEAREST);
     if (options_.open_iterations > 0)

@@ -90,10 +90,7 @@ class PoiTouchPipeline {
   MenuLayout menu_;
   CameraToProjector calibration_;
   std::optional<Plane> reference_;
-  // n . ray(u, v) per pixel (ray with z = 1), so height = d - depth * n.ray:
-  // one multiply-add per pixel per frame.
-  cv::Mat1f n_dot_ray_;
-  cv::Mat1f Heights(const DepthFrame& frame) const;
+  cv::Mat1f n_dot_ray_;  // NormalDotRays of the reference plane, made once
   std::optional<PlateGeometry> plate_;
   cv::Mat1b menu_mask_;
   int last_candidate_ = -1, last_count_ = 0;
