@@ -2,22 +2,25 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <mutex>
+#include <stdexcept>
 
 #include <opencv2/imgproc.hpp>
 
+#include "core/touch/poi_touch.h"
 #include "eval/progress.h"
-#include "sim/depth_sensor.h"
 #include "sim/hand.h"
 #include "sim/motion.h"
 #include "sim/projector.h"
+#include "sim/raytracer.h"
 
 namespace procamsim {
-
-PoiClickRunner::PoiClickRunner(const Scenario& sc) : sc_(sc), t_(std::get<PoiClickTrials>(sc.trials)) {}
 
 namespace {
 
 enum class TrialKind { kTouch, kHover, kNearMiss };
+constexpr int kHandId = 60003;
 
 // Where the projector ray through pixel q meets the horizontal plane z = h.
 Eigen::Vector3d ProjectorRayAtZ(const Projector& proj, const cv::Point2d& q, double h) {
@@ -30,145 +33,249 @@ cv::Point2d Apply(const cv::Matx23d& M, const cv::Point2d& p) {
   return {M(0, 0) * p.x + M(0, 1) * p.y + M(0, 2), M(1, 0) * p.x + M(1, 1) * p.y + M(1, 2)};
 }
 
+// The sorted sample's value at quantile q (the smallest value with at least q of the sample at or below it).
+double Quantile(std::vector<double> x, double q) {
+  std::sort(x.begin(), x.end());
+  return x[std::min(x.size() - 1, size_t(std::max(1.0, std::ceil(q * x.size()))) - 1)];
+}
+
 }  // namespace
 
-Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendered) const {
-  // The world, with the plate turned by its seeded rotation.
-  Scene world = sc_.world;
+// Everything fixed for a scenario: the world with the plate turned, the
+// sensor, its background cast, and the pipelines after their set-up frames.
+struct PoiClickRunner::Rig {
+  Scene world;
+  double plate_top = 0;
+  std::unique_ptr<DepthSensor> sensor;
+  Rigid3 world_from_camera;
+  std::unique_ptr<Projector> proj;
+  std::unique_ptr<RayTracer> world_tracer;
+  DepthBackground background;
+  MenuLayout menu;
+  std::vector<int> tfs;
+  std::vector<PoiTouchPipeline> pipelines;  // one per Tf, reference and plate set
+  bool plate_found = false;
+  cv::Matx23d M, Minv;
+  double px_per_mm = 0;  // menu pixels per millimetre on the plate
+  PixelRect roi;         // the depth pixels the pipelines read (everything with depth_roi: full)
+  int setup_frames = 0;
+};
+
+struct PoiClickRunner::Plan {
+  TrialKind kind = TrialKind::kTouch;
+  HandOptions ho;
+  HandModel hand;
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d contact_in_hand = Eigen::Vector3d::Zero();
+  Eigen::Vector3d target = Eigen::Vector3d::Zero();
+  Timeline path{{Keyframe{}}};
+  double t_down = -1;
+  int true_button = -1;
+};
+
+PoiClickRunner::PoiClickRunner(const Scenario& sc) : sc_(sc), t_(std::get<PoiClickTrials>(sc.trials)) {}
+PoiClickRunner::~PoiClickRunner() = default;
+
+std::unique_ptr<PoiClickRunner::Rig> PoiClickRunner::BuildRig(ThreadPool& pool) const {
+  auto rig = std::make_unique<Rig>();
+  Rig& r = *rig;
+  r.world = sc_.world;
   Rng plate_rng(StreamKey(sc_.seed, 0, "plate_rotation"));
   const double plate_rot = t_.plate_rotation_deg.Sample(plate_rng) * M_PI / 180;
-  double plate_top = 0;
   Scene empty;
-  for (auto& o : world.objects) {
+  for (auto& o : r.world.objects) {
     if (o.id == t_.plate_object_id) {
       o.world_from_object.linear() = Eigen::AngleAxisd(plate_rot, Eigen::Vector3d::UnitZ()) * o.world_from_object.linear();
-      plate_top = o.world_from_object.translation().z() + o.size_m.z() / 2;
+      r.plate_top = o.world_from_object.translation().z() + o.size_m.z() / 2;
     } else {
       empty.objects.push_back(o);
     }
   }
-  const DepthSensor sensor(sc_.depth_camera->sensor);
-  const CameraIntrinsics& k = sensor.options().intrinsics;
-  const Rigid3 world_from_camera = sc_.depth_camera->WorldFromSensor();
-  const Projector proj(sc_.projector->options, sc_.projector->WorldFromSensor());
-  const double dt = 1.0 / sensor.options().fps;
-  int frame = 0;
-  *frames_rendered = 0;
-  auto render = [&](const Scene& scene, double t) {
-    ++*frames_rendered;
-    return sensor.Capture(RayTracer(scene), world_from_camera, StreamKey(sc_.seed, frame++, "depth_noise"), t, pool).frame;
-  };
+  r.sensor = std::make_unique<DepthSensor>(sc_.depth_camera->sensor);
+  r.world_from_camera = sc_.depth_camera->WorldFromSensor();
+  r.proj = std::make_unique<Projector>(sc_.projector->options, sc_.projector->WorldFromSensor());
+  r.world_tracer = std::make_unique<RayTracer>(r.world);
+  r.background = r.sensor->Background(*r.world_tracer, r.world_from_camera, pool);
 
   // The system's view of the rig: the sim's true camera -> projector mapping
   // (camera ray meets the plane `h` above the table, the projector sees that point).
-  const CameraToProjector truth_mapping = [&](const cv::Point2d& px, double h_mm) {
-    const Eigen::Vector3d ray = world_from_camera.linear() * k.Unproject({px.x, px.y});
-    const Eigen::Vector3d c = world_from_camera.translation();
+  const CameraIntrinsics k = r.sensor->options().intrinsics;
+  const Rigid3 wfc = r.world_from_camera;
+  const Projector* proj = r.proj.get();
+  const CameraToProjector truth_mapping = [k, wfc, proj](const cv::Point2d& px, double h_mm) {
+    const Eigen::Vector3d ray = wfc.linear() * k.Unproject({px.x, px.y});
+    const Eigen::Vector3d c = wfc.translation();
     const Eigen::Vector3d p = c + ray * ((h_mm / 1000 - c.z()) / ray.z());
     Eigen::Vector2d q;
-    proj.ProjectToPixel(p, &q);
+    proj->ProjectToPixel(p, &q);
     return cv::Point2d(q.x(), q.y());
   };
-  const MenuLayout menu = MenuLayout::Grid({600, 400}, t_.menu_cols, t_.menu_rows, 20);
-  std::vector<int> tfs = {t_.touch.min_pixels};
-  tfs.insert(tfs.end(), t_.extra_min_pixels.begin(), t_.extra_min_pixels.end());
-  std::vector<PoiTouchPipeline> base;
-  for (int tf : tfs) {
+  r.menu = MenuLayout::Grid({600, 400}, t_.menu_cols, t_.menu_rows, 20);
+  r.tfs = {t_.touch.min_pixels};
+  r.tfs.insert(r.tfs.end(), t_.extra_min_pixels.begin(), t_.extra_min_pixels.end());
+  for (int tf : r.tfs) {
     PoiTouchOptions o = t_.touch;
     o.min_pixels = tf;
-    base.emplace_back(o, menu, truth_mapping);
+    r.pipelines.emplace_back(o, r.menu, truth_mapping);
   }
-  const DepthFrame empty_frame = render(empty, 0), plate_frame = render(world, 0);
-  for (auto& p : base)
-    if (!p.SetReference(empty_frame) || !p.DetectPlate(plate_frame)) return {{"plate_found", 0}};
-  const cv::Matx23d M = base[0].plate()->menu_to_projector;
-  cv::Matx23d Minv;
-  cv::invertAffineTransform(M, Minv);
+  const RayTracer empty_tracer(empty);
+  const DepthFrame empty_frame =
+      r.sensor->Capture(empty_tracer, r.world_from_camera, StreamKey(sc_.seed, 0, "setup_depth_noise"), 0, pool).frame;
+  const DepthFrame plate_frame =
+      r.sensor->Capture(*r.world_tracer, r.world_from_camera, StreamKey(sc_.seed, 1, "setup_depth_noise"), 0, pool).frame;
+  r.setup_frames = 2;
+  r.plate_found = true;
+  for (auto& p : r.pipelines) r.plate_found = r.plate_found && p.SetReference(empty_frame) && p.DetectPlate(plate_frame);
+  if (!r.plate_found) return rig;
+  if (t_.depth_roi_plate) {
+    cv::Rect u = r.pipelines[0].plate()->camera_roi;
+    for (const auto& p : r.pipelines) u |= p.plate()->camera_roi;
+    r.roi = {u.x, u.y, u.x + u.width, u.y + u.height};
+  }
+  r.M = r.pipelines[0].plate()->menu_to_projector;
+  cv::invertAffineTransform(r.M, r.Minv);
   // Menu pixels per millimetre along the plate (the menu's top edge, on the plate).
-  const double px_per_mm = menu.size.width / (1000 * (ProjectorRayAtZ(proj, Apply(M, {0, 0}), plate_top) -
-                                                      ProjectorRayAtZ(proj, Apply(M, {double(menu.size.width), 0}), plate_top))
-                                                         .norm());
+  r.px_per_mm = r.menu.size.width / (1000 * (ProjectorRayAtZ(*r.proj, Apply(r.M, {0, 0}), r.plate_top) -
+                                             ProjectorRayAtZ(*r.proj, Apply(r.M, {double(r.menu.size.width), 0}), r.plate_top))
+                                                .norm());
+  return rig;
+}
 
+PoiClickRunner::Plan PoiClickRunner::PlanTrial(const Rig& rig, int trial) const {
+  Plan pl;
+  pl.kind = trial < t_.touch_trials                     ? TrialKind::kTouch
+            : trial < t_.touch_trials + t_.hover_trials ? TrialKind::kHover
+                                                        : TrialKind::kNearMiss;
+  Rng rng(StreamKey(sc_.seed, trial, "poi_trial"));
+  pl.ho.scale = t_.hand_scale.Sample(rng);
+  pl.ho.capsule_segments = 16;
+  pl.hand = PoseHand(pl.ho, HandJoints::Of(HandPose::kPoint));
+  const double yaw = rng.Uniform(0, 2 * M_PI), pitch = t_.pitch_deg.Sample(rng) * M_PI / 180;
+  pl.R = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(-pitch, Eigen::Vector3d::UnitX())).toRotationMatrix();
+  // The index tip's lowest point, in the hand frame: where it meets the plate.
+  pl.contact_in_hand = pl.hand.landmarks_in_hand[8] - pl.hand.radius_m[8] * (pl.R.transpose() * Eigen::Vector3d::UnitZ());
+  // Target: a button, an offset from its centre, projected onto the plate.
+  const uint64_t draw = rng.Bits();
+  const int button = t_.targets_in_turn ? trial % int(rig.menu.buttons.size()) : int(draw % rig.menu.buttons.size());
+  const cv::Rect& br = rig.menu.buttons[button];
+  const cv::Point2d target_menu(br.x + br.width / 2.0 + t_.target_offset_mm.Sample(rng) * rig.px_per_mm,
+                                br.y + br.height / 2.0 + t_.target_offset_mm.Sample(rng) * rig.px_per_mm);
+  pl.target = ProjectorRayAtZ(*rig.proj, Apply(rig.M, target_menu), rig.plate_top);
+  const double approach = t_.approach_s.Sample(rng), dwell = t_.dwell_s.Sample(rng);
+  const Eigen::Vector3d up(0, 0, 0.12);
+  std::vector<Keyframe> keys;
+  if (pl.kind == TrialKind::kHover) {
+    const double h = t_.hover_height_m.Sample(rng);
+    const Eigen::Vector3d dir(std::cos(yaw), std::sin(yaw), 0);
+    keys = {{0, pl.target - 0.12 * dir + Eigen::Vector3d(0, 0, 0.16)},
+            {approach, pl.target - 0.06 * dir + Eigen::Vector3d(0, 0, h)},
+            {approach + 0.6, pl.target + 0.06 * dir + Eigen::Vector3d(0, 0, h)},
+            {approach + 0.9, pl.target + 0.12 * dir + Eigen::Vector3d(0, 0, 0.16)}};
+  } else {
+    const Eigen::Vector3d low = pl.kind == TrialKind::kTouch
+                                    ? pl.target
+                                    : Eigen::Vector3d(pl.target + Eigen::Vector3d(0, 0, t_.near_miss_height_m.Sample(rng)));
+    keys = {{0, pl.target + up}, {approach, low}, {approach + dwell, low}, {approach + dwell + 0.35, pl.target + up}};
+  }
+  pl.path = Timeline(keys);
+  const double thr = t_.contact_threshold_mm / 1000;
+  pl.t_down = pl.path.FirstTime([&](const Eigen::Vector3d& p) { return p.z() - rig.plate_top <= thr; }, 0, 1e-4);
+  if (pl.kind == TrialKind::kTouch) {
+    // The true button: the one whose projected light falls on the contact point.
+    Eigen::Vector2d q;
+    rig.proj->ProjectToPixel(pl.target, &q);
+    pl.true_button = rig.menu.ButtonAt(cv::Point2f(Apply(rig.Minv, {q.x(), q.y()})));
+  }
+  return pl;
+}
+
+namespace {
+
+struct Outcome {
+  std::vector<std::vector<TouchEvent>> downs;  // click-downs per Tf
+  int frames = 0;
+};
+
+// Where the hand is at time t: its contact point follows the path.
+Rigid3 WorldFromHandAt(const PoiClickRunner::Plan& pl, double t) {
+  Rigid3 world_from_hand = Rigid3::Identity();
+  world_from_hand.linear() = pl.R;
+  world_from_hand.translation() = pl.path.PositionAt(t) - pl.R * pl.contact_in_hand;
+  return world_from_hand;
+}
+
+const char* KindName(TrialKind k) { return k == TrialKind::kTouch ? "touch" : k == TrialKind::kHover ? "hover" : "near_miss"; }
+
+}  // namespace
+
+Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendered) const {
+  const std::unique_ptr<Rig> rig = BuildRig(pool);
+  *frames_rendered = rig->setup_frames;
+  if (!rig->plate_found) return {{"plate_found", 0}};
+  const Rig& r = *rig;
+  const double dt = 1.0 / r.sensor->options().fps;
   const int n_trials = t_.touch_trials + t_.hover_trials + t_.near_miss_trials;
   Progress bar(sc_.name, n_trials, progress);
+  std::mutex bar_mu;
+  std::vector<Plan> plans;
+  for (int trial = 0; trial < n_trials; ++trial) plans.push_back(PlanTrial(r, trial));
+  std::vector<Outcome> outcomes(n_trials);
+  Material skin;
+  skin.albedo = {0.85, 0.6, 0.5};
+  skin.ir_reflectivity = 0.6;
+  // One trial per thread: its frames are rendered and processed in order on it.
+  pool.ParallelFor(n_trials, [&](int trial) {
+    ThreadPool inline_pool(1);
+    DepthWorkspace ws;
+    const Plan& pl = plans[trial];
+    Outcome& out = outcomes[trial];
+    std::vector<PoiTouchPipeline> pipes = r.pipelines;
+    out.downs.resize(pipes.size());
+    int frame = 0;
+    Scene hand;
+    hand.objects.push_back(HandObject(kHandId, pl.ho, pl.hand, Rigid3::Identity(), skin));
+    RayTracer moving(hand, RayTracer::RigidTag{});
+    for (double t = 0.5 * dt; t <= pl.path.end_s() + 0.2; t += dt, ++frame) {
+      moving.SetPose(WorldFromHandAt(pl, t));
+      const DepthCapture& c = r.sensor->CaptureOver(r.background, moving,
+                                                   StreamKey(sc_.seed, (uint64_t(trial) << 16) + frame, "depth_noise"),
+                                                   t, inline_pool, &ws, r.roi);
+      for (size_t i = 0; i < pipes.size(); ++i)
+        for (const auto& e : pipes[i].Process(c.frame))
+          if (e.kind == TouchEvent::kDown) out.downs[i].push_back(e);
+    }
+    out.frames = frame;
+    std::lock_guard<std::mutex> lock(bar_mu);
+    bar.Step();
+  });
+
+  const std::vector<int>& tfs = r.tfs;
   std::vector<int> tp(tfs.size(), 0);
   int wrong = 0, extra = 0, tn = 0, negatives = 0, touches = 0;
   std::vector<double> latencies, position_errors;
+  std::vector<Eigen::Vector2d> click_errors;
+  std::vector<int> click_buttons;
   for (int trial = 0; trial < n_trials; ++trial) {
-    const TrialKind kind = trial < t_.touch_trials                     ? TrialKind::kTouch
-                           : trial < t_.touch_trials + t_.hover_trials ? TrialKind::kHover
-                                                                       : TrialKind::kNearMiss;
-    Rng rng(StreamKey(sc_.seed, trial, "poi_trial"));
-    HandOptions ho;
-    ho.scale = t_.hand_scale.Sample(rng);
-    ho.capsule_segments = 16;
-    const HandModel hand = PoseHand(ho, HandJoints::Of(HandPose::kPoint));
-    const double yaw = rng.Uniform(0, 2 * M_PI), pitch = t_.pitch_deg.Sample(rng) * M_PI / 180;
-    const Eigen::Matrix3d R =
-        (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(-pitch, Eigen::Vector3d::UnitX())).toRotationMatrix();
-    // The index tip's lowest point, in the hand frame: where it meets the plate.
-    const Eigen::Vector3d contact_in_hand = hand.landmarks_in_hand[8] - hand.radius_m[8] * (R.transpose() * Eigen::Vector3d::UnitZ());
-    // Target: a button, an offset from its centre, projected onto the plate.
-    const int button = int(rng.Bits() % menu.buttons.size());
-    const cv::Rect& br = menu.buttons[button];
-    const cv::Point2d target_menu(br.x + br.width / 2.0 + t_.target_offset_mm.Sample(rng) * px_per_mm,
-                                  br.y + br.height / 2.0 + t_.target_offset_mm.Sample(rng) * px_per_mm);
-    const Eigen::Vector3d target = ProjectorRayAtZ(proj, Apply(M, target_menu), plate_top);
-    const double approach = t_.approach_s.Sample(rng), dwell = t_.dwell_s.Sample(rng);
-    const Eigen::Vector3d up(0, 0, 0.12);
-    std::vector<Keyframe> keys;
-    if (kind == TrialKind::kHover) {
-      const double h = t_.hover_height_m.Sample(rng);
-      const Eigen::Vector3d dir(std::cos(yaw), std::sin(yaw), 0);
-      keys = {{0, target - 0.12 * dir + Eigen::Vector3d(0, 0, 0.16)},
-              {approach, target - 0.06 * dir + Eigen::Vector3d(0, 0, h)},
-              {approach + 0.6, target + 0.06 * dir + Eigen::Vector3d(0, 0, h)},
-              {approach + 0.9, target + 0.12 * dir + Eigen::Vector3d(0, 0, 0.16)}};
-    } else {
-      const Eigen::Vector3d low = kind == TrialKind::kTouch ? target : Eigen::Vector3d(target + Eigen::Vector3d(0, 0, t_.near_miss_height_m.Sample(rng)));
-      keys = {{0, target + up}, {approach, low}, {approach + dwell, low}, {approach + dwell + 0.35, target + up}};
-    }
-    const Timeline path(keys);
-    const double thr = t_.contact_threshold_mm / 1000;
-    const double t_down = path.FirstTime([&](const Eigen::Vector3d& p) { return p.z() - plate_top <= thr; }, 0, 1e-4);
-
-    std::vector<PoiTouchPipeline> pipes = base;
-    std::vector<std::vector<TouchEvent>> downs(tfs.size());
-    for (double t = 0.5 * dt; t <= path.end_s() + 0.2; t += dt) {
-      Rigid3 world_from_hand = Rigid3::Identity();
-      world_from_hand.linear() = R;
-      world_from_hand.translation() = path.PositionAt(t) - R * contact_in_hand;
-      Material skin;
-      skin.albedo = {0.85, 0.6, 0.5};
-      skin.ir_reflectivity = 0.6;
-      Scene scene = world;
-      scene.objects.push_back(HandObject(60003, ho, hand, world_from_hand, skin));
-      const DepthFrame f = render(scene, t);
-      for (size_t i = 0; i < pipes.size(); ++i)
-        for (const auto& e : pipes[i].Process(f))
-          if (e.kind == TouchEvent::kDown) downs[i].push_back(e);
-    }
-    if (kind == TrialKind::kTouch) {
+    const Plan& pl = plans[trial];
+    const Outcome& o = outcomes[trial];
+    *frames_rendered += o.frames;
+    if (pl.kind == TrialKind::kTouch) {
       ++touches;
-      // The true button: the one whose projected light falls on the contact point.
-      Eigen::Vector2d q;
-      proj.ProjectToPixel(target, &q);
-      const int true_button = menu.ButtonAt(cv::Point2f(Apply(Minv, {q.x(), q.y()})));
-      for (size_t i = 0; i < tfs.size(); ++i)
-        tp[i] += downs[i].size() == 1 && downs[i][0].button == true_button;
-      const auto& d = downs[0];
+      for (size_t i = 0; i < tfs.size(); ++i) tp[i] += o.downs[i].size() == 1 && o.downs[i][0].button == pl.true_button;
+      const auto& d = o.downs[0];
       extra += d.size() > 1;
-      wrong += !d.empty() && d[0].button != true_button;
-      if (!d.empty() && t_down >= 0) {
-        latencies.push_back(1000 * (d[0].timestamp_s - t_down));
-        const Eigen::Vector3d p = ProjectorRayAtZ(proj, Apply(M, d[0].menu_px), plate_top);
-        position_errors.push_back(1000 * (p - target).head<2>().norm());
+      wrong += !d.empty() && d[0].button != pl.true_button;
+      if (!d.empty() && pl.t_down >= 0) {
+        latencies.push_back(1000 * (d[0].timestamp_s - pl.t_down));
+        const Eigen::Vector3d p = ProjectorRayAtZ(*r.proj, Apply(r.M, d[0].menu_px), r.plate_top);
+        click_errors.push_back(1000 * (p - pl.target).head<2>());
+        click_buttons.push_back(pl.true_button);
+        position_errors.push_back(click_errors.back().norm());
       }
     } else {
       ++negatives;
-      tn += downs[0].empty();
+      tn += o.downs[0].empty();
     }
-    bar.Step();
   }
   Metrics m;
   m["plate_found"] = 1;
@@ -181,14 +288,59 @@ Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
     double s = 0;
     for (double l : latencies) s += l;
     m["latency_ms_mean"] = s / latencies.size();
-    std::vector<double> sorted = latencies;
-    std::sort(sorted.begin(), sorted.end());
-    m["latency_ms_p95"] = sorted[std::min(sorted.size() - 1, size_t(std::ceil(0.95 * sorted.size())) - 1)];
+    m["latency_ms_p95"] = Quantile(latencies, 0.95);
     double e = 0;
     for (double x : position_errors) e += x;
     m["position_error_mm_mean"] = e / position_errors.size();
+    m["button_size_95_mm"] = 2 * Quantile(position_errors, 0.95);
+    std::map<int, std::pair<Eigen::Vector2d, int>> mean_by_button;
+    for (size_t i = 0; i < click_errors.size(); ++i) {
+      auto& [sum, n] = mean_by_button.try_emplace(click_buttons[i], Eigen::Vector2d::Zero(), 0).first->second;
+      sum += click_errors[i], ++n;
+    }
+    std::vector<double> corrected;
+    for (size_t i = 0; i < click_errors.size(); ++i) {
+      const auto& [sum, n] = mean_by_button.at(click_buttons[i]);
+      corrected.push_back((click_errors[i] - sum / n).norm());
+    }
+    m["button_size_95_mm_offset_corrected"] = 2 * Quantile(corrected, 0.95);
   }
   return m;
+}
+
+int PoiClickRunner::Render(int max_frames, ThreadPool& pool, const std::function<void(const PoiFrameTruth&)>& fn) const {
+  const std::unique_ptr<Rig> rig = BuildRig(pool);
+  if (!rig->plate_found) throw std::runtime_error(sc_.name + ": the POI plate was not found in the set-up frame");
+  const Rig& r = *rig;
+  const double dt = 1.0 / r.sensor->options().fps;
+  const int n_trials = t_.touch_trials + t_.hover_trials + t_.near_miss_trials;
+  Material skin;
+  skin.albedo = {0.85, 0.6, 0.5};
+  skin.ir_reflectivity = 0.6;
+  DepthWorkspace ws;
+  int n = 0;
+  for (int trial = 0; trial < n_trials && (max_frames < 0 || n < max_frames); ++trial) {
+    const Plan pl = PlanTrial(r, trial);
+    int frame = 0;
+    Scene hand;
+    hand.objects.push_back(HandObject(kHandId, pl.ho, pl.hand, Rigid3::Identity(), skin));
+    RayTracer moving(hand, RayTracer::RigidTag{});
+    for (double t = 0.5 * dt; t <= pl.path.end_s() + 0.2 && (max_frames < 0 || n < max_frames); t += dt, ++frame, ++n) {
+      const Rigid3 world_from_hand = WorldFromHandAt(pl, t);
+      moving.SetPose(world_from_hand);
+      const DepthCapture& c = r.sensor->CaptureOver(
+          r.background, moving, StreamKey(sc_.seed, (uint64_t(trial) << 16) + frame, "depth_noise"), t, pool, &ws);
+      PoiFrameTruth f;
+      f.trial = trial, f.frame = frame, f.timestamp_s = t, f.capture = &c, f.hand_id = kHandId;
+      for (int i = 0; i < 21; ++i) f.landmarks_world[i] = world_from_hand * pl.hand.landmarks_in_hand[i];
+      f.index_pad_world = world_from_hand * pl.hand.index_pad_in_hand;
+      f.in_contact = pl.path.PositionAt(t).z() - r.plate_top <= t_.contact_threshold_mm / 1000;
+      f.target_world = pl.target;
+      f.kind = KindName(pl.kind);
+      fn(f);
+    }
+  }
+  return n;
 }
 
 }  // namespace procamsim

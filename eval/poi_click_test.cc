@@ -42,5 +42,17 @@ TEST(PoiClickTest, KinectRunIsThreadInvariant) {
   EXPECT_EQ(f1, f2);
 }
 
+// The plate ROI is a pure speed-up: the pipeline reads nothing outside it.
+TEST(PoiClickTest, PlateRoiGivesTheMetricsOfWholeFrames) {
+  Scenario sc = Small(DepthModel::kKinectV1);
+  ThreadPool pool(2);
+  int f1 = 0, f2 = 0;
+  const Metrics roi = PoiClickRunner(sc).Run(pool, false, &f1);
+  std::get<PoiClickTrials>(sc.trials).depth_roi_plate = false;
+  const Metrics full = PoiClickRunner(sc).Run(pool, false, &f2);
+  EXPECT_EQ(roi, full);
+  EXPECT_GT(roi.at("click_tpr"), 0);
+}
+
 }  // namespace
 }  // namespace procamsim

@@ -375,6 +375,8 @@ PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world) {
   t.target_offset_mm = ParseDistribution(m, "target_offset_mm", t.target_offset_mm);
   t.hover_height_m = ParseDistribution(m, "hover_height_m", t.hover_height_m);
   t.near_miss_height_m = ParseDistribution(m, "near_miss_height_m", t.near_miss_height_m);
+  t.depth_roi_plate = m.Choice("depth_roi", "plate", {"plate", "full"}) == "plate";
+  t.targets_in_turn = m.Choice("targets", "random", {"random", "in_turn"}) == "in_turn";
   t.contact_threshold_mm = m.DoubleIn("contact_threshold_mm", t.contact_threshold_mm, 0, 100, true);
   t.touch.band_low_mm = m.DoubleIn("band_low_mm", t.touch.band_low_mm, 0, 1000);
   t.touch.band_high_mm = m.DoubleIn("band_high_mm", t.touch.band_high_mm, 0, 1000, true);

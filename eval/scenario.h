@@ -166,6 +166,8 @@ struct PoiClickTrials {
   Distribution near_miss_height_m{Distribution::kUniform, 0.010, 0.025};
   double contact_threshold_mm = 1.0;
   std::vector<int> extra_min_pixels;  // also score these Tf values (click_tpr_tf<N>)
+  bool depth_roi_plate = true;        // output only the pixels the pipeline reads (its plate ROI); else whole frames
+  bool targets_in_turn = false;       // touch trial i aims at button i mod buttons (else a seeded random button)
   PoiTouchOptions touch;
 };
 

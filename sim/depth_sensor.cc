@@ -1,5 +1,6 @@
 #include "sim/depth_sensor.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <sstream>
@@ -36,8 +37,27 @@ std::string DepthSensorOptions::Validate() const {
   return "";
 }
 
+void DepthReturns::Resize(int w, int h) {
+  width = w, height = h;
+  const size_t n = size_t(w) * h;
+  disparity_px.resize(n), sigma_px.resize(n), lateral_px.resize(n);
+}
+
 DepthSensor::DepthSensor(const DepthSensorOptions& options)
-    : options_(options), rays_(CameraRays::For(options.intrinsics)) {}
+    : options_(options), rays_(CameraRays::For(options.intrinsics)) {
+  if (options_.model != DepthModel::kKinectV1) return;
+  // Output millimetres for every quantized disparity index a return nearer
+  // than 5 cm cannot exceed (the rest are computed directly).
+  const float fb = float(options_.intrinsics.fx * options_.baseline_m());
+  const float step = float(options_.disparity_step_px);
+  const int n = int(std::min(1e6, fb / 0.05 / step)) + 2;
+  mm_of_disparity_.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const float dq = float(i) * step;
+    const float mm = dq > 0 ? fb / dq * 1000.f + 0.5f : 0.f;
+    mm_of_disparity_[i] = mm >= 1.f && mm < 65535.5f ? uint16_t(mm) : 0;
+  }
+}
 
 double DepthSensor::AxialSigmaM(double z, double theta) const {
   switch (options_.axial_noise) {
@@ -78,17 +98,129 @@ inline int RoundToInt(float x) { return int(x + 8388608.5f) - 8388608; }
 
 }  // namespace
 
+// The clean return at pixel p: validity, disparity and its injected noise
+// sigma at the hit there, and the sigma of the pixel's own lateral offset.
+inline void DepthSensor::ReturnAt(const HitBuffer& hits, const std::vector<float>& ir, size_t p, DepthReturns* r) const {
+  const DepthSensorOptions& o = options_;
+  const float c = hits.cos_incidence[p];
+  if (o.lateral_noise == LateralNoise::kNguyen2012 && hits.object_id[p]) {
+    const float theta = FastAcos(c);
+    r->lateral_px[p] = 0.8f + 0.035f * theta / std::max(1e-3f, float(M_PI / 2) - theta);
+  } else {
+    r->lateral_px[p] = 0.f;
+  }
+  const float z = hits.planar_z_m[p];
+  if (!hits.object_id[p] || !hits.visible[p] || z < float(o.min_range_m) || z > float(o.max_range_m) ||
+      c < float(std::cos(o.max_incidence_deg * M_PI / 180.0)) || ir[hits.object_index[p]] * c < float(o.min_ir_return)) {
+    r->disparity_px[p] = 0.f;
+    r->sigma_px[p] = 0.f;
+    return;
+  }
+  const float fb = float(o.intrinsics.fx * o.baseline_m());
+  const float step = float(o.disparity_step_px);
+  const float inv_z = 1.f / z;
+  r->disparity_px[p] = fb * inv_z;
+  r->sigma_px[p] = 0.f;
+  if (o.axial_noise == AxialNoise::kNone) return;
+  // Axial sigma = a0 + a1 (z - z0)^2 (+ Nguyen's angle term beyond 60 deg).
+  const bool nguyen = o.axial_noise == AxialNoise::kNguyen2012;
+  const float a0 = nguyen ? 0.0012f : 0.f, a1 = nguyen ? 0.0019f : 1.425e-3f, z0 = nguyen ? 0.4f : 0.f;
+  // Depth quantization step at z is z^2 * step / fb; its variance is step_z^2 / 12.
+  const float q2 = step * step / (fb * fb * 12.f);
+  float sigma = a0 + a1 * (z - z0) * (z - z0);
+  if (nguyen && c < 0.5f) sigma = float(NguyenAxialSigmaM(z, FastAcos(c)));
+  const float inj2 = sigma * sigma - q2 * z * z * z * z;
+  if (inj2 > 0) r->sigma_px[p] = std::sqrt(inj2) * fb * inv_z * inv_z;
+}
+
+void DepthSensor::ComputeReturns(const HitBuffer& hits, const std::vector<float>& ir, DepthReturns* out,
+                                 ThreadPool& pool) const {
+  const int W = hits.width, H = hits.height;
+  out->Resize(W, H);
+  if (options_.model != DepthModel::kKinectV1) return;
+  constexpr int kRows = 16;
+  pool.ParallelFor((H + kRows - 1) / kRows, [&](int block) {
+    const size_t a = size_t(block) * kRows * W, b = std::min(size_t(H), size_t(block + 1) * kRows) * W;
+    for (size_t p = a; p < b; ++p) ReturnAt(hits, ir, p, out);
+  });
+}
+
+void DepthSensor::ComputeReturns(const HitBuffer& hits, const std::vector<float>& ir,
+                                 const std::vector<uint32_t>& pixels, DepthReturns* out) const {
+  if (options_.model != DepthModel::kKinectV1) return;
+  for (uint32_t p : pixels) ReturnAt(hits, ir, p, out);
+}
+
 DepthCapture DepthSensor::Capture(const RayTracer& tracer, const Rigid3& world_from_camera, uint64_t noise_key,
                                   double timestamp_s, ThreadPool& pool, CastMode mode) const {
+  // Reused across frames: fresh 5 MB buffers cost page faults on every frame.
+  thread_local HitBuffer hits;
+  thread_local DepthReturns returns;
+  HitBuffer& h = hits;
+  DepthReturns& r = returns;
+  CastOnly(tracer, world_from_camera, pool, &h, mode);
+  std::vector<float> ir(tracer.scene().objects.size());
+  for (size_t i = 0; i < ir.size(); ++i) ir[i] = float(tracer.scene().objects[i].material.ir_reflectivity);
+  ComputeReturns(h, ir, &r, pool);
+  return Synthesize(h, r, noise_key, timestamp_s, pool);
+}
+
+namespace {
+void AppendIr(const Scene& scene, std::vector<float>* ir) {
+  for (const auto& o : scene.objects) ir->push_back(float(o.material.ir_reflectivity));
+}
+}  // namespace
+
+DepthBackground DepthSensor::Background(const RayTracer& statics, const Rigid3& world_from_camera,
+                                        ThreadPool& pool) const {
+  DepthBackground bg;
+  bg.statics = &statics;
+  bg.world_from_camera = world_from_camera;
+  CastOnly(statics, world_from_camera, pool, &bg.hits);
+  AppendIr(statics.scene(), &bg.ir);
+  ComputeReturns(bg.hits, bg.ir, &bg.returns, pool);
+  return bg;
+}
+
+const DepthCapture& DepthSensor::CaptureOver(const DepthBackground& bg, const RayTracer& moving, uint64_t noise_key,
+                                      double timestamp_s, ThreadPool& pool, DepthWorkspace* ws,
+                                      const PixelRect& roi) const {
+  if (ws->background != &bg) {
+    ws->background = &bg;
+    ws->hits = bg.hits;
+    ws->returns = bg.returns;
+  } else {
+    for (uint32_t p : ws->changed) {
+      ws->hits.CopyPixel(bg.hits, p);
+      ws->returns.disparity_px[p] = bg.returns.disparity_px[p];
+      ws->returns.sigma_px[p] = bg.returns.sigma_px[p];
+      ws->returns.lateral_px[p] = bg.returns.lateral_px[p];
+    }
+  }
+  ws->changed.clear();
+  ws->ir = bg.ir;
+  AppendIr(moving.scene(), &ws->ir);
+  const bool kinect = options_.model == DepthModel::kKinectV1;
+  const Eigen::Vector3d emitter = bg.world_from_camera * options_.emitter_in_camera_m;
+  moving.CastCameraOver(*bg.statics, bg.hits, rays_, bg.world_from_camera, kinect ? &emitter : nullptr,
+                        uint16_t(bg.ir.size()), pool, &ws->hits, &ws->changed, roi.Grown(kRoiCastMargin));
+  ComputeReturns(ws->hits, ws->ir, ws->changed, &ws->returns);
+  Synthesize(ws->hits, ws->returns, noise_key, timestamp_s, pool, roi, &ws->capture);
+  return ws->capture;
+}
+
+DepthCapture DepthSensor::Synthesize(const HitBuffer& hits, const DepthReturns& r, uint64_t noise_key,
+                                     double timestamp_s, ThreadPool& pool, const PixelRect& roi) const {
+  DepthCapture cap;
+  Synthesize(hits, r, noise_key, timestamp_s, pool, roi, &cap);
+  return cap;
+}
+
+void DepthSensor::Synthesize(const HitBuffer& hits, const DepthReturns& r, uint64_t noise_key, double timestamp_s,
+                             ThreadPool& pool, const PixelRect& roi, DepthCapture* out_capture) const {
   const DepthSensorOptions& o = options_;
   const int W = o.intrinsics.width, H = o.intrinsics.height;
-  // Reused across frames: fresh 5 MB buffers cost page faults on every frame.
-  // (Lambdas below must see this thread's buffer, not their own thread_local.)
-  thread_local HitBuffer scratch;
-  HitBuffer& hits = scratch;
-  CastOnly(tracer, world_from_camera, pool, &hits, mode);
-
-  DepthCapture cap;
+  DepthCapture& cap = *out_capture;
   cap.frame.intrinsics = o.intrinsics;
   cap.frame.timestamp_s = timestamp_s;
   cap.frame.depth_mm.create(H, W);
@@ -99,30 +231,25 @@ DepthCapture DepthSensor::Capture(const RayTracer& tracer, const Rigid3& world_f
   const bool lateral = kinect && o.lateral_noise == LateralNoise::kNguyen2012;
   const float fb = float(o.intrinsics.fx * o.baseline_m());
   const float step = float(o.disparity_step_px), inv_step = 1.f / step;
-  const float zmin = float(o.min_range_m), zmax = float(o.max_range_m);
-  const float cos_max = float(std::cos(o.max_incidence_deg * M_PI / 180.0));
-  const float min_ir = float(o.min_ir_return);
-  // Axial sigma = a0 + a1 (z - z0)^2 (+ Nguyen's angle term beyond 60 deg).
-  const bool noisy = kinect && o.axial_noise != AxialNoise::kNone;
-  const bool nguyen = o.axial_noise == AxialNoise::kNguyen2012;
-  const float a0 = nguyen ? 0.0012f : 0.f, a1 = nguyen ? 0.0019f : 1.425e-3f, z0 = nguyen ? 0.4f : 0.f;
-  // Depth quantization step at z is z^2 * step / fb; its variance is step_z^2 / 12.
-  const float q2 = step * step / (fb * fb * 12.f);
-  std::vector<float> ir(tracer.scene().objects.size());
-  for (size_t i = 0; i < ir.size(); ++i) ir[i] = float(tracer.scene().objects[i].material.ir_reflectivity);
+  const int n_lut = int(mm_of_disparity_.size());
 
-  // The lateral offset field's nodes: two unit normals each, drawn by counter.
+  // The lateral offset field's nodes: two unit normals each, drawn by counter;
+  // pixel (u, v) interpolates the nodes around (u / B, v / B).
   const int B = o.lateral_correlation_px;
   const int nodes_x = W / B + 2, nodes_y = H / B + 2;
   std::vector<float> node_u, node_v;
+  std::vector<int> col_node(W), row_node(H);
+  std::vector<float> col_frac(W), row_frac(H);
   if (lateral) {
     node_u.resize(size_t(nodes_x) * nodes_y), node_v.resize(node_u.size());
     for (size_t i = 0; i < node_u.size(); ++i) {
       float unused;
       ThreeNormalsFromBits(BitsAt(noise_key ^ 0x6c617465726c6eULL, i), &node_u[i], &node_v[i], &unused);
     }
+    const float inv_b = 1.f / float(B);
+    for (int u = 0; u < W; ++u) col_node[u] = int(u * inv_b), col_frac[u] = u * inv_b - col_node[u];
+    for (int v = 0; v < H; ++v) row_node[v] = int(v * inv_b), row_frac[v] = v * inv_b - row_node[v];
   }
-  const float inv_b = 1.f / float(B);
 
   constexpr int kRows = 8;
   pool.ParallelFor((H + kRows - 1) / kRows, [&](int block) {
@@ -134,51 +261,52 @@ DepthCapture DepthSensor::Capture(const RayTracer& tracer, const Rigid3& world_f
       if (!kinect) {
         for (int u = 0; u < W; ++u) {
           const float mm = hits.planar_z_m[row + u] * 1000.f + 0.5f;
-          out[u] = hits.object_id[row + u] && mm < 65535.5f ? uint16_t(mm) : 0;
+          out[u] = roi.Contains(u, v) && hits.object_id[row + u] && mm < 65535.5f ? uint16_t(mm) : 0;
         }
         continue;
       }
-      for (int u = 0; u < W; ++u) {
+      const int iy = row_node[v];
+      const float fy = row_frac[v];
+      const int u0 = std::clamp(roi.x0, 0, W), u1 = std::clamp(roi.x1, u0, W);
+      const bool row_in = v >= roi.y0 && v < roi.y1;
+      std::fill(out, out + (row_in ? u0 : W), uint16_t(0));
+      if (!row_in) continue;
+      std::fill(out + u1, out + W, uint16_t(0));
+      for (int u = u0; u < u1; ++u) {
         const size_t p = row + u;
         size_t s = p;
-        if (lateral && hits.object_id[p]) {
-          const float gx = u * inv_b, gy = v * inv_b;
-          const int ix = int(gx), iy = int(gy);
-          const float fx = gx - ix, fy = gy - iy;
+        const float sl = r.lateral_px[p];
+        if (sl > 0) {
+          const int ix = col_node[u];
+          const float fx = col_frac[u];
           const float w00 = (1 - fx) * (1 - fy), w10 = fx * (1 - fy), w01 = (1 - fx) * fy, w11 = fx * fy;
           const size_t n00 = size_t(iy) * nodes_x + ix, n01 = n00 + nodes_x;
           const float norm = 1.f / std::sqrt(w00 * w00 + w10 * w10 + w01 * w01 + w11 * w11);
           const float field_u = (w00 * node_u[n00] + w10 * node_u[n00 + 1] + w01 * node_u[n01] + w11 * node_u[n01 + 1]) * norm;
           const float field_v = (w00 * node_v[n00] + w10 * node_v[n00 + 1] + w01 * node_v[n01] + w11 * node_v[n01 + 1]) * norm;
-          const float theta = FastAcos(hits.cos_incidence[p]);
-          const float sl = 0.8f + 0.035f * theta / std::max(1e-3f, float(M_PI / 2) - theta);
           const int su = u + RoundToInt(sl * field_u);
           const int sv = v + RoundToInt(sl * field_v);
           if (su >= 0 && su < W && sv >= 0 && sv < H) s = size_t(sv) * W + su;
         }
-        const float z = hits.planar_z_m[s];
-        const float c = hits.cos_incidence[s];
-        if (!hits.object_id[s] || !hits.visible[s] || z < zmin || z > zmax || c < cos_max ||
-            ir[hits.object_index[s]] * c < min_ir) {
+        float d = r.disparity_px[s];
+        if (d == 0.f) {
           out[u] = 0;
           continue;
         }
-        const float inv_z = 1.f / z;
-        float d = fb * inv_z;
-        if (noisy) {
-          float sigma = a0 + a1 * (z - z0) * (z - z0);
-          if (nguyen && c < 0.5f) sigma = float(NguyenAxialSigmaM(z, FastAcos(c)));
-          const float inj2 = sigma * sigma - q2 * z * z * z * z;
-          // The pixel's own axial draw (the lateral offsets come from the node field).
-          if (inj2 > 0) d += std::sqrt(inj2) * fb * inv_z * inv_z * NormalAt(noise_key, p);
+        // The pixel's own axial draw (the lateral offsets come from the node field).
+        const float k = r.sigma_px[s];
+        if (k != 0.f) d += k * NormalAt(noise_key, p);
+        const int i = RoundToInt(d * inv_step);
+        if (i >= 0 && i < n_lut) {
+          out[u] = mm_of_disparity_[i];
+        } else {
+          const float dq = float(i) * step;
+          const float mm = dq > 0 ? fb / dq * 1000.f + 0.5f : 0.f;
+          out[u] = mm >= 1.f && mm < 65535.5f ? uint16_t(mm) : 0;
         }
-        const float dq = float(RoundToInt(d * inv_step)) * step;
-        const float mm = dq > 0 ? fb / dq * 1000.f + 0.5f : 0.f;
-        out[u] = mm >= 1.f && mm < 65535.5f ? uint16_t(mm) : 0;
       }
     }
   });
-  return cap;
 }
 
 }  // namespace procamsim

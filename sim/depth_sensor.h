@@ -31,7 +31,9 @@
 // so the frame does not depend on thread count.
 #pragma once
 
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -71,10 +73,42 @@ double NguyenLateralSigmaPx(double theta_rad);
 // Khoshelham & Elberink 2012: sigma_Z = 1.425e-3 Z^2.
 double KhoshelhamAxialSigmaM(double z_m);
 
+// What a frame's noise acts on, per pixel: the clean return the sensor would
+// decode from the scene hit there. It depends only on the scene, so a fixed
+// scene's returns can be computed once and reused for every frame.
+struct DepthReturns {
+  int width = 0, height = 0;
+  std::vector<float> disparity_px;  // fx * b / z of a decodable return, 0 where the pixel returns nothing
+  std::vector<float> sigma_px;      // disparity noise to inject (px)
+  std::vector<float> lateral_px;    // lateral sigma of the pixel's own offset (px), 0 where nothing was hit
+  void Resize(int w, int h);
+};
+
 struct DepthCapture {
   DepthFrame frame;          // what the sensor outputs
   cv::Mat1f gt_planar_z_m;   // exact planar z of the first hit, 0 where nothing was hit
   cv::Mat1w gt_ids;          // object id per pixel, 0 where nothing was hit
+};
+
+// A scene's fixed part as the sensor sees it from a fixed pose: cast once,
+// reused by every frame of a moving part over it (DepthSensor::CaptureOver).
+// Holds a pointer to `statics`, which must outlive it.
+struct DepthBackground {
+  const RayTracer* statics = nullptr;
+  Rigid3 world_from_camera = Rigid3::Identity();
+  HitBuffer hits;
+  DepthReturns returns;
+  std::vector<float> ir;  // ir_reflectivity by object index
+};
+
+// Per-caller buffers of CaptureOver (one per thread that captures).
+struct DepthWorkspace {
+  const DepthBackground* background = nullptr;
+  HitBuffer hits;
+  DepthReturns returns;
+  std::vector<uint32_t> changed;  // pixels that differ from the background's
+  std::vector<float> ir;
+  DepthCapture capture;
 };
 
 class DepthSensor {
@@ -90,13 +124,50 @@ class DepthSensor {
   DepthCapture Capture(const RayTracer& tracer, const Rigid3& world_from_camera, uint64_t noise_key, double timestamp_s,
                        ThreadPool& pool, CastMode mode = CastMode::kPackets16) const;
 
+  // Capture in two stages: the clean returns of a cast (all pixels, or just
+  // `pixels`), then the noisy frame made from them. Capture() is exactly
+  // CastOnly + ComputeReturns + Synthesize; `ir_reflectivity` is indexed like
+  // HitBuffer::object_index.
+  void ComputeReturns(const HitBuffer& hits, const std::vector<float>& ir_reflectivity, DepthReturns* out,
+                      ThreadPool& pool) const;
+  void ComputeReturns(const HitBuffer& hits, const std::vector<float>& ir_reflectivity,
+                      const std::vector<uint32_t>& pixels, DepthReturns* out) const;
+  // Pixels outside `roi` come out invalid (0); truth images are whole.
+  DepthCapture Synthesize(const HitBuffer& hits, const DepthReturns& returns, uint64_t noise_key, double timestamp_s,
+                          ThreadPool& pool, const PixelRect& roi = {}) const;
+  // The same into `out`, reusing its buffers.
+  void Synthesize(const HitBuffer& hits, const DepthReturns& returns, uint64_t noise_key, double timestamp_s,
+                  ThreadPool& pool, const PixelRect& roi, DepthCapture* out) const;
+
+  // Frames of a fixed scene plus a moving one, cheaper than Capture of the
+  // union: only the pixels the moving scene can touch are re-cast. The
+  // result equals Capture of the union scene (objects: statics', then
+  // moving's) up to float rounding in the re-cast rays.
+  //
+  // With a region of interest `roi`, only its pixels are output (the rest
+  // are 0) and only pixels within kRoiCastMargin of it are re-cast, so a
+  // consumer that reads nothing outside `roi` (the POI pipeline reads only
+  // the plate) sees exactly the frame it would without one. The margin covers
+  // the lateral offsets (a shift reaches a pixel at most ~8 sigma away; sigma
+  // stays <= 5 px below 89.4 deg incidence); past it the offset pixel keeps
+  // the fixed scene's return. Truth images (gt_*) are exact only inside the margin.
+  static constexpr int kRoiCastMargin = 40;
+  DepthBackground Background(const RayTracer& statics, const Rigid3& world_from_camera, ThreadPool& pool) const;
+  // The result lives in `workspace` until its next use.
+  const DepthCapture& CaptureOver(const DepthBackground& background, const RayTracer& moving, uint64_t noise_key,
+                                  double timestamp_s, ThreadPool& pool, DepthWorkspace* workspace,
+                                  const PixelRect& roi = {}) const;
+
   // The bare cast a frame needs (primary + emitter visibility), for benchmarks.
   void CastOnly(const RayTracer& tracer, const Rigid3& world_from_camera, ThreadPool& pool, HitBuffer* hits,
                 CastMode mode = CastMode::kPackets16) const;
 
  private:
+  inline void ReturnAt(const HitBuffer& hits, const std::vector<float>& ir, size_t p, DepthReturns* out) const;
+
   DepthSensorOptions options_;
   CameraRays rays_;
+  std::vector<uint16_t> mm_of_disparity_;  // output millimetres by quantized disparity index
 };
 
 }  // namespace procamsim

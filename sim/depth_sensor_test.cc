@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "core/util/random.h"
+#include "sim/hand.h"
 #include "sim/test_scenes.h"
 
 namespace procamsim {
@@ -164,6 +165,59 @@ TEST(DepthSensorTest, DeterministicPerSeedAndThreadCountInvariant) {
   EXPECT_EQ(cv::countNonZero(a.frame.depth_mm != b.frame.depth_mm), 0);
   EXPECT_GT(cv::countNonZero(a.frame.depth_mm != c.frame.depth_mm), 10000);
   EXPECT_EQ(cv::countNonZero(a.gt_ids != c.gt_ids), 0);
+}
+
+// A pointing hand over the table, for the fixed + moving capture.
+Scene HandOver(const Eigen::Vector3d& at) {
+  Scene s;
+  HandOptions ho;
+  Rigid3 pose = Rigid3::Identity();
+  pose.linear() = Eigen::AngleAxisd(-0.8, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  pose.translation() = at;
+  Material skin;
+  skin.ir_reflectivity = 0.6;
+  s.objects.push_back(HandObject(9, ho, PoseHand(ho, HandJoints::Of(HandPose::kPoint)), pose, skin));
+  return s;
+}
+
+TEST(DepthSensorTest, CaptureOverEqualsCaptureOfTheUnion) {
+  const Scene table = TableWithClutter();
+  const RayTracer statics(table);
+  ThreadPool one(1), two(2);
+  const DepthSensor sensor(Kinect(AxialNoise::kNguyen2012, LateralNoise::kNguyen2012));
+  const Rigid3 pose = WorldFromCameraLookAt({0.02, -0.05, 1.0}, {0, 0, 0});
+  const DepthBackground bg = sensor.Background(statics, pose, two);
+  DepthWorkspace ws1, ws2;
+  const DepthCapture bare = sensor.Capture(statics, pose, StreamKey(5, 0, "d"), 0, two);
+  // Two frames in a row through the same workspace: the second must not see the first's hand.
+  for (const Eigen::Vector3d& at : {Eigen::Vector3d(-0.1, -0.15, 0.25), Eigen::Vector3d(0.12, 0.05, 0.15)}) {
+    const Scene hand = HandOver(at);
+    Scene all = table;
+    all.objects.push_back(hand.objects[0]);
+    const RayTracer moving(hand), full(all);
+    const uint64_t key = StreamKey(5, 1, "d");
+    const DepthCapture want = sensor.Capture(full, pose, key, 0, two);
+    const DepthCapture got = sensor.CaptureOver(bg, moving, key, 0, two, &ws2);
+    const DepthCapture got1 = sensor.CaptureOver(bg, moving, key, 0, one, &ws1);
+    EXPECT_EQ(cv::countNonZero(got.frame.depth_mm != got1.frame.depth_mm), 0);
+    // The same hand as a rigid tracer moved into place (built once, as per trial).
+    Scene local = hand;
+    const Rigid3 world_from_hand = local.objects[0].world_from_object;
+    local.objects[0].world_from_object = Rigid3::Identity();
+    RayTracer rigid(local, RayTracer::RigidTag{});
+    rigid.SetPose(world_from_hand);
+    DepthWorkspace ws3;
+    const DepthCapture& got3 = sensor.CaptureOver(bg, rigid, key, 0, two, &ws3);
+    EXPECT_LE(cv::countNonZero(got3.frame.depth_mm != want.frame.depth_mm), 20);
+    EXPECT_LE(cv::countNonZero(got3.gt_ids != want.gt_ids), 2);
+    const int hand_px = cv::countNonZero(want.gt_ids == 9);
+    EXPECT_GT(hand_px, 3000);
+    EXPECT_LE(cv::countNonZero(got.gt_ids != want.gt_ids), 2);
+    // The hand's emitter shadow on the table: valid without the hand, invalid with it.
+    const int shadow = cv::countNonZero((want.gt_ids != 9) & (want.frame.depth_mm == 0) & (bare.frame.depth_mm != 0));
+    EXPECT_GT(shadow, 300);
+    EXPECT_LE(cv::countNonZero(got.frame.depth_mm != want.frame.depth_mm), 20);
+  }
 }
 
 TEST(DepthSensorTest, OptionsValidate) {

@@ -1,5 +1,7 @@
 #include "sim/raytracer.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -38,9 +40,22 @@ void HitBuffer::Resize(int w, int h, bool with_visibility, bool with_normals) {
     if (with_normals) c->resize(n); else c->clear();
 }
 
+void HitBuffer::CopyPixel(const HitBuffer& f, size_t p) {
+  distance_m[p] = f.distance_m[p];
+  planar_z_m[p] = f.planar_z_m[p];
+  cos_incidence[p] = f.cos_incidence[p];
+  object_id[p] = f.object_id[p];
+  object_index[p] = f.object_index[p];
+  if (!visible.empty()) visible[p] = f.visible[p];
+  if (!nx.empty()) nx[p] = f.nx[p], ny[p] = f.ny[p], nz[p] = f.nz[p];
+}
+
 struct RayTracer::Impl {
   RTCDevice device = nullptr;
-  RTCScene scene = nullptr;
+  RTCScene scene = nullptr;  // rigid tracers: in the scene's own frame
+  bool rigid = false;
+  Rigid3 pose = Rigid3::Identity();  // rigid tracers: world_from_frame
+  Eigen::Matrix3f normal_rot = Eigen::Matrix3f::Identity();  // rigid tracers: hit normals to world
   std::vector<uint16_t> geom_to_object;  // geomID -> index in Scene::objects
   std::vector<uint16_t> object_ids;      // Scene::objects[i].id
 };
@@ -53,15 +68,54 @@ void ErrorFunction(void*, RTCError code, const char* str) {
 }
 }  // namespace
 
-RayTracer::RayTracer(const Scene& scene) : scene_(scene), impl_(std::make_unique<Impl>()) {
-  impl_->device = rtcNewDevice("threads=1");  // BVH build single-threaded: deterministic and cheap for our scenes
-  if (!impl_->device) throw std::runtime_error("cannot create Embree device");
-  rtcSetDeviceErrorFunction(impl_->device, ErrorFunction, nullptr);
-  impl_->scene = rtcNewScene(impl_->device);
-  rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
+namespace {
+// One Embree device per thread, made on first use: a device costs far more
+// to create than a hand's BVH to build, and per-frame tracers are common.
+// Scenes hold a reference, so a tracer may outlive or leave its thread.
+struct ThreadDevice {
+  RTCDevice device = nullptr;
+  ~ThreadDevice() {
+    if (device) rtcReleaseDevice(device);
+  }
+};
+RTCDevice DeviceForThisThread() {
+  thread_local ThreadDevice d;
+  if (!d.device) {
+    d.device = rtcNewDevice("threads=1");  // BVH build single-threaded: deterministic and cheap for our scenes
+    if (!d.device) throw std::runtime_error("cannot create Embree device");
+    rtcSetDeviceErrorFunction(d.device, ErrorFunction, nullptr);
+  }
+  return d.device;
+}
+}  // namespace
+
+namespace {
+RTCScene NewScene(RTCDevice device) {
+  RTCScene s = rtcNewScene(device);
+  rtcSetSceneBuildQuality(s, RTC_BUILD_QUALITY_HIGH);
   // Watertight traversal: without it primary rays leak through the shared
   // edges of adjacent triangles (seen: 34 pixels of a frontal wall hit its back face).
-  rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneFlags(s, RTC_SCENE_FLAG_ROBUST);
+  return s;
+}
+}  // namespace
+
+// Rigid tracers keep their BVH in the scene's own frame and take rays into
+// it (rigid motions keep distances, so hit distances are unchanged); hit
+// normals are rotated back. (Embree instances would do the same, but packet
+// occlusion rays through an instance never returned here with Embree 3.13.5.)
+RayTracer::RayTracer(const Scene& scene_in_frame, RigidTag) : RayTracer(scene_in_frame) { impl_->rigid = true; }
+
+void RayTracer::SetPose(const Rigid3& world_from_frame) {
+  if (!impl_->rigid) throw std::logic_error("RayTracer::SetPose needs a rigid tracer");
+  impl_->pose = world_from_frame;
+  impl_->normal_rot = world_from_frame.linear().cast<float>();
+}
+
+RayTracer::RayTracer(const Scene& scene) : scene_(scene), impl_(std::make_unique<Impl>()) {
+  impl_->device = DeviceForThisThread();
+  rtcRetainDevice(impl_->device);
+  impl_->scene = NewScene(impl_->device);
   for (size_t oi = 0; oi < scene_.objects.size(); ++oi) {
     const SceneObject& o = scene_.objects[oi];
     impl_->object_ids.push_back(uint16_t(o.id));
@@ -113,7 +167,14 @@ struct CastContext {
   HitBuffer* out;
   const std::vector<uint16_t>* geom_to_object;
   const std::vector<uint16_t>* object_ids;
+  const Eigen::Matrix3f* normal_rot;  // rigid tracers: hit normals come in the tracer's frame
 };
+
+inline void RotateNormal(const Eigen::Matrix3f* r, float* x, float* y, float* z) {
+  if (!r) return;
+  const Eigen::Vector3f n = *r * Eigen::Vector3f(*x, *y, *z);
+  *x = n.x(), *y = n.y(), *z = n.z();
+}
 
 // d_world is the unit ray direction in world, dz_cam its camera-frame z.
 inline void StoreHit(const CastContext& c, size_t p, float t, float dwx, float dwy, float dwz, float dz_cam, float ngx,
@@ -127,7 +188,9 @@ inline void StoreHit(const CastContext& c, size_t p, float t, float dwx, float d
   o.cos_incidence[p] = std::abs(cosine);
   if (!o.nx.empty()) {
     const float s = cosine > 0 ? -inv_n : inv_n;  // face the ray
-    o.nx[p] = ngx * s, o.ny[p] = ngy * s, o.nz[p] = ngz * s;
+    float nx = ngx * s, ny = ngy * s, nz = ngz * s;
+    RotateNormal(c.normal_rot, &nx, &ny, &nz);  // (the ray and the normal shared the tracer's frame)
+    o.nx[p] = nx, o.ny[p] = ny, o.nz[p] = nz;
   }
   const uint16_t oi = (*c.geom_to_object)[geom];
   o.object_index[p] = oi;
@@ -250,7 +313,8 @@ void CastPixelSingle(const CastContext& c, int x, int y) {
 
 bool RayTracer::Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, Hit* hit) const {
   const Eigen::Vector3d d = direction.normalized();
-  RTCRayHit rh = SingleRay(origin.cast<float>(), d.cast<float>());
+  const Rigid3 frame_from_world = impl_->pose.inverse();  // identity unless rigid
+  RTCRayHit rh = SingleRay((frame_from_world * origin).cast<float>(), (frame_from_world.linear() * d).cast<float>());
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   rtcIntersect1(impl_->scene, &ctx, &rh);
@@ -258,6 +322,7 @@ bool RayTracer::Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& 
   hit->distance_m = rh.ray.tfar;
   hit->object_id = impl_->object_ids[impl_->geom_to_object[rh.hit.geomID]];
   Eigen::Vector3d n(rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z);
+  n = impl_->pose.linear() * n;
   n.normalize();
   hit->normal_world = n.dot(d) > 0 ? -n : n;
   return true;
@@ -267,14 +332,20 @@ void RayTracer::CastCamera(const CameraRays& rays, const Rigid3& world_from_came
                            const Eigen::Vector3d* visibility_point_in_world, ThreadPool& pool, HitBuffer* out,
                            CastMode mode, bool with_normals) const {
   out->Resize(rays.width, rays.height, visibility_point_in_world != nullptr, with_normals);
+  // Rigid tracers cast in their own frame (distances and cosines are the same there).
+  const Rigid3 frame_from_world = impl_->pose.inverse();
+  const Rigid3 frame_from_camera = frame_from_world * world_from_camera;
+  Eigen::Vector3d vis_in_frame;
+  if (visibility_point_in_world) vis_in_frame = frame_from_world * *visibility_point_in_world;
   CastContext c{impl_->scene,
                 &rays,
-                world_from_camera.linear().cast<float>(),
-                world_from_camera.translation().cast<float>(),
-                visibility_point_in_world,
+                frame_from_camera.linear().cast<float>(),
+                frame_from_camera.translation().cast<float>(),
+                visibility_point_in_world ? &vis_in_frame : nullptr,
                 out,
                 &impl_->geom_to_object,
-                &impl_->object_ids};
+                &impl_->object_ids,
+                impl_->rigid ? &impl_->normal_rot : nullptr};
   const int tiles_x = (rays.width + kTile - 1) / kTile, tiles_y = (rays.height + kTile - 1) / kTile;
   // A work item is a strip of tiles wide enough that two threads never write
   // the same cache line of the output (which costs more than the rays).
@@ -294,6 +365,202 @@ void RayTracer::CastCamera(const CameraRays& rays, const Rigid3& world_from_came
       }
     }
   });
+}
+
+namespace {
+
+// Bounds of the normalized image coordinates (x/z, y/z) of points in the camera frame.
+struct NormalizedBox {
+  float x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+  bool all = false;  // covers every pixel (a point at or behind the camera plane)
+  void Add(const Eigen::Vector3d& c) {
+    if (!(c.z() > 1e-6)) {
+      all = true;
+      return;
+    }
+    x0 = std::min(x0, float(c.x() / c.z())), x1 = std::max(x1, float(c.x() / c.z()));
+    y0 = std::min(y0, float(c.y() / c.z())), y1 = std::max(y1, float(c.y() / c.z()));
+  }
+  // Is the camera ray (dx, dy, dz), dz > 0, inside (with a margin for rounding)?
+  bool Contains(float dx, float dy, float dz) const {
+    if (all) return true;
+    constexpr float m = 1e-4f;
+    return dx >= (x0 - m) * dz && dx <= (x1 + m) * dz && dy >= (y0 - m) * dz && dy <= (y1 + m) * dz;
+  }
+};
+
+}  // namespace
+
+void RayTracer::CastCameraOver(const RayTracer& statics, const HitBuffer& base, const CameraRays& rays,
+                               const Rigid3& world_from_camera, const Eigen::Vector3d* vis, uint16_t index_offset,
+                               ThreadPool& pool, HitBuffer* out, std::vector<uint32_t>* changed,
+                               const PixelRect& region) const {
+  // The scene's box (rigid tracers: its own frame's box, placed by the pose: tighter).
+  RTCBounds b;
+  rtcGetSceneBounds(impl_->scene, &b);
+  if (!(b.lower_x <= b.upper_x)) return;  // nothing in this scene
+  const Rigid3& world_from_box = impl_->pose;
+  const Rigid3 camera_from_world = world_from_camera.inverse();
+  // Rays that can hit this scene: inside the image of its bounding box.
+  NormalizedBox primary, shadow;
+  std::array<Eigen::Vector3d, 8> corners;
+  double zmin = INFINITY;
+  for (int i = 0; i < 8; ++i) {
+    corners[i] = camera_from_world * world_from_box * Eigen::Vector3d(i & 1 ? b.upper_x : b.lower_x, i & 2 ? b.upper_y : b.lower_y,
+                                                     i & 4 ? b.upper_z : b.lower_z);
+    primary.Add(corners[i]);
+    zmin = std::min(zmin, corners[i].z());
+  }
+  // Static hits whose shadow ray can cross the box: inside the cone from the
+  // visibility point E through the box, between the box's nearest depth and
+  // the farthest static hit (the cone cut by those two planes is convex, with
+  // the corner rays' crossings as vertices).
+  bool any_shadow = false;
+  if (vis) {
+    const Eigen::Vector3d e = camera_from_world * *vis;
+    float zfar = 0;
+    for (float z : base.planar_z_m) zfar = std::max(zfar, z);
+    if (zfar > zmin) {
+      any_shadow = true;
+      for (const auto& c : corners) {
+        if (!(c.z() - e.z() > 1e-6)) {
+          shadow.all = true;
+          break;
+        }
+        for (double zp : {zmin, double(zfar)}) shadow.Add(e + (c - e) * ((zp - e.z()) / (c.z() - e.z())));
+      }
+    }
+  }
+  const Eigen::Matrix3f R = world_from_camera.linear().cast<float>();
+  const Eigen::Vector3f origin = world_from_camera.translation().cast<float>();
+  const Eigen::Vector3f ef = vis ? Eigen::Vector3f(vis->cast<float>()) : Eigen::Vector3f::Zero();
+  // This scene's rays go out in its own frame (rigid tracers; else the world).
+  const Rigid3 frame_from_world = impl_->pose.inverse();
+  const Eigen::Matrix3f F = frame_from_world.linear().cast<float>();
+  const Eigen::Matrix3f Rm = F * R;
+  const Eigen::Vector3f origin_m = (frame_from_world * world_from_camera.translation()).cast<float>();
+  const Eigen::Vector3f ef_m = F * ef + frame_from_world.translation().cast<float>();
+  const Eigen::Matrix3f* normal_rot = impl_->rigid ? &impl_->normal_rot : nullptr;
+  const int W = rays.width;
+  const int u0 = std::max(0, region.x0), u1 = std::min(W, region.x1);
+  const int v0 = std::max(0, region.y0), v1 = std::min(rays.height, region.y1);
+  if (u0 >= u1 || v0 >= v1) return;
+  // 4x4 pixel blocks as 16-wide packets: primary rays against this scene,
+  // then shadow rays against it, then (for its own hits) against `statics`.
+  const int strips = (v1 - v0 + 3) / 4;
+  std::vector<std::vector<uint32_t>> block_changed(strips);
+  RTCScene mine = impl_->scene, theirs = statics.impl_->scene;
+  pool.ParallelFor(strips, [&](int strip) {
+    std::vector<uint32_t>& ch = block_changed[strip];
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    const int vb = v0 + 4 * strip;
+    for (int ub = u0; ub < u1; ub += 4) {
+      alignas(64) int valid[16], svalid[16], svalid2[16];
+      alignas(64) RTCRayHit16 rh;
+      alignas(64) RTCRay16 sr;
+      size_t pix[16];
+      bool prim[16], shad[16], mine_hit[16];
+      bool any_primary = false, any_shadow_ray = false, any_lane = false;
+      for (int i = 0; i < 16; ++i) {
+        const int u = ub + (i & 3), v = vb + (i >> 2);
+        const bool inside = u < u1 && v < v1;
+        pix[i] = inside ? size_t(v) * W + u : 0;
+        const size_t p = pix[i];
+        const float cx = rays.dx[p], cy = rays.dy[p], cz = rays.dz[p];
+        prim[i] = inside && primary.Contains(cx, cy, cz);
+        shad[i] = inside && any_shadow && base.object_id[p] && base.visible[p] && shadow.Contains(cx, cy, cz);
+        any_primary |= prim[i];
+        any_lane |= prim[i] || shad[i];
+      }
+      if (!any_lane) continue;
+      for (int i = 0; i < 16; ++i) {
+        const size_t p = pix[i];
+        const float cx = rays.dx[p], cy = rays.dy[p], cz = rays.dz[p];
+        valid[i] = prim[i] ? -1 : 0;
+        rh.ray.org_x[i] = origin_m.x(), rh.ray.org_y[i] = origin_m.y(), rh.ray.org_z[i] = origin_m.z();
+        rh.ray.dir_x[i] = Rm(0, 0) * cx + Rm(0, 1) * cy + Rm(0, 2) * cz;
+        rh.ray.dir_y[i] = Rm(1, 0) * cx + Rm(1, 1) * cy + Rm(1, 2) * cz;
+        rh.ray.dir_z[i] = Rm(2, 0) * cx + Rm(2, 1) * cy + Rm(2, 2) * cz;
+        rh.ray.tnear[i] = 0.f;
+        rh.ray.tfar[i] = base.object_id[p] ? base.distance_m[p] : std::numeric_limits<float>::infinity();
+        rh.ray.time[i] = 0.f;
+        rh.ray.mask[i] = 0xFFFFFFFFu;
+        rh.ray.id[i] = unsigned(i);
+        rh.ray.flags[i] = 0;
+        rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+      }
+      if (any_primary) rtcIntersect16(valid, mine, &ctx, &rh);
+      Eigen::Vector3f world_dir[16];  // shadow rays towards the fixed scene go out in the world
+      for (int i = 0; i < 16; ++i) {
+        const size_t p = pix[i];
+        const float cx = rays.dx[p], cy = rays.dy[p], cz = rays.dz[p];
+        const float dx = R(0, 0) * cx + R(0, 1) * cy + R(0, 2) * cz;
+        const float dy = R(1, 0) * cx + R(1, 1) * cy + R(1, 2) * cz;
+        const float dz = R(2, 0) * cx + R(2, 1) * cy + R(2, 2) * cz;
+        mine_hit[i] = prim[i] && rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+        float t = base.distance_m[p];
+        if (mine_hit[i]) {
+          t = rh.ray.tfar[i];
+          float ngx = rh.hit.Ng_x[i], ngy = rh.hit.Ng_y[i], ngz = rh.hit.Ng_z[i];
+          RotateNormal(normal_rot, &ngx, &ngy, &ngz);
+          const float nn = std::sqrt(ngx * ngx + ngy * ngy + ngz * ngz);
+          const float inv_n = nn > 0 ? 1.f / nn : 0.f;
+          const float cosine = (ngx * dx + ngy * dy + ngz * dz) * inv_n;
+          out->distance_m[p] = t;
+          out->planar_z_m[p] = t * rays.dz[p];
+          out->cos_incidence[p] = std::abs(cosine);
+          if (!out->nx.empty()) {
+            const float sgn = cosine > 0 ? -inv_n : inv_n;
+            out->nx[p] = ngx * sgn, out->ny[p] = ngy * sgn, out->nz[p] = ngz * sgn;
+          }
+          const uint16_t oi = impl_->geom_to_object[rh.hit.geomID[i]];
+          out->object_index[p] = uint16_t(oi + index_offset);
+          out->object_id[p] = impl_->object_ids[oi];
+        }
+        const bool cast = vis && (mine_hit[i] || shad[i]);
+        svalid[i] = cast ? -1 : 0;
+        any_shadow_ray |= cast;
+        const Eigen::Vector3f hp = origin + t * Eigen::Vector3f(dx, dy, dz);
+        world_dir[i] = cast ? Eigen::Vector3f(hp - ef) : Eigen::Vector3f(0, 0, 1);
+        const Eigen::Vector3f sd = F * world_dir[i];
+        sr.org_x[i] = ef_m.x(), sr.org_y[i] = ef_m.y(), sr.org_z[i] = ef_m.z();
+        sr.dir_x[i] = sd.x(), sr.dir_y[i] = sd.y(), sr.dir_z[i] = sd.z();
+        sr.tnear[i] = 0.f;
+        sr.tfar[i] = cast ? std::max(0.f, 1.f - kShadowEpsilonM / world_dir[i].norm()) : 0.f;
+        sr.time[i] = 0.f;
+        sr.mask[i] = 0xFFFFFFFFu;
+        sr.id[i] = unsigned(i);
+        sr.flags[i] = 0;
+      }
+      bool any_second = false;
+      if (any_shadow_ray) {
+        rtcOccluded16(svalid, mine, &ctx, &sr);
+        for (int i = 0; i < 16; ++i) {
+          svalid2[i] = mine_hit[i] && sr.tfar[i] >= 0.f ? -1 : 0;  // own hit, not self-shadowed: check the fixed scene
+          any_second |= svalid2[i] != 0;
+          if (svalid2[i]) {
+            sr.org_x[i] = ef.x(), sr.org_y[i] = ef.y(), sr.org_z[i] = ef.z();
+            sr.dir_x[i] = world_dir[i].x(), sr.dir_y[i] = world_dir[i].y(), sr.dir_z[i] = world_dir[i].z();
+          }
+        }
+        if (any_second) rtcOccluded16(svalid2, theirs, &ctx, &sr);
+      }
+      for (int i = 0; i < 16; ++i) {
+        const size_t p = pix[i];
+        if (mine_hit[i]) {
+          if (vis) out->visible[p] = sr.tfar[i] >= 0.f ? 1 : 0;
+          ch.push_back(uint32_t(p));
+        } else if (svalid[i] && sr.tfar[i] < 0.f) {
+          out->visible[p] = 0;
+          ch.push_back(uint32_t(p));
+        }
+      }
+    }
+  });
+  for (const auto& ch : block_changed) changed->insert(changed->end(), ch.begin(), ch.end());
 }
 
 }  // namespace procamsim

@@ -37,13 +37,30 @@ struct HitBuffer {
   std::vector<float> nx, ny, nz;     // unit world normal facing the ray (when requested; 0 on miss)
   void Resize(int w, int h, bool with_visibility, bool with_normals = false);
   bool has_normals() const { return !nx.empty(); }
+  // Sets pixel p to `from`'s (same size and fields).
+  void CopyPixel(const HitBuffer& from, size_t p);
 };
 
 enum class CastMode { kPackets16, kSingleRays };
 
+// A pixel rectangle [x0, x1) x [y0, y1); the default covers any image.
+struct PixelRect {
+  int x0 = 0, y0 = 0, x1 = 1 << 30, y1 = 1 << 30;
+  bool Contains(int u, int v) const { return u >= x0 && u < x1 && v >= y0 && v < y1; }
+  PixelRect Grown(int m) const { return {x0 - m, y0 - m, x1 + m, y1 + m}; }
+};
+
 class RayTracer {
  public:
   explicit RayTracer(const Scene& scene);
+
+  // A rigidly moving scene (a hand in one pose): `scene_in_frame` is given in
+  // its own frame; the BVH is built once and SetPose places it in the world
+  // (an Embree instance: moving it costs no rebuild). Hits, normals and
+  // bounds are in world coordinates. Not to be moved while it is being cast.
+  struct RigidTag {};
+  RayTracer(const Scene& scene_in_frame, RigidTag);
+  void SetPose(const Rigid3& world_from_frame);
   ~RayTracer();
   RayTracer(const RayTracer&) = delete;
   RayTracer& operator=(const RayTracer&) = delete;
@@ -54,6 +71,22 @@ class RayTracer {
   void CastCamera(const CameraRays& rays, const Rigid3& world_from_camera, const Eigen::Vector3d* visibility_point_in_world,
                   ThreadPool& pool, HitBuffer* out, CastMode mode = CastMode::kPackets16,
                   bool with_normals = false) const;
+
+  // The same cast for the union of `statics` and this tracer's scene, given
+  // `base`, the cast of `statics` alone (same camera, rays, visibility point).
+  // `out` must equal `base` on entry; only pixels this scene can change are
+  // re-cast: those whose ray can meet its bounding box, and those whose shadow
+  // ray can cross it. Their indices are appended to `changed` (in an order
+  // fixed by the image, not by threads); hits on this scene get object_index + `index_offset`. Only pixels
+  // inside `region` are considered (the rest keep `base`'s values). Cheap when
+  // this scene is small and moving (a hand) and `statics` large and fixed.
+  // Re-cast pixels go out as 16-wide packets over 4x4 blocks from the
+  // region's corner, so a hit can differ from CastCamera of the union in the
+  // last float bits.
+  void CastCameraOver(const RayTracer& statics, const HitBuffer& base, const CameraRays& rays,
+                      const Rigid3& world_from_camera, const Eigen::Vector3d* visibility_point_in_world,
+                      uint16_t index_offset, ThreadPool& pool, HitBuffer* out, std::vector<uint32_t>* changed,
+                      const PixelRect& region = {}) const;
 
   // One ray (unit direction); false if it hits nothing. For sparse queries
   // (ground-truth lookups), not for images.

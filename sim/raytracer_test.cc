@@ -114,5 +114,51 @@ TEST(RayTracerTest, VisibilityPointSeesOpenTableAndNotUnderObjects) {
   EXPECT_EQ(hits.visible[size_t(std::lround(q.y())) * k.width + size_t(std::lround(q.x()))], 1);
 }
 
+// A rigid tracer placed by SetPose sees what a tracer built at that pose sees.
+TEST(RayTracerTest, RigidTracerMatchesOneBuiltInPlace) {
+  Scene local = TableWithClutter();
+  local.objects.erase(local.objects.begin());  // the clutter only, in its own frame
+  Rigid3 pose = Rigid3::Identity();
+  pose.linear() = RotationFromEulerXyzDeg({10, -20, 35});
+  pose.translation() = Eigen::Vector3d(0.05, -0.1, 0.2);
+  Scene placed = local;
+  for (auto& o : placed.objects) o.world_from_object = pose * o.world_from_object;
+  RayTracer rigid(local, RayTracer::RigidTag{});
+  rigid.SetPose(Rigid3::Identity());
+  rigid.SetPose(pose);
+  const RayTracer fixed(placed);
+  CameraIntrinsics k;
+  const CameraRays rays = CameraRays::For(k);
+  ThreadPool pool(2);
+  const Rigid3 cam = WorldFromCameraLookAt({0.1, -0.3, 1.1}, {0, 0, 0.1});
+  const Eigen::Vector3d light(0.3, 0.1, 1.2);
+  HitBuffer a, b;
+  rigid.CastCamera(rays, cam, &light, pool, &a, CastMode::kPackets16, true);
+  fixed.CastCamera(rays, cam, &light, pool, &b, CastMode::kPackets16, true);
+  int hits = 0, id_diff = 0, vis_diff = 0;
+  double z_diff = 0, n_diff = 0;
+  for (size_t p = 0; p < a.object_id.size(); ++p) {
+    hits += b.object_id[p] != 0;
+    id_diff += a.object_id[p] != b.object_id[p];
+    if (a.object_id[p] && a.object_id[p] == b.object_id[p]) {
+      vis_diff += a.visible[p] != b.visible[p];
+      z_diff = std::max(z_diff, double(std::abs(a.planar_z_m[p] - b.planar_z_m[p])));
+      n_diff = std::max(n_diff, double(std::abs(a.nx[p] - b.nx[p]) + std::abs(a.ny[p] - b.ny[p]) + std::abs(a.nz[p] - b.nz[p])));
+    }
+  }
+  EXPECT_GT(hits, 5000);
+  EXPECT_LE(id_diff, 5);
+  EXPECT_LE(vis_diff, 5);
+  EXPECT_LT(z_diff, 1e-5);
+  EXPECT_LT(n_diff, 1e-4);
+  RayTracer::Hit h1, h2;
+  const Eigen::Vector3d o(0.1, -0.3, 1.1), d = (pose * Eigen::Vector3d(0.15, -0.1, 0.06) - o).normalized();
+  ASSERT_TRUE(rigid.Intersect(o, d, &h1));
+  ASSERT_TRUE(fixed.Intersect(o, d, &h2));
+  EXPECT_EQ(h1.object_id, h2.object_id);
+  EXPECT_NEAR(h1.distance_m, h2.distance_m, 1e-5);
+  EXPECT_LT((h1.normal_world - h2.normal_world).norm(), 1e-4);
+}
+
 }  // namespace
 }  // namespace procamsim

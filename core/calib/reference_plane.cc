@@ -96,6 +96,10 @@ cv::Mat1f HeightMapMm(const DepthFrame& f, const cv::Mat1f& ndr, const Plane& pl
   return Heights(f.depth_mm, ndr, plane);
 }
 
+cv::Mat1f HeightMapMm(const cv::Mat1w& depth_mm, const cv::Mat1f& ndr, const Plane& plane) {
+  return Heights(depth_mm, ndr, plane);
+}
+
 cv::Mat1f HeightMapMm(const DepthFrame& f, const Plane& plane) {
   return Heights(f.depth_mm, NormalDotRays(f.intrinsics, plane), plane);
 }

@@ -45,6 +45,8 @@ cv::Mat1f HeightMapMm(const cv::Mat1f& depth_mm, const CameraIntrinsics& k, cons
 // d - depth * n.ray, one multiply-add; per-frame callers keep the table.
 cv::Mat1f NormalDotRays(const CameraIntrinsics& k, const Plane& plane);
 cv::Mat1f HeightMapMm(const DepthFrame& frame, const cv::Mat1f& normal_dot_rays, const Plane& plane);
+// The same for part of a frame: `depth_mm` and `normal_dot_rays` are views of the same pixels.
+cv::Mat1f HeightMapMm(const cv::Mat1w& depth_mm, const cv::Mat1f& normal_dot_rays, const Plane& plane);
 
 // Per-pixel mean of the valid (non-zero) depths of several frames, in mm; 0 where none is valid.
 cv::Mat1f AverageDepthMm(const std::vector<DepthFrame>& frames);

@@ -98,6 +98,13 @@ bool PoiTouchPipeline::DetectPlate(const DepthFrame& frame) {
                           float(Minv(1, 0) * q.x + Minv(1, 1) * q.y + Minv(1, 2)));
   }
   g.camera_to_menu = cv::Matx33d(cv::getPerspectiveTransform(cam_pts, menu_pts));
+  // Camera pixels outside the menu's quad warp outside the menu image: only the
+  // quad's bounding box needs heights.
+  std::vector<cv::Point2f> menu_quad = {{0, 0}, {float(menu_.size.width), 0},
+                                        {float(menu_.size.width), float(menu_.size.height)}, {0, float(menu_.size.height)}};
+  std::vector<cv::Point2f> cam_quad;
+  cv::perspectiveTransform(menu_quad, cam_quad, cv::Mat(g.camera_to_menu.inv()));
+  g.camera_roi = (cv::boundingRect(cam_quad) + cv::Size(4, 4) - cv::Point(2, 2)) & cv::Rect(0, 0, frame.depth_mm.cols, frame.depth_mm.rows);
   plate_ = g;
   return true;
 }
@@ -106,8 +113,10 @@ std::vector<TouchEvent> PoiTouchPipeline::Process(const DepthFrame& frame) {
   std::vector<TouchEvent> events;
   last_candidate_ = -1, last_count_ = 0;
   if (reference_ && plate_) {
-    const cv::Mat1f h = HeightMapMm(frame, n_dot_ray_, *reference_);
-    const cv::Mat1b band = (h > plate_->height_mm + options_.band_low_mm) & (h < plate_->height_mm + options_.band_high_mm);
+    const cv::Rect& r = plate_->camera_roi;
+    const cv::Mat1f h = HeightMapMm(frame.depth_mm(r), n_dot_ray_(r), *reference_);
+    cv::Mat1b band(frame.depth_mm.size(), uchar(0));
+    band(r) = (h > plate_->height_mm + options_.band_low_mm) & (h < plate_->height_mm + options_.band_high_mm);
     cv::warpPerspective(band, menu_mask_, cv::Mat(plate_->camera_to_menu), menu_.size, cv::INTER_NEAREST);
     if (options_.open_iterations > 0)
       cv::morphologyEx(menu_mask_, menu_mask_, cv::MORPH_OPEN, cv::Mat::ones(3, 3, CV_8U), cv::Point(-1, -1),

@@ -55,6 +55,7 @@ struct PlateGeometry {
   std::array<cv::Point2f, 4> corners_projector;  // menu TL, TR, BR, BL landing points
   cv::Matx23d menu_to_projector;   // M
   cv::Matx33d camera_to_menu;      // the band image's warp (plate plane at the band's middle)
+  cv::Rect camera_roi;             // camera pixels the menu covers (bounding box + 2 px): all Process reads
 };
 
 struct TouchEvent {
