@@ -1,5 +1,7 @@
 #include "eval/cli.h"
 
+#include "eval/scenario.h"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -197,6 +199,35 @@ TEST_F(CliTest, ListPrintsCatalogue) {
   EXPECT_EQ(rc, 0);
   EXPECT_NE(out.find("cli_small"), std::string::npos);
   EXPECT_NE(out.find("small scenario for the CLI tests"), std::string::npos);
+}
+
+TEST_F(CliTest, RenderPoiFramesCarryHandTruth) {
+  const std::string src = fs::absolute("scenarios/poi_click_paper.yaml").string();
+  ASSERT_EQ(Cli({"render", src, "--out", P("rp"), "--frames", "12"}), 0);
+  EXPECT_TRUE(fs::exists(dir_ / "rp/depth_0011.png"));
+  EXPECT_FALSE(fs::exists(dir_ / "rp/depth_0012.png"));
+  const Scenario sc = LoadScenario(src);
+  const CameraIntrinsics& k = sc.depth_camera->sensor.intrinsics;
+  const Rigid3 camera_from_world = sc.depth_camera->WorldFromSensor().inverse();
+  int on_mask = 0;
+  for (int i = 0; i < 12; ++i) {
+    char stem[32];
+    std::snprintf(stem, sizeof stem, "%04d", i);
+    const auto t = nlohmann::json::parse(ReadFile(dir_ / ("rp/truth_" + std::string(stem) + ".json")));
+    ASSERT_EQ(t["landmarks_world_m"].size(), 21u);
+    EXPECT_EQ(t["trial"], 0);
+    EXPECT_EQ(t["trial_kind"], "touch");
+    const cv::Mat1b mask = cv::imread(P("rp/hand_mask_" + std::string(stem) + ".png"), cv::IMREAD_UNCHANGED);
+    const cv::Mat depth = cv::imread(P("rp/depth_" + std::string(stem) + ".png"), cv::IMREAD_UNCHANGED);
+    ASSERT_EQ(depth.type(), CV_16UC1);
+    ASSERT_GT(cv::countNonZero(mask), 500);
+    // The index MCP (landmark 5) lies inside the hand: its image falls on the mask.
+    const auto& l = t["landmarks_world_m"][5];
+    const Eigen::Vector2d px = k.Project(camera_from_world * Eigen::Vector3d(l[0], l[1], l[2]));
+    const int u = int(std::lround(px.x())), v = int(std::lround(px.y()));
+    on_mask += u >= 0 && v >= 0 && u < mask.cols && v < mask.rows && mask(v, u) == 255;
+  }
+  EXPECT_GE(on_mask, 11);
 }
 
 }  // namespace

@@ -70,7 +70,36 @@ int RenderExperiment(const Scenario& sc, int max_frames, ThreadPool& pool, const
     }
     return n;
   }
-  if (sc.experiment == "calib_dlt" || sc.experiment == "poi_click")
+  if (sc.experiment == "poi_click") {
+    // Trials' frames in order, each with its truth: hand mask, 3D landmarks, contact.
+    const PoiClickRunner runner(sc);
+    Progress bar(sc.name + " render", max_frames < 0 ? 0 : max_frames, progress && max_frames >= 0);
+    int i = 0;
+    auto vec = [](const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
+    const int n = runner.Render(max_frames, pool, [&](const PoiFrameTruth& f) {
+      const DepthCapture& c = *f.capture;
+      WriteImage(out.Path(Stem("depth", i) + ".png"), c.frame.depth_mm);
+      WriteJson(out.Path(Stem("depth", i) + ".json"),
+                DepthSidecar(sc.depth_camera->sensor, sc.depth_camera->WorldFromSensor(), f.timestamp_s, i));
+      WriteImage(out.Path(Stem("gt_depth", i) + ".exr"), c.gt_planar_z_m);
+      WriteImage(out.Path(Stem("gt_ids", i) + ".png"), c.gt_ids);
+      const cv::Mat1b mask = c.gt_ids == f.hand_id;
+      WriteImage(out.Path(Stem("hand_mask", i) + ".png"), mask);
+      nlohmann::json t;
+      t["trial"] = f.trial, t["trial_frame"] = f.frame, t["trial_kind"] = f.kind, t["timestamp_s"] = f.timestamp_s;
+      t["hand_id"] = f.hand_id;
+      t["landmarks_world_m"] = nlohmann::json::array();
+      for (const auto& l : f.landmarks_world) t["landmarks_world_m"].push_back(vec(l));
+      t["index_pad_world_m"] = vec(f.index_pad_world);
+      t["in_contact"] = f.in_contact;
+      t["target_world_m"] = vec(f.target_world);
+      WriteJson(out.Path(Stem("truth", i) + ".json"), t);
+      ++i;
+      bar.Step();
+    });
+    return n;
+  }
+  if (sc.experiment == "calib_dlt")
     throw InputError(sc.file, "render does not support " + sc.experiment + " yet (its frames are made while it runs)");
   std::unique_ptr<ArucoRunner> aruco;
   std::unique_ptr<CalibProcamRunner> procam;

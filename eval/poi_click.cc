@@ -279,11 +279,14 @@ Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
   }
   Metrics m;
   m["plate_found"] = 1;
-  m["click_tpr"] = touches ? double(tp[0]) / touches : NAN;
-  for (size_t i = 0; i < tfs.size(); ++i) m["click_tpr_tf" + std::to_string(tfs[i])] = touches ? double(tp[i]) / touches : NAN;
-  m["click_tnr"] = negatives ? double(tn) / negatives : NAN;
-  m["wrong_button_rate"] = touches ? double(wrong) / touches : NAN;
-  m["extra_click_rate"] = touches ? double(extra) / touches : NAN;
+  // Rates only where there were trials to take them over.
+  if (touches) {
+    m["click_tpr"] = double(tp[0]) / touches;
+    for (size_t i = 0; i < tfs.size(); ++i) m["click_tpr_tf" + std::to_string(tfs[i])] = double(tp[i]) / touches;
+    m["wrong_button_rate"] = double(wrong) / touches;
+    m["extra_click_rate"] = double(extra) / touches;
+  }
+  if (negatives) m["click_tnr"] = double(tn) / negatives;
   if (!latencies.empty()) {
     double s = 0;
     for (double l : latencies) s += l;
