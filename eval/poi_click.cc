@@ -19,7 +19,7 @@ namespace procamsim {
 
 namespace {
 
-enum class TrialKind { kTouch, kHover, kNearMiss };
+enum class TrialKind { kTouch, kHover, kNearMiss, kDrag };
 constexpr int kHandId = 60003;
 
 // Where the projector ray through pixel q meets the horizontal plane z = h.
@@ -143,9 +143,8 @@ std::unique_ptr<PoiClickRunner::Rig> PoiClickRunner::BuildRig(ThreadPool& pool) 
 
 PoiClickRunner::Plan PoiClickRunner::PlanTrial(const Rig& rig, int trial) const {
   Plan pl;
-  pl.kind = trial < t_.touch_trials                     ? TrialKind::kTouch
-            : trial < t_.touch_trials + t_.hover_trials ? TrialKind::kHover
-                                                        : TrialKind::kNearMiss;
+  const int a = t_.touch_trials, b = a + t_.hover_trials, c = b + t_.near_miss_trials;
+  pl.kind = trial < a ? TrialKind::kTouch : trial < b ? TrialKind::kHover : trial < c ? TrialKind::kNearMiss : TrialKind::kDrag;
   Rng rng(StreamKey(sc_.seed, trial, "poi_trial"));
   pl.ho.scale = t_.hand_scale.Sample(rng);
   pl.ho.capsule_segments = 16;
@@ -171,6 +170,20 @@ PoiClickRunner::Plan PoiClickRunner::PlanTrial(const Rig& rig, int trial) const 
             {approach, pl.target - 0.06 * dir + Eigen::Vector3d(0, 0, h)},
             {approach + 0.6, pl.target + 0.06 * dir + Eigen::Vector3d(0, 0, h)},
             {approach + 0.9, pl.target + 0.12 * dir + Eigen::Vector3d(0, 0, 0.16)}};
+  } else if (pl.kind == TrialKind::kDrag) {
+    // Land on the target, slide (in contact) to another button's centre, lift.
+    const int n = int(rig.menu.buttons.size());
+    const int other = n > 1 ? (button + 1 + int(rng.Bits() % uint64_t(n - 1))) % n : button;
+    const cv::Rect& ob = rig.menu.buttons[other];
+    const Eigen::Vector3d end =
+        ProjectorRayAtZ(*rig.proj, Apply(rig.M, {ob.x + ob.width / 2.0, ob.y + ob.height / 2.0}), rig.plate_top);
+    const double slide = t_.drag_s.Sample(rng);
+    keys = {{0, pl.target + up},
+            {approach, pl.target},
+            {approach + dwell / 2, pl.target},
+            {approach + dwell / 2 + slide, end},
+            {approach + dwell + slide, end},
+            {approach + dwell + slide + 0.35, end + up}};
   } else {
     const Eigen::Vector3d low = pl.kind == TrialKind::kTouch
                                     ? pl.target
@@ -194,6 +207,7 @@ namespace {
 struct Outcome {
   std::vector<std::vector<TouchEvent>> downs;  // click-downs per Tf
   int frames = 0;
+  int contact_frames = 0, tracked_frames = 0;  // drag trials: in contact over a button / pressed button = that one
 };
 
 // Where the hand is at time t: its contact point follows the path.
@@ -204,7 +218,9 @@ Rigid3 WorldFromHandAt(const PoiClickRunner::Plan& pl, double t) {
   return world_from_hand;
 }
 
-const char* KindName(TrialKind k) { return k == TrialKind::kTouch ? "touch" : k == TrialKind::kHover ? "hover" : "near_miss"; }
+const char* KindName(TrialKind k) {
+  return k == TrialKind::kTouch ? "touch" : k == TrialKind::kHover ? "hover" : k == TrialKind::kNearMiss ? "near_miss" : "drag";
+}
 
 }  // namespace
 
@@ -214,7 +230,7 @@ Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
   if (!rig->plate_found) return {{"plate_found", 0}};
   const Rig& r = *rig;
   const double dt = 1.0 / r.sensor->options().fps;
-  const int n_trials = t_.touch_trials + t_.hover_trials + t_.near_miss_trials;
+  const int n_trials = t_.total_trials();
   Progress bar(sc_.name, n_trials, progress);
   std::mutex bar_mu;
   std::vector<Plan> plans;
@@ -243,6 +259,15 @@ Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
       for (size_t i = 0; i < pipes.size(); ++i)
         for (const auto& e : pipes[i].Process(c.frame))
           if (e.kind == TouchEvent::kDown) out.downs[i].push_back(e);
+      if (pl.kind == TrialKind::kDrag) {
+        // The button whose light falls on the finger's contact point now, if in contact.
+        const Eigen::Vector3d q = pl.path.PositionAt(t);
+        Eigen::Vector2d px;
+        if (q.z() - r.plate_top <= t_.contact_threshold_mm / 1000 && r.proj->ProjectToPixel(q, &px)) {
+          const int under = r.menu.ButtonAt(cv::Point2f(Apply(r.Minv, {px.x(), px.y()})));
+          if (under >= 0) ++out.contact_frames, out.tracked_frames += pipes[0].pressed() == under;
+        }
+      }
     }
     out.frames = frame;
     std::lock_guard<std::mutex> lock(bar_mu);
@@ -255,6 +280,7 @@ Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
   std::vector<double> latencies, position_errors;
   std::vector<Eigen::Vector2d> click_errors;
   std::vector<int> click_buttons;
+  int drag_contact = 0, drag_tracked = 0;
   for (int trial = 0; trial < n_trials; ++trial) {
     const Plan& pl = plans[trial];
     const Outcome& o = outcomes[trial];
@@ -272,6 +298,8 @@ Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
         click_buttons.push_back(pl.true_button);
         position_errors.push_back(click_errors.back().norm());
       }
+    } else if (pl.kind == TrialKind::kDrag) {
+      drag_contact += o.contact_frames, drag_tracked += o.tracked_frames;
     } else {
       ++negatives;
       tn += o.downs[0].empty();
@@ -287,6 +315,7 @@ Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
     m["extra_click_rate"] = double(extra) / touches;
   }
   if (negatives) m["click_tnr"] = double(tn) / negatives;
+  if (drag_contact) m["drag_tracked_fraction"] = double(drag_tracked) / drag_contact;
   if (!latencies.empty()) {
     double s = 0;
     for (double l : latencies) s += l;
@@ -316,7 +345,7 @@ int PoiClickRunner::Render(int max_frames, ThreadPool& pool, const std::function
   if (!rig->plate_found) throw std::runtime_error(sc_.name + ": the POI plate was not found in the set-up frame");
   const Rig& r = *rig;
   const double dt = 1.0 / r.sensor->options().fps;
-  const int n_trials = t_.touch_trials + t_.hover_trials + t_.near_miss_trials;
+  const int n_trials = t_.total_trials();
   Material skin;
   skin.albedo = {0.85, 0.6, 0.5};
   skin.ir_reflectivity = 0.6;

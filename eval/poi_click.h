@@ -11,7 +11,9 @@
 // against the exact contact, so it is the tracker's own spread and offset),
 // button_size_95_mm_offset_corrected (the same around each button's mean
 // click position: what is left after a per-target offset correction);
-// click_tpr_tf<N> for every extra Tf value.
+// click_tpr_tf<N> for every extra Tf value; drag_tracked_fraction (drag
+// trials: of the frames with the finger in contact over a button, the share
+// in which the pipeline holds that button pressed).
 //
 // The table and plate are cast once (a depth background); each frame re-casts
 // only the pixels the hand can change. Trials run in parallel, one per thread,

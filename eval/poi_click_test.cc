@@ -1,5 +1,7 @@
 #include "eval/poi_click.h"
 
+#include <cstdio>
+
 #include <gtest/gtest.h>
 
 namespace procamsim {
@@ -34,6 +36,26 @@ TEST(PoiClickTest, IdealDepthClicksEveryTouchAndNothingElse) {
   EXPECT_LT(m.at("position_error_mm_mean"), 10);
 }
 
+// Drags with the finger 40 deg down (its band strip in plain view): pressed
+// from the second frame in contact; across a gap between buttons the old one
+// is released and the new one pressed, a couple of frames each. (Steeper
+// fingers seen from behind hide their own band: then a drag is tracked only
+// once it has slid to where the camera sees under the knuckles.)
+TEST(PoiClickTest, IdealDepthTracksDrags) {
+  Scenario sc = Small(DepthModel::kIdeal);
+  auto& t = std::get<PoiClickTrials>(sc.trials);
+  t.touch_trials = t.hover_trials = t.near_miss_trials = 0;
+  t.drag_trials = 4;
+  t.pitch_deg = Distribution::Fixed(40);
+  ThreadPool pool(2);
+  int frames = 0;
+  const Metrics m = PoiClickRunner(sc).Run(pool, false, &frames);
+  std::printf("drag_tracked_fraction %g\n", m.at("drag_tracked_fraction"));
+  EXPECT_GT(m.at("drag_tracked_fraction"), 0.75);
+  EXPECT_LE(m.at("drag_tracked_fraction"), 1.0);
+  EXPECT_EQ(m.count("click_tnr"), 0u);
+}
+
 TEST(PoiClickTest, KinectRunIsThreadInvariant) {
   const Scenario sc = Small(DepthModel::kKinectV1);
   ThreadPool one(1), two(2);
@@ -45,6 +67,7 @@ TEST(PoiClickTest, KinectRunIsThreadInvariant) {
 // The plate ROI is a pure speed-up: the pipeline reads nothing outside it.
 TEST(PoiClickTest, PlateRoiGivesTheMetricsOfWholeFrames) {
   Scenario sc = Small(DepthModel::kKinectV1);
+  std::get<PoiClickTrials>(sc.trials).drag_trials = 2;
   ThreadPool pool(2);
   int f1 = 0, f2 = 0;
   const Metrics roi = PoiClickRunner(sc).Run(pool, false, &f1);
@@ -52,6 +75,8 @@ TEST(PoiClickTest, PlateRoiGivesTheMetricsOfWholeFrames) {
   const Metrics full = PoiClickRunner(sc).Run(pool, false, &f2);
   EXPECT_EQ(roi, full);
   EXPECT_GT(roi.at("click_tpr"), 0);
+  EXPECT_EQ(roi.count("drag_tracked_fraction"), 1u);
+
 }
 
 }  // namespace

@@ -368,6 +368,8 @@ PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world) {
   t.touch_trials = int(m.IntIn("touch_trials", t.touch_trials, 0, 1000000));
   t.hover_trials = int(m.IntIn("hover_trials", t.hover_trials, 0, 1000000));
   t.near_miss_trials = int(m.IntIn("near_miss_trials", t.near_miss_trials, 0, 1000000));
+  t.drag_trials = int(m.IntIn("drag_trials", t.drag_trials, 0, 1000000));
+  if (t.total_trials() == 0) throw m.Error("touch_trials", "a poi_click scenario needs at least one trial");
   t.hand_scale = ParseDistribution(m, "hand_scale", t.hand_scale);
   t.approach_s = ParseDistribution(m, "approach_s", t.approach_s);
   t.dwell_s = ParseDistribution(m, "dwell_s", t.dwell_s);
@@ -375,6 +377,7 @@ PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world) {
   t.target_offset_mm = ParseDistribution(m, "target_offset_mm", t.target_offset_mm);
   t.hover_height_m = ParseDistribution(m, "hover_height_m", t.hover_height_m);
   t.near_miss_height_m = ParseDistribution(m, "near_miss_height_m", t.near_miss_height_m);
+  t.drag_s = ParseDistribution(m, "drag_s", t.drag_s);
   t.depth_roi_plate = m.Choice("depth_roi", "plate", {"plate", "full"}) == "plate";
   t.targets_in_turn = m.Choice("targets", "random", {"random", "in_turn"}) == "in_turn";
   t.contact_threshold_mm = m.DoubleIn("contact_threshold_mm", t.contact_threshold_mm, 0, 100, true);

@@ -156,7 +156,8 @@ struct PoiClickTrials {
   int plate_object_id = 2;
   Distribution plate_rotation_deg = Distribution::Fixed(0);  // drawn once per scenario seed
   int menu_cols = 3, menu_rows = 2;
-  int touch_trials = 200, hover_trials = 200, near_miss_trials = 100;
+  int touch_trials = 200, hover_trials = 200, near_miss_trials = 100, drag_trials = 0;
+  int total_trials() const { return touch_trials + hover_trials + near_miss_trials + drag_trials; }
   Distribution hand_scale = Distribution::Fixed(1.0);
   Distribution approach_s{Distribution::kUniform, 0.3, 0.6};
   Distribution dwell_s{Distribution::kUniform, 0.25, 0.5};
@@ -164,6 +165,7 @@ struct PoiClickTrials {
   Distribution target_offset_mm{Distribution::kNormal, 0, 8};
   Distribution hover_height_m{Distribution::kUniform, 0.03, 0.15};
   Distribution near_miss_height_m{Distribution::kUniform, 0.010, 0.025};
+  Distribution drag_s{Distribution::kUniform, 0.5, 1.0};  // drag trials: slide time between two buttons
   double contact_threshold_mm = 1.0;
   std::vector<int> extra_min_pixels;  // also score these Tf values (click_tpr_tf<N>)
   bool depth_roi_plate = true;        // output only the pixels the pipeline reads (its plate ROI); else whole frames

@@ -1,5 +1,5 @@
 name: poi_click_paper
-description: POI virtual buttons - a pointing hand taps a 2x3 menu on a rotated 20 mm plate; click TPR/TNR, latency, position error (POI paper, 3.5)
+description: POI virtual buttons - a pointing hand taps a 2x3 menu on a rotated 20 mm plate; click TPR/TNR, latency, position error (POI paper, 3.5), plus drags between buttons
 experiment: poi_click
 seed: 41
 world:
@@ -17,3 +17,4 @@ trials:
   touch_trials: 200
   hover_trials: 200
   near_miss_trials: 100
+  drag_trials: 50
