@@ -46,20 +46,22 @@ std::optional<DltFit> Fit(const std::vector<Pair>& pts, bool metric, const DltOp
 CalibDltRunner::CalibDltRunner(const Scenario& sc) : sc_(sc), t_(std::get<CalibDltTrials>(sc.trials)) {}
 
 
-Metrics CalibDltRunner::Run(ThreadPool& pool, bool progress, int* frames_rendered, double* solve_s) const {
+Metrics CalibDltRunner::Run(ThreadPool& pool, bool progress, int* frames_rendered, double* solve_s,
+                            std::vector<std::pair<std::string, Dlt11>>* fits) const {
   *frames_rendered = 0;
   Progress bar(sc_.name, t_.repetitions * 2 * t_.grid_cols * t_.grid_rows, progress);
   Metrics sum;
   for (int r = 0; r < t_.repetitions; ++r) {
     // Repetition 0 uses the scenario seed itself; the others derive from it.
     const uint64_t rep_seed = r == 0 ? sc_.seed : StreamKey(sc_.seed, r, "calib_dlt_repetition");
-    for (const auto& [k, v] : RunOnce(rep_seed, pool, &bar, frames_rendered, solve_s)) sum[k] += v / t_.repetitions;
+    for (const auto& [k, v] : RunOnce(rep_seed, pool, &bar, frames_rendered, solve_s, r == 0 ? fits : nullptr))
+      sum[k] += v / t_.repetitions;
   }
   return sum;
 }
 
 Metrics CalibDltRunner::RunOnce(uint64_t seed, ThreadPool& pool, Progress* bar, int* frames_rendered,
-                                double* solve_s) const {
+                                double* solve_s, std::vector<std::pair<std::string, Dlt11>>* fits) const {
   const DepthSensor sensor(sc_.depth_camera->sensor);
   const CameraIntrinsics& k = sensor.options().intrinsics;
   const Rigid3 world_from_camera = sc_.depth_camera->WorldFromSensor();
@@ -180,6 +182,10 @@ Metrics CalibDltRunner::RunOnce(uint64_t seed, ThreadPool& pool, Progress* bar, 
     m["true_rms_px_" + at + "_coplanar" + suffix] = Rms(fit_flat, check, metric);
     m["true_rms_px_" + at + "_multiheight" + suffix] = Rms(fit_multi, check, metric);
     if (!metric) m["coplanar_warning"] = fit_flat && fit_flat->coplanar ? 1 : 0;
+    if (!metric && fits) {
+      if (fit_multi) fits->emplace_back("dlt.yaml", fit_multi->dlt);
+      if (fit_flat) fits->emplace_back("dlt_coplanar.yaml", fit_flat->dlt);
+    }
   }
   if (solve_s) *solve_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start).count();
   return m;

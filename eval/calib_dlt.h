@@ -13,8 +13,17 @@
 //   disk_centre_error_mm_rms          detected disk centre (3D, from depth) vs the true one
 //   detected_fraction                 disks found / disks placed
 // With `repetitions` > 1 every metric is the mean over independent calibrations.
+// The first calibration's fits are handed out (run writes them as dlt.yaml,
+// multi-height, and dlt_coplanar.yaml, disks on the table only; both in the
+// paper's (pixel x, pixel y, height mm) form, usable by poi_click's
+// calibration_dlt).
 #pragma once
 
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/calib/dlt.h"
 #include "eval/metrics.h"
 #include "eval/progress.h"
 #include "eval/scenario.h"
@@ -26,10 +35,12 @@ class CalibDltRunner {
  public:
   explicit CalibDltRunner(const Scenario& scenario);
   // `solve_s` (optional) accumulates the wall time spent fitting.
-  Metrics Run(ThreadPool& pool, bool progress, int* frames_rendered, double* solve_s = nullptr) const;
+  Metrics Run(ThreadPool& pool, bool progress, int* frames_rendered, double* solve_s = nullptr,
+              std::vector<std::pair<std::string, Dlt11>>* fits = nullptr) const;
 
  private:
-  Metrics RunOnce(uint64_t seed, ThreadPool& pool, Progress* bar, int* frames_rendered, double* solve_s) const;
+  Metrics RunOnce(uint64_t seed, ThreadPool& pool, Progress* bar, int* frames_rendered, double* solve_s,
+                  std::vector<std::pair<std::string, Dlt11>>* fits) const;
   const Scenario& sc_;
   const CalibDltTrials& t_;
 };

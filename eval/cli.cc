@@ -68,6 +68,7 @@ void WriteRunOutputs(const std::string& out, const Scenario& sc, const Timed& t,
                            {"realtime_factor", t.stats.simulated_s / t.wall_s}};
   if (t.stats.solve_s > 0) timing["solve_s"] = t.stats.solve_s, timing["solve_fraction"] = t.stats.solve_s / t.wall_s;
   WriteJson(dir.Path("timing.json"), timing);
+  for (const auto& [name, write] : t.stats.artifacts) write(dir.Path(name));
   dir.Commit();
 }
 

@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "eval/aruco_experiments.h"
+#include "core/calib/dlt.h"
 #include "eval/calib_dlt.h"
 #include "eval/calib_procam.h"
 #include "eval/poi_click.h"
@@ -42,7 +43,10 @@ Metrics RunExperiment(const Scenario& sc, ThreadPool& pool, bool progress, RunSt
   }
   if (sc.experiment == "calib_dlt") {
     const CalibDltRunner runner(sc);
-    const Metrics m = runner.Run(pool, progress, &stats->frames, &stats->solve_s);
+    std::vector<std::pair<std::string, Dlt11>> fits;
+    const Metrics m = runner.Run(pool, progress, &stats->frames, &stats->solve_s, &fits);
+    for (const auto& [name, dlt] : fits)
+      stats->artifacts.emplace_back(name, [dlt](const std::string& path) { SaveDlt(path, dlt); });
     stats->simulated_s = stats->frames / sc.depth_camera->sensor.fps;
     return m;
   }

@@ -1,6 +1,11 @@
 // Dispatch from a parsed scenario to its experiment's runner.
 #pragma once
 
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
 #include <map>
 #include <string>
 
@@ -15,6 +20,8 @@ struct RunStats {
   int frames = 0;
   double simulated_s = 0;  // sensor time the frames cover (frames / fps)
   double solve_s = 0;      // wall time spent in calibration solvers (calibration experiments)
+  // Files a run leaves beside metrics.json (e.g. the calibration it made): name, writer(path).
+  std::vector<std::pair<std::string, std::function<void(const std::string&)>>> artifacts;
 };
 
 Metrics RunExperiment(const Scenario& scenario, ThreadPool& pool, bool progress, RunStats* stats);

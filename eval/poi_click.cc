@@ -110,13 +110,22 @@ std::unique_ptr<PoiClickRunner::Rig> PoiClickRunner::BuildRig(ThreadPool& pool) 
     proj->ProjectToPixel(p, &q);
     return cv::Point2d(q.x(), q.y());
   };
+  // Or a calibration's: the DLT takes the paper's (pixel x, pixel y, height mm above the table).
+  CameraToProjector mapping = truth_mapping;
+  if (t_.calibration_dlt) {
+    const Dlt11 dlt = *t_.calibration_dlt;
+    mapping = [dlt](const cv::Point2d& px, double h_mm) {
+      const Eigen::Vector2d q = dlt.Apply({px.x, px.y, h_mm});
+      return cv::Point2d(q.x(), q.y());
+    };
+  }
   r.menu = MenuLayout::Grid({600, 400}, t_.menu_cols, t_.menu_rows, 20);
   r.tfs = {t_.touch.min_pixels};
   r.tfs.insert(r.tfs.end(), t_.extra_min_pixels.begin(), t_.extra_min_pixels.end());
   for (int tf : r.tfs) {
     PoiTouchOptions o = t_.touch;
     o.min_pixels = tf;
-    r.pipelines.emplace_back(o, r.menu, truth_mapping);
+    r.pipelines.emplace_back(o, r.menu, mapping);
   }
   const RayTracer empty_tracer(empty);
   const DepthFrame empty_frame =

@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include "core/calib/dlt.h"
+#include "sim/projector.h"
+
 namespace procamsim {
 namespace {
 
@@ -77,6 +80,46 @@ TEST(PoiClickTest, PlateRoiGivesTheMetricsOfWholeFrames) {
   EXPECT_GT(roi.at("click_tpr"), 0);
   EXPECT_EQ(roi.count("drag_tracked_fraction"), 1u);
 
+}
+
+// A DLT fitted to exact correspondences of this rig drives the pipeline as
+// well as the true mapping does; a wrong one (another rig's) breaks it.
+TEST(PoiClickTest, CalibrationDltDrivesThePipeline) {
+  Scenario sc = Small(DepthModel::kIdeal);
+  const CameraIntrinsics& k = sc.depth_camera->sensor.intrinsics;
+  const Rigid3 camera_from_world = sc.depth_camera->WorldFromSensor().inverse();
+  const Projector proj(sc.projector->options, sc.projector->WorldFromSensor());
+  std::vector<Eigen::Vector3d> x;
+  std::vector<Eigen::Vector2d> q;
+  for (double h : {0.0, 0.05, 0.1})
+    for (int i = 0; i < 8; ++i)
+      for (int j = 0; j < 6; ++j) {
+        const Eigen::Vector2d pq(100 + 100 * i, 100 + 100 * j);
+        Eigen::Vector3d o, d;
+        proj.PixelRay(pq, &o, &d);
+        const Eigen::Vector2d px = k.Project(camera_from_world * (o + d * ((h - o.z()) / d.z())));
+        x.emplace_back(px.x(), px.y(), 1000 * h);
+        q.push_back(pq);
+      }
+  const auto fit = FitDlt11(x, q, DltOptions());
+  ASSERT_TRUE(fit);
+  // Not zero: (pixel x, pixel y, height) is not a projective image of the 3D
+  // point (u, v divide by depth, the height does not), so the paper's
+  // 11-parameter form has a model error of its own, small for a camera looking down.
+  EXPECT_LT(fit->reproj_rms_px, 0.5);
+  ThreadPool pool(2);
+  int frames = 0;
+  const Metrics truth = PoiClickRunner(sc).Run(pool, false, &frames);
+  std::get<PoiClickTrials>(sc.trials).calibration_dlt = fit->dlt;
+  const Metrics calibrated = PoiClickRunner(sc).Run(pool, false, &frames);
+  EXPECT_EQ(calibrated.at("click_tpr"), truth.at("click_tpr"));
+  EXPECT_NEAR(calibrated.at("position_error_mm_mean"), truth.at("position_error_mm_mean"), 0.3);
+  // Shift the projector by 30 projector pixels: the system now draws and reads the menu in the wrong place.
+  Dlt11 off = fit->dlt;
+  off.P.row(0) += 30 * off.P.row(2);
+  std::get<PoiClickTrials>(sc.trials).calibration_dlt = off;
+  const Metrics wrong = PoiClickRunner(sc).Run(pool, false, &frames);
+  EXPECT_GT(wrong.at("position_error_mm_mean"), truth.at("position_error_mm_mean") + 1.0);
 }
 
 }  // namespace

@@ -356,7 +356,7 @@ CalibDltTrials ParseCalibDlt(YamlMap& m, const Scene& world) {
   return t;
 }
 
-PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world) {
+PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world, const std::string& scenario_dir) {
   PoiClickTrials t;
   t.plate_object_id = int(m.IntIn("plate_object_id", t.plate_object_id, 1, 65535));
   bool found = false;
@@ -379,6 +379,18 @@ PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world) {
   t.near_miss_height_m = ParseDistribution(m, "near_miss_height_m", t.near_miss_height_m);
   t.drag_s = ParseDistribution(m, "drag_s", t.drag_s);
   t.depth_roi_plate = m.Choice("depth_roi", "plate", {"plate", "full"}) == "plate";
+  if (m.Has("calibration_dlt")) {
+    const std::string file = m.String("calibration_dlt");
+    const std::filesystem::path path =
+        std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : std::filesystem::path(scenario_dir) / file;
+    try {
+      t.calibration_dlt = LoadDlt(path.string());
+    } catch (const std::exception&) {
+      throw m.Error("calibration_dlt", "cannot read " + path.string() +
+                                           " (expected the dlt.yaml a calib_dlt run writes: FileStorage YAML with camera_to_projector_dlt)");
+    }
+    t.calibration_file = file;
+  }
   t.targets_in_turn = m.Choice("targets", "random", {"random", "in_turn"}) == "in_turn";
   t.contact_threshold_mm = m.DoubleIn("contact_threshold_mm", t.contact_threshold_mm, 0, 100, true);
   t.touch.band_low_mm = m.DoubleIn("band_low_mm", t.touch.band_low_mm, 0, 1000);
@@ -447,7 +459,7 @@ Scenario LoadScenario(const std::string& path) {
   } else if (sc.experiment == "poi_click") {
     need(sc.depth_camera.has_value(), "depth_camera");
     need(sc.projector.has_value(), "projector");
-    sc.trials = ParsePoiClick(trials, sc.world);
+    sc.trials = ParsePoiClick(trials, sc.world, dir);
   } else if (sc.experiment == "calib_procam") {
     need(sc.projector.has_value(), "projector");
     need(sc.rgb_camera.has_value(), "rgb_camera");

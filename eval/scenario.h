@@ -169,7 +169,11 @@ struct PoiClickTrials {
   double contact_threshold_mm = 1.0;
   std::vector<int> extra_min_pixels;  // also score these Tf values (click_tpr_tf<N>)
   bool depth_roi_plate = true;        // output only the pixels the pipeline reads (its plate ROI); else whole frames
-  bool targets_in_turn = false;       // touch trial i aims at button i mod buttons (else a seeded random button)
+  bool targets_in_turn = false;
+  // The camera -> projector mapping the pipeline uses: the sim's true one, or
+  // a DLT file written by a calib_dlt run (calibration_dlt: path).
+  std::optional<Dlt11> calibration_dlt;
+  std::string calibration_file;       // touch trial i aims at button i mod buttons (else a seeded random button)
   PoiTouchOptions touch;
 };
 

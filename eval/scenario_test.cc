@@ -223,6 +223,43 @@ TEST_F(ScenarioTest, TexturesLoadAsLinearReflectanceAndBadImagesAreErrors) {
   EXPECT_THROW(load("tex.png", "sphere, radius_m: 0.1"), InputError);
 }
 
+TEST_F(ScenarioTest, PoiCalibrationFileIsResolvedAndChecked) {
+  std::string text = std::string(R"(name: poi
+experiment: poi_click
+world:
+  objects:
+    - {type: box, id: 1, size_m: [1.6, 1.2, 0.03], position_m: [0, 0, -0.015]}
+    - {type: box, id: 2, size_m: [0.3, 0.2, 0.02], position_m: [0, 0, 0.01]}
+rig:
+  depth_camera: {model: kinect_v1, position_m: [0, 0, 1], look_at_m: [0, 0, 0]}
+  projector: {position_m: [0.1, 0, 1.05], look_at_m: [0, 0, 0]}
+trials:
+  drag_trials: 3
+  targets: in_turn
+  calibration_dlt: calib/dlt.yaml
+)");
+  const std::string path = Write(text);
+  try {
+    LoadScenario(path);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind(path + ":13:20: error: 'calibration_dlt' in trials: cannot read " +
+                                              (dir_ / "calib/dlt.yaml").string(), 0), 0u) << e.what();
+  }
+  fs::create_directories(dir_ / "calib");
+  Dlt11 d;
+  d.P << 1, 0, 0, 5, 0, 1, 0, 6, 0, 0, 0, 1;
+  SaveDlt((dir_ / "calib/dlt.yaml").string(), d);
+  const Scenario sc = LoadScenario(path);
+  const auto& t = std::get<PoiClickTrials>(sc.trials);
+  ASSERT_TRUE(t.calibration_dlt.has_value());
+  EXPECT_EQ(t.calibration_dlt->Apply({1, 2, 3}), Eigen::Vector2d(6, 8));
+  EXPECT_EQ(t.drag_trials, 3);
+  EXPECT_TRUE(t.targets_in_turn);
+  std::ofstream((dir_ / "calib/dlt.yaml").string()) << "%YAML:1.0\nsomething_else: 1\n";
+  EXPECT_THROW(LoadScenario(path), InputError);
+}
+
 TEST_F(ScenarioTest, ShippedScenariosParse) {
   for (const auto& e : fs::directory_iterator("scenarios"))
     if (e.path().extension() == ".yaml") EXPECT_NO_THROW(LoadScenario(e.path().string())) << e.path();
