@@ -8,6 +8,8 @@
 #include <iostream>
 #include <thread>
 
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
@@ -17,6 +19,7 @@
 #include "eval/output.h"
 #include "eval/scenario.h"
 #include "sim/gltf_mesh.h"
+#include "sim/hand.h"
 
 namespace procamsim {
 
@@ -129,6 +132,25 @@ int CmdRegress(const std::string& golden_dir, const std::string& scenario_dir, c
   return failed ? 1 : 0;
 }
 
+// The parametric hand as a skinned glTF, written whole or not at all.
+int CmdMakeHand(const std::string& out, const HandOptions& o) {
+  const std::string err = o.Validate();
+  if (!err.empty()) throw InputError("make-hand", err);
+  const fs::path target(out);
+  const std::string ext = target.extension().string();
+  if (ext != ".glb" && ext != ".gltf") throw InputError(out, "expected a .glb or .gltf file name");
+  const fs::path tmp = target.parent_path() / (".partial-" + std::to_string(::getpid()) + "-" + target.filename().string());
+  try {
+    SaveSkinnedGltf(MakeSkinnedHand(o), tmp.string());
+  } catch (const AssetError& e) {
+    fs::remove(tmp);
+    throw InputError(out, std::string("cannot write: ") + e.what());
+  }
+  fs::rename(tmp, target);
+  std::printf("wrote %s (%s hand, scale %g, 21 joints)\n", out.c_str(), o.right ? "right" : "left", o.scale);
+  return 0;
+}
+
 int CmdList(const std::string& scenario_dir) {
   for (const auto& f : FilesIn(scenario_dir, ".yaml")) {
     const Scenario sc = LoadScenario(f.string());
@@ -172,6 +194,15 @@ int RunCli(int argc, const char* const* argv) {
   regress->add_option("--out", regress_out, "also write each scenario's metrics.json and timing.json to DIR/<scenario>/");
   regress->add_option("--threads", threads, "worker threads")->check(CLI::Range(1, 256));
 
+  HandOptions hand;
+  bool left = false;
+  auto* make_hand = app.add_subcommand("make-hand", "write the parametric hand as a skinned glTF (21-joint skeleton)");
+  make_hand->add_option("--out", out, "output file, .glb or .gltf")->required();
+  make_hand->add_flag("--left", left, "a left hand (default right)");
+  make_hand->add_option("--scale", hand.scale, "global scale: adult 1.0, child ~0.7");
+  make_hand->add_option("--finger-width", hand.finger_width_scale, "finger radius multiplier");
+  make_hand->add_option("--segments", hand.capsule_segments, "tessellation around each capsule");
+
   auto* list = app.add_subcommand("list", "print the scenario catalogue");
   list->add_option("--scenarios", scenario_dir, "directory of scenario YAML files");
 
@@ -187,6 +218,10 @@ int RunCli(int argc, const char* const* argv) {
     if (*render) return CmdRender(scenario, out, frames, threads, progress);
     if (*regress) return CmdRegress(golden_dir, scenario_dir, junit, regress_out, threads, progress);
     if (*list) return CmdList(scenario_dir);
+    if (*make_hand) {
+      hand.right = !left;
+      return CmdMakeHand(out, hand);
+    }
   } catch (const InputError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 2;

@@ -1,6 +1,7 @@
 #include "eval/cli.h"
 
 #include "eval/scenario.h"
+#include "sim/gltf_mesh.h"
 
 #include <cmath>
 #include <filesystem>
@@ -228,6 +229,23 @@ TEST_F(CliTest, RenderPoiFramesCarryHandTruth) {
     on_mask += u >= 0 && v >= 0 && u < mask.cols && v < mask.rows && mask(v, u) == 255;
   }
   EXPECT_GE(on_mask, 11);
+}
+
+TEST_F(CliTest, MakeHandWritesASkinnedGltf) {
+  ASSERT_EQ(Cli({"make-hand", "--out", P("hand.glb"), "--left", "--scale", "0.7"}), 0);
+  const SkinnedMesh m = LoadSkinnedGltf(P("hand.glb"));
+  EXPECT_EQ(m.joint_names.size(), 21u);
+  EXPECT_EQ(m.joint_names[8], "index_tip");
+  // A left hand has its thumb on -x; scale 0.7 shortens the index MCP -> TIP (93 mm adult).
+  const auto bind = m.BindPoses();
+  EXPECT_LT(bind[4].translation().x(), -0.02);
+  EXPECT_NEAR((bind[8].translation() - bind[5].translation()).norm(), 0.7 * 0.093, 1e-5);
+  std::string err;
+  EXPECT_EQ(Cli({"make-hand", "--out", P("hand.obj")}, &err), 2);
+  EXPECT_NE(err.find("expected a .glb or .gltf"), std::string::npos);
+  EXPECT_EQ(Cli({"make-hand", "--out", P("h2.glb"), "--scale", "5"}, &err), 2);
+  EXPECT_FALSE(fs::exists(dir_ / "h2.glb"));
+  EXPECT_EQ(Cli({"make-hand", "--out", P("nodir/h3.glb")}, &err), 2);
 }
 
 }  // namespace

@@ -219,6 +219,14 @@ struct Outcome {
   int contact_frames = 0, tracked_frames = 0;  // drag trials: in contact over a button / pressed button = that one
 };
 
+// The trial's hand in its own frame: capsules, or the skinned glTF posed to the same joints.
+Scene HandScene(const PoiClickRunner::Plan& pl, const Material& skin, const std::shared_ptr<const SkinnedMesh>& gltf) {
+  Scene s;
+  s.objects.push_back(HandObject(kHandId, pl.ho, pl.hand, Rigid3::Identity(), skin));
+  if (gltf) s.objects[0].mesh = gltf->Pose(HandSkeletonPoses(*gltf, pl.hand));
+  return s;
+}
+
 // Where the hand is at time t: its contact point follows the path.
 Rigid3 WorldFromHandAt(const PoiClickRunner::Plan& pl, double t) {
   Rigid3 world_from_hand = Rigid3::Identity();
@@ -257,9 +265,7 @@ Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
     std::vector<PoiTouchPipeline> pipes = r.pipelines;
     out.downs.resize(pipes.size());
     int frame = 0;
-    Scene hand;
-    hand.objects.push_back(HandObject(kHandId, pl.ho, pl.hand, Rigid3::Identity(), skin));
-    RayTracer moving(hand, RayTracer::RigidTag{});
+    RayTracer moving(HandScene(pl, skin, t_.hand_gltf), RayTracer::RigidTag{});
     for (double t = 0.5 * dt; t <= pl.path.end_s() + 0.2; t += dt, ++frame) {
       moving.SetPose(WorldFromHandAt(pl, t));
       const DepthCapture& c = r.sensor->CaptureOver(r.background, moving,
@@ -363,9 +369,7 @@ int PoiClickRunner::Render(int max_frames, ThreadPool& pool, const std::function
   for (int trial = 0; trial < n_trials && (max_frames < 0 || n < max_frames); ++trial) {
     const Plan pl = PlanTrial(r, trial);
     int frame = 0;
-    Scene hand;
-    hand.objects.push_back(HandObject(kHandId, pl.ho, pl.hand, Rigid3::Identity(), skin));
-    RayTracer moving(hand, RayTracer::RigidTag{});
+    RayTracer moving(HandScene(pl, skin, t_.hand_gltf), RayTracer::RigidTag{});
     for (double t = 0.5 * dt; t <= pl.path.end_s() + 0.2 && (max_frames < 0 || n < max_frames); t += dt, ++frame, ++n) {
       const Rigid3 world_from_hand = WorldFromHandAt(pl, t);
       moving.SetPose(world_from_hand);

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "core/calib/dlt.h"
+#include "sim/hand.h"
 #include "sim/projector.h"
 
 namespace procamsim {
@@ -120,6 +121,24 @@ TEST(PoiClickTest, CalibrationDltDrivesThePipeline) {
   std::get<PoiClickTrials>(sc.trials).calibration_dlt = off;
   const Metrics wrong = PoiClickRunner(sc).Run(pool, false, &frames);
   EXPECT_GT(wrong.at("position_error_mm_mean"), truth.at("position_error_mm_mean") + 1.0);
+}
+
+// The skinned glTF hand (make-hand's) in place of the capsules: the same touches click.
+TEST(PoiClickTest, SkinnedGltfHandClicksLikeTheCapsuleHand) {
+  Scenario sc = Small(DepthModel::kIdeal);
+  auto& t = std::get<PoiClickTrials>(sc.trials);
+  HandOptions o;
+  o.capsule_segments = 16;
+  t.hand_gltf = std::make_shared<SkinnedMesh>(MakeSkinnedHand(o));
+  ThreadPool pool(2);
+  int frames = 0;
+  const Metrics m = PoiClickRunner(sc).Run(pool, false, &frames);
+  std::get<PoiClickTrials>(sc.trials).hand_gltf.reset();
+  const Metrics capsules = PoiClickRunner(sc).Run(pool, false, &frames);
+  EXPECT_EQ(m.at("click_tpr"), 1.0);
+  EXPECT_EQ(m.at("click_tnr"), 1.0);
+  EXPECT_NEAR(m.at("position_error_mm_mean"), capsules.at("position_error_mm_mean"), 0.5);
+  EXPECT_NEAR(m.at("latency_ms_mean"), capsules.at("latency_ms_mean"), 1000.0 / 30 + 1);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 
 #include "eval/yaml_reader.h"
 #include "sim/gltf_mesh.h"
+#include "sim/hand.h"
 
 namespace procamsim {
 
@@ -390,6 +391,22 @@ PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world, const std::string& 
                                            " (expected the dlt.yaml a calib_dlt run writes: FileStorage YAML with camera_to_projector_dlt)");
     }
     t.calibration_file = file;
+  }
+  if (m.Has("hand_gltf")) {
+    const std::string file = m.String("hand_gltf");
+    const std::filesystem::path path =
+        std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : std::filesystem::path(scenario_dir) / file;
+    try {
+      auto mesh = std::make_shared<SkinnedMesh>(LoadSkinnedGltf(path.string()));
+      for (const auto& name : mesh->joint_names) {
+        const auto& names = HandJointNames();
+        if (std::find(names.begin(), names.end(), name) == names.end())
+          throw m.Error("hand_gltf", "joint '" + name + "' of " + path.string() + " is not a hand joint (expected the names procamsim make-hand writes)");
+      }
+      t.hand_gltf = mesh;
+    } catch (const AssetError& e) {
+      throw m.Error("hand_gltf", std::string("cannot load skinned hand: ") + e.what());
+    }
   }
   t.targets_in_turn = m.Choice("targets", "random", {"random", "in_turn"}) == "in_turn";
   t.contact_threshold_mm = m.DoubleIn("contact_threshold_mm", t.contact_threshold_mm, 0, 100, true);

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <variant>
@@ -18,6 +19,7 @@
 #include "sim/projector.h"
 #include "sim/rgb_camera.h"
 #include "sim/scene.h"
+#include "sim/skinned_mesh.h"
 
 namespace procamsim {
 
@@ -173,7 +175,11 @@ struct PoiClickTrials {
   // The camera -> projector mapping the pipeline uses: the sim's true one, or
   // a DLT file written by a calib_dlt run (calibration_dlt: path).
   std::optional<Dlt11> calibration_dlt;
-  std::string calibration_file;       // touch trial i aims at button i mod buttons (else a seeded random button)
+  std::string calibration_file;
+  // The hand's surface: the parametric capsules, or a skinned glTF whose
+  // joints carry the hand joint names (hand_gltf: path, e.g. from
+  // `procamsim make-hand`), posed by linear blend skinning to the same joints.
+  std::shared_ptr<const SkinnedMesh> hand_gltf;       // touch trial i aims at button i mod buttons (else a seeded random button)
   PoiTouchOptions touch;
 };
 

@@ -2,6 +2,7 @@ add_library(procamsim_sim
   thread_pool.cc
   scene.cc
   gltf_mesh.cc
+  skinned_mesh.cc
   raytracer.cc
   depth_sensor.cc
   projector.cc

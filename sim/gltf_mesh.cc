@@ -2,6 +2,7 @@
 
 #include <cstring>
 #include <filesystem>
+#include <algorithm>
 #include <functional>
 
 #include <Eigen/Geometry>
@@ -40,22 +41,80 @@ const unsigned char* AccessorData(const tinygltf::Model& model, const tinygltf::
   return buf.data.data() + begin;
 }
 
-}  // namespace
+bool IsBinary(const std::string& path) { return path.size() >= 4 && path.compare(path.size() - 4, 4, ".glb") == 0; }
 
-TriangleMesh LoadGltfMesh(const std::string& path) {
+tinygltf::Model ReadModel(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw AssetError(path + ": no such file");
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
   std::string err, warn;
-  const bool binary = path.size() >= 4 && path.compare(path.size() - 4, 4, ".glb") == 0;
-  const bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
-                         : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+  const bool ok = IsBinary(path) ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
+                                 : loader.LoadASCIIFromFile(&model, &err, &warn, path);
   if (!ok) {
     std::string msg = err.empty() ? "cannot read glTF" : err;
     while (!msg.empty() && (msg.back() == '\n' || msg.back() == '\r')) msg.pop_back();
     for (auto& c : msg) if (c == '\n') c = ' ';
     throw AssetError(path + ": " + msg);
   }
+  return model;
+}
+
+void WriteModel(tinygltf::Model& model, const std::string& path) {
+  model.asset.version = "2.0";
+  model.asset.generator = "procamsim";
+  tinygltf::TinyGLTF writer;
+  if (!writer.WriteGltfSceneToFile(&model, path, true, true, !IsBinary(path), IsBinary(path)))
+    throw AssetError(path + ": cannot write glTF");
+}
+
+// Triangle indices of a primitive (or 0..n-1 without an index accessor), checked against n vertices.
+std::vector<int> PrimitiveIndices(const tinygltf::Model& model, const tinygltf::Primitive& prim, size_t n,
+                                  const std::string& path) {
+  std::vector<int> idx;
+  if (prim.indices >= 0) {
+    const auto& iacc = model.accessors.at(prim.indices);
+    const size_t es = iacc.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE    ? 1
+                      : iacc.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 2
+                      : iacc.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT   ? 4
+                                                                                     : 0;
+    if (!es) throw AssetError(path + ": unsupported index type");
+    size_t stride;
+    const unsigned char* q = AccessorData(model, iacc, es, &stride, path);
+    for (size_t i = 0; i < iacc.count; ++i) {
+      uint32_t v = 0;
+      std::memcpy(&v, q + i * stride, es);
+      if (v >= n) throw AssetError(path + ": index out of range (corrupt file?)");
+      idx.push_back(int(v));
+    }
+  } else {
+    for (size_t i = 0; i < n; ++i) idx.push_back(int(i));
+  }
+  return idx;
+}
+
+// Appends `bytes` to buffer 0 as a new bufferView; returns its index.
+int AddView(tinygltf::Model& model, const void* bytes, size_t n, int target) {
+  if (model.buffers.empty()) model.buffers.emplace_back();
+  auto& data = model.buffers[0].data;
+  while (data.size() % 4) data.push_back(0);
+  tinygltf::BufferView view;
+  view.buffer = 0, view.byteOffset = data.size(), view.byteLength = n, view.target = target;
+  data.insert(data.end(), static_cast<const unsigned char*>(bytes), static_cast<const unsigned char*>(bytes) + n);
+  model.bufferViews.push_back(view);
+  return int(model.bufferViews.size()) - 1;
+}
+
+int AddAccessor(tinygltf::Model& model, int view, int component, int type, size_t count) {
+  tinygltf::Accessor a;
+  a.bufferView = view, a.componentType = component, a.type = type, a.count = count;
+  model.accessors.push_back(a);
+  return int(model.accessors.size()) - 1;
+}
+
+}  // namespace
+
+TriangleMesh LoadGltfMesh(const std::string& path) {
+  const tinygltf::Model model = ReadModel(path);
   TriangleMesh out;
   std::function<void(int, const Eigen::Matrix4d&, int)> visit = [&](int node_index, const Eigen::Matrix4d& parent,
                                                                      int depth) {
@@ -81,24 +140,7 @@ TriangleMesh LoadGltfMesh(const std::string& path) {
           const Eigen::Vector4d v = world * Eigen::Vector4d(xyz[0], xyz[1], xyz[2], 1);
           m.vertices.emplace_back(float(v.x()), float(v.y()), float(v.z()));
         }
-        std::vector<int> idx;
-        if (prim.indices >= 0) {
-          const auto& iacc = model.accessors.at(prim.indices);
-          const size_t es = iacc.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE    ? 1
-                            : iacc.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 2
-                            : iacc.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT   ? 4
-                                                                                           : 0;
-          if (!es) throw AssetError(path + ": unsupported index type");
-          const unsigned char* q = AccessorData(model, iacc, es, &stride, path);
-          for (size_t i = 0; i < iacc.count; ++i) {
-            uint32_t v = 0;
-            std::memcpy(&v, q + i * stride, es);
-            if (v >= pacc.count) throw AssetError(path + ": index out of range (corrupt file?)");
-            idx.push_back(int(v));
-          }
-        } else {
-          for (size_t i = 0; i < pacc.count; ++i) idx.push_back(int(i));
-        }
+        const std::vector<int> idx = PrimitiveIndices(model, prim, pacc.count, path);
         for (size_t i = 0; i + 2 < idx.size(); i += 3) m.triangles.emplace_back(idx[i], idx[i + 1], idx[i + 2]);
         out.Append(m);
       }
@@ -158,12 +200,198 @@ void SaveGltfMesh(const TriangleMesh& mesh, const std::string& path, const Eigen
   scene.nodes = {0};
   model.scenes.push_back(scene);
   model.defaultScene = 0;
-  model.asset.version = "2.0";
-  model.asset.generator = "procamsim";
-  const bool binary = path.size() >= 4 && path.compare(path.size() - 4, 4, ".glb") == 0;
-  tinygltf::TinyGLTF writer;
-  if (!writer.WriteGltfSceneToFile(&model, path, true, true, !binary, binary))
-    throw AssetError(path + ": cannot write glTF");
+  WriteModel(model, path);
+}
+
+SkinnedMesh LoadSkinnedGltf(const std::string& path) {
+  const tinygltf::Model model = ReadModel(path);
+  // The first node (depth first, default scene) with both a mesh and a skin.
+  std::vector<int> parent_of(model.nodes.size(), -1);
+  for (size_t n = 0; n < model.nodes.size(); ++n)
+    for (int c : model.nodes[n].children) {
+      if (c < 0 || c >= int(model.nodes.size()) || parent_of[c] >= 0) throw AssetError(path + ": bad node hierarchy");
+      parent_of[c] = int(n);
+    }
+  int skinned = -1;
+  for (size_t n = 0; n < model.nodes.size() && skinned < 0; ++n)
+    if (model.nodes[n].mesh >= 0 && model.nodes[n].skin >= 0) skinned = int(n);
+  if (skinned < 0) throw AssetError(path + ": no skinned mesh (a node with both mesh and skin)");
+  const tinygltf::Node& node = model.nodes[skinned];
+  if (node.mesh >= int(model.meshes.size()) || node.skin >= int(model.skins.size()))
+    throw AssetError(path + ": bad mesh or skin reference");
+  const tinygltf::Skin& skin = model.skins[node.skin];
+  SkinnedMesh out;
+  const size_t nj = skin.joints.size();
+  if (nj == 0 || nj > 65535) throw AssetError(path + ": skin without joints");
+  // Order the joints parents-first (skins may list them in any order).
+  std::vector<int> order;  // skin joint indices
+  std::vector<int> node_to_joint(model.nodes.size(), -1);
+  for (size_t j = 0; j < nj; ++j) {
+    const int n = skin.joints[j];
+    if (n < 0 || n >= int(model.nodes.size()) || node_to_joint[n] >= 0) throw AssetError(path + ": bad skin joint");
+    node_to_joint[n] = int(j);
+  }
+  std::vector<int> depth(nj, 0);
+  for (size_t j = 0; j < nj; ++j)
+    for (int n = parent_of[skin.joints[j]], guard = 0; n >= 0; n = parent_of[n], ++guard) {
+      if (guard > 1000) throw AssetError(path + ": cyclic node hierarchy");
+      if (node_to_joint[n] >= 0) ++depth[j];
+    }
+  for (size_t j = 0; j < nj; ++j) order.push_back(int(j));
+  // Keep the skin's order if it already lists parents first; else sort by depth.
+  bool parents_first = true;
+  for (size_t j = 0; j < nj; ++j) {
+    int a = parent_of[skin.joints[j]];
+    while (a >= 0 && node_to_joint[a] < 0) a = parent_of[a];
+    parents_first = parents_first && (a < 0 || node_to_joint[a] < int(j));
+  }
+  if (!parents_first) std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return depth[a] < depth[b]; });
+  std::vector<int> new_index(nj);
+  for (size_t k = 0; k < nj; ++k) new_index[order[k]] = int(k);
+  // Inverse bind matrices (identity if absent).
+  std::vector<Eigen::Matrix4d> ibm(nj, Eigen::Matrix4d::Identity());
+  if (skin.inverseBindMatrices >= 0) {
+    const auto& acc = model.accessors.at(skin.inverseBindMatrices);
+    if (acc.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT || acc.type != TINYGLTF_TYPE_MAT4 || acc.count < nj)
+      throw AssetError(path + ": inverseBindMatrices must be float MAT4, one per joint");
+    size_t stride;
+    const unsigned char* p = AccessorData(model, acc, 64, &stride, path);
+    for (size_t j = 0; j < nj; ++j) {
+      float m[16];
+      std::memcpy(m, p + j * stride, 64);
+      for (int i = 0; i < 16; ++i) ibm[j](i % 4, i / 4) = m[i];
+    }
+  }
+  for (int j : order) {
+    const int n = skin.joints[j];
+    out.joint_names.push_back(model.nodes[n].name);
+    // Parent: the nearest ancestor that is a joint; the local pose composes the non-joint nodes between.
+    Eigen::Matrix4d local = NodeMatrix(model.nodes[n]);
+    int a = parent_of[n];
+    while (a >= 0 && node_to_joint[a] < 0) local = NodeMatrix(model.nodes[a]) * local, a = parent_of[a];
+    out.parent.push_back(a >= 0 ? new_index[node_to_joint[a]] : -1);
+    out.bind_local.emplace_back(Eigen::Isometry3d(local));
+    out.inverse_bind.emplace_back(Eigen::Isometry3d(ibm[j]));
+  }
+  for (const auto& prim : model.meshes[node.mesh].primitives) {
+    if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != -1) continue;
+    auto attr = [&](const char* name) {
+      auto it = prim.attributes.find(name);
+      if (it == prim.attributes.end()) throw AssetError(path + ": skinned primitive without " + name);
+      return &model.accessors.at(it->second);
+    };
+    const auto* pacc = attr("POSITION");
+    const auto* jacc = attr("JOINTS_0");
+    const auto* wacc = attr("WEIGHTS_0");
+    if (pacc->componentType != TINYGLTF_COMPONENT_TYPE_FLOAT || pacc->type != TINYGLTF_TYPE_VEC3)
+      throw AssetError(path + ": POSITION must be float VEC3");
+    if (jacc->type != TINYGLTF_TYPE_VEC4 || wacc->type != TINYGLTF_TYPE_VEC4 || jacc->count != pacc->count ||
+        wacc->count != pacc->count)
+      throw AssetError(path + ": JOINTS_0 / WEIGHTS_0 must be VEC4, one per vertex");
+    const size_t jes = jacc->componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE    ? 1
+                       : jacc->componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 2
+                                                                                       : 0;
+    const size_t wes = wacc->componentType == TINYGLTF_COMPONENT_TYPE_FLOAT            ? 4
+                       : wacc->componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 2
+                       : wacc->componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE  ? 1
+                                                                                       : 0;
+    if (!jes || !wes) throw AssetError(path + ": unsupported JOINTS_0 or WEIGHTS_0 component type");
+    size_t ps, js, ws;
+    const unsigned char* p = AccessorData(model, *pacc, 12, &ps, path);
+    const unsigned char* jd = AccessorData(model, *jacc, 4 * jes, &js, path);
+    const unsigned char* wd = AccessorData(model, *wacc, 4 * wes, &ws, path);
+    const int base = int(out.bind.vertices.size());
+    for (size_t i = 0; i < pacc->count; ++i) {
+      float xyz[3];
+      std::memcpy(xyz, p + i * ps, 12);
+      out.bind.vertices.emplace_back(xyz[0], xyz[1], xyz[2]);
+      std::array<uint16_t, 4> jv{};
+      std::array<float, 4> wv{};
+      float sum = 0;
+      for (int k = 0; k < 4; ++k) {
+        uint32_t ji = 0;
+        std::memcpy(&ji, jd + i * js + k * jes, jes);
+        if (wes == 4) std::memcpy(&wv[k], wd + i * ws + 4 * k, 4);
+        else {
+          uint32_t q = 0;
+          std::memcpy(&q, wd + i * ws + k * wes, wes);
+          wv[k] = float(q) / (wes == 2 ? 65535.f : 255.f);
+        }
+        if (wv[k] > 0 && ji >= nj) throw AssetError(path + ": a vertex weight names a joint past the skin's (corrupt file?)");
+        jv[k] = wv[k] > 0 ? uint16_t(new_index[ji]) : 0;
+        sum += wv[k];
+      }
+      if (!(sum > 0)) throw AssetError(path + ": a vertex has no skin weight");
+      for (float& w : wv) w /= sum;  // glTF asks for sums of 1; normalize rounding
+      out.joints.push_back(jv);
+      out.weights.push_back(wv);
+    }
+    const std::vector<int> idx = PrimitiveIndices(model, prim, pacc->count, path);
+    for (size_t i = 0; i + 2 < idx.size(); i += 3)
+      out.bind.triangles.emplace_back(base + idx[i], base + idx[i + 1], base + idx[i + 2]);
+  }
+  if (out.bind.triangles.empty()) throw AssetError(path + ": the skinned mesh has no triangles");
+  const std::string err = out.Validate();
+  if (!err.empty()) throw AssetError(path + ": " + err);
+  return out;
+}
+
+void SaveSkinnedGltf(const SkinnedMesh& mesh, const std::string& path) {
+  const std::string err = mesh.Validate();
+  if (!err.empty()) throw AssetError(path + ": cannot write an invalid skinned mesh: " + err);
+  tinygltf::Model model;
+  const size_t nv = mesh.bind.vertices.size(), nj = mesh.joint_names.size();
+  Eigen::Vector3f lo = Eigen::Vector3f::Constant(1e30f), hi = -lo;
+  for (const auto& v : mesh.bind.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+  const int pv = AddView(model, mesh.bind.vertices.data(), nv * 12, TINYGLTF_TARGET_ARRAY_BUFFER);
+  const int jv = AddView(model, mesh.joints.data(), nv * 8, TINYGLTF_TARGET_ARRAY_BUFFER);
+  const int wv = AddView(model, mesh.weights.data(), nv * 16, TINYGLTF_TARGET_ARRAY_BUFFER);
+  std::vector<uint32_t> idx;
+  for (const auto& t : mesh.bind.triangles) idx.insert(idx.end(), {uint32_t(t[0]), uint32_t(t[1]), uint32_t(t[2])});
+  const int iv = AddView(model, idx.data(), idx.size() * 4, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+  std::vector<float> ibm(16 * nj);
+  for (size_t j = 0; j < nj; ++j)
+    for (int i = 0; i < 16; ++i) ibm[16 * j + i] = float(mesh.inverse_bind[j].matrix()(i % 4, i / 4));
+  const int bv = AddView(model, ibm.data(), ibm.size() * 4, 0);
+  const int pa = AddAccessor(model, pv, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, nv);
+  model.accessors[pa].minValues = {lo.x(), lo.y(), lo.z()}, model.accessors[pa].maxValues = {hi.x(), hi.y(), hi.z()};
+  const int ja = AddAccessor(model, jv, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC4, nv);
+  const int wa = AddAccessor(model, wv, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, nv);
+  const int ia = AddAccessor(model, iv, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, idx.size());
+  const int ba = AddAccessor(model, bv, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_MAT4, nj);
+  tinygltf::Primitive prim;
+  prim.attributes = {{"POSITION", pa}, {"JOINTS_0", ja}, {"WEIGHTS_0", wa}};
+  prim.indices = ia;
+  prim.mode = TINYGLTF_MODE_TRIANGLES;
+  tinygltf::Mesh m;
+  m.primitives.push_back(prim);
+  model.meshes.push_back(m);
+  // Node 0: the skinned mesh; nodes 1..nj: the joints, in skin order.
+  tinygltf::Node mesh_node;
+  mesh_node.name = "hand_mesh";
+  mesh_node.mesh = 0, mesh_node.skin = 0;
+  model.nodes.push_back(mesh_node);
+  tinygltf::Skin skin;
+  skin.inverseBindMatrices = ba;
+  tinygltf::Scene scene;
+  scene.nodes = {0};
+  for (size_t j = 0; j < nj; ++j) {
+    tinygltf::Node n;
+    n.name = mesh.joint_names[j];
+    const Eigen::Quaterniond q(mesh.bind_local[j].linear());
+    const Eigen::Vector3d t = mesh.bind_local[j].translation();
+    n.rotation = {q.x(), q.y(), q.z(), q.w()};
+    n.translation = {t.x(), t.y(), t.z()};
+    model.nodes.push_back(n);
+    skin.joints.push_back(int(j) + 1);
+    if (mesh.parent[j] < 0) scene.nodes.push_back(int(j) + 1);
+    else model.nodes[mesh.parent[j] + 1].children.push_back(int(j) + 1);
+  }
+  skin.skeleton = -1;
+  model.skins.push_back(skin);
+  model.scenes.push_back(scene);
+  model.defaultScene = 0;
+  WriteModel(model, path);
 }
 
 }  // namespace procamsim

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "sim/scene.h"
+#include "sim/skinned_mesh.h"
 
 namespace procamsim {
 
@@ -21,5 +22,13 @@ TriangleMesh LoadGltfMesh(const std::string& path);
 // `node_translation` / `node_scale` stored as the node's TRS.
 void SaveGltfMesh(const TriangleMesh& mesh, const std::string& path,
                   const Eigen::Vector3d& node_translation = Eigen::Vector3d::Zero(), double node_scale = 1.0);
+
+// The first skinned mesh node of the default scene (POSITION, JOINTS_0 as
+// unsigned byte/short, WEIGHTS_0 as float or normalized byte/short, indices).
+// Throws AssetError (naming the file) for missing, corrupt or unskinned files.
+SkinnedMesh LoadSkinnedGltf(const std::string& path);
+// Writes `mesh` as glTF (binary if the path ends in .glb): one skinned mesh
+// node and the joint node hierarchy in its bind pose.
+void SaveSkinnedGltf(const SkinnedMesh& mesh, const std::string& path);
 
 }  // namespace procamsim

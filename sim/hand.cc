@@ -1,6 +1,9 @@
 #include "sim/hand.h"
 
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <tuple>
 
 #include <Eigen/Geometry>
 
@@ -70,6 +73,7 @@ HandModel PoseHand(const HandOptions& o, const HandJoints& j) {
   const double s = o.scale, side = o.right ? 1.0 : -1.0;
   HandModel m;
   m.landmarks_in_hand[0] = Eigen::Vector3d::Zero();
+  m.joint_rotation_in_hand[0] = Eigen::Matrix3d::Identity();
   m.radius_m[0] = 0.022 * s;
   for (int f = 0; f < 5; ++f) {
     const Finger& F = fingers[f];
@@ -91,11 +95,13 @@ HandModel PoseHand(const HandOptions& o, const HandJoints& j) {
             Eigen::AngleAxisd(-0.5 * j.flex[0][k], Eigen::Vector3d::UnitX()).toRotationMatrix();
       else
         R = R * Eigen::AngleAxisd(-j.flex[f][k], Eigen::Vector3d::UnitX()).toRotationMatrix();
+      m.joint_rotation_in_hand[first + k] = R;
       p += R * Eigen::Vector3d(0, F.len[k] * s, 0);
       m.landmarks_in_hand[first + 1 + k] = p;
       m.radius_m[first + 1 + k] = F.radius * s * o.finger_width_scale * (1.0 - 0.08 * (k + 1));
       m.bones.emplace_back(first + k, first + 1 + k);
     }
+    m.joint_rotation_in_hand[first + 3] = R;
     m.bones.emplace_back(0, first);  // palm (metacarpal) capsules
   }
   // The index fingertip pad: the tip's skin on the palm side, half a radius back.
@@ -109,6 +115,82 @@ HandModel PoseHand(const HandOptions& o, const HandJoints& j) {
   m.bones.emplace_back(2, 5);
   m.elbow_in_hand = Eigen::Vector3d(0, -0.25 * s, 0.02 * s);
   return m;
+}
+
+const std::array<std::string, 21>& HandJointNames() {
+  static const std::array<std::string, 21> names = {
+      "wrist",     "thumb_cmc",  "thumb_mcp",  "thumb_ip",   "thumb_tip", "index_mcp", "index_pip",
+      "index_dip", "index_tip",  "middle_mcp", "middle_pip", "middle_dip", "middle_tip", "ring_mcp",
+      "ring_pip",  "ring_dip",   "ring_tip",   "pinky_mcp",  "pinky_pip", "pinky_dip", "pinky_tip"};
+  return names;
+}
+
+Rigid3 HandJointPose(const HandModel& m, int i) {
+  Rigid3 g = Rigid3::Identity();
+  g.linear() = m.joint_rotation_in_hand[i];
+  g.translation() = m.landmarks_in_hand[i];
+  return g;
+}
+
+namespace {
+// The joint whose motion carries landmark i (its parent in the chain; the wrist for the MCPs / CMC).
+int Driver(int i) { return i == 0 || (i - 1) % 4 == 0 ? 0 : i - 1; }
+int ParentJoint(int i) { return i == 0 ? -1 : Driver(i); }
+}  // namespace
+
+SkinnedMesh MakeSkinnedHand(const HandOptions& o) {
+  const HandModel rest = PoseHand(o, HandJoints::Of(HandPose::kFlat));
+  SkinnedMesh sk;
+  std::vector<Eigen::Isometry3d> g(21);
+  for (int i = 0; i < 21; ++i) {
+    g[i] = HandJointPose(rest, i);
+    sk.joint_names.push_back(HandJointNames()[i]);
+    sk.parent.push_back(ParentJoint(i));
+    sk.bind_local.push_back(i == 0 ? g[i] : Eigen::Isometry3d(g[ParentJoint(i)].inverse() * g[i]));
+    sk.inverse_bind.push_back(g[i].inverse());
+  }
+  auto add = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b, double ra, double rb, auto weight_of) {
+    const TriangleMesh m = CapsuleMesh(a, b, ra, rb, o.capsule_segments);
+    const int base = int(sk.bind.vertices.size());
+    const Eigen::Vector3d axis = b - a;
+    for (const auto& v : m.vertices) {
+      const double t = (v.cast<double>() - a).dot(axis) / axis.squaredNorm();
+      sk.bind.vertices.push_back(v);
+      const auto [j0, w0, j1] = weight_of(t);  // weight w0 on j0, the rest on j1
+      sk.joints.push_back({uint16_t(j0), uint16_t(j1), 0, 0});
+      sk.weights.push_back({float(w0), float(1 - w0), 0.f, 0.f});
+    }
+    for (const auto& tri : m.triangles) sk.bind.triangles.emplace_back(tri + Eigen::Vector3i::Constant(base));
+  };
+  for (const auto& [a, b] : rest.bones) {
+    const Eigen::Vector3d& la = rest.landmarks_in_hand[a];
+    const Eigen::Vector3d& lb = rest.landmarks_in_hand[b];
+    if (b == a + 1 && a != 0) {
+      // A finger bone: follows joint a, half with a's parent at the knuckle.
+      add(la, lb, rest.radius_m[a], rest.radius_m[b], [a = a](double t) {
+        const double wp = 0.5 * std::clamp(1 - t / 0.25, 0.0, 1.0);
+        return std::tuple<int, double, int>(a, 1 - wp, Driver(a));
+      });
+    } else {
+      add(la, lb, rest.radius_m[a], rest.radius_m[b], [a = a, b = b](double t) {
+        return std::tuple<int, double, int>(Driver(a), 1 - std::clamp(t, 0.0, 1.0), Driver(b));
+      });
+    }
+  }
+  add(rest.landmarks_in_hand[0], rest.elbow_in_hand, rest.radius_m[0], 0.03 * o.scale,
+      [](double) { return std::tuple<int, double, int>(0, 1.0, 0); });
+  return sk;
+}
+
+std::vector<Eigen::Isometry3d> HandSkeletonPoses(const SkinnedMesh& mesh, const HandModel& model) {
+  std::vector<Eigen::Isometry3d> poses;
+  for (const auto& name : mesh.joint_names) {
+    const auto& names = HandJointNames();
+    const auto it = std::find(names.begin(), names.end(), name);
+    if (it == names.end()) throw std::invalid_argument("skinned mesh joint '" + name + "' is not a hand joint");
+    poses.push_back(HandJointPose(model, int(it - names.begin())));
+  }
+  return poses;
 }
 
 TriangleMesh CapsuleMesh(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double ra, double rb, int n) {

@@ -1,7 +1,12 @@
 #include "sim/hand.h"
 
+#include <cstdio>
+#include <filesystem>
+
 #include <gtest/gtest.h>
 
+#include "sim/depth_sensor.h"
+#include "sim/gltf_mesh.h"
 #include "sim/raytracer.h"
 
 namespace procamsim {
@@ -61,6 +66,96 @@ TEST(HandTest, MeshSurfaceSitsOnTheCapsules) {
   // The pad point is the lowest point of the tip, a radius below its centre.
   EXPECT_NEAR((h.landmarks_in_hand[8] - h.index_pad_in_hand).norm(), h.radius_m[8], 1e-12);
   EXPECT_LT(h.index_pad_in_hand.z(), h.landmarks_in_hand[8].z());
+}
+
+// make-hand's asset survives glTF: same skeleton, same bind mesh, and the
+// bind pose reproduces the bind vertices.
+TEST(HandTest, SkinnedHandRoundTripsThroughGltf) {
+  HandOptions o;
+  o.capsule_segments = 12;
+  const SkinnedMesh made = MakeSkinnedHand(o);
+  ASSERT_EQ(made.Validate(), "");
+  const std::string path = (std::filesystem::temp_directory_path() / ("procamsim_hand_" + std::to_string(::getpid()) + ".glb")).string();
+  SaveSkinnedGltf(made, path);
+  const SkinnedMesh loaded = LoadSkinnedGltf(path);
+  std::filesystem::remove(path);
+  ASSERT_EQ(loaded.joint_names.size(), 21u);
+  EXPECT_EQ(loaded.joint_names, made.joint_names);
+  EXPECT_EQ(loaded.parent, made.parent);
+  ASSERT_EQ(loaded.bind.vertices.size(), made.bind.vertices.size());
+  EXPECT_EQ(loaded.bind.triangles.size(), made.bind.triangles.size());
+  const auto bind = loaded.BindPoses();
+  const HandModel flat = PoseHand(o, HandJoints::Of(HandPose::kFlat));
+  for (int j = 0; j < 21; ++j) EXPECT_LT((bind[j].matrix() - HandJointPose(flat, j).matrix()).norm(), 1e-6) << j;
+  const TriangleMesh posed = loaded.Pose(bind);
+  double worst = 0;
+  for (size_t i = 0; i < posed.vertices.size(); ++i) worst = std::max(worst, double((posed.vertices[i] - made.bind.vertices[i]).norm()));
+  EXPECT_LT(worst, 1e-5);
+  // A file without a skin is refused by name.
+  SaveGltfMesh(made.bind, path);
+  try {
+    LoadSkinnedGltf(path);
+    ADD_FAILURE();
+  } catch (const AssetError& e) {
+    EXPECT_NE(std::string(e.what()).find("no skinned mesh"), std::string::npos);
+  }
+  std::filesystem::remove(path);
+}
+
+// Both hand representations in the same pose, rendered by the same ideal
+// depth camera: fingertip depths agree within 2 mm and the silhouettes match.
+TEST(HandTest, SkinnedHandMatchesTheCapsuleHandAtTheFingertips) {
+  HandOptions o;
+  const std::string path = (std::filesystem::temp_directory_path() / ("procamsim_hand2_" + std::to_string(::getpid()) + ".glb")).string();
+  SaveSkinnedGltf(MakeSkinnedHand(o), path);
+  const SkinnedMesh skinned = LoadSkinnedGltf(path);
+  std::filesystem::remove(path);
+  DepthSensorOptions so;
+  so.model = DepthModel::kIdeal;
+  so.axial_noise = AxialNoise::kNone;
+  so.lateral_noise = LateralNoise::kNone;
+  const DepthSensor sensor(so);
+  ThreadPool pool(2);
+  const Rigid3 cam = WorldFromCameraLookAt({0.0, 0.1, 0.55}, {0, 0.1, 0});
+  const Rigid3 camera_from_world = cam.inverse();
+  Rigid3 world_from_hand = Rigid3::Identity();
+  world_from_hand.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  world_from_hand.translation() = Eigen::Vector3d(0, 0, 0.08);
+  const std::vector<std::pair<const char*, HandJoints>> poses = {
+      {"flat", HandJoints::Of(HandPose::kFlat)},   {"point", HandJoints::Of(HandPose::kPoint)},
+      {"pinch", HandJoints::Of(HandPose::kPinch)}, {"fist", HandJoints::Of(HandPose::kFist)},
+      {"point+fist", HandJoints::Blend({{HandPose::kPoint, 0.5}, {HandPose::kFist, 0.5}})}};
+  for (const auto& [name, joints] : poses) {
+    const HandModel model = PoseHand(o, joints);
+    Scene a, b;
+    a.objects.push_back(HandObject(7, o, model, world_from_hand, Material()));
+    SceneObject s;
+    s.id = 7;
+    s.type = ShapeType::kMesh;
+    s.mesh = skinned.Pose(HandSkeletonPoses(skinned, model));
+    s.world_from_object = world_from_hand;
+    b.objects.push_back(s);
+    const DepthCapture ca = sensor.Capture(RayTracer(a), cam, 1, 0, pool), cb = sensor.Capture(RayTracer(b), cam, 1, 0, pool);
+    const int inter = cv::countNonZero((ca.gt_ids == 7) & (cb.gt_ids == 7));
+    const int uni = cv::countNonZero((ca.gt_ids == 7) | (cb.gt_ids == 7));
+    EXPECT_GT(double(inter) / uni, 0.97) << name;
+    int tips = 0;
+    double worst = 0;
+    for (int tip : {4, 8, 12, 16, 20}) {
+      const Eigen::Vector2d px = so.intrinsics.Project(camera_from_world * (world_from_hand * model.landmarks_in_hand[tip]));
+      const int u = int(std::lround(px.x())), v = int(std::lround(px.y()));
+      ASSERT_TRUE(u >= 0 && v >= 0 && u < so.intrinsics.width && v < so.intrinsics.height);
+      ASSERT_EQ(ca.gt_ids(v, u), 7) << name << " tip " << tip;
+      ASSERT_EQ(cb.gt_ids(v, u), 7) << name << " tip " << tip;
+      const double d = 1000 * std::abs(ca.gt_planar_z_m(v, u) - cb.gt_planar_z_m(v, u));
+      EXPECT_LE(d, 2.0) << name << " tip " << tip;
+      EXPECT_LE(std::abs(int(ca.frame.depth_mm(v, u)) - int(cb.frame.depth_mm(v, u))), 2) << name << " tip " << tip;
+      worst = std::max(worst, d);
+      ++tips;
+    }
+    std::printf("%-10s silhouette IoU %.4f, fingertip depth difference max %.3f mm over %d tips\n", name,
+                double(inter) / uni, worst, tips);
+  }
 }
 
 }  // namespace
