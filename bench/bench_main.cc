@@ -13,6 +13,7 @@
 #include "eval/calib_procam.h"
 #include "eval/scenario.h"
 #include "sim/depth_sensor.h"
+#include "sim/hand.h"
 #include "sim/rgb_camera.h"
 
 namespace procamsim {
@@ -50,6 +51,31 @@ void BM_KinectV1Frame(benchmark::State& state) {
   uint64_t i = 0;
   for (auto _ : state) {
     DepthCapture c = f.sensor.Capture(f.tracer, f.pose, StreamKey(1, i++, "bench"), 0, f.pool);
+    benchmark::DoNotOptimize(c.frame.depth_mm.data);
+  }
+  state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+// The same table as a fixed background and a rigid hand moving over it: the
+// per-frame path of poi_click (whole frames here, no region of interest).
+void BM_KinectV1HandOverBackground(benchmark::State& state) {
+  Fixture& f = Fixture::Get();
+  static const DepthBackground bg = f.sensor.Background(f.tracer, f.pose, f.pool);
+  HandOptions ho;
+  ho.capsule_segments = 16;
+  Scene hand;
+  Material skin;
+  skin.ir_reflectivity = 0.6;
+  hand.objects.push_back(HandObject(9, ho, PoseHand(ho, HandJoints::Of(HandPose::kPoint)), Rigid3::Identity(), skin));
+  RayTracer moving(hand, RayTracer::RigidTag{});
+  DepthWorkspace ws;
+  uint64_t i = 0;
+  for (auto _ : state) {
+    Rigid3 pose = Rigid3::Identity();
+    pose.linear() = Eigen::AngleAxisd(-0.8, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    pose.translation() = Eigen::Vector3d(0.05 + 0.001 * double(i % 50), 0.0, 0.12);
+    moving.SetPose(pose);
+    const DepthCapture& c = f.sensor.CaptureOver(bg, moving, StreamKey(1, i++, "bench"), 0, f.pool, &ws);
     benchmark::DoNotOptimize(c.frame.depth_mm.data);
   }
   state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
@@ -176,6 +202,7 @@ void BM_PoiTouchFrame(benchmark::State& state) {
 BENCHMARK(BM_RaycastSingleRay)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RaycastPrimary)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_KinectV1Frame)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_KinectV1HandOverBackground)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RaycastRgb)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RgbProjectorFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_DltSolve60)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);

@@ -208,6 +208,23 @@ inline void StoreMiss(const CastContext& c, size_t p) {
   if (!o.nx.empty()) o.nx[p] = o.ny[p] = o.nz[p] = 0.f;
 }
 
+// Lane i of a 16-wide ray: from `o` along (dx, dy, dz) up to `tfar`.
+inline void SetLane(RTCRay16& r, int i, const Eigen::Vector3f& o, float dx, float dy, float dz, float tfar) {
+  r.org_x[i] = o.x(), r.org_y[i] = o.y(), r.org_z[i] = o.z();
+  r.dir_x[i] = dx, r.dir_y[i] = dy, r.dir_z[i] = dz;
+  r.tnear[i] = 0.f;
+  r.tfar[i] = tfar;
+  r.time[i] = 0.f;
+  r.mask[i] = 0xFFFFFFFFu;
+  r.id[i] = unsigned(i);
+  r.flags[i] = 0;
+}
+inline void SetLane(RTCRayHit16& rh, int i, const Eigen::Vector3f& o, float dx, float dy, float dz, float tfar) {
+  SetLane(rh.ray, i, o, dx, dy, dz, tfar);
+  rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+}
+
 // One 4x4 block at (x0, y0) as a 16-wide packet (primary, then shadow).
 void CastBlock16(const CastContext& c, int x0, int y0) {
   const int W = c.rays->width, H = c.rays->height;
@@ -221,18 +238,8 @@ void CastBlock16(const CastContext& c, int x0, int y0) {
     pix[i] = valid[i] ? size_t(v) * W + u : 0;
     const float x = c.rays->dx[pix[i]], y = c.rays->dy[pix[i]], z = c.rays->dz[pix[i]];
     dz_cam[i] = z;
-    rh.ray.org_x[i] = c.origin.x(), rh.ray.org_y[i] = c.origin.y(), rh.ray.org_z[i] = c.origin.z();
-    rh.ray.dir_x[i] = c.R(0, 0) * x + c.R(0, 1) * y + c.R(0, 2) * z;
-    rh.ray.dir_y[i] = c.R(1, 0) * x + c.R(1, 1) * y + c.R(1, 2) * z;
-    rh.ray.dir_z[i] = c.R(2, 0) * x + c.R(2, 1) * y + c.R(2, 2) * z;
-    rh.ray.tnear[i] = 0.f;
-    rh.ray.tfar[i] = std::numeric_limits<float>::infinity();
-    rh.ray.time[i] = 0.f;
-    rh.ray.mask[i] = 0xFFFFFFFFu;
-    rh.ray.id[i] = unsigned(i);
-    rh.ray.flags[i] = 0;
-    rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+    SetLane(rh, i, c.origin, c.R(0, 0) * x + c.R(0, 1) * y + c.R(0, 2) * z, c.R(1, 0) * x + c.R(1, 1) * y + c.R(1, 2) * z,
+            c.R(2, 0) * x + c.R(2, 1) * y + c.R(2, 2) * z, std::numeric_limits<float>::infinity());
   }
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
@@ -260,14 +267,7 @@ void CastBlock16(const CastContext& c, int x0, int y0) {
     const Eigen::Vector3f p = c.origin + t * Eigen::Vector3f(rh.ray.dir_x[i], rh.ray.dir_y[i], rh.ray.dir_z[i]);
     const Eigen::Vector3f d = hit ? Eigen::Vector3f(p - e) : Eigen::Vector3f(0, 0, 1);
     const float len = d.norm();
-    sr.org_x[i] = e.x(), sr.org_y[i] = e.y(), sr.org_z[i] = e.z();
-    sr.dir_x[i] = d.x(), sr.dir_y[i] = d.y(), sr.dir_z[i] = d.z();
-    sr.tnear[i] = 0.f;
-    sr.tfar[i] = hit ? std::max(0.f, 1.f - kShadowEpsilonM / len) : 0.f;
-    sr.time[i] = 0.f;
-    sr.mask[i] = 0xFFFFFFFFu;
-    sr.id[i] = unsigned(i);
-    sr.flags[i] = 0;
+    SetLane(sr, i, e, d.x(), d.y(), d.z(), hit ? std::max(0.f, 1.f - kShadowEpsilonM / len) : 0.f);
   }
   rtcOccluded16(svalid, c.scene, &ctx, &sr);
   for (int i = 0; i < 16; ++i)
@@ -479,18 +479,9 @@ void RayTracer::CastCameraOver(const RayTracer& statics, const HitBuffer& base, 
         const size_t p = pix[i];
         const float cx = rays.dx[p], cy = rays.dy[p], cz = rays.dz[p];
         valid[i] = prim[i] ? -1 : 0;
-        rh.ray.org_x[i] = origin_m.x(), rh.ray.org_y[i] = origin_m.y(), rh.ray.org_z[i] = origin_m.z();
-        rh.ray.dir_x[i] = Rm(0, 0) * cx + Rm(0, 1) * cy + Rm(0, 2) * cz;
-        rh.ray.dir_y[i] = Rm(1, 0) * cx + Rm(1, 1) * cy + Rm(1, 2) * cz;
-        rh.ray.dir_z[i] = Rm(2, 0) * cx + Rm(2, 1) * cy + Rm(2, 2) * cz;
-        rh.ray.tnear[i] = 0.f;
-        rh.ray.tfar[i] = base.object_id[p] ? base.distance_m[p] : std::numeric_limits<float>::infinity();
-        rh.ray.time[i] = 0.f;
-        rh.ray.mask[i] = 0xFFFFFFFFu;
-        rh.ray.id[i] = unsigned(i);
-        rh.ray.flags[i] = 0;
-        rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-        rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+        SetLane(rh, i, origin_m, Rm(0, 0) * cx + Rm(0, 1) * cy + Rm(0, 2) * cz, Rm(1, 0) * cx + Rm(1, 1) * cy + Rm(1, 2) * cz,
+                Rm(2, 0) * cx + Rm(2, 1) * cy + Rm(2, 2) * cz,
+                base.object_id[p] ? base.distance_m[p] : std::numeric_limits<float>::infinity());
       }
       if (any_primary) rtcIntersect16(valid, mine, &ctx, &rh);
       Eigen::Vector3f world_dir[16];  // shadow rays towards the fixed scene go out in the world
@@ -526,14 +517,7 @@ void RayTracer::CastCameraOver(const RayTracer& statics, const HitBuffer& base, 
         const Eigen::Vector3f hp = origin + t * Eigen::Vector3f(dx, dy, dz);
         world_dir[i] = cast ? Eigen::Vector3f(hp - ef) : Eigen::Vector3f(0, 0, 1);
         const Eigen::Vector3f sd = F * world_dir[i];
-        sr.org_x[i] = ef_m.x(), sr.org_y[i] = ef_m.y(), sr.org_z[i] = ef_m.z();
-        sr.dir_x[i] = sd.x(), sr.dir_y[i] = sd.y(), sr.dir_z[i] = sd.z();
-        sr.tnear[i] = 0.f;
-        sr.tfar[i] = cast ? std::max(0.f, 1.f - kShadowEpsilonM / world_dir[i].norm()) : 0.f;
-        sr.time[i] = 0.f;
-        sr.mask[i] = 0xFFFFFFFFu;
-        sr.id[i] = unsigned(i);
-        sr.flags[i] = 0;
+        SetLane(sr, i, ef_m, sd.x(), sd.y(), sd.z(), cast ? std::max(0.f, 1.f - kShadowEpsilonM / world_dir[i].norm()) : 0.f);
       }
       bool any_second = false;
       if (any_shadow_ray) {

@@ -98,12 +98,13 @@ bool PoiTouchPipeline::DetectPlate(const DepthFrame& frame) {
                           float(Minv(1, 0) * q.x + Minv(1, 1) * q.y + Minv(1, 2)));
   }
   g.camera_to_menu = cv::Matx33d(cv::getPerspectiveTransform(cam_pts, menu_pts));
+  g.menu_to_camera = g.camera_to_menu.inv();
   // Camera pixels outside the menu's quad warp outside the menu image: only the
   // quad's bounding box needs heights.
   std::vector<cv::Point2f> menu_quad = {{0, 0}, {float(menu_.size.width), 0},
                                         {float(menu_.size.width), float(menu_.size.height)}, {0, float(menu_.size.height)}};
   std::vector<cv::Point2f> cam_quad;
-  cv::perspectiveTransform(menu_quad, cam_quad, cv::Mat(g.camera_to_menu.inv()));
+  cv::perspectiveTransform(menu_quad, cam_quad, cv::Mat(g.menu_to_camera));
   g.camera_roi = (cv::boundingRect(cam_quad) + cv::Size(4, 4) - cv::Point(2, 2)) & cv::Rect(0, 0, frame.depth_mm.cols, frame.depth_mm.rows);
   plate_ = g;
   return true;
@@ -115,12 +116,33 @@ std::vector<TouchEvent> PoiTouchPipeline::Process(const DepthFrame& frame) {
   if (reference_ && plate_) {
     const cv::Rect& r = plate_->camera_roi;
     const cv::Mat1f h = HeightMapMm(frame.depth_mm(r), n_dot_ray_(r), *reference_);
-    cv::Mat1b band(frame.depth_mm.size(), uchar(0));
-    band(r) = (h > plate_->height_mm + options_.band_low_mm) & (h < plate_->height_mm + options_.band_high_mm);
-    cv::warpPerspective(band, menu_mask_, cv::Mat(plate_->camera_to_menu), menu_.size, cv::INTER_NEAREST);
-    if (options_.open_iterations > 0)
-      cv::morphologyEx(menu_mask_, menu_mask_, cv::MORPH_OPEN, cv::Mat::ones(3, 3, CV_8U), cv::Point(-1, -1),
-                       options_.open_iterations);
+    const cv::Mat1b band = (h > plate_->height_mm + options_.band_low_mm) & (h < plate_->height_mm + options_.band_high_mm);
+    // (A copy of a pipeline must not write into its original's mask.)
+    if (menu_mask_.size() != menu_.size || (menu_mask_.u && menu_mask_.u->refcount > 1)) menu_mask_ = cv::Mat1b(menu_.size, uchar(0));
+    else menu_mask_.setTo(0);
+    // Warp and open only the menu window the band's pixels can reach (the
+    // rest stays 0 either way: an opening never grows a mask): the result is
+    // the full-image one.
+    const cv::Rect nz = cv::boundingRect(band);
+    if (nz.area() > 0) {
+      std::vector<cv::Point2f> cam = {{float(r.x + nz.x - 1), float(r.y + nz.y - 1)},
+                                      {float(r.x + nz.br().x + 1), float(r.y + nz.y - 1)},
+                                      {float(r.x + nz.br().x + 1), float(r.y + nz.br().y + 1)},
+                                      {float(r.x + nz.x - 1), float(r.y + nz.br().y + 1)}};
+      std::vector<cv::Point2f> men;
+      cv::perspectiveTransform(cam, men, cv::Mat(plate_->camera_to_menu));
+      const int m = 2 * std::max(0, options_.open_iterations) + 2;
+      const cv::Rect w = (cv::boundingRect(men) + cv::Size(2 * m, 2 * m) - cv::Point(m, m)) & cv::Rect(cv::Point(0, 0), menu_.size);
+      if (w.area() > 0) {
+        // Menu pixel (x, y) of the window samples camera pixel menu_to_camera (x + w.x, y + w.y), in band coordinates.
+        const cv::Matx33d shift_dst(1, 0, w.x, 0, 1, w.y, 0, 0, 1), shift_src(1, 0, -r.x, 0, 1, -r.y, 0, 0, 1);
+        const cv::Matx33d map = shift_src * plate_->menu_to_camera * shift_dst;
+        cv::Mat win = menu_mask_(w);
+        cv::warpPerspective(band, win, cv::Mat(map), w.size(), cv::INTER_NEAREST | cv::WARP_INVERSE_MAP);
+        if (options_.open_iterations > 0)
+          cv::morphologyEx(win, win, cv::MORPH_OPEN, cv::Mat::ones(3, 3, CV_8U), cv::Point(-1, -1), options_.open_iterations);
+      }
+    }
     for (size_t b = 0; b < menu_.buttons.size(); ++b) {
       const int n = cv::countNonZero(menu_mask_(menu_.buttons[b]));
       if (n > last_count_) last_count_ = n, last_candidate_ = int(b);

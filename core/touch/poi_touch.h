@@ -55,6 +55,7 @@ struct PlateGeometry {
   std::array<cv::Point2f, 4> corners_projector;  // menu TL, TR, BR, BL landing points
   cv::Matx23d menu_to_projector;   // M
   cv::Matx33d camera_to_menu;      // the band image's warp (plate plane at the band's middle)
+  cv::Matx33d menu_to_camera;      // its inverse
   cv::Rect camera_roi;             // camera pixels the menu covers (bounding box + 2 px): all Process reads
 };
 
@@ -74,6 +75,7 @@ class PoiTouchPipeline {
   // Find the plate in a frame with it (and no hand).
   bool DetectPlate(const DepthFrame& frame);
   const std::optional<PlateGeometry>& plate() const { return plate_; }
+  const std::optional<Plane>& reference() const { return reference_; }
 
   // One frame: returns the events it completes.
   std::vector<TouchEvent> Process(const DepthFrame& frame);

@@ -128,5 +128,38 @@ TEST(PoiTouchTest, ProjectorImageHighlightsThePressedButtonWhereItLands) {
   EXPECT_FALSE(bad.Check());
 }
 
+// Process warps and opens only the menu window the band can reach; the mask
+// must be the one of the whole-image procedure (heights everywhere, warp the
+// whole band, open the whole menu image), for blobs anywhere and scattered noise.
+TEST(PoiTouchTest, WindowedMaskEqualsTheWholeImageProcedure) {
+  Rig rig;
+  PoiTouchPipeline p(rig.options, rig.menu, CamToProj);
+  ASSERT_TRUE(p.SetReference(Flat()));
+  ASSERT_TRUE(p.DetectPlate(rig.WithPlate()));
+  cv::RNG rng(7);
+  int compared = 0, nonzero = 0;
+  for (int i = 0; i < 40; ++i) {
+    DepthFrame f = rig.WithPlate(i / 30.0);
+    const int blobs = i % 4;
+    for (int k = 0; k < blobs; ++k)
+      cv::circle(f.depth_mm, {rng.uniform(150, 490), rng.uniform(100, 380)}, rng.uniform(3, 14),
+                 cv::Scalar(980 - rng.uniform(6, 19)), cv::FILLED);
+    if (i % 5 == 4)  // scattered single pixels in the band (noise)
+      for (int k = 0; k < 60; ++k) f.depth_mm(rng.uniform(0, 480), rng.uniform(0, 640)) = uint16_t(968);
+    p.Process(f);
+    const cv::Mat1f h = HeightMapMm(f, *p.reference());
+    const cv::Mat1b band = (h > p.plate()->height_mm + 5) & (h < p.plate()->height_mm + 20);
+    cv::Mat1b want;
+    cv::warpPerspective(band, want, cv::Mat(p.plate()->camera_to_menu), rig.menu.size, cv::INTER_NEAREST);
+    cv::morphologyEx(want, want, cv::MORPH_OPEN, cv::Mat::ones(3, 3, CV_8U), cv::Point(-1, -1), 2);
+    const int diff = cv::countNonZero(want != p.last_menu_mask());
+    nonzero += cv::countNonZero(want);
+    EXPECT_LE(diff, 4) << "frame " << i;
+    ++compared;
+  }
+  EXPECT_EQ(compared, 40);
+  EXPECT_GT(nonzero, 20000);
+}
+
 }  // namespace
 }  // namespace procamsim
