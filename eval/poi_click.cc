@@ -170,7 +170,13 @@ PoiClickRunner::Plan PoiClickRunner::PlanTrial(const Rig& rig, int trial) const 
                                 br.y + br.height / 2.0 + t_.target_offset_mm.Sample(rng) * rig.px_per_mm);
   pl.target = ProjectorRayAtZ(*rig.proj, Apply(rig.M, target_menu), rig.plate_top);
   const double approach = t_.approach_s.Sample(rng), dwell = t_.dwell_s.Sample(rng);
-  const Eigen::Vector3d up(0, 0, 0.12);
+  // The approach starts 12 cm from the target: straight above it, or tilted
+  // back along the finger by approach_angle_deg (from a stream of its own, so
+  // the other draws do not depend on it).
+  Rng angle_rng(StreamKey(sc_.seed, trial, "poi_approach_angle"));
+  const double tilt = t_.approach_angle_deg.Sample(angle_rng) * M_PI / 180;
+  const Eigen::Vector3d back = -Eigen::Vector3d(std::cos(yaw + M_PI / 2), std::sin(yaw + M_PI / 2), 0);
+  const Eigen::Vector3d up = 0.12 * (std::cos(tilt) * Eigen::Vector3d::UnitZ() + std::sin(tilt) * back);
   std::vector<Keyframe> keys;
   if (pl.kind == TrialKind::kHover) {
     const double h = t_.hover_height_m.Sample(rng);

@@ -40,6 +40,19 @@ TEST(PoiClickTest, IdealDepthClicksEveryTouchAndNothingElse) {
   EXPECT_LT(m.at("position_error_mm_mean"), 10);
 }
 
+// Approaching at 40 deg from vertical (from behind the finger) still lands every touch.
+TEST(PoiClickTest, IdealDepthClicksTiltedApproaches) {
+  Scenario sc = Small(DepthModel::kIdeal);
+  auto& t = std::get<PoiClickTrials>(sc.trials);
+  t.hover_trials = t.near_miss_trials = 0;
+  t.approach_angle_deg = Distribution::Fixed(40);
+  ThreadPool pool(2);
+  int frames = 0;
+  const Metrics m = PoiClickRunner(sc).Run(pool, false, &frames);
+  EXPECT_EQ(m.at("click_tpr"), 1.0);
+  EXPECT_EQ(m.at("extra_click_rate"), 0.0);
+}
+
 // Drags with the finger 40 deg down (its band strip in plain view): pressed
 // from the second frame in contact; across a gap between buttons the old one
 // is released and the new one pressed, a couple of frames each. (Steeper

@@ -379,6 +379,7 @@ PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world, const std::string& 
   t.hover_height_m = ParseDistribution(m, "hover_height_m", t.hover_height_m);
   t.near_miss_height_m = ParseDistribution(m, "near_miss_height_m", t.near_miss_height_m);
   t.drag_s = ParseDistribution(m, "drag_s", t.drag_s);
+  t.approach_angle_deg = ParseDistribution(m, "approach_angle_deg", t.approach_angle_deg);
   t.depth_roi_plate = m.Choice("depth_roi", "plate", {"plate", "full"}) == "plate";
   if (m.Has("calibration_dlt")) {
     const std::string file = m.String("calibration_dlt");

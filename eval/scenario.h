@@ -168,6 +168,7 @@ struct PoiClickTrials {
   Distribution hover_height_m{Distribution::kUniform, 0.03, 0.15};
   Distribution near_miss_height_m{Distribution::kUniform, 0.010, 0.025};
   Distribution drag_s{Distribution::kUniform, 0.5, 1.0};  // drag trials: slide time between two buttons
+  Distribution approach_angle_deg = Distribution::Fixed(0);  // touch / near miss / drag: from vertical, the hand coming from behind the finger
   double contact_threshold_mm = 1.0;
   std::vector<int> extra_min_pixels;  // also score these Tf values (click_tpr_tf<N>)
   bool depth_roi_plate = true;        // output only the pixels the pipeline reads (its plate ROI); else whole frames

@@ -55,6 +55,13 @@ HandJoints HandJoints::Blend(const std::map<HandPose, double>& weights) {
   return out;
 }
 
+HandJoints HandJoints::FromWeights(const std::vector<double>& w) {
+  std::map<HandPose, double> m;
+  const HandPose poses[] = {HandPose::kPoint, HandPose::kFlat, HandPose::kPinch, HandPose::kFist};
+  for (size_t i = 0; i < w.size() && i < 4; ++i) m[poses[i]] = w[i];
+  return Blend(m);
+}
+
 HandModel PoseHand(const HandOptions& o, const HandJoints& j) {
   // Adult segment lengths (m) and radii: metacarpal base offsets from the
   // wrist, then proximal / middle / distal phalanges.

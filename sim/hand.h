@@ -13,6 +13,7 @@
 #include <array>
 #include <map>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -39,6 +40,8 @@ struct HandJoints {
   std::array<double, 5> spread{};
   static HandJoints Of(HandPose pose);
   static HandJoints Blend(const std::map<HandPose, double>& weights);  // weights need not sum to 1
+  // The same from weights indexed by HandPose (point, flat, pinch, fist), e.g. Timeline::WeightsAt.
+  static HandJoints FromWeights(const std::vector<double>& weights);
 };
 
 struct HandModel {

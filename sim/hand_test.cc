@@ -7,6 +7,7 @@
 
 #include "sim/depth_sensor.h"
 #include "sim/gltf_mesh.h"
+#include "sim/motion.h"
 #include "sim/raytracer.h"
 
 namespace procamsim {
@@ -66,6 +67,20 @@ TEST(HandTest, MeshSurfaceSitsOnTheCapsules) {
   // The pad point is the lowest point of the tip, a radius below its centre.
   EXPECT_NEAR((h.landmarks_in_hand[8] - h.index_pad_in_hand).norm(), h.radius_m[8], 1e-12);
   EXPECT_LT(h.index_pad_in_hand.z(), h.landmarks_in_hand[8].z());
+}
+
+// A timeline's pose weights drive the hand: half way from point to fist (in
+// min-jerk time) is the 50/50 blend.
+TEST(HandTest, TimelineWeightsBlendPoses) {
+  Keyframe a, b;
+  a.t_s = 0, b.t_s = 1;
+  a.weights = {1, 0, 0, 0}, b.weights = {0, 0, 0, 1};
+  const Timeline t({a, b});
+  const HandJoints mid = HandJoints::FromWeights(t.WeightsAt(0.5));
+  const HandJoints want = HandJoints::Blend({{HandPose::kPoint, 0.5}, {HandPose::kFist, 0.5}});
+  for (int f = 0; f < 5; ++f)
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(mid.flex[f][k], want.flex[f][k], 1e-12);
+  EXPECT_NEAR(HandJoints::FromWeights(t.WeightsAt(0)).flex[2][0], HandJoints::Of(HandPose::kPoint).flex[2][0], 1e-12);
 }
 
 // make-hand's asset survives glTF: same skeleton, same bind mesh, and the

@@ -28,5 +28,27 @@ TEST(MotionTest, TimelinePassesThroughKeyframesAndFindsContact) {
   EXPECT_NEAR(down, 0.4 * hi, 1.1e-4);
 }
 
+TEST(MotionTest, OrientationAndWeightsFollowTheSameProfile) {
+  Keyframe a, b;
+  a.t_s = 0, b.t_s = 2;
+  a.orientation = Eigen::Quaterniond::Identity();
+  b.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()));
+  a.weights = {1, 0}, b.weights = {0, 1};
+  const Timeline t({b, a});  // any order
+  // At a quarter of the time the rotation has covered MinJerk(0.25) of its 90 deg, about z.
+  const Eigen::AngleAxisd q(t.OrientationAt(0.5));
+  EXPECT_NEAR(q.angle(), M_PI / 2 * MinJerk(0.25), 1e-9);
+  EXPECT_NEAR(std::abs(q.axis().z()), 1, 1e-9);
+  EXPECT_NEAR(t.WeightsAt(0.5)[1], MinJerk(0.25), 1e-12);
+  EXPECT_NEAR(t.WeightsAt(0.5)[0] + t.WeightsAt(0.5)[1], 1, 1e-12);
+  EXPECT_EQ(t.WeightsAt(5), b.weights);
+  EXPECT_NEAR((t.PoseAt(1).linear() * Eigen::Vector3d::UnitX() - Eigen::Vector3d(1, 1, 0).normalized()).norm(), 0, 1e-9);
+  // Keys must agree on the number of weights.
+  Keyframe c;
+  c.t_s = 3;
+  EXPECT_THROW(Timeline({a, c}), std::invalid_argument);
+  EXPECT_THROW(Timeline({}), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace procamsim
