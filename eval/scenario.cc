@@ -38,6 +38,11 @@ Material ParseMaterial(YamlMap& m) {
   return mat;
 }
 
+// A file named in a scenario: absolute, or relative to the scenario's directory.
+std::filesystem::path ResolvePath(const std::string& scenario_dir, const std::string& file) {
+  return std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : std::filesystem::path(scenario_dir) / file;
+}
+
 SceneObject ParseObject(YamlMap& m, const std::string& scenario_dir) {
   SceneObject o;
   const std::string type = m.Choice("type", "", {"box", "plane", "cylinder", "disk", "sphere", "mesh"});
@@ -48,8 +53,7 @@ SceneObject ParseObject(YamlMap& m, const std::string& scenario_dir) {
   if (m.Has("texture")) {
     if (type != "plane" && type != "box") throw m.Error("texture", "only planes and boxes (their top face) take a texture");
     const std::string file = m.String("texture");
-    const std::filesystem::path path =
-        std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : std::filesystem::path(scenario_dir) / file;
+    const std::filesystem::path path = ResolvePath(scenario_dir, file);
     const cv::Mat img = std::filesystem::is_regular_file(path) ? cv::imread(path.string(), cv::IMREAD_COLOR) : cv::Mat();
     if (img.empty()) throw m.Error("texture", "cannot read image " + path.string() + " (expected an 8-bit PNG or JPEG)");
     // 8-bit sRGB (BGR) -> linear RGB reflectance.
@@ -89,9 +93,7 @@ SceneObject ParseObject(YamlMap& m, const std::string& scenario_dir) {
   } else {
     o.type = ShapeType::kMesh;
     const std::string file = m.String("file");
-    const std::filesystem::path path = std::filesystem::path(file).is_absolute()
-                                           ? std::filesystem::path(file)
-                                           : std::filesystem::path(scenario_dir) / file;
+    const std::filesystem::path path = ResolvePath(scenario_dir, file);
     const double scale = positive("scale", 1.0);
     try {
       o.mesh = LoadGltfMesh(path.string());
@@ -383,8 +385,7 @@ PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world, const std::string& 
   t.depth_roi_plate = m.Choice("depth_roi", "plate", {"plate", "full"}) == "plate";
   if (m.Has("calibration_dlt")) {
     const std::string file = m.String("calibration_dlt");
-    const std::filesystem::path path =
-        std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : std::filesystem::path(scenario_dir) / file;
+    const std::filesystem::path path = ResolvePath(scenario_dir, file);
     try {
       t.calibration_dlt = LoadDlt(path.string());
     } catch (const std::exception&) {
@@ -395,8 +396,7 @@ PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world, const std::string& 
   }
   if (m.Has("hand_gltf")) {
     const std::string file = m.String("hand_gltf");
-    const std::filesystem::path path =
-        std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : std::filesystem::path(scenario_dir) / file;
+    const std::filesystem::path path = ResolvePath(scenario_dir, file);
     try {
       auto mesh = std::make_shared<SkinnedMesh>(LoadSkinnedGltf(path.string()));
       for (const auto& name : mesh->joint_names) {
