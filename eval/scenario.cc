@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include <opencv2/imgcodecs.hpp>
@@ -16,7 +17,7 @@ double Distribution::Sample(Rng& rng) const {
   switch (kind) {
     case kFixed: return a;
     case kUniform: return rng.Uniform(a, b);
-    case kNormal: return rng.Normal(a, b);
+    case kNormal: return std::clamp(rng.Normal(a, b), lo, hi);
   }
   return a;
 }
@@ -196,6 +197,25 @@ RgbCameraSpec ParseRgbCamera(YamlMap& m) {
   return spec;
 }
 
+Distribution ParseDistribution(YamlMap& parent, const std::string& key, Distribution fallback);
+
+// The same for a key whose values must lie in [lo, hi].
+Distribution ParseDistribution(YamlMap& parent, const std::string& key, Distribution fallback, double lo, double hi) {
+  Distribution d = ParseDistribution(parent, key, fallback);
+  d.lo = lo, d.hi = hi;
+  auto in = [&](double v) { return v >= lo && v <= hi; };
+  const bool ok = d.kind == Distribution::kFixed     ? in(d.a)
+                  : d.kind == Distribution::kUniform ? in(d.a) && in(d.b)
+                                                     : in(d.a);
+  if (!ok) {
+    char range[96];
+    std::snprintf(range, sizeof range, "[%g, %g]", lo, hi);
+    throw parent.Error(key, std::string("expected values in ") + range +
+                                (d.kind == Distribution::kNormal ? " (the normal's mean; draws are clipped to it)" : ""));
+  }
+  return d;
+}
+
 Distribution ParseDistribution(YamlMap& parent, const std::string& key, Distribution fallback) {
   if (!parent.Has(key)) return fallback;
   if (auto sub = parent.OptionalMapIfMap(key)) {
@@ -274,9 +294,9 @@ ArucoAmbientTrials ParseArucoAmbient(YamlMap& m, const Scene& world) {
     }
   t.trials_per_level = int(m.IntIn("trials_per_level", t.trials_per_level, 1, 1000000));
   t.surface_object_id = ParseSurfaceId(m, world);
-  t.albedo = ParseDistribution(m, "albedo", t.albedo);
-  t.position_jitter_m = ParseDistribution(m, "position_jitter_m", t.position_jitter_m);
-  t.angle_jitter_deg = ParseDistribution(m, "angle_jitter_deg", t.angle_jitter_deg);
+  t.albedo = ParseDistribution(m, "albedo", t.albedo, 0, 1);
+  t.position_jitter_m = ParseDistribution(m, "position_jitter_m", t.position_jitter_m, -0.5, 0.5);
+  t.angle_jitter_deg = ParseDistribution(m, "angle_jitter_deg", t.angle_jitter_deg, -45, 45);
   m.ReportUnused();
   return t;
 }
@@ -365,7 +385,7 @@ PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world, const std::string& 
   bool found = false;
   for (const auto& o : world.objects) found |= o.id == t.plate_object_id && o.type == ShapeType::kBox;
   if (!found) throw m.Error("plate_object_id", "no box in world.objects has this id");
-  t.plate_rotation_deg = ParseDistribution(m, "plate_rotation_deg", t.plate_rotation_deg);
+  t.plate_rotation_deg = ParseDistribution(m, "plate_rotation_deg", t.plate_rotation_deg, -360, 360);
   t.menu_cols = int(m.IntIn("menu_cols", t.menu_cols, 1, 20));
   t.menu_rows = int(m.IntIn("menu_rows", t.menu_rows, 1, 20));
   t.touch_trials = int(m.IntIn("touch_trials", t.touch_trials, 0, 1000000));
@@ -373,15 +393,15 @@ PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world, const std::string& 
   t.near_miss_trials = int(m.IntIn("near_miss_trials", t.near_miss_trials, 0, 1000000));
   t.drag_trials = int(m.IntIn("drag_trials", t.drag_trials, 0, 1000000));
   if (t.total_trials() == 0) throw m.Error("touch_trials", "a poi_click scenario needs at least one trial");
-  t.hand_scale = ParseDistribution(m, "hand_scale", t.hand_scale);
-  t.approach_s = ParseDistribution(m, "approach_s", t.approach_s);
-  t.dwell_s = ParseDistribution(m, "dwell_s", t.dwell_s);
-  t.pitch_deg = ParseDistribution(m, "pitch_deg", t.pitch_deg);
-  t.target_offset_mm = ParseDistribution(m, "target_offset_mm", t.target_offset_mm);
-  t.hover_height_m = ParseDistribution(m, "hover_height_m", t.hover_height_m);
-  t.near_miss_height_m = ParseDistribution(m, "near_miss_height_m", t.near_miss_height_m);
-  t.drag_s = ParseDistribution(m, "drag_s", t.drag_s);
-  t.approach_angle_deg = ParseDistribution(m, "approach_angle_deg", t.approach_angle_deg);
+  t.hand_scale = ParseDistribution(m, "hand_scale", t.hand_scale, 0.3, 2.5);
+  t.approach_s = ParseDistribution(m, "approach_s", t.approach_s, 0.05, 10);
+  t.dwell_s = ParseDistribution(m, "dwell_s", t.dwell_s, 0, 10);
+  t.pitch_deg = ParseDistribution(m, "pitch_deg", t.pitch_deg, 0, 90);
+  t.target_offset_mm = ParseDistribution(m, "target_offset_mm", t.target_offset_mm, -100, 100);
+  t.hover_height_m = ParseDistribution(m, "hover_height_m", t.hover_height_m, 0.005, 1);
+  t.near_miss_height_m = ParseDistribution(m, "near_miss_height_m", t.near_miss_height_m, 0.002, 0.2);
+  t.drag_s = ParseDistribution(m, "drag_s", t.drag_s, 0.05, 10);
+  t.approach_angle_deg = ParseDistribution(m, "approach_angle_deg", t.approach_angle_deg, 0, 80);
   t.depth_roi_plate = m.Choice("depth_roi", "plate", {"plate", "full"}) == "plate";
   if (m.Has("calibration_dlt")) {
     const std::string file = m.String("calibration_dlt");

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <string>
@@ -24,10 +25,13 @@
 namespace procamsim {
 
 // A value that is fixed or drawn per trial from the trial's own stream:
-// `0.5`, `{uniform: [a, b]}` or `{normal: {mean: m, std: s}}`.
+// `0.5`, `{uniform: [a, b]}` or `{normal: {mean: m, std: s}}`. A key with a
+// valid range checks fixed values, uniform bounds and normal means against
+// it, and clips normal draws to it.
 struct Distribution {
   enum Kind { kFixed, kUniform, kNormal } kind = kFixed;
   double a = 0, b = 0;  // fixed: a; uniform: [a, b]; normal: mean a, std b
+  double lo = -INFINITY, hi = INFINITY;
   double Sample(Rng& rng) const;
   static Distribution Fixed(double v) { return {kFixed, v, 0}; }
 };

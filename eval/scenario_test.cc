@@ -260,6 +260,44 @@ trials:
   EXPECT_THROW(LoadScenario(path), InputError);
 }
 
+TEST_F(ScenarioTest, TrialDistributionsAreRangeChecked) {
+  const std::string head = R"(name: poi
+experiment: poi_click
+world:
+  objects:
+    - {type: box, id: 1, size_m: [1.6, 1.2, 0.03], position_m: [0, 0, -0.015]}
+    - {type: box, id: 2, size_m: [0.3, 0.2, 0.02], position_m: [0, 0, 0.01]}
+rig:
+  depth_camera: {model: kinect_v1, position_m: [0, 0, 1], look_at_m: [0, 0, 0]}
+  projector: {position_m: [0.1, 0, 1.05], look_at_m: [0, 0, 0]}
+trials:
+)";
+  auto error = [&](const std::string& line) -> std::string {
+    const std::string path = Write(head + line + "\n");
+    try {
+      LoadScenario(path);
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  const std::string f = (dir_ / "s.yaml").string();
+  EXPECT_EQ(error("  hand_scale: 9"), f + ":11:15: error: 'hand_scale' in trials: expected values in [0.3, 2.5]");
+  EXPECT_NE(error("  pitch_deg: {uniform: [10, 120]}").find("'pitch_deg' in trials: expected values in [0, 90]"), std::string::npos);
+  EXPECT_NE(error("  approach_angle_deg: {normal: {mean: 85, std: 5}}").find("the normal's mean"), std::string::npos);
+  EXPECT_NE(error("  targets: inturn").find("did you mean 'in_turn'"), std::string::npos);
+  EXPECT_EQ(error("  approach_angle_deg: {normal: {mean: 10, std: 50}}"), "");
+  // Normal draws are clipped to the key's range.
+  const Scenario sc = LoadScenario(Write(head + "  approach_angle_deg: {normal: {mean: 10, std: 50}}\n"));
+  const Distribution& d = std::get<PoiClickTrials>(sc.trials).approach_angle_deg;
+  Rng rng(1);
+  for (int i = 0; i < 200; ++i) {
+    const double v = d.Sample(rng);
+    EXPECT_GE(v, 0);
+    EXPECT_LE(v, 80);
+  }
+}
+
 TEST_F(ScenarioTest, ShippedScenariosParse) {
   for (const auto& e : fs::directory_iterator("scenarios"))
     if (e.path().extension() == ".yaml") EXPECT_NO_THROW(LoadScenario(e.path().string())) << e.path();
