@@ -60,8 +60,28 @@ Metrics CalibDltRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
   return sum;
 }
 
+namespace {
+struct RenderDone {};  // thrown by Render's callback once it has its frames
+}  // namespace
+
+int CalibDltRunner::Render(int max_frames, ThreadPool& pool, const FrameFn& fn) const {
+  int n = 0, unused = 0;
+  const FrameFn count = [&](const DepthCapture& c, int frame, double t) {
+    if (max_frames >= 0 && n >= max_frames) throw RenderDone{};
+    fn(c, frame, t);
+    ++n;
+  };
+  Progress bar(sc_.name, t_.grid_cols * t_.grid_rows * 2, false);
+  try {
+    RunOnce(sc_.seed, pool, &bar, &unused, nullptr, nullptr, &count);
+  } catch (const RenderDone&) {
+  }
+  return n;
+}
+
 Metrics CalibDltRunner::RunOnce(uint64_t seed, ThreadPool& pool, Progress* bar, int* frames_rendered,
-                                double* solve_s, std::vector<std::pair<std::string, Dlt11>>* fits) const {
+                                double* solve_s, std::vector<std::pair<std::string, Dlt11>>* fits,
+                                const FrameFn* on_frame) const {
   const DepthSensor sensor(sc_.depth_camera->sensor);
   const CameraIntrinsics& k = sensor.options().intrinsics;
   const Rigid3 world_from_camera = sc_.depth_camera->WorldFromSensor();
@@ -72,10 +92,12 @@ Metrics CalibDltRunner::RunOnce(uint64_t seed, ThreadPool& pool, Progress* bar, 
   auto capture = [&](const Scene& scene) {
     const RayTracer tracer(scene);
     std::vector<DepthFrame> frames;
-    for (int i = 0; i < t_.frames_per_capture; ++i, ++frame)
-      frames.push_back(sensor.Capture(tracer, world_from_camera, StreamKey(seed, frame, "depth_noise"),
-                                      frame / sensor.options().fps, pool)
-                           .frame);
+    for (int i = 0; i < t_.frames_per_capture; ++i, ++frame) {
+      const double t = frame / sensor.options().fps;
+      const DepthCapture c = sensor.Capture(tracer, world_from_camera, StreamKey(seed, frame, "depth_noise"), t, pool);
+      if (on_frame) (*on_frame)(c, frame, t);
+      frames.push_back(c.frame);
+    }
     *frames_rendered += t_.frames_per_capture;
     return frames;
   };

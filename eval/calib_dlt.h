@@ -19,12 +19,14 @@
 // calibration_dlt).
 #pragma once
 
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "core/calib/dlt.h"
 #include "eval/metrics.h"
+#include "sim/depth_sensor.h"
 #include "eval/progress.h"
 #include "eval/scenario.h"
 #include "sim/thread_pool.h"
@@ -37,10 +39,15 @@ class CalibDltRunner {
   // `solve_s` (optional) accumulates the wall time spent fitting.
   Metrics Run(ThreadPool& pool, bool progress, int* frames_rendered, double* solve_s = nullptr,
               std::vector<std::pair<std::string, Dlt11>>* fits = nullptr) const;
+  // The first calibration's frames in the order it takes them (the empty
+  // table, then before / after each disk), until `max_frames` (< 0: all);
+  // `fn` gets each with its frame index and timestamp. Returns the count.
+  using FrameFn = std::function<void(const DepthCapture&, int frame, double timestamp_s)>;
+  int Render(int max_frames, ThreadPool& pool, const FrameFn& fn) const;
 
  private:
   Metrics RunOnce(uint64_t seed, ThreadPool& pool, Progress* bar, int* frames_rendered, double* solve_s,
-                  std::vector<std::pair<std::string, Dlt11>>* fits) const;
+                  std::vector<std::pair<std::string, Dlt11>>* fits, const FrameFn* on_frame = nullptr) const;
   const Scenario& sc_;
   const CalibDltTrials& t_;
 };

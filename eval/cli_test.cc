@@ -248,5 +248,18 @@ TEST_F(CliTest, MakeHandWritesASkinnedGltf) {
   EXPECT_EQ(Cli({"make-hand", "--out", P("nodir/h3.glb")}, &err), 2);
 }
 
+TEST_F(CliTest, RenderCalibDltFramesShowTheDisks) {
+  const std::string src = fs::absolute("scenarios/calib_dlt_disks.yaml").string();
+  ASSERT_EQ(Cli({"render", src, "--out", P("rd"), "--frames", "6"}), 0);
+  EXPECT_FALSE(fs::exists(dir_ / "rd/depth_0006.png"));
+  // Frames 0-2: the empty table; 3-5: the first disk placed (id 60001 in the truth ids).
+  const cv::Mat1w empty = cv::imread(P("rd/gt_ids_0000.png"), cv::IMREAD_UNCHANGED);
+  const cv::Mat1w disk = cv::imread(P("rd/gt_ids_0005.png"), cv::IMREAD_UNCHANGED);
+  EXPECT_EQ(cv::countNonZero(empty == 60001), 0);
+  EXPECT_GT(cv::countNonZero(disk == 60001), 50);
+  const auto side = nlohmann::json::parse(ReadFile(dir_ / "rd/depth_0004.json"));
+  EXPECT_EQ(side["frame"], 4);
+}
+
 }  // namespace
 }  // namespace procamsim

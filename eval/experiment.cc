@@ -103,8 +103,20 @@ int RenderExperiment(const Scenario& sc, int max_frames, ThreadPool& pool, const
     });
     return n;
   }
-  if (sc.experiment == "calib_dlt")
-    throw InputError(sc.file, "render does not support " + sc.experiment + " yet (its frames are made while it runs)");
+  if (sc.experiment == "calib_dlt") {
+    // The first calibration's captures in order: empty table, then before / after each disk.
+    const CalibDltRunner runner(sc);
+    Progress bar(sc.name + " render", max_frames < 0 ? 0 : max_frames, progress && max_frames >= 0);
+    int i = 0;
+    return runner.Render(max_frames, pool, [&](const DepthCapture& c, int, double t) {
+      WriteImage(out.Path(Stem("depth", i) + ".png"), c.frame.depth_mm);
+      WriteJson(out.Path(Stem("depth", i) + ".json"), DepthSidecar(sc.depth_camera->sensor, sc.depth_camera->WorldFromSensor(), t, i));
+      WriteImage(out.Path(Stem("gt_depth", i) + ".exr"), c.gt_planar_z_m);
+      WriteImage(out.Path(Stem("gt_ids", i) + ".png"), c.gt_ids);
+      ++i;
+      bar.Step();
+    });
+  }
   std::unique_ptr<ArucoRunner> aruco;
   std::unique_ptr<CalibProcamRunner> procam;
   if (sc.experiment == "calib_procam") procam = std::make_unique<CalibProcamRunner>(sc);
