@@ -45,6 +45,19 @@ void DepthReturns::Resize(int w, int h) {
 
 DepthSensor::DepthSensor(const DepthSensorOptions& options)
     : options_(options), rays_(CameraRays::For(options.intrinsics)) {
+  const DepthSensorOptions& o = options_;
+  rc_.fb = float(o.intrinsics.fx * o.baseline_m());
+  rc_.step = float(o.disparity_step_px);
+  rc_.zmin = float(o.min_range_m), rc_.zmax = float(o.max_range_m);
+  rc_.cos_max = float(std::cos(o.max_incidence_deg * M_PI / 180.0));
+  rc_.min_ir = float(o.min_ir_return);
+  rc_.lateral = o.lateral_noise == LateralNoise::kNguyen2012;
+  rc_.noisy = o.axial_noise != AxialNoise::kNone;
+  rc_.nguyen = o.axial_noise == AxialNoise::kNguyen2012;
+  // Axial sigma = a0 + a1 (z - z0)^2 (+ Nguyen's angle term beyond 60 deg).
+  rc_.a0 = rc_.nguyen ? 0.0012f : 0.f, rc_.a1 = rc_.nguyen ? 0.0019f : 1.425e-3f, rc_.z0 = rc_.nguyen ? 0.4f : 0.f;
+  // Depth quantization step at z is z^2 * step / fb; its variance is step_z^2 / 12.
+  rc_.q2 = rc_.step * rc_.step / (rc_.fb * rc_.fb * 12.f);
   if (options_.model != DepthModel::kKinectV1) return;
   // Output millimetres for every quantized disparity index a return nearer
   // than 5 cm cannot exceed (the rest are computed directly).
@@ -101,36 +114,29 @@ inline int RoundToInt(float x) { return int(x + 8388608.5f) - 8388608; }
 // The clean return at pixel p: validity, disparity and its injected noise
 // sigma at the hit there, and the sigma of the pixel's own lateral offset.
 inline void DepthSensor::ReturnAt(const HitBuffer& hits, const std::vector<float>& ir, size_t p, DepthReturns* r) const {
-  const DepthSensorOptions& o = options_;
+  const ReturnConstants& k = rc_;
   const float c = hits.cos_incidence[p];
-  if (o.lateral_noise == LateralNoise::kNguyen2012 && hits.object_id[p]) {
+  if (k.lateral && hits.object_id[p]) {
     const float theta = FastAcos(c);
     r->lateral_px[p] = 0.8f + 0.035f * theta / std::max(1e-3f, float(M_PI / 2) - theta);
   } else {
     r->lateral_px[p] = 0.f;
   }
   const float z = hits.planar_z_m[p];
-  if (!hits.object_id[p] || !hits.visible[p] || z < float(o.min_range_m) || z > float(o.max_range_m) ||
-      c < float(std::cos(o.max_incidence_deg * M_PI / 180.0)) || ir[hits.object_index[p]] * c < float(o.min_ir_return)) {
+  if (!hits.object_id[p] || !hits.visible[p] || z < k.zmin || z > k.zmax || c < k.cos_max ||
+      ir[hits.object_index[p]] * c < k.min_ir) {
     r->disparity_px[p] = 0.f;
     r->sigma_px[p] = 0.f;
     return;
   }
-  const float fb = float(o.intrinsics.fx * o.baseline_m());
-  const float step = float(o.disparity_step_px);
   const float inv_z = 1.f / z;
-  r->disparity_px[p] = fb * inv_z;
+  r->disparity_px[p] = k.fb * inv_z;
   r->sigma_px[p] = 0.f;
-  if (o.axial_noise == AxialNoise::kNone) return;
-  // Axial sigma = a0 + a1 (z - z0)^2 (+ Nguyen's angle term beyond 60 deg).
-  const bool nguyen = o.axial_noise == AxialNoise::kNguyen2012;
-  const float a0 = nguyen ? 0.0012f : 0.f, a1 = nguyen ? 0.0019f : 1.425e-3f, z0 = nguyen ? 0.4f : 0.f;
-  // Depth quantization step at z is z^2 * step / fb; its variance is step_z^2 / 12.
-  const float q2 = step * step / (fb * fb * 12.f);
-  float sigma = a0 + a1 * (z - z0) * (z - z0);
-  if (nguyen && c < 0.5f) sigma = float(NguyenAxialSigmaM(z, FastAcos(c)));
-  const float inj2 = sigma * sigma - q2 * z * z * z * z;
-  if (inj2 > 0) r->sigma_px[p] = std::sqrt(inj2) * fb * inv_z * inv_z;
+  if (!k.noisy) return;
+  float sigma = k.a0 + k.a1 * (z - k.z0) * (z - k.z0);
+  if (k.nguyen && c < 0.5f) sigma = float(NguyenAxialSigmaM(z, FastAcos(c)));
+  const float inj2 = sigma * sigma - k.q2 * z * z * z * z;
+  if (inj2 > 0) r->sigma_px[p] = std::sqrt(inj2) * k.fb * inv_z * inv_z;
 }
 
 void DepthSensor::ComputeReturns(const HitBuffer& hits, const std::vector<float>& ir, DepthReturns* out,

@@ -166,6 +166,11 @@ class DepthSensor {
   inline void ReturnAt(const HitBuffer& hits, const std::vector<float>& ir, size_t p, DepthReturns* out) const;
 
   DepthSensorOptions options_;
+  // Per-pixel constants of the return model, derived once from the options.
+  struct ReturnConstants {
+    float fb = 0, step = 0, zmin = 0, zmax = 0, cos_max = 0, min_ir = 0, a0 = 0, a1 = 0, z0 = 0, q2 = 0;
+    bool lateral = false, noisy = false, nguyen = false;
+  } rc_;
   CameraRays rays_;
   std::vector<uint16_t> mm_of_disparity_;  // output millimetres by quantized disparity index
 };
