@@ -66,11 +66,11 @@ struct PoiClickRunner::Plan {
   HandOptions ho;
   HandModel hand;
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d contact_in_hand = Eigen::Vector3d::Zero();
   Eigen::Vector3d target = Eigen::Vector3d::Zero();
   Timeline path{{Keyframe{}}};
   double t_down = -1;
   int true_button = -1;
+  bool pose_changes = false;  // path keys carry pose weights (start_pose)
 };
 
 PoiClickRunner::PoiClickRunner(const Scenario& sc) : sc_(sc), t_(std::get<PoiClickTrials>(sc.trials)) {}
@@ -160,8 +160,6 @@ PoiClickRunner::Plan PoiClickRunner::PlanTrial(const Rig& rig, int trial) const 
   pl.hand = PoseHand(pl.ho, HandJoints::Of(HandPose::kPoint));
   const double yaw = rng.Uniform(0, 2 * M_PI), pitch = t_.pitch_deg.Sample(rng) * M_PI / 180;
   pl.R = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(-pitch, Eigen::Vector3d::UnitX())).toRotationMatrix();
-  // The index tip's lowest point, in the hand frame: where it meets the plate.
-  pl.contact_in_hand = pl.hand.landmarks_in_hand[8] - pl.hand.radius_m[8] * (pl.R.transpose() * Eigen::Vector3d::UnitZ());
   // Target: a button, an offset from its centre, projected onto the plate.
   const uint64_t draw = rng.Bits();
   const int button = t_.targets_in_turn ? trial % int(rig.menu.buttons.size()) : int(draw % rig.menu.buttons.size());
@@ -205,6 +203,14 @@ PoiClickRunner::Plan PoiClickRunner::PlanTrial(const Rig& rig, int trial) const 
                                     : Eigen::Vector3d(pl.target + Eigen::Vector3d(0, 0, t_.near_miss_height_m.Sample(rng)));
     keys = {{0, pl.target + up}, {approach, low}, {approach + dwell, low}, {approach + dwell + 0.35, pl.target + up}};
   }
+  // The hand forms its pointing pose from start_pose over the approach
+  // (min-jerk, like the motion); with start_pose point it keeps one pose.
+  if (t_.start_pose != HandPose::kPoint) {
+    std::vector<double> from(4, 0.0), to(4, 0.0);
+    from[int(t_.start_pose)] = 1, to[int(HandPose::kPoint)] = 1;
+    for (size_t i = 0; i < keys.size(); ++i) keys[i].weights = i == 0 ? from : to;
+    pl.pose_changes = true;
+  }
   pl.path = Timeline(keys);
   const double thr = t_.contact_threshold_mm / 1000;
   pl.t_down = pl.path.FirstTime([&](const Eigen::Vector3d& p) { return p.z() - rig.plate_top <= thr; }, 0, 1e-4);
@@ -225,21 +231,52 @@ struct Outcome {
   int contact_frames = 0, tracked_frames = 0;  // drag trials: in contact over a button / pressed button = that one
 };
 
-// The trial's hand in its own frame: capsules, or the skinned glTF posed to the same joints.
-Scene HandScene(const PoiClickRunner::Plan& pl, const Material& skin, const std::shared_ptr<const SkinnedMesh>& gltf) {
-  Scene s;
-  s.objects.push_back(HandObject(kHandId, pl.ho, pl.hand, Rigid3::Identity(), skin));
-  if (gltf) s.objects[0].mesh = gltf->Pose(HandSkeletonPoses(*gltf, pl.hand));
-  return s;
-}
+// The trial's hand over time: its pose (fixed, or blended along the path's
+// pose weights), its surface as a rigid tracer (capsules, or the skinned glTF
+// posed to the same joints; rebuilt only when the pose changes) and where
+// it is (its contact point follows the path).
+class TrialHand {
+ public:
+  TrialHand(const PoiClickRunner::Plan& pl, const Material& skin, std::shared_ptr<const SkinnedMesh> gltf)
+      : pl_(pl), skin_(skin), gltf_(std::move(gltf)), model_(pl.hand) {
+    Rebuild();
+  }
+  // Poses the hand for time t; returns world_from_hand.
+  Rigid3 At(double t) {
+    if (pl_.pose_changes) {
+      const std::vector<double> w = pl_.path.WeightsAt(t);
+      if (w != weights_) {
+        weights_ = w;
+        model_ = PoseHand(pl_.ho, HandJoints::FromWeights(w));
+        Rebuild();
+      }
+    }
+    // The index tip's lowest point, in the hand frame: where it meets the plate.
+    const Eigen::Vector3d contact_in_hand =
+        model_.landmarks_in_hand[8] - model_.radius_m[8] * (pl_.R.transpose() * Eigen::Vector3d::UnitZ());
+    Rigid3 world_from_hand = Rigid3::Identity();
+    world_from_hand.linear() = pl_.R;
+    world_from_hand.translation() = pl_.path.PositionAt(t) - pl_.R * contact_in_hand;
+    tracer_->SetPose(world_from_hand);
+    return world_from_hand;
+  }
+  const RayTracer& tracer() const { return *tracer_; }
+  const HandModel& model() const { return model_; }
 
-// Where the hand is at time t: its contact point follows the path.
-Rigid3 WorldFromHandAt(const PoiClickRunner::Plan& pl, double t) {
-  Rigid3 world_from_hand = Rigid3::Identity();
-  world_from_hand.linear() = pl.R;
-  world_from_hand.translation() = pl.path.PositionAt(t) - pl.R * pl.contact_in_hand;
-  return world_from_hand;
-}
+ private:
+  void Rebuild() {
+    Scene s;
+    s.objects.push_back(HandObject(kHandId, pl_.ho, model_, Rigid3::Identity(), skin_));
+    if (gltf_) s.objects[0].mesh = gltf_->Pose(HandSkeletonPoses(*gltf_, model_));
+    tracer_ = std::make_unique<RayTracer>(s, RayTracer::RigidTag{});
+  }
+  const PoiClickRunner::Plan& pl_;
+  Material skin_;
+  std::shared_ptr<const SkinnedMesh> gltf_;
+  HandModel model_;
+  std::vector<double> weights_;
+  std::unique_ptr<RayTracer> tracer_;
+};
 
 const char* KindName(TrialKind k) {
   return k == TrialKind::kTouch ? "touch" : k == TrialKind::kHover ? "hover" : k == TrialKind::kNearMiss ? "near_miss" : "drag";
@@ -271,10 +308,10 @@ Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
     std::vector<PoiTouchPipeline> pipes = r.pipelines;
     out.downs.resize(pipes.size());
     int frame = 0;
-    RayTracer moving(HandScene(pl, skin, t_.hand_gltf), RayTracer::RigidTag{});
+    TrialHand hand(pl, skin, t_.hand_gltf);
     for (double t = 0.5 * dt; t <= pl.path.end_s() + 0.2; t += dt, ++frame) {
-      moving.SetPose(WorldFromHandAt(pl, t));
-      const DepthCapture& c = r.sensor->CaptureOver(r.background, moving,
+      hand.At(t);
+      const DepthCapture& c = r.sensor->CaptureOver(r.background, hand.tracer(),
                                                    StreamKey(sc_.seed, (uint64_t(trial) << 16) + frame, "depth_noise"),
                                                    t, inline_pool, &ws, r.roi);
       for (size_t i = 0; i < pipes.size(); ++i)
@@ -375,16 +412,15 @@ int PoiClickRunner::Render(int max_frames, ThreadPool& pool, const std::function
   for (int trial = 0; trial < n_trials && (max_frames < 0 || n < max_frames); ++trial) {
     const Plan pl = PlanTrial(r, trial);
     int frame = 0;
-    RayTracer moving(HandScene(pl, skin, t_.hand_gltf), RayTracer::RigidTag{});
+    TrialHand hand(pl, skin, t_.hand_gltf);
     for (double t = 0.5 * dt; t <= pl.path.end_s() + 0.2 && (max_frames < 0 || n < max_frames); t += dt, ++frame, ++n) {
-      const Rigid3 world_from_hand = WorldFromHandAt(pl, t);
-      moving.SetPose(world_from_hand);
+      const Rigid3 world_from_hand = hand.At(t);
       const DepthCapture& c = r.sensor->CaptureOver(
-          r.background, moving, StreamKey(sc_.seed, (uint64_t(trial) << 16) + frame, "depth_noise"), t, pool, &ws);
+          r.background, hand.tracer(), StreamKey(sc_.seed, (uint64_t(trial) << 16) + frame, "depth_noise"), t, pool, &ws);
       PoiFrameTruth f;
       f.trial = trial, f.frame = frame, f.timestamp_s = t, f.capture = &c, f.hand_id = kHandId;
-      for (int i = 0; i < 21; ++i) f.landmarks_world[i] = world_from_hand * pl.hand.landmarks_in_hand[i];
-      f.index_pad_world = world_from_hand * pl.hand.index_pad_in_hand;
+      for (int i = 0; i < 21; ++i) f.landmarks_world[i] = world_from_hand * hand.model().landmarks_in_hand[i];
+      f.index_pad_world = world_from_hand * hand.model().index_pad_in_hand;
       f.in_contact = pl.path.PositionAt(t).z() - r.plate_top <= t_.contact_threshold_mm / 1000;
       f.target_world = pl.target;
       f.kind = KindName(pl.kind);

@@ -40,6 +40,19 @@ TEST(PoiClickTest, IdealDepthClicksEveryTouchAndNothingElse) {
   EXPECT_LT(m.at("position_error_mm_mean"), 10);
 }
 
+// A hand that starts flat and forms the pointing pose on the way down (the
+// hand mesh changes every frame of the approach) still lands every touch.
+TEST(PoiClickTest, IdealDepthClicksWithAPoseChangingApproach) {
+  Scenario sc = Small(DepthModel::kIdeal);
+  auto& t = std::get<PoiClickTrials>(sc.trials);
+  t.start_pose = HandPose::kFlat;
+  ThreadPool pool(2);
+  int frames = 0;
+  const Metrics m = PoiClickRunner(sc).Run(pool, false, &frames);
+  EXPECT_EQ(m.at("click_tpr"), 1.0);
+  EXPECT_EQ(m.at("click_tnr"), 1.0);
+}
+
 // Approaching at 40 deg from vertical (from behind the finger) still lands every touch.
 TEST(PoiClickTest, IdealDepthClicksTiltedApproaches) {
   Scenario sc = Small(DepthModel::kIdeal);

@@ -429,6 +429,10 @@ PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world, const std::string& 
       throw m.Error("hand_gltf", std::string("cannot load skinned hand: ") + e.what());
     }
   }
+  {
+    const std::string sp = m.Choice("start_pose", "point", {"point", "flat", "pinch", "fist"});
+    t.start_pose = sp == "flat" ? HandPose::kFlat : sp == "pinch" ? HandPose::kPinch : sp == "fist" ? HandPose::kFist : HandPose::kPoint;
+  }
   t.targets_in_turn = m.Choice("targets", "random", {"random", "in_turn"}) == "in_turn";
   t.contact_threshold_mm = m.DoubleIn("contact_threshold_mm", t.contact_threshold_mm, 0, 100, true);
   t.touch.band_low_mm = m.DoubleIn("band_low_mm", t.touch.band_low_mm, 0, 1000);

@@ -18,6 +18,7 @@
 #include "core/util/random.h"
 #include "sim/depth_sensor.h"
 #include "sim/projector.h"
+#include "sim/hand.h"
 #include "sim/rgb_camera.h"
 #include "sim/scene.h"
 #include "sim/skinned_mesh.h"
@@ -177,6 +178,7 @@ struct PoiClickTrials {
   std::vector<int> extra_min_pixels;  // also score these Tf values (click_tpr_tf<N>)
   bool depth_roi_plate = true;        // output only the pixels the pipeline reads (its plate ROI); else whole frames
   bool targets_in_turn = false;
+  HandPose start_pose = HandPose::kPoint;  // the pose the hand forms "point" from during the approach
   // The camera -> projector mapping the pipeline uses: the sim's true one, or
   // a DLT file written by a calib_dlt run (calibration_dlt: path).
   std::optional<Dlt11> calibration_dlt;
