@@ -19,6 +19,15 @@ std::string Stem(const char* prefix, int i) {
   std::snprintf(buf, sizeof buf, "%s_%04d", prefix, i);
   return buf;
 }
+// Frame i of a depth camera: depth PNG + sidecar, truth depth EXR, truth ids.
+void WriteDepthFrame(const OutputDir& out, int i, const DepthSensorOptions& cam, const Rigid3& world_from_camera,
+                     const DepthCapture& c, double timestamp_s, int frame) {
+  WriteImage(out.Path(Stem("depth", i) + ".png"), c.frame.depth_mm);
+  WriteJson(out.Path(Stem("depth", i) + ".json"), DepthSidecar(cam, world_from_camera, timestamp_s, frame));
+  WriteImage(out.Path(Stem("gt_depth", i) + ".exr"), c.gt_planar_z_m);
+  WriteImage(out.Path(Stem("gt_ids", i) + ".png"), c.gt_ids);
+}
+
 }  // namespace
 
 Metrics RunExperiment(const Scenario& sc, ThreadPool& pool, bool progress, RunStats* stats) {
@@ -65,11 +74,7 @@ int RenderExperiment(const Scenario& sc, int max_frames, ThreadPool& pool, const
     for (int i = 0; i < n; ++i) {
       const DepthAccuracyFrame& f = runner.frames()[i];
       const DepthCapture c = runner.Render(f, pool);
-      WriteImage(out.Path(Stem("depth", i) + ".png"), c.frame.depth_mm);
-      WriteJson(out.Path(Stem("depth", i) + ".json"),
-                DepthSidecar(sc.depth_camera->sensor, f.world_from_camera, f.timestamp_s, f.index));
-      WriteImage(out.Path(Stem("gt_depth", i) + ".exr"), c.gt_planar_z_m);
-      WriteImage(out.Path(Stem("gt_ids", i) + ".png"), c.gt_ids);
+      WriteDepthFrame(out, i, sc.depth_camera->sensor, f.world_from_camera, c, f.timestamp_s, f.index);
       bar.Step();
     }
     return n;
@@ -82,11 +87,7 @@ int RenderExperiment(const Scenario& sc, int max_frames, ThreadPool& pool, const
     auto vec = [](const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
     const int n = runner.Render(max_frames, pool, [&](const PoiFrameTruth& f) {
       const DepthCapture& c = *f.capture;
-      WriteImage(out.Path(Stem("depth", i) + ".png"), c.frame.depth_mm);
-      WriteJson(out.Path(Stem("depth", i) + ".json"),
-                DepthSidecar(sc.depth_camera->sensor, sc.depth_camera->WorldFromSensor(), f.timestamp_s, i));
-      WriteImage(out.Path(Stem("gt_depth", i) + ".exr"), c.gt_planar_z_m);
-      WriteImage(out.Path(Stem("gt_ids", i) + ".png"), c.gt_ids);
+      WriteDepthFrame(out, i, sc.depth_camera->sensor, sc.depth_camera->WorldFromSensor(), c, f.timestamp_s, i);
       const cv::Mat1b mask = c.gt_ids == f.hand_id;
       WriteImage(out.Path(Stem("hand_mask", i) + ".png"), mask);
       nlohmann::json t;
@@ -109,10 +110,7 @@ int RenderExperiment(const Scenario& sc, int max_frames, ThreadPool& pool, const
     Progress bar(sc.name + " render", max_frames < 0 ? 0 : max_frames, progress && max_frames >= 0);
     int i = 0;
     return runner.Render(max_frames, pool, [&](const DepthCapture& c, int, double t) {
-      WriteImage(out.Path(Stem("depth", i) + ".png"), c.frame.depth_mm);
-      WriteJson(out.Path(Stem("depth", i) + ".json"), DepthSidecar(sc.depth_camera->sensor, sc.depth_camera->WorldFromSensor(), t, i));
-      WriteImage(out.Path(Stem("gt_depth", i) + ".exr"), c.gt_planar_z_m);
-      WriteImage(out.Path(Stem("gt_ids", i) + ".png"), c.gt_ids);
+      WriteDepthFrame(out, i, sc.depth_camera->sensor, sc.depth_camera->WorldFromSensor(), c, t, i);
       ++i;
       bar.Step();
     });

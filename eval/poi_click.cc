@@ -278,6 +278,42 @@ class TrialHand {
   std::unique_ptr<RayTracer> tracer_;
 };
 
+Material Skin() {
+  Material skin;
+  skin.albedo = {0.85, 0.6, 0.5};
+  skin.ir_reflectivity = 0.6;
+  return skin;
+}
+
+// One rendered frame of a trial.
+struct TrialFrame {
+  double t = 0;
+  int index = 0;
+  const DepthCapture* capture = nullptr;
+  Rigid3 world_from_hand;
+  const HandModel* hand = nullptr;
+  bool in_contact = false;  // the finger within contact_threshold_mm of the plate
+};
+
+// A trial's frames in order: sensor frames sample the path at their exposure
+// midpoints, until 0.2 s past its end. `fn` returns false to stop early.
+void ForEachFrame(const PoiClickRunner::Rig& r, const PoiClickRunner::Plan& pl, int trial, const Scenario& sc,
+                  const PoiClickTrials& t, ThreadPool& pool, DepthWorkspace* ws, const PixelRect& roi,
+                  const std::function<bool(const TrialFrame&)>& fn) {
+  const double dt = 1.0 / r.sensor->options().fps;
+  TrialHand hand(pl, Skin(), t.hand_gltf);
+  int frame = 0;
+  for (double time = 0.5 * dt; time <= pl.path.end_s() + 0.2; time += dt, ++frame) {
+    TrialFrame f;
+    f.t = time, f.index = frame, f.hand = &hand.model();
+    f.world_from_hand = hand.At(time);
+    f.capture = &r.sensor->CaptureOver(r.background, hand.tracer(),
+                                       StreamKey(sc.seed, (uint64_t(trial) << 16) + frame, "depth_noise"), time, pool, ws, roi);
+    f.in_contact = pl.path.PositionAt(time).z() - r.plate_top <= t.contact_threshold_mm / 1000;
+    if (!fn(f)) return;
+  }
+}
+
 const char* KindName(TrialKind k) {
   return k == TrialKind::kTouch ? "touch" : k == TrialKind::kHover ? "hover" : k == TrialKind::kNearMiss ? "near_miss" : "drag";
 }
@@ -289,16 +325,12 @@ Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
   *frames_rendered = rig->setup_frames;
   if (!rig->plate_found) return {{"plate_found", 0}};
   const Rig& r = *rig;
-  const double dt = 1.0 / r.sensor->options().fps;
   const int n_trials = t_.total_trials();
   Progress bar(sc_.name, n_trials, progress);
   std::mutex bar_mu;
   std::vector<Plan> plans;
   for (int trial = 0; trial < n_trials; ++trial) plans.push_back(PlanTrial(r, trial));
   std::vector<Outcome> outcomes(n_trials);
-  Material skin;
-  skin.albedo = {0.85, 0.6, 0.5};
-  skin.ir_reflectivity = 0.6;
   // One trial per thread: its frames are rendered and processed in order on it.
   pool.ParallelFor(n_trials, [&](int trial) {
     ThreadPool inline_pool(1);
@@ -308,25 +340,21 @@ Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
     std::vector<PoiTouchPipeline> pipes = r.pipelines;
     out.downs.resize(pipes.size());
     int frame = 0;
-    TrialHand hand(pl, skin, t_.hand_gltf);
-    for (double t = 0.5 * dt; t <= pl.path.end_s() + 0.2; t += dt, ++frame) {
-      hand.At(t);
-      const DepthCapture& c = r.sensor->CaptureOver(r.background, hand.tracer(),
-                                                   StreamKey(sc_.seed, (uint64_t(trial) << 16) + frame, "depth_noise"),
-                                                   t, inline_pool, &ws, r.roi);
+    ForEachFrame(r, pl, trial, sc_, t_, inline_pool, &ws, r.roi, [&](const TrialFrame& f) {
+      ++frame;
       for (size_t i = 0; i < pipes.size(); ++i)
-        for (const auto& e : pipes[i].Process(c.frame))
+        for (const auto& e : pipes[i].Process(f.capture->frame))
           if (e.kind == TouchEvent::kDown) out.downs[i].push_back(e);
-      if (pl.kind == TrialKind::kDrag) {
-        // The button whose light falls on the finger's contact point now, if in contact.
-        const Eigen::Vector3d q = pl.path.PositionAt(t);
+      if (pl.kind == TrialKind::kDrag && f.in_contact) {
+        // The button whose light falls on the finger's contact point now.
         Eigen::Vector2d px;
-        if (q.z() - r.plate_top <= t_.contact_threshold_mm / 1000 && r.proj->ProjectToPixel(q, &px)) {
+        if (r.proj->ProjectToPixel(pl.path.PositionAt(f.t), &px)) {
           const int under = r.menu.ButtonAt(cv::Point2f(Apply(r.Minv, {px.x(), px.y()})));
           if (under >= 0) ++out.contact_frames, out.tracked_frames += pipes[0].pressed() == under;
         }
       }
-    }
+      return true;
+    });
     out.frames = frame;
     std::lock_guard<std::mutex> lock(bar_mu);
     bar.Step();
@@ -402,30 +430,23 @@ int PoiClickRunner::Render(int max_frames, ThreadPool& pool, const std::function
   const std::unique_ptr<Rig> rig = BuildRig(pool);
   if (!rig->plate_found) throw std::runtime_error(sc_.name + ": the POI plate was not found in the set-up frame");
   const Rig& r = *rig;
-  const double dt = 1.0 / r.sensor->options().fps;
   const int n_trials = t_.total_trials();
-  Material skin;
-  skin.albedo = {0.85, 0.6, 0.5};
-  skin.ir_reflectivity = 0.6;
   DepthWorkspace ws;
   int n = 0;
   for (int trial = 0; trial < n_trials && (max_frames < 0 || n < max_frames); ++trial) {
     const Plan pl = PlanTrial(r, trial);
-    int frame = 0;
-    TrialHand hand(pl, skin, t_.hand_gltf);
-    for (double t = 0.5 * dt; t <= pl.path.end_s() + 0.2 && (max_frames < 0 || n < max_frames); t += dt, ++frame, ++n) {
-      const Rigid3 world_from_hand = hand.At(t);
-      const DepthCapture& c = r.sensor->CaptureOver(
-          r.background, hand.tracer(), StreamKey(sc_.seed, (uint64_t(trial) << 16) + frame, "depth_noise"), t, pool, &ws);
+    ForEachFrame(r, pl, trial, sc_, t_, pool, &ws, PixelRect(), [&](const TrialFrame& tf) {
       PoiFrameTruth f;
-      f.trial = trial, f.frame = frame, f.timestamp_s = t, f.capture = &c, f.hand_id = kHandId;
-      for (int i = 0; i < 21; ++i) f.landmarks_world[i] = world_from_hand * hand.model().landmarks_in_hand[i];
-      f.index_pad_world = world_from_hand * hand.model().index_pad_in_hand;
-      f.in_contact = pl.path.PositionAt(t).z() - r.plate_top <= t_.contact_threshold_mm / 1000;
+      f.trial = trial, f.frame = tf.index, f.timestamp_s = tf.t, f.capture = tf.capture, f.hand_id = kHandId;
+      for (int i = 0; i < 21; ++i) f.landmarks_world[i] = tf.world_from_hand * tf.hand->landmarks_in_hand[i];
+      f.index_pad_world = tf.world_from_hand * tf.hand->index_pad_in_hand;
+      f.in_contact = tf.in_contact;
       f.target_world = pl.target;
       f.kind = KindName(pl.kind);
       fn(f);
-    }
+      ++n;
+      return max_frames < 0 || n < max_frames;
+    });
   }
   return n;
 }

@@ -1,6 +1,7 @@
 #include "eval/poi_click.h"
 
 #include <cstdio>
+#include <functional>
 
 #include <gtest/gtest.h>
 
@@ -40,30 +41,27 @@ TEST(PoiClickTest, IdealDepthClicksEveryTouchAndNothingElse) {
   EXPECT_LT(m.at("position_error_mm_mean"), 10);
 }
 
-// A hand that starts flat and forms the pointing pose on the way down (the
-// hand mesh changes every frame of the approach) still lands every touch.
-TEST(PoiClickTest, IdealDepthClicksWithAPoseChangingApproach) {
+// With ideal depth every touch still lands, once, and nothing else clicks when the trials are varied by `vary`.
+void ExpectIdealTouchesClick(const std::function<void(PoiClickTrials&)>& vary) {
   Scenario sc = Small(DepthModel::kIdeal);
-  auto& t = std::get<PoiClickTrials>(sc.trials);
-  t.start_pose = HandPose::kFlat;
-  ThreadPool pool(2);
-  int frames = 0;
-  const Metrics m = PoiClickRunner(sc).Run(pool, false, &frames);
-  EXPECT_EQ(m.at("click_tpr"), 1.0);
-  EXPECT_EQ(m.at("click_tnr"), 1.0);
-}
-
-// Approaching at 40 deg from vertical (from behind the finger) still lands every touch.
-TEST(PoiClickTest, IdealDepthClicksTiltedApproaches) {
-  Scenario sc = Small(DepthModel::kIdeal);
-  auto& t = std::get<PoiClickTrials>(sc.trials);
-  t.hover_trials = t.near_miss_trials = 0;
-  t.approach_angle_deg = Distribution::Fixed(40);
+  vary(std::get<PoiClickTrials>(sc.trials));
   ThreadPool pool(2);
   int frames = 0;
   const Metrics m = PoiClickRunner(sc).Run(pool, false, &frames);
   EXPECT_EQ(m.at("click_tpr"), 1.0);
   EXPECT_EQ(m.at("extra_click_rate"), 0.0);
+  EXPECT_EQ(m.at("click_tnr"), 1.0);
+}
+
+// A hand that starts flat and forms the pointing pose on the way down (the
+// hand mesh changes every frame of the approach).
+TEST(PoiClickTest, IdealDepthClicksWithAPoseChangingApproach) {
+  ExpectIdealTouchesClick([](PoiClickTrials& t) { t.start_pose = HandPose::kFlat; });
+}
+
+// Approaching at 40 deg from vertical (from behind the finger).
+TEST(PoiClickTest, IdealDepthClicksTiltedApproaches) {
+  ExpectIdealTouchesClick([](PoiClickTrials& t) { t.approach_angle_deg = Distribution::Fixed(40); });
 }
 
 // Drags with the finger 40 deg down (its band strip in plain view): pressed

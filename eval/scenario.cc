@@ -204,10 +204,8 @@ Distribution ParseDistribution(YamlMap& parent, const std::string& key, Distribu
   Distribution d = ParseDistribution(parent, key, fallback);
   d.lo = lo, d.hi = hi;
   auto in = [&](double v) { return v >= lo && v <= hi; };
-  const bool ok = d.kind == Distribution::kFixed     ? in(d.a)
-                  : d.kind == Distribution::kUniform ? in(d.a) && in(d.b)
-                                                     : in(d.a);
-  if (!ok) {
+  // Fixed value, uniform bounds, normal mean.
+  if (!in(d.a) || (d.kind == Distribution::kUniform && !in(d.b))) {
     char range[96];
     std::snprintf(range, sizeof range, "[%g, %g]", lo, hi);
     throw parent.Error(key, std::string("expected values in ") + range +

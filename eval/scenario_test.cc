@@ -223,8 +223,8 @@ TEST_F(ScenarioTest, TexturesLoadAsLinearReflectanceAndBadImagesAreErrors) {
   EXPECT_THROW(load("tex.png", "sphere, radius_m: 0.1"), InputError);
 }
 
-TEST_F(ScenarioTest, PoiCalibrationFileIsResolvedAndChecked) {
-  std::string text = std::string(R"(name: poi
+// A poi_click scenario up to its trials map (line 11 is the first trial key).
+const char* kPoiHead = R"(name: poi
 experiment: poi_click
 world:
   objects:
@@ -234,10 +234,13 @@ rig:
   depth_camera: {model: kinect_v1, position_m: [0, 0, 1], look_at_m: [0, 0, 0]}
   projector: {position_m: [0.1, 0, 1.05], look_at_m: [0, 0, 0]}
 trials:
-  drag_trials: 3
+)";
+
+TEST_F(ScenarioTest, PoiCalibrationFileIsResolvedAndChecked) {
+  const std::string text = std::string(kPoiHead) + R"(  drag_trials: 3
   targets: in_turn
   calibration_dlt: calib/dlt.yaml
-)");
+)";
   const std::string path = Write(text);
   try {
     LoadScenario(path);
@@ -261,17 +264,7 @@ trials:
 }
 
 TEST_F(ScenarioTest, TrialDistributionsAreRangeChecked) {
-  const std::string head = R"(name: poi
-experiment: poi_click
-world:
-  objects:
-    - {type: box, id: 1, size_m: [1.6, 1.2, 0.03], position_m: [0, 0, -0.015]}
-    - {type: box, id: 2, size_m: [0.3, 0.2, 0.02], position_m: [0, 0, 0.01]}
-rig:
-  depth_camera: {model: kinect_v1, position_m: [0, 0, 1], look_at_m: [0, 0, 0]}
-  projector: {position_m: [0.1, 0, 1.05], look_at_m: [0, 0, 0]}
-trials:
-)";
+  const std::string head = kPoiHead;
   auto error = [&](const std::string& line) -> std::string {
     const std::string path = Write(head + line + "\n");
     try {

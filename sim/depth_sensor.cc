@@ -37,6 +37,29 @@ std::string DepthSensorOptions::Validate() const {
   return "";
 }
 
+namespace {
+
+// acos to ~7e-5 rad (Abramowitz & Stegun 4.4.45) for the noise sigmas, where
+// that is far below what the published models resolve.
+inline float FastAcos(float x) {
+  const float ax = std::min(1.f, std::abs(x));
+  const float r = std::sqrt(1.f - ax) * (1.5707288f + ax * (-0.2121144f + ax * (0.0742610f - 0.0187293f * ax)));
+  return x >= 0 ? r : float(M_PI) - r;
+}
+
+// Round half up without a libm call (x within +-2^22).
+inline int RoundToInt(float x) { return int(x + 8388608.5f) - 8388608; }
+
+// The output of quantized disparity index i (disparity i * step): whole
+// millimetres of z = fb / d, 0 where that is no valid depth.
+inline uint16_t MmOfDisparityIndex(int i, float fb, float step) {
+  const float dq = float(i) * step;
+  const float mm = dq > 0 ? fb / dq * 1000.f + 0.5f : 0.f;
+  return mm >= 1.f && mm < 65535.5f ? uint16_t(mm) : 0;
+}
+
+}  // namespace
+
 void DepthReturns::Resize(int w, int h) {
   width = w, height = h;
   const size_t n = size_t(w) * h;
@@ -61,15 +84,9 @@ DepthSensor::DepthSensor(const DepthSensorOptions& options)
   if (options_.model != DepthModel::kKinectV1) return;
   // Output millimetres for every quantized disparity index a return nearer
   // than 5 cm cannot exceed (the rest are computed directly).
-  const float fb = float(options_.intrinsics.fx * options_.baseline_m());
-  const float step = float(options_.disparity_step_px);
-  const int n = int(std::min(1e6, fb / 0.05 / step)) + 2;
+  const int n = int(std::min(1e6, rc_.fb / 0.05 / rc_.step)) + 2;
   mm_of_disparity_.resize(n);
-  for (int i = 0; i < n; ++i) {
-    const float dq = float(i) * step;
-    const float mm = dq > 0 ? fb / dq * 1000.f + 0.5f : 0.f;
-    mm_of_disparity_[i] = mm >= 1.f && mm < 65535.5f ? uint16_t(mm) : 0;
-  }
+  for (int i = 0; i < n; ++i) mm_of_disparity_[i] = MmOfDisparityIndex(i, rc_.fb, rc_.step);
 }
 
 double DepthSensor::AxialSigmaM(double z, double theta) const {
@@ -96,20 +113,6 @@ void DepthSensor::CastOnly(const RayTracer& tracer, const Rigid3& world_from_cam
   }
 }
 
-namespace {
-
-// acos to ~7e-5 rad (Abramowitz & Stegun 4.4.45) for the noise sigmas, where
-// that is far below what the published models resolve.
-inline float FastAcos(float x) {
-  const float ax = std::min(1.f, std::abs(x));
-  const float r = std::sqrt(1.f - ax) * (1.5707288f + ax * (-0.2121144f + ax * (0.0742610f - 0.0187293f * ax)));
-  return x >= 0 ? r : float(M_PI) - r;
-}
-
-// Round half up without a libm call (x within +-2^22).
-inline int RoundToInt(float x) { return int(x + 8388608.5f) - 8388608; }
-
-}  // namespace
 
 // The clean return at pixel p: validity, disparity and its injected noise
 // sigma at the hit there, and the sigma of the pixel's own lateral offset.
@@ -157,6 +160,13 @@ void DepthSensor::ComputeReturns(const HitBuffer& hits, const std::vector<float>
   for (uint32_t p : pixels) ReturnAt(hits, ir, p, out);
 }
 
+namespace {
+// IR reflectivity by object index, appended for `scene`'s objects.
+void AppendIr(const Scene& scene, std::vector<float>* ir) {
+  for (const auto& o : scene.objects) ir->push_back(float(o.material.ir_reflectivity));
+}
+}  // namespace
+
 DepthCapture DepthSensor::Capture(const RayTracer& tracer, const Rigid3& world_from_camera, uint64_t noise_key,
                                   double timestamp_s, ThreadPool& pool, CastMode mode) const {
   // Reused across frames: fresh 5 MB buffers cost page faults on every frame.
@@ -165,17 +175,11 @@ DepthCapture DepthSensor::Capture(const RayTracer& tracer, const Rigid3& world_f
   HitBuffer& h = hits;
   DepthReturns& r = returns;
   CastOnly(tracer, world_from_camera, pool, &h, mode);
-  std::vector<float> ir(tracer.scene().objects.size());
-  for (size_t i = 0; i < ir.size(); ++i) ir[i] = float(tracer.scene().objects[i].material.ir_reflectivity);
+  std::vector<float> ir;
+  AppendIr(tracer.scene(), &ir);
   ComputeReturns(h, ir, &r, pool);
   return Synthesize(h, r, noise_key, timestamp_s, pool);
 }
-
-namespace {
-void AppendIr(const Scene& scene, std::vector<float>* ir) {
-  for (const auto& o : scene.objects) ir->push_back(float(o.material.ir_reflectivity));
-}
-}  // namespace
 
 DepthBackground DepthSensor::Background(const RayTracer& statics, const Rigid3& world_from_camera,
                                         ThreadPool& pool) const {
@@ -183,6 +187,7 @@ DepthBackground DepthSensor::Background(const RayTracer& statics, const Rigid3& 
   bg.statics = &statics;
   bg.world_from_camera = world_from_camera;
   CastOnly(statics, world_from_camera, pool, &bg.hits);
+  bg.far_z_m = RayTracer::BaseFarZ(bg.hits);
   AppendIr(statics.scene(), &bg.ir);
   ComputeReturns(bg.hits, bg.ir, &bg.returns, pool);
   return bg;
@@ -208,7 +213,7 @@ const DepthCapture& DepthSensor::CaptureOver(const DepthBackground& bg, const Ra
   AppendIr(moving.scene(), &ws->ir);
   const bool kinect = options_.model == DepthModel::kKinectV1;
   const Eigen::Vector3d emitter = bg.world_from_camera * options_.emitter_in_camera_m;
-  moving.CastCameraOver(*bg.statics, bg.hits, rays_, bg.world_from_camera, kinect ? &emitter : nullptr,
+  moving.CastCameraOver(*bg.statics, bg.hits, bg.far_z_m, rays_, bg.world_from_camera, kinect ? &emitter : nullptr,
                         uint16_t(bg.ir.size()), pool, &ws->hits, &ws->changed, roi.Grown(kRoiCastMargin));
   ComputeReturns(ws->hits, ws->ir, ws->changed, &ws->returns);
   Synthesize(ws->hits, ws->returns, noise_key, timestamp_s, pool, roi, &ws->capture);
@@ -235,8 +240,7 @@ void DepthSensor::Synthesize(const HitBuffer& hits, const DepthReturns& r, uint6
 
   const bool kinect = o.model == DepthModel::kKinectV1;
   const bool lateral = kinect && o.lateral_noise == LateralNoise::kNguyen2012;
-  const float fb = float(o.intrinsics.fx * o.baseline_m());
-  const float step = float(o.disparity_step_px), inv_step = 1.f / step;
+  const float inv_step = 1.f / rc_.step;
   const int n_lut = int(mm_of_disparity_.size());
 
   // The lateral offset field's nodes: two unit normals each, drawn by counter;
@@ -303,13 +307,7 @@ void DepthSensor::Synthesize(const HitBuffer& hits, const DepthReturns& r, uint6
         const float k = r.sigma_px[s];
         if (k != 0.f) d += k * NormalAt(noise_key, p);
         const int i = RoundToInt(d * inv_step);
-        if (i >= 0 && i < n_lut) {
-          out[u] = mm_of_disparity_[i];
-        } else {
-          const float dq = float(i) * step;
-          const float mm = dq > 0 ? fb / dq * 1000.f + 0.5f : 0.f;
-          out[u] = mm >= 1.f && mm < 65535.5f ? uint16_t(mm) : 0;
-        }
+        out[u] = i >= 0 && i < n_lut ? mm_of_disparity_[i] : MmOfDisparityIndex(i, rc_.fb, rc_.step);
       }
     }
   });

@@ -97,6 +97,7 @@ struct DepthBackground {
   const RayTracer* statics = nullptr;
   Rigid3 world_from_camera = Rigid3::Identity();
   HitBuffer hits;
+  float far_z_m = 0;      // the farthest hit's planar z
   DepthReturns returns;
   std::vector<float> ir;  // ir_reflectivity by object index
 };

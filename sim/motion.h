@@ -18,6 +18,8 @@ namespace procamsim {
 double MinJerk(double s);  // s clamped to [0, 1]
 
 struct Keyframe {
+  Keyframe() = default;
+  Keyframe(double t, const Eigen::Vector3d& p) : t_s(t), position(p) {}
   double t_s = 0;
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();

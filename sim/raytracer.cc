@@ -391,7 +391,13 @@ struct NormalizedBox {
 
 }  // namespace
 
-void RayTracer::CastCameraOver(const RayTracer& statics, const HitBuffer& base, const CameraRays& rays,
+float RayTracer::BaseFarZ(const HitBuffer& base) {
+  float zfar = 0;
+  for (float z : base.planar_z_m) zfar = std::max(zfar, z);
+  return zfar;
+}
+
+void RayTracer::CastCameraOver(const RayTracer& statics, const HitBuffer& base, float zfar, const CameraRays& rays,
                                const Rigid3& world_from_camera, const Eigen::Vector3d* vis, uint16_t index_offset,
                                ThreadPool& pool, HitBuffer* out, std::vector<uint32_t>* changed,
                                const PixelRect& region) const {
@@ -418,8 +424,6 @@ void RayTracer::CastCameraOver(const RayTracer& statics, const HitBuffer& base, 
   bool any_shadow = false;
   if (vis) {
     const Eigen::Vector3d e = camera_from_world * *vis;
-    float zfar = 0;
-    for (float z : base.planar_z_m) zfar = std::max(zfar, z);
     if (zfar > zmin) {
       any_shadow = true;
       for (const auto& c : corners) {

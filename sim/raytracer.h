@@ -56,8 +56,8 @@ class RayTracer {
 
   // A rigidly moving scene (a hand in one pose): `scene_in_frame` is given in
   // its own frame; the BVH is built once and SetPose places it in the world
-  // (an Embree instance: moving it costs no rebuild). Hits, normals and
-  // bounds are in world coordinates. Not to be moved while it is being cast.
+  // (rays are taken into the scene's frame: moving it costs no rebuild). Hits,
+  // normals and bounds are in world coordinates. Not to be moved while it is being cast.
   struct RigidTag {};
   RayTracer(const Scene& scene_in_frame, RigidTag);
   void SetPose(const Rigid3& world_from_frame);
@@ -73,17 +73,20 @@ class RayTracer {
                   bool with_normals = false) const;
 
   // The same cast for the union of `statics` and this tracer's scene, given
-  // `base`, the cast of `statics` alone (same camera, rays, visibility point).
+  // `base`, the cast of `statics` alone (same camera, rays, visibility point),
+  // whose farthest hit has planar z `base_far_z_m` (BaseFarZ; constant for a fixed `base`).
   // `out` must equal `base` on entry; only pixels this scene can change are
   // re-cast: those whose ray can meet its bounding box, and those whose shadow
   // ray can cross it. Their indices are appended to `changed` (in an order
-  // fixed by the image, not by threads); hits on this scene get object_index + `index_offset`. Only pixels
-  // inside `region` are considered (the rest keep `base`'s values). Cheap when
+  // fixed by the image, not by threads); hits on this scene get object_index
+  // + `index_offset`. Only pixels inside `region` are considered (the rest
+  // keep `base`'s values). Cheap when
   // this scene is small and moving (a hand) and `statics` large and fixed.
   // Re-cast pixels go out as 16-wide packets over 4x4 blocks from the
   // region's corner, so a hit can differ from CastCamera of the union in the
   // last float bits.
-  void CastCameraOver(const RayTracer& statics, const HitBuffer& base, const CameraRays& rays,
+  static float BaseFarZ(const HitBuffer& base);
+  void CastCameraOver(const RayTracer& statics, const HitBuffer& base, float base_far_z_m, const CameraRays& rays,
                       const Rigid3& world_from_camera, const Eigen::Vector3d* visibility_point_in_world,
                       uint16_t index_offset, ThreadPool& pool, HitBuffer* out, std::vector<uint32_t>* changed,
                       const PixelRect& region = {}) const;
