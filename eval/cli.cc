@@ -59,8 +59,7 @@ std::vector<fs::path> FilesIn(const std::string& dir, const std::string& ext) {
   return files;
 }
 
-void WriteRunOutputs(const std::string& out, const Scenario& sc, const Timed& t, int threads) {
-  OutputDir dir(out);
+void WriteRunOutputs(OutputDir& dir, const Scenario& sc, const Timed& t, int threads) {
   WriteJson(dir.Path("metrics.json"), MetricsJson(sc, t.metrics));
   nlohmann::json timing = {{"scenario", sc.name},
                            {"threads", threads},
@@ -78,8 +77,9 @@ void WriteRunOutputs(const std::string& out, const Scenario& sc, const Timed& t,
 int CmdRun(const std::string& path, const std::string& out, std::optional<uint64_t> seed, int threads, bool progress) {
   Scenario sc = LoadScenario(path);
   if (seed) sc.seed = *seed;
+  OutputDir dir(out, {path});  // refused or unwritable: before any work
   const Timed t = RunTimed(sc, threads, progress);
-  WriteRunOutputs(out, sc, t, threads);
+  WriteRunOutputs(dir, sc, t, threads);
   for (const auto& [k, v] : t.metrics) std::printf("%-36s %.6g\n", k.c_str(), v);
   std::printf("wrote %s/metrics.json (%d frames in %.2f s, realtime factor %.1f)\n", out.c_str(), t.stats.frames,
               t.wall_s, t.stats.simulated_s / t.wall_s);
@@ -89,7 +89,7 @@ int CmdRun(const std::string& path, const std::string& out, std::optional<uint64
 int CmdRender(const std::string& path, const std::string& out, int frames, int threads, bool progress) {
   const Scenario sc = LoadScenario(path);
   ThreadPool pool(threads);
-  OutputDir dir(out);
+  OutputDir dir(out, {path});
   const int n = RenderExperiment(sc, frames, pool, dir, progress);
   dir.Commit();
   std::printf("wrote %d frames to %s\n", n, out.c_str());
@@ -109,12 +109,21 @@ int CmdRegress(const std::string& golden_dir, const std::string& scenario_dir, c
     if (scenarios.back().name != g.scenario)
       throw InputError(p.string(), "scenario is named '" + scenarios.back().name + "', golden expects '" + g.scenario + "'");
   }
+  // Every output is checked (and its partial created) before any work.
+  std::vector<std::string> inputs;
+  for (const auto& g : goldens) inputs.push_back(g.file);
+  for (const auto& sc : scenarios) inputs.push_back(sc.file);
+  std::unique_ptr<OutputFile> junit_file;
+  if (!junit.empty()) junit_file = std::make_unique<OutputFile>(junit, kJunitSignature);
+  std::vector<std::unique_ptr<OutputDir>> dirs;
+  if (!out.empty())
+    for (const auto& sc : scenarios) dirs.push_back(std::make_unique<OutputDir>((fs::path(out) / sc.name).string(), inputs));
   std::vector<Verdict> all;
   std::map<std::string, double> seconds;
   for (size_t i = 0; i < goldens.size(); ++i) {
     const Timed t = RunTimed(scenarios[i], threads, progress);
     seconds[goldens[i].scenario] = t.wall_s;
-    if (!out.empty()) WriteRunOutputs((fs::path(out) / scenarios[i].name).string(), scenarios[i], t, threads);
+    if (!out.empty()) WriteRunOutputs(*dirs[i], scenarios[i], t, threads);
     const auto v = Compare(goldens[i], t.metrics);
     all.insert(all.end(), v.begin(), v.end());
   }
@@ -124,10 +133,12 @@ int CmdRegress(const std::string& golden_dir, const std::string& scenario_dir, c
   std::printf("%zu scenarios, %zu metrics: %d regressed or missing, %d improved beyond tolerance\n", goldens.size(),
               all.size(), failed, improved);
   std::printf("regress: %zu passed, %d failed\n", all.size() - failed, failed);
-  if (!junit.empty()) {
-    const std::string tmp = junit + ".partial";
-    std::ofstream(tmp) << JunitXml(all, seconds);
-    fs::rename(tmp, junit);
+  if (junit_file) {
+    std::ofstream f(junit_file->partial());
+    f << JunitXml(all, seconds);
+    f.close();
+    if (!f) throw InputError(junit, "cannot write");
+    junit_file->Commit();
   }
   return failed ? 1 : 0;
 }
@@ -139,14 +150,13 @@ int CmdMakeHand(const std::string& out, const HandOptions& o) {
   const fs::path target(out);
   const std::string ext = target.extension().string();
   if (ext != ".glb" && ext != ".gltf") throw InputError(out, "expected a .glb or .gltf file name");
-  const fs::path tmp = target.parent_path() / (".partial-" + std::to_string(::getpid()) + "-" + target.filename().string());
+  OutputFile file(out, kGltfSignature);
   try {
-    SaveSkinnedGltf(MakeSkinnedHand(o), tmp.string());
+    SaveSkinnedGltf(MakeSkinnedHand(o), file.partial(), ext == ".glb");
   } catch (const AssetError& e) {
-    fs::remove(tmp);
     throw InputError(out, std::string("cannot write: ") + e.what());
   }
-  fs::rename(tmp, target);
+  file.Commit();
   std::printf("wrote %s (%s hand, scale %g, 21 joints)\n", out.c_str(), o.right ? "right" : "left", o.scale);
   return 0;
 }

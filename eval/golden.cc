@@ -117,7 +117,7 @@ std::string JunitXml(const std::vector<Verdict>& verdicts, const std::map<std::s
   for (const auto& v : verdicts) total++, failures += v.failed();
   std::ostringstream s;
   s << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
-  s << "<testsuites name=\"procamsim regress\" tests=\"" << total << "\" failures=\"" << failures << "\">\n";
+  s << kJunitSignature << " tests=\"" << total << "\" failures=\"" << failures << "\">\n";
   for (const auto& [scenario, vs] : by) {
     int f = 0;
     for (auto* v : vs) f += v->failed();

@@ -40,6 +40,8 @@ std::vector<Verdict> Compare(const Golden& golden, const std::map<std::string, d
 std::string FormatVerdictTable(const std::vector<Verdict>& verdicts);
 
 // JUnit XML, one testsuite per scenario, one testcase per metric.
+// The root element's opening of every JUnit file regress writes (how it recognises its own files).
+inline constexpr const char* kJunitSignature = "<testsuites name=\"procamsim regress\"";
 std::string JunitXml(const std::vector<Verdict>& verdicts, const std::map<std::string, double>& seconds_by_scenario);
 
 }  // namespace procamsim

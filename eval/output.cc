@@ -4,35 +4,210 @@
 #include <fstream>
 #include <stdexcept>
 
+#include <signal.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <thread>
+
 #include <opencv2/imgcodecs.hpp>
+
+#include "eval/input_error.h"
 
 namespace procamsim {
 
 namespace fs = std::filesystem;
 
-OutputDir::OutputDir(const std::string& dir) : dir_(dir) {
+namespace {
+
+// Absolute, with symbolic links and "." / ".." resolved, no trailing separator.
+fs::path Resolved(const std::string& p) {
+  fs::path r = fs::weakly_canonical(fs::absolute(p));
+  if (r.filename().empty() && r.has_parent_path() && r != r.root_path()) r = r.parent_path();
+  return r;
+}
+
+bool IsSameOrAncestor(const fs::path& a, const fs::path& b) {
+  auto bi = b.begin();
+  for (auto ai = a.begin(); ai != a.end(); ++ai, ++bi)
+    if (bi == b.end() || *ai != *bi) return false;
+  return true;
+}
+
+bool ProcessAlive(long pid) { return pid == ::getpid() ? false : ::kill(pid_t(pid), 0) == 0 || errno == EPERM; }
+
+// ".<name>.<kind>-<pid>" -> pid, or -1.
+long SiblingPid(const std::string& entry, const std::string& name, const std::string& kind) {
+  const std::string prefix = "." + name + "." + kind + "-";
+  if (entry.size() <= prefix.size() || entry.compare(0, prefix.size(), prefix) != 0) return -1;
+  const std::string digits = entry.substr(prefix.size());
+  if (digits.size() > 9 || digits.find_first_not_of("0123456789") != std::string::npos) return -1;
+  return std::stol(digits);
+}
+
+fs::path Sibling(const fs::path& target, const std::string& kind) {
+  return target.parent_path() / ("." + target.filename().string() + "." + kind + "-" + std::to_string(::getpid()));
+}
+
+bool HasMarkerOrIsEmpty(const fs::path& dir) {
+  std::error_code ec;
+  return fs::is_regular_file(dir / kOutputMarker, ec) || fs::is_empty(dir, ec);
+}
+
+// Leftovers of killed runs for `target`: an aside copy of the previous output
+// is put back if the target is missing; stale partials and aside copies whose
+// process is gone are removed (directories only if procamsim marked them).
+void RecoverSiblings(const fs::path& target, bool directories) {
+  std::error_code ec;
+  if (!fs::is_directory(target.parent_path(), ec)) return;
+  const std::string name = target.filename().string();
+  std::vector<fs::path> stale;
+  for (const auto& e : fs::directory_iterator(target.parent_path(), ec)) {
+    const std::string entry = e.path().filename().string();
+    for (const char* kind : {"partial", "old"}) {
+      const long pid = SiblingPid(entry, name, kind);
+      if (pid < 0 || ProcessAlive(pid)) continue;
+      const bool ours = directories ? (fs::is_directory(fs::symlink_status(e.path(), ec)) && HasMarkerOrIsEmpty(e.path()))
+                                    : fs::is_regular_file(fs::symlink_status(e.path(), ec));
+      if (!ours) continue;
+      if (std::string(kind) == "old" && !fs::exists(fs::symlink_status(target, ec))) {
+        fs::rename(e.path(), target, ec);  // a commit was killed between its two renames
+        if (!ec) continue;
+      }
+      stale.push_back(e.path());
+    }
+  }
+  for (const auto& p : stale) fs::remove_all(p, ec);
+}
+
+// Test hook for the kill test: sleeps inside a commit, between its renames.
+void CommitPauseForTests() {
+  if (const char* ms = std::getenv("PROCAMSIM_TEST_COMMIT_PAUSE_MS"))
+    std::this_thread::sleep_for(std::chrono::milliseconds(std::atoi(ms)));
+}
+
+void CheckDirTarget(const std::string& dir, const std::vector<std::string>& inputs) {
+  if (dir.empty()) throw InputError("--out", "empty output path");
+  const fs::path t = Resolved(dir);
+  auto refuse = [&](const std::string& why) { throw InputError(dir, "refusing to use as output directory: " + why); };
+  if (t == t.root_path()) refuse("it is the root directory");
+  if (IsSameOrAncestor(t, Resolved(fs::current_path().string()))) refuse("it is the current directory or one of its parents");
+  for (const auto& in : inputs) {
+    const fs::path ip = Resolved(in);
+    if (t == ip) refuse("it is an input of this run");
+    if (IsSameOrAncestor(t, ip)) refuse("it holds " + in + ", an input of this run");
+  }
+  std::error_code ec;
+  const fs::file_status st = fs::symlink_status(dir, ec);
+  if (!fs::exists(st)) return;
+  if (fs::is_symlink(st)) refuse("it is a symbolic link");
+  if (!fs::is_directory(st)) refuse("it exists and is not a directory");
+  if (!HasMarkerOrIsEmpty(dir))
+    refuse(std::string("it is a non-empty directory procamsim did not write (no ") + kOutputMarker +
+           " inside); choose a new path or empty it yourself");
+}
+
+void CheckFileTarget(const std::string& path, const std::string& signature) {
+  if (path.empty()) throw InputError("--out", "empty output path");
+  auto refuse = [&](const std::string& why) { throw InputError(path, "refusing to write: " + why); };
+  std::error_code ec;
+  const fs::path p(path);
+  const fs::path parent = p.parent_path().empty() ? fs::path(".") : p.parent_path();
+  if (!fs::is_directory(parent, ec)) refuse("no such directory " + parent.string());
+  const fs::file_status st = fs::symlink_status(p, ec);
+  if (!fs::exists(st)) return;
+  if (fs::is_symlink(st)) refuse("it is a symbolic link");
+  if (!fs::is_regular_file(st)) refuse("it exists and is not a regular file");
+  std::ifstream in(p, std::ios::binary);
+  std::string head(65536, '\0');
+  in.read(head.data(), std::streamsize(head.size()));
+  head.resize(size_t(in.gcount()));
+  if (head.find(signature) == std::string::npos)
+    refuse("it exists and was not written by procamsim; choose a new name or remove it yourself");
+}
+
+}  // namespace
+
+OutputDir::OutputDir(const std::string& dir, const std::vector<std::string>& inputs) : dir_(dir), inputs_(inputs) {
+  CheckDirTarget(dir_, inputs_);
   fs::path p(dir);
   if (p.filename().empty()) p = p.parent_path();
-  tmp_ = (p.parent_path() / ("." + p.filename().string() + ".partial-" + std::to_string(getpid()))).string();
-  fs::remove_all(tmp_);
-  fs::create_directories(tmp_);
+  dir_ = p.string();
+  std::error_code ec;
+  for (fs::path a = fs::absolute(p).parent_path(); !a.empty() && !fs::exists(a, ec); a = a.parent_path()) {
+    created_parents_.insert(created_parents_.begin(), a.string());
+    if (a == a.parent_path()) break;
+  }
+  try {
+    fs::create_directories(fs::absolute(p).parent_path());
+    RecoverSiblings(fs::absolute(p), true);
+    CheckDirTarget(dir_, inputs_);  // a restored aside copy is a marked directory
+    tmp_ = Sibling(fs::absolute(p), "partial").string();
+    fs::create_directory(tmp_);
+    std::ofstream marker(fs::path(tmp_) / kOutputMarker);
+    marker << "This directory was written by procamsim; procamsim may replace it.\n";
+    if (!marker) throw fs::filesystem_error("cannot write the marker file", tmp_, std::make_error_code(std::errc::io_error));
+  } catch (const fs::filesystem_error& e) {
+    const std::error_code code = e.code();
+    if (!tmp_.empty()) fs::remove_all(tmp_, ec);
+    for (auto it = created_parents_.rbegin(); it != created_parents_.rend(); ++it) fs::remove(*it, ec);
+    throw InputError(dir, "cannot write here: " + code.message());
+  }
 }
 
 OutputDir::~OutputDir() {
-  if (!committed_) {
-    std::error_code ec;
-    fs::remove_all(tmp_, ec);
-  }
+  if (committed_) return;
+  std::error_code ec;
+  fs::remove_all(tmp_, ec);
+  for (auto it = created_parents_.rbegin(); it != created_parents_.rend(); ++it) fs::remove(*it, ec);  // only if empty
 }
 
 std::string OutputDir::Path(const std::string& name) const { return (fs::path(tmp_) / name).string(); }
 
 void OutputDir::Commit() {
+  CheckDirTarget(dir_, inputs_);  // the target may have changed while the run worked
   std::error_code ec;
-  fs::remove_all(dir_, ec);
-  fs::rename(tmp_, dir_);
+  if (fs::exists(fs::symlink_status(dir_, ec))) {
+    const fs::path aside = Sibling(fs::absolute(dir_), "old");
+    fs::remove_all(aside, ec);
+    fs::rename(dir_, aside);
+    CommitPauseForTests();
+    fs::rename(tmp_, dir_, ec);
+    if (ec) {
+      fs::rename(aside, dir_);
+      throw InputError(dir_, "cannot replace: " + ec.message());
+    }
+    committed_ = true;
+    fs::remove_all(aside, ec);
+  } else {
+    CommitPauseForTests();
+    fs::rename(tmp_, dir_);
+    committed_ = true;
+  }
+}
+
+OutputFile::OutputFile(const std::string& path, const std::string& signature) : path_(path), signature_(signature) {
+  CheckFileTarget(path_, signature_);
+  const fs::path abs = fs::absolute(path_);
+  RecoverSiblings(abs, false);
+  tmp_ = Sibling(abs, "partial").string();
+  std::ofstream probe(tmp_, std::ios::binary);
+  if (!probe) throw InputError(path_, "cannot write here: " + std::string(std::strerror(errno)));
+}
+
+OutputFile::~OutputFile() {
+  if (committed_) return;
+  std::error_code ec;
+  fs::remove(tmp_, ec);
+}
+
+void OutputFile::Commit() {
+  CheckFileTarget(path_, signature_);
+  CommitPauseForTests();
+  fs::rename(tmp_, path_);
   committed_ = true;
 }
 

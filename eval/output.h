@@ -4,6 +4,7 @@
 
 #include <map>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -15,17 +16,58 @@
 
 namespace procamsim {
 
-// Files go to a hidden sibling "<dir>.partial-<pid>"; Commit() replaces `dir`
-// with it. If never committed (error, exception), the partial is removed.
+// Output paths procamsim writes are replaced only if procamsim wrote them.
+//
+// A directory procamsim writes holds the marker file kOutputMarker. An
+// existing target is replaced only if it is such a directory (or empty);
+// anything else (a file, a foreign non-empty directory, a symbolic link, "/",
+// the current directory or one of its parents, a directory holding one of the
+// run's inputs) is refused with an InputError naming the reason, before any
+// work is done and without touching anything.
+//
+// Files go to a hidden sibling ".<name>.partial-<pid>"; Commit() swaps it in
+// atomically: the old output is renamed aside to ".<name>.old-<pid>", the new
+// one renamed in, then the old one deleted. A later run for the same target
+// restores an aside copy left by a killed commit (if the target is missing)
+// and removes stale partial / aside siblings whose process is gone. If never
+// committed (error, exception), the partial and any parent directories this
+// object created are removed.
+inline constexpr const char* kOutputMarker = ".procamsim-output";
+
 class OutputDir {
  public:
-  explicit OutputDir(const std::string& dir);
+  // `inputs`: files the run reads; the target may not be one or hold one.
+  explicit OutputDir(const std::string& dir, const std::vector<std::string>& inputs = {});
   ~OutputDir();
+  OutputDir(const OutputDir&) = delete;
+  OutputDir& operator=(const OutputDir&) = delete;
   std::string Path(const std::string& name) const;
+  const std::string& target() const { return dir_; }
   void Commit();
 
  private:
   std::string dir_, tmp_;
+  std::vector<std::string> inputs_;
+  std::vector<std::string> created_parents_;  // deepest last
+  bool committed_ = false;
+};
+
+// One output file (make-hand's glTF, regress's JUnit XML), the same rules: an
+// existing file is replaced only if its first bytes contain `signature` (a
+// string procamsim writes into every such file); written to
+// ".<name>.partial-<pid>" and renamed over the target on Commit().
+class OutputFile {
+ public:
+  OutputFile(const std::string& path, const std::string& signature);
+  ~OutputFile();
+  OutputFile(const OutputFile&) = delete;
+  OutputFile& operator=(const OutputFile&) = delete;
+  const std::string& partial() const { return tmp_; }  // write here
+  const std::string& target() const { return path_; }
+  void Commit();
+
+ private:
+  std::string path_, tmp_, signature_;
   bool committed_ = false;
 };
 

@@ -2,9 +2,15 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
+
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
+
+#include "eval/input_error.h"
 
 namespace procamsim {
 namespace {
@@ -38,6 +44,143 @@ TEST(OutputTest, DirectoryAppearsOnlyOnCommitAndReplacesOldContents) {
   EXPECT_FALSE(fs::exists(dir / "a.txt"));
   EXPECT_TRUE(fs::exists(dir / "b.txt"));
   fs::remove_all(dir);
+}
+
+// Every entry under `dir` (recursive), with its size: "nothing touched" means this is unchanged.
+std::set<std::string> Listing(const fs::path& dir) {
+  std::set<std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    out.insert(e.path().string() + (e.is_regular_file() ? ":" + std::to_string(e.file_size()) : "/"));
+  return out;
+}
+
+// A pid that belonged to a process that has exited.
+long DeadPid() {
+  const pid_t child = fork();
+  if (child == 0) _exit(0);
+  waitpid(child, nullptr, 0);
+  return child;
+}
+
+class OutputRulesTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    root_ = Temp("rules_" + std::to_string(getpid()));
+    fs::remove_all(root_);
+    fs::create_directories(root_ / "inputs");
+    std::ofstream(root_ / "inputs/s.yaml") << "name: x\n";
+    std::ofstream(root_ / "a_file") << "user data";
+    fs::create_directories(root_ / "foreign");
+    std::ofstream(root_ / "foreign/keep.txt") << "user data";
+    old_cwd_ = fs::current_path();
+    fs::current_path(root_ / "inputs");
+  }
+  void TearDown() override {
+    fs::current_path(old_cwd_);
+    fs::remove_all(root_);
+  }
+  fs::path root_, old_cwd_;
+};
+
+TEST_F(OutputRulesTest, RefusesEverythingItDidNotWriteAndTouchesNothing) {
+  const std::string scenario = (root_ / "inputs/s.yaml").string();
+  const auto before = Listing(root_);
+  for (const std::string& bad : {std::string("."), std::string(".."), std::string("/"), scenario,
+                                (root_ / "inputs").string(), root_.string(), (root_ / "a_file").string(),
+                                (root_ / "foreign").string(), (root_ / "foreign/").string(), std::string("")}) {
+    try {
+      OutputDir out(bad, {scenario});
+      ADD_FAILURE() << "accepted " << bad;
+    } catch (const InputError& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find("error: "), std::string::npos) << msg;
+      EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+    }
+    EXPECT_EQ(Listing(root_), before) << bad;
+  }
+  fs::create_symlink(root_ / "foreign", root_ / "link");
+  EXPECT_THROW(OutputDir((root_ / "link").string()), InputError);
+}
+
+TEST_F(OutputRulesTest, ReplacesOnlyMarkedOrEmptyDirectoriesAndLeavesNoSiblings) {
+  const fs::path target = root_ / "out";
+  fs::create_directories(target);  // empty: may be used
+  {
+    OutputDir out(target.string());
+    std::ofstream(out.Path("a.txt")) << "a";
+    out.Commit();
+  }
+  EXPECT_TRUE(fs::exists(target / kOutputMarker));
+  {
+    OutputDir out(target.string());
+    std::ofstream(out.Path("b.txt")) << "b";
+    out.Commit();
+  }
+  EXPECT_FALSE(fs::exists(target / "a.txt"));
+  EXPECT_TRUE(fs::exists(target / "b.txt"));
+  for (const auto& e : fs::directory_iterator(root_))
+    EXPECT_EQ(e.path().filename().string().rfind(".out.", 0), std::string::npos) << e.path();
+  fs::remove(target / kOutputMarker);  // now foreign
+  EXPECT_THROW(OutputDir(target.string()), InputError);
+  EXPECT_TRUE(fs::exists(target / "b.txt"));
+}
+
+TEST_F(OutputRulesTest, ParentsItCreatedGoAwayWhenNotCommitted) {
+  { OutputDir out((root_ / "new/deeper/out").string()); }
+  EXPECT_FALSE(fs::exists(root_ / "new"));
+}
+
+TEST_F(OutputRulesTest, AKilledCommitsAsideCopyIsRestoredAndStalePartialsRemoved) {
+  const fs::path target = root_ / "out";
+  {
+    OutputDir out(target.string());
+    std::ofstream(out.Path("previous.txt")) << "complete result";
+    out.Commit();
+  }
+  // What SIGKILL between the commit's two renames leaves: the previous result
+  // aside, the new one still partial, no target.
+  const long pid = DeadPid();
+  const fs::path aside = root_ / (".out.old-" + std::to_string(pid));
+  const fs::path partial = root_ / (".out.partial-" + std::to_string(pid));
+  fs::rename(target, aside);
+  fs::create_directories(partial);
+  std::ofstream(partial / kOutputMarker) << "";
+  fs::create_directories(root_ / ".out.partial-notapid");  // not ours: left alone
+  {
+    OutputDir out(target.string());
+    EXPECT_TRUE(fs::exists(target / "previous.txt"));  // restored before any work
+    EXPECT_FALSE(fs::exists(aside));
+    EXPECT_FALSE(fs::exists(partial));
+  }  // this run fails too: the previous result is still there
+  EXPECT_TRUE(fs::exists(target / "previous.txt"));
+  EXPECT_TRUE(fs::exists(root_ / ".out.partial-notapid"));
+}
+
+TEST_F(OutputRulesTest, FilesAreReplacedOnlyIfSigned) {
+  const fs::path f = root_ / "report.xml";
+  {
+    OutputFile out(f.string(), "SIGNED");
+    std::ofstream(out.partial()) << "<x>SIGNED</x>";
+    out.Commit();
+  }
+  {
+    OutputFile out(f.string(), "SIGNED");
+    std::ofstream(out.partial()) << "<y>SIGNED</y>";
+    out.Commit();
+  }
+  std::ifstream in(f);
+  std::string text((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_EQ(text, "<y>SIGNED</y>");
+  EXPECT_THROW(OutputFile((root_ / "a_file").string(), "SIGNED"), InputError);
+  EXPECT_THROW(OutputFile((root_ / "foreign").string(), "SIGNED"), InputError);
+  EXPECT_THROW(OutputFile((root_ / "nodir/x.xml").string(), "SIGNED"), InputError);
+  // A stale partial of a killed writer goes; an unsaved one leaves nothing.
+  const fs::path stale = root_ / (".report.xml.partial-" + std::to_string(DeadPid()));
+  std::ofstream(stale) << "half";
+  { OutputFile out(f.string(), "SIGNED"); }
+  EXPECT_FALSE(fs::exists(stale));
+  for (const auto& e : fs::directory_iterator(root_))
+    EXPECT_EQ(e.path().filename().string().rfind(".report.xml.", 0), std::string::npos) << e.path();
 }
 
 TEST(OutputTest, ExrIsFloat32AndPngIsUint16) {

@@ -59,11 +59,11 @@ tinygltf::Model ReadModel(const std::string& path) {
   return model;
 }
 
-void WriteModel(tinygltf::Model& model, const std::string& path) {
+void WriteModel(tinygltf::Model& model, const std::string& path, bool binary) {
   model.asset.version = "2.0";
-  model.asset.generator = "procamsim";
+  model.asset.generator = kGltfSignature;
   tinygltf::TinyGLTF writer;
-  if (!writer.WriteGltfSceneToFile(&model, path, true, true, !IsBinary(path), IsBinary(path)))
+  if (!writer.WriteGltfSceneToFile(&model, path, true, true, !binary, binary))
     throw AssetError(path + ": cannot write glTF");
 }
 
@@ -200,7 +200,7 @@ void SaveGltfMesh(const TriangleMesh& mesh, const std::string& path, const Eigen
   scene.nodes = {0};
   model.scenes.push_back(scene);
   model.defaultScene = 0;
-  WriteModel(model, path);
+  WriteModel(model, path, IsBinary(path));
 }
 
 SkinnedMesh LoadSkinnedGltf(const std::string& path) {
@@ -336,7 +336,9 @@ SkinnedMesh LoadSkinnedGltf(const std::string& path) {
   return out;
 }
 
-void SaveSkinnedGltf(const SkinnedMesh& mesh, const std::string& path) {
+void SaveSkinnedGltf(const SkinnedMesh& mesh, const std::string& path) { SaveSkinnedGltf(mesh, path, IsBinary(path)); }
+
+void SaveSkinnedGltf(const SkinnedMesh& mesh, const std::string& path, bool binary) {
   const std::string err = mesh.Validate();
   if (!err.empty()) throw AssetError(path + ": cannot write an invalid skinned mesh: " + err);
   tinygltf::Model model;
@@ -391,7 +393,7 @@ void SaveSkinnedGltf(const SkinnedMesh& mesh, const std::string& path) {
   model.skins.push_back(skin);
   model.scenes.push_back(scene);
   model.defaultScene = 0;
-  WriteModel(model, path);
+  WriteModel(model, path, binary);
 }
 
 }  // namespace procamsim

@@ -30,5 +30,9 @@ SkinnedMesh LoadSkinnedGltf(const std::string& path);
 // Writes `mesh` as glTF (binary if the path ends in .glb): one skinned mesh
 // node and the joint node hierarchy in its bind pose.
 void SaveSkinnedGltf(const SkinnedMesh& mesh, const std::string& path);
+// The same, binary (.glb) or text (.gltf) whatever the path's extension.
+void SaveSkinnedGltf(const SkinnedMesh& mesh, const std::string& path, bool binary);
+// asset.generator of every glTF procamsim writes (how it recognises its own files).
+inline constexpr const char* kGltfSignature = "procamsim";
 
 }  // namespace procamsim
