@@ -1,5 +1,6 @@
 add_library(procamsim_eval
   yaml_reader.cc
+  quiet.cc
   scenario.cc
   progress.cc
   metrics.cc
@@ -12,6 +13,9 @@ add_library(procamsim_eval
   golden.cc
   experiment.cc
   cli.cc)
+find_library(STB_LIBRARY stb REQUIRED)
+target_include_directories(procamsim_eval PRIVATE /usr/include/stb)
+target_link_libraries(procamsim_eval PRIVATE ${STB_LIBRARY})
 target_link_libraries(procamsim_eval PUBLIC procamsim_sim procamsim_core yaml-cpp nlohmann_json::nlohmann_json CLI11::CLI11)
 
 add_executable(procamsim main.cc)
@@ -30,3 +34,4 @@ procamsim_test(eval/depth_accuracy_test depth_accuracy_test.cc procamsim_eval)
 procamsim_test(eval/golden_test golden_test.cc procamsim_eval)
 procamsim_test(eval/output_test output_test.cc procamsim_eval)
 procamsim_test(eval/cli_test cli_test.cc procamsim_eval)
+procamsim_test(eval/quiet_test quiet_test.cc procamsim_eval)

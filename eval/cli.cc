@@ -17,6 +17,8 @@
 #include "eval/golden.h"
 #include "eval/input_error.h"
 #include "eval/output.h"
+#include "eval/quiet.h"
+#include "eval/yaml_reader.h"
 #include "eval/scenario.h"
 #include "sim/gltf_mesh.h"
 #include "sim/hand.h"
@@ -180,19 +182,26 @@ int RunCli(int argc, const char* const* argv) {
   app.add_option("--threads", threads, "worker threads (results do not depend on it)")->check(CLI::Range(1, 256));
   app.add_flag("--no-progress", no_progress, "no progress lines on stderr");
 
-  std::string scenario, out;
+  std::string scenario, out, seed_text;
   std::optional<uint64_t> seed;
   auto* run = app.add_subcommand("run", "run a scenario, write DIR/metrics.json and DIR/timing.json");
   run->add_option("scenario", scenario, "scenario YAML file")->required();
   run->add_option("--out", out, "output directory (replaced whole on success)")->required();
-  run->add_option("--seed", seed, "override the scenario's seed");
+  run->add_option("--seed", seed_text, "override the scenario's seed (0 .. 2^63-1)");
   run->add_option("--threads", threads, "worker threads (results do not depend on it)")->check(CLI::Range(1, 256));
 
   int frames = -1;
   auto* render = app.add_subcommand("render", "write a scenario's frames: depth PNG + JSON sidecar, truth EXR, id PNG");
   render->add_option("scenario", scenario, "scenario YAML file")->required();
   render->add_option("--out", out, "output directory (replaced whole on success)")->required();
-  render->add_option("--frames", frames, "number of frames (default: all)")->check(CLI::NonNegativeNumber);
+  render->add_option("--frames", frames, "number of frames (default: all)")
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            return v.find_first_not_of("0123456789") == std::string::npos && !v.empty() && v.size() <= 7
+                       ? std::string()
+                       : "expected a whole number of frames in [0, 9999999], got '" + v + "'";
+          },
+          "FRAMES"));
   render->add_option("--threads", threads, "worker threads")->check(CLI::Range(1, 256));
 
   std::string golden_dir = "golden", scenario_dir = "scenarios", junit;
@@ -216,14 +225,42 @@ int RunCli(int argc, const char* const* argv) {
   auto* list = app.add_subcommand("list", "print the scenario catalogue");
   list->add_option("--scenarios", scenario_dir, "directory of scenario YAML files");
 
+  if (argc > 1 && argv[1][0] != '-') {
+    std::vector<std::string> known;
+    for (const auto* sub : app.get_subcommands([](const CLI::App*) { return true; })) known.push_back(sub->get_name());
+    if (std::find(known.begin(), known.end(), argv[1]) == known.end()) {
+      std::string list;
+      for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+      const std::string hint = DidYouMean(argv[1], known);
+      std::fprintf(stderr, "procamsim: error: unknown command '%s'%s (known: %s)\n", argv[1],
+                   hint.empty() ? "" : (" (did you mean '" + hint + "'?)").c_str(), list.c_str());
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 2;
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::string msg = e.what();
+    for (auto& c : msg)
+      if (c == '\n') c = ' ';
+    std::fprintf(stderr, "procamsim: error: %s (see procamsim --help)\n", msg.c_str());
+    return 2;
   }
   const bool progress = !no_progress;
+  SilenceLibraryLogs();
   try {
+    if (!seed_text.empty()) {
+      // 0 .. 2^63-1, as in scenario files; no wrapping of -1 or 2^64.
+      const bool digits = seed_text.find_first_not_of("0123456789") == std::string::npos && seed_text.size() <= 19;
+      if (!digits || (seed_text.size() == 19 && seed_text > "9223372036854775807"))
+        throw InputError("--seed", "expected a whole number in [0, 9223372036854775807], got '" + seed_text + "'");
+      seed = std::stoull(seed_text);
+    }
     if (*run) return CmdRun(scenario, out, seed, threads, progress);
     if (*render) return CmdRender(scenario, out, frames, threads, progress);
     if (*regress) return CmdRegress(golden_dir, scenario_dir, junit, regress_out, threads, progress);
@@ -238,6 +275,12 @@ int RunCli(int argc, const char* const* argv) {
   } catch (const fs::filesystem_error& e) {
     std::fprintf(stderr, "procamsim: error: %s\n", e.what());
     return 2;
+  } catch (const std::exception& e) {  // a bug, not bad input: still one line, no core dump
+    std::string msg = e.what();
+    for (auto& c : msg)
+      if (c == '\n') c = ' ';
+    std::fprintf(stderr, "procamsim: internal error: %s\n", msg.c_str());
+    return 1;
   }
   return 2;
 }

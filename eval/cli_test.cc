@@ -149,7 +149,7 @@ TEST_F(CliTest, BadInputGivesOneLineExitTwoAndNoOutput) {
       {"noise: nguyen2012", "noise: 3", "unknown value '3'"},
       {"heights_m: [0.9]", "heights_m: 0.9", "expected a list of numbers"},
       {"position_m: [0, 0, 1]", "position_m: [0, 0, .inf]", "expected a finite number"},
-      {"{model: kinect_v1,", "{model: kinect_v1, fx: -580,", "expected a value in (0"},
+      {"{model: kinect_v1,", "{model: kinect_v1, fx: -580,", "expected a value in [16, 1e+06]"},
       {"{model: kinect_v1,", "{model: kinect_v1, width: 0,", "expected an integer in [1"},
       {"{type: box, id: 2, size_m: [0.1, 0.1, 0.1]", "{type: mesh, id: 2, file: missing.glb", "cannot load mesh"},
   };
@@ -204,7 +204,8 @@ TEST_F(CliTest, ListPrintsCatalogue) {
 
 TEST_F(CliTest, RenderPoiFramesCarryHandTruth) {
   const std::string src = fs::absolute("scenarios/poi_click_paper.yaml").string();
-  ASSERT_EQ(Cli({"render", src, "--out", P("rp"), "--frames", "12"}), 0);
+  std::string err;
+  ASSERT_EQ(Cli({"render", src, "--out", P("rp"), "--frames", "12"}, &err), 0) << err;
   EXPECT_TRUE(fs::exists(dir_ / "rp/depth_0011.png"));
   EXPECT_FALSE(fs::exists(dir_ / "rp/depth_0012.png"));
   const Scenario sc = LoadScenario(src);

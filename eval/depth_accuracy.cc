@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "core/util/random.h"
+#include "eval/input_error.h"
 #include "eval/progress.h"
 
 namespace procamsim {
@@ -80,8 +81,12 @@ Metrics DepthAccuracyRunner::Run(ThreadPool& pool, bool progress) const {
   for (size_t h = 0; h < heights.size(); ++h) {
     const Accum& a = heights[h];
     const std::string tag = LengthTag(trials_.heights_m[h]);
-    const double mae = a.valid ? a.sum_abs / a.valid : NAN;
-    const double vf = a.seen ? double(a.valid) / a.seen : 0;
+    if (!a.valid)
+      throw InputError(scenario_.file, "metric 'mean_abs_error_mm_at_" + tag + "' cannot be computed: no valid depth pixel on object " +
+                                     std::to_string(trials_.ground_object_id) + " (" + std::to_string(a.seen) +
+                                     " seen) from " + tag + "; does the depth camera see it within its range?");
+    const double mae = a.sum_abs / a.valid;
+    const double vf = double(a.valid) / a.seen;
     m["mean_abs_error_mm_at_" + tag] = mae;
     m["valid_fraction_at_" + tag] = vf;
     worst = std::max(worst, mae);
@@ -94,9 +99,12 @@ Metrics DepthAccuracyRunner::Run(ThreadPool& pool, bool progress) const {
   for (size_t d = 0; d < walls.size(); ++d) {
     const Accum& a = walls[d];
     const std::string tag = LengthTag(trials_.frontal_plane_distances_m[d]);
-    const double mean = a.valid ? a.sum / a.valid : NAN;
+    if (!a.valid)
+      throw InputError(scenario_.file, "metric 'noise_std_mm_at_" + tag + "' cannot be computed: no valid depth pixel on the frontal plane at " +
+                                     tag + "; is it within the depth camera's range?");
+    const double mean = a.sum / a.valid;
     m["bias_mm_at_" + tag] = mean;
-    m["noise_std_mm_at_" + tag] = a.valid ? std::sqrt(std::max(0.0, a.sum_sq / a.valid - mean * mean)) : NAN;
+    m["noise_std_mm_at_" + tag] = std::sqrt(std::max(0.0, a.sum_sq / a.valid - mean * mean));
   }
   return m;
 }

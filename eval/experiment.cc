@@ -1,5 +1,6 @@
 #include "eval/experiment.h"
 
+#include <cmath>
 #include <cstdio>
 
 #include "eval/aruco_experiments.h"
@@ -30,7 +31,23 @@ void WriteDepthFrame(const OutputDir& out, int i, const DepthSensorOptions& cam,
 
 }  // namespace
 
+// Every metric a run reports is a number: one that could not be computed
+// fails the run (exit 2) instead of reading as null or as a perfect 0.
+Metrics Checked(const Scenario& sc, Metrics m) {
+  for (const auto& [name, v] : m)
+    if (!std::isfinite(v))
+      throw InputError(sc.file, "metric '" + name + "' could not be computed (" + (std::isnan(v) ? "NaN" : "infinite") +
+                                    "): the trials gave it no data; check the rig sees what the trials score");
+  return m;
+}
+
+Metrics RunExperimentUnchecked(const Scenario& sc, ThreadPool& pool, bool progress, RunStats* stats);
+
 Metrics RunExperiment(const Scenario& sc, ThreadPool& pool, bool progress, RunStats* stats) {
+  return Checked(sc, RunExperimentUnchecked(sc, pool, progress, stats));
+}
+
+Metrics RunExperimentUnchecked(const Scenario& sc, ThreadPool& pool, bool progress, RunStats* stats) {
   if (sc.experiment == "depth_accuracy") {
     const DepthAccuracyRunner runner(sc);
     const Metrics m = runner.Run(pool, progress);

@@ -27,7 +27,7 @@ TEST(ExperimentTest, RenderWritesTheRequestedFramesOfEachKind) {
     EXPECT_EQ(RenderExperiment(sc, 2, pool, out, false), 2) << k.file;
     out.Commit();
     EXPECT_TRUE(fs::exists(dir / k.first)) << k.file;
-    EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 2 * k.files_per_frame) << k.file;
+    EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 2 * k.files_per_frame + 1) << k.file;  // + the .procamsim-output marker
     fs::remove_all(dir);
   }
 }

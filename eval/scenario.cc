@@ -6,7 +6,9 @@
 #include <filesystem>
 
 #include <opencv2/imgcodecs.hpp>
+#include <stb_image.h>
 
+#include "eval/quiet.h"
 #include "eval/yaml_reader.h"
 #include "sim/gltf_mesh.h"
 #include "sim/hand.h"
@@ -44,19 +46,44 @@ std::filesystem::path ResolvePath(const std::string& scenario_dir, const std::st
   return std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : std::filesystem::path(scenario_dir) / file;
 }
 
+// World coordinates and sizes stay within a room-scale bound: beyond it float
+// precision in the ray tracer (and Embree's own checks) break down.
+constexpr double kMaxWorldM = 1000;
+
+Eigen::Vector3d WorldVec3(YamlMap& m, const std::string& key, const Eigen::Vector3d& fallback) {
+  const Eigen::Vector3d v = m.Vec3(key, fallback);
+  if (v.cwiseAbs().maxCoeff() > kMaxWorldM) throw m.Error(key, "expected coordinates within +-1000 m");
+  return v;
+}
+
+// An 8-bit PNG / JPEG texture, its size checked from the header before decoding.
+cv::Mat ReadTexture(YamlMap& m, const std::filesystem::path& path) {
+  constexpr int kMaxTexturePixels = 8192 * 8192;
+  const std::string what = "cannot read image " + path.string() + " (expected an 8-bit PNG or JPEG)";
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw m.Error("texture", what);
+  int w = 0, h = 0, comp = 0;
+  if (!stbi_info(path.string().c_str(), &w, &h, &comp)) throw m.Error("texture", what);
+  if (w <= 0 || h <= 0 || int64_t(w) * h > kMaxTexturePixels)
+    throw m.Error("texture", path.string() + " is " + std::to_string(w) + "x" + std::to_string(h) +
+                                 " pixels; textures are limited to 8192x8192");
+  const cv::Mat img = QuietImread(path.string());
+  if (img.empty()) throw m.Error("texture", what);
+  return img;
+}
+
 SceneObject ParseObject(YamlMap& m, const std::string& scenario_dir) {
   SceneObject o;
   const std::string type = m.Choice("type", "", {"box", "plane", "cylinder", "disk", "sphere", "mesh"});
   o.id = int(m.IntIn("id", 0, 1, 65535));
   o.world_from_object.linear() = RotationFromEulerXyzDeg(m.Vec3("rotation_deg", Eigen::Vector3d::Zero()));
-  o.world_from_object.translation() = m.Vec3("position_m", Eigen::Vector3d::Zero());
+  o.world_from_object.translation() = WorldVec3(m, "position_m", Eigen::Vector3d::Zero());
   o.material = ParseMaterial(m);
   if (m.Has("texture")) {
     if (type != "plane" && type != "box") throw m.Error("texture", "only planes and boxes (their top face) take a texture");
     const std::string file = m.String("texture");
     const std::filesystem::path path = ResolvePath(scenario_dir, file);
-    const cv::Mat img = std::filesystem::is_regular_file(path) ? cv::imread(path.string(), cv::IMREAD_COLOR) : cv::Mat();
-    if (img.empty()) throw m.Error("texture", "cannot read image " + path.string() + " (expected an 8-bit PNG or JPEG)");
+    const cv::Mat img = ReadTexture(m, path);
     // 8-bit sRGB (BGR) -> linear RGB reflectance.
     auto tex = std::make_shared<cv::Mat3f>(img.rows, img.cols);
     float lut[256];
@@ -72,16 +99,18 @@ SceneObject ParseObject(YamlMap& m, const std::string& scenario_dir) {
     o.material.texture = tex;
   }
   auto positive = [&](const char* key, double fallback) {
-    return m.DoubleIn(key, fallback, 0, 1e6, /*open_lo=*/true);
+    return m.DoubleIn(key, fallback, 0, kMaxWorldM, /*open_lo=*/true);
   };
   if (type == "box") {
     o.type = ShapeType::kBox;
     o.size_m = m.Vec3("size_m");
-    if (!(o.size_m.minCoeff() > 0)) throw m.Error("size_m", "expected three positive sizes in metres");
+    if (!(o.size_m.minCoeff() > 0 && o.size_m.maxCoeff() <= kMaxWorldM))
+      throw m.Error("size_m", "expected three positive sizes in metres, at most 1000");
   } else if (type == "plane") {
     o.type = ShapeType::kPlane;
     const std::vector<double> s = m.Doubles("size_m", 2);
-    if (s.size() != 2 || !(s[0] > 0 && s[1] > 0)) throw m.Error("size_m", "expected two positive sizes [width, height] in metres");
+    if (s.size() != 2 || !(s[0] > 0 && s[1] > 0 && s[0] <= kMaxWorldM && s[1] <= kMaxWorldM))
+      throw m.Error("size_m", "expected two positive sizes [width, height] in metres, at most 1000");
     o.size_m = {s[0], s[1], 0};
   } else if (type == "cylinder" || type == "disk") {
     o.type = ShapeType::kCylinder;
@@ -108,27 +137,51 @@ SceneObject ParseObject(YamlMap& m, const std::string& scenario_dir) {
 }
 
 // width, height, fx, fy, cx, cy, distortion: defaults from `k`.
+// width, height, fx, fy, cx, cy, distortion: defaults from `k`. The field of
+// view stays below ~175 deg, the principal point within an image's size of the
+// image, the lens within what real lenses (and the undistortion) handle.
 CameraIntrinsics ParseIntrinsics(YamlMap& m, CameraIntrinsics k) {
   k.width = int(m.IntIn("width", k.width, 1, 16384));
   k.height = int(m.IntIn("height", k.height, 1, 16384));
-  k.fx = m.DoubleIn("fx", k.fx, 0, 1e6, true);
-  k.fy = m.DoubleIn("fy", k.fx, 0, 1e6, true);
-  k.cx = m.Double("cx", (k.width - 1) / 2.0);
-  k.cy = m.Double("cy", (k.height - 1) / 2.0);
+  const double min_f = 0.025 * std::max(k.width, k.height);
+  k.fx = m.DoubleIn("fx", k.fx, min_f, 1e6);
+  k.fy = m.DoubleIn("fy", k.fx, min_f, 1e6);
+  k.cx = m.DoubleIn("cx", (k.width - 1) / 2.0, -k.width, 2.0 * k.width);
+  k.cy = m.DoubleIn("cy", (k.height - 1) / 2.0, -k.height, 2.0 * k.height);
   if (m.Has("distortion")) {
     const std::vector<double> d = m.Doubles("distortion", 5);
     if (d.size() != 5) throw m.Error("distortion", "expected five coefficients [k1, k2, p1, p2, k3]");
+    for (int i : {0, 1, 4})
+      if (std::abs(d[i]) > 100) throw m.Error("distortion", "radial coefficients k1, k2, k3 must be within +-100");
+    for (int i : {2, 3})
+      if (std::abs(d[i]) > 1) throw m.Error("distortion", "tangential coefficients p1, p2 must be within +-1");
     k.distortion = {d[0], d[1], d[2], d[3], d[4]};
   }
   return k;
 }
 
+// A sensor's frame buffers (bytes per pixel measured on this build: ~49 for a
+// depth frame, ~104 for an RGB frame) must fit the memory budget.
+void CheckFrameMemory(YamlMap& m, const CameraIntrinsics& k, double bytes_per_pixel) {
+  constexpr double kBudgetBytes = 4.0 * (1ull << 30);
+  const double need = double(k.width) * k.height * bytes_per_pixel;
+  if (need > kBudgetBytes) {
+    char msg[200];
+    std::snprintf(msg, sizeof msg, "%d x %d pixels need about %.1f GiB per frame, over the 4 GiB budget per sensor frame",
+                  k.width, k.height, need / (1ull << 30));
+    throw m.Error(m.Has("width") ? "width" : "height", msg);
+  }
+}
+
 void ParsePlacement(YamlMap& m, SensorPlacement* p) {
-  p->position_m = m.Vec3("position_m", p->position_m);
-  p->look_at_m = m.Vec3("look_at_m", p->look_at_m);
+  p->position_m = WorldVec3(m, "position_m", p->position_m);
+  p->look_at_m = WorldVec3(m, "look_at_m", p->look_at_m);
   p->up_m = m.Vec3("up_m", p->up_m);
-  if ((p->position_m - p->look_at_m).norm() < 1e-6) throw m.Error("look_at_m", "must differ from position_m");
+  const Eigen::Vector3d view = p->look_at_m - p->position_m;
+  if (view.norm() < 1e-6) throw m.Error("look_at_m", "must differ from position_m");
   if (p->up_m.norm() < 1e-9) throw m.Error("up_m", "must be a non-zero vector");
+  if (view.normalized().cross(p->up_m.normalized()).norm() < 1e-6)
+    throw m.Error("up_m", "is parallel to the viewing direction (look_at_m - position_m): the image's up is undefined");
 }
 
 void Finish(YamlMap& m, const std::string& validation) {
@@ -150,6 +203,7 @@ DepthCameraSpec ParseDepthCamera(YamlMap& m) {
   if (s.model == DepthModel::kIdeal && (s.axial_noise != AxialNoise::kNone || s.lateral_noise != LateralNoise::kNone))
     throw m.Error(m.Has("noise") ? "noise" : "lateral_noise", "the ideal model has no noise; use model: kinect_v1");
   s.intrinsics = ParseIntrinsics(m, s.intrinsics);
+  CheckFrameMemory(m, s.intrinsics, 64);
   s.fps = m.DoubleIn("fps", 30, 0, 1000, true);
   s.emitter_in_camera_m = {m.DoubleIn("baseline_m", 0.075, 0, 1, s.model == DepthModel::kKinectV1), 0, 0};
   s.min_range_m = m.DoubleIn("min_range_m", 0.5, 0, 100);
@@ -168,6 +222,7 @@ ProjectorSpec ParseProjector(YamlMap& m) {
   ProjectorSpec spec;
   ProjectorOptions& o = spec.options;
   o.intrinsics = ParseIntrinsics(m, o.intrinsics);
+  CheckFrameMemory(m, o.intrinsics, 64);
   o.brightness_lm = m.DoubleIn("brightness_lm", o.brightness_lm, 0, 1e6, true);
   o.black_level = m.DoubleIn("black_level", o.black_level, 0, 1, false, true);
   o.gamma = m.DoubleIn("gamma", o.gamma, 0, 10, true, true);
@@ -181,6 +236,7 @@ RgbCameraSpec ParseRgbCamera(YamlMap& m) {
   RgbCameraSpec spec;
   RgbCameraOptions& o = spec.options;
   o.intrinsics = ParseIntrinsics(m, o.intrinsics);
+  CheckFrameMemory(m, o.intrinsics, 128);
   o.fps = m.DoubleIn("fps", o.fps, 0, 10000, true, true);
   o.auto_exposure = m.Bool("auto_exposure", o.auto_exposure);
   o.exposure_s = m.DoubleIn("exposure_s", o.exposure_s, 0, 1, true);
@@ -262,8 +318,9 @@ int ParseSurfaceId(YamlMap& m, const Scene& world) {
 void ParseGrid(YamlMap& m, int* cols, int* rows) {
   if (!m.Has("grid")) return;
   const std::vector<double> g = m.Doubles("grid", 2);
-  if (g.size() != 2 || g[0] < 1 || g[1] < 1 || g[0] != std::floor(g[0]) || g[1] != std::floor(g[1]))
-    throw m.Error("grid", "expected [columns, rows], whole numbers >= 1");
+  if (g.size() != 2 || g[0] < 1 || g[1] < 1 || g[0] > 1000 || g[1] > 1000 || g[0] != std::floor(g[0]) ||
+      g[1] != std::floor(g[1]))
+    throw m.Error("grid", "expected [columns, rows], whole numbers in [1, 1000]");
   *cols = int(g[0]), *rows = int(g[1]);
 }
 
@@ -275,7 +332,7 @@ ArucoHomographyTrials ParseArucoHomography(YamlMap& m, const Scene& world) {
   ParseGrid(m, &t.grid_cols, &t.grid_rows);
   if (m.Has("offplane_heights_mm")) t.offplane_heights_mm = m.Doubles("offplane_heights_mm");
   for (double h : t.offplane_heights_mm)
-    if (!(h > 0)) throw m.Error("offplane_heights_mm", "heights must be positive, in millimetres");
+    if (!(h > 0 && h <= 1000)) throw m.Error("offplane_heights_mm", "heights must be in (0, 1000] millimetres");
   m.ReportUnused();
   return t;
 }
@@ -321,17 +378,18 @@ DepthAccuracyTrials ParseDepthAccuracy(YamlMap& m, const Scene& world) {
   if (!found) throw m.Error("ground_object_id", "no object in world.objects has this id");
   t.heights_m = m.Doubles("heights_m");
   for (double h : t.heights_m)
-    if (!(h > 0)) throw m.Error("heights_m", "heights must be positive distances in metres");
+    if (!(h > 0 && h <= 100)) throw m.Error("heights_m", "heights must be distances in (0, 100] metres");
   t.frames_per_height = int(m.IntIn("frames_per_height", 10, 1, 100000));
   if (m.Has("frontal_plane_distances_m")) {
     t.frontal_plane_distances_m = m.Doubles("frontal_plane_distances_m");
     for (double d : t.frontal_plane_distances_m)
-      if (!(d > 0)) throw m.Error("frontal_plane_distances_m", "distances must be positive, in metres");
+      if (!(d > 0 && d <= 100)) throw m.Error("frontal_plane_distances_m", "distances must be in (0, 100] metres");
   }
   t.frames_per_distance = int(m.IntIn("frames_per_distance", 5, 1, 100000));
   if (m.Has("frontal_plane_size_m")) {
     const std::vector<double> s = m.Doubles("frontal_plane_size_m", 2);
-    if (s.size() != 2 || !(s[0] > 0 && s[1] > 0)) throw m.Error("frontal_plane_size_m", "expected [width, height] > 0");
+    if (s.size() != 2 || !(s[0] > 0 && s[1] > 0 && s[0] <= kMaxWorldM && s[1] <= kMaxWorldM))
+      throw m.Error("frontal_plane_size_m", "expected [width, height] in (0, 1000] metres");
     t.frontal_plane_size_m = {s[0], s[1]};
   }
   if (auto mat = m.OptionalMap("frontal_plane_material")) {
@@ -359,7 +417,7 @@ CalibDltTrials ParseCalibDlt(YamlMap& m, const Scene& world) {
   if (m.Has("subsets")) {
     t.subsets.clear();
     for (double n : m.Doubles("subsets")) {
-      if (n < 6 || n != std::floor(n)) throw m.Error("subsets", "subset sizes must be whole numbers >= 6 (the DLT needs 6 points)");
+      if (n < 6 || n > 1e6 || n != std::floor(n)) throw m.Error("subsets", "subset sizes must be whole numbers >= 6 (the DLT needs 6 points)");
       t.subsets.push_back(int(n));
     }
   }
@@ -410,6 +468,8 @@ PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world, const std::string& 
       throw m.Error("calibration_dlt", "cannot read " + path.string() +
                                            " (expected the dlt.yaml a calib_dlt run writes: FileStorage YAML with camera_to_projector_dlt)");
     }
+    const std::string bad = t.calibration_dlt->Validate();
+    if (!bad.empty()) throw m.Error("calibration_dlt", path.string() + ": " + bad);
     t.calibration_file = file;
   }
   if (m.Has("hand_gltf")) {
@@ -440,7 +500,7 @@ PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world, const std::string& 
   t.touch.release_frames = int(m.IntIn("release_frames", t.touch.release_frames, 1, 100));
   if (m.Has("extra_min_pixels"))
     for (double v : m.Doubles("extra_min_pixels")) {
-      if (v < 1 || v != std::floor(v)) throw m.Error("extra_min_pixels", "expected whole pixel counts >= 1");
+      if (v < 1 || v > 1e6 || v != std::floor(v)) throw m.Error("extra_min_pixels", "expected whole pixel counts in [1, 1000000]");
       t.extra_min_pixels.push_back(int(v));
     }
   Finish(m, t.touch.Validate());

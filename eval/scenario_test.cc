@@ -97,7 +97,7 @@ TEST_F(ScenarioTest, BadInputIsOneLineWithFileLineColumn) {
   EXPECT_EQ(e, f + ":" + last_ + ": error: unknown key 'frames_per_hieght' in trials (did you mean 'frames_per_height'?)");
   EXPECT_EQ(last_, "15:3");
   e = ErrorFor("fx: 145", "fx: -145", 4);
-  EXPECT_EQ(e, f + ":" + last_ + ": error: 'fx' in rig.depth_camera: expected a value in (0, 1e+06], got -145");
+  EXPECT_EQ(e, f + ":" + last_ + ": error: 'fx' in rig.depth_camera: expected a value in [4, 1e+06], got -145");
   e = ErrorFor("width: 160", "width: 0", 7);
   EXPECT_EQ(e, f + ":" + last_ + ": error: 'width' in rig.depth_camera: expected an integer in [1, 16384], got 0");
   e = ErrorFor("seed: 3", "seed: three", 6);
@@ -110,7 +110,7 @@ TEST_F(ScenarioTest, BadInputIsOneLineWithFileLineColumn) {
   EXPECT_NE(ErrorFor("experiment: depth_accuracy", "experiment: depth_acuracy").find("did you mean 'depth_accuracy'"),
             std::string::npos);
   EXPECT_NE(ErrorFor("id: 3,", "id: 2,").find("id used twice"), std::string::npos);
-  EXPECT_NE(ErrorFor("heights_m: [0.8, 1.0]", "heights_m: [0.8, -1.0]").find("positive"), std::string::npos);
+  EXPECT_NE(ErrorFor("heights_m: [0.8, 1.0]", "heights_m: [0.8, -1.0]").find("(0, 100] metres"), std::string::npos);
   EXPECT_NE(ErrorFor("rig:", "rigg:").find("missing required key 'rig'"), std::string::npos);
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <sstream>
 
 namespace procamsim {
@@ -33,19 +34,56 @@ std::string DidYouMean(const std::string& word, const std::vector<std::string>& 
 YamlMap::YamlMap(const YAML::Node& node, std::string file, std::string context)
     : node_(node), file_(std::move(file)), context_(std::move(context)), asked_(std::make_shared<std::set<std::string>>()) {}
 
-YamlMap YamlMap::LoadFile(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) throw InputError(path, "no such scenario file");
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::ParserException& e) {
-    throw InputError(path + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1),
-                     "YAML syntax error: " + e.msg);
-  } catch (const YAML::Exception& e) {
-    throw InputError(path, std::string("cannot read: ") + e.what());
+namespace {
+
+std::string At(const std::string& path, const YAML::Mark& m) {
+  return m.line < 0 ? path : path + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
+}
+
+// Every map key a name, none twice; a bounded number of nodes (aliases can
+// make a small file a huge tree).
+void CheckTree(const YAML::Node& n, const std::string& path, size_t* budget) {
+  if (*budget == 0) throw InputError(At(path, n.Mark()), "too many YAML nodes (more than 1000000; aliases?)");
+  --*budget;
+  if (n.IsSequence()) {
+    for (const auto& e : n) CheckTree(e, path, budget);
+  } else if (n.IsMap()) {
+    std::map<std::string, YAML::Mark> seen;
+    for (auto it = n.begin(); it != n.end(); ++it) {
+      if (!it->first.IsScalar())
+        throw InputError(At(path, it->first.Mark()), "expected a key name, got a " +
+                                                         std::string(it->first.IsMap() ? "map" : it->first.IsSequence() ? "list" : "null") +
+                                                         " (complex keys are not supported)");
+      const std::string& key = it->first.Scalar();
+      const auto [first, fresh] = seen.emplace(key, it->first.Mark());
+      if (!fresh)
+        throw InputError(At(path, it->first.Mark()),
+                         "duplicate key '" + key + "' (first given at line " + std::to_string(first->second.line + 1) + ")");
+      CheckTree(it->second, path, budget);
+    }
   }
-  if (!root.IsMap()) throw InputError(path + ":1:1", "expected a YAML map at the top level");
-  return YamlMap(root, path, "");
+}
+
+}  // namespace
+
+YamlMap YamlMap::LoadFile(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "no such scenario file");
+  constexpr uintmax_t kMaxBytes = 16u << 20;
+  if (std::filesystem::file_size(path, ec) > kMaxBytes) throw InputError(path, "file is larger than 16 MiB: not a scenario");
+  std::vector<YAML::Node> docs;
+  try {
+    docs = YAML::LoadAllFromFile(path);
+  } catch (const YAML::ParserException& e) {
+    throw InputError(At(path, e.mark), "YAML syntax error: " + e.msg);
+  } catch (const YAML::Exception& e) {
+    throw InputError(path, std::string("cannot read: ") + e.msg);
+  }
+  if (docs.size() > 1) throw InputError(At(path, docs[1].Mark()), "a second YAML document: a scenario file holds one ('---' starts another)");
+  if (docs.empty() || !docs[0].IsMap()) throw InputError(path + ":1:1", "expected a YAML map at the top level");
+  size_t budget = 1000000;
+  CheckTree(docs[0], path, &budget);
+  return YamlMap(docs[0], path, "");
 }
 
 std::string YamlMap::Where(const YAML::Mark& m) const {
@@ -153,7 +191,7 @@ std::string YamlMap::String(const std::string& key, const std::string& fallback)
 }
 
 std::string YamlMap::Choice(const std::string& key, const std::string& fallback, const std::vector<std::string>& choices) {
-  const std::string v = String(key, fallback);
+  const std::string v = fallback.empty() ? String(key) : String(key, fallback);  // no fallback: required
   if (std::find(choices.begin(), choices.end(), v) != choices.end()) return v;
   std::string list;
   for (const auto& c : choices) list += (list.empty() ? "" : ", ") + c;

@@ -1,5 +1,10 @@
 #include "eval/yaml_reader.h"
 
+#include <cstdio>
+#include <fstream>
+
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 namespace procamsim {
@@ -81,6 +86,38 @@ TEST(YamlReaderTest, NestedContextsAppearInMessages) {
   YamlMap cam = m.Map("rig").Map("depth_camera");
   EXPECT_EQ(ErrorOf([&] { cam.DoubleIn("fx", 580, 0, 1e6, true); }),
             "f.yaml:3:9: error: 'fx' in rig.depth_camera: expected a value in (0, 1e+06], got -1");
+}
+
+}  // namespace
+}  // namespace procamsim
+
+namespace procamsim {
+namespace {
+
+std::string LoadError(const std::string& text) {
+  const std::string path = ::testing::TempDir() + "/yaml_reader_test_" + std::to_string(::getpid()) + ".yaml";
+  { std::ofstream(path) << text; }
+  const std::string e = ErrorOf([&] { YamlMap::LoadFile(path); });
+  std::remove(path.c_str());
+  return e.empty() ? "" : e.substr(e.find(".yaml") + 5);  // ":line:col: error: ..."
+}
+
+TEST(YamlReaderTest, FilesWithComplexOrDuplicateKeysOrSeveralDocumentsAreRefused) {
+  EXPECT_EQ(LoadError("[1, 2]: 3\n"), ":1:1: error: expected a key name, got a list (complex keys are not supported)");
+  EXPECT_EQ(LoadError("a:\n  b:\n    {x: 1}: 2\n"), ":3:5: error: expected a key name, got a map (complex keys are not supported)");
+  EXPECT_EQ(LoadError("a: 1\nb: 2\na: 3\n"), ":3:1: error: duplicate key 'a' (first given at line 1)");
+  EXPECT_EQ(LoadError("a: {x: 1, x: 2}\n"), ":1:11: error: duplicate key 'x' (first given at line 1)");
+  EXPECT_EQ(LoadError("a: 1\n---\nb: 2\n"), ":3:1: error: a second YAML document: a scenario file holds one ('---' starts another)");
+  EXPECT_EQ(LoadError(""), ":1:1: error: expected a YAML map at the top level");
+  std::string bomb = "a0: &a0 [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\n";
+  for (int i = 1; i < 7; ++i) {
+    const std::string p = "*a" + std::to_string(i - 1);
+    bomb += "a" + std::to_string(i) + ": &a" + std::to_string(i) + " [" + p;
+    for (int k = 1; k < 10; ++k) bomb += ", " + p;
+    bomb += "]\n";
+  }
+  EXPECT_NE(LoadError(bomb).find("too many YAML nodes"), std::string::npos);
+  EXPECT_EQ(LoadError("a: 1\nb: [1, 2]\n"), "");
 }
 
 }  // namespace

@@ -12,7 +12,7 @@ namespace procamsim {
 std::string HandOptions::Validate() const {
   if (!(scale > 0.2 && scale < 3)) return "hand scale must be in (0.2, 3)";
   if (!(finger_width_scale > 0.3 && finger_width_scale < 3)) return "finger_width_scale must be in (0.3, 3)";
-  if (capsule_segments < 6) return "capsule_segments must be >= 6";
+  if (capsule_segments < 6 || capsule_segments > 256) return "capsule_segments must be in [6, 256]";
   return "";
 }
 

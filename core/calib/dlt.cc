@@ -134,6 +134,14 @@ void SaveDlt(const std::string& path, const Dlt11& dlt) {
   SaveMatrixYaml(path, "camera_to_projector_dlt", P);
 }
 
+std::string Dlt11::Validate() const {
+  if (!P.allFinite()) return "the DLT has non-finite coefficients";
+  const Eigen::JacobiSVD<Eigen::Matrix<double, 3, 4>> svd(P);
+  const Eigen::Vector3d s = svd.singularValues();
+  if (!(s(0) > 0) || !(s(2) > 1e-12 * s(0))) return "the DLT is degenerate (rank < 3: all zeros, or rows dependent)";
+  return "";
+}
+
 Dlt11 LoadDlt(const std::string& path) {
   Dlt11 d;
   cv::cv2eigen(LoadMatrixYaml(path, "camera_to_projector_dlt", 3, 4), d.P);

@@ -31,6 +31,8 @@ struct DltOptions {
 struct Dlt11 {
   Eigen::Matrix<double, 3, 4> P = Eigen::Matrix<double, 3, 4>::Zero();
   Eigen::Vector2d Apply(const Eigen::Vector3d& camera_point) const;
+  // Empty if usable: finite, and of rank 3 (a projective map, not a collapse to a point or line).
+  std::string Validate() const;
 };
 
 struct DltFit {

@@ -94,3 +94,21 @@ TEST(DltTest, SaveLoadRoundTrip) {
 
 }  // namespace
 }  // namespace procamsim
+
+namespace procamsim {
+namespace {
+
+TEST(DltTest, ValidateRefusesNonFiniteAndDegenerateMaps) {
+  Dlt11 d;
+  EXPECT_NE(d.Validate(), "");  // all zeros
+  d.P << 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 1;
+  EXPECT_EQ(d.Validate(), "");
+  Dlt11 line = d;
+  line.P.row(1) = 2 * line.P.row(0);  // rows dependent: the image collapses to a line
+  EXPECT_NE(line.Validate().find("degenerate"), std::string::npos);
+  d.P(0, 0) = NAN;
+  EXPECT_NE(d.Validate().find("non-finite"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace procamsim
