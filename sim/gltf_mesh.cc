@@ -104,6 +104,16 @@ int AddView(tinygltf::Model& model, const void* bytes, size_t n, int target) {
   return int(model.bufferViews.size()) - 1;
 }
 
+// A node rotation (x, y, z, w) as glTF wants it: a unit quaternion whose
+// components are float-rounded and within [-1, 1] (a double quaternion of a
+// rotation matrix can come out at 1.0000000000000002).
+std::vector<double> GltfRotation(const Eigen::Matrix3d& r) {
+  const Eigen::Quaterniond q = Eigen::Quaterniond(r).normalized();
+  std::vector<double> xyzw;
+  for (double c : {q.x(), q.y(), q.z(), q.w()}) xyzw.push_back(double(std::clamp(float(c), -1.f, 1.f)));
+  return xyzw;
+}
+
 int AddAccessor(tinygltf::Model& model, int view, int component, int type, size_t count) {
   tinygltf::Accessor a;
   a.bufferView = view, a.componentType = component, a.type = type, a.count = count;
@@ -343,9 +353,14 @@ void SaveSkinnedGltf(const SkinnedMesh& mesh, const std::string& path) {
   const size_t nv = mesh.bind.vertices.size(), nj = mesh.joint_names.size();
   Eigen::Vector3f lo = Eigen::Vector3f::Constant(1e30f), hi = -lo;
   for (const auto& v : mesh.bind.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
+  // Influences as glTF wants them (no duplicate joints, unused slots 0 with
+  // weight 0, float32 sums of 1), whatever form the caller's are in.
+  std::vector<std::array<uint16_t, 4>> joints = mesh.joints;
+  std::vector<std::array<float, 4>> weights = mesh.weights;
+  for (size_t i = 0; i < nv; ++i) NormalizeInfluences(joints[i], weights[i]);
   const int pv = AddView(model, mesh.bind.vertices.data(), nv * 12, TINYGLTF_TARGET_ARRAY_BUFFER);
-  const int jv = AddView(model, mesh.joints.data(), nv * 8, TINYGLTF_TARGET_ARRAY_BUFFER);
-  const int wv = AddView(model, mesh.weights.data(), nv * 16, TINYGLTF_TARGET_ARRAY_BUFFER);
+  const int jv = AddView(model, joints.data(), nv * 8, TINYGLTF_TARGET_ARRAY_BUFFER);
+  const int wv = AddView(model, weights.data(), nv * 16, TINYGLTF_TARGET_ARRAY_BUFFER);
   std::vector<uint32_t> idx;
   for (const auto& t : mesh.bind.triangles) idx.insert(idx.end(), {uint32_t(t[0]), uint32_t(t[1]), uint32_t(t[2])});
   const int iv = AddView(model, idx.data(), idx.size() * 4, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
@@ -378,9 +393,8 @@ void SaveSkinnedGltf(const SkinnedMesh& mesh, const std::string& path) {
   for (size_t j = 0; j < nj; ++j) {
     tinygltf::Node n;
     n.name = mesh.joint_names[j];
-    const Eigen::Quaterniond q(mesh.bind_local[j].linear());
     const Eigen::Vector3d t = mesh.bind_local[j].translation();
-    n.rotation = {q.x(), q.y(), q.z(), q.w()};
+    n.rotation = GltfRotation(mesh.bind_local[j].linear());
     n.translation = {t.x(), t.y(), t.z()};
     model.nodes.push_back(n);
     skin.joints.push_back(int(j) + 1);

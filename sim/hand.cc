@@ -186,6 +186,9 @@ SkinnedMesh MakeSkinnedHand(const HandOptions& o) {
   }
   add(rest.landmarks_in_hand[0], rest.elbow_in_hand, rest.radius_m[0], 0.03 * o.scale,
       [](double) { return std::tuple<int, double, int>(0, 1.0, 0); });
+  // The pairs above may name one joint twice (the palm's and forearm's bones
+  // both follow the wrist) or leave a weight at 0: in glTF form, one slot per joint.
+  sk.NormalizeInfluences();
   return sk;
 }
 

@@ -27,6 +27,60 @@ TriangleMesh SkinnedMesh::Pose(const std::vector<Eigen::Isometry3d>& joint_poses
   return out;
 }
 
+void NormalizeInfluences(std::array<uint16_t, 4>& joints, std::array<float, 4>& weights) {
+  for (float w : weights)
+    if (!(w >= 0) || !std::isfinite(w)) return;
+  // Merge duplicates into their first slot and compact the non-zero influences to the front.
+  std::array<uint16_t, 4> j{};
+  std::array<float, 4> w{};
+  int n = 0;
+  for (int k = 0; k < 4; ++k) {
+    if (weights[k] == 0) continue;
+    int m = 0;
+    while (m < n && j[m] != joints[k]) ++m;
+    if (m == n) j[n] = joints[k], w[n] = 0, ++n;
+    w[m] += weights[k];
+  }
+  if (n == 0) return;
+  double sum = 0;
+  for (int k = 0; k < n; ++k) sum += w[k];
+  int largest = 0;
+  for (int k = 0; k < n; ++k) {
+    w[k] = float(w[k] / sum);
+    if (w[k] > w[largest]) largest = k;
+  }
+  // The largest takes the remainder; then the float nearest that whose float32
+  // sum in slot order is 1 (within 8 float steps). With one or two influences
+  // the remainder itself gives exactly 1; with three or four a sum of exactly 1
+  // may not exist: then the nearest sum is kept (one float step from 1 at most
+  // in SkinnedMeshTest's random trials, well within the validator's tolerance).
+  auto sum_error = [&](float wl) {
+    w[largest] = wl;
+    float s = 0;
+    for (int k = 0; k < n; ++k) s += w[k];
+    return std::abs(s - 1.f);
+  };
+  double rest = 0;
+  for (int k = 0; k < n; ++k)
+    if (k != largest) rest += w[k];
+  const float base = float(1.0 - rest);
+  float best = base, best_err = sum_error(base);
+  float up = base, down = base;
+  for (int step = 1; step <= 8 && best_err > 0; ++step) {
+    up = std::nextafter(up, 2.f), down = std::nextafter(down, 0.f);
+    for (float c : {up, down}) {
+      const float err = sum_error(c);
+      if (err < best_err) best_err = err, best = c;
+    }
+  }
+  w[largest] = best;
+  joints = j, weights = w;
+}
+
+void SkinnedMesh::NormalizeInfluences() {
+  for (size_t i = 0; i < joints.size() && i < weights.size(); ++i) procamsim::NormalizeInfluences(joints[i], weights[i]);
+}
+
 int SkinnedMesh::JointIndex(const std::string& name) const {
   for (size_t j = 0; j < joint_names.size(); ++j)
     if (joint_names[j] == name) return int(j);

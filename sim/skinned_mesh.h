@@ -33,7 +33,20 @@ struct SkinnedMesh {
   TriangleMesh Pose(const std::vector<Eigen::Isometry3d>& joint_poses) const;
   int JointIndex(const std::string& name) const;  // -1 if absent
   std::string Validate() const;  // empty if consistent
+  // Every vertex's influences in canonical glTF form (NormalizeInfluences).
+  void NormalizeInfluences();
 };
+
+// One vertex's four skin influences in the form the glTF 2.0 spec asks for and
+// the Khronos validator checks: duplicate joint indices merged (their weights
+// added), the non-zero influences first (in their order of appearance), unused
+// slots joint 0 with weight 0, and the weights rescaled in float so that their
+// float32 sum, added in slot order as the validator adds them, is 1 (the
+// rounding remainder goes on the largest weight; exactly 1 for one or two
+// influences, within a float step of it for more). Linear blend skinning gives
+// the same result up to float rounding. Weights that are all zero, negative or
+// non-finite are left as they are (SkinnedMesh::Validate rejects them).
+void NormalizeInfluences(std::array<uint16_t, 4>& joints, std::array<float, 4>& weights);
 
 // glTF reading and writing: sim/gltf_mesh.h.
 
