@@ -30,3 +30,9 @@ procamsim_test(eval/depth_accuracy_test depth_accuracy_test.cc procamsim_eval)
 procamsim_test(eval/golden_test golden_test.cc procamsim_eval)
 procamsim_test(eval/output_test output_test.cc procamsim_eval)
 procamsim_test(eval/cli_test cli_test.cc procamsim_eval)
+
+# make-hand's glTF through the Khronos validator (node + npm gltf-validator,
+# installed by scripts/setup into build/node; the test fails if they are missing).
+add_test(NAME gltf/make_hand_validator
+         COMMAND ${CMAKE_SOURCE_DIR}/scripts/gltf_make_hand_test $<TARGET_FILE:procamsim>
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
