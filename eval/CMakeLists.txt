@@ -35,9 +35,18 @@ procamsim_test(eval/golden_test golden_test.cc procamsim_eval)
 procamsim_test(eval/output_test output_test.cc procamsim_eval)
 procamsim_test(eval/cli_test cli_test.cc procamsim_eval)
 procamsim_test(eval/quiet_test quiet_test.cc procamsim_eval)
+procamsim_test(eval/determinism_test determinism_test.cc procamsim_eval)
 
 # make-hand's glTF through the Khronos validator (node + npm gltf-validator,
 # installed by scripts/setup into build/node; the test fails if they are missing).
 add_test(NAME gltf/make_hand_validator
          COMMAND ${CMAKE_SOURCE_DIR}/scripts/gltf_make_hand_test $<TARGET_FILE:procamsim>
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+
+# The CLI as a user meets it (python3 drives the real binary): 100+ bad inputs
+# (exit 2, one diagnostic line, directory untouched) and SIGKILL at random
+# moments of run / render, inside the commit step too.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME eval/bad_input_catalogue
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_catalogue_test.py $<TARGET_FILE:procamsim>)
+add_test(NAME eval/kill_test COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/kill_test.py $<TARGET_FILE:procamsim> 20)

@@ -197,10 +197,13 @@ Metrics CalibDltRunner::RunOnce(uint64_t seed, ThreadPool& pool, Progress* bar, 
     const auto fit_multi = Fit(multi, metric, t_.dlt), fit_flat = Fit(flat, metric, t_.dlt);
     m["reproj_rms_px" + suffix] = fit_multi ? fit_multi->reproj_rms_px : NAN;
     m["true_rms_px_volume" + suffix] = Rms(fit_multi, vol, metric);
-    for (int n : t_.subsets) {
-      const std::vector<Pair> sub(multi.begin(), multi.begin() + std::min<size_t>(n, multi.size()));
-      m["true_rms_px_n" + std::to_string(n) + suffix] = int(sub.size()) == n ? Rms(Fit(sub, metric, t_.dlt), vol, metric) : NAN;
-    }
+    // A subset larger than the disks detected has no metric (the key is left
+    // out; regress reports it missing).
+    for (int n : t_.subsets)
+      if (size_t(n) <= multi.size()) {
+        const std::vector<Pair> sub(multi.begin(), multi.begin() + n);
+        m["true_rms_px_n" + std::to_string(n) + suffix] = Rms(Fit(sub, metric, t_.dlt), vol, metric);
+      }
     m["true_rms_px_" + at + "_coplanar" + suffix] = Rms(fit_flat, check, metric);
     m["true_rms_px_" + at + "_multiheight" + suffix] = Rms(fit_multi, check, metric);
     if (!metric) m["coplanar_warning"] = fit_flat && fit_flat->coplanar ? 1 : 0;

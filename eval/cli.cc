@@ -225,14 +225,17 @@ int RunCli(int argc, const char* const* argv) {
   auto* list = app.add_subcommand("list", "print the scenario catalogue");
   list->add_option("--scenarios", scenario_dir, "directory of scenario YAML files");
 
-  if (argc > 1 && argv[1][0] != '-') {
+  // The first word that is not a global flag (or its value) must name a command.
+  int word = 1;
+  while (word < argc && argv[word][0] == '-') word += std::string(argv[word]) == "--threads" ? 2 : 1;
+  if (word < argc) {
     std::vector<std::string> known;
     for (const auto* sub : app.get_subcommands([](const CLI::App*) { return true; })) known.push_back(sub->get_name());
-    if (std::find(known.begin(), known.end(), argv[1]) == known.end()) {
+    if (std::find(known.begin(), known.end(), argv[word]) == known.end()) {
       std::string list;
       for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
-      const std::string hint = DidYouMean(argv[1], known);
-      std::fprintf(stderr, "procamsim: error: unknown command '%s'%s (known: %s)\n", argv[1],
+      const std::string hint = DidYouMean(argv[word], known);
+      std::fprintf(stderr, "procamsim: error: unknown command '%s'%s (known: %s)\n", argv[word],
                    hint.empty() ? "" : (" (did you mean '" + hint + "'?)").c_str(), list.c_str());
       return 2;
     }

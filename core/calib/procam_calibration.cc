@@ -215,20 +215,29 @@ std::optional<ProcamBundleResult> BundleAdjustProcam(const std::vector<ProcamVie
                                                      const DotPattern& projected, const ProcamCalibrationOptions& o,
                                                      ProcamCalibration* c) {
   if (views.size() != c->board_rvecs.size()) return std::nullopt;
-  double cam[9], proj[9], stereo[6];
+  const std::vector<cv::Point3f> board = printed.Points();
+  const std::vector<cv::Point2f> pattern = projected.Centres();
+  // Every parameter block in one buffer, in a fixed order: Ceres orders internal
+  // work (the covariance's columns) by block address, and separately allocated
+  // blocks land in an order that varies with threads and allocator state (the
+  // covariance's last digits differed from run to run).
+  const size_t nv = views.size(), nd = pattern.size();
+  std::vector<double> params(9 + 9 + 6 + 6 * nv + 2 * nv * nd);
+  double* const cam = params.data();
+  double* const proj = cam + 9;
+  double* const stereo = proj + 9;
+  auto pose = [&](size_t v) { return stereo + 6 + 6 * v; };
+  auto dot = [&](size_t v, size_t j) { return stereo + 6 + 6 * nv + 2 * (v * nd + j); };
   ToParams(c->K_camera, c->D_camera, cam);
   ToParams(c->K_projector, c->D_projector, proj);
   StereoToParams(*c, stereo);
-  std::vector<std::array<double, 6>> poses(views.size());
-  std::vector<std::vector<std::array<double, 2>>> dots(views.size());
-  const std::vector<cv::Point3f> board = printed.Points();
-  const std::vector<cv::Point2f> pattern = projected.Centres();
   cv::Mat K(c->K_camera), D(c->D_camera);
   ceres::Problem problem;
   std::vector<cv::Point2f> board_xy;
   for (const auto& p : board) board_xy.emplace_back(p.x, p.y);
   for (size_t v = 0; v < views.size(); ++v) {
-    for (int i = 0; i < 3; ++i) poses[v][i] = c->board_rvecs[v][i], poses[v][3 + i] = c->board_tvecs[v][i];
+    if (views[v].projected_px.size() != nd) return std::nullopt;
+    for (int i = 0; i < 3; ++i) pose(v)[i] = c->board_rvecs[v][i], pose(v)[3 + i] = c->board_tvecs[v][i];
     // Start each dot where the board homography puts it.
     std::vector<cv::Point2f> printed_u, projected_u, on_board;
     cv::undistortPoints(views[v].printed_px, printed_u, K, D, cv::noArray(), K);
@@ -236,20 +245,20 @@ std::optional<ProcamBundleResult> BundleAdjustProcam(const std::vector<ProcamVie
     const cv::Mat H_cb = cv::findHomography(board_xy, printed_u);
     if (H_cb.empty()) return std::nullopt;
     cv::perspectiveTransform(projected_u, on_board, H_cb.inv());
-    for (const auto& p : on_board) dots[v].push_back({p.x, p.y});
+    for (size_t j = 0; j < nd; ++j) dot(v, j)[0] = on_board[j].x, dot(v, j)[1] = on_board[j].y;
   }
   for (size_t v = 0; v < views.size(); ++v) {
     for (size_t i = 0; i < board.size(); ++i)
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PrintedResidual, 2, 9, 6>(new PrintedResidual{
                                    board[i].x, board[i].y, views[v].printed_px[i].x, views[v].printed_px[i].y}),
-                               nullptr, cam, poses[v].data());
+                               nullptr, cam, pose(v));
     for (size_t j = 0; j < pattern.size(); ++j) {
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DotCameraResidual, 2, 9, 6, 2>(
                                    new DotCameraResidual{views[v].projected_px[j].x, views[v].projected_px[j].y}),
-                               nullptr, cam, poses[v].data(), dots[v][j].data());
+                               nullptr, cam, pose(v), dot(v, j));
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DotProjectorResidual, 2, 9, 6, 6, 2>(
                                    new DotProjectorResidual{pattern[j].x, pattern[j].y}),
-                               nullptr, proj, stereo, poses[v].data(), dots[v][j].data());
+                               nullptr, proj, stereo, pose(v), dot(v, j));
     }
   }
   if (o.fix_k3) {
@@ -275,23 +284,23 @@ std::optional<ProcamBundleResult> BundleAdjustProcam(const std::vector<ProcamVie
   c->R = cv::Matx33d(R);
   c->T = cv::Vec3d(stereo[3], stereo[4], stereo[5]);
   for (size_t v = 0; v < views.size(); ++v)
-    c->board_rvecs[v] = cv::Vec3d(poses[v][0], poses[v][1], poses[v][2]),
-    c->board_tvecs[v] = cv::Vec3d(poses[v][3], poses[v][4], poses[v][5]);
+    c->board_rvecs[v] = cv::Vec3d(pose(v)[0], pose(v)[1], pose(v)[2]),
+    c->board_tvecs[v] = cv::Vec3d(pose(v)[3], pose(v)[4], pose(v)[5]);
   // Per-device RMS after the adjustment.
   double sc = 0, sp = 0;
   int nc = 0, np = 0;
   for (size_t v = 0; v < views.size(); ++v)
     for (size_t j = 0; j < pattern.size(); ++j) {
       double rr[2];
-      DotProjectorResidual{pattern[j].x, pattern[j].y}(proj, stereo, poses[v].data(), dots[v][j].data(), rr);
+      DotProjectorResidual{pattern[j].x, pattern[j].y}(proj, stereo, pose(v), dot(v, j), rr);
       sp += rr[0] * rr[0] + rr[1] * rr[1], ++np;
-      DotCameraResidual{views[v].projected_px[j].x, views[v].projected_px[j].y}(cam, poses[v].data(), dots[v][j].data(), rr);
+      DotCameraResidual{views[v].projected_px[j].x, views[v].projected_px[j].y}(cam, pose(v), dot(v, j), rr);
       sc += rr[0] * rr[0] + rr[1] * rr[1], ++nc;
     }
   for (size_t v = 0; v < views.size(); ++v)
     for (size_t i = 0; i < board.size(); ++i) {
       double rr[2];
-      PrintedResidual{board[i].x, board[i].y, views[v].printed_px[i].x, views[v].printed_px[i].y}(cam, poses[v].data(), rr);
+      PrintedResidual{board[i].x, board[i].y, views[v].printed_px[i].x, views[v].printed_px[i].y}(cam, pose(v), rr);
       sc += rr[0] * rr[0] + rr[1] * rr[1], ++nc;
     }
   r.camera_rms_px = std::sqrt(sc / nc);
@@ -301,6 +310,9 @@ std::optional<ProcamBundleResult> BundleAdjustProcam(const std::vector<ProcamVie
   ceres::Covariance::Options co;
   co.algorithm_type = ceres::SPARSE_QR;  // the problem has no gauge freedom: full rank
   co.num_threads = 1;
+  // Eigen's sparse QR, not SuiteSparse: SPQR / CHOLMOD may run OpenMP / TBB
+  // threads of their own, with a summation order that is not fixed.
+  co.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
   ceres::Covariance cov(co);
   const std::vector<std::pair<const double*, const double*>> blocks = {{proj, proj}, {proj, stereo}, {stereo, stereo}};
   if (cov.Compute(blocks, &problem)) {

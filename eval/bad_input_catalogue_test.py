@@ -1,0 +1,309 @@
+#!/usr/bin/env python3
+"""ctest eval/bad_input_catalogue: procamsim given bad input, case by case.
+
+Each case runs the real binary in a fresh directory and must give exit code 2,
+exactly one line on stderr that reads like a compiler diagnostic ("FILE:LINE:COL:
+error: ..." where the fault is in a file, "procamsim: error: ..." / "--opt:
+error: ..." / "PATH: error: ..." otherwise), and leave the directory listing
+(names, sizes, modification times) exactly as it was. Two controls first show
+that the harness can see success and a written output.
+
+Usage: bad_input_catalogue_test.py PROCAMSIM_BINARY
+Prints one line per failing case and "N passed, M failed".
+"""
+import os
+import re
+import shutil
+import struct
+import subprocess
+import sys
+import tempfile
+import zlib
+
+SMALL = """name: small
+description: small depth scenario
+experiment: depth_accuracy
+seed: 5
+world:
+  objects:
+    - {type: box, id: 1, size_m: [3, 3, 0.03], position_m: [0, 0, -0.015]}
+    - {type: box, id: 2, size_m: [0.1, 0.1, 0.1], position_m: [-0.1, 0, 0.05]}
+rig:
+  depth_camera: {model: kinect_v1, noise: nguyen2012, position_m: [0, 0, 1], look_at_m: [0, 0, 0]}
+trials:
+  heights_m: [0.9]
+  frames_per_height: 1
+"""
+
+POI = """name: poi
+experiment: poi_click
+seed: 41
+world:
+  objects:
+    - {type: box, id: 1, size_m: [1.6, 1.2, 0.03], position_m: [0, 0, -0.015]}
+    - {type: box, id: 2, size_m: [0.30, 0.20, 0.02], position_m: [0.02, 0.01, 0.01]}
+rig:
+  depth_camera: {model: kinect_v1, position_m: [0, 0, 1.0], look_at_m: [0, 0, 0]}
+  projector: {position_m: [0.12, 0.05, 1.05], look_at_m: [0.02, 0, 0], fx: 1100, fy: 1100}
+trials:
+  plate_object_id: 2
+  touch_trials: 1
+  hover_trials: 0
+  near_miss_trials: 0
+"""
+
+ARUCO = """name: aruco
+experiment: aruco_homography
+seed: 3
+world:
+  objects:
+    - {type: box, id: 1, size_m: [2, 2, 0.03], position_m: [0, 0, -0.015]}
+rig:
+  projector: {position_m: [0, 0, 1.2], look_at_m: [0, 0, 0]}
+  rgb_camera: {position_m: [0.15, -0.25, 1.1], look_at_m: [0, 0, 0], fx: 600}
+trials:
+  grid: [8, 6]
+"""
+
+DLT_HEAD = "%YAML:1.0\n---\ncamera_to_projector_dlt: !!opencv-matrix\n   rows: 3\n   cols: 4\n   dt: d\n   data: [ "
+
+
+def dlt(values):
+    return DLT_HEAD + ", ".join(values) + " ]\n"
+
+
+def png(width, height, data=b""):
+    def chunk(kind, body):
+        return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body) & 0xFFFFFFFF)
+
+    ihdr = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)
+    return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IDAT", zlib.compress(data)) + chunk(b"IEND", b"")
+
+
+def sub(text, old, new):
+    assert old in text, (old, text)
+    return text.replace(old, new, 1)
+
+
+def alias_bomb():
+    lines = ["a0: &a0 [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]"]
+    for i in range(1, 8):
+        lines.append("a%d: &a%d [%s]" % (i, i, ", ".join(["*a%d" % (i - 1)] * 10)))
+    return SMALL + "\n".join(lines) + "\n"
+
+
+# name, files {relative path: str | bytes}, args (S = s.yaml), kind of first line expected:
+#   "file" -> "<s.yaml>:L:C: error:" (or "<file>:...") ; "any" -> "...: error: ..." ; and a substring.
+CASES = [
+    # YAML structure
+    ("complex key at top level", {"s.yaml": "[1, 2]: 3\n" + SMALL}, None, "file", "complex keys"),
+    ("complex key nested", {"s.yaml": sub(SMALL, "  heights_m:", "  {a: 1}: 2\n  heights_m:")}, None, "file", "complex keys"),
+    ("duplicate top-level key", {"s.yaml": SMALL + "seed: 6\n"}, None, "file", "duplicate key 'seed'"),
+    ("duplicate nested key", {"s.yaml": sub(SMALL, "frames_per_height: 1", "frames_per_height: 1\n  frames_per_height: 2")}, None, "file", "duplicate key"),
+    ("duplicate flow key", {"s.yaml": sub(SMALL, "{model: kinect_v1,", "{model: kinect_v1, model: ideal,")}, None, "file", "duplicate key 'model'"),
+    ("two documents", {"s.yaml": SMALL + "---\n" + SMALL}, None, "file", "second YAML document"),
+    ("empty file", {"s.yaml": ""}, None, "file", "expected a YAML map"),
+    ("top-level list", {"s.yaml": "- 1\n- 2\n"}, None, "file", "expected a YAML map"),
+    ("unclosed bracket", {"s.yaml": sub(SMALL, "heights_m: [0.9]", "heights_m: [0.9")}, None, "file", "YAML syntax error"),
+    ("tab indentation", {"s.yaml": sub(SMALL, "  heights_m:", "\theights_m:")}, None, "file", "YAML syntax error"),
+    ("alias bomb", {"s.yaml": alias_bomb()}, None, "file", "too many YAML nodes"),
+    ("deep nesting", {"s.yaml": "a: " + "[" * 20000 + "]" * 20000 + "\n"}, None, "file", "error"),
+    ("file over 16 MiB", {"s.yaml": SMALL + "#" * (17 << 20) + "\n"}, None, "any", "larger than 16 MiB"),
+    ("binary garbage", {"s.yaml": bytes(range(256)) * 8}, None, "any", "error"),
+    ("missing scenario file", {}, ["run", "nothere.yaml", "--out", "o"], "any", "no such scenario file"),
+    ("scenario is a directory", {"d/x": "x"}, ["run", "d", "--out", "o"], "any", "no such scenario file"),
+    # keys and values
+    ("unknown top-level key", {"s.yaml": SMALL + "seeed: 3\n"}, None, "file", "did you mean 'seed'"),
+    ("unknown trials key", {"s.yaml": sub(SMALL, "frames_per_height", "frames_per_hieght")}, None, "file", "did you mean 'frames_per_height'"),
+    ("unknown experiment", {"s.yaml": sub(SMALL, "experiment: depth_accuracy", "experiment: depth_acuracy")}, None, "file", "did you mean 'depth_accuracy'"),
+    ("missing experiment", {"s.yaml": sub(SMALL, "experiment: depth_accuracy\n", "")}, None, "file", "missing required key 'experiment'"),
+    ("missing name", {"s.yaml": sub(SMALL, "name: small\n", "")}, None, "file", "missing required key 'name'"),
+    ("name with a slash", {"s.yaml": sub(SMALL, "name: small", "name: ../evil")}, None, "file", "letters, digits"),
+    ("seed negative", {"s.yaml": sub(SMALL, "seed: 5", "seed: -1")}, None, "file", "expected an integer in [0"),
+    ("seed fractional", {"s.yaml": sub(SMALL, "seed: 5", "seed: 1.5")}, None, "file", "expected an integer"),
+    ("seed 2^64", {"s.yaml": sub(SMALL, "seed: 5", "seed: 18446744073709551616")}, None, "file", "expected an integer"),
+    ("heights_m not a list", {"s.yaml": sub(SMALL, "heights_m: [0.9]", "heights_m: 0.9")}, None, "file", "expected a list of numbers"),
+    ("heights_m negative", {"s.yaml": sub(SMALL, "heights_m: [0.9]", "heights_m: [-0.9]")}, None, "file", "(0, 100] metres"),
+    ("heights_m huge", {"s.yaml": sub(SMALL, "heights_m: [0.9]", "heights_m: [1e308]")}, None, "file", "(0, 100] metres"),
+    ("heights_m nan", {"s.yaml": sub(SMALL, "heights_m: [0.9]", "heights_m: [.nan]")}, None, "file", "finite number"),
+    ("heights_m inf", {"s.yaml": sub(SMALL, "heights_m: [0.9]", "heights_m: [.inf]")}, None, "file", "finite number"),
+    ("frames_per_height zero", {"s.yaml": sub(SMALL, "frames_per_height: 1", "frames_per_height: 0")}, None, "file", "expected an integer in [1"),
+    ("frames_per_height word", {"s.yaml": sub(SMALL, "frames_per_height: 1", "frames_per_height: one")}, None, "file", "expected an integer"),
+    ("fx 1e-300", {"s.yaml": sub(SMALL, "{model: kinect_v1,", "{model: kinect_v1, fx: 1e-300,")}, None, "file", "'fx'"),
+    ("fx negative", {"s.yaml": sub(SMALL, "{model: kinect_v1,", "{model: kinect_v1, fx: -580,")}, None, "file", "'fx'"),
+    ("cx 1e300", {"s.yaml": sub(SMALL, "{model: kinect_v1,", "{model: kinect_v1, cx: 1e300,")}, None, "file", "'cx'"),
+    ("width zero", {"s.yaml": sub(SMALL, "{model: kinect_v1,", "{model: kinect_v1, width: 0,")}, None, "file", "'width'"),
+    ("width fractional", {"s.yaml": sub(SMALL, "{model: kinect_v1,", "{model: kinect_v1, width: 640.5,")}, None, "file", "expected an integer"),
+    ("16384x16384 depth camera", {"s.yaml": sub(SMALL, "{model: kinect_v1,", "{model: kinect_v1, width: 16384, height: 16384, fx: 9000,")}, None, "file", "GiB per frame"),
+    ("16384x16384 rgb camera", {"s.yaml": sub(ARUCO, "fx: 600}", "fx: 9000, width: 16384, height: 16384}")}, None, "file", "GiB per frame"),
+    ("distortion four values", {"s.yaml": sub(SMALL, "{model: kinect_v1,", "{model: kinect_v1, distortion: [0, 0, 0, 0],")}, None, "file", "expected at least 5 numbers"),
+    ("distortion k1 1e6", {"s.yaml": sub(SMALL, "{model: kinect_v1,", "{model: kinect_v1, distortion: [1e6, 0, 0, 0, 0],")}, None, "file", "within +-100"),
+    ("sensor at 1e18 m", {"s.yaml": sub(SMALL, "position_m: [0, 0, 1],", "position_m: [0, 0, 1e18],")}, None, "file", "within +-1000 m"),
+    ("projector at 1e18 m", {"s.yaml": sub(POI, "{position_m: [0.12, 0.05, 1.05]", "{position_m: [0.12, 0.05, 1e18]")}, None, "file", "within +-1000 m"),
+    ("look_at equals position", {"s.yaml": sub(SMALL, "look_at_m: [0, 0, 0]}", "look_at_m: [0, 0, 1]}")}, None, "file", "must differ from position_m"),
+    ("up parallel to view", {"s.yaml": sub(SMALL, "look_at_m: [0, 0, 0]}", "look_at_m: [0, 0, 0], up_m: [0, 0, 1]}")}, None, "file", "parallel to the viewing direction"),
+    ("up zero", {"s.yaml": sub(SMALL, "look_at_m: [0, 0, 0]}", "look_at_m: [0, 0, 0], up_m: [0, 0, 0]}")}, None, "file", "non-zero"),
+    ("object type typo", {"s.yaml": sub(SMALL, "{type: box, id: 2", "{type: bx, id: 2")}, None, "file", "did you mean 'box'"),
+    ("object id zero", {"s.yaml": sub(SMALL, "id: 2,", "id: 0,")}, None, "file", "'id'"),
+    ("object id twice", {"s.yaml": sub(SMALL, "id: 2,", "id: 1,")}, None, "file", "id used twice"),
+    ("box size negative", {"s.yaml": sub(SMALL, "size_m: [0.1, 0.1, 0.1]", "size_m: [0.1, -0.1, 0.1]")}, None, "file", "positive sizes"),
+    ("object at 1e18 m", {"s.yaml": sub(SMALL, "position_m: [-0.1, 0, 0.05]", "position_m: [-0.1, 0, 1e18]")}, None, "file", "within +-1000 m"),
+    ("plane with one size", {"s.yaml": sub(SMALL, "{type: box, id: 2, size_m: [0.1, 0.1, 0.1]", "{type: plane, id: 2, size_m: [0.1]")}, None, "file", "size_m"),
+    ("albedo above one", {"s.yaml": sub(SMALL, "id: 2,", "id: 2, albedo: [2, 0, 0],")}, None, "file", "[0, 1]"),
+    ("texture missing", {"s.yaml": sub(SMALL, "id: 2,", "id: 2, texture: nothere.png,")}, None, "file", "cannot read image"),
+    ("texture corrupt", {"s.yaml": sub(SMALL, "id: 2,", "id: 2, texture: t.png,"), "t.png": b"\x89PNG\r\n\x1a\nnot really"}, None, "file", "cannot read image"),
+    ("texture truncated", {"s.yaml": sub(SMALL, "id: 2,", "id: 2, texture: t.png,"), "t.png": png(64, 64, b"\0" * 100)[:60]}, None, "file", "cannot read image"),
+    ("texture header 100000x100000", {"s.yaml": sub(SMALL, "id: 2,", "id: 2, texture: t.png,"), "t.png": png(100000, 100000, b"\0" * 1000)}, None, "file", "t.png"),
+    ("texture decompression bomb 16000x16000", {"s.yaml": sub(SMALL, "id: 2,", "id: 2, texture: t.png,"), "t.png": png(16000, 16000, b"\0" * 4000)}, None, "file", "limited to 8192x8192"),
+    ("texture on a sphere", {"s.yaml": sub(SMALL, "{type: box, id: 2, size_m: [0.1, 0.1, 0.1]", "{type: sphere, id: 2, texture: t.png")}, None, "file", "only planes and boxes"),
+    ("mesh missing", {"s.yaml": sub(SMALL, "{type: box, id: 2, size_m: [0.1, 0.1, 0.1]", "{type: mesh, id: 2, file: nothere.glb")}, None, "file", "cannot load mesh"),
+    ("mesh corrupt glb", {"s.yaml": sub(SMALL, "{type: box, id: 2, size_m: [0.1, 0.1, 0.1]", "{type: mesh, id: 2, file: m.glb"), "m.glb": b"glTF\x02\x00\x00\x00garbage"}, None, "file", "cannot load mesh"),
+    ("mesh json garbage", {"s.yaml": sub(SMALL, "{type: box, id: 2, size_m: [0.1, 0.1, 0.1]", "{type: mesh, id: 2, file: m.gltf"), "m.gltf": "{\"asset\": {\"version\": \"2.0\"}, \"meshes\": [{\"primitives\": [{\"attributes\": {\"POSITION\": 7}}]}]}"}, None, "file", "cannot load mesh"),
+    ("depth model typo", {"s.yaml": sub(SMALL, "model: kinect_v1", "model: kinect_v3")}, None, "file", "did you mean 'kinect_v1'"),
+    ("ideal model with noise", {"s.yaml": sub(SMALL, "model: kinect_v1", "model: ideal")}, None, "file", "the ideal model has no noise"),
+    ("max range below min range", {"s.yaml": sub(SMALL, "{model: kinect_v1,", "{model: kinect_v1, min_range_m: 2, max_range_m: 1,")}, None, "file", "max_range_m"),
+    ("no depth camera for depth_accuracy", {"s.yaml": sub(SMALL, "  depth_camera: {model: kinect_v1, noise: nguyen2012,", "  projector: {")}, None, "file", "needs rig.depth_camera"),
+    ("frontal plane out of range", {"s.yaml": SMALL + "  frontal_plane_distances_m: [1e300]\n"}, None, "file", "(0, 100] metres"),
+    ("calibration_dlt with nan", {"s.yaml": POI + "  calibration_dlt: d.yaml\n", "d.yaml": dlt([".nan"] + ["0.1"] * 11)}, None, "file", "non-finite"),
+    ("calibration_dlt all zeros", {"s.yaml": POI + "  calibration_dlt: d.yaml\n", "d.yaml": dlt(["0"] * 12)}, None, "file", "degenerate"),
+    ("calibration_dlt rank 2", {"s.yaml": POI + "  calibration_dlt: d.yaml\n", "d.yaml": dlt(["1", "0", "0", "0", "2", "0", "0", "0", "0", "0", "0", "1"])}, None, "file", "degenerate"),
+    ("calibration_dlt missing", {"s.yaml": POI + "  calibration_dlt: d.yaml\n"}, None, "file", "cannot read"),
+    ("calibration_dlt corrupt", {"s.yaml": POI + "  calibration_dlt: d.yaml\n", "d.yaml": "%YAML:1.0\n---\nfoo: [1, 2\n"}, None, "file", "cannot read"),
+    ("calibration_dlt wrong shape", {"s.yaml": POI + "  calibration_dlt: d.yaml\n", "d.yaml": DLT_HEAD.replace("rows: 3", "rows: 2").replace("cols: 4", "cols: 2") + "1, 2, 3, 4 ]\n"}, None, "file", "cannot read"),
+    ("hand_gltf missing", {"s.yaml": POI + "  hand_gltf: h.glb\n"}, None, "file", "cannot load skinned hand"),
+    ("hand_gltf not a hand", {"s.yaml": POI + "  hand_gltf: h.glb\n", "h.glb": b"glTF\x02\x00\x00\x00\x14\x00\x00\x00"}, None, "file", "hand_gltf"),
+    ("poi with no trials", {"s.yaml": sub(POI, "touch_trials: 1", "touch_trials: 0")}, None, "file", "at least one trial"),
+    ("poi plate not a box", {"s.yaml": sub(POI, "plate_object_id: 2", "plate_object_id: 7")}, None, "file", "no box"),
+    ("uniform reversed", {"s.yaml": POI + "  hand_scale: {uniform: [1.2, 0.8]}\n"}, None, "file", "low <= high"),
+    ("unknown distribution", {"s.yaml": POI + "  hand_scale: {gauss: [1, 0.1]}\n"}, None, "file", "expected a number, {uniform"),
+    ("distribution out of range", {"s.yaml": POI + "  hand_scale: {uniform: [0.8, 9]}\n"}, None, "file", "expected values in [0.3, 2.5]"),
+    ("aruco grid 1e9", {"s.yaml": sub(ARUCO, "grid: [8, 6]", "grid: [1e9, 6]")}, None, "file", "[1, 1000]"),
+    ("offplane height 1e308", {"s.yaml": ARUCO + "  offplane_heights_mm: [1e308]\n"}, None, "file", "(0, 1000] millimetres"),
+    ("rgb samples 100", {"s.yaml": sub(ARUCO, "fx: 600}", "fx: 600, samples_per_axis: 100}")}, None, "file", "'samples_per_axis'"),
+    # command line
+    ("--seed -1", {"s.yaml": SMALL}, ["run", "s.yaml", "--out", "o", "--seed", "-1"], "any", "[0, 9223372036854775807]"),
+    ("--seed 2^64", {"s.yaml": SMALL}, ["run", "s.yaml", "--out", "o", "--seed", "18446744073709551616"], "any", "[0, 9223372036854775807]"),
+    ("--seed word", {"s.yaml": SMALL}, ["run", "s.yaml", "--out", "o", "--seed", "abc"], "any", "--seed"),
+    ("render --frames -1", {"s.yaml": SMALL}, ["render", "s.yaml", "--out", "o", "--frames", "-1"], "any", "[0, 9999999]"),
+    ("--threads 0", {"s.yaml": SMALL}, ["--threads", "0", "run", "s.yaml", "--out", "o"], "any", "--threads"),
+    ("unknown command", {"s.yaml": SMALL}, ["rnu", "s.yaml"], "any", "did you mean 'run'"),
+    ("unknown command after a global flag", {"s.yaml": SMALL}, ["--threads", "1", "rendr", "s.yaml"], "any", "did you mean 'render'"),
+    ("run without --out", {"s.yaml": SMALL}, ["run", "s.yaml"], "any", "--out is required"),
+    ("unknown option", {"s.yaml": SMALL}, ["run", "s.yaml", "--out", "o", "--bogus"], "any", "error"),
+    # outputs that are not procamsim's
+    ("--out .", {"s.yaml": SMALL}, ["run", "s.yaml", "--out", "."], "any", "current directory"),
+    ("--out ..", {"s.yaml": SMALL}, ["run", "s.yaml", "--out", ".."], "any", "current directory"),
+    ("--out the scenario file", {"s.yaml": SMALL}, ["run", "s.yaml", "--out", "s.yaml"], "any", "input of this run"),
+    ("--out the scenario's directory", {"in/s.yaml": SMALL}, ["run", "in/s.yaml", "--out", "in"], "any", "input of this run"),
+    ("--out an existing file", {"s.yaml": SMALL, "f.txt": "user data"}, ["run", "s.yaml", "--out", "f.txt"], "any", "not a directory"),
+    ("--out a foreign directory", {"s.yaml": SMALL, "mine/a.txt": "user data"}, ["run", "s.yaml", "--out", "mine"], "any", "did not write"),
+    ("--out /", {"s.yaml": SMALL}, ["run", "s.yaml", "--out", "/"], "any", "root directory"),
+    ("--out unwritable", {"s.yaml": SMALL}, ["run", "s.yaml", "--out", "/proc/procamsim_x"], "any", "cannot write here"),
+    ("--out under a file", {"s.yaml": SMALL, "f.txt": "user data"}, ["run", "s.yaml", "--out", "f.txt/o"], "any", "cannot write here"),
+    ("render --out .", {"s.yaml": SMALL}, ["render", "s.yaml", "--out", "."], "any", "current directory"),
+    ("render --out a foreign directory", {"s.yaml": SMALL, "mine/a.txt": "user data"}, ["render", "s.yaml", "--out", "mine"], "any", "did not write"),
+    ("regress --junit unwritable", {"sc/small.yaml": SMALL, "g/small.json": '{"scenario": "small", "metrics": {}}'}, ["regress", "--golden", "g", "--scenarios", "sc", "--junit", "/proc/x/j.xml"], "any", "refusing to write"),
+    ("regress --junit foreign file", {"sc/small.yaml": SMALL, "g/small.json": '{"scenario": "small", "metrics": {}}', "j.xml": "<mine/>"}, ["regress", "--golden", "g", "--scenarios", "sc", "--junit", "j.xml"], "any", "not written by procamsim"),
+    ("regress golden not JSON", {"sc/small.yaml": SMALL, "g/small.json": "{not json"}, ["regress", "--golden", "g", "--scenarios", "sc"], "any", "not valid JSON"),
+    ("regress golden without scenario", {"sc/small.yaml": SMALL, "g/other.json": '{"scenario": "other", "metrics": {}}'}, ["regress", "--golden", "g", "--scenarios", "sc"], "any", "no "),
+    ("regress golden bad tolerance", {"sc/small.yaml": SMALL, "g/small.json": '{"scenario": "small", "metrics": {"x": {"value": 1, "tol_abs": -1}}}'}, ["regress", "--golden", "g", "--scenarios", "sc"], "any", "tol_abs"),
+    ("list missing directory", {}, ["list", "--scenarios", "nothere"], "any", "no such directory"),
+    ("make-hand 100000 segments", {}, ["make-hand", "--out", "h.glb", "--segments", "100000"], "any", "[6, 256]"),
+    ("make-hand wrong extension", {}, ["make-hand", "--out", "h.obj"], "any", ".glb or .gltf"),
+    ("make-hand over a foreign file", {"h.glb": "user data"}, ["make-hand", "--out", "h.glb"], "any", "not written by procamsim"),
+    ("make-hand into a directory", {"h.glb/x": "user data"}, ["make-hand", "--out", "h.glb"], "any", "not a regular file"),
+    ("make-hand scale 5", {}, ["make-hand", "--out", "h.glb", "--scale", "5"], "any", "scale"),
+]
+
+
+def listing(root):
+    out = {}
+    for dirpath, dirnames, filenames in os.walk(root):
+        for name in dirnames + filenames:
+            p = os.path.join(dirpath, name)
+            st = os.lstat(p)
+            out[os.path.relpath(p, root)] = (st.st_size if not os.path.isdir(p) else -1, st.st_mtime_ns)
+    return out
+
+
+def run(binary, cwd, args):
+    return subprocess.run([binary, "--no-progress"] + args, cwd=cwd, capture_output=True, timeout=120)
+
+
+def write_files(root, files):
+    for rel, content in files.items():
+        path = os.path.join(root, rel)
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        with open(path, "wb") as f:
+            f.write(content.encode() if isinstance(content, str) else content)
+
+
+def main():
+    if len(sys.argv) != 2:
+        print("usage: bad_input_catalogue_test.py PROCAMSIM_BINARY", file=sys.stderr)
+        return 2
+    binary = os.path.abspath(sys.argv[1])
+    passed = failed = 0
+    base = tempfile.mkdtemp(prefix="procamsim_catalogue_")
+    try:
+        # Controls: the harness sees a good run and the output it writes.
+        ok = os.path.join(base, "control")
+        os.makedirs(ok)
+        write_files(ok, {"s.yaml": SMALL})
+        r = run(binary, ok, ["run", "s.yaml", "--out", "o"])
+        if r.returncode == 0 and os.path.isfile(os.path.join(ok, "o", "metrics.json")):
+            passed += 1
+        else:
+            failed += 1
+            print("FAIL control run: rc=%d stderr=%r" % (r.returncode, r.stderr[-300:]))
+        r = run(binary, ok, ["run", "s.yaml", "--out", "o"])  # replacing its own output is fine
+        passed, failed = (passed + 1, failed) if r.returncode == 0 else (passed, failed + 1)
+
+        for i, (name, files, args, kind, expect) in enumerate(CASES):
+            root = os.path.join(base, "case%03d" % i)
+            os.makedirs(root)
+            write_files(root, files)
+            if args is None:
+                args = ["run", "s.yaml", "--out", "o"]
+            before = listing(root)
+            try:
+                r = run(binary, root, args)
+            except subprocess.TimeoutExpired:
+                failed += 1
+                print("FAIL %s: timed out" % name)
+                continue
+            err = r.stderr.decode(errors="replace")
+            lines = err.splitlines()
+            problems = []
+            if r.returncode != 2:
+                problems.append("exit code %d (expected 2)" % r.returncode)
+            if len(lines) != 1 or not err.endswith("\n"):
+                problems.append("%d stderr lines (expected 1)" % len(lines))
+            first = lines[0] if lines else ""
+            if kind == "file" and not re.match(r"^[^ ]+\.(yaml|png|glb|gltf):\d+:\d+: error: ", first) and \
+                    not re.match(r"^[^ ]+: error: ", first):
+                problems.append("not a file:line:col diagnostic")
+            if kind == "file" and "s.yaml" not in first:
+                problems.append("does not name the scenario file")
+            if kind == "any" and ": error: " not in first:
+                problems.append("no ': error: '")
+            if expect not in first:
+                problems.append("does not say %r" % expect)
+            after = listing(root)
+            if after != before:
+                changed = sorted(set(after.items()) ^ set(before.items()))
+                problems.append("directory changed: %s" % changed[:4])
+            if problems:
+                failed += 1
+                print("FAIL %s: %s; stderr=%r" % (name, "; ".join(problems), err[:400]))
+            else:
+                passed += 1
+    finally:
+        shutil.rmtree(base, ignore_errors=True)
+    print("bad-input catalogue: %d cases (+2 controls)" % len(CASES))
+    print("%d passed, %d failed" % (passed, failed))
+    return 0 if failed == 0 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,79 @@
+// Same scenario + seed -> byte-identical metrics, whatever the thread count and
+// from run to run: every shipped scenario, cut to its smallest variant (fewest
+// trials / frames that still run its whole pipeline), run three times.
+#include <algorithm>
+#include <filesystem>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "eval/experiment.h"
+#include "eval/scenario.h"
+
+namespace procamsim {
+namespace {
+
+namespace fs = std::filesystem;
+
+template <class T>
+void Keep(std::vector<T>* v, size_t n) {
+  if (v->size() > n) v->resize(n);
+}
+
+void Shrink(Scenario* sc) {
+  std::visit(
+      [](auto& t) {
+        using T = std::decay_t<decltype(t)>;
+        if constexpr (std::is_same_v<T, DepthAccuracyTrials>) {
+          Keep(&t.heights_m, 1), Keep(&t.frontal_plane_distances_m, 1);
+          t.frames_per_height = 1, t.frames_per_distance = 1;
+        } else if constexpr (std::is_same_v<T, ArucoHomographyTrials>) {
+          Keep(&t.offplane_heights_mm, 1);
+        } else if constexpr (std::is_same_v<T, ArucoAmbientTrials>) {
+          Keep(&t.ambient_levels, 2);
+          t.trials_per_level = 2;
+        } else if constexpr (std::is_same_v<T, PlatformPoseTrials>) {
+          Keep(&t.angles_deg, 1);
+        } else if constexpr (std::is_same_v<T, CalibDltTrials>) {
+          t.grid_cols = 4, t.grid_rows = 3, t.subsets = {6, 12}, t.volume_points = 50, t.repetitions = 1;
+          t.frames_per_capture = 1;
+        } else if constexpr (std::is_same_v<T, CalibProcamTrials>) {
+          t.volume_points = 50;  // all its calibrations: the covariance differed run to run only with several in parallel
+        } else if constexpr (std::is_same_v<T, PoiClickTrials>) {
+          t.touch_trials = std::min(t.touch_trials, 2), t.hover_trials = std::min(t.hover_trials, 1);
+          t.near_miss_trials = std::min(t.near_miss_trials, 1), t.drag_trials = std::min(t.drag_trials, 1);
+        }
+      },
+      sc->trials);
+}
+
+std::string MetricsBytes(const Scenario& sc, int threads) {
+  ThreadPool pool(threads);
+  RunStats stats;
+  const Metrics m = RunExperiment(sc, pool, false, &stats);
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [k, v] : m) j[k] = v;
+  return j.dump();
+}
+
+TEST(DeterminismTest, EveryShippedScenarioGivesByteIdenticalMetricsAcrossRunsAndThreadCounts) {
+  int scenarios = 0;
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator("scenarios"))
+    if (e.path().extension() == ".yaml") files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  for (const auto& f : files) {
+    Scenario sc = LoadScenario(f.string());
+    Shrink(&sc);
+    const std::string a = MetricsBytes(sc, 1), b = MetricsBytes(sc, 2), c = MetricsBytes(sc, 2);
+    EXPECT_GT(a.size(), 2u) << f;
+    EXPECT_EQ(a, b) << f << ": 1 vs 2 threads";
+    EXPECT_EQ(b, c) << f << ": two runs with 2 threads";
+    ++scenarios;
+  }
+  EXPECT_EQ(scenarios, int(files.size()));
+  EXPECT_GE(scenarios, 11);
+}
+
+}  // namespace
+}  // namespace procamsim
