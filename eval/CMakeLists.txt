@@ -14,8 +14,9 @@ add_library(procamsim_eval
   experiment.cc
   cli.cc)
 find_library(STB_LIBRARY stb REQUIRED)
+find_package(ZLIB REQUIRED)
 target_include_directories(procamsim_eval PRIVATE /usr/include/stb)
-target_link_libraries(procamsim_eval PRIVATE ${STB_LIBRARY})
+target_link_libraries(procamsim_eval PRIVATE ${STB_LIBRARY} ZLIB::ZLIB)
 target_link_libraries(procamsim_eval PUBLIC procamsim_sim procamsim_core yaml-cpp nlohmann_json::nlohmann_json CLI11::CLI11)
 
 add_executable(procamsim main.cc)

@@ -126,10 +126,11 @@ trials:
   ASSERT_EQ(uv.type(), CV_32FC3);
   EXPECT_FALSE(fs::exists(dir_ / "rc/color_0002.png"));
   // Looking at the table centre: lit near the projector's principal point. A corner of the view is unlit.
+  // OpenCV's channel order is B, G, R: u in R (2), v in G (1), 1 in B (0).
   const cv::Vec3f centre = uv.at<cv::Vec3f>(240, 320), corner = uv.at<cv::Vec3f>(0, 0);
-  EXPECT_NEAR(centre[0], 511.5, 40);
+  EXPECT_NEAR(centre[2], 511.5, 40);
   EXPECT_NEAR(centre[1], 383.5, 40);
-  EXPECT_EQ(centre[2], 1.f);
+  EXPECT_EQ(centre[0], 1.f);
   EXPECT_TRUE(std::isnan(corner[0]));
   const auto side = nlohmann::json::parse(ReadFile(dir_ / "rc/color_0001.json"));
   EXPECT_EQ(side["ambient_lux"], 400.0);

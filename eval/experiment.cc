@@ -149,18 +149,11 @@ int RenderExperiment(const Scenario& sc, int max_frames, ThreadPool& pool, const
       f = aruco->frames()[i];
       c = aruco->Render(f, pool, true);
     }
-    WriteImage(out.Path(Stem("color", i) + ".png"), c.image);
+    WriteSrgbPng(out.Path(Stem("color", i) + ".png"), c.image);
     WriteJson(out.Path(Stem("color", i) + ".json"),
               ColorSidecar(sc.rgb_camera->options, f.world_from_camera, f.world_from_projector,
                            sc.projector->options, c.timestamp_s, c.exposure_s, f.ambient_lux, f.index));
-    // (u, v, 1) where a projector pixel lights the camera pixel, NaN elsewhere.
-    cv::Mat3f uv(c.gt_projector_uv.rows, c.gt_projector_uv.cols);
-    for (int v = 0; v < uv.rows; ++v)
-      for (int u = 0; u < uv.cols; ++u) {
-        const cv::Vec2f q = c.gt_projector_uv(v, u);
-        uv(v, u) = cv::Vec3f(q[0], q[1], std::isnan(q[0]) ? NAN : 1.f);
-      }
-    WriteImage(out.Path(Stem("gt_projector_uv", i) + ".exr"), uv);
+    WriteProjectorUvExr(out.Path(Stem("gt_projector_uv", i) + ".exr"), c.gt_projector_uv);
     WriteImage(out.Path(Stem("gt_ids", i) + ".png"), c.gt_ids);
     bar.Step();
   }

@@ -8,12 +8,14 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
 #include <thread>
 
 #include <opencv2/imgcodecs.hpp>
+#include <zlib.h>
 
 #include "eval/input_error.h"
 
@@ -211,9 +213,37 @@ void OutputFile::Commit() {
   committed_ = true;
 }
 
+namespace {
+
+// -0.0 reads as a sign where there is none (e.g. a rotation's zero entries).
+void PositiveZeros(nlohmann::json* j) {
+  if (j->is_number_float()) {
+    if (j->get<double>() == 0) *j = 0.0;
+  } else if (j->is_structured()) {
+    for (auto& e : *j) PositiveZeros(&e);
+  }
+}
+
+// An sRGB chunk (rendering intent: perceptual) right after IHDR. OpenCV's PNG
+// writer cannot add one; the chunk is 13 bytes with a CRC (zlib).
+std::vector<uchar> WithSrgbChunk(std::vector<uchar> png) {
+  constexpr size_t kAfterIhdr = 8 + 4 + 4 + 13 + 4;
+  CV_Assert(png.size() > kAfterIhdr && std::memcmp(&png[12], "IHDR", 4) == 0);
+  const uchar body[5] = {'s', 'R', 'G', 'B', 0};
+  const uint32_t crc = uint32_t(crc32(crc32(0, nullptr, 0), body, 5));
+  const uchar chunk[13] = {0, 0, 0, 1, body[0], body[1], body[2], body[3], body[4],
+                           uchar(crc >> 24), uchar(crc >> 16), uchar(crc >> 8), uchar(crc)};
+  png.insert(png.begin() + kAfterIhdr, chunk, chunk + 13);
+  return png;
+}
+
+}  // namespace
+
 void WriteJson(const std::string& path, const nlohmann::json& j) {
+  nlohmann::json clean = j;
+  PositiveZeros(&clean);
   std::ofstream out(path);
-  out << j.dump(2) << "\n";
+  out << clean.dump(2) << "\n";
   if (!out) throw std::runtime_error("cannot write " + path);
 }
 
@@ -222,6 +252,27 @@ void WriteImage(const std::string& path, const cv::Mat& image) {
   if (path.size() > 4 && path.compare(path.size() - 4, 4, ".exr") == 0)
     params = {cv::IMWRITE_EXR_TYPE, cv::IMWRITE_EXR_TYPE_FLOAT};  // 32-bit, never half
   if (!cv::imwrite(path, image, params)) throw std::runtime_error("cannot write " + path);
+}
+
+void WriteSrgbPng(const std::string& path, const cv::Mat& image) {
+  CV_Assert(image.depth() == CV_8U);
+  std::vector<uchar> png;
+  if (!cv::imencode(".png", image, png)) throw std::runtime_error("cannot encode " + path);
+  png = WithSrgbChunk(std::move(png));
+  std::ofstream out(path, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(png.data()), std::streamsize(png.size()));
+  if (!out) throw std::runtime_error("cannot write " + path);
+}
+
+void WriteProjectorUvExr(const std::string& path, const cv::Mat2f& uv) {
+  // OpenCV names a 3-channel EXR's channels B, G, R for Mat channels 0, 1, 2.
+  cv::Mat3f bgr(uv.rows, uv.cols);
+  for (int v = 0; v < uv.rows; ++v)
+    for (int u = 0; u < uv.cols; ++u) {
+      const cv::Vec2f q = uv(v, u);
+      bgr(v, u) = cv::Vec3f(std::isnan(q[0]) ? NAN : 1.f, q[1], q[0]);
+    }
+  WriteImage(path, bgr);
 }
 
 nlohmann::json PoseJson(const Rigid3& T) {
@@ -279,7 +330,8 @@ nlohmann::json ColorSidecar(const RgbCameraOptions& c, const Rigid3& world_from_
           {"timestamp_s", timestamp_s},
           {"exposure_s", exposure_s},
           {"ambient_lux", ambient_lux},
-          {"encoding", "sRGB 8-bit"},
+          {"encoding", "sRGB 8-bit (PNG sRGB chunk)"},
+          {"gt_projector_uv_channels", {{"R", "u (projector px)"}, {"G", "v (projector px)"}, {"B", "1 where lit; all NaN where no projector pixel lights this pixel"}}},
           {"camera", {{"intrinsics", IntrinsicsJson(c.intrinsics)}, {"pose", PoseJson(world_from_camera)},
                       {"gain", c.gain}, {"full_well_e", c.full_well_e}, {"read_noise_e", c.read_noise_e},
                       {"samples_per_pixel", c.samples_per_axis * c.samples_per_axis}}},

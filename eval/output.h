@@ -74,6 +74,12 @@ class OutputFile {
 // Pretty JSON (objects have sorted keys) with a trailing newline.
 void WriteJson(const std::string& path, const nlohmann::json& j);
 void WriteImage(const std::string& path, const cv::Mat& image);  // throws std::runtime_error on failure
+// An 8-bit colour PNG that says it is sRGB (an sRGB chunk after IHDR).
+void WriteSrgbPng(const std::string& path, const cv::Mat& image);
+// float32 EXR of where projector pixels light camera pixels, channels named for
+// what they hold: R = u, G = v (projector pixels), B = 1; all NaN where no
+// projector pixel lights the camera pixel.
+void WriteProjectorUvExr(const std::string& path, const cv::Mat2f& uv);
 
 nlohmann::json PoseJson(const Rigid3& world_from_sensor);
 nlohmann::json DepthSensorJson(const DepthSensorOptions& o);

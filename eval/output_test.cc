@@ -2,6 +2,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <cmath>
+#include <cstring>
 #include <set>
 
 #include <sys/wait.h>
@@ -199,6 +201,68 @@ TEST(OutputTest, ExrIsFloat32AndPngIsUint16) {
   EXPECT_EQ(dback.at<uint16_t>(1, 1), 65535);
   fs::remove(exr);
   fs::remove(png);
+}
+
+std::string Bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+
+TEST(OutputTest, ColorPngsCarryAnSrgbChunkAndReadBackUnchanged) {
+  cv::Mat3b img(3, 5, cv::Vec3b(1, 2, 3));
+  img(1, 4) = cv::Vec3b(200, 100, 50);
+  const fs::path p = Temp("srgb.png");
+  WriteSrgbPng(p.string(), img);
+  const std::string b = Bytes(p);
+  // Signature, IHDR (8 + 25 bytes), then the sRGB chunk: length 1, type, intent 0, CRC.
+  ASSERT_GT(b.size(), 46u);
+  EXPECT_EQ(b.substr(33, 9), std::string("\0\0\0\1sRGB\0", 9));
+  const cv::Mat back = cv::imread(p.string(), cv::IMREAD_UNCHANGED);  // libpng checks the CRC
+  ASSERT_EQ(back.type(), CV_8UC3);
+  EXPECT_EQ(cv::countNonZero(cv::Mat(back != img).reshape(1)), 0);
+  fs::remove(p);
+}
+
+TEST(OutputTest, ProjectorUvExrChannelsAreNamedForWhatTheyHold) {
+  // Which name OpenCV gives each Mat channel: an uncompressed 1x1 EXR stores its
+  // channels' floats last, in alphabetical name order (B, G, R).
+  const fs::path raw = Temp("order.exr");
+  ASSERT_TRUE(cv::imwrite(raw.string(), cv::Mat3f(1, 1, cv::Vec3f(10, 20, 30)),
+                          {cv::IMWRITE_EXR_TYPE, cv::IMWRITE_EXR_TYPE_FLOAT, cv::IMWRITE_EXR_COMPRESSION,
+                           cv::IMWRITE_EXR_COMPRESSION_NO}));
+  const std::string b = Bytes(raw);
+  float f[3];
+  std::memcpy(f, b.data() + b.size() - 12, 12);
+  EXPECT_EQ(f[0], 10.f);  // B = Mat channel 0
+  EXPECT_EQ(f[2], 30.f);  // R = Mat channel 2
+  EXPECT_NE(b.find(std::string("B\0", 2)), std::string::npos);
+  fs::remove(raw);
+  // The projector-uv writer: R = u, G = v, B = 1, NaN where unlit.
+  cv::Mat2f uv(1, 2);
+  uv(0, 0) = cv::Vec2f(123.5f, 45.25f);
+  uv(0, 1) = cv::Vec2f(NAN, NAN);
+  const fs::path p = Temp("uv.exr");
+  WriteProjectorUvExr(p.string(), uv);
+  const cv::Mat back = cv::imread(p.string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(back.type(), CV_32FC3);
+  const cv::Vec3f lit = back.at<cv::Vec3f>(0, 0), unlit = back.at<cv::Vec3f>(0, 1);
+  EXPECT_EQ(lit[2], 123.5f);  // R
+  EXPECT_EQ(lit[1], 45.25f);  // G
+  EXPECT_EQ(lit[0], 1.f);     // B
+  EXPECT_TRUE(std::isnan(unlit[0]) && std::isnan(unlit[1]) && std::isnan(unlit[2]));
+  fs::remove(p);
+}
+
+TEST(OutputTest, JsonHasNoNegativeZeros) {
+  const fs::path p = Temp("z.json");
+  WriteJson(p.string(), {{"a", -0.0}, {"b", {1.0, -0.0, -2.0}}});
+  const std::string text = Bytes(p);
+  EXPECT_EQ(text.find("-0.0"), std::string::npos) << text;
+  EXPECT_NE(text.find("-2.0"), std::string::npos) << text;
+  // A sidecar of a camera looking straight down has zero rotation entries.
+  WriteJson(p.string(), DepthSidecar(DepthSensorOptions{}, WorldFromCameraLookAt({0, 0, 1}, {0, 0, 0}), 0, 0));
+  EXPECT_EQ(Bytes(p).find("-0.0"), std::string::npos);
+  fs::remove(p);
 }
 
 TEST(OutputTest, SidecarStatesSemanticsScaleAndPose) {
