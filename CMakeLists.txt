@@ -8,6 +8,12 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+# scripts/test --sanitize: AddressSanitizer + UndefinedBehaviorSanitizer build (build-asan/).
+option(PROCAMSIM_SANITIZE "build with -fsanitize=address,undefined" OFF)
+if(PROCAMSIM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-restrict)  # gcc 12 -Wrestrict false positives in std::string
 
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
@@ -39,4 +45,6 @@ endfunction()
 add_subdirectory(core)
 add_subdirectory(sim)
 add_subdirectory(eval)
-add_subdirectory(bench)
+if(NOT PROCAMSIM_SANITIZE)  # benchmarks under sanitizers measure the sanitizer
+  add_subdirectory(bench)
+endif()
