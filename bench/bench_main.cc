@@ -137,7 +137,7 @@ void BM_DltSolve60(benchmark::State& state) {
 // rendered views of scenarios/calib_procam_board.yaml (run from the repo root).
 struct ProcamViews {
   Scenario sc = LoadScenario("scenarios/calib_procam_board.yaml");
-  const CalibProcamTrials& t = std::get<CalibProcamTrials>(sc.trials);
+  const CalibProcamTrials& t = sc.Trials<CalibProcamTrials>();
   std::vector<ProcamView> views;
   std::optional<ProcamCalibration> cal;
   static ProcamViews& Get() {

@@ -12,6 +12,7 @@ add_library(procamsim_eval
   output.cc
   golden.cc
   experiment.cc
+  registry.cc
   cli.cc)
 find_library(STB_LIBRARY stb REQUIRED)
 find_package(ZLIB REQUIRED)

@@ -1,4 +1,8 @@
 #include "eval/aruco_experiments.h"
+#include "eval/input_error.h"
+#include "eval/scenario_parse.h"
+#include "eval/yaml_reader.h"
+#include "eval/progress.h"
 
 #include <algorithm>
 #include <cmath>
@@ -30,12 +34,9 @@ Rigid3 YawPitch(const Rigid3& T, double yaw, double pitch) {
 namespace {
 
 const ArucoSpec& SpecOf(const Scenario& sc) {
-  return std::visit(
-      [](const auto& t) -> const ArucoSpec& {
-        if constexpr (requires { t.aruco; }) return t.aruco;
-        else throw std::logic_error("not an ArUco experiment");
-      },
-      sc.trials);
+  if (const auto* t = std::any_cast<ArucoHomographyTrials>(&sc.trials)) return t->aruco;
+  if (const auto* t = std::any_cast<ArucoAmbientTrials>(&sc.trials)) return t->aruco;
+  return sc.Trials<PlatformPoseTrials>().aruco;
 }
 
 Scene WithAlbedo(Scene s, int id, double albedo) {
@@ -59,12 +60,12 @@ ArucoRunner::ArucoRunner(const Scenario& sc)
   const Rigid3 proj0 = sc.projector->WorldFromSensor(), cam0 = sc.rgb_camera->WorldFromSensor();
   const double dt = 1.0 / sc.rgb_camera->options.fps;
   int index = 0;
-  if (const auto* t = std::get_if<ArucoHomographyTrials>(&sc.trials)) {
+  if (const auto* t = std::any_cast<ArucoHomographyTrials>(&sc.trials)) {
     surface_id_ = t->surface_object_id, grid_cols_ = t->grid_cols, grid_rows_ = t->grid_rows;
     tracers_.push_back(std::make_unique<RayTracer>(sc.world));
     for (int k = 0; k < aruco_.max_frames; ++k, ++index)
       frames_.push_back({index, 0, proj0, cam0, AmbientLux(t->ambient), k * dt, 0, 0});
-  } else if (const auto* t = std::get_if<ArucoAmbientTrials>(&sc.trials)) {
+  } else if (const auto* t = std::any_cast<ArucoAmbientTrials>(&sc.trials)) {
     surface_id_ = t->surface_object_id;
     for (size_t l = 0; l < t->ambient_levels.size(); ++l)
       for (int i = 0; i < t->trials_per_level; ++i, ++index) {
@@ -85,7 +86,7 @@ ArucoRunner::ArucoRunner(const Scenario& sc)
         frames_.push_back({index, int(tracers_.size()) - 1, shift_t * move * proj0, shift_t * move * cam0,
                            AmbientLux(t->ambient_levels[l]), 0.0, i, int(l)});
       }
-  } else if (const auto* t = std::get_if<PlatformPoseTrials>(&sc.trials)) {
+  } else if (const auto* t = std::any_cast<PlatformPoseTrials>(&sc.trials)) {
     surface_id_ = t->surface_object_id, grid_cols_ = t->grid_cols, grid_rows_ = t->grid_rows;
     tracers_.push_back(std::make_unique<RayTracer>(sc.world));
     for (int k = 0; k < aruco_.max_frames; ++k, ++index)
@@ -154,13 +155,13 @@ ArucoRunner::MappingError ArucoRunner::Score(const std::optional<cv::Matx33d>& H
 
 Metrics ArucoRunner::Run(ThreadPool& pool, bool progress, int* frames_rendered) const {
   *frames_rendered = 0;
-  if (std::holds_alternative<ArucoHomographyTrials>(sc_.trials)) return RunHomography(pool, progress, frames_rendered);
-  if (std::holds_alternative<ArucoAmbientTrials>(sc_.trials)) return RunAmbient(pool, progress, frames_rendered);
+  if (sc_.trials.type() == typeid(ArucoHomographyTrials)) return RunHomography(pool, progress, frames_rendered);
+  if (sc_.trials.type() == typeid(ArucoAmbientTrials)) return RunAmbient(pool, progress, frames_rendered);
   return RunPlatform(pool, progress, frames_rendered);
 }
 
 Metrics ArucoRunner::RunHomography(ThreadPool& pool, bool progress, int* frames_rendered) const {
-  const auto& t = std::get<ArucoHomographyTrials>(sc_.trials);
+  const auto& t = sc_.Trials<ArucoHomographyTrials>();
   const Rigid3 proj = sc_.projector->WorldFromSensor(), cam = sc_.rgb_camera->WorldFromSensor();
   Progress bar(sc_.name, 1, progress);
   const Calibration c = Calibrate(0, pool, frames_rendered);
@@ -178,7 +179,7 @@ Metrics ArucoRunner::RunHomography(ThreadPool& pool, bool progress, int* frames_
 }
 
 Metrics ArucoRunner::RunAmbient(ThreadPool& pool, bool progress, int* frames_rendered) const {
-  const auto& t = std::get<ArucoAmbientTrials>(sc_.trials);
+  const auto& t = sc_.Trials<ArucoAmbientTrials>();
   std::vector<int> found(t.ambient_levels.size(), 0), markers(t.ambient_levels.size(), 0);
   Progress bar(sc_.name, int(frames_.size()), progress);
   for (const RgbFrameSpec& f : frames_) {
@@ -198,7 +199,7 @@ Metrics ArucoRunner::RunAmbient(ThreadPool& pool, bool progress, int* frames_ren
 }
 
 Metrics ArucoRunner::RunPlatform(ThreadPool& pool, bool progress, int* frames_rendered) const {
-  const auto& t = std::get<PlatformPoseTrials>(sc_.trials);
+  const auto& t = sc_.Trials<PlatformPoseTrials>();
   const Rigid3 proj0 = sc_.projector->WorldFromSensor(), cam0 = sc_.rgb_camera->WorldFromSensor();
   Progress bar(sc_.name, int(t.angles_deg.size()) + 1, progress);
   const Calibration rest = Calibrate(-1, pool, frames_rendered);
@@ -242,6 +243,117 @@ Metrics ArucoRunner::RunPlatform(ThreadPool& pool, bool progress, int* frames_re
     bar.Step();
   }
   return m;
+}
+
+namespace {
+ArucoSpec ParseAruco(std::optional<YamlMap> m) {
+  ArucoSpec a;
+  if (!m) return a;
+  a.pattern.marker_px = int(m->IntIn("marker_px", a.pattern.marker_px, 16, 4096));
+  a.pattern.margin_px = int(m->IntIn("margin_px", a.pattern.margin_px, 0, 4096));
+  a.calibration.ransac_threshold_px = m->DoubleIn("ransac_threshold_px", 5.0, 0, 1e3, true);
+  a.calibration.stable_frames = int(m->IntIn("stable_frames", 5, 1, 1000));
+  a.calibration.stable_tolerance_px = m->DoubleIn("stable_tolerance_px", 1.0, 0, 1e3, true);
+  a.max_frames = int(m->IntIn("max_frames", a.max_frames, 1, 100000));
+  if (a.max_frames < a.calibration.stable_frames) throw m->Error("max_frames", "must be >= stable_frames");
+  Finish(*m, a.calibration.Validate());
+  return a;
+}
+
+ArucoHomographyTrials ParseArucoHomography(YamlMap& m, const Scene& world) {
+  ArucoHomographyTrials t;
+  t.aruco = ParseAruco(m.OptionalMap("aruco"));
+  t.ambient = ParseAmbient(m, "ambient", t.ambient);
+  t.surface_object_id = ParseSurfaceId(m, world);
+  ParseGrid(m, &t.grid_cols, &t.grid_rows);
+  if (m.Has("offplane_heights_mm")) t.offplane_heights_mm = m.Doubles("offplane_heights_mm");
+  for (double h : t.offplane_heights_mm)
+    if (!(h > 0 && h <= 1000)) throw m.Error("offplane_heights_mm", "heights must be in (0, 1000] millimetres");
+  m.ReportUnused();
+  return t;
+}
+
+ArucoAmbientTrials ParseArucoAmbient(YamlMap& m, const Scene& world) {
+  ArucoAmbientTrials t;
+  t.aruco = ParseAruco(m.OptionalMap("aruco"));
+  if (!m.Has("ambient_levels")) throw InputError(m.WhereMap(), "missing required key 'ambient_levels' in trials");
+  t.ambient_levels = m.Strings("ambient_levels");
+  for (const auto& l : t.ambient_levels)
+    if (std::find(AmbientNames().begin(), AmbientNames().end(), l) == AmbientNames().end()) {
+      const std::string hint = DidYouMean(l, AmbientNames());
+      throw m.Error("ambient_levels", "unknown ambient level '" + l + "'" + (hint.empty() ? "" : "; did you mean '" + hint + "'?"));
+    }
+  t.trials_per_level = int(m.IntIn("trials_per_level", t.trials_per_level, 1, 1000000));
+  t.surface_object_id = ParseSurfaceId(m, world);
+  t.albedo = ParseDistribution(m, "albedo", t.albedo, 0, 1);
+  t.position_jitter_m = ParseDistribution(m, "position_jitter_m", t.position_jitter_m, -0.5, 0.5);
+  t.angle_jitter_deg = ParseDistribution(m, "angle_jitter_deg", t.angle_jitter_deg, -45, 45);
+  m.ReportUnused();
+  return t;
+}
+
+PlatformPoseTrials ParsePlatformPose(YamlMap& m, const Scene& world) {
+  PlatformPoseTrials t;
+  t.aruco = ParseAruco(m.OptionalMap("aruco"));
+  t.ambient = ParseAmbient(m, "ambient", t.ambient);
+  t.surface_object_id = ParseSurfaceId(m, world);
+  t.angles_deg = m.Doubles("angles_deg");
+  for (double a : t.angles_deg)
+    if (!(a >= 0 && a <= 45)) throw m.Error("angles_deg", "angles must be in [0, 45] degrees");
+  t.move_camera = m.Bool("move_camera", t.move_camera);
+  ParseGrid(m, &t.grid_cols, &t.grid_rows);
+  m.ReportUnused();
+  return t;
+}
+
+// The frames of an ArUco experiment in order, colour + sidecar + truth.
+int RenderAruco(const Scenario& sc, int max_frames, ThreadPool& pool, const OutputDir& out, bool progress) {
+  const ArucoRunner runner(sc);
+  const int n = FrameCount(max_frames, runner.frames().size());
+  Progress bar(sc.name + " render", n, progress);
+  for (int i = 0; i < n; ++i) {
+    const RgbFrameSpec& f = runner.frames()[i];
+    const RgbCapture c = runner.Render(f, pool, true);
+    WriteColorFrame(out, i, sc.rgb_camera->options, sc.projector->options, f.world_from_camera, f.world_from_projector, c, f.ambient_lux, f.index);
+    bar.Step();
+  }
+  return n;
+}
+
+Metrics RunAruco(const Scenario& sc, ThreadPool& pool, bool progress, RunStats* stats) {
+  const ArucoRunner runner(sc);
+  const Metrics m = runner.Run(pool, progress, &stats->frames);
+  stats->simulated_s = stats->frames / sc.rgb_camera->options.fps;
+  return m;
+}
+
+ExperimentKind ArucoKind(const char* name, const char* summary,
+                         std::function<std::any(YamlMap&, const Scenario&)> parse) {
+  ExperimentKind k;
+  k.name = name;
+  k.summary = summary;
+  k.needs = {"projector", "rgb_camera"};
+  k.parse = std::move(parse);
+  k.run = RunAruco;
+  k.render = RenderAruco;
+  return k;
+}
+
+}  // namespace
+
+ExperimentKind ArucoHomographyExperiment() {
+  return ArucoKind("aruco_homography", "four projected ArUco markers -> camera-projector homography; grid and off-plane error",
+                   [](YamlMap& m, const Scenario& sc) -> std::any { return ParseArucoHomography(m, sc.world); });
+}
+
+ExperimentKind ArucoAmbientExperiment() {
+  return ArucoKind("aruco_ambient", "ArUco detection rate per ambient light level, randomized rig pose and albedo",
+                   [](YamlMap& m, const Scenario& sc) -> std::any { return ParseArucoAmbient(m, sc.world); });
+}
+
+ExperimentKind PlatformPoseExperiment() {
+  return ArucoKind("platform_pose_update", "the translational homography update after the projector yaws / pitches vs recalibration",
+                   [](YamlMap& m, const Scenario& sc) -> std::any { return ParsePlatformPose(m, sc.world); });
 }
 
 }  // namespace procamsim

@@ -7,6 +7,8 @@
 // The app under test (core/calib) produces the projector image; the sim shows it.
 #pragma once
 
+#include "core/calib/aruco_homography.h"
+
 #include <cmath>
 #include <memory>
 #include <optional>
@@ -14,9 +16,53 @@
 
 #include "eval/metrics.h"
 #include "eval/output.h"
+#include "eval/registry.h"
 #include "eval/scenario.h"
 
 namespace procamsim {
+
+// Shared by the ArUco experiments: the pattern the app projects and how it calibrates.
+struct ArucoSpec {
+  ArucoPatternOptions pattern;
+  ArucoCalibrationOptions calibration;
+  int max_frames = 30;  // give up calibrating after this many camera frames
+};
+
+// experiment: aruco_homography. Calibrate through render -> detect -> fit,
+// then score the homography on a grid of projector points inside the marker
+// quadrilateral, on the surface and at heights above it.
+struct ArucoHomographyTrials {
+  ArucoSpec aruco;
+  std::string ambient = "office";
+  int surface_object_id = 1;
+  int grid_cols = 8, grid_rows = 6;
+  std::vector<double> offplane_heights_mm{10, 25, 50};
+};
+
+// experiment: aruco_ambient. Per ambient level, randomized trials (rig pose
+// jitter, surface albedo); a trial succeeds if one frame shows all four markers.
+struct ArucoAmbientTrials {
+  ArucoSpec aruco;
+  std::vector<std::string> ambient_levels;
+  int trials_per_level = 30;
+  int surface_object_id = 1;
+  Distribution albedo = Distribution::Fixed(0.8);
+  Distribution position_jitter_m = Distribution::Fixed(0);
+  Distribution angle_jitter_deg = Distribution::Fixed(0);
+};
+
+// experiment: platform_pose_update. Calibrate at rest, then yaw and pitch the
+// projector (and the camera with it, if move_camera) by each angle about the
+// projector's centre; compare the paper's translational update and a full
+// recalibration with the true mapping.
+struct PlatformPoseTrials {
+  ArucoSpec aruco;
+  std::string ambient = "office";
+  int surface_object_id = 1;
+  std::vector<double> angles_deg;
+  bool move_camera = false;
+  int grid_cols = 8, grid_rows = 6;
+};
 
 // One RGB frame of an experiment: which world, where the rig is, what light.
 struct RgbFrameSpec {
@@ -77,5 +123,10 @@ std::vector<Eigen::Vector2d> MarkerGrid(const ArucoPattern& pattern, int cols, i
 // Rotates a pose about its own centre: yaw turns the optical axis towards
 // image +x, pitch towards image +y.
 Rigid3 YawPitch(const Rigid3& world_from_sensor, double yaw_rad, double pitch_rad);
+
+// Registry entries (eval/registry.cc).
+ExperimentKind ArucoHomographyExperiment();
+ExperimentKind ArucoAmbientExperiment();
+ExperimentKind PlatformPoseExperiment();
 
 }  // namespace procamsim

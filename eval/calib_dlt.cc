@@ -1,4 +1,7 @@
 #include "eval/calib_dlt.h"
+#include "eval/input_error.h"
+#include "eval/scenario_parse.h"
+#include "eval/yaml_reader.h"
 
 #include <algorithm>
 #include <chrono>
@@ -43,7 +46,7 @@ std::optional<DltFit> Fit(const std::vector<Pair>& pts, bool metric, const DltOp
 
 }  // namespace
 
-CalibDltRunner::CalibDltRunner(const Scenario& sc) : sc_(sc), t_(std::get<CalibDltTrials>(sc.trials)) {}
+CalibDltRunner::CalibDltRunner(const Scenario& sc) : sc_(sc), t_(sc.Trials<CalibDltTrials>()) {}
 
 
 Metrics CalibDltRunner::Run(ThreadPool& pool, bool progress, int* frames_rendered, double* solve_s,
@@ -214,6 +217,72 @@ Metrics CalibDltRunner::RunOnce(uint64_t seed, ThreadPool& pool, Progress* bar, 
   }
   if (solve_s) *solve_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start).count();
   return m;
+}
+
+namespace {
+CalibDltTrials ParseCalibDlt(YamlMap& m, const Scene& world) {
+  CalibDltTrials t;
+  t.surface_object_id = ParseSurfaceId(m, world);
+  ParseGrid(m, &t.grid_cols, &t.grid_rows);
+  if (t.grid_cols < 2 || t.grid_rows < 2) throw m.Error("grid", "needs at least 2 x 2 intersections");
+  t.grid_margin_px = int(m.IntIn("grid_margin_px", t.grid_margin_px, 0, 10000));
+  t.disk_diameter_m = m.DoubleIn("disk_diameter_m", t.disk_diameter_m, 0, 1, true);
+  t.disk_thickness_m = m.DoubleIn("disk_thickness_m", t.disk_thickness_m, 0, 1, true);
+  t.placement_sigma_m = m.DoubleIn("placement_sigma_m", t.placement_sigma_m, 0, 0.1);
+  if (m.Has("block_heights_m")) t.block_heights_m = m.Doubles("block_heights_m");
+  for (double h : t.block_heights_m)
+    if (!(h >= 0 && h < 2)) throw m.Error("block_heights_m", "heights must be in [0, 2) metres");
+  t.block_size_m = m.DoubleIn("block_size_m", t.block_size_m, 0, 2, true);
+  t.frames_per_capture = int(m.IntIn("frames_per_capture", t.frames_per_capture, 1, 100));
+  if (m.Has("subsets")) {
+    t.subsets.clear();
+    for (double n : m.Doubles("subsets")) {
+      if (n < 6 || n > 1e6 || n != std::floor(n)) throw m.Error("subsets", "subset sizes must be whole numbers >= 6 (the DLT needs 6 points)");
+      t.subsets.push_back(int(n));
+    }
+  }
+  for (int n : t.subsets)
+    if (n > t.grid_cols * t.grid_rows)
+      throw m.Error("subsets", "a subset is larger than the grid (" + std::to_string(t.grid_cols * t.grid_rows) + " points)");
+  t.volume_points = int(m.IntIn("volume_points", t.volume_points, 1, 1000000));
+  t.volume_max_height_m = m.DoubleIn("volume_max_height_m", t.volume_max_height_m, 0, 2);
+  t.check_height_m = m.DoubleIn("check_height_m", t.check_height_m, 0, 2);
+  t.repetitions = int(m.IntIn("repetitions", t.repetitions, 1, 10000));
+  t.dlt.refine = m.Bool("refine", t.dlt.refine);
+  t.dlt.hartley_normalize = m.Bool("hartley_normalize", t.dlt.hartley_normalize);
+  t.detector.min_rise_mm = m.DoubleIn("min_rise_mm", t.detector.min_rise_mm, 0, 1000, true);
+  m.ReportUnused();
+  return t;
+}
+}  // namespace
+
+ExperimentKind CalibDltExperiment() {
+  ExperimentKind k;
+  k.name = "calib_dlt";
+  k.summary = "POI calibration: disks at projected grid intersections, the 11-parameter DLT, true error over the volume";
+  k.needs = {"depth_camera", "projector"};
+  k.parse = [](YamlMap& m, const Scenario& sc) -> std::any { return ParseCalibDlt(m, sc.world); };
+  k.run = [](const Scenario& sc, ThreadPool& pool, bool progress, RunStats* stats) {
+    const CalibDltRunner runner(sc);
+    std::vector<std::pair<std::string, Dlt11>> fits;
+    const Metrics m = runner.Run(pool, progress, &stats->frames, &stats->solve_s, &fits);
+    for (const auto& [name, dlt] : fits)
+      stats->artifacts.emplace_back(name, [dlt](const std::string& path) { SaveDlt(path, dlt); });
+    stats->simulated_s = stats->frames / sc.depth_camera->sensor.fps;
+    return m;
+  };
+  // The first calibration's captures in order: empty table, then before / after each disk.
+  k.render = [](const Scenario& sc, int max_frames, ThreadPool& pool, const OutputDir& out, bool progress) {
+    const CalibDltRunner runner(sc);
+    Progress bar(sc.name + " render", max_frames < 0 ? 0 : max_frames, progress && max_frames >= 0);
+    int i = 0;
+    return runner.Render(max_frames, pool, [&](const DepthCapture& c, int, double t) {
+      WriteDepthFrame(out, i, sc.depth_camera->sensor, sc.depth_camera->WorldFromSensor(), c, t, i);
+      ++i;
+      bar.Step();
+    });
+  };
+  return k;
 }
 
 }  // namespace procamsim

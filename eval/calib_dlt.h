@@ -19,6 +19,10 @@
 // calibration_dlt).
 #pragma once
 
+#include "core/calib/disk_detector.h"
+#include "core/calib/dlt.h"
+#include "core/calib/reference_plane.h"
+
 #include <functional>
 #include <string>
 #include <utility>
@@ -28,10 +32,35 @@
 #include "eval/metrics.h"
 #include "sim/depth_sensor.h"
 #include "eval/progress.h"
+#include "eval/registry.h"
 #include "eval/scenario.h"
 #include "sim/thread_pool.h"
 
 namespace procamsim {
+
+// experiment: calib_dlt (POI, seed 000 section 3.4). The app projects a grid;
+// a disk is placed at each intersection (on the table, or on a block of one of
+// `block_heights_m` for the multi-height set), with a seeded placement error;
+// the depth camera sees it before/after; core detects it and fits the
+// 11-parameter DLT. Scored on held-out points filling the working volume.
+struct CalibDltTrials {
+  int surface_object_id = 1;
+  int grid_cols = 10, grid_rows = 6;
+  int grid_margin_px = 96;
+  double disk_diameter_m = 0.03, disk_thickness_m = 0.005;
+  double placement_sigma_m = 0.001;
+  std::vector<double> block_heights_m{0, 0.05, 0.10, 0.15};
+  double block_size_m = 0.06;
+  int frames_per_capture = 3;
+  std::vector<int> subsets{10, 20, 30, 60};
+  int volume_points = 400;
+  double volume_max_height_m = 0.15;
+  double check_height_m = 0.10;
+  int repetitions = 1;  // independent calibrations (fresh placement and sensor noise); metrics are their means
+  DltOptions dlt;
+  DiskDetectorOptions detector;
+  ReferencePlaneOptions plane;
+};
 
 class CalibDltRunner {
  public:
@@ -51,5 +80,8 @@ class CalibDltRunner {
   const Scenario& sc_;
   const CalibDltTrials& t_;
 };
+
+// Registry entries (eval/registry.cc).
+ExperimentKind CalibDltExperiment();
 
 }  // namespace procamsim

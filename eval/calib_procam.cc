@@ -1,4 +1,7 @@
 #include "eval/calib_procam.h"
+#include "eval/input_error.h"
+#include "eval/scenario_parse.h"
+#include "eval/yaml_reader.h"
 
 #include <chrono>
 #include <cmath>
@@ -31,7 +34,7 @@ std::shared_ptr<const cv::Mat3f> MakeBoardTexture(const CalibProcamTrials& t) {
 
 CalibProcamRunner::CalibProcamRunner(const Scenario& sc)
     : sc_(sc),
-      t_(std::get<CalibProcamTrials>(sc.trials)),
+      t_(sc.Trials<CalibProcamTrials>()),
       board_texture_(MakeBoardTexture(t_)),
       camera_(sc.rgb_camera->options),
       projector_(sc.projector->options, sc.projector->WorldFromSensor()) {
@@ -180,6 +183,49 @@ Metrics CalibProcamRunner::Run(ThreadPool& pool, bool progress, int* frames_rend
     m["uncertainty_predicted_over_empirical"] = std::sqrt(pred2 / pred_n) / std::sqrt(emp2 / emp_n);
   }
   return m;
+}
+
+namespace {
+CalibProcamTrials ParseCalibProcam(YamlMap& m) {
+  CalibProcamTrials t;
+  t.views = int(m.IntIn("views", t.views, 3, 1000));
+  t.ambient = ParseAmbient(m, "ambient", t.ambient);
+  t.min_distance_m = m.DoubleIn("min_distance_m", t.min_distance_m, 0.1, 10);
+  t.max_distance_m = m.DoubleIn("max_distance_m", t.max_distance_m, 0.1, 10);
+  if (t.max_distance_m < t.min_distance_m) throw m.Error("max_distance_m", "must be >= min_distance_m");
+  t.tilt_deg = m.DoubleIn("tilt_deg", t.tilt_deg, 0, 60);
+  t.volume_points = int(m.IntIn("volume_points", t.volume_points, 1, 1000000));
+  t.repetitions = int(m.IntIn("repetitions", t.repetitions, 1, 10000));
+  m.ReportUnused();
+  return t;
+}
+}  // namespace
+
+ExperimentKind CalibProcamExperiment() {
+  ExperimentKind k;
+  k.name = "calib_procam";
+  k.summary = "projector-camera calibration (printed circles + projected dots, Ceres bundle) against the true devices";
+  k.needs = {"projector", "rgb_camera"};
+  k.parse = [](YamlMap& m, const Scenario&) -> std::any { return ParseCalibProcam(m); };
+  k.run = [](const Scenario& sc, ThreadPool& pool, bool progress, RunStats* stats) {
+    const CalibProcamRunner runner(sc);
+    const Metrics m = runner.Run(pool, progress, &stats->frames, &stats->solve_s);
+    stats->simulated_s = stats->frames / sc.rgb_camera->options.fps;
+    return m;
+  };
+  k.render = [](const Scenario& sc, int max_frames, ThreadPool& pool, const OutputDir& out, bool progress) {
+    const CalibProcamRunner runner(sc);
+    const int n = FrameCount(max_frames, size_t(runner.views()));
+    Progress bar(sc.name + " render", n, progress);
+    for (int i = 0; i < n; ++i) {
+      const RgbCapture c = runner.RenderView(i, sc.seed, pool, true);
+      WriteColorFrame(out, i, sc.rgb_camera->options, sc.projector->options, sc.rgb_camera->WorldFromSensor(), sc.projector->WorldFromSensor(), c,
+                      runner.ambient_lux(), i);
+      bar.Step();
+    }
+    return n;
+  };
+  return k;
 }
 
 }  // namespace procamsim

@@ -12,12 +12,34 @@
 // the spread the repetitions actually show.
 #pragma once
 
+#include "core/calib/procam_calibration.h"
+
 #include "eval/metrics.h"
+#include "eval/registry.h"
 #include "eval/scenario.h"
 #include "sim/projector.h"
 #include "sim/rgb_camera.h"
 
 namespace procamsim {
+
+// experiment: calib_procam (seed 002 section 2.1). A board with printed black
+// circles (left part) is held in `views` seeded poses so that the projector's
+// white dot grid lands on its white right part; the camera sees both.
+struct CalibProcamTrials {
+  int views = 12;
+  double board_width_m = 0.40, board_height_m = 0.30;
+  CircleGrid printed{4, 5, 0.035, -0.175, 0.07};
+  double printed_radius_m = 0.009;
+  DotPattern projected;
+  Eigen::Vector2d projected_on_board_m{0.09, 0.0};  // where the dot grid's centre lands on the board
+  double min_distance_m = 0.75, max_distance_m = 1.05;
+  double tilt_deg = 20;
+  std::string ambient = "office";
+  int volume_points = 400;
+  double volume_min_depth_m = 0.6, volume_max_depth_m = 1.2;
+  int repetitions = 1;  // independent calibrations: means of the metrics, and the Monte-Carlo check of the covariance
+  ProcamCalibrationOptions calibration;
+};
 
 class CalibProcamRunner {
  public:
@@ -37,5 +59,8 @@ class CalibProcamRunner {
   RgbCamera camera_;
   Projector projector_;
 };
+
+// Registry entries (eval/registry.cc).
+ExperimentKind CalibProcamExperiment();
 
 }  // namespace procamsim

@@ -7,7 +7,7 @@ namespace {
 
 TEST(CalibProcamTest, RenderedBoardViewsCalibrateBothDevices) {
   Scenario sc = LoadScenario("scenarios/calib_procam_board.yaml");
-  auto& t = std::get<CalibProcamTrials>(sc.trials);
+  auto& t = sc.Trials<CalibProcamTrials>();
   t.views = 8;
   t.volume_points = 100;
   t.repetitions = 1;
@@ -33,7 +33,7 @@ TEST(CalibProcamTest, RenderedBoardViewsCalibrateBothDevices) {
 
 TEST(CalibProcamTest, CovarianceIsCheckedByMonteCarlo) {
   Scenario sc = LoadScenario("scenarios/calib_procam_board.yaml");
-  auto& t = std::get<CalibProcamTrials>(sc.trials);
+  auto& t = sc.Trials<CalibProcamTrials>();
   t.views = 10;
   t.repetitions = 4;
   t.volume_points = 50;

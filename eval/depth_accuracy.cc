@@ -1,4 +1,8 @@
 #include "eval/depth_accuracy.h"
+#include "eval/input_error.h"
+#include "eval/scenario_parse.h"
+#include "eval/yaml_reader.h"
+#include "eval/progress.h"
 
 #include <algorithm>
 #include <cmath>
@@ -12,7 +16,7 @@ namespace procamsim {
 
 DepthAccuracyRunner::DepthAccuracyRunner(const Scenario& scenario)
     : scenario_(scenario),
-      trials_(std::get<DepthAccuracyTrials>(scenario.trials)),
+      trials_(scenario.Trials<DepthAccuracyTrials>()),
       sensor_(scenario.depth_camera->sensor) {
   tracers_.push_back(std::make_unique<RayTracer>(scenario.world));
   const DepthCameraSpec& cam = *scenario.depth_camera;
@@ -107,6 +111,66 @@ Metrics DepthAccuracyRunner::Run(ThreadPool& pool, bool progress) const {
     m["noise_std_mm_at_" + tag] = std::sqrt(std::max(0.0, a.sum_sq / a.valid - mean * mean));
   }
   return m;
+}
+
+namespace {
+DepthAccuracyTrials ParseDepthAccuracy(YamlMap& m, const Scene& world) {
+  DepthAccuracyTrials t;
+  t.ground_object_id = int(m.IntIn("ground_object_id", 1, 1, 65535));
+  bool found = false;
+  for (const auto& o : world.objects) found |= o.id == t.ground_object_id;
+  if (!found) throw m.Error("ground_object_id", "no object in world.objects has this id");
+  t.heights_m = m.Doubles("heights_m");
+  for (double h : t.heights_m)
+    if (!(h > 0 && h <= 100)) throw m.Error("heights_m", "heights must be distances in (0, 100] metres");
+  t.frames_per_height = int(m.IntIn("frames_per_height", 10, 1, 100000));
+  if (m.Has("frontal_plane_distances_m")) {
+    t.frontal_plane_distances_m = m.Doubles("frontal_plane_distances_m");
+    for (double d : t.frontal_plane_distances_m)
+      if (!(d > 0 && d <= 100)) throw m.Error("frontal_plane_distances_m", "distances must be in (0, 100] metres");
+  }
+  t.frames_per_distance = int(m.IntIn("frames_per_distance", 5, 1, 100000));
+  if (m.Has("frontal_plane_size_m")) {
+    const std::vector<double> s = m.Doubles("frontal_plane_size_m", 2);
+    if (s.size() != 2 || !(s[0] > 0 && s[1] > 0 && s[0] <= kMaxWorldM && s[1] <= kMaxWorldM))
+      throw m.Error("frontal_plane_size_m", "expected [width, height] in (0, 1000] metres");
+    t.frontal_plane_size_m = {s[0], s[1]};
+  }
+  if (auto mat = m.OptionalMap("frontal_plane_material")) {
+    t.frontal_plane_material = ParseMaterial(*mat);
+    mat->ReportUnused();
+  }
+  m.ReportUnused();
+  return t;
+}
+}  // namespace
+
+ExperimentKind DepthAccuracyExperiment() {
+  ExperimentKind k;
+  k.name = "depth_accuracy";
+  k.summary = "a depth sensor's error over a ground surface at several heights, and its noise on a frontal wall";
+  k.needs = {"depth_camera"};
+  k.parse = [](YamlMap& m, const Scenario& sc) -> std::any { return ParseDepthAccuracy(m, sc.world); };
+  k.run = [](const Scenario& sc, ThreadPool& pool, bool progress, RunStats* stats) {
+    const DepthAccuracyRunner runner(sc);
+    const Metrics m = runner.Run(pool, progress);
+    stats->frames = int(runner.frames().size());
+    stats->simulated_s = stats->frames / sc.depth_camera->sensor.fps;
+    return m;
+  };
+  k.render = [](const Scenario& sc, int max_frames, ThreadPool& pool, const OutputDir& out, bool progress) {
+    const DepthAccuracyRunner runner(sc);
+    const int n = FrameCount(max_frames, runner.frames().size());
+    Progress bar(sc.name + " render", n, progress);
+    for (int i = 0; i < n; ++i) {
+      const DepthAccuracyFrame& f = runner.frames()[i];
+      const DepthCapture c = runner.Render(f, pool);
+      WriteDepthFrame(out, i, sc.depth_camera->sensor, f.world_from_camera, c, f.timestamp_s, f.index);
+      bar.Step();
+    }
+    return n;
+  };
+  return k;
 }
 
 }  // namespace procamsim

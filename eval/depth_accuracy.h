@@ -12,16 +12,32 @@
 // <h> and <d> print as "1m" for whole metres, else "0p70m".
 #pragma once
 
+
 #include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "eval/metrics.h"
+#include "eval/registry.h"
 #include "eval/scenario.h"
 #include "sim/depth_sensor.h"
 
 namespace procamsim {
+
+// experiment: depth_accuracy. The camera looks at rig.depth_camera.look_at_m
+// along the rig's viewing line, from each of `heights_m` (distance to the
+// look-at point); then, in a world of its own, at a frontal wall at each of
+// `frontal_plane_distances_m`.
+struct DepthAccuracyTrials {
+  int ground_object_id = 1;  // the surface whose error is scored
+  std::vector<double> heights_m;
+  int frames_per_height = 10;
+  std::vector<double> frontal_plane_distances_m;
+  int frames_per_distance = 5;
+  Eigen::Vector2d frontal_plane_size_m{10, 8};
+  Material frontal_plane_material;
+};
 
 
 struct DepthAccuracyFrame {
@@ -49,5 +65,8 @@ class DepthAccuracyRunner {
   std::vector<std::unique_ptr<RayTracer>> tracers_;  // [0] scenario world, [1..] walls
   std::vector<DepthAccuracyFrame> frames_;
 };
+
+// Registry entries (eval/registry.cc).
+ExperimentKind DepthAccuracyExperiment();
 
 }  // namespace procamsim

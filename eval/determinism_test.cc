@@ -8,6 +8,11 @@
 #include <nlohmann/json.hpp>
 
 #include "eval/experiment.h"
+#include "eval/aruco_experiments.h"
+#include "eval/calib_dlt.h"
+#include "eval/calib_procam.h"
+#include "eval/depth_accuracy.h"
+#include "eval/poi_click.h"
 #include "eval/scenario.h"
 
 namespace procamsim {
@@ -20,31 +25,33 @@ void Keep(std::vector<T>* v, size_t n) {
   if (v->size() > n) v->resize(n);
 }
 
+template <class T>
+T* As(Scenario* sc) {
+  return std::any_cast<T>(&sc->trials);
+}
+
 void Shrink(Scenario* sc) {
-  std::visit(
-      [](auto& t) {
-        using T = std::decay_t<decltype(t)>;
-        if constexpr (std::is_same_v<T, DepthAccuracyTrials>) {
-          Keep(&t.heights_m, 1), Keep(&t.frontal_plane_distances_m, 1);
-          t.frames_per_height = 1, t.frames_per_distance = 1;
-        } else if constexpr (std::is_same_v<T, ArucoHomographyTrials>) {
-          Keep(&t.offplane_heights_mm, 1);
-        } else if constexpr (std::is_same_v<T, ArucoAmbientTrials>) {
-          Keep(&t.ambient_levels, 2);
-          t.trials_per_level = 2;
-        } else if constexpr (std::is_same_v<T, PlatformPoseTrials>) {
-          Keep(&t.angles_deg, 1);
-        } else if constexpr (std::is_same_v<T, CalibDltTrials>) {
-          t.grid_cols = 4, t.grid_rows = 3, t.subsets = {6, 12}, t.volume_points = 50, t.repetitions = 1;
-          t.frames_per_capture = 1;
-        } else if constexpr (std::is_same_v<T, CalibProcamTrials>) {
-          t.volume_points = 50;  // all its calibrations: the covariance differed run to run only with several in parallel
-        } else if constexpr (std::is_same_v<T, PoiClickTrials>) {
-          t.touch_trials = std::min(t.touch_trials, 2), t.hover_trials = std::min(t.hover_trials, 1);
-          t.near_miss_trials = std::min(t.near_miss_trials, 1), t.drag_trials = std::min(t.drag_trials, 1);
-        }
-      },
-      sc->trials);
+  if (auto* t = As<DepthAccuracyTrials>(sc)) {
+    Keep(&t->heights_m, 1), Keep(&t->frontal_plane_distances_m, 1);
+    t->frames_per_height = 1, t->frames_per_distance = 1;
+  } else if (auto* t = As<ArucoHomographyTrials>(sc)) {
+    Keep(&t->offplane_heights_mm, 1);
+  } else if (auto* t = As<ArucoAmbientTrials>(sc)) {
+    Keep(&t->ambient_levels, 2);
+    t->trials_per_level = 2;
+  } else if (auto* t = As<PlatformPoseTrials>(sc)) {
+    Keep(&t->angles_deg, 1);
+  } else if (auto* t = As<CalibDltTrials>(sc)) {
+    t->grid_cols = 4, t->grid_rows = 3, t->subsets = {6, 12}, t->volume_points = 50, t->repetitions = 1;
+    t->frames_per_capture = 1;
+  } else if (auto* t = As<CalibProcamTrials>(sc)) {
+    t->volume_points = 50;  // all its calibrations: the covariance differed run to run only with several in parallel
+  } else if (auto* t = As<PoiClickTrials>(sc)) {
+    t->touch_trials = std::min(t->touch_trials, 2), t->hover_trials = std::min(t->hover_trials, 1);
+    t->near_miss_trials = std::min(t->near_miss_trials, 1), t->drag_trials = std::min(t->drag_trials, 1);
+  } else {
+    ADD_FAILURE() << sc->file << ": no smallest variant for experiment " << sc->experiment;
+  }
 }
 
 std::string MetricsBytes(const Scenario& sc, int threads) {

@@ -1,29 +1,16 @@
-// Dispatch from a parsed scenario to its experiment's runner.
+// Running and rendering a parsed scenario through its experiment's registry entry.
 #pragma once
-
-#include <functional>
-#include <string>
-#include <utility>
-#include <vector>
-
-#include <map>
-#include <string>
 
 #include "eval/metrics.h"
 #include "eval/output.h"
+#include "eval/registry.h"
 #include "eval/scenario.h"
 #include "sim/thread_pool.h"
 
 namespace procamsim {
 
-struct RunStats {
-  int frames = 0;
-  double simulated_s = 0;  // sensor time the frames cover (frames / fps)
-  double solve_s = 0;      // wall time spent in calibration solvers (calibration experiments)
-  // Files a run leaves beside metrics.json (e.g. the calibration it made): name, writer(path).
-  std::vector<std::pair<std::string, std::function<void(const std::string&)>>> artifacts;
-};
-
+// Every metric is a finite number: one that could not be computed throws an
+// InputError naming it.
 Metrics RunExperiment(const Scenario& scenario, ThreadPool& pool, bool progress, RunStats* stats);
 
 // Writes the first `max_frames` frames (all if < 0) of the scenario into `out`;

@@ -7,7 +7,9 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <cmath>
 #include <chrono>
 #include <cstdlib>
@@ -355,6 +357,35 @@ nlohmann::json DepthSidecar(const DepthSensorOptions& o, const Rigid3& world_fro
           {"semantics", "planar_z"},
           {"sensor_pose", PoseJson(world_from_sensor)},
           {"sensor", DepthSensorJson(o)}};
+}
+
+std::string FrameStem(const char* prefix, int i) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%s_%04d", prefix, i);
+  return buf;
+}
+
+int FrameCount(int max_frames, size_t available) {
+  return max_frames < 0 ? int(available) : std::min<int>(max_frames, int(available));
+}
+
+void WriteDepthFrame(const OutputDir& out, int i, const DepthSensorOptions& cam, const Rigid3& world_from_camera,
+                     const DepthCapture& c, double timestamp_s, int frame) {
+  WriteImage(out.Path(FrameStem("depth", i) + ".png"), c.frame.depth_mm);
+  WriteJson(out.Path(FrameStem("depth", i) + ".json"), DepthSidecar(cam, world_from_camera, timestamp_s, frame));
+  WriteImage(out.Path(FrameStem("gt_depth", i) + ".exr"), c.gt_planar_z_m);
+  WriteImage(out.Path(FrameStem("gt_ids", i) + ".png"), c.gt_ids);
+}
+
+void WriteColorFrame(const OutputDir& out, int i, const RgbCameraOptions& camera, const ProjectorOptions& projector,
+                     const Rigid3& world_from_camera, const Rigid3& world_from_projector, const RgbCapture& c,
+                     double ambient_lux, int frame) {
+  WriteSrgbPng(out.Path(FrameStem("color", i) + ".png"), c.image);
+  WriteJson(out.Path(FrameStem("color", i) + ".json"),
+            ColorSidecar(camera, world_from_camera, world_from_projector, projector, c.timestamp_s, c.exposure_s,
+                         ambient_lux, frame));
+  WriteProjectorUvExr(out.Path(FrameStem("gt_projector_uv", i) + ".exr"), c.gt_projector_uv);
+  WriteImage(out.Path(FrameStem("gt_ids", i) + ".png"), c.gt_ids);
 }
 
 }  // namespace procamsim

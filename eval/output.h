@@ -81,6 +81,18 @@ void WriteSrgbPng(const std::string& path, const cv::Mat& image);
 // projector pixel lights the camera pixel.
 void WriteProjectorUvExr(const std::string& path, const cv::Mat2f& uv);
 
+// "depth_0007" etc.: the stem of frame i's files.
+std::string FrameStem(const char* prefix, int i);
+// How many of `available` frames a render of `max_frames` (< 0: all) writes.
+int FrameCount(int max_frames, size_t available);
+// Frame i of a depth camera: depth PNG + sidecar, truth depth EXR, truth ids.
+void WriteDepthFrame(const OutputDir& out, int i, const DepthSensorOptions& camera, const Rigid3& world_from_camera,
+                     const DepthCapture& capture, double timestamp_s, int frame);
+// Frame i of an RGB camera: sRGB PNG + sidecar, projector-uv truth EXR, truth ids.
+void WriteColorFrame(const OutputDir& out, int i, const RgbCameraOptions& camera, const ProjectorOptions& projector,
+                     const Rigid3& world_from_camera, const Rigid3& world_from_projector, const RgbCapture& capture,
+                     double ambient_lux, int frame);
+
 nlohmann::json PoseJson(const Rigid3& world_from_sensor);
 nlohmann::json DepthSensorJson(const DepthSensorOptions& o);
 // Sidecar of color_NNNN.png.

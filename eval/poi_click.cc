@@ -1,4 +1,9 @@
 #include "eval/poi_click.h"
+#include "eval/input_error.h"
+#include "eval/scenario_parse.h"
+#include "eval/yaml_reader.h"
+#include "eval/progress.h"
+#include "sim/gltf_mesh.h"
 
 #include <algorithm>
 #include <cmath>
@@ -73,7 +78,7 @@ struct PoiClickRunner::Plan {
   bool pose_changes = false;  // path keys carry pose weights (start_pose)
 };
 
-PoiClickRunner::PoiClickRunner(const Scenario& sc) : sc_(sc), t_(std::get<PoiClickTrials>(sc.trials)) {}
+PoiClickRunner::PoiClickRunner(const Scenario& sc) : sc_(sc), t_(sc.Trials<PoiClickTrials>()) {}
 PoiClickRunner::~PoiClickRunner() = default;
 
 std::unique_ptr<PoiClickRunner::Rig> PoiClickRunner::BuildRig(ThreadPool& pool) const {
@@ -449,6 +454,119 @@ int PoiClickRunner::Render(int max_frames, ThreadPool& pool, const std::function
     });
   }
   return n;
+}
+
+namespace {
+PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world, const std::string& scenario_dir) {
+  PoiClickTrials t;
+  t.plate_object_id = int(m.IntIn("plate_object_id", t.plate_object_id, 1, 65535));
+  bool found = false;
+  for (const auto& o : world.objects) found |= o.id == t.plate_object_id && o.type == ShapeType::kBox;
+  if (!found) throw m.Error("plate_object_id", "no box in world.objects has this id");
+  t.plate_rotation_deg = ParseDistribution(m, "plate_rotation_deg", t.plate_rotation_deg, -360, 360);
+  t.menu_cols = int(m.IntIn("menu_cols", t.menu_cols, 1, 20));
+  t.menu_rows = int(m.IntIn("menu_rows", t.menu_rows, 1, 20));
+  t.touch_trials = int(m.IntIn("touch_trials", t.touch_trials, 0, 1000000));
+  t.hover_trials = int(m.IntIn("hover_trials", t.hover_trials, 0, 1000000));
+  t.near_miss_trials = int(m.IntIn("near_miss_trials", t.near_miss_trials, 0, 1000000));
+  t.drag_trials = int(m.IntIn("drag_trials", t.drag_trials, 0, 1000000));
+  if (t.total_trials() == 0) throw m.Error("touch_trials", "a poi_click scenario needs at least one trial");
+  t.hand_scale = ParseDistribution(m, "hand_scale", t.hand_scale, 0.3, 2.5);
+  t.approach_s = ParseDistribution(m, "approach_s", t.approach_s, 0.05, 10);
+  t.dwell_s = ParseDistribution(m, "dwell_s", t.dwell_s, 0, 10);
+  t.pitch_deg = ParseDistribution(m, "pitch_deg", t.pitch_deg, 0, 90);
+  t.target_offset_mm = ParseDistribution(m, "target_offset_mm", t.target_offset_mm, -100, 100);
+  t.hover_height_m = ParseDistribution(m, "hover_height_m", t.hover_height_m, 0.005, 1);
+  t.near_miss_height_m = ParseDistribution(m, "near_miss_height_m", t.near_miss_height_m, 0.002, 0.2);
+  t.drag_s = ParseDistribution(m, "drag_s", t.drag_s, 0.05, 10);
+  t.approach_angle_deg = ParseDistribution(m, "approach_angle_deg", t.approach_angle_deg, 0, 80);
+  t.depth_roi_plate = m.Choice("depth_roi", "plate", {"plate", "full"}) == "plate";
+  if (m.Has("calibration_dlt")) {
+    const std::string file = m.String("calibration_dlt");
+    const std::filesystem::path path = ResolvePath(scenario_dir, file);
+    try {
+      t.calibration_dlt = LoadDlt(path.string());
+    } catch (const std::exception&) {
+      throw m.Error("calibration_dlt", "cannot read " + path.string() +
+                                           " (expected the dlt.yaml a calib_dlt run writes: FileStorage YAML with camera_to_projector_dlt)");
+    }
+    const std::string bad = t.calibration_dlt->Validate();
+    if (!bad.empty()) throw m.Error("calibration_dlt", path.string() + ": " + bad);
+    t.calibration_file = file;
+  }
+  if (m.Has("hand_gltf")) {
+    const std::string file = m.String("hand_gltf");
+    const std::filesystem::path path = ResolvePath(scenario_dir, file);
+    try {
+      auto mesh = std::make_shared<SkinnedMesh>(LoadSkinnedGltf(path.string()));
+      for (const auto& name : mesh->joint_names) {
+        const auto& names = HandJointNames();
+        if (std::find(names.begin(), names.end(), name) == names.end())
+          throw m.Error("hand_gltf", "joint '" + name + "' of " + path.string() + " is not a hand joint (expected the names procamsim make-hand writes)");
+      }
+      t.hand_gltf = mesh;
+    } catch (const AssetError& e) {
+      throw m.Error("hand_gltf", std::string("cannot load skinned hand: ") + e.what());
+    }
+  }
+  {
+    const std::string sp = m.Choice("start_pose", "point", {"point", "flat", "pinch", "fist"});
+    t.start_pose = sp == "flat" ? HandPose::kFlat : sp == "pinch" ? HandPose::kPinch : sp == "fist" ? HandPose::kFist : HandPose::kPoint;
+  }
+  t.targets_in_turn = m.Choice("targets", "random", {"random", "in_turn"}) == "in_turn";
+  t.contact_threshold_mm = m.DoubleIn("contact_threshold_mm", t.contact_threshold_mm, 0, 100, true);
+  t.touch.band_low_mm = m.DoubleIn("band_low_mm", t.touch.band_low_mm, 0, 1000);
+  t.touch.band_high_mm = m.DoubleIn("band_high_mm", t.touch.band_high_mm, 0, 1000, true);
+  t.touch.min_pixels = int(m.IntIn("min_pixels", t.touch.min_pixels, 1, 1000000));
+  t.touch.press_frames = int(m.IntIn("press_frames", t.touch.press_frames, 1, 100));
+  t.touch.release_frames = int(m.IntIn("release_frames", t.touch.release_frames, 1, 100));
+  if (m.Has("extra_min_pixels"))
+    for (double v : m.Doubles("extra_min_pixels")) {
+      if (v < 1 || v > 1e6 || v != std::floor(v)) throw m.Error("extra_min_pixels", "expected whole pixel counts in [1, 1000000]");
+      t.extra_min_pixels.push_back(int(v));
+    }
+  Finish(m, t.touch.Validate());
+  return t;
+}
+}  // namespace
+
+ExperimentKind PoiClickExperiment() {
+  ExperimentKind k;
+  k.name = "poi_click";
+  k.summary = "a pointing hand taps projected buttons; a touch detector on depth frames, scored against contact truth";
+  k.needs = {"depth_camera", "projector"};
+  k.parse = [](YamlMap& m, const Scenario& sc) -> std::any { return ParsePoiClick(m, sc.world, ScenarioDir(sc)); };
+  k.run = [](const Scenario& sc, ThreadPool& pool, bool progress, RunStats* stats) {
+    const PoiClickRunner runner(sc);
+    const Metrics m = runner.Run(pool, progress, &stats->frames);
+    stats->simulated_s = stats->frames / sc.depth_camera->sensor.fps;
+    return m;
+  };
+  // Trials' frames in order, each with its truth: hand mask, 3D landmarks, contact.
+  k.render = [](const Scenario& sc, int max_frames, ThreadPool& pool, const OutputDir& out, bool progress) {
+    const PoiClickRunner runner(sc);
+    Progress bar(sc.name + " render", max_frames < 0 ? 0 : max_frames, progress && max_frames >= 0);
+    int i = 0;
+    auto vec = [](const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
+    return runner.Render(max_frames, pool, [&](const PoiFrameTruth& f) {
+      const DepthCapture& c = *f.capture;
+      WriteDepthFrame(out, i, sc.depth_camera->sensor, sc.depth_camera->WorldFromSensor(), c, f.timestamp_s, i);
+      const cv::Mat1b mask = c.gt_ids == f.hand_id;
+      WriteImage(out.Path(FrameStem("hand_mask", i) + ".png"), mask);
+      nlohmann::json t;
+      t["trial"] = f.trial, t["trial_frame"] = f.frame, t["trial_kind"] = f.kind, t["timestamp_s"] = f.timestamp_s;
+      t["hand_id"] = f.hand_id;
+      t["landmarks_world_m"] = nlohmann::json::array();
+      for (const auto& l : f.landmarks_world) t["landmarks_world_m"].push_back(vec(l));
+      t["index_pad_world_m"] = vec(f.index_pad_world);
+      t["in_contact"] = f.in_contact;
+      t["target_world_m"] = vec(f.target_world);
+      WriteJson(out.Path(FrameStem("truth", i) + ".json"), t);
+      ++i;
+      bar.Step();
+    });
+  };
+  return k;
 }
 
 }  // namespace procamsim

@@ -20,16 +20,57 @@
 // each with its own noise streams, so results do not depend on thread count.
 #pragma once
 
+#include "core/calib/dlt.h"
+#include "core/touch/poi_touch.h"
+#include "sim/hand.h"
+#include "sim/skinned_mesh.h"
+
 #include <array>
 #include <functional>
 #include <memory>
 
 #include "eval/metrics.h"
+#include "eval/registry.h"
 #include "eval/scenario.h"
 #include "sim/depth_sensor.h"
 #include "sim/thread_pool.h"
 
 namespace procamsim {
+
+// experiment: poi_click (POI, seed 000 section 3.5). A pointing hand taps the
+// menu buttons projected onto a plate (touch trials), passes over it (hover)
+// or stops just short of it (near miss); the core POI pipeline runs on the
+// Kinect frames; clicks are scored against contact truth.
+struct PoiClickTrials {
+  int plate_object_id = 2;
+  Distribution plate_rotation_deg = Distribution::Fixed(0);  // drawn once per scenario seed
+  int menu_cols = 3, menu_rows = 2;
+  int touch_trials = 200, hover_trials = 200, near_miss_trials = 100, drag_trials = 0;
+  int total_trials() const { return touch_trials + hover_trials + near_miss_trials + drag_trials; }
+  Distribution hand_scale = Distribution::Fixed(1.0);
+  Distribution approach_s{Distribution::kUniform, 0.3, 0.6};
+  Distribution dwell_s{Distribution::kUniform, 0.25, 0.5};
+  Distribution pitch_deg{Distribution::kUniform, 40, 65};  // finger below horizontal
+  Distribution target_offset_mm{Distribution::kNormal, 0, 8};
+  Distribution hover_height_m{Distribution::kUniform, 0.03, 0.15};
+  Distribution near_miss_height_m{Distribution::kUniform, 0.010, 0.025};
+  Distribution drag_s{Distribution::kUniform, 0.5, 1.0};  // drag trials: slide time between two buttons
+  Distribution approach_angle_deg = Distribution::Fixed(0);  // touch / near miss / drag: from vertical, the hand coming from behind the finger
+  double contact_threshold_mm = 1.0;
+  std::vector<int> extra_min_pixels;  // also score these Tf values (click_tpr_tf<N>)
+  bool depth_roi_plate = true;        // output only the pixels the pipeline reads (its plate ROI); else whole frames
+  bool targets_in_turn = false;
+  HandPose start_pose = HandPose::kPoint;  // the pose the hand forms "point" from during the approach
+  // The camera -> projector mapping the pipeline uses: the sim's true one, or
+  // a DLT file written by a calib_dlt run (calibration_dlt: path).
+  std::optional<Dlt11> calibration_dlt;
+  std::string calibration_file;
+  // The hand's surface: the parametric capsules, or a skinned glTF whose
+  // joints carry the hand joint names (hand_gltf: path, e.g. from
+  // `procamsim make-hand`), posed by linear blend skinning to the same joints.
+  std::shared_ptr<const SkinnedMesh> hand_gltf;       // touch trial i aims at button i mod buttons (else a seeded random button)
+  PoiTouchOptions touch;
+};
 
 // One rendered frame of a trial with its ground truth (for `render`).
 struct PoiFrameTruth {
@@ -63,5 +104,8 @@ class PoiClickRunner {
   const Scenario& sc_;
   const PoiClickTrials& t_;
 };
+
+// Registry entries (eval/registry.cc).
+ExperimentKind PoiClickExperiment();
 
 }  // namespace procamsim

@@ -19,7 +19,7 @@ Scenario Small(DepthModel model) {
     sc.depth_camera->sensor.axial_noise = AxialNoise::kNone;
     sc.depth_camera->sensor.lateral_noise = LateralNoise::kNone;
   }
-  auto& t = std::get<PoiClickTrials>(sc.trials);
+  auto& t = sc.Trials<PoiClickTrials>();
   t.touch_trials = 4, t.hover_trials = 2, t.near_miss_trials = 2;
   return sc;
 }
@@ -44,7 +44,7 @@ TEST(PoiClickTest, IdealDepthClicksEveryTouchAndNothingElse) {
 // With ideal depth every touch still lands, once, and nothing else clicks when the trials are varied by `vary`.
 void ExpectIdealTouchesClick(const std::function<void(PoiClickTrials&)>& vary) {
   Scenario sc = Small(DepthModel::kIdeal);
-  vary(std::get<PoiClickTrials>(sc.trials));
+  vary(sc.Trials<PoiClickTrials>());
   ThreadPool pool(2);
   int frames = 0;
   const Metrics m = PoiClickRunner(sc).Run(pool, false, &frames);
@@ -71,7 +71,7 @@ TEST(PoiClickTest, IdealDepthClicksTiltedApproaches) {
 // once it has slid to where the camera sees under the knuckles.)
 TEST(PoiClickTest, IdealDepthTracksDrags) {
   Scenario sc = Small(DepthModel::kIdeal);
-  auto& t = std::get<PoiClickTrials>(sc.trials);
+  auto& t = sc.Trials<PoiClickTrials>();
   t.touch_trials = t.hover_trials = t.near_miss_trials = 0;
   t.drag_trials = 4;
   t.pitch_deg = Distribution::Fixed(40);
@@ -95,11 +95,11 @@ TEST(PoiClickTest, KinectRunIsThreadInvariant) {
 // The plate ROI is a pure speed-up: the pipeline reads nothing outside it.
 TEST(PoiClickTest, PlateRoiGivesTheMetricsOfWholeFrames) {
   Scenario sc = Small(DepthModel::kKinectV1);
-  std::get<PoiClickTrials>(sc.trials).drag_trials = 2;
+  sc.Trials<PoiClickTrials>().drag_trials = 2;
   ThreadPool pool(2);
   int f1 = 0, f2 = 0;
   const Metrics roi = PoiClickRunner(sc).Run(pool, false, &f1);
-  std::get<PoiClickTrials>(sc.trials).depth_roi_plate = false;
+  sc.Trials<PoiClickTrials>().depth_roi_plate = false;
   const Metrics full = PoiClickRunner(sc).Run(pool, false, &f2);
   EXPECT_EQ(roi, full);
   EXPECT_GT(roi.at("click_tpr"), 0);
@@ -135,14 +135,14 @@ TEST(PoiClickTest, CalibrationDltDrivesThePipeline) {
   ThreadPool pool(2);
   int frames = 0;
   const Metrics truth = PoiClickRunner(sc).Run(pool, false, &frames);
-  std::get<PoiClickTrials>(sc.trials).calibration_dlt = fit->dlt;
+  sc.Trials<PoiClickTrials>().calibration_dlt = fit->dlt;
   const Metrics calibrated = PoiClickRunner(sc).Run(pool, false, &frames);
   EXPECT_EQ(calibrated.at("click_tpr"), truth.at("click_tpr"));
   EXPECT_NEAR(calibrated.at("position_error_mm_mean"), truth.at("position_error_mm_mean"), 0.3);
   // Shift the projector by 30 projector pixels: the system now draws and reads the menu in the wrong place.
   Dlt11 off = fit->dlt;
   off.P.row(0) += 30 * off.P.row(2);
-  std::get<PoiClickTrials>(sc.trials).calibration_dlt = off;
+  sc.Trials<PoiClickTrials>().calibration_dlt = off;
   const Metrics wrong = PoiClickRunner(sc).Run(pool, false, &frames);
   EXPECT_GT(wrong.at("position_error_mm_mean"), truth.at("position_error_mm_mean") + 1.0);
 }
@@ -150,14 +150,14 @@ TEST(PoiClickTest, CalibrationDltDrivesThePipeline) {
 // The skinned glTF hand (make-hand's) in place of the capsules: the same touches click.
 TEST(PoiClickTest, SkinnedGltfHandClicksLikeTheCapsuleHand) {
   Scenario sc = Small(DepthModel::kIdeal);
-  auto& t = std::get<PoiClickTrials>(sc.trials);
+  auto& t = sc.Trials<PoiClickTrials>();
   HandOptions o;
   o.capsule_segments = 16;
   t.hand_gltf = std::make_shared<SkinnedMesh>(MakeSkinnedHand(o));
   ThreadPool pool(2);
   int frames = 0;
   const Metrics m = PoiClickRunner(sc).Run(pool, false, &frames);
-  std::get<PoiClickTrials>(sc.trials).hand_gltf.reset();
+  sc.Trials<PoiClickTrials>().hand_gltf.reset();
   const Metrics capsules = PoiClickRunner(sc).Run(pool, false, &frames);
   EXPECT_EQ(m.at("click_tpr"), 1.0);
   EXPECT_EQ(m.at("click_tnr"), 1.0);

@@ -9,6 +9,8 @@
 #include <stb_image.h>
 
 #include "eval/quiet.h"
+#include "eval/registry.h"
+#include "eval/scenario_parse.h"
 #include "eval/yaml_reader.h"
 #include "sim/gltf_mesh.h"
 #include "sim/hand.h"
@@ -24,13 +26,16 @@ double Distribution::Sample(Rng& rng) const {
   return a;
 }
 
-const std::vector<std::string>& ExperimentNames() {
-  static const std::vector<std::string> names = {"depth_accuracy", "aruco_homography", "aruco_ambient",
-                                                 "platform_pose_update", "calib_dlt", "calib_procam", "poi_click"};
-  return names;
+std::filesystem::path ResolvePath(const std::string& scenario_dir, const std::string& file) {
+  return std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : std::filesystem::path(scenario_dir) / file;
 }
 
-namespace {
+
+Eigen::Vector3d WorldVec3(YamlMap& m, const std::string& key, const Eigen::Vector3d& fallback) {
+  const Eigen::Vector3d v = m.Vec3(key, fallback);
+  if (v.cwiseAbs().maxCoeff() > kMaxWorldM) throw m.Error(key, "expected coordinates within +-1000 m");
+  return v;
+}
 
 Material ParseMaterial(YamlMap& m) {
   Material mat;
@@ -41,20 +46,67 @@ Material ParseMaterial(YamlMap& m) {
   return mat;
 }
 
-// A file named in a scenario: absolute, or relative to the scenario's directory.
-std::filesystem::path ResolvePath(const std::string& scenario_dir, const std::string& file) {
-  return std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : std::filesystem::path(scenario_dir) / file;
+void Finish(YamlMap& m, const std::string& validation) {
+  if (!validation.empty()) throw InputError(m.WhereMap(), m.context() + ": " + validation);
+  m.ReportUnused();
 }
 
-// World coordinates and sizes stay within a room-scale bound: beyond it float
-// precision in the ray tracer (and Embree's own checks) break down.
-constexpr double kMaxWorldM = 1000;
-
-Eigen::Vector3d WorldVec3(YamlMap& m, const std::string& key, const Eigen::Vector3d& fallback) {
-  const Eigen::Vector3d v = m.Vec3(key, fallback);
-  if (v.cwiseAbs().maxCoeff() > kMaxWorldM) throw m.Error(key, "expected coordinates within +-1000 m");
-  return v;
+// The same for a key whose values must lie in [lo, hi].
+Distribution ParseDistribution(YamlMap& parent, const std::string& key, Distribution fallback, double lo, double hi) {
+  Distribution d = ParseDistribution(parent, key, fallback);
+  d.lo = lo, d.hi = hi;
+  auto in = [&](double v) { return v >= lo && v <= hi; };
+  // Fixed value, uniform bounds, normal mean.
+  if (!in(d.a) || (d.kind == Distribution::kUniform && !in(d.b))) {
+    char range[96];
+    std::snprintf(range, sizeof range, "[%g, %g]", lo, hi);
+    throw parent.Error(key, std::string("expected values in ") + range +
+                                (d.kind == Distribution::kNormal ? " (the normal's mean; draws are clipped to it)" : ""));
+  }
+  return d;
 }
+
+Distribution ParseDistribution(YamlMap& parent, const std::string& key, Distribution fallback) {
+  if (!parent.Has(key)) return fallback;
+  if (auto sub = parent.OptionalMapIfMap(key)) {
+    Distribution d;
+    if (sub->Has("uniform")) {
+      const std::vector<double> r = sub->Doubles("uniform", 2);
+      if (r.size() != 2 || !(r[0] <= r[1])) throw sub->Error("uniform", "expected [low, high] with low <= high");
+      d = {Distribution::kUniform, r[0], r[1]};
+    } else if (auto n = sub->OptionalMap("normal")) {
+      d = {Distribution::kNormal, n->Double("mean"), n->DoubleIn("std", 0, 0, 1e9)};
+      n->ReportUnused();
+    } else {
+      throw parent.Error(key, "expected a number, {uniform: [low, high]} or {normal: {mean: m, std: s}}");
+    }
+    sub->ReportUnused();
+    return d;
+  }
+  return Distribution::Fixed(parent.Double(key));
+}
+
+std::string ParseAmbient(YamlMap& m, const std::string& key, const std::string& fallback) {
+  return m.Choice(key, fallback, AmbientNames());
+}
+
+int ParseSurfaceId(YamlMap& m, const Scene& world) {
+  const int id = int(m.IntIn("surface_object_id", 1, 1, 65535));
+  for (const auto& o : world.objects)
+    if (o.id == id) return id;
+  throw m.Error("surface_object_id", "no object in world.objects has this id");
+}
+
+void ParseGrid(YamlMap& m, int* cols, int* rows) {
+  if (!m.Has("grid")) return;
+  const std::vector<double> g = m.Doubles("grid", 2);
+  if (g.size() != 2 || g[0] < 1 || g[1] < 1 || g[0] > 1000 || g[1] > 1000 || g[0] != std::floor(g[0]) ||
+      g[1] != std::floor(g[1]))
+    throw m.Error("grid", "expected [columns, rows], whole numbers in [1, 1000]");
+  *cols = int(g[0]), *rows = int(g[1]);
+}
+
+namespace {
 
 // An 8-bit PNG / JPEG texture, its size checked from the header before decoding.
 cv::Mat ReadTexture(YamlMap& m, const std::filesystem::path& path) {
@@ -136,7 +188,6 @@ SceneObject ParseObject(YamlMap& m, const std::string& scenario_dir) {
   return o;
 }
 
-// width, height, fx, fy, cx, cy, distortion: defaults from `k`.
 // width, height, fx, fy, cx, cy, distortion: defaults from `k`. The field of
 // view stays below ~175 deg, the principal point within an image's size of the
 // image, the lens within what real lenses (and the undistortion) handle.
@@ -182,11 +233,6 @@ void ParsePlacement(YamlMap& m, SensorPlacement* p) {
   if (p->up_m.norm() < 1e-9) throw m.Error("up_m", "must be a non-zero vector");
   if (view.normalized().cross(p->up_m.normalized()).norm() < 1e-6)
     throw m.Error("up_m", "is parallel to the viewing direction (look_at_m - position_m): the image's up is undefined");
-}
-
-void Finish(YamlMap& m, const std::string& validation) {
-  if (!validation.empty()) throw InputError(m.WhereMap(), m.context() + ": " + validation);
-  m.ReportUnused();
 }
 
 DepthCameraSpec ParseDepthCamera(YamlMap& m) {
@@ -253,274 +299,6 @@ RgbCameraSpec ParseRgbCamera(YamlMap& m) {
   return spec;
 }
 
-Distribution ParseDistribution(YamlMap& parent, const std::string& key, Distribution fallback);
-
-// The same for a key whose values must lie in [lo, hi].
-Distribution ParseDistribution(YamlMap& parent, const std::string& key, Distribution fallback, double lo, double hi) {
-  Distribution d = ParseDistribution(parent, key, fallback);
-  d.lo = lo, d.hi = hi;
-  auto in = [&](double v) { return v >= lo && v <= hi; };
-  // Fixed value, uniform bounds, normal mean.
-  if (!in(d.a) || (d.kind == Distribution::kUniform && !in(d.b))) {
-    char range[96];
-    std::snprintf(range, sizeof range, "[%g, %g]", lo, hi);
-    throw parent.Error(key, std::string("expected values in ") + range +
-                                (d.kind == Distribution::kNormal ? " (the normal's mean; draws are clipped to it)" : ""));
-  }
-  return d;
-}
-
-Distribution ParseDistribution(YamlMap& parent, const std::string& key, Distribution fallback) {
-  if (!parent.Has(key)) return fallback;
-  if (auto sub = parent.OptionalMapIfMap(key)) {
-    Distribution d;
-    if (sub->Has("uniform")) {
-      const std::vector<double> r = sub->Doubles("uniform", 2);
-      if (r.size() != 2 || !(r[0] <= r[1])) throw sub->Error("uniform", "expected [low, high] with low <= high");
-      d = {Distribution::kUniform, r[0], r[1]};
-    } else if (auto n = sub->OptionalMap("normal")) {
-      d = {Distribution::kNormal, n->Double("mean"), n->DoubleIn("std", 0, 0, 1e9)};
-      n->ReportUnused();
-    } else {
-      throw parent.Error(key, "expected a number, {uniform: [low, high]} or {normal: {mean: m, std: s}}");
-    }
-    sub->ReportUnused();
-    return d;
-  }
-  return Distribution::Fixed(parent.Double(key));
-}
-
-ArucoSpec ParseAruco(std::optional<YamlMap> m) {
-  ArucoSpec a;
-  if (!m) return a;
-  a.pattern.marker_px = int(m->IntIn("marker_px", a.pattern.marker_px, 16, 4096));
-  a.pattern.margin_px = int(m->IntIn("margin_px", a.pattern.margin_px, 0, 4096));
-  a.calibration.ransac_threshold_px = m->DoubleIn("ransac_threshold_px", 5.0, 0, 1e3, true);
-  a.calibration.stable_frames = int(m->IntIn("stable_frames", 5, 1, 1000));
-  a.calibration.stable_tolerance_px = m->DoubleIn("stable_tolerance_px", 1.0, 0, 1e3, true);
-  a.max_frames = int(m->IntIn("max_frames", a.max_frames, 1, 100000));
-  if (a.max_frames < a.calibration.stable_frames) throw m->Error("max_frames", "must be >= stable_frames");
-  Finish(*m, a.calibration.Validate());
-  return a;
-}
-
-std::string ParseAmbient(YamlMap& m, const std::string& key, const std::string& fallback) {
-  return m.Choice(key, fallback, AmbientNames());
-}
-
-int ParseSurfaceId(YamlMap& m, const Scene& world) {
-  const int id = int(m.IntIn("surface_object_id", 1, 1, 65535));
-  for (const auto& o : world.objects)
-    if (o.id == id) return id;
-  throw m.Error("surface_object_id", "no object in world.objects has this id");
-}
-
-void ParseGrid(YamlMap& m, int* cols, int* rows) {
-  if (!m.Has("grid")) return;
-  const std::vector<double> g = m.Doubles("grid", 2);
-  if (g.size() != 2 || g[0] < 1 || g[1] < 1 || g[0] > 1000 || g[1] > 1000 || g[0] != std::floor(g[0]) ||
-      g[1] != std::floor(g[1]))
-    throw m.Error("grid", "expected [columns, rows], whole numbers in [1, 1000]");
-  *cols = int(g[0]), *rows = int(g[1]);
-}
-
-ArucoHomographyTrials ParseArucoHomography(YamlMap& m, const Scene& world) {
-  ArucoHomographyTrials t;
-  t.aruco = ParseAruco(m.OptionalMap("aruco"));
-  t.ambient = ParseAmbient(m, "ambient", t.ambient);
-  t.surface_object_id = ParseSurfaceId(m, world);
-  ParseGrid(m, &t.grid_cols, &t.grid_rows);
-  if (m.Has("offplane_heights_mm")) t.offplane_heights_mm = m.Doubles("offplane_heights_mm");
-  for (double h : t.offplane_heights_mm)
-    if (!(h > 0 && h <= 1000)) throw m.Error("offplane_heights_mm", "heights must be in (0, 1000] millimetres");
-  m.ReportUnused();
-  return t;
-}
-
-ArucoAmbientTrials ParseArucoAmbient(YamlMap& m, const Scene& world) {
-  ArucoAmbientTrials t;
-  t.aruco = ParseAruco(m.OptionalMap("aruco"));
-  if (!m.Has("ambient_levels")) throw InputError(m.WhereMap(), "missing required key 'ambient_levels' in trials");
-  t.ambient_levels = m.Strings("ambient_levels");
-  for (const auto& l : t.ambient_levels)
-    if (std::find(AmbientNames().begin(), AmbientNames().end(), l) == AmbientNames().end()) {
-      const std::string hint = DidYouMean(l, AmbientNames());
-      throw m.Error("ambient_levels", "unknown ambient level '" + l + "'" + (hint.empty() ? "" : "; did you mean '" + hint + "'?"));
-    }
-  t.trials_per_level = int(m.IntIn("trials_per_level", t.trials_per_level, 1, 1000000));
-  t.surface_object_id = ParseSurfaceId(m, world);
-  t.albedo = ParseDistribution(m, "albedo", t.albedo, 0, 1);
-  t.position_jitter_m = ParseDistribution(m, "position_jitter_m", t.position_jitter_m, -0.5, 0.5);
-  t.angle_jitter_deg = ParseDistribution(m, "angle_jitter_deg", t.angle_jitter_deg, -45, 45);
-  m.ReportUnused();
-  return t;
-}
-
-PlatformPoseTrials ParsePlatformPose(YamlMap& m, const Scene& world) {
-  PlatformPoseTrials t;
-  t.aruco = ParseAruco(m.OptionalMap("aruco"));
-  t.ambient = ParseAmbient(m, "ambient", t.ambient);
-  t.surface_object_id = ParseSurfaceId(m, world);
-  t.angles_deg = m.Doubles("angles_deg");
-  for (double a : t.angles_deg)
-    if (!(a >= 0 && a <= 45)) throw m.Error("angles_deg", "angles must be in [0, 45] degrees");
-  t.move_camera = m.Bool("move_camera", t.move_camera);
-  ParseGrid(m, &t.grid_cols, &t.grid_rows);
-  m.ReportUnused();
-  return t;
-}
-
-DepthAccuracyTrials ParseDepthAccuracy(YamlMap& m, const Scene& world) {
-  DepthAccuracyTrials t;
-  t.ground_object_id = int(m.IntIn("ground_object_id", 1, 1, 65535));
-  bool found = false;
-  for (const auto& o : world.objects) found |= o.id == t.ground_object_id;
-  if (!found) throw m.Error("ground_object_id", "no object in world.objects has this id");
-  t.heights_m = m.Doubles("heights_m");
-  for (double h : t.heights_m)
-    if (!(h > 0 && h <= 100)) throw m.Error("heights_m", "heights must be distances in (0, 100] metres");
-  t.frames_per_height = int(m.IntIn("frames_per_height", 10, 1, 100000));
-  if (m.Has("frontal_plane_distances_m")) {
-    t.frontal_plane_distances_m = m.Doubles("frontal_plane_distances_m");
-    for (double d : t.frontal_plane_distances_m)
-      if (!(d > 0 && d <= 100)) throw m.Error("frontal_plane_distances_m", "distances must be in (0, 100] metres");
-  }
-  t.frames_per_distance = int(m.IntIn("frames_per_distance", 5, 1, 100000));
-  if (m.Has("frontal_plane_size_m")) {
-    const std::vector<double> s = m.Doubles("frontal_plane_size_m", 2);
-    if (s.size() != 2 || !(s[0] > 0 && s[1] > 0 && s[0] <= kMaxWorldM && s[1] <= kMaxWorldM))
-      throw m.Error("frontal_plane_size_m", "expected [width, height] in (0, 1000] metres");
-    t.frontal_plane_size_m = {s[0], s[1]};
-  }
-  if (auto mat = m.OptionalMap("frontal_plane_material")) {
-    t.frontal_plane_material = ParseMaterial(*mat);
-    mat->ReportUnused();
-  }
-  m.ReportUnused();
-  return t;
-}
-
-CalibDltTrials ParseCalibDlt(YamlMap& m, const Scene& world) {
-  CalibDltTrials t;
-  t.surface_object_id = ParseSurfaceId(m, world);
-  ParseGrid(m, &t.grid_cols, &t.grid_rows);
-  if (t.grid_cols < 2 || t.grid_rows < 2) throw m.Error("grid", "needs at least 2 x 2 intersections");
-  t.grid_margin_px = int(m.IntIn("grid_margin_px", t.grid_margin_px, 0, 10000));
-  t.disk_diameter_m = m.DoubleIn("disk_diameter_m", t.disk_diameter_m, 0, 1, true);
-  t.disk_thickness_m = m.DoubleIn("disk_thickness_m", t.disk_thickness_m, 0, 1, true);
-  t.placement_sigma_m = m.DoubleIn("placement_sigma_m", t.placement_sigma_m, 0, 0.1);
-  if (m.Has("block_heights_m")) t.block_heights_m = m.Doubles("block_heights_m");
-  for (double h : t.block_heights_m)
-    if (!(h >= 0 && h < 2)) throw m.Error("block_heights_m", "heights must be in [0, 2) metres");
-  t.block_size_m = m.DoubleIn("block_size_m", t.block_size_m, 0, 2, true);
-  t.frames_per_capture = int(m.IntIn("frames_per_capture", t.frames_per_capture, 1, 100));
-  if (m.Has("subsets")) {
-    t.subsets.clear();
-    for (double n : m.Doubles("subsets")) {
-      if (n < 6 || n > 1e6 || n != std::floor(n)) throw m.Error("subsets", "subset sizes must be whole numbers >= 6 (the DLT needs 6 points)");
-      t.subsets.push_back(int(n));
-    }
-  }
-  for (int n : t.subsets)
-    if (n > t.grid_cols * t.grid_rows)
-      throw m.Error("subsets", "a subset is larger than the grid (" + std::to_string(t.grid_cols * t.grid_rows) + " points)");
-  t.volume_points = int(m.IntIn("volume_points", t.volume_points, 1, 1000000));
-  t.volume_max_height_m = m.DoubleIn("volume_max_height_m", t.volume_max_height_m, 0, 2);
-  t.check_height_m = m.DoubleIn("check_height_m", t.check_height_m, 0, 2);
-  t.repetitions = int(m.IntIn("repetitions", t.repetitions, 1, 10000));
-  t.dlt.refine = m.Bool("refine", t.dlt.refine);
-  t.dlt.hartley_normalize = m.Bool("hartley_normalize", t.dlt.hartley_normalize);
-  t.detector.min_rise_mm = m.DoubleIn("min_rise_mm", t.detector.min_rise_mm, 0, 1000, true);
-  m.ReportUnused();
-  return t;
-}
-
-PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world, const std::string& scenario_dir) {
-  PoiClickTrials t;
-  t.plate_object_id = int(m.IntIn("plate_object_id", t.plate_object_id, 1, 65535));
-  bool found = false;
-  for (const auto& o : world.objects) found |= o.id == t.plate_object_id && o.type == ShapeType::kBox;
-  if (!found) throw m.Error("plate_object_id", "no box in world.objects has this id");
-  t.plate_rotation_deg = ParseDistribution(m, "plate_rotation_deg", t.plate_rotation_deg, -360, 360);
-  t.menu_cols = int(m.IntIn("menu_cols", t.menu_cols, 1, 20));
-  t.menu_rows = int(m.IntIn("menu_rows", t.menu_rows, 1, 20));
-  t.touch_trials = int(m.IntIn("touch_trials", t.touch_trials, 0, 1000000));
-  t.hover_trials = int(m.IntIn("hover_trials", t.hover_trials, 0, 1000000));
-  t.near_miss_trials = int(m.IntIn("near_miss_trials", t.near_miss_trials, 0, 1000000));
-  t.drag_trials = int(m.IntIn("drag_trials", t.drag_trials, 0, 1000000));
-  if (t.total_trials() == 0) throw m.Error("touch_trials", "a poi_click scenario needs at least one trial");
-  t.hand_scale = ParseDistribution(m, "hand_scale", t.hand_scale, 0.3, 2.5);
-  t.approach_s = ParseDistribution(m, "approach_s", t.approach_s, 0.05, 10);
-  t.dwell_s = ParseDistribution(m, "dwell_s", t.dwell_s, 0, 10);
-  t.pitch_deg = ParseDistribution(m, "pitch_deg", t.pitch_deg, 0, 90);
-  t.target_offset_mm = ParseDistribution(m, "target_offset_mm", t.target_offset_mm, -100, 100);
-  t.hover_height_m = ParseDistribution(m, "hover_height_m", t.hover_height_m, 0.005, 1);
-  t.near_miss_height_m = ParseDistribution(m, "near_miss_height_m", t.near_miss_height_m, 0.002, 0.2);
-  t.drag_s = ParseDistribution(m, "drag_s", t.drag_s, 0.05, 10);
-  t.approach_angle_deg = ParseDistribution(m, "approach_angle_deg", t.approach_angle_deg, 0, 80);
-  t.depth_roi_plate = m.Choice("depth_roi", "plate", {"plate", "full"}) == "plate";
-  if (m.Has("calibration_dlt")) {
-    const std::string file = m.String("calibration_dlt");
-    const std::filesystem::path path = ResolvePath(scenario_dir, file);
-    try {
-      t.calibration_dlt = LoadDlt(path.string());
-    } catch (const std::exception&) {
-      throw m.Error("calibration_dlt", "cannot read " + path.string() +
-                                           " (expected the dlt.yaml a calib_dlt run writes: FileStorage YAML with camera_to_projector_dlt)");
-    }
-    const std::string bad = t.calibration_dlt->Validate();
-    if (!bad.empty()) throw m.Error("calibration_dlt", path.string() + ": " + bad);
-    t.calibration_file = file;
-  }
-  if (m.Has("hand_gltf")) {
-    const std::string file = m.String("hand_gltf");
-    const std::filesystem::path path = ResolvePath(scenario_dir, file);
-    try {
-      auto mesh = std::make_shared<SkinnedMesh>(LoadSkinnedGltf(path.string()));
-      for (const auto& name : mesh->joint_names) {
-        const auto& names = HandJointNames();
-        if (std::find(names.begin(), names.end(), name) == names.end())
-          throw m.Error("hand_gltf", "joint '" + name + "' of " + path.string() + " is not a hand joint (expected the names procamsim make-hand writes)");
-      }
-      t.hand_gltf = mesh;
-    } catch (const AssetError& e) {
-      throw m.Error("hand_gltf", std::string("cannot load skinned hand: ") + e.what());
-    }
-  }
-  {
-    const std::string sp = m.Choice("start_pose", "point", {"point", "flat", "pinch", "fist"});
-    t.start_pose = sp == "flat" ? HandPose::kFlat : sp == "pinch" ? HandPose::kPinch : sp == "fist" ? HandPose::kFist : HandPose::kPoint;
-  }
-  t.targets_in_turn = m.Choice("targets", "random", {"random", "in_turn"}) == "in_turn";
-  t.contact_threshold_mm = m.DoubleIn("contact_threshold_mm", t.contact_threshold_mm, 0, 100, true);
-  t.touch.band_low_mm = m.DoubleIn("band_low_mm", t.touch.band_low_mm, 0, 1000);
-  t.touch.band_high_mm = m.DoubleIn("band_high_mm", t.touch.band_high_mm, 0, 1000, true);
-  t.touch.min_pixels = int(m.IntIn("min_pixels", t.touch.min_pixels, 1, 1000000));
-  t.touch.press_frames = int(m.IntIn("press_frames", t.touch.press_frames, 1, 100));
-  t.touch.release_frames = int(m.IntIn("release_frames", t.touch.release_frames, 1, 100));
-  if (m.Has("extra_min_pixels"))
-    for (double v : m.Doubles("extra_min_pixels")) {
-      if (v < 1 || v > 1e6 || v != std::floor(v)) throw m.Error("extra_min_pixels", "expected whole pixel counts in [1, 1000000]");
-      t.extra_min_pixels.push_back(int(v));
-    }
-  Finish(m, t.touch.Validate());
-  return t;
-}
-
-CalibProcamTrials ParseCalibProcam(YamlMap& m) {
-  CalibProcamTrials t;
-  t.views = int(m.IntIn("views", t.views, 3, 1000));
-  t.ambient = ParseAmbient(m, "ambient", t.ambient);
-  t.min_distance_m = m.DoubleIn("min_distance_m", t.min_distance_m, 0.1, 10);
-  t.max_distance_m = m.DoubleIn("max_distance_m", t.max_distance_m, 0.1, 10);
-  if (t.max_distance_m < t.min_distance_m) throw m.Error("max_distance_m", "must be >= min_distance_m");
-  t.tilt_deg = m.DoubleIn("tilt_deg", t.tilt_deg, 0, 60);
-  t.volume_points = int(m.IntIn("volume_points", t.volume_points, 1, 1000000));
-  t.repetitions = int(m.IntIn("repetitions", t.repetitions, 1, 10000));
-  m.ReportUnused();
-  return t;
-}
-
 }  // namespace
 
 Scenario LoadScenario(const std::string& path) {
@@ -532,7 +310,16 @@ Scenario LoadScenario(const std::string& path) {
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'))
       throw root.Error("name", "use letters, digits, '_' and '-' only");
   sc.description = root.String("description", "");
-  sc.experiment = root.Choice("experiment", "", ExperimentNames());
+  sc.experiment = root.String("experiment");
+  const ExperimentKind* kind = FindExperiment(sc.experiment);
+  if (!kind) {
+    std::vector<std::string> known;
+    std::string list;
+    for (const auto& e : Experiments()) known.push_back(e.name), list += (list.empty() ? "" : ", ") + e.name;
+    const std::string hint = DidYouMean(sc.experiment, known);
+    throw InputError(root.Where("experiment"), "unknown experiment '" + sc.experiment + "' (" +
+                                                   (hint.empty() ? "" : "did you mean '" + hint + "'? ") + "known: " + list + ")");
+  }
   sc.seed = uint64_t(root.IntIn("seed", 0, 0, INT64_MAX));
   const std::string dir = std::filesystem::path(path).parent_path().string();
 
@@ -547,34 +334,15 @@ Scenario LoadScenario(const std::string& path) {
   if (auto m = rig.OptionalMap("projector")) sc.projector = ParseProjector(*m);
   if (auto m = rig.OptionalMap("rgb_camera")) sc.rgb_camera = ParseRgbCamera(*m);
   rig.ReportUnused();
-  auto need = [&](bool present, const char* sensor) {
-    if (!present)
-      throw InputError(rig.WhereMap(), "experiment " + sc.experiment + " needs rig." + sensor);
-  };
+  for (const std::string& sensor : kind->needs) {
+    const bool present = sensor == "depth_camera" ? sc.depth_camera.has_value()
+                         : sensor == "projector"  ? sc.projector.has_value()
+                                                  : sc.rgb_camera.has_value();
+    if (!present) throw InputError(rig.WhereMap(), "experiment " + sc.experiment + " needs rig." + sensor);
+  }
 
   YamlMap trials = root.Map("trials");
-  if (sc.experiment == "depth_accuracy") {
-    need(sc.depth_camera.has_value(), "depth_camera");
-    sc.trials = ParseDepthAccuracy(trials, sc.world);
-  } else if (sc.experiment == "poi_click") {
-    need(sc.depth_camera.has_value(), "depth_camera");
-    need(sc.projector.has_value(), "projector");
-    sc.trials = ParsePoiClick(trials, sc.world, dir);
-  } else if (sc.experiment == "calib_procam") {
-    need(sc.projector.has_value(), "projector");
-    need(sc.rgb_camera.has_value(), "rgb_camera");
-    sc.trials = ParseCalibProcam(trials);
-  } else if (sc.experiment == "calib_dlt") {
-    need(sc.depth_camera.has_value(), "depth_camera");
-    need(sc.projector.has_value(), "projector");
-    sc.trials = ParseCalibDlt(trials, sc.world);
-  } else {
-    need(sc.projector.has_value(), "projector");
-    need(sc.rgb_camera.has_value(), "rgb_camera");
-    if (sc.experiment == "aruco_homography") sc.trials = ParseArucoHomography(trials, sc.world);
-    else if (sc.experiment == "aruco_ambient") sc.trials = ParseArucoAmbient(trials, sc.world);
-    else sc.trials = ParsePlatformPose(trials, sc.world);
-  }
+  sc.trials = kind->parse(trials, sc);
   root.ReportUnused();
   return sc;
 }

@@ -1,5 +1,9 @@
 #include "eval/scenario.h"
 
+#include "eval/aruco_experiments.h"
+#include "eval/depth_accuracy.h"
+#include "eval/poi_click.h"
+
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -86,7 +90,7 @@ TEST_F(ScenarioTest, ParsesIntoTypedStructs) {
   EXPECT_EQ(sc.depth_camera->sensor.intrinsics.width, 160);
   EXPECT_DOUBLE_EQ(sc.depth_camera->sensor.intrinsics.fy, 145);
   EXPECT_DOUBLE_EQ(sc.depth_camera->sensor.intrinsics.cx, 79.5);
-  const auto& t = std::get<DepthAccuracyTrials>(sc.trials);
+  const auto& t = sc.Trials<DepthAccuracyTrials>();
   EXPECT_EQ(t.heights_m, (std::vector<double>{0.8, 1.0}));
   EXPECT_EQ(t.frames_per_height, 2);
 }
@@ -161,7 +165,7 @@ trials:
   EXPECT_EQ(sc.projector->options.intrinsics.fy, 1400);
   EXPECT_EQ(sc.rgb_camera->options.samples_per_axis, 3);
   EXPECT_FALSE(sc.rgb_camera->options.noise);
-  const auto& t = std::get<ArucoAmbientTrials>(sc.trials);
+  const auto& t = sc.Trials<ArucoAmbientTrials>();
   EXPECT_EQ(t.ambient_levels, (std::vector<std::string>{"office", "sunlight"}));
   EXPECT_EQ(t.albedo.kind, Distribution::kUniform);
   EXPECT_EQ(t.position_jitter_m.kind, Distribution::kNormal);
@@ -254,7 +258,7 @@ TEST_F(ScenarioTest, PoiCalibrationFileIsResolvedAndChecked) {
   d.P << 1, 0, 0, 5, 0, 1, 0, 6, 0, 0, 0, 1;
   SaveDlt((dir_ / "calib/dlt.yaml").string(), d);
   const Scenario sc = LoadScenario(path);
-  const auto& t = std::get<PoiClickTrials>(sc.trials);
+  const auto& t = sc.Trials<PoiClickTrials>();
   ASSERT_TRUE(t.calibration_dlt.has_value());
   EXPECT_EQ(t.calibration_dlt->Apply({1, 2, 3}), Eigen::Vector2d(6, 8));
   EXPECT_EQ(t.drag_trials, 3);
@@ -282,7 +286,7 @@ TEST_F(ScenarioTest, TrialDistributionsAreRangeChecked) {
   EXPECT_EQ(error("  approach_angle_deg: {normal: {mean: 10, std: 50}}"), "");
   // Normal draws are clipped to the key's range.
   const Scenario sc = LoadScenario(Write(head + "  approach_angle_deg: {normal: {mean: 10, std: 50}}\n"));
-  const Distribution& d = std::get<PoiClickTrials>(sc.trials).approach_angle_deg;
+  const Distribution& d = sc.Trials<PoiClickTrials>().approach_angle_deg;
   Rng rng(1);
   for (int i = 0; i < 200; ++i) {
     const double v = d.Sample(rng);

@@ -1,0 +1,30 @@
+#include "eval/registry.h"
+
+#include "eval/aruco_experiments.h"
+#include "eval/calib_dlt.h"
+#include "eval/calib_procam.h"
+#include "eval/depth_accuracy.h"
+#include "eval/poi_click.h"
+
+namespace procamsim {
+
+const std::vector<ExperimentKind>& Experiments() {
+  static const std::vector<ExperimentKind> table = {
+      DepthAccuracyExperiment(),
+      ArucoHomographyExperiment(),
+      ArucoAmbientExperiment(),
+      PlatformPoseExperiment(),
+      CalibDltExperiment(),
+      CalibProcamExperiment(),
+      PoiClickExperiment(),
+  };
+  return table;
+}
+
+const ExperimentKind* FindExperiment(const std::string& name) {
+  for (const auto& e : Experiments())
+    if (e.name == name) return &e;
+  return nullptr;
+}
+
+}  // namespace procamsim

@@ -1,0 +1,57 @@
+// The experiment registry: the one table where a scenario's `experiment:` name
+// becomes the code that parses its trials, runs it and renders its frames. The
+// scenario parser, `procamsim list`, `run`, `render` and `--help` all read it.
+//
+// To add an experiment:
+//   1. write eval/<name>.h/.cc with
+//        - its trials struct (options with their defaults),
+//        - a parser of its `trials:` map (helpers in eval/scenario_parse.h;
+//          every key checked, ReportUnused() at the end),
+//        - its runner (metrics from frames and truth; eval/ sees both),
+//        - `ExperimentKind <Name>Experiment()`: name, one-line summary, the rig
+//          sensors it needs, parse, run and (optionally) render;
+//   2. register it: one line in the table in eval/registry.cc;
+//   3. add eval/<name>_test.cc beside it, a scenario in scenarios/, a golden if
+//      it is fast enough for the suite, and a README row.
+#pragma once
+
+#include <any>
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "eval/metrics.h"
+#include "eval/output.h"
+#include "eval/scenario.h"
+#include "sim/thread_pool.h"
+
+namespace procamsim {
+
+class YamlMap;
+
+struct RunStats {
+  int frames = 0;
+  double simulated_s = 0;  // sensor time the frames cover (frames / fps)
+  double solve_s = 0;      // wall time spent in calibration solvers (calibration experiments)
+  // Files a run leaves beside metrics.json (e.g. the calibration it made): name, writer(path).
+  std::vector<std::pair<std::string, std::function<void(const std::string&)>>> artifacts;
+};
+
+struct ExperimentKind {
+  std::string name;
+  std::string summary;             // one line, for --help
+  std::vector<std::string> needs;  // rig sensors: "depth_camera", "projector", "rgb_camera"
+  // The `trials:` map -> the experiment's trials struct (stored in Scenario::trials).
+  std::function<std::any(YamlMap& trials, const Scenario& scenario)> parse;
+  std::function<Metrics(const Scenario&, ThreadPool&, bool progress, RunStats*)> run;
+  // Writes the first `max_frames` frames (all if < 0) into `out`; returns how many.
+  std::function<int(const Scenario&, int max_frames, ThreadPool&, const OutputDir& out, bool progress)> render;
+};
+
+// In catalogue order.
+const std::vector<ExperimentKind>& Experiments();
+// nullptr if no experiment has that name.
+const ExperimentKind* FindExperiment(const std::string& name);
+
+}  // namespace procamsim
