@@ -269,6 +269,7 @@ ArucoHomographyTrials ParseArucoHomography(YamlMap& m, const Scene& world) {
   if (m.Has("offplane_heights_mm")) t.offplane_heights_mm = m.Doubles("offplane_heights_mm");
   for (double h : t.offplane_heights_mm)
     if (!(h > 0 && h <= 1000)) throw m.Error("offplane_heights_mm", "heights must be in (0, 1000] millimetres");
+  CheckDistinctTags(m, "offplane_heights_mm", t.offplane_heights_mm, "mm");
   m.ReportUnused();
   return t;
 }
@@ -283,6 +284,9 @@ ArucoAmbientTrials ParseArucoAmbient(YamlMap& m, const Scene& world) {
       const std::string hint = DidYouMean(l, AmbientNames());
       throw m.Error("ambient_levels", "unknown ambient level '" + l + "'" + (hint.empty() ? "" : "; did you mean '" + hint + "'?"));
     }
+  for (size_t i = 1; i < t.ambient_levels.size(); ++i)
+    if (std::find(t.ambient_levels.begin(), t.ambient_levels.begin() + i, t.ambient_levels[i]) != t.ambient_levels.begin() + i)
+      throw m.Error("ambient_levels", "'" + t.ambient_levels[i] + "' is given twice");
   t.trials_per_level = int(m.IntIn("trials_per_level", t.trials_per_level, 1, 1000000));
   t.surface_object_id = ParseSurfaceId(m, world);
   t.albedo = ParseDistribution(m, "albedo", t.albedo, 0, 1);
@@ -300,6 +304,7 @@ PlatformPoseTrials ParsePlatformPose(YamlMap& m, const Scene& world) {
   t.angles_deg = m.Doubles("angles_deg");
   for (double a : t.angles_deg)
     if (!(a >= 0 && a <= 45)) throw m.Error("angles_deg", "angles must be in [0, 45] degrees");
+  CheckDistinctTags(m, "angles_deg", t.angles_deg, "deg");
   t.move_camera = m.Bool("move_camera", t.move_camera);
   ParseGrid(m, &t.grid_cols, &t.grid_rows);
   m.ReportUnused();
@@ -328,7 +333,7 @@ Metrics RunAruco(const Scenario& sc, ThreadPool& pool, bool progress, RunStats* 
 }
 
 ExperimentKind ArucoKind(const char* name, const char* summary,
-                         std::function<std::any(YamlMap&, const Scenario&)> parse) {
+                         std::function<std::any(YamlMap&, Scenario&)> parse) {
   ExperimentKind k;
   k.name = name;
   k.summary = summary;
@@ -343,17 +348,17 @@ ExperimentKind ArucoKind(const char* name, const char* summary,
 
 ExperimentKind ArucoHomographyExperiment() {
   return ArucoKind("aruco_homography", "four projected ArUco markers -> camera-projector homography; grid and off-plane error",
-                   [](YamlMap& m, const Scenario& sc) -> std::any { return ParseArucoHomography(m, sc.world); });
+                   [](YamlMap& m, Scenario& sc) -> std::any { return ParseArucoHomography(m, sc.world); });
 }
 
 ExperimentKind ArucoAmbientExperiment() {
   return ArucoKind("aruco_ambient", "ArUco detection rate per ambient light level, randomized rig pose and albedo",
-                   [](YamlMap& m, const Scenario& sc) -> std::any { return ParseArucoAmbient(m, sc.world); });
+                   [](YamlMap& m, Scenario& sc) -> std::any { return ParseArucoAmbient(m, sc.world); });
 }
 
 ExperimentKind PlatformPoseExperiment() {
   return ArucoKind("platform_pose_update", "the translational homography update after the projector yaws / pitches vs recalibration",
-                   [](YamlMap& m, const Scenario& sc) -> std::any { return ParsePlatformPose(m, sc.world); });
+                   [](YamlMap& m, Scenario& sc) -> std::any { return ParsePlatformPose(m, sc.world); });
 }
 
 }  // namespace procamsim

@@ -80,6 +80,9 @@ def png(width, height, data=b""):
     return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IDAT", zlib.compress(data)) + chunk(b"IEND", b"")
 
 
+MARKER = "This directory was written by procamsim; procamsim may replace it. Its files:\nmetrics.json\n"
+
+
 def sub(text, old, new):
     assert old in text, (old, text)
     return text.replace(old, new, 1)
@@ -115,7 +118,7 @@ CASES = [
     # keys and values
     ("unknown top-level key", {"s.yaml": SMALL + "seeed: 3\n"}, None, "file", "did you mean 'seed'"),
     ("unknown trials key", {"s.yaml": sub(SMALL, "frames_per_height", "frames_per_hieght")}, None, "file", "did you mean 'frames_per_height'"),
-    ("unknown experiment", {"s.yaml": sub(SMALL, "experiment: depth_accuracy", "experiment: depth_acuracy")}, None, "file", "did you mean 'depth_accuracy'"),
+    ("unknown experiment", {"s.yaml": sub(SMALL, "experiment: depth_accuracy", "experiment: depth_acuracy")}, None, "file", "unknown experiment 'depth_acuracy' (did you mean 'depth_accuracy'? known: depth_accuracy, "),
     ("missing experiment", {"s.yaml": sub(SMALL, "experiment: depth_accuracy\n", "")}, None, "file", "missing required key 'experiment'"),
     ("missing name", {"s.yaml": sub(SMALL, "name: small\n", "")}, None, "file", "missing required key 'name'"),
     ("name with a slash", {"s.yaml": sub(SMALL, "name: small", "name: ../evil")}, None, "file", "letters, digits"),
@@ -202,11 +205,19 @@ CASES = [
     ("--out under a file", {"s.yaml": SMALL, "f.txt": "user data"}, ["run", "s.yaml", "--out", "f.txt/o"], "any", "cannot write here"),
     ("render --out .", {"s.yaml": SMALL}, ["render", "s.yaml", "--out", "."], "any", "current directory"),
     ("render --out a foreign directory", {"s.yaml": SMALL, "mine/a.txt": "user data"}, ["render", "s.yaml", "--out", "mine"], "any", "did not write"),
-    ("regress --junit unwritable", {"sc/small.yaml": SMALL, "g/small.json": '{"scenario": "small", "metrics": {}}'}, ["regress", "--golden", "g", "--scenarios", "sc", "--junit", "/proc/x/j.xml"], "any", "refusing to write"),
-    ("regress --junit foreign file", {"sc/small.yaml": SMALL, "g/small.json": '{"scenario": "small", "metrics": {}}', "j.xml": "<mine/>"}, ["regress", "--golden", "g", "--scenarios", "sc", "--junit", "j.xml"], "any", "not written by procamsim"),
+    ("regress --junit unwritable", {"sc/small.yaml": SMALL, "g/small.json": '{"scenario": "small", "metrics": {"min_valid_fraction": {"value": 1, "tol_abs": 1}}}'}, ["regress", "--golden", "g", "--scenarios", "sc", "--junit", "/proc/x/j.xml"], "any", "refusing to write"),
+    ("regress --junit foreign file", {"sc/small.yaml": SMALL, "g/small.json": '{"scenario": "small", "metrics": {"min_valid_fraction": {"value": 1, "tol_abs": 1}}}', "j.xml": "<mine/>"}, ["regress", "--golden", "g", "--scenarios", "sc", "--junit", "j.xml"], "any", "not written by procamsim"),
     ("regress golden not JSON", {"sc/small.yaml": SMALL, "g/small.json": "{not json"}, ["regress", "--golden", "g", "--scenarios", "sc"], "any", "not valid JSON"),
-    ("regress golden without scenario", {"sc/small.yaml": SMALL, "g/other.json": '{"scenario": "other", "metrics": {}}'}, ["regress", "--golden", "g", "--scenarios", "sc"], "any", "no "),
+    ("regress golden without scenario", {"sc/small.yaml": SMALL, "g/other.json": '{"scenario": "other", "metrics": {"x": {"value": 1, "tol_abs": 1}}}'}, ["regress", "--golden", "g", "--scenarios", "sc"], "any", "no "),
     ("regress golden bad tolerance", {"sc/small.yaml": SMALL, "g/small.json": '{"scenario": "small", "metrics": {"x": {"value": 1, "tol_abs": -1}}}'}, ["regress", "--golden", "g", "--scenarios", "sc"], "any", "tol_abs"),
+    ("--out holds the run's calibration_dlt", {"s.yaml": POI + "  calibration_dlt: cal/dlt.yaml\n", "cal/.procamsim-output": MARKER, "cal/metrics.json": "{}", "cal/dlt.yaml": dlt(["1", "0", "0", "0", "0", "1", "0", "0", "0", "0", "0", "1"])}, ["run", "s.yaml", "--out", "cal"], "any", "input of this run"),
+    ("--out holds the run's texture", {"s.yaml": sub(SMALL, "id: 2,", "id: 2, texture: o/t.png,"), "o/.procamsim-output": MARKER, "o/metrics.json": "{}", "o/t.png": png(4, 4, b"\0" * 52)}, None, "any", "input of this run"),
+    ("--out procamsim's output with a user file added", {"s.yaml": SMALL, "o/.procamsim-output": MARKER, "o/metrics.json": "{}", "o/notes.txt": "user data"}, None, "any", "holds 'notes.txt'"),
+    ("texture 8193 pixels wide", {"s.yaml": sub(SMALL, "id: 2,", "id: 2, texture: t.png,"), "t.png": png(8193, 2, b"\0" * 100)}, None, "file", "limited to 8192x8192"),
+    ("heights naming the same metric", {"s.yaml": sub(SMALL, "heights_m: [0.9]", "heights_m: [0.9, 0.9]")}, None, "file", "would both name metrics"),
+    ("ambient level twice", {"s.yaml": ARUCO.replace("experiment: aruco_homography", "experiment: aruco_ambient").replace("  grid: [8, 6]\n", "  ambient_levels: [office, office]\n")}, None, "file", "given twice"),
+    ("regress golden duplicate key", {"sc/small.yaml": SMALL, "g/small.json": '{"scenario": "small", "metrics": {"worst_mean_abs_error_mm": {"value": 1, "tol_abs": 1}, "worst_mean_abs_error_mm": {"value": 2, "tol_abs": 1}}}'}, ["regress", "--golden", "g", "--scenarios", "sc"], "any", "duplicate key"),
+    ("regress golden with no metrics", {"sc/small.yaml": SMALL, "g/small.json": '{"scenario": "small", "metrics": {}}'}, ["regress", "--golden", "g", "--scenarios", "sc"], "any", "no metrics"),
     ("list missing directory", {}, ["list", "--scenarios", "nothere"], "any", "no such directory"),
     ("make-hand 100000 segments", {}, ["make-hand", "--out", "h.glb", "--segments", "100000"], "any", "[6, 256]"),
     ("make-hand wrong extension", {}, ["make-hand", "--out", "h.obj"], "any", ".glb or .gltf"),

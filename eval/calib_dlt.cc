@@ -240,6 +240,7 @@ CalibDltTrials ParseCalibDlt(YamlMap& m, const Scene& world) {
       if (n < 6 || n > 1e6 || n != std::floor(n)) throw m.Error("subsets", "subset sizes must be whole numbers >= 6 (the DLT needs 6 points)");
       t.subsets.push_back(int(n));
     }
+    CheckDistinctTags(m, "subsets", std::vector<double>(t.subsets.begin(), t.subsets.end()), "");
   }
   for (int n : t.subsets)
     if (n > t.grid_cols * t.grid_rows)
@@ -261,7 +262,7 @@ ExperimentKind CalibDltExperiment() {
   k.name = "calib_dlt";
   k.summary = "POI calibration: disks at projected grid intersections, the 11-parameter DLT, true error over the volume";
   k.needs = {"depth_camera", "projector"};
-  k.parse = [](YamlMap& m, const Scenario& sc) -> std::any { return ParseCalibDlt(m, sc.world); };
+  k.parse = [](YamlMap& m, Scenario& sc) -> std::any { return ParseCalibDlt(m, sc.world); };
   k.run = [](const Scenario& sc, ThreadPool& pool, bool progress, RunStats* stats) {
     const CalibDltRunner runner(sc);
     std::vector<std::pair<std::string, Dlt11>> fits;

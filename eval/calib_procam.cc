@@ -206,7 +206,7 @@ ExperimentKind CalibProcamExperiment() {
   k.name = "calib_procam";
   k.summary = "projector-camera calibration (printed circles + projected dots, Ceres bundle) against the true devices";
   k.needs = {"projector", "rgb_camera"};
-  k.parse = [](YamlMap& m, const Scenario&) -> std::any { return ParseCalibProcam(m); };
+  k.parse = [](YamlMap& m, Scenario&) -> std::any { return ParseCalibProcam(m); };
   k.run = [](const Scenario& sc, ThreadPool& pool, bool progress, RunStats* stats) {
     const CalibProcamRunner runner(sc);
     const Metrics m = runner.Run(pool, progress, &stats->frames, &stats->solve_s);

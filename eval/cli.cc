@@ -53,7 +53,9 @@ Timed RunTimed(const Scenario& sc, int threads, bool progress) {
 }
 
 std::vector<fs::path> FilesIn(const std::string& dir, const std::string& ext) {
-  if (!fs::is_directory(dir)) throw InputError(dir, "no such directory");
+  if (!fs::is_directory(dir))
+    throw InputError(dir, "no such directory (looked for " + fs::absolute(dir).string() +
+                              "; run from the procamsim checkout or name the directory with --scenarios / --golden)");
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(dir))
     if (e.is_regular_file() && e.path().extension() == ext) files.push_back(e.path());
@@ -77,24 +79,26 @@ void WriteRunOutputs(OutputDir& dir, const Scenario& sc, const Timed& t, int thr
 }
 
 int CmdRun(const std::string& path, const std::string& out, std::optional<uint64_t> seed, int threads, bool progress) {
+  RecoverOutput(out);
   Scenario sc = LoadScenario(path);
   if (seed) sc.seed = *seed;
-  OutputDir dir(out, {path});  // refused or unwritable: before any work
+  OutputDir dir(out, sc.inputs);  // refused or unwritable: before any work
   const Timed t = RunTimed(sc, threads, progress);
   WriteRunOutputs(dir, sc, t, threads);
   for (const auto& [k, v] : t.metrics) std::printf("%-36s %.6g\n", k.c_str(), v);
-  std::printf("wrote %s/metrics.json (%d frames in %.2f s, realtime factor %.1f)\n", out.c_str(), t.stats.frames,
+  std::printf("wrote %s/metrics.json (%d frames in %.2f s, realtime factor %.1f)\n", dir.target().c_str(), t.stats.frames,
               t.wall_s, t.stats.simulated_s / t.wall_s);
   return 0;
 }
 
 int CmdRender(const std::string& path, const std::string& out, int frames, int threads, bool progress) {
+  RecoverOutput(out);
   const Scenario sc = LoadScenario(path);
   ThreadPool pool(threads);
-  OutputDir dir(out, {path});
+  OutputDir dir(out, sc.inputs);
   const int n = RenderExperiment(sc, frames, pool, dir, progress);
   dir.Commit();
-  std::printf("wrote %d frames to %s\n", n, out.c_str());
+  std::printf("wrote %d frame%s to %s\n", n, n == 1 ? "" : "s", dir.target().c_str());
   return 0;
 }
 
@@ -114,7 +118,7 @@ int CmdRegress(const std::string& golden_dir, const std::string& scenario_dir, c
   // Every output is checked (and its partial created) before any work.
   std::vector<std::string> inputs;
   for (const auto& g : goldens) inputs.push_back(g.file);
-  for (const auto& sc : scenarios) inputs.push_back(sc.file);
+  for (const auto& sc : scenarios) inputs.insert(inputs.end(), sc.inputs.begin(), sc.inputs.end());
   std::unique_ptr<OutputFile> junit_file;
   if (!junit.empty()) junit_file = std::make_unique<OutputFile>(junit, kJunitSignature);
   std::vector<std::unique_ptr<OutputDir>> dirs;
@@ -147,7 +151,10 @@ int CmdRegress(const std::string& golden_dir, const std::string& scenario_dir, c
 
 // The parametric hand as a skinned glTF, written whole or not at all.
 int CmdMakeHand(const std::string& out, const HandOptions& o) {
-  const std::string err = o.Validate();
+  std::string err = o.Validate();
+  for (const auto& [field, flag] : {std::pair<std::string, std::string>{"capsule_segments", "--segments"},
+                                    {"finger_width_scale", "--finger-width"}, {"hand scale", "--scale"}})
+    if (err.rfind(field, 0) == 0) err = flag + err.substr(field.size());
   if (!err.empty()) throw InputError("make-hand", err);
   const fs::path target(out);
   const std::string ext = target.extension().string();

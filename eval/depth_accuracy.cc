@@ -123,11 +123,13 @@ DepthAccuracyTrials ParseDepthAccuracy(YamlMap& m, const Scene& world) {
   t.heights_m = m.Doubles("heights_m");
   for (double h : t.heights_m)
     if (!(h > 0 && h <= 100)) throw m.Error("heights_m", "heights must be distances in (0, 100] metres");
+  CheckDistinctTags(m, "heights_m", t.heights_m, "m");
   t.frames_per_height = int(m.IntIn("frames_per_height", 10, 1, 100000));
   if (m.Has("frontal_plane_distances_m")) {
     t.frontal_plane_distances_m = m.Doubles("frontal_plane_distances_m");
     for (double d : t.frontal_plane_distances_m)
       if (!(d > 0 && d <= 100)) throw m.Error("frontal_plane_distances_m", "distances must be in (0, 100] metres");
+    CheckDistinctTags(m, "frontal_plane_distances_m", t.frontal_plane_distances_m, "m");
   }
   t.frames_per_distance = int(m.IntIn("frames_per_distance", 5, 1, 100000));
   if (m.Has("frontal_plane_size_m")) {
@@ -150,7 +152,7 @@ ExperimentKind DepthAccuracyExperiment() {
   k.name = "depth_accuracy";
   k.summary = "a depth sensor's error over a ground surface at several heights, and its noise on a frontal wall";
   k.needs = {"depth_camera"};
-  k.parse = [](YamlMap& m, const Scenario& sc) -> std::any { return ParseDepthAccuracy(m, sc.world); };
+  k.parse = [](YamlMap& m, Scenario& sc) -> std::any { return ParseDepthAccuracy(m, sc.world); };
   k.run = [](const Scenario& sc, ThreadPool& pool, bool progress, RunStats* stats) {
     const DepthAccuracyRunner runner(sc);
     const Metrics m = runner.Run(pool, progress);

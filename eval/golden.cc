@@ -4,7 +4,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -16,11 +18,23 @@ Golden LoadGolden(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw InputError(path, "cannot read golden file");
   nlohmann::json j;
+  // A key given twice in one object would silently keep the last value (a gate
+  // that passes on the wrong number): refused.
+  std::vector<std::set<std::string>> keys;
+  std::string duplicate;
+  auto check = [&](int depth, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+    if (event == nlohmann::json::parse_event_t::object_start) keys.resize(size_t(depth) + 1), keys[depth].clear();
+    if (event == nlohmann::json::parse_event_t::key && depth > 0 && !keys[depth - 1].insert(parsed.get<std::string>()).second &&
+        duplicate.empty())
+      duplicate = parsed.get<std::string>();
+    return true;
+  };
   try {
-    j = nlohmann::json::parse(in);
+    j = nlohmann::json::parse(in, check);
   } catch (const nlohmann::json::parse_error& e) {
     throw InputError(path, std::string("not valid JSON: ") + e.what());
   }
+  if (!duplicate.empty()) throw InputError(path, "duplicate key '" + duplicate + "' in one object");
   Golden g;
   g.file = path;
   if (!j.is_object() || !j.contains("scenario") || !j["scenario"].is_string() || !j.contains("metrics") ||
@@ -46,6 +60,7 @@ Golden LoadGolden(const std::string& path) {
     }
     g.metrics[name] = gm;
   }
+  if (g.metrics.empty()) throw InputError(path, "no metrics: a golden must check at least one");
   return g;
 }
 

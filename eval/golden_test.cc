@@ -69,5 +69,27 @@ TEST(GoldenTest, LoadValidatesShape) {
   std::filesystem::remove(path);
 }
 
+TEST(GoldenTest, DuplicateKeysAndEmptyGoldensAreRefused) {
+  const std::string path = ::testing::TempDir() + "/golden_test_dup.json";
+  auto error_of = [&](const std::string& text) {
+    std::ofstream(path) << text;
+    try {
+      LoadGolden(path);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error_of(R"({"scenario": "s", "metrics": {"a": {"value": 1, "tol_abs": 1}, "a": {"value": 2, "tol_abs": 1}}})")
+                .find("duplicate key 'a'"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"scenario": "s", "scenario": "t", "metrics": {"a": {"value": 1, "tol_abs": 1}}})").find("duplicate key"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"scenario": "s", "metrics": {}})").find("no metrics"), std::string::npos);
+  // The same key in different objects is fine.
+  EXPECT_EQ(error_of(R"({"scenario": "s", "metrics": {"a": {"value": 1, "tol_abs": 1}, "b": {"value": 1, "tol_abs": 1}}})"), "");
+  std::remove(path.c_str());
+}
+
 }  // namespace
 }  // namespace procamsim

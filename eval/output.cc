@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <stdexcept>
 
 #include <signal.h>
@@ -56,7 +57,40 @@ fs::path Sibling(const fs::path& target, const std::string& kind) {
   return target.parent_path() / ("." + target.filename().string() + "." + kind + "-" + std::to_string(::getpid()));
 }
 
-bool HasMarkerOrIsEmpty(const fs::path& dir) {
+constexpr const char* kMarkerHeader = "This directory was written by procamsim; procamsim may replace it. Its files:";
+
+// Everything under `dir` (relative paths, sorted), the marker excluded.
+std::vector<std::string> Contents(const fs::path& dir) {
+  std::vector<std::string> out;
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    const std::string rel = fs::relative(it->path(), dir, ec).string();
+    if (rel != kOutputMarker) out.push_back(rel);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// A directory procamsim may replace: empty, or marked and holding nothing but
+// what the marker lists (a file a user put in is never deleted with it).
+// `foreign` gets the first entry that is not procamsim's.
+bool IsReplaceable(const fs::path& dir, std::string* foreign = nullptr) {
+  std::error_code ec;
+  if (fs::is_empty(dir, ec)) return true;
+  std::ifstream marker(dir / kOutputMarker);
+  std::string line;
+  if (!marker || !std::getline(marker, line) || line != kMarkerHeader) return false;
+  std::set<std::string> listed;
+  while (std::getline(marker, line)) listed.insert(line);
+  for (const auto& entry : Contents(dir))
+    if (!listed.count(entry)) {
+      if (foreign) *foreign = entry;
+      return false;
+    }
+  return true;
+}
+
+bool IsMarked(const fs::path& dir) {
   std::error_code ec;
   return fs::is_regular_file(dir / kOutputMarker, ec) || fs::is_empty(dir, ec);
 }
@@ -74,7 +108,7 @@ void RecoverSiblings(const fs::path& target, bool directories) {
     for (const char* kind : {"partial", "old"}) {
       const long pid = SiblingPid(entry, name, kind);
       if (pid < 0 || ProcessAlive(pid)) continue;
-      const bool ours = directories ? (fs::is_directory(fs::symlink_status(e.path(), ec)) && HasMarkerOrIsEmpty(e.path()))
+      const bool ours = directories ? (fs::is_directory(fs::symlink_status(e.path(), ec)) && IsMarked(e.path()))
                                     : fs::is_regular_file(fs::symlink_status(e.path(), ec));
       if (!ours) continue;
       if (std::string(kind) == "old" && !fs::exists(fs::symlink_status(target, ec))) {
@@ -93,6 +127,17 @@ void CommitPauseForTests() {
     std::this_thread::sleep_for(std::chrono::milliseconds(std::atoi(ms)));
 }
 
+}  // namespace
+
+void RecoverOutput(const std::string& dir) {
+  if (dir.empty()) return;
+  fs::path p(dir);
+  if (p.filename().empty()) p = p.parent_path();
+  RecoverSiblings(fs::absolute(p), true);
+}
+
+namespace {
+
 void CheckDirTarget(const std::string& dir, const std::vector<std::string>& inputs) {
   if (dir.empty()) throw InputError("--out", "empty output path");
   const fs::path t = Resolved(dir);
@@ -109,9 +154,13 @@ void CheckDirTarget(const std::string& dir, const std::vector<std::string>& inpu
   if (!fs::exists(st)) return;
   if (fs::is_symlink(st)) refuse("it is a symbolic link");
   if (!fs::is_directory(st)) refuse("it exists and is not a directory");
-  if (!HasMarkerOrIsEmpty(dir))
+  std::string foreign;
+  if (!IsReplaceable(dir, &foreign)) {
+    if (!foreign.empty())
+      refuse("it holds '" + foreign + "', which procamsim did not write there; move it or choose a new path");
     refuse(std::string("it is a non-empty directory procamsim did not write (no ") + kOutputMarker +
            " inside); choose a new path or empty it yourself");
+  }
 }
 
 void CheckFileTarget(const std::string& path, const std::string& signature) {
@@ -152,7 +201,7 @@ OutputDir::OutputDir(const std::string& dir, const std::vector<std::string>& inp
     tmp_ = Sibling(fs::absolute(p), "partial").string();
     fs::create_directory(tmp_);
     std::ofstream marker(fs::path(tmp_) / kOutputMarker);
-    marker << "This directory was written by procamsim; procamsim may replace it.\n";
+    marker << kMarkerHeader << "\n";
     if (!marker) throw fs::filesystem_error("cannot write the marker file", tmp_, std::make_error_code(std::errc::io_error));
   } catch (const fs::filesystem_error& e) {
     const std::error_code code = e.code();
@@ -173,6 +222,12 @@ std::string OutputDir::Path(const std::string& name) const { return (fs::path(tm
 
 void OutputDir::Commit() {
   CheckDirTarget(dir_, inputs_);  // the target may have changed while the run worked
+  {  // the marker lists what this run wrote: only that may be deleted with it later
+    std::ofstream marker(fs::path(tmp_) / kOutputMarker);
+    marker << kMarkerHeader << "\n";
+    for (const auto& entry : Contents(tmp_)) marker << entry << "\n";
+    if (!marker) throw InputError(dir_, "cannot write the output marker");
+  }
   std::error_code ec;
   if (fs::exists(fs::symlink_status(dir_, ec))) {
     const fs::path aside = Sibling(fs::absolute(dir_), "old");

@@ -18,8 +18,9 @@ namespace procamsim {
 
 // Output paths procamsim writes are replaced only if procamsim wrote them.
 //
-// A directory procamsim writes holds the marker file kOutputMarker. An
-// existing target is replaced only if it is such a directory (or empty);
+// A directory procamsim writes holds the marker file kOutputMarker, which lists
+// the files it wrote. An existing target is replaced only if it is such a
+// directory holding nothing else (or is empty);
 // anything else (a file, a foreign non-empty directory, a symbolic link, "/",
 // the current directory or one of its parents, a directory holding one of the
 // run's inputs) is refused with an InputError naming the reason, before any
@@ -32,7 +33,12 @@ namespace procamsim {
 // and removes stale partial / aside siblings whose process is gone. If never
 // committed (error, exception), the partial and any parent directories this
 // object created are removed.
-inline constexpr const char* kOutputMarker = ".procamsim-output";
+inline constexpr const char* kOutputMarker = ".procamsim-output";  // lists the files procamsim wrote
+
+// What OutputDir's constructor does first, on its own: the leftovers of a killed
+// commit for `dir` are put back / removed. The CLI calls it before parsing, so a
+// run that then fails on its input still restores the previous result.
+void RecoverOutput(const std::string& dir);
 
 class OutputDir {
  public:

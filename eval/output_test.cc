@@ -122,6 +122,15 @@ TEST_F(OutputRulesTest, ReplacesOnlyMarkedOrEmptyDirectoriesAndLeavesNoSiblings)
   EXPECT_TRUE(fs::exists(target / "b.txt"));
   for (const auto& e : fs::directory_iterator(root_))
     EXPECT_EQ(e.path().filename().string().rfind(".out.", 0), std::string::npos) << e.path();
+  // A file the user put into procamsim's output is never deleted with it.
+  std::ofstream(target / "my_notes.txt") << "user data";
+  try {
+    OutputDir out(target.string());
+    ADD_FAILURE() << "replaced a directory holding a user's file";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("holds 'my_notes.txt'"), std::string::npos) << e.what();
+  }
+  fs::remove(target / "my_notes.txt");
   fs::remove(target / kOutputMarker);  // now foreign
   EXPECT_THROW(OutputDir(target.string()), InputError);
   EXPECT_TRUE(fs::exists(target / "b.txt"));

@@ -457,7 +457,8 @@ int PoiClickRunner::Render(int max_frames, ThreadPool& pool, const std::function
 }
 
 namespace {
-PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world, const std::string& scenario_dir) {
+PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world, const std::string& scenario_dir,
+                             std::vector<std::string>* inputs) {
   PoiClickTrials t;
   t.plate_object_id = int(m.IntIn("plate_object_id", t.plate_object_id, 1, 65535));
   bool found = false;
@@ -484,6 +485,7 @@ PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world, const std::string& 
   if (m.Has("calibration_dlt")) {
     const std::string file = m.String("calibration_dlt");
     const std::filesystem::path path = ResolvePath(scenario_dir, file);
+    inputs->push_back(path.string());
     try {
       t.calibration_dlt = LoadDlt(path.string());
     } catch (const std::exception&) {
@@ -497,6 +499,7 @@ PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world, const std::string& 
   if (m.Has("hand_gltf")) {
     const std::string file = m.String("hand_gltf");
     const std::filesystem::path path = ResolvePath(scenario_dir, file);
+    inputs->push_back(path.string());
     try {
       auto mesh = std::make_shared<SkinnedMesh>(LoadSkinnedGltf(path.string()));
       for (const auto& name : mesh->joint_names) {
@@ -525,6 +528,7 @@ PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world, const std::string& 
       if (v < 1 || v > 1e6 || v != std::floor(v)) throw m.Error("extra_min_pixels", "expected whole pixel counts in [1, 1000000]");
       t.extra_min_pixels.push_back(int(v));
     }
+  CheckDistinctTags(m, "extra_min_pixels", std::vector<double>(t.extra_min_pixels.begin(), t.extra_min_pixels.end()), "");
   Finish(m, t.touch.Validate());
   return t;
 }
@@ -535,7 +539,7 @@ ExperimentKind PoiClickExperiment() {
   k.name = "poi_click";
   k.summary = "a pointing hand taps projected buttons; a touch detector on depth frames, scored against contact truth";
   k.needs = {"depth_camera", "projector"};
-  k.parse = [](YamlMap& m, const Scenario& sc) -> std::any { return ParsePoiClick(m, sc.world, ScenarioDir(sc)); };
+  k.parse = [](YamlMap& m, Scenario& sc) -> std::any { return ParsePoiClick(m, sc.world, ScenarioDir(sc), &sc.inputs); };
   k.run = [](const Scenario& sc, ThreadPool& pool, bool progress, RunStats* stats) {
     const PoiClickRunner runner(sc);
     const Metrics m = runner.Run(pool, progress, &stats->frames);

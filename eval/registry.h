@@ -42,8 +42,9 @@ struct ExperimentKind {
   std::string name;
   std::string summary;             // one line, for --help
   std::vector<std::string> needs;  // rig sensors: "depth_camera", "projector", "rgb_camera"
-  // The `trials:` map -> the experiment's trials struct (stored in Scenario::trials).
-  std::function<std::any(YamlMap& trials, const Scenario& scenario)> parse;
+  // The `trials:` map -> the experiment's trials struct (stored in
+  // Scenario::trials); files it reads are added to scenario.inputs.
+  std::function<std::any(YamlMap& trials, Scenario& scenario)> parse;
   std::function<Metrics(const Scenario&, ThreadPool&, bool progress, RunStats*)> run;
   // Writes the first `max_frames` frames (all if < 0) into `out`; returns how many.
   std::function<int(const Scenario&, int max_frames, ThreadPool&, const OutputDir& out, bool progress)> render;

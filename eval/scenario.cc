@@ -4,10 +4,13 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
+#include <sstream>
 
 #include <opencv2/imgcodecs.hpp>
 #include <stb_image.h>
 
+#include "eval/metrics.h"
 #include "eval/quiet.h"
 #include "eval/registry.h"
 #include "eval/scenario_parse.h"
@@ -97,6 +100,20 @@ int ParseSurfaceId(YamlMap& m, const Scene& world) {
   throw m.Error("surface_object_id", "no object in world.objects has this id");
 }
 
+void CheckDistinctTags(YamlMap& m, const std::string& key, const std::vector<double>& values, const std::string& unit) {
+  std::map<std::string, double> seen;
+  for (double v : values) {
+    const std::string tag = ValueTag(v, unit);
+    const auto [it, fresh] = seen.emplace(tag, v);
+    if (!fresh) {
+      std::ostringstream msg;
+      msg << "values " << it->second << " and " << v << " would both name metrics '..._" << tag
+          << "': give each value once";
+      throw m.Error(key, msg.str());
+    }
+  }
+}
+
 void ParseGrid(YamlMap& m, int* cols, int* rows) {
   if (!m.Has("grid")) return;
   const std::vector<double> g = m.Doubles("grid", 2);
@@ -110,13 +127,13 @@ namespace {
 
 // An 8-bit PNG / JPEG texture, its size checked from the header before decoding.
 cv::Mat ReadTexture(YamlMap& m, const std::filesystem::path& path) {
-  constexpr int kMaxTexturePixels = 8192 * 8192;
+  constexpr int kMaxTextureSide = 8192;
   const std::string what = "cannot read image " + path.string() + " (expected an 8-bit PNG or JPEG)";
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw m.Error("texture", what);
   int w = 0, h = 0, comp = 0;
   if (!stbi_info(path.string().c_str(), &w, &h, &comp)) throw m.Error("texture", what);
-  if (w <= 0 || h <= 0 || int64_t(w) * h > kMaxTexturePixels)
+  if (w <= 0 || h <= 0 || w > kMaxTextureSide || h > kMaxTextureSide)
     throw m.Error("texture", path.string() + " is " + std::to_string(w) + "x" + std::to_string(h) +
                                  " pixels; textures are limited to 8192x8192");
   const cv::Mat img = QuietImread(path.string());
@@ -124,7 +141,7 @@ cv::Mat ReadTexture(YamlMap& m, const std::filesystem::path& path) {
   return img;
 }
 
-SceneObject ParseObject(YamlMap& m, const std::string& scenario_dir) {
+SceneObject ParseObject(YamlMap& m, const std::string& scenario_dir, std::vector<std::string>* inputs) {
   SceneObject o;
   const std::string type = m.Choice("type", "", {"box", "plane", "cylinder", "disk", "sphere", "mesh"});
   o.id = int(m.IntIn("id", 0, 1, 65535));
@@ -135,6 +152,7 @@ SceneObject ParseObject(YamlMap& m, const std::string& scenario_dir) {
     if (type != "plane" && type != "box") throw m.Error("texture", "only planes and boxes (their top face) take a texture");
     const std::string file = m.String("texture");
     const std::filesystem::path path = ResolvePath(scenario_dir, file);
+    inputs->push_back(path.string());
     const cv::Mat img = ReadTexture(m, path);
     // 8-bit sRGB (BGR) -> linear RGB reflectance.
     auto tex = std::make_shared<cv::Mat3f>(img.rows, img.cols);
@@ -176,6 +194,7 @@ SceneObject ParseObject(YamlMap& m, const std::string& scenario_dir) {
     o.type = ShapeType::kMesh;
     const std::string file = m.String("file");
     const std::filesystem::path path = ResolvePath(scenario_dir, file);
+    inputs->push_back(path.string());
     const double scale = positive("scale", 1.0);
     try {
       o.mesh = LoadGltfMesh(path.string());
@@ -305,6 +324,7 @@ Scenario LoadScenario(const std::string& path) {
   YamlMap root = YamlMap::LoadFile(path);
   Scenario sc;
   sc.file = path;
+  sc.inputs = {path};
   sc.name = root.String("name");
   for (char c : sc.name)
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'))
@@ -324,7 +344,7 @@ Scenario LoadScenario(const std::string& path) {
   const std::string dir = std::filesystem::path(path).parent_path().string();
 
   YamlMap world = root.Map("world");
-  for (YamlMap& om : world.MapList("objects")) sc.world.objects.push_back(ParseObject(om, dir));
+  for (YamlMap& om : world.MapList("objects")) sc.world.objects.push_back(ParseObject(om, dir, &sc.inputs));
   world.ReportUnused();
   const std::string werr = sc.world.Validate();
   if (!werr.empty()) throw InputError(world.WhereMap(), "world: " + werr);

@@ -50,6 +50,7 @@ struct RgbCameraSpec : SensorPlacement {
 
 struct Scenario {
   std::string file;
+  std::vector<std::string> inputs;  // every file the scenario reads (itself first): outputs may not replace them
   std::string name;
   std::string description;
   std::string experiment;

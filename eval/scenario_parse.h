@@ -32,6 +32,9 @@ Distribution ParseDistribution(YamlMap& parent, const std::string& key, Distribu
 std::string ParseAmbient(YamlMap& m, const std::string& key, const std::string& fallback);
 // `surface_object_id` (default 1), which must name an object of the world.
 int ParseSurfaceId(YamlMap& m, const Scene& world);
+// Values that name metrics (heights_m -> mean_abs_error_mm_at_0p90m): no two
+// may give the same name (one would silently overwrite the other).
+void CheckDistinctTags(YamlMap& m, const std::string& key, const std::vector<double>& values, const std::string& unit);
 // `grid: [columns, rows]`, each in [1, 1000]; untouched if absent.
 void ParseGrid(YamlMap& m, int* cols, int* rows);
 

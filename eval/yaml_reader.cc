@@ -203,7 +203,9 @@ std::string YamlMap::Choice(const std::string& key, const std::string& fallback,
 std::vector<double> YamlMap::Doubles(const std::string& key, size_t min_count) {
   const YAML::Node n = Required(key);
   if (!n.IsSequence()) throw Error(key, "expected a list of numbers");
-  if (n.size() < min_count) throw Error(key, "expected at least " + std::to_string(min_count) + " numbers");
+  if (n.size() < min_count)
+    throw Error(key, min_count == 1 ? std::string("expected a non-empty list of numbers")
+                                    : "expected at least " + std::to_string(min_count) + " numbers");
   std::vector<double> out;
   for (const auto& e : n) out.push_back(ToDouble(key, e));
   return out;
@@ -212,7 +214,9 @@ std::vector<double> YamlMap::Doubles(const std::string& key, size_t min_count) {
 std::vector<std::string> YamlMap::Strings(const std::string& key, size_t min_count) {
   const YAML::Node n = Required(key);
   if (!n.IsSequence()) throw Error(key, "expected a list of names");
-  if (n.size() < min_count) throw Error(key, "expected at least " + std::to_string(min_count) + " names");
+  if (n.size() < min_count)
+    throw Error(key, min_count == 1 ? std::string("expected a non-empty list of names")
+                                    : "expected at least " + std::to_string(min_count) + " names");
   std::vector<std::string> out;
   for (const auto& e : n) {
     if (!e.IsScalar()) throw InputError(Where(e.Mark()), Describe(key) + ": expected a name");
