@@ -148,6 +148,7 @@ CASES = [
     ("up zero", {"s.yaml": sub(SMALL, "look_at_m: [0, 0, 0]}", "look_at_m: [0, 0, 0], up_m: [0, 0, 0]}")}, None, "file", "non-zero"),
     ("object type typo", {"s.yaml": sub(SMALL, "{type: box, id: 2", "{type: bx, id: 2")}, None, "file", "did you mean 'box'"),
     ("object id zero", {"s.yaml": sub(SMALL, "id: 2,", "id: 0,")}, None, "file", "'id'"),
+    ("object id reserved for experiments", {"s.yaml": sub(SMALL, "id: 2,", "id: 60003,")}, None, "file", "[1, 59999]"),
     ("object id twice", {"s.yaml": sub(SMALL, "id: 2,", "id: 1,")}, None, "file", "id used twice"),
     ("box size negative", {"s.yaml": sub(SMALL, "size_m: [0.1, 0.1, 0.1]", "size_m: [0.1, -0.1, 0.1]")}, None, "file", "positive sizes"),
     ("object at 1e18 m", {"s.yaml": sub(SMALL, "position_m: [-0.1, 0, 0.05]", "position_m: [-0.1, 0, 1e18]")}, None, "file", "within +-1000 m"),

@@ -146,7 +146,7 @@ Metrics CalibDltRunner::RunOnce(uint64_t seed, ThreadPool& pool, Progress* bar, 
       Scene before = sc_.world;
       if (block > 0) {
         SceneObject b;
-        b.id = 60000;
+        b.id = kCalibBlockId;
         b.type = ShapeType::kBox;
         b.size_m = {t_.block_size_m, t_.block_size_m, block};
         b.world_from_object.translation() = Eigen::Vector3d(centre.x(), centre.y(), block / 2);
@@ -154,7 +154,7 @@ Metrics CalibDltRunner::RunOnce(uint64_t seed, ThreadPool& pool, Progress* bar, 
       }
       Scene after = before;
       SceneObject disk;
-      disk.id = 60001;
+      disk.id = kCalibDiskId;
       disk.type = ShapeType::kCylinder;
       disk.radius_m = t_.disk_diameter_m / 2;
       disk.height_m = t_.disk_thickness_m;

@@ -116,7 +116,7 @@ Metrics DepthAccuracyRunner::Run(ThreadPool& pool, bool progress) const {
 namespace {
 DepthAccuracyTrials ParseDepthAccuracy(YamlMap& m, const Scene& world) {
   DepthAccuracyTrials t;
-  t.ground_object_id = int(m.IntIn("ground_object_id", 1, 1, 65535));
+  t.ground_object_id = int(m.IntIn("ground_object_id", 1, 1, kMaxUserObjectId));
   bool found = false;
   for (const auto& o : world.objects) found |= o.id == t.ground_object_id;
   if (!found) throw m.Error("ground_object_id", "no object in world.objects has this id");

@@ -22,7 +22,7 @@ namespace fs = std::filesystem;
 
 template <class T>
 void Keep(std::vector<T>* v, size_t n) {
-  if (v->size() > n) v->resize(n);
+  if (v->size() > n) v->erase(v->begin() + std::ptrdiff_t(n), v->end());
 }
 
 template <class T>

@@ -25,7 +25,7 @@ namespace procamsim {
 namespace {
 
 enum class TrialKind { kTouch, kHover, kNearMiss, kDrag };
-constexpr int kHandId = 60003;
+constexpr int kHandId = kHandObjectId;
 
 // Where the projector ray through pixel q meets the horizontal plane z = h.
 Eigen::Vector3d ProjectorRayAtZ(const Projector& proj, const cv::Point2d& q, double h) {
@@ -460,7 +460,7 @@ namespace {
 PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world, const std::string& scenario_dir,
                              std::vector<std::string>* inputs) {
   PoiClickTrials t;
-  t.plate_object_id = int(m.IntIn("plate_object_id", t.plate_object_id, 1, 65535));
+  t.plate_object_id = int(m.IntIn("plate_object_id", t.plate_object_id, 1, kMaxUserObjectId));
   bool found = false;
   for (const auto& o : world.objects) found |= o.id == t.plate_object_id && o.type == ShapeType::kBox;
   if (!found) throw m.Error("plate_object_id", "no box in world.objects has this id");

@@ -94,7 +94,7 @@ std::string ParseAmbient(YamlMap& m, const std::string& key, const std::string& 
 }
 
 int ParseSurfaceId(YamlMap& m, const Scene& world) {
-  const int id = int(m.IntIn("surface_object_id", 1, 1, 65535));
+  const int id = int(m.IntIn("surface_object_id", 1, 1, kMaxUserObjectId));
   for (const auto& o : world.objects)
     if (o.id == id) return id;
   throw m.Error("surface_object_id", "no object in world.objects has this id");
@@ -144,7 +144,7 @@ cv::Mat ReadTexture(YamlMap& m, const std::filesystem::path& path) {
 SceneObject ParseObject(YamlMap& m, const std::string& scenario_dir, std::vector<std::string>* inputs) {
   SceneObject o;
   const std::string type = m.Choice("type", "", {"box", "plane", "cylinder", "disk", "sphere", "mesh"});
-  o.id = int(m.IntIn("id", 0, 1, 65535));
+  o.id = int(m.IntIn("id", 0, 1, kMaxUserObjectId));  // the ids above are the experiments' own
   o.world_from_object.linear() = RotationFromEulerXyzDeg(m.Vec3("rotation_deg", Eigen::Vector3d::Zero()));
   o.world_from_object.translation() = WorldVec3(m, "position_m", Eigen::Vector3d::Zero());
   o.material = ParseMaterial(m);

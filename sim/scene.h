@@ -1,5 +1,7 @@
 // The virtual world: primitives and triangle meshes with a pose, a material and
-// an integer id (ids >= 1; 0 means "nothing" in id images).
+// an integer id (ids >= 1; 0 means "nothing" in id images). Scenario objects
+// take ids up to kMaxUserObjectId; the ids above are the experiments' own
+// (blocks, disks, the hand: see kReservedObjectIds users).
 #pragma once
 
 #include <memory>
@@ -12,6 +14,10 @@
 #include "core/geometry/pose.h"
 
 namespace procamsim {
+
+inline constexpr int kMaxUserObjectId = 59999;
+// Objects the experiments add to a scenario's world (never a user's id).
+inline constexpr int kCalibBlockId = 60000, kCalibDiskId = 60001, kHandObjectId = 60003;
 
 struct Material {
   Eigen::Vector3d albedo{0.8, 0.8, 0.8};  // linear RGB reflectance, 0..1
