@@ -83,6 +83,23 @@ def png(width, height, data=b""):
 MARKER = "This directory was written by procamsim; procamsim may replace it. Its files:\nmetrics.json\n"
 
 
+def many_objects(n, extra=""):
+    body = "".join("    - {type: cylinder, id: %d, radius_m: 0.01, height_m: 0.01, position_m: [0, 0, 0.5]%s}\n" % (i + 3, extra)
+                   for i in range(n))
+    return sub(SMALL, "    - {type: box, id: 2", body + "    - {type: box, id: 2")
+
+
+def black_png(width, height):
+    """A valid all-black RGB PNG, compressed as it is made (a few hundred kB even when huge)."""
+    z = zlib.compressobj(9)
+    row = b"\0" * (1 + 3 * width)
+    data = b"".join(z.compress(row) for _ in range(height)) + z.flush()
+    def chunk(kind, body):
+        return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body) & 0xFFFFFFFF)
+    ihdr = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)
+    return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IDAT", data) + chunk(b"IEND", b"")
+
+
 def sub(text, old, new):
     assert old in text, (old, text)
     return text.replace(old, new, 1)
@@ -219,6 +236,19 @@ CASES = [
     ("ambient level twice", {"s.yaml": ARUCO.replace("experiment: aruco_homography", "experiment: aruco_ambient").replace("  grid: [8, 6]\n", "  ambient_levels: [office, office]\n")}, None, "file", "given twice"),
     ("regress golden duplicate key", {"sc/small.yaml": SMALL, "g/small.json": '{"scenario": "small", "metrics": {"worst_mean_abs_error_mm": {"value": 1, "tol_abs": 1}, "worst_mean_abs_error_mm": {"value": 2, "tol_abs": 1}}}'}, ["regress", "--golden", "g", "--scenarios", "sc"], "any", "duplicate key"),
     ("regress golden with no metrics", {"sc/small.yaml": SMALL, "g/small.json": '{"scenario": "small", "metrics": {}}'}, ["regress", "--golden", "g", "--scenarios", "sc"], "any", "no metrics"),
+    ("recursive alias", {"s.yaml": "a: &a [*a]\n" + SMALL}, None, "file", "nested more than 200 levels"),
+    ("normal without std", {"s.yaml": POI + "  hand_scale: {normal: {mean: 1}}\n"}, None, "file", "needs its std"),
+    ("empty name", {"s.yaml": sub(SMALL, "name: small", "name: ''")}, None, "file", "must not be empty"),
+    ("key with a newline", {"s.yaml": SMALL + '"bad\\nkey": 1\n'}, None, "file", "unknown key"),
+    ("fps 4.9e-324", {"s.yaml": sub(SMALL, "{model: kinect_v1,", "{model: kinect_v1, fps: 4.9e-324,")}, None, "file", "'fps'"),
+    ("mesh vertex at 1e20 m", {"s.yaml": sub(SMALL, "{type: box, id: 2, size_m: [0.1, 0.1, 0.1]", "{type: mesh, id: 2, file: m.gltf"), "m.gltf": '{"asset": {"version": "2.0"}, "buffers": [{"byteLength": 36, "uri": "data:application/octet-stream;base64,' + __import__("base64").b64encode(struct.pack("<9f", -1e20, -1e20, 0.05, 1e20, -1e20, 0.05, 0, 1e20, 0.05)).decode() + '"}], "bufferViews": [{"buffer": 0, "byteLength": 36}], "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [-1e20, -1e20, 0.05], "max": [1e20, 1e20, 0.05]}], "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}], "nodes": [{"mesh": 0}], "scenes": [{"nodes": [0]}], "scene": 0}'}, None, "file", "beyond +-1000 m"),
+    ("10001 objects", {"s.yaml": many_objects(10001)}, None, "file", "more than 10000 objects"),
+    ("1300 cylinders of 4096 segments", {"s.yaml": many_objects(1300, ", segments: 4096")}, None, "file", "triangles, over the budget"),
+    ("ten 8192x8192 textures", dict([("s.yaml", many_objects(10).replace("{type: cylinder,", "{type: plane, size_m: [0.1, 0.1], texture: t.png,").replace(" radius_m: 0.01, height_m: 0.01,", ""))] + [("t.png", black_png(8192, 8192))]), None, "file", "more than 8192 x 8192 texels together"),
+    ("a user's .o.old-DIGITS kept on bad input", {"s.yaml": "name: [\n", ".o.old-20240101/my.txt": "backup"}, None, "file", "YAML syntax error"),
+    ("regress two goldens, one scenario", {"sc/small.yaml": SMALL, "g/a.json": '{"scenario": "small", "metrics": {"min_valid_fraction": {"value": 1, "tol_abs": 1}}}', "g/b.json": '{"scenario": "small", "metrics": {"min_valid_fraction": {"value": 1, "tol_abs": 1}}}'}, ["regress", "--golden", "g", "--scenarios", "sc"], "any", "one golden per scenario"),
+    ("regress --junit a file that quotes procamsim's XML", {"sc/small.yaml": SMALL, "g/small.json": '{"scenario": "small", "metrics": {"min_valid_fraction": {"value": 1, "tol_abs": 1}}}', "notes.md": '# CI log\n<testsuites name="procamsim regress" tests="1">\n'}, ["regress", "--golden", "g", "--scenarios", "sc", "--junit", "notes.md"], "any", "not written by procamsim"),
+    ("make-hand over a glTF that mentions procamsim", {"scan.gltf": '{"asset": {"version": "2.0", "generator": "Blender", "copyright": "scanned for procamsim tests"}, "scenes": []}'}, ["make-hand", "--out", "scan.gltf"], "any", "not written by procamsim"),
     ("list missing directory", {}, ["list", "--scenarios", "nothere"], "any", "no such directory"),
     ("make-hand 100000 segments", {}, ["make-hand", "--out", "h.glb", "--segments", "100000"], "any", "[6, 256]"),
     ("make-hand wrong extension", {}, ["make-hand", "--out", "h.obj"], "any", ".glb or .gltf"),

@@ -29,6 +29,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// A message as one line: newlines (from a key, a path) shown as \n.
+std::string OneLine(const std::string& s) {
+  std::string out;
+  for (char c : s) out += c == '\n' ? std::string("\\n") : c == '\r' ? std::string("\\r") : std::string(1, c);
+  return out;
+}
+
 int DefaultThreads() { return int(std::max(1u, std::thread::hardware_concurrency())); }
 
 nlohmann::json MetricsJson(const Scenario& sc, const std::map<std::string, double>& metrics) {
@@ -108,6 +115,11 @@ int CmdRegress(const std::string& golden_dir, const std::string& scenario_dir, c
   for (const auto& f : FilesIn(golden_dir, ".json")) goldens.push_back(LoadGolden(f.string()));
   if (goldens.empty()) throw InputError(golden_dir, "no golden files (*.json)");
   std::vector<Scenario> scenarios;
+  for (size_t i = 0; i < goldens.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (goldens[i].scenario == goldens[j].scenario)
+        throw InputError(goldens[i].file, "golden for scenario '" + goldens[i].scenario + "', which " + goldens[j].file +
+                                              " already checks: one golden per scenario");
   for (const auto& g : goldens) {
     const fs::path p = fs::path(scenario_dir) / (g.scenario + ".yaml");
     if (!fs::exists(p)) throw InputError(g.file, "golden for '" + g.scenario + "' but no " + p.string());
@@ -120,19 +132,24 @@ int CmdRegress(const std::string& golden_dir, const std::string& scenario_dir, c
   for (const auto& g : goldens) inputs.push_back(g.file);
   for (const auto& sc : scenarios) inputs.insert(inputs.end(), sc.inputs.begin(), sc.inputs.end());
   std::unique_ptr<OutputFile> junit_file;
-  if (!junit.empty()) junit_file = std::make_unique<OutputFile>(junit, kJunitSignature);
+  if (!junit.empty())
+    junit_file = std::make_unique<OutputFile>(junit, [](const std::string& head) {
+      return head.rfind(std::string(kJunitHeader) + kJunitSignature, 0) == 0;  // starts like what regress writes
+    });
   std::vector<std::unique_ptr<OutputDir>> dirs;
   if (!out.empty())
     for (const auto& sc : scenarios) dirs.push_back(std::make_unique<OutputDir>((fs::path(out) / sc.name).string(), inputs));
   std::vector<Verdict> all;
   std::map<std::string, double> seconds;
+  std::vector<Timed> runs;  // outputs are committed only once every scenario ran
   for (size_t i = 0; i < goldens.size(); ++i) {
     const Timed t = RunTimed(scenarios[i], threads, progress);
     seconds[goldens[i].scenario] = t.wall_s;
-    if (!out.empty()) WriteRunOutputs(*dirs[i], scenarios[i], t, threads);
+    if (!out.empty()) runs.push_back(t);
     const auto v = Compare(goldens[i], t.metrics);
     all.insert(all.end(), v.begin(), v.end());
   }
+  for (size_t i = 0; i < runs.size(); ++i) WriteRunOutputs(*dirs[i], scenarios[i], runs[i], threads);
   std::fputs(FormatVerdictTable(all).c_str(), stdout);
   int failed = 0, improved = 0;
   for (const auto& v : all) failed += v.failed(), improved += v.verdict == "improved";
@@ -159,7 +176,11 @@ int CmdMakeHand(const std::string& out, const HandOptions& o) {
   const fs::path target(out);
   const std::string ext = target.extension().string();
   if (ext != ".glb" && ext != ".gltf") throw InputError(out, "expected a .glb or .gltf file name");
-  OutputFile file(out, kGltfSignature);
+  OutputFile file(out, [](const std::string& head) {
+    // asset.generator exactly "procamsim" (compact in .glb, pretty in .gltf).
+    return head.find(std::string("\"generator\":\"") + kGltfSignature + "\"") != std::string::npos ||
+           head.find(std::string("\"generator\": \"") + kGltfSignature + "\"") != std::string::npos;
+  });
   try {
     SaveSkinnedGltf(MakeSkinnedHand(o), file.partial(), ext == ".glb");
   } catch (const AssetError& e) {
@@ -280,10 +301,10 @@ int RunCli(int argc, const char* const* argv) {
       return CmdMakeHand(out, hand);
     }
   } catch (const InputError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
+    std::fprintf(stderr, "%s\n", OneLine(e.what()).c_str());
     return 2;
   } catch (const fs::filesystem_error& e) {
-    std::fprintf(stderr, "procamsim: error: %s\n", e.what());
+    std::fprintf(stderr, "procamsim: error: %s\n", OneLine(e.what()).c_str());
     return 2;
   } catch (const std::exception& e) {  // a bug, not bad input: still one line, no core dump
     std::string msg = e.what();

@@ -131,7 +131,7 @@ std::string JunitXml(const std::vector<Verdict>& verdicts, const std::map<std::s
   int total = 0, failures = 0;
   for (const auto& v : verdicts) total++, failures += v.failed();
   std::ostringstream s;
-  s << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
+  s << kJunitHeader;
   s << kJunitSignature << " tests=\"" << total << "\" failures=\"" << failures << "\">\n";
   for (const auto& [scenario, vs] : by) {
     int f = 0;

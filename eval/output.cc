@@ -57,7 +57,6 @@ fs::path Sibling(const fs::path& target, const std::string& kind) {
   return target.parent_path() / ("." + target.filename().string() + "." + kind + "-" + std::to_string(::getpid()));
 }
 
-constexpr const char* kMarkerHeader = "This directory was written by procamsim; procamsim may replace it. Its files:";
 
 // Everything under `dir` (relative paths, sorted), the marker excluded.
 std::vector<std::string> Contents(const fs::path& dir) {
@@ -79,7 +78,7 @@ bool IsReplaceable(const fs::path& dir, std::string* foreign = nullptr) {
   if (fs::is_empty(dir, ec)) return true;
   std::ifstream marker(dir / kOutputMarker);
   std::string line;
-  if (!marker || !std::getline(marker, line) || line != kMarkerHeader) return false;
+  if (!marker || !std::getline(marker, line) || line != kOutputMarkerHeader) return false;
   std::set<std::string> listed;
   while (std::getline(marker, line)) listed.insert(line);
   for (const auto& entry : Contents(dir))
@@ -90,28 +89,63 @@ bool IsReplaceable(const fs::path& dir, std::string* foreign = nullptr) {
   return true;
 }
 
+// Holds procamsim's marker (a partial has it from its first moment).
 bool IsMarked(const fs::path& dir) {
-  std::error_code ec;
-  return fs::is_regular_file(dir / kOutputMarker, ec) || fs::is_empty(dir, ec);
+  std::ifstream marker(dir / kOutputMarker);
+  std::string line;
+  return marker && std::getline(marker, line) && line == kOutputMarkerHeader;
 }
 
-// Leftovers of killed runs for `target`: an aside copy of the previous output
-// is put back if the target is missing; stale partials and aside copies whose
-// process is gone are removed (directories only if procamsim marked them).
-void RecoverSiblings(const fs::path& target, bool directories) {
+std::string Head(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::string head(65536, '\0');
+  in.read(head.data(), std::streamsize(head.size()));
+  head.resize(size_t(in.gcount()));
+  return head;
+}
+
+// "o/", "o/." and "./o" all name o.
+fs::path NormalTarget(const std::string& dir) {
+  fs::path p = fs::path(dir).lexically_normal();
+  while (p.has_parent_path() && p != p.parent_path() && (p.filename().empty() || p.filename() == "."))
+    p = p.parent_path();
+  return p;
+}
+
+long PidMax() {
+  std::ifstream in("/proc/sys/kernel/pid_max");
+  long v = 0;
+  return in >> v && v > 0 ? v : 4194304;
+}
+
+// Leftovers of killed runs for `target`, each proven procamsim's before it is
+// touched: an aside copy of the previous output (a marked directory holding
+// only what its marker lists) is put back if the target is missing; stale
+// partials (marked directories; for files, empty or recognised by `file_ours`)
+// and aside copies whose process is gone are removed. `file_ours` null: the
+// target is a directory (files never have aside copies).
+void RecoverSiblings(const fs::path& target, const OutputFile::Recogniser* file_ours) {
   std::error_code ec;
   if (!fs::is_directory(target.parent_path(), ec)) return;
+  const bool directories = file_ours == nullptr;
   const std::string name = target.filename().string();
+  const long pid_max = PidMax();
   std::vector<fs::path> stale;
   for (const auto& e : fs::directory_iterator(target.parent_path(), ec)) {
     const std::string entry = e.path().filename().string();
-    for (const char* kind : {"partial", "old"}) {
+    for (const std::string kind : {"partial", "old"}) {
+      if (!directories && kind == "old") continue;
       const long pid = SiblingPid(entry, name, kind);
-      if (pid < 0 || ProcessAlive(pid)) continue;
-      const bool ours = directories ? (fs::is_directory(fs::symlink_status(e.path(), ec)) && IsMarked(e.path()))
-                                    : fs::is_regular_file(fs::symlink_status(e.path(), ec));
+      if (pid <= 0 || pid > pid_max || ProcessAlive(pid)) continue;
+      const fs::file_status st = fs::symlink_status(e.path(), ec);
+      bool ours;
+      if (directories)
+        ours = fs::is_directory(st) && (kind == "old" ? IsReplaceable(e.path()) && fs::exists(e.path() / kOutputMarker, ec)
+                                                      : IsMarked(e.path()));
+      else
+        ours = fs::is_regular_file(st) && (fs::file_size(e.path(), ec) == 0 || (*file_ours)(Head(e.path())));
       if (!ours) continue;
-      if (std::string(kind) == "old" && !fs::exists(fs::symlink_status(target, ec))) {
+      if (kind == "old" && !fs::exists(fs::symlink_status(target, ec))) {
         fs::rename(e.path(), target, ec);  // a commit was killed between its two renames
         if (!ec) continue;
       }
@@ -131,9 +165,8 @@ void CommitPauseForTests() {
 
 void RecoverOutput(const std::string& dir) {
   if (dir.empty()) return;
-  fs::path p(dir);
-  if (p.filename().empty()) p = p.parent_path();
-  RecoverSiblings(fs::absolute(p), true);
+  const fs::path p = NormalTarget(dir);
+  RecoverSiblings(fs::absolute(p), nullptr);
 }
 
 namespace {
@@ -163,7 +196,7 @@ void CheckDirTarget(const std::string& dir, const std::vector<std::string>& inpu
   }
 }
 
-void CheckFileTarget(const std::string& path, const std::string& signature) {
+void CheckFileTarget(const std::string& path, const OutputFile::Recogniser& ours) {
   if (path.empty()) throw InputError("--out", "empty output path");
   auto refuse = [&](const std::string& why) { throw InputError(path, "refusing to write: " + why); };
   std::error_code ec;
@@ -174,11 +207,7 @@ void CheckFileTarget(const std::string& path, const std::string& signature) {
   if (!fs::exists(st)) return;
   if (fs::is_symlink(st)) refuse("it is a symbolic link");
   if (!fs::is_regular_file(st)) refuse("it exists and is not a regular file");
-  std::ifstream in(p, std::ios::binary);
-  std::string head(65536, '\0');
-  in.read(head.data(), std::streamsize(head.size()));
-  head.resize(size_t(in.gcount()));
-  if (head.find(signature) == std::string::npos)
+  if (!ours(Head(p)))
     refuse("it exists and was not written by procamsim; choose a new name or remove it yourself");
 }
 
@@ -186,8 +215,7 @@ void CheckFileTarget(const std::string& path, const std::string& signature) {
 
 OutputDir::OutputDir(const std::string& dir, const std::vector<std::string>& inputs) : dir_(dir), inputs_(inputs) {
   CheckDirTarget(dir_, inputs_);
-  fs::path p(dir);
-  if (p.filename().empty()) p = p.parent_path();
+  const fs::path p = NormalTarget(dir);
   dir_ = p.string();
   std::error_code ec;
   for (fs::path a = fs::absolute(p).parent_path(); !a.empty() && !fs::exists(a, ec); a = a.parent_path()) {
@@ -196,12 +224,12 @@ OutputDir::OutputDir(const std::string& dir, const std::vector<std::string>& inp
   }
   try {
     fs::create_directories(fs::absolute(p).parent_path());
-    RecoverSiblings(fs::absolute(p), true);
+    RecoverSiblings(fs::absolute(p), nullptr);
     CheckDirTarget(dir_, inputs_);  // a restored aside copy is a marked directory
     tmp_ = Sibling(fs::absolute(p), "partial").string();
     fs::create_directory(tmp_);
     std::ofstream marker(fs::path(tmp_) / kOutputMarker);
-    marker << kMarkerHeader << "\n";
+    marker << kOutputMarkerHeader << "\n";
     if (!marker) throw fs::filesystem_error("cannot write the marker file", tmp_, std::make_error_code(std::errc::io_error));
   } catch (const fs::filesystem_error& e) {
     const std::error_code code = e.code();
@@ -224,7 +252,7 @@ void OutputDir::Commit() {
   CheckDirTarget(dir_, inputs_);  // the target may have changed while the run worked
   {  // the marker lists what this run wrote: only that may be deleted with it later
     std::ofstream marker(fs::path(tmp_) / kOutputMarker);
-    marker << kMarkerHeader << "\n";
+    marker << kOutputMarkerHeader << "\n";
     for (const auto& entry : Contents(tmp_)) marker << entry << "\n";
     if (!marker) throw InputError(dir_, "cannot write the output marker");
   }
@@ -248,10 +276,10 @@ void OutputDir::Commit() {
   }
 }
 
-OutputFile::OutputFile(const std::string& path, const std::string& signature) : path_(path), signature_(signature) {
-  CheckFileTarget(path_, signature_);
+OutputFile::OutputFile(const std::string& path, Recogniser ours) : path_(path), ours_(std::move(ours)) {
+  CheckFileTarget(path_, ours_);
   const fs::path abs = fs::absolute(path_);
-  RecoverSiblings(abs, false);
+  RecoverSiblings(abs, &ours_);
   tmp_ = Sibling(abs, "partial").string();
   std::ofstream probe(tmp_, std::ios::binary);
   if (!probe) throw InputError(path_, "cannot write here: " + std::string(std::strerror(errno)));
@@ -264,7 +292,7 @@ OutputFile::~OutputFile() {
 }
 
 void OutputFile::Commit() {
-  CheckFileTarget(path_, signature_);
+  CheckFileTarget(path_, ours_);
   CommitPauseForTests();
   fs::rename(tmp_, path_);
   committed_ = true;

@@ -2,6 +2,7 @@
 // at all, sorted-key JSON, 16-bit depth PNGs with JSON sidecars, float EXRs.
 #pragma once
 
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -34,6 +35,9 @@ namespace procamsim {
 // committed (error, exception), the partial and any parent directories this
 // object created are removed.
 inline constexpr const char* kOutputMarker = ".procamsim-output";  // lists the files procamsim wrote
+// The marker's first line; the files follow, one per line.
+inline constexpr const char* kOutputMarkerHeader =
+    "This directory was written by procamsim; procamsim may replace it. Its files:";
 
 // What OutputDir's constructor does first, on its own: the leftovers of a killed
 // commit for `dir` are put back / removed. The CLI calls it before parsing, so a
@@ -59,12 +63,13 @@ class OutputDir {
 };
 
 // One output file (make-hand's glTF, regress's JUnit XML), the same rules: an
-// existing file is replaced only if its first bytes contain `signature` (a
-// string procamsim writes into every such file); written to
+// existing file is replaced only if `ours(first 64 KiB)` says procamsim wrote
+// it (e.g. it starts with the JUnit header procamsim writes); written to
 // ".<name>.partial-<pid>" and renamed over the target on Commit().
 class OutputFile {
  public:
-  OutputFile(const std::string& path, const std::string& signature);
+  using Recogniser = std::function<bool(const std::string& head)>;
+  OutputFile(const std::string& path, Recogniser ours);
   ~OutputFile();
   OutputFile(const OutputFile&) = delete;
   OutputFile& operator=(const OutputFile&) = delete;
@@ -73,7 +78,8 @@ class OutputFile {
   void Commit();
 
  private:
-  std::string path_, tmp_, signature_;
+  std::string path_, tmp_;
+  Recogniser ours_;
   bool committed_ = false;
 };
 

@@ -155,8 +155,10 @@ TEST_F(OutputRulesTest, AKilledCommitsAsideCopyIsRestoredAndStalePartialsRemoved
   const fs::path partial = root_ / (".out.partial-" + std::to_string(pid));
   fs::rename(target, aside);
   fs::create_directories(partial);
-  std::ofstream(partial / kOutputMarker) << "";
+  std::ofstream(partial / kOutputMarker) << kOutputMarkerHeader << "\n";
   fs::create_directories(root_ / ".out.partial-notapid");  // not ours: left alone
+  fs::create_directories(root_ / ".out.old-20240101");      // a user's backup (no marker, pid > pid_max): left alone
+  std::ofstream(root_ / ".out.old-20240101/kept.txt") << "user data";
   {
     OutputDir out(target.string());
     EXPECT_TRUE(fs::exists(target / "previous.txt"));  // restored before any work
@@ -165,31 +167,42 @@ TEST_F(OutputRulesTest, AKilledCommitsAsideCopyIsRestoredAndStalePartialsRemoved
   }  // this run fails too: the previous result is still there
   EXPECT_TRUE(fs::exists(target / "previous.txt"));
   EXPECT_TRUE(fs::exists(root_ / ".out.partial-notapid"));
+  EXPECT_TRUE(fs::exists(root_ / ".out.old-20240101/kept.txt"));
 }
+
+const OutputFile::Recogniser kSigned = [](const std::string& head) { return head.rfind("<x>SIGNED", 0) == 0 || head.rfind("<y>SIGNED", 0) == 0; };
 
 TEST_F(OutputRulesTest, FilesAreReplacedOnlyIfSigned) {
   const fs::path f = root_ / "report.xml";
   {
-    OutputFile out(f.string(), "SIGNED");
+    OutputFile out(f.string(), kSigned);
     std::ofstream(out.partial()) << "<x>SIGNED</x>";
     out.Commit();
   }
   {
-    OutputFile out(f.string(), "SIGNED");
+    OutputFile out(f.string(), kSigned);
     std::ofstream(out.partial()) << "<y>SIGNED</y>";
     out.Commit();
   }
   std::ifstream in(f);
   std::string text((std::istreambuf_iterator<char>(in)), {});
   EXPECT_EQ(text, "<y>SIGNED</y>");
-  EXPECT_THROW(OutputFile((root_ / "a_file").string(), "SIGNED"), InputError);
-  EXPECT_THROW(OutputFile((root_ / "foreign").string(), "SIGNED"), InputError);
-  EXPECT_THROW(OutputFile((root_ / "nodir/x.xml").string(), "SIGNED"), InputError);
+  EXPECT_THROW(OutputFile((root_ / "a_file").string(), kSigned), InputError);
+  EXPECT_THROW(OutputFile((root_ / "foreign").string(), kSigned), InputError);
+  EXPECT_THROW(OutputFile((root_ / "nodir/x.xml").string(), kSigned), InputError);
   // A stale partial of a killed writer goes; an unsaved one leaves nothing.
   const fs::path stale = root_ / (".report.xml.partial-" + std::to_string(DeadPid()));
-  std::ofstream(stale) << "half";
-  { OutputFile out(f.string(), "SIGNED"); }
+  std::ofstream(stale) << "<x>SIGNED, half written";
+  // Files that only look like leftovers are a user's: kept.
+  const fs::path users = root_ / (".report.xml.partial-" + std::to_string(DeadPid()));
+  std::ofstream(users) << "my draft";
+  const fs::path users_old = root_ / ".report.xml.old-20240101";
+  std::ofstream(users_old) << "my backup";
+  { OutputFile out(f.string(), kSigned); }
   EXPECT_FALSE(fs::exists(stale));
+  EXPECT_TRUE(fs::exists(users));
+  EXPECT_TRUE(fs::exists(users_old));
+  fs::remove(users), fs::remove(users_old);
   for (const auto& e : fs::directory_iterator(root_))
     EXPECT_EQ(e.path().filename().string().rfind(".report.xml.", 0), std::string::npos) << e.path();
 }

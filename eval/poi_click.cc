@@ -502,10 +502,15 @@ PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world, const std::string& 
     inputs->push_back(path.string());
     try {
       auto mesh = std::make_shared<SkinnedMesh>(LoadSkinnedGltf(path.string()));
-      for (const auto& name : mesh->joint_names) {
-        const auto& names = HandJointNames();
+      const auto& names = HandJointNames();
+      for (const auto& name : mesh->joint_names)
         if (std::find(names.begin(), names.end(), name) == names.end())
           throw m.Error("hand_gltf", "joint '" + name + "' of " + path.string() + " is not a hand joint (expected the names procamsim make-hand writes)");
+      for (const auto& name : names) {
+        const auto n = std::count(mesh->joint_names.begin(), mesh->joint_names.end(), name);
+        if (n != 1)
+          throw m.Error("hand_gltf", path.string() + ": joint '" + name + "' " + (n ? "appears twice" : "is missing") +
+                                         " (a hand needs each of the 21 joints once)");
       }
       t.hand_gltf = mesh;
     } catch (const AssetError& e) {

@@ -79,6 +79,7 @@ Distribution ParseDistribution(YamlMap& parent, const std::string& key, Distribu
       d = {Distribution::kUniform, r[0], r[1]};
     } else if (auto n = sub->OptionalMap("normal")) {
       d = {Distribution::kNormal, n->Double("mean"), n->DoubleIn("std", 0, 0, 1e9)};
+      if (!n->Has("std")) throw n->Error("std", "a normal needs its std (missing)");
       n->ReportUnused();
     } else {
       throw parent.Error(key, "expected a number, {uniform: [low, high]} or {normal: {mean: m, std: s}}");
@@ -126,7 +127,7 @@ void ParseGrid(YamlMap& m, int* cols, int* rows) {
 namespace {
 
 // An 8-bit PNG / JPEG texture, its size checked from the header before decoding.
-cv::Mat ReadTexture(YamlMap& m, const std::filesystem::path& path) {
+cv::Mat ReadTexture(YamlMap& m, const std::filesystem::path& path, size_t* texels_left) {
   constexpr int kMaxTextureSide = 8192;
   const std::string what = "cannot read image " + path.string() + " (expected an 8-bit PNG or JPEG)";
   std::error_code ec;
@@ -136,12 +137,16 @@ cv::Mat ReadTexture(YamlMap& m, const std::filesystem::path& path) {
   if (w <= 0 || h <= 0 || w > kMaxTextureSide || h > kMaxTextureSide)
     throw m.Error("texture", path.string() + " is " + std::to_string(w) + "x" + std::to_string(h) +
                                  " pixels; textures are limited to 8192x8192");
+  if (size_t(w) * size_t(h) > *texels_left)
+    throw m.Error("texture", "the world's textures would hold more than 8192 x 8192 texels together (~800 MB)");
+  *texels_left -= size_t(w) * size_t(h);
   const cv::Mat img = QuietImread(path.string());
   if (img.empty()) throw m.Error("texture", what);
   return img;
 }
 
-SceneObject ParseObject(YamlMap& m, const std::string& scenario_dir, std::vector<std::string>* inputs) {
+SceneObject ParseObject(YamlMap& m, const std::string& scenario_dir, std::vector<std::string>* inputs,
+                        size_t* texels_left) {
   SceneObject o;
   const std::string type = m.Choice("type", "", {"box", "plane", "cylinder", "disk", "sphere", "mesh"});
   o.id = int(m.IntIn("id", 0, 1, kMaxUserObjectId));  // the ids above are the experiments' own
@@ -153,7 +158,7 @@ SceneObject ParseObject(YamlMap& m, const std::string& scenario_dir, std::vector
     const std::string file = m.String("texture");
     const std::filesystem::path path = ResolvePath(scenario_dir, file);
     inputs->push_back(path.string());
-    const cv::Mat img = ReadTexture(m, path);
+    const cv::Mat img = ReadTexture(m, path, texels_left);
     // 8-bit sRGB (BGR) -> linear RGB reflectance.
     auto tex = std::make_shared<cv::Mat3f>(img.rows, img.cols);
     float lut[256];
@@ -201,7 +206,11 @@ SceneObject ParseObject(YamlMap& m, const std::string& scenario_dir, std::vector
     } catch (const AssetError& e) {
       throw m.Error("file", std::string("cannot load mesh: ") + e.what());
     }
-    for (auto& v : o.mesh.vertices) v *= float(scale);
+    for (auto& v : o.mesh.vertices) {
+      v *= float(scale);
+      if (!(v.cwiseAbs().maxCoeff() <= kMaxWorldM))
+        throw m.Error("file", path.string() + ": a vertex (times scale) lies beyond +-1000 m");
+    }
   }
   m.ReportUnused();
   return o;
@@ -269,7 +278,7 @@ DepthCameraSpec ParseDepthCamera(YamlMap& m) {
     throw m.Error(m.Has("noise") ? "noise" : "lateral_noise", "the ideal model has no noise; use model: kinect_v1");
   s.intrinsics = ParseIntrinsics(m, s.intrinsics);
   CheckFrameMemory(m, s.intrinsics, 64);
-  s.fps = m.DoubleIn("fps", 30, 0, 1000, true);
+  s.fps = m.DoubleIn("fps", 30, 0.1, 1000);
   s.emitter_in_camera_m = {m.DoubleIn("baseline_m", 0.075, 0, 1, s.model == DepthModel::kKinectV1), 0, 0};
   s.min_range_m = m.DoubleIn("min_range_m", 0.5, 0, 100);
   s.max_range_m = m.DoubleIn("max_range_m", 4.0, 0, 100, true);
@@ -291,7 +300,7 @@ ProjectorSpec ParseProjector(YamlMap& m) {
   o.brightness_lm = m.DoubleIn("brightness_lm", o.brightness_lm, 0, 1e6, true);
   o.black_level = m.DoubleIn("black_level", o.black_level, 0, 1, false, true);
   o.gamma = m.DoubleIn("gamma", o.gamma, 0, 10, true, true);
-  o.refresh_hz = m.DoubleIn("refresh_hz", o.refresh_hz, 0, 1000, true, true);
+  o.refresh_hz = m.DoubleIn("refresh_hz", o.refresh_hz, 1, 1000, false, true);
   ParsePlacement(m, &spec);
   Finish(m, o.Validate());
   return spec;
@@ -302,7 +311,7 @@ RgbCameraSpec ParseRgbCamera(YamlMap& m) {
   RgbCameraOptions& o = spec.options;
   o.intrinsics = ParseIntrinsics(m, o.intrinsics);
   CheckFrameMemory(m, o.intrinsics, 128);
-  o.fps = m.DoubleIn("fps", o.fps, 0, 10000, true, true);
+  o.fps = m.DoubleIn("fps", o.fps, 0.1, 10000, false, true);
   o.auto_exposure = m.Bool("auto_exposure", o.auto_exposure);
   o.exposure_s = m.DoubleIn("exposure_s", o.exposure_s, 0, 1, true);
   o.ae_percentile = m.DoubleIn("ae_percentile", o.ae_percentile, 0, 1, true);
@@ -326,6 +335,7 @@ Scenario LoadScenario(const std::string& path) {
   sc.file = path;
   sc.inputs = {path};
   sc.name = root.String("name");
+  if (sc.name.empty()) throw root.Error("name", "must not be empty");
   for (char c : sc.name)
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'))
       throw root.Error("name", "use letters, digits, '_' and '-' only");
@@ -344,8 +354,22 @@ Scenario LoadScenario(const std::string& path) {
   const std::string dir = std::filesystem::path(path).parent_path().string();
 
   YamlMap world = root.Map("world");
-  for (YamlMap& om : world.MapList("objects")) sc.world.objects.push_back(ParseObject(om, dir, &sc.inputs));
+  size_t texels_left = 8192ull * 8192;  // checked from each texture's header before it is decoded
+  for (YamlMap& om : world.MapList("objects")) sc.world.objects.push_back(ParseObject(om, dir, &sc.inputs, &texels_left));
   world.ReportUnused();
+  // What the world costs in memory, before the ray tracer builds it: objects and
+  // triangles (Embree takes ~100 bytes each); texels were counted above.
+  {
+    size_t triangles = 0;
+    for (const auto& o : sc.world.objects)
+      triangles += o.type == ShapeType::kMesh       ? o.mesh.size()
+                   : o.type == ShapeType::kCylinder ? 4 * size_t(o.segments)
+                                                    : 12;
+    if (sc.world.objects.size() > 10000) throw InputError(world.WhereMap(), "world: more than 10000 objects");
+    if (triangles > 20000000)
+      throw InputError(world.WhereMap(), "world: " + std::to_string(triangles) +
+                                             " triangles, over the budget of 20000000 (~2 GB in the ray tracer)");
+  }
   const std::string werr = sc.world.Validate();
   if (!werr.empty()) throw InputError(world.WhereMap(), "world: " + werr);
 

@@ -42,11 +42,12 @@ std::string At(const std::string& path, const YAML::Mark& m) {
 
 // Every map key a name, none twice; a bounded number of nodes (aliases can
 // make a small file a huge tree).
-void CheckTree(const YAML::Node& n, const std::string& path, size_t* budget) {
+void CheckTree(const YAML::Node& n, const std::string& path, size_t* budget, int depth = 0) {
   if (*budget == 0) throw InputError(At(path, n.Mark()), "too many YAML nodes (more than 1000000; aliases?)");
+  if (depth > 200) throw InputError(At(path, n.Mark()), "nested more than 200 levels deep (a recursive alias?)");
   --*budget;
   if (n.IsSequence()) {
-    for (const auto& e : n) CheckTree(e, path, budget);
+    for (const auto& e : n) CheckTree(e, path, budget, depth + 1);
   } else if (n.IsMap()) {
     std::map<std::string, YAML::Mark> seen;
     for (auto it = n.begin(); it != n.end(); ++it) {
@@ -59,7 +60,7 @@ void CheckTree(const YAML::Node& n, const std::string& path, size_t* budget) {
       if (!fresh)
         throw InputError(At(path, it->first.Mark()),
                          "duplicate key '" + key + "' (first given at line " + std::to_string(first->second.line + 1) + ")");
-      CheckTree(it->second, path, budget);
+      CheckTree(it->second, path, budget, depth + 1);
     }
   }
 }
