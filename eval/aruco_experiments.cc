@@ -246,9 +246,9 @@ Metrics ArucoRunner::RunPlatform(ThreadPool& pool, bool progress, int* frames_re
 }
 
 namespace {
-ArucoSpec ParseAruco(std::optional<YamlMap> m) {
+ArucoSpec ParseAruco(std::optional<YamlMap> m, const Scenario& sc) {
   ArucoSpec a;
-  if (!m) return a;
+  if (m) {
   a.pattern.marker_px = int(m->IntIn("marker_px", a.pattern.marker_px, 16, 4096));
   a.pattern.margin_px = int(m->IntIn("margin_px", a.pattern.margin_px, 0, 4096));
   a.calibration.ransac_threshold_px = m->DoubleIn("ransac_threshold_px", 5.0, 0, 1e3, true);
@@ -257,12 +257,21 @@ ArucoSpec ParseAruco(std::optional<YamlMap> m) {
   a.max_frames = int(m->IntIn("max_frames", a.max_frames, 1, 100000));
   if (a.max_frames < a.calibration.stable_frames) throw m->Error("max_frames", "must be >= stable_frames");
   Finish(*m, a.calibration.Validate());
+  }
+  // The markers must fit the projector's image (the runner draws them at its size).
+  ArucoPatternOptions p = a.pattern;
+  p.width = sc.projector->options.intrinsics.width, p.height = sc.projector->options.intrinsics.height;
+  const std::string err = p.Validate();
+  if (!err.empty())
+    throw InputError(m ? m->WhereMap() : sc.file, "the ArUco pattern on a " + std::to_string(p.width) + "x" +
+                                                      std::to_string(p.height) + " projector: " + err);
   return a;
 }
 
-ArucoHomographyTrials ParseArucoHomography(YamlMap& m, const Scene& world) {
+ArucoHomographyTrials ParseArucoHomography(YamlMap& m, const Scenario& sc) {
+  const Scene& world = sc.world;
   ArucoHomographyTrials t;
-  t.aruco = ParseAruco(m.OptionalMap("aruco"));
+  t.aruco = ParseAruco(m.OptionalMap("aruco"), sc);
   t.ambient = ParseAmbient(m, "ambient", t.ambient);
   t.surface_object_id = ParseSurfaceId(m, world);
   ParseGrid(m, &t.grid_cols, &t.grid_rows);
@@ -274,9 +283,10 @@ ArucoHomographyTrials ParseArucoHomography(YamlMap& m, const Scene& world) {
   return t;
 }
 
-ArucoAmbientTrials ParseArucoAmbient(YamlMap& m, const Scene& world) {
+ArucoAmbientTrials ParseArucoAmbient(YamlMap& m, const Scenario& sc) {
+  const Scene& world = sc.world;
   ArucoAmbientTrials t;
-  t.aruco = ParseAruco(m.OptionalMap("aruco"));
+  t.aruco = ParseAruco(m.OptionalMap("aruco"), sc);
   if (!m.Has("ambient_levels")) throw InputError(m.WhereMap(), "missing required key 'ambient_levels' in trials");
   t.ambient_levels = m.Strings("ambient_levels");
   for (const auto& l : t.ambient_levels)
@@ -296,9 +306,10 @@ ArucoAmbientTrials ParseArucoAmbient(YamlMap& m, const Scene& world) {
   return t;
 }
 
-PlatformPoseTrials ParsePlatformPose(YamlMap& m, const Scene& world) {
+PlatformPoseTrials ParsePlatformPose(YamlMap& m, const Scenario& sc) {
+  const Scene& world = sc.world;
   PlatformPoseTrials t;
-  t.aruco = ParseAruco(m.OptionalMap("aruco"));
+  t.aruco = ParseAruco(m.OptionalMap("aruco"), sc);
   t.ambient = ParseAmbient(m, "ambient", t.ambient);
   t.surface_object_id = ParseSurfaceId(m, world);
   t.angles_deg = m.Doubles("angles_deg");
@@ -348,17 +359,17 @@ ExperimentKind ArucoKind(const char* name, const char* summary,
 
 ExperimentKind ArucoHomographyExperiment() {
   return ArucoKind("aruco_homography", "four projected ArUco markers -> camera-projector homography; grid and off-plane error",
-                   [](YamlMap& m, Scenario& sc) -> std::any { return ParseArucoHomography(m, sc.world); });
+                   [](YamlMap& m, Scenario& sc) -> std::any { return ParseArucoHomography(m, sc); });
 }
 
 ExperimentKind ArucoAmbientExperiment() {
   return ArucoKind("aruco_ambient", "ArUco detection rate per ambient light level, randomized rig pose and albedo",
-                   [](YamlMap& m, Scenario& sc) -> std::any { return ParseArucoAmbient(m, sc.world); });
+                   [](YamlMap& m, Scenario& sc) -> std::any { return ParseArucoAmbient(m, sc); });
 }
 
 ExperimentKind PlatformPoseExperiment() {
   return ArucoKind("platform_pose_update", "the translational homography update after the projector yaws / pitches vs recalibration",
-                   [](YamlMap& m, Scenario& sc) -> std::any { return ParsePlatformPose(m, sc.world); });
+                   [](YamlMap& m, Scenario& sc) -> std::any { return ParsePlatformPose(m, sc); });
 }
 
 }  // namespace procamsim

@@ -249,6 +249,7 @@ CASES = [
     ("regress two goldens, one scenario", {"sc/small.yaml": SMALL, "g/a.json": '{"scenario": "small", "metrics": {"min_valid_fraction": {"value": 1, "tol_abs": 1}}}', "g/b.json": '{"scenario": "small", "metrics": {"min_valid_fraction": {"value": 1, "tol_abs": 1}}}'}, ["regress", "--golden", "g", "--scenarios", "sc"], "any", "one golden per scenario"),
     ("regress --junit a file that quotes procamsim's XML", {"sc/small.yaml": SMALL, "g/small.json": '{"scenario": "small", "metrics": {"min_valid_fraction": {"value": 1, "tol_abs": 1}}}', "notes.md": '# CI log\n<testsuites name="procamsim regress" tests="1">\n'}, ["regress", "--golden", "g", "--scenarios", "sc", "--junit", "notes.md"], "any", "not written by procamsim"),
     ("make-hand over a glTF that mentions procamsim", {"scan.gltf": '{"asset": {"version": "2.0", "generator": "Blender", "copyright": "scanned for procamsim tests"}, "scenes": []}'}, ["make-hand", "--out", "scan.gltf"], "any", "not written by procamsim"),
+    ("ArUco markers larger than the projector", {"s.yaml": sub(ARUCO, "{position_m: [0, 0, 1.2], look_at_m: [0, 0, 0]}", "{position_m: [0, 0, 1.2], look_at_m: [0, 0, 0], width: 300, height: 200, fx: 300}")}, None, "file", "do not fit"),
     ("list missing directory", {}, ["list", "--scenarios", "nothere"], "any", "no such directory"),
     ("make-hand 100000 segments", {}, ["make-hand", "--out", "h.glb", "--segments", "100000"], "any", "[6, 256]"),
     ("make-hand wrong extension", {}, ["make-hand", "--out", "h.obj"], "any", ".glb or .gltf"),

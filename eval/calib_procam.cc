@@ -206,7 +206,21 @@ ExperimentKind CalibProcamExperiment() {
   k.name = "calib_procam";
   k.summary = "projector-camera calibration (printed circles + projected dots, Ceres bundle) against the true devices";
   k.needs = {"projector", "rgb_camera"};
-  k.parse = [](YamlMap& m, Scenario&) -> std::any { return ParseCalibProcam(m); };
+  k.parse = [](YamlMap& m, Scenario& sc) -> std::any {
+    CalibProcamTrials t = ParseCalibProcam(m);
+    // The app's dot grid at the projector's size, where the default puts it on
+    // a 1024x768 projector (right of centre, mid height); it must fit.
+    const CameraIntrinsics& kp = sc.projector->options.intrinsics;
+    DotPattern& d = t.projected;
+    d.centre_px = {d.centre_px.x * kp.width / d.width, d.centre_px.y * kp.height / d.height};
+    d.width = kp.width, d.height = kp.height;
+    const double half_w = (d.cols - 1) / 2.0 * d.spacing_px + d.radius_px, half_h = (d.rows - 1) / 2.0 * d.spacing_px + d.radius_px;
+    if (d.centre_px.x - half_w < 0 || d.centre_px.x + half_w > kp.width || d.centre_px.y - half_h < 0 ||
+        d.centre_px.y + half_h > kp.height)
+      throw InputError(sc.file, "calib_procam: the projected dot grid does not fit a " + std::to_string(kp.width) + "x" +
+                                    std::to_string(kp.height) + " projector");
+    return t;
+  };
   k.run = [](const Scenario& sc, ThreadPool& pool, bool progress, RunStats* stats) {
     const CalibProcamRunner runner(sc);
     const Metrics m = runner.Run(pool, progress, &stats->frames, &stats->solve_s);
