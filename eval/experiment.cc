@@ -72,7 +72,7 @@ Metrics RunExperimentUnchecked(const Scenario& sc, ThreadPool& pool, bool progre
     std::vector<std::pair<std::string, Dlt11>> fits;
     const Metrics m = runner.Run(pool, progress, &stats->frames, &stats->solve_s, &fits);
     for (const auto& [name, dlt] : fits)
-      stats->artifacts.emplace_back(name, [dlt](const std::string& path) { SaveDlt(path, dlt); });
+      stats->artifacts.emplace_back(name, [dlt = dlt](const std::string& path) { SaveDlt(path, dlt); });
     stats->simulated_s = stats->frames / sc.depth_camera->sensor.fps;
     return m;
   }
