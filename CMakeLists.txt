@@ -13,6 +13,18 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   add_compile_options(-Wno-restrict)  # gcc 12 -Wrestrict false positives in std::string
 endif()
 
+# libFuzzer targets (fuzz/, scripts/fuzz): clang only, in a build dir of their
+# own (build-fuzz). Every target is instrumented for coverage with ASan and
+# UBSan (UB is fatal); unit tests and benchmarks are not built there.
+option(PROCAMSIM_FUZZ "Build the libFuzzer targets in fuzz/ (clang; skips tests and benchmarks)" OFF)
+if(PROCAMSIM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "PROCAMSIM_FUZZ needs clang (configure with CC=clang CXX=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(embree 3 REQUIRED)
@@ -32,6 +44,9 @@ include(GoogleTest)
 
 # procamsim_test(<dir/name> <source> <libs...>): registers e.g. "geometry/camera_test".
 function(procamsim_test name src)
+  if(PROCAMSIM_FUZZ)
+    return()
+  endif()
   string(REPLACE "/" "_" target ${name})
   add_executable(${target} ${src})
   target_link_libraries(${target} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
@@ -42,4 +57,8 @@ endfunction()
 add_subdirectory(core)
 add_subdirectory(sim)
 add_subdirectory(eval)
-add_subdirectory(bench)
+if(PROCAMSIM_FUZZ)
+  add_subdirectory(fuzz)
+else()
+  add_subdirectory(bench)
+endif()
