@@ -18,7 +18,7 @@ Golden LoadGolden(const std::string& path) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for numbers beyond double (1e400)
     throw InputError(path, std::string("not valid JSON: ") + e.what());
   }
   Golden g;

@@ -69,5 +69,21 @@ TEST(GoldenTest, LoadValidatesShape) {
   std::filesystem::remove(path);
 }
 
+// Fuzz finding (golden_fuzz): a number beyond double made nlohmann throw
+// out_of_range (not parse_error), which escaped LoadGolden.
+TEST(GoldenTest, LoadRejectsNumberOverflow) {
+  const std::string path = (std::filesystem::temp_directory_path() / "procamsim_golden_overflow_test.json").string();
+  for (const char* text : {"3e400", R"({"scenario": "s", "metrics": {"a": {"value": 1e400, "tol_abs": 0.1}}})"}) {
+    std::ofstream(path) << text;
+    try {
+      LoadGolden(path);
+      ADD_FAILURE() << "accepted " << text;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("number overflow"), std::string::npos) << e.what();
+    }
+  }
+  std::filesystem::remove(path);
+}
+
 }  // namespace
 }  // namespace procamsim
