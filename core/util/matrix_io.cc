@@ -27,10 +27,14 @@ cv::Mat LoadMatrixYaml(const std::string& path, const std::string& key, int rows
     throw std::runtime_error(path + ": not an OpenCV FileStorage file");
   }
   if (!fs.isOpened()) throw std::runtime_error(path + ": cannot read");
+  const std::string no_matrix = path + ": no " + std::to_string(rows) + "x" + std::to_string(cols) + " " + key;
   cv::Mat m;
-  fs[key] >> m;
-  if (m.rows != rows || m.cols != cols || m.type() != CV_64F)
-    throw std::runtime_error(path + ": no " + std::to_string(rows) + "x" + std::to_string(cols) + " " + key);
+  try {  // OpenCV asserts (cv::Exception) on a top level that is not a map and on malformed matrices
+    fs[key] >> m;
+  } catch (const cv::Exception& e) {
+    throw std::runtime_error(no_matrix + " (" + e.err + ")");
+  }
+  if (m.rows != rows || m.cols != cols || m.type() != CV_64F) throw std::runtime_error(no_matrix);
   return m;
 }
 

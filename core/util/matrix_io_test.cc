@@ -22,5 +22,23 @@ TEST(MatrixIoTest, RoundTripAndShapeChecks) {
   EXPECT_THROW(LoadMatrixYaml(path, "thing", 2, 3), std::runtime_error);
 }
 
+// Fuzz findings (calibration_fuzz): OpenCV's cv::Exception (not a
+// std::runtime_error) escaped for a top level that is not a map and for a
+// matrix node without rows (cols given twice).
+TEST(MatrixIoTest, MalformedFilesThrowRuntimeError) {
+  const std::string path = (std::filesystem::temp_directory_path() / "procamsim_matrix_io_malformed_test.yaml").string();
+  for (const char* text : {"%YAML:1.\n-\n",
+                           "%YAML:1.0\n---\nthing: !!opencv-matrix\n   cols: 3\n   cols: 4\n   dt: d\n   data: [ 1, 2 ]\n"}) {
+    std::ofstream(path) << text;
+    try {
+      LoadMatrixYaml(path, "thing", 3, 4);
+      ADD_FAILURE() << "accepted " << text;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("no 3x4 thing"), std::string::npos) << e.what();
+    }
+  }
+  std::filesystem::remove(path);
+}
+
 }  // namespace
 }  // namespace procamsim
