@@ -1,6 +1,9 @@
 #include "core/util/matrix_io.h"
 
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <stdexcept>
 
 namespace procamsim {
@@ -20,9 +23,22 @@ void SaveMatrixYaml(const std::string& path, const std::string& key, const cv::M
 }
 
 cv::Mat LoadMatrixYaml(const std::string& path, const std::string& key, int rows, int cols) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw std::runtime_error(path + ": cannot read");
+  constexpr uintmax_t kMaxBytes = 1u << 20;  // what SaveMatricesYaml writes is a few KB
+  if (std::filesystem::file_size(path, ec) > kMaxBytes)
+    throw std::runtime_error(path + ": larger than 1 MiB: not a calibration file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot read");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // Only FileStorage's YAML (what SaveMatricesYaml writes): OpenCV 4.6's XML
+  // reader, which FileStorage picks for a file starting "<?xml", crashes
+  // (SEGV) on malformed input such as "<?xml t=".
+  if (text.compare(0, 5, "%YAML") != 0)
+    throw std::runtime_error(path + ": not an OpenCV FileStorage YAML file (expected '%YAML:1.0' first)");
   cv::FileStorage fs;
   try {
-    fs.open(path, cv::FileStorage::READ);
+    fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
   } catch (const cv::Exception&) {
     throw std::runtime_error(path + ": not an OpenCV FileStorage file");
   }

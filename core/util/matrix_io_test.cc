@@ -40,5 +40,24 @@ TEST(MatrixIoTest, MalformedFilesThrowRuntimeError) {
   std::filesystem::remove(path);
 }
 
+// Fuzz finding (calibration_fuzz): OpenCV 4.6's XML reader dereferenced a
+// null pointer (SEGV) on "<?xml t=": only FileStorage YAML is read now.
+TEST(MatrixIoTest, OnlyYamlIsRead) {
+  const std::string path = (std::filesystem::temp_directory_path() / "procamsim_matrix_io_xml_test.yaml").string();
+  for (const char* text : {"<?xml t=", "{\"thing\": 1}", ""}) {
+    std::ofstream(path) << text;
+    try {
+      LoadMatrixYaml(path, "thing", 3, 4);
+      ADD_FAILURE() << "accepted " << text;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("not an OpenCV FileStorage YAML file"), std::string::npos) << e.what();
+    }
+  }
+  std::filesystem::resize_file(path, (1u << 20) + 1);
+  EXPECT_THROW(LoadMatrixYaml(path, "thing", 3, 4), std::runtime_error);
+  std::filesystem::remove(path);
+  EXPECT_THROW(LoadMatrixYaml(std::filesystem::temp_directory_path().string(), "thing", 3, 4), std::runtime_error);
+}
+
 }  // namespace
 }  // namespace procamsim
