@@ -46,7 +46,12 @@ cv::Mat LoadMatrixYaml(const std::string& path, const std::string& key, int rows
   const std::string no_matrix = path + ": no " + std::to_string(rows) + "x" + std::to_string(cols) + " " + key;
   cv::Mat m;
   try {  // OpenCV asserts (cv::Exception) on a top level that is not a map and on malformed matrices
-    fs[key] >> m;
+    const cv::FileNode n = fs[key];
+    // The shape first: cv::read allocates rows x cols before it looks at the data.
+    if (!n.isMap() || !n["sizes"].empty() || !n["rows"].isInt() || !n["cols"].isInt() || int(n["rows"]) != rows ||
+        int(n["cols"]) != cols)
+      throw std::runtime_error(no_matrix);
+    n >> m;
   } catch (const cv::Exception& e) {
     throw std::runtime_error(no_matrix + " (" + e.err + ")");
   }

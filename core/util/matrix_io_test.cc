@@ -59,5 +59,24 @@ TEST(MatrixIoTest, OnlyYamlIsRead) {
   EXPECT_THROW(LoadMatrixYaml(std::filesystem::temp_directory_path().string(), "thing", 3, 4), std::runtime_error);
 }
 
+// Fuzz finding (calibration_fuzz): "cols:(4" made OpenCV allocate a 48 GB
+// matrix before it looked at the data; the shape is checked first now, so
+// these are refused without OpenCV's read.
+TEST(MatrixIoTest, ShapeIsCheckedBeforeAllocation) {
+  const std::string path = (std::filesystem::temp_directory_path() / "procamsim_matrix_io_shape_test.yaml").string();
+  const std::string head = "%YAML:1.0\n---\nthing: !!opencv-matrix\n   rows: 3\n";
+  for (const std::string& rest : {std::string("   cols:(4\n   dt: d\n"), std::string("   cols: 2000000000\n   dt: d\n   data: [ 1 ]\n"),
+                                  std::string("   cols: 4\n   sizes: [ 100000, 100000 ]\n   dt: d\n   data: [ 1 ]\n")}) {
+    std::ofstream(path) << head << rest;
+    try {
+      LoadMatrixYaml(path, "thing", 3, 4);
+      ADD_FAILURE() << "accepted " << rest;
+    } catch (const std::runtime_error& e) {  // refused before OpenCV's read (which would add its reason)
+      EXPECT_EQ(std::string(e.what()), path + ": no 3x4 thing") << rest;
+    }
+  }
+  std::filesystem::remove(path);
+}
+
 }  // namespace
 }  // namespace procamsim
