@@ -41,6 +41,8 @@ cv::Mat LoadMatrixYaml(const std::string& path, const std::string& key, int rows
     fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
   } catch (const cv::Exception&) {
     throw std::runtime_error(path + ": not an OpenCV FileStorage file");
+  } catch (const std::length_error&) {  // OpenCV 4.6's YAML reader on e.g. "%YAML:1.\n s:]\n :"
+    throw std::runtime_error(path + ": not an OpenCV FileStorage file");
   }
   if (!fs.isOpened()) throw std::runtime_error(path + ": cannot read");
   const std::string no_matrix = path + ": no " + std::to_string(rows) + "x" + std::to_string(cols) + " " + key;

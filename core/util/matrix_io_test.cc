@@ -78,5 +78,19 @@ TEST(MatrixIoTest, ShapeIsCheckedBeforeAllocation) {
   std::filesystem::remove(path);
 }
 
+// Fuzz finding (calibration_fuzz): OpenCV's YAML reader threw std::length_error
+// (basic_string::_M_create), not a std::runtime_error, on these 16 bytes.
+TEST(MatrixIoTest, YamlReaderLengthErrorIsRuntimeError) {
+  const std::string path = (std::filesystem::temp_directory_path() / "procamsim_matrix_io_length_test.yaml").string();
+  std::ofstream(path) << "%YAML:1.\n s:]\n :";
+  try {
+    LoadMatrixYaml(path, "thing", 3, 4);
+    ADD_FAILURE() << "accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": not an OpenCV FileStorage file");
+  }
+  std::filesystem::remove(path);
+}
+
 }  // namespace
 }  // namespace procamsim
