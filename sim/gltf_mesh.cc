@@ -25,6 +25,15 @@ Eigen::Matrix4d NodeMatrix(const tinygltf::Node& n) {
   return a.matrix();
 }
 
+// The accessor `index` names (for `what`: "POSITION", "indices", ...).
+const tinygltf::Accessor& AccessorAt(const tinygltf::Model& model, int index, const std::string& what,
+                                     const std::string& path) {
+  if (index < 0 || index >= int(model.accessors.size()))
+    throw AssetError(path + ": " + what + " refers to accessor " + std::to_string(index) + ", which does not exist (" +
+                     std::to_string(model.accessors.size()) + " accessors)");
+  return model.accessors[index];
+}
+
 const unsigned char* AccessorData(const tinygltf::Model& model, const tinygltf::Accessor& acc, size_t elem_size,
                                   size_t* stride, const std::string& path) {
   if (acc.sparse.isSparse) throw AssetError(path + ": sparse accessors are not supported");
@@ -72,7 +81,7 @@ std::vector<int> PrimitiveIndices(const tinygltf::Model& model, const tinygltf::
                                   const std::string& path) {
   std::vector<int> idx;
   if (prim.indices >= 0) {
-    const auto& iacc = model.accessors.at(prim.indices);
+    const auto& iacc = AccessorAt(model, prim.indices, "indices", path);
     const size_t es = iacc.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE    ? 1
                       : iacc.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 2
                       : iacc.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT   ? 4
@@ -138,7 +147,7 @@ TriangleMesh LoadGltfMesh(const std::string& path) {
         if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != -1) continue;
         auto it = prim.attributes.find("POSITION");
         if (it == prim.attributes.end()) throw AssetError(path + ": primitive without POSITION");
-        const auto& pacc = model.accessors.at(it->second);
+        const auto& pacc = AccessorAt(model, it->second, "POSITION", path);
         if (pacc.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT || pacc.type != TINYGLTF_TYPE_VEC3)
           throw AssetError(path + ": POSITION must be float VEC3");
         size_t stride;
@@ -261,7 +270,7 @@ SkinnedMesh LoadSkinnedGltf(const std::string& path) {
   // Inverse bind matrices (identity if absent).
   std::vector<Eigen::Matrix4d> ibm(nj, Eigen::Matrix4d::Identity());
   if (skin.inverseBindMatrices >= 0) {
-    const auto& acc = model.accessors.at(skin.inverseBindMatrices);
+    const auto& acc = AccessorAt(model, skin.inverseBindMatrices, "inverseBindMatrices", path);
     if (acc.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT || acc.type != TINYGLTF_TYPE_MAT4 || acc.count < nj)
       throw AssetError(path + ": inverseBindMatrices must be float MAT4, one per joint");
     size_t stride;
@@ -288,7 +297,7 @@ SkinnedMesh LoadSkinnedGltf(const std::string& path) {
     auto attr = [&](const char* name) {
       auto it = prim.attributes.find(name);
       if (it == prim.attributes.end()) throw AssetError(path + ": skinned primitive without " + name);
-      return &model.accessors.at(it->second);
+      return &AccessorAt(model, it->second, name, path);
     };
     const auto* pacc = attr("POSITION");
     const auto* jacc = attr("JOINTS_0");

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <tiny_gltf.h>
 
+#include "sim/hand.h"
 #include "sim/test_scenes.h"
 
 namespace procamsim {
@@ -86,6 +87,41 @@ TEST(GltfMeshTest, MissingAndCorruptFilesThrowNamingTheFile) {
   EXPECT_THROW(LoadGltfMesh(glb), AssetError);
   std::filesystem::remove(corrupt);
   std::filesystem::remove(glb);
+}
+
+// Fuzz finding (gltf_fuzz): an attribute naming a missing accessor threw
+// std::out_of_range (accessors.at) instead of AssetError.
+TEST(GltfMeshTest, MissingAccessorIsAssetError) {
+  const std::string path = TempPath("missing_accessor.gltf");
+  std::ofstream(path) << R"({"asset":{"version":""},"nodes":[{"mesh":0,"":[]}],"meshes":[{"primitives":[{"attributes":{"POSITION":5}}]}]})";
+  try {
+    LoadGltfMesh(path);
+    FAIL();
+  } catch (const AssetError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": POSITION refers to accessor 5, which does not exist (0 accessors)");
+  }
+  // The same for a skinned mesh's JOINTS_0 and inverseBindMatrices (tinygltf itself refuses bad indices).
+  const std::string skinned = TempPath("missing_accessor_skinned.gltf");
+  HandOptions hand;
+  hand.capsule_segments = 6;
+  SaveSkinnedGltf(MakeSkinnedHand(hand), skinned);
+  for (const char* key : {"JOINTS_0", "inverseBindMatrices"}) {
+    tinygltf::Model model;
+    tinygltf::TinyGLTF io;
+    std::string err, warn;
+    ASSERT_TRUE(io.LoadASCIIFromFile(&model, &err, &warn, skinned));
+    if (std::string(key) == "JOINTS_0") model.meshes[0].primitives[0].attributes["JOINTS_0"] = 99;
+    if (std::string(key) == "inverseBindMatrices") model.skins[0].inverseBindMatrices = 99;
+    ASSERT_TRUE(io.WriteGltfSceneToFile(&model, path, true, true, true, false));
+    try {
+      LoadSkinnedGltf(path);
+      ADD_FAILURE() << key;
+    } catch (const AssetError& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string(key) + " refers to accessor 99"), std::string::npos) << e.what();
+    }
+  }
+  std::filesystem::remove(path);
+  std::filesystem::remove(skinned);
 }
 
 }  // namespace
