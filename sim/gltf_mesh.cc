@@ -56,6 +56,12 @@ tinygltf::Model ReadModel(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw AssetError(path + ": no such file");
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
+  // Images are never decoded: procamsim uses no glTF texture, and stb_image
+  // allocates what a PNG header claims (a 3 MB .gltf of four 12000x12000
+  // zero PNGs took 2.9 GB).
+  loader.SetImageLoader([](tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int,
+                           void*) { return true; },
+                        nullptr);
   std::string err, warn;
   const bool ok = IsBinary(path) ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
                                  : loader.LoadASCIIFromFile(&model, &err, &warn, path);

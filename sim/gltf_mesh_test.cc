@@ -124,5 +124,26 @@ TEST(GltfMeshTest, MissingAccessorIsAssetError) {
   std::filesystem::remove(skinned);
 }
 
+// Found reviewing tinygltf's image path for gltf_fuzz: images were decoded
+// (stb_image), allocating what their headers claim: a 3 MB .gltf with four
+// 12000x12000 PNGs of zeros took 2.9 GB. They are not decoded now: this
+// 66-byte PNG claiming 16000x16000 RGBA (1 GB) used to fail the load.
+TEST(GltfMeshTest, ImagesAreNotDecoded) {
+  const std::string path = TempPath("claimed_image.gltf");
+  std::ofstream(path)
+      << R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],)"
+         R"("meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1,"mode":4,"material":0}]}],)"
+         R"("accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[0.1,0.1,0]},)"
+         R"({"bufferView":1,"componentType":5123,"count":3,"type":"SCALAR"}],)"
+         R"("bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":6}],)"
+         R"("buffers":[{"byteLength":44,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAAzczMPQAAAAAAAAAAAAAAAM3MzD0AAAAAAAABAAIAAAA="}],)"
+         R"("materials":[{"pbrMetallicRoughness":{"baseColorTexture":{"index":0}}}],"textures":[{"source":0}],)"
+         R"("images":[{"uri":"data:image/png;base64,iVBORw0KGgoAAAANSUhEUgAAPoAAAD6ACAYAAABBft/eAAAACUlEQVR4nGMAAAABAAFe/335AAAAAElFTkSuQmCC"}]})";
+  const TriangleMesh m = LoadGltfMesh(path);
+  EXPECT_EQ(m.vertices.size(), 3u);
+  EXPECT_EQ(m.triangles.size(), 1u);
+  std::filesystem::remove(path);
+}
+
 }  // namespace
 }  // namespace procamsim
