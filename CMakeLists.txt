@@ -14,7 +14,22 @@ if(PROCAMSIM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
-add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-restrict)  # gcc 12 -Wrestrict false positives in std::string
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-Wno-restrict)  # gcc 12 -Wrestrict false positives in std::string
+endif()
+
+# libFuzzer targets (fuzz/, scripts/fuzz): clang only, in a build dir of their
+# own (build-fuzz). Every target is instrumented for coverage with ASan and
+# UBSan (UB is fatal); unit tests and benchmarks are not built there.
+option(PROCAMSIM_FUZZ "Build the libFuzzer targets in fuzz/ (clang; skips tests and benchmarks)" OFF)
+if(PROCAMSIM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "PROCAMSIM_FUZZ needs clang (configure with CC=clang CXX=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -35,6 +50,9 @@ include(GoogleTest)
 
 # procamsim_test(<dir/name> <source> <libs...>): registers e.g. "geometry/camera_test".
 function(procamsim_test name src)
+  if(PROCAMSIM_FUZZ)
+    return()
+  endif()
   string(REPLACE "/" "_" target ${name})
   add_executable(${target} ${src})
   target_link_libraries(${target} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
@@ -45,6 +63,8 @@ endfunction()
 add_subdirectory(core)
 add_subdirectory(sim)
 add_subdirectory(eval)
-if(NOT PROCAMSIM_SANITIZE)  # benchmarks under sanitizers measure the sanitizer
+if(PROCAMSIM_FUZZ)
+  add_subdirectory(fuzz)
+elseif(NOT PROCAMSIM_SANITIZE)  # benchmarks under sanitizers measure the sanitizer
   add_subdirectory(bench)
 endif()

@@ -31,7 +31,7 @@ Golden LoadGolden(const std::string& path) {
   };
   try {
     j = nlohmann::json::parse(in, check);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for numbers beyond double (1e400)
     throw InputError(path, std::string("not valid JSON: ") + e.what());
   }
   if (!duplicate.empty()) throw InputError(path, "duplicate key '" + duplicate + "' in one object");

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <tiny_gltf.h>
 
+#include "sim/hand.h"
 #include "sim/test_scenes.h"
 
 namespace procamsim {
@@ -86,6 +87,62 @@ TEST(GltfMeshTest, MissingAndCorruptFilesThrowNamingTheFile) {
   EXPECT_THROW(LoadGltfMesh(glb), AssetError);
   std::filesystem::remove(corrupt);
   std::filesystem::remove(glb);
+}
+
+// Fuzz finding (gltf_fuzz): an attribute naming a missing accessor threw
+// std::out_of_range (accessors.at) instead of AssetError.
+TEST(GltfMeshTest, MissingAccessorIsAssetError) {
+  const std::string path = TempPath("missing_accessor.gltf");
+  std::ofstream(path) << R"({"asset":{"version":""},"nodes":[{"mesh":0,"":[]}],"meshes":[{"primitives":[{"attributes":{"POSITION":5}}]}]})";
+  try {
+    LoadGltfMesh(path);
+    FAIL();
+  } catch (const AssetError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": POSITION refers to accessor 5, which does not exist (0 accessors)");
+  }
+  // The same for a skinned mesh's JOINTS_0 and inverseBindMatrices (tinygltf itself refuses bad indices).
+  const std::string skinned = TempPath("missing_accessor_skinned.gltf");
+  HandOptions hand;
+  hand.capsule_segments = 6;
+  SaveSkinnedGltf(MakeSkinnedHand(hand), skinned);
+  for (const char* key : {"JOINTS_0", "inverseBindMatrices"}) {
+    tinygltf::Model model;
+    tinygltf::TinyGLTF io;
+    std::string err, warn;
+    ASSERT_TRUE(io.LoadASCIIFromFile(&model, &err, &warn, skinned));
+    if (std::string(key) == "JOINTS_0") model.meshes[0].primitives[0].attributes["JOINTS_0"] = 99;
+    if (std::string(key) == "inverseBindMatrices") model.skins[0].inverseBindMatrices = 99;
+    ASSERT_TRUE(io.WriteGltfSceneToFile(&model, path, true, true, true, false));
+    try {
+      LoadSkinnedGltf(path);
+      ADD_FAILURE() << key;
+    } catch (const AssetError& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string(key) + " refers to accessor 99"), std::string::npos) << e.what();
+    }
+  }
+  std::filesystem::remove(path);
+  std::filesystem::remove(skinned);
+}
+
+// Found reviewing tinygltf's image path for gltf_fuzz: images were decoded
+// (stb_image), allocating what their headers claim: a 3 MB .gltf with four
+// 12000x12000 PNGs of zeros took 2.9 GB. They are not decoded now: this
+// 66-byte PNG claiming 16000x16000 RGBA (1 GB) used to fail the load.
+TEST(GltfMeshTest, ImagesAreNotDecoded) {
+  const std::string path = TempPath("claimed_image.gltf");
+  std::ofstream(path)
+      << R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],)"
+         R"("meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1,"mode":4,"material":0}]}],)"
+         R"("accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[0.1,0.1,0]},)"
+         R"({"bufferView":1,"componentType":5123,"count":3,"type":"SCALAR"}],)"
+         R"("bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":6}],)"
+         R"("buffers":[{"byteLength":44,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAAzczMPQAAAAAAAAAAAAAAAM3MzD0AAAAAAAABAAIAAAA="}],)"
+         R"("materials":[{"pbrMetallicRoughness":{"baseColorTexture":{"index":0}}}],"textures":[{"source":0}],)"
+         R"("images":[{"uri":"data:image/png;base64,iVBORw0KGgoAAAANSUhEUgAAPoAAAD6ACAYAAABBft/eAAAACUlEQVR4nGMAAAABAAFe/335AAAAAElFTkSuQmCC"}]})";
+  const TriangleMesh m = LoadGltfMesh(path);
+  EXPECT_EQ(m.vertices.size(), 3u);
+  EXPECT_EQ(m.triangles.size(), 1u);
+  std::filesystem::remove(path);
 }
 
 }  // namespace
