@@ -3,6 +3,7 @@
 #include <cstring>
 #include <filesystem>
 #include <algorithm>
+#include <fstream>
 #include <functional>
 
 #include <Eigen/Geometry>
@@ -52,19 +53,86 @@ const unsigned char* AccessorData(const tinygltf::Model& model, const tinygltf::
 
 bool IsBinary(const std::string& path) { return path.size() >= 4 && path.compare(path.size() - 4, 4, ".glb") == 0; }
 
+constexpr uintmax_t kMaxGltfBytes = 256u << 20;
+
+// Every file tinygltf reads (the asset, its external buffers) is a regular
+// file of at most 256 MiB: no FIFO, device or sparse giant.
+bool ReadBoundedFile(std::vector<unsigned char>* out, std::string* err, const std::string& path, void*) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    if (err) *err += path + " is not a regular file";
+    return false;
+  }
+  const uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec || size > kMaxGltfBytes) {
+    if (err) *err += path + " is larger than 256 MiB";
+    return false;
+  }
+  std::ifstream in(path, std::ios::binary);
+  out->resize(size_t(size));
+  in.read(reinterpret_cast<char*>(out->data()), std::streamsize(size));
+  if (!in) {
+    if (err) *err += "cannot read " + path;
+    return false;
+  }
+  return true;
+}
+
+// tinygltf's own check opens the file (and blocks forever on a FIFO).
+bool RegularFileExists(const std::string& path, void*) {
+  std::error_code ec;
+  return std::filesystem::is_regular_file(path, ec);
+}
+
+// JSON nested deeper than this is refused before the recursive JSON parser sees it
+// (an "extras" 100000 arrays deep overflowed the stack).
+int JsonDepth(const unsigned char* p, size_t n) {
+  int depth = 0, max_depth = 0;
+  bool in_string = false, escaped = false;
+  for (size_t i = 0; i < n; ++i) {
+    const char c = char(p[i]);
+    if (in_string) {
+      if (escaped) escaped = false;
+      else if (c == '\\') escaped = true;
+      else if (c == '"') in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      max_depth = std::max(max_depth, ++depth);
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return max_depth;
+}
+
 tinygltf::Model ReadModel(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw AssetError(path + ": no such file");
+  std::vector<unsigned char> bytes;
+  std::string err, warn;
+  if (!ReadBoundedFile(&bytes, &err, path, nullptr)) throw AssetError(path + ": " + err);
+  const bool binary = IsBinary(path);
+  // The JSON: the whole .gltf, or a .glb's first chunk (12-byte header, then length, type).
+  size_t json_begin = 0, json_size = bytes.size();
+  if (binary && bytes.size() >= 20) {
+    uint32_t len = 0;
+    std::memcpy(&len, bytes.data() + 12, 4);
+    json_begin = 20, json_size = std::min<size_t>(len, bytes.size() - 20);
+  }
+  if (JsonDepth(bytes.data() + json_begin, json_size) > 64) throw AssetError(path + ": JSON nested more than 64 levels deep");
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
+  loader.SetFsCallbacks({&RegularFileExists, &tinygltf::ExpandFilePath, &ReadBoundedFile, &tinygltf::WriteWholeFile, nullptr});
   // Images are never decoded: procamsim uses no glTF texture, and stb_image
   // allocates what a PNG header claims (a 3 MB .gltf of four 12000x12000
   // zero PNGs took 2.9 GB).
   loader.SetImageLoader([](tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int,
                            void*) { return true; },
                         nullptr);
-  std::string err, warn;
-  const bool ok = IsBinary(path) ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
-                                 : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+  const std::string base_dir = std::filesystem::absolute(path).parent_path().string();
+  const bool ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(), unsigned(bytes.size()), base_dir)
+                         : loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes.data()),
+                                                      unsigned(bytes.size()), base_dir);
   if (!ok) {
     std::string msg = err.empty() ? "cannot read glTF" : err;
     while (!msg.empty() && (msg.back() == '\n' || msg.back() == '\r')) msg.pop_back();
@@ -141,10 +209,16 @@ int AddAccessor(tinygltf::Model& model, int view, int component, int type, size_
 TriangleMesh LoadGltfMesh(const std::string& path) {
   const tinygltf::Model model = ReadModel(path);
   TriangleMesh out;
+  // A node may be a child of several (a DAG): instances are bounded, as are the
+  // triangles they make (40 nodes with two shared children each expand to 2^40).
+  size_t instances = 0;
+  constexpr size_t kMaxInstances = 100000, kMaxTriangles = 20000000;
   std::function<void(int, const Eigen::Matrix4d&, int)> visit = [&](int node_index, const Eigen::Matrix4d& parent,
                                                                      int depth) {
     if (node_index < 0 || node_index >= int(model.nodes.size()) || depth > 64)
       throw AssetError(path + ": bad node reference");
+    if (++instances > kMaxInstances)
+      throw AssetError(path + ": the node hierarchy expands to more than 100000 node instances (shared children?)");
     const auto& node = model.nodes[node_index];
     const Eigen::Matrix4d world = parent * NodeMatrix(node);
     if (node.mesh >= 0) {
@@ -168,6 +242,7 @@ TriangleMesh LoadGltfMesh(const std::string& path) {
         const std::vector<int> idx = PrimitiveIndices(model, prim, pacc.count, path);
         for (size_t i = 0; i + 2 < idx.size(); i += 3) m.triangles.emplace_back(idx[i], idx[i + 1], idx[i + 2]);
         out.Append(m);
+        if (out.triangles.size() > kMaxTriangles) throw AssetError(path + ": more than 20000000 triangles");
       }
     }
     for (int c : node.children) visit(c, world, depth + 1);
