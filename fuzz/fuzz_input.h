@@ -3,13 +3,45 @@
 // reused for every input, removed at exit).
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
 
+#include <sanitizer/allocator_interface.h>
+#include <sanitizer/common_interface_defs.h>
+
 namespace procamsim::fuzz {
+
+// A live-heap limit that fails at the allocation crossing it, with its stack.
+// libFuzzer's own -rss_limit_mb report first prints ASan's heap profile,
+// which walks every block against every allocation stack: for a 2 GB heap of
+// small blocks it ran for over 15 minutes and the input was never saved.
+// Aborting here instead makes libFuzzer save it as a crash-* artifact.
+// PROCAMSIM_FUZZ_HEAP_MB overrides the limit (default 1024).
+namespace heap_guard {
+inline size_t LimitBytes() {
+  static const size_t limit = [] {
+    const char* mb = std::getenv("PROCAMSIM_FUZZ_HEAP_MB");
+    return size_t(mb && *mb ? std::strtoull(mb, nullptr, 10) : 1024) << 20;
+  }();
+  return limit;
+}
+inline void OnMalloc(const volatile void*, size_t size) {
+  static std::atomic<unsigned> calls{0};
+  static std::atomic<bool> fired{false};
+  if (size < (1u << 20) && (calls.fetch_add(1, std::memory_order_relaxed) & 1023)) return;  // check every 1024th
+  if (__sanitizer_get_current_allocated_bytes() <= LimitBytes() || fired.exchange(true)) return;
+  std::fprintf(stderr, "==procamsim-fuzz== live heap over %zu MB (PROCAMSIM_FUZZ_HEAP_MB) at this allocation of %zu bytes:\n",
+               LimitBytes() >> 20, size);
+  __sanitizer_print_stack_trace();
+  std::abort();
+}
+inline void OnFree(const volatile void*) {}
+inline const int installed = __sanitizer_install_malloc_and_free_hooks(OnMalloc, OnFree);
+}  // namespace heap_guard
 
 inline const std::filesystem::path& ScratchDir() {
   static const std::filesystem::path dir = [] {
