@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <sstream>
+
+#include <yaml-cpp/eventhandler.h>
 
 namespace procamsim {
 
@@ -64,6 +67,24 @@ void CheckTree(const YAML::Node& n, const std::string& path, size_t* budget) {
   }
 }
 
+// Where a document's root node starts, from yaml-cpp's parser events.
+struct RootMark : YAML::EventHandler {
+  YAML::Mark mark = YAML::Mark::null_mark();
+  bool seen = false;
+  void Node(const YAML::Mark& m) {
+    if (!seen) seen = true, mark = m;
+  }
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& m, YAML::anchor_t) override { Node(m); }
+  void OnAlias(const YAML::Mark& m, YAML::anchor_t) override { Node(m); }
+  void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t, const std::string&) override { Node(m); }
+  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override { Node(m); }
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override { Node(m); }
+  void OnMapEnd() override {}
+};
+
 }  // namespace
 
 YamlMap YamlMap::LoadFile(const std::string& path) {
@@ -71,19 +92,30 @@ YamlMap YamlMap::LoadFile(const std::string& path) {
   if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "no such scenario file");
   constexpr uintmax_t kMaxBytes = 16u << 20;
   if (std::filesystem::file_size(path, ec) > kMaxBytes) throw InputError(path, "file is larger than 16 MiB: not a scenario");
-  std::vector<YAML::Node> docs;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "cannot read");
+  std::ostringstream text;
+  text << in.rdbuf();
+  // The first document, then the parser's events for at most one more:
+  // YAML::LoadAll never returns on a document whose root is a ',' (yaml-cpp
+  // 0.7 makes empty documents without consuming it until memory runs out).
+  YAML::Node doc;
   try {
-    docs = YAML::LoadAllFromFile(path);
+    doc = YAML::Load(text.str());
+    if (!doc.IsMap()) throw InputError(path + ":1:1", "expected a YAML map at the top level");
+    std::istringstream again(text.str());
+    YAML::Parser parser(again);
+    RootMark first, second;
+    if (parser.HandleNextDocument(first) && parser.HandleNextDocument(second))
+      throw InputError(At(path, second.mark), "a second YAML document: a scenario file holds one ('---' starts another)");
   } catch (const YAML::ParserException& e) {
     throw InputError(At(path, e.mark), "YAML syntax error: " + e.msg);
   } catch (const YAML::Exception& e) {
     throw InputError(path, std::string("cannot read: ") + e.msg);
   }
-  if (docs.size() > 1) throw InputError(At(path, docs[1].Mark()), "a second YAML document: a scenario file holds one ('---' starts another)");
-  if (docs.empty() || !docs[0].IsMap()) throw InputError(path + ":1:1", "expected a YAML map at the top level");
   size_t budget = 1000000;
-  CheckTree(docs[0], path, &budget);
-  return YamlMap(docs[0], path, "");
+  CheckTree(doc, path, &budget);
+  return YamlMap(doc, path, "");
 }
 
 std::string YamlMap::Where(const YAML::Mark& m) const {

@@ -120,5 +120,14 @@ TEST(YamlReaderTest, FilesWithComplexOrDuplicateKeysOrSeveralDocumentsAreRefused
   EXPECT_EQ(LoadError("a: 1\nb: [1, 2]\n"), "");
 }
 
+// Fuzz finding (scenario_fuzz): YAML::LoadAll never returned on a document
+// whose root is a ',' (yaml-cpp 0.7 made empty documents without consuming
+// it until memory ran out: 2.8 GB for these 27 bytes).
+TEST(YamlReaderTest, FlowEntryAtTheTopLevelIsRefused) {
+  EXPECT_EQ(LoadError("!nasuAlightklicpio, ^icik_c"), ":1:1: error: expected a YAML map at the top level");
+  EXPECT_EQ(LoadError(","), ":1:1: error: expected a YAML map at the top level");
+  EXPECT_EQ(LoadError("a: 1\n---\n,"), ":3:1: error: a second YAML document: a scenario file holds one ('---' starts another)");
+}
+
 }  // namespace
 }  // namespace procamsim
