@@ -19,13 +19,15 @@ namespace procamsim::fuzz {
 // libFuzzer's own -rss_limit_mb report first prints ASan's heap profile,
 // which walks every block against every allocation stack: for a 2 GB heap of
 // small blocks it ran for over 15 minutes and the input was never saved.
-// Aborting here instead makes libFuzzer save it as a crash-* artifact.
-// PROCAMSIM_FUZZ_HEAP_MB overrides the limit (default 1024).
+// Aborting here instead makes libFuzzer save it as a crash-* artifact. The
+// default, 512 MB, fires before -rss_limit_mb=2048: for small blocks ASan's
+// RSS is ~3x the live heap (yaml-cpp piling up nodes: 1.68 GB RSS at 537 MB).
+// PROCAMSIM_FUZZ_HEAP_MB overrides it.
 namespace heap_guard {
 inline size_t LimitBytes() {
   static const size_t limit = [] {
     const char* mb = std::getenv("PROCAMSIM_FUZZ_HEAP_MB");
-    return size_t(mb && *mb ? std::strtoull(mb, nullptr, 10) : 1024) << 20;
+    return size_t(mb && *mb ? std::strtoull(mb, nullptr, 10) : 512) << 20;
   }();
   return limit;
 }
