@@ -38,6 +38,7 @@ procamsim_test(eval/output_test output_test.cc procamsim_eval)
 procamsim_test(eval/cli_test cli_test.cc procamsim_eval)
 procamsim_test(eval/quiet_test quiet_test.cc procamsim_eval)
 procamsim_test(eval/determinism_test determinism_test.cc procamsim_eval)
+procamsim_test(eval/registry_test registry_test.cc procamsim_eval)
 
 # make-hand's glTF through the Khronos validator (node + npm gltf-validator,
 # installed by scripts/setup into build/node; the test fails if they are missing).
