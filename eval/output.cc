@@ -226,8 +226,11 @@ OutputDir::OutputDir(const std::string& dir, const std::vector<std::string>& inp
     fs::create_directories(fs::absolute(p).parent_path());
     RecoverSiblings(fs::absolute(p), nullptr);
     CheckDirTarget(dir_, inputs_);  // a restored aside copy is a marked directory
-    tmp_ = Sibling(fs::absolute(p), "partial").string();
-    fs::create_directory(tmp_);
+    // A path of that name that is not ours (RecoverSiblings left it) is never written into or deleted.
+    const std::string tmp = Sibling(fs::absolute(p), "partial").string();
+    if (!fs::create_directory(tmp))
+      throw fs::filesystem_error("exists and is not procamsim's", tmp, std::make_error_code(std::errc::file_exists));
+    tmp_ = tmp;
     std::ofstream marker(fs::path(tmp_) / kOutputMarker);
     marker << kOutputMarkerHeader << "\n";
     if (!marker) throw fs::filesystem_error("cannot write the marker file", tmp_, std::make_error_code(std::errc::io_error));
@@ -259,7 +262,8 @@ void OutputDir::Commit() {
   std::error_code ec;
   if (fs::exists(fs::symlink_status(dir_, ec))) {
     const fs::path aside = Sibling(fs::absolute(dir_), "old");
-    fs::remove_all(aside, ec);
+    if (fs::exists(fs::symlink_status(aside, ec)))  // not ours, or RecoverSiblings would have taken it
+      throw InputError(dir_, "cannot replace: " + aside.string() + " exists and is not procamsim's");
     fs::rename(dir_, aside);
     CommitPauseForTests();
     fs::rename(tmp_, dir_, ec);
@@ -280,9 +284,13 @@ OutputFile::OutputFile(const std::string& path, Recogniser ours) : path_(path), 
   CheckFileTarget(path_, ours_);
   const fs::path abs = fs::absolute(path_);
   RecoverSiblings(abs, &ours_);
-  tmp_ = Sibling(abs, "partial").string();
-  std::ofstream probe(tmp_, std::ios::binary);
+  const std::string tmp = Sibling(abs, "partial").string();
+  std::error_code ec;
+  if (fs::exists(fs::symlink_status(tmp, ec)))  // not ours, or RecoverSiblings would have removed it
+    throw InputError(path_, "cannot write: " + tmp + " exists and is not procamsim's");
+  std::ofstream probe(tmp, std::ios::binary);
   if (!probe) throw InputError(path_, "cannot write here: " + std::string(std::strerror(errno)));
+  tmp_ = tmp;
 }
 
 OutputFile::~OutputFile() {

@@ -136,6 +136,19 @@ TEST_F(OutputRulesTest, ReplacesOnlyMarkedOrEmptyDirectoriesAndLeavesNoSiblings)
   EXPECT_TRUE(fs::exists(target / "b.txt"));
 }
 
+TEST_F(OutputRulesTest, AUsersPathNamedLikeOurPartialIsNeitherWrittenNorDeleted) {
+  const fs::path mine = root_ / (".out.partial-" + std::to_string(getpid()));
+  fs::create_directories(mine);
+  std::ofstream(mine / "keep.txt") << "user data";
+  EXPECT_THROW(OutputDir((root_ / "out").string()), InputError);
+  EXPECT_TRUE(fs::exists(mine / "keep.txt"));
+  EXPECT_FALSE(fs::exists(mine / kOutputMarker));
+  const fs::path file = root_ / (".r.xml.partial-" + std::to_string(getpid()));
+  std::ofstream(file) << "user data";
+  EXPECT_THROW(OutputFile((root_ / "r.xml").string(), [](const std::string& h) { return h.rfind("<ours", 0) == 0; }), InputError);
+  EXPECT_EQ(fs::file_size(file), 9u);
+}
+
 TEST_F(OutputRulesTest, ParentsItCreatedGoAwayWhenNotCommitted) {
   { OutputDir out((root_ / "new/deeper/out").string()); }
   EXPECT_FALSE(fs::exists(root_ / "new"));
