@@ -7,7 +7,7 @@
 namespace procamsim {
 namespace {
 
-Scenario Small(DepthModel model) {
+Scenario Small(const std::string& model) {
   Scenario sc;
   sc.name = "dlt";
   sc.experiment = "calib_dlt";
@@ -22,7 +22,7 @@ Scenario Small(DepthModel model) {
   CalibDltTrials t;
   t.grid_cols = 4, t.grid_rows = 3;
   t.subsets = {6, 12};
-  t.frames_per_capture = model == DepthModel::kIdeal ? 1 : 3;  // as the scenario: single Kinect frames flicker at block edges
+  t.frames_per_capture = model == "ideal" ? 1 : 3;  // as the scenario: single Kinect frames flicker at block edges
   t.volume_points = 100;
   t.placement_sigma_m = 0;
   sc.trials = t;
@@ -30,7 +30,7 @@ Scenario Small(DepthModel model) {
 }
 
 TEST(CalibDltTest, IdealDepthGivesASubPixelVolumeFitAndTheCoplanarWarning) {
-  const Scenario sc = Small(DepthModel::kIdeal);
+  const Scenario sc = Small("ideal");
   ThreadPool pool(2);
   int frames = 0;
   const Metrics m = CalibDltRunner(sc).Run(pool, false, &frames);
@@ -46,7 +46,7 @@ TEST(CalibDltTest, IdealDepthGivesASubPixelVolumeFitAndTheCoplanarWarning) {
 }
 
 TEST(CalibDltTest, KinectNoiseCostsAccuracyAndResultsAreThreadInvariant) {
-  const Scenario sc = Small(DepthModel::kKinectV1);
+  const Scenario sc = Small("kinect_v1");
   ThreadPool one(1), two(2);
   int f1 = 0, f2 = 0;
   const Metrics a = CalibDltRunner(sc).Run(one, false, &f1), b = CalibDltRunner(sc).Run(two, false, &f2);

@@ -4,6 +4,7 @@
 #include <fstream>
 #include <set>
 #include <stdexcept>
+#include <variant>
 
 #include <signal.h>
 #include <unistd.h>
@@ -21,6 +22,7 @@
 #include <zlib.h>
 
 #include "eval/input_error.h"
+#include "sim/depth_models.h"
 
 namespace procamsim {
 
@@ -383,21 +385,17 @@ nlohmann::json PoseJson(const Rigid3& T) {
 }
 
 nlohmann::json DepthSensorJson(const DepthSensorOptions& o) {
-  const char* model = o.model == DepthModel::kIdeal ? "ideal" : "kinect_v1";
-  const char* axial = o.axial_noise == AxialNoise::kNone         ? "none"
-                      : o.axial_noise == AxialNoise::kNguyen2012 ? "nguyen2012"
-                                                                 : "khoshelham2012";
-  return {{"model", model},
-          {"noise", axial},
-          {"lateral_noise", o.lateral_noise == LateralNoise::kNone ? "none" : "nguyen2012"},
-          {"fps", o.fps},
-          {"emitter_in_camera_m", {o.emitter_in_camera_m.x(), o.emitter_in_camera_m.y(), o.emitter_in_camera_m.z()}},
-          {"min_range_m", o.min_range_m},
-          {"max_range_m", o.max_range_m},
-          {"max_incidence_deg", o.max_incidence_deg},
-          {"disparity_step_px", o.disparity_step_px},
-          {"min_ir_return", o.min_ir_return},
-          {"lateral_correlation_px", o.lateral_correlation_px}};
+  nlohmann::json j = {{"model", o.model}, {"fps", o.fps}};
+  for (const auto& [key, value] : FindDepthModel(o.model)->make(o)->Sidecar())
+    std::visit(
+        [&, &key = key](const auto& v) {
+          if constexpr (std::is_same_v<std::decay_t<decltype(v)>, Eigen::Vector3d>)
+            j[key] = {v.x(), v.y(), v.z()};
+          else
+            j[key] = v;
+        },
+        value);
+  return j;
 }
 
 nlohmann::json IntrinsicsJson(const CameraIntrinsics& k) {

@@ -12,10 +12,10 @@
 namespace procamsim {
 namespace {
 
-Scenario Small(DepthModel model) {
+Scenario Small(const std::string& model) {
   Scenario sc = LoadScenario("scenarios/poi_click_paper.yaml");
   sc.depth_camera->sensor.model = model;
-  if (model == DepthModel::kIdeal) {
+  if (model == "ideal") {
     sc.depth_camera->sensor.axial_noise = AxialNoise::kNone;
     sc.depth_camera->sensor.lateral_noise = LateralNoise::kNone;
   }
@@ -25,7 +25,7 @@ Scenario Small(DepthModel model) {
 }
 
 TEST(PoiClickTest, IdealDepthClicksEveryTouchAndNothingElse) {
-  const Scenario sc = Small(DepthModel::kIdeal);
+  const Scenario sc = Small("ideal");
   ThreadPool pool(2);
   int frames = 0;
   const Metrics m = PoiClickRunner(sc).Run(pool, false, &frames);
@@ -43,7 +43,7 @@ TEST(PoiClickTest, IdealDepthClicksEveryTouchAndNothingElse) {
 
 // With ideal depth every touch still lands, once, and nothing else clicks when the trials are varied by `vary`.
 void ExpectIdealTouchesClick(const std::function<void(PoiClickTrials&)>& vary) {
-  Scenario sc = Small(DepthModel::kIdeal);
+  Scenario sc = Small("ideal");
   vary(sc.Trials<PoiClickTrials>());
   ThreadPool pool(2);
   int frames = 0;
@@ -70,7 +70,7 @@ TEST(PoiClickTest, IdealDepthClicksTiltedApproaches) {
 // fingers seen from behind hide their own band: then a drag is tracked only
 // once it has slid to where the camera sees under the knuckles.)
 TEST(PoiClickTest, IdealDepthTracksDrags) {
-  Scenario sc = Small(DepthModel::kIdeal);
+  Scenario sc = Small("ideal");
   auto& t = sc.Trials<PoiClickTrials>();
   t.touch_trials = t.hover_trials = t.near_miss_trials = 0;
   t.drag_trials = 4;
@@ -85,7 +85,7 @@ TEST(PoiClickTest, IdealDepthTracksDrags) {
 }
 
 TEST(PoiClickTest, KinectRunIsThreadInvariant) {
-  const Scenario sc = Small(DepthModel::kKinectV1);
+  const Scenario sc = Small("kinect_v1");
   ThreadPool one(1), two(2);
   int f1 = 0, f2 = 0;
   EXPECT_EQ(PoiClickRunner(sc).Run(one, false, &f1), PoiClickRunner(sc).Run(two, false, &f2));
@@ -94,7 +94,7 @@ TEST(PoiClickTest, KinectRunIsThreadInvariant) {
 
 // The plate ROI is a pure speed-up: the pipeline reads nothing outside it.
 TEST(PoiClickTest, PlateRoiGivesTheMetricsOfWholeFrames) {
-  Scenario sc = Small(DepthModel::kKinectV1);
+  Scenario sc = Small("kinect_v1");
   sc.Trials<PoiClickTrials>().drag_trials = 2;
   ThreadPool pool(2);
   int f1 = 0, f2 = 0;
@@ -110,7 +110,7 @@ TEST(PoiClickTest, PlateRoiGivesTheMetricsOfWholeFrames) {
 // A DLT fitted to exact correspondences of this rig drives the pipeline as
 // well as the true mapping does; a wrong one (another rig's) breaks it.
 TEST(PoiClickTest, CalibrationDltDrivesThePipeline) {
-  Scenario sc = Small(DepthModel::kIdeal);
+  Scenario sc = Small("ideal");
   const CameraIntrinsics& k = sc.depth_camera->sensor.intrinsics;
   const Rigid3 camera_from_world = sc.depth_camera->WorldFromSensor().inverse();
   const Projector proj(sc.projector->options, sc.projector->WorldFromSensor());
@@ -149,7 +149,7 @@ TEST(PoiClickTest, CalibrationDltDrivesThePipeline) {
 
 // The skinned glTF hand (make-hand's) in place of the capsules: the same touches click.
 TEST(PoiClickTest, SkinnedGltfHandClicksLikeTheCapsuleHand) {
-  Scenario sc = Small(DepthModel::kIdeal);
+  Scenario sc = Small("ideal");
   auto& t = sc.Trials<PoiClickTrials>();
   HandOptions o;
   o.capsule_segments = 16;

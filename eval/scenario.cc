@@ -17,6 +17,7 @@
 #include "eval/yaml_reader.h"
 #include "sim/gltf_mesh.h"
 #include "sim/hand.h"
+#include "sim/depth_models.h"
 
 namespace procamsim {
 
@@ -266,27 +267,35 @@ void ParsePlacement(YamlMap& m, SensorPlacement* p) {
 DepthCameraSpec ParseDepthCamera(YamlMap& m) {
   DepthCameraSpec spec;
   DepthSensorOptions& s = spec.sensor;
-  const std::string model = m.Choice("model", "kinect_v1", {"kinect_v1", "ideal"});
-  s.model = model == "ideal" ? DepthModel::kIdeal : DepthModel::kKinectV1;
-  const std::string noise = m.Choice("noise", s.model == DepthModel::kIdeal ? "none" : "nguyen2012",
-                                     {"none", "nguyen2012", "khoshelham2012"});
-  s.axial_noise = noise == "none" ? AxialNoise::kNone : noise == "nguyen2012" ? AxialNoise::kNguyen2012 : AxialNoise::kKhoshelham2012;
-  const std::string lateral =
-      m.Choice("lateral_noise", s.model == DepthModel::kIdeal ? "none" : "nguyen2012", {"none", "nguyen2012"});
-  s.lateral_noise = lateral == "none" ? LateralNoise::kNone : LateralNoise::kNguyen2012;
-  if (s.model == DepthModel::kIdeal && (s.axial_noise != AxialNoise::kNone || s.lateral_noise != LateralNoise::kNone))
-    throw m.Error(m.Has("noise") ? "noise" : "lateral_noise", "the ideal model has no noise; use model: kinect_v1");
+  std::vector<std::string> models;
+  for (const DepthModelInfo& info : DepthModels()) models.push_back(info.name);
+  s.model = m.Choice("model", s.model, models);
   s.intrinsics = ParseIntrinsics(m, s.intrinsics);
   CheckFrameMemory(m, s.intrinsics, 64);
-  s.fps = m.DoubleIn("fps", 30, 0.1, 1000);
-  s.emitter_in_camera_m = {m.DoubleIn("baseline_m", 0.075, 0, 1, s.model == DepthModel::kKinectV1), 0, 0};
-  s.min_range_m = m.DoubleIn("min_range_m", 0.5, 0, 100);
-  s.max_range_m = m.DoubleIn("max_range_m", 4.0, 0, 100, true);
-  if (s.max_range_m <= s.min_range_m) throw m.Error("max_range_m", "must be greater than min_range_m");
-  s.max_incidence_deg = m.DoubleIn("max_incidence_deg", 80, 0, 90, true);
-  s.disparity_step_px = m.DoubleIn("disparity_step_px", 0.125, 0, 1, true);
-  s.min_ir_return = m.DoubleIn("min_ir_return", 0.02, 0, 1, false, true);
-  s.lateral_correlation_px = int(m.IntIn("lateral_correlation_px", s.lateral_correlation_px, 1, 256));
+  s.fps = m.DoubleIn("fps", s.fps, 0.1, 1000);
+  if (s.model == "ideal") {
+    // The ideal model reads none of the structured-light keys.
+    for (const char* key : {"noise", "lateral_noise", "baseline_m", "min_range_m", "max_range_m", "max_incidence_deg",
+                            "disparity_step_px", "min_ir_return", "lateral_correlation_px"})
+      if (m.Has(key))
+        throw m.Error(key, std::string(key == std::string("noise") || key == std::string("lateral_noise")
+                                           ? "the ideal model has no noise"
+                                           : "the ideal model has no structured-light options") +
+                               "; use model: kinect_v1");
+  } else {
+    const auto axial = m.Choice("noise", "nguyen2012", {"none", "nguyen2012", "khoshelham2012"});
+    s.axial_noise = axial == "none" ? AxialNoise::kNone : axial == "nguyen2012" ? AxialNoise::kNguyen2012 : AxialNoise::kKhoshelham2012;
+    s.lateral_noise = m.Choice("lateral_noise", "nguyen2012", {"none", "nguyen2012"}) == "none" ? LateralNoise::kNone
+                                                                                                : LateralNoise::kNguyen2012;
+    s.emitter_in_camera_m = {m.DoubleIn("baseline_m", s.emitter_in_camera_m.x(), 0, 1, true), 0, 0};
+    s.min_range_m = m.DoubleIn("min_range_m", s.min_range_m, 0, 100);
+    s.max_range_m = m.DoubleIn("max_range_m", s.max_range_m, 0, 100, true);
+    if (s.max_range_m <= s.min_range_m) throw m.Error("max_range_m", "must be greater than min_range_m");
+    s.max_incidence_deg = m.DoubleIn("max_incidence_deg", s.max_incidence_deg, 0, 90, true);
+    s.disparity_step_px = m.DoubleIn("disparity_step_px", s.disparity_step_px, 0, 1, true);
+    s.min_ir_return = m.DoubleIn("min_ir_return", s.min_ir_return, 0, 1, false, true);
+    s.lateral_correlation_px = int(m.IntIn("lateral_correlation_px", s.lateral_correlation_px, 1, 256));
+  }
   ParsePlacement(m, &spec);
   Finish(m, s.Validate());
   return spec;

@@ -5,6 +5,7 @@ add_library(procamsim_sim
   skinned_mesh.cc
   raytracer.cc
   depth_sensor.cc
+  depth_models.cc
   projector.cc
   rgb_camera.cc
   hand.cc

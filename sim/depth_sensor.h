@@ -1,4 +1,7 @@
-// Depth sensor models over the ray tracer.
+// Depth sensors over the ray tracer: DepthSensor casts the rays (with the
+// emitter's shadow ray when its model needs one) and leaves the returns and the
+// frame to the model named in its options (sim/depth_models.h holds the
+// interface and the table of models). The two models:
 //
 // `ideal`: exact planar depth of the first hit, rounded to 1 mm.
 //
@@ -32,6 +35,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -42,12 +46,12 @@
 
 namespace procamsim {
 
-enum class DepthModel { kIdeal, kKinectV1 };
+class DepthModel;
 enum class AxialNoise { kNone, kNguyen2012, kKhoshelham2012 };
 enum class LateralNoise { kNone, kNguyen2012 };
 
 struct DepthSensorOptions {
-  DepthModel model = DepthModel::kKinectV1;
+  std::string model = "kinect_v1";  // a name in DepthModels() (sim/depth_models.h)
   AxialNoise axial_noise = AxialNoise::kNguyen2012;
   LateralNoise lateral_noise = LateralNoise::kNguyen2012;
   CameraIntrinsics intrinsics;  // 640x480, f = 580 px by default
@@ -66,7 +70,14 @@ struct DepthSensorOptions {
 };
 
 // Published noise models (metres, radians).
-// Nguyen, Izadi, Lovell 2012: axial sigma for 10..60 deg, plus their angle term beyond 60 deg.
+// Nguyen, Izadi, Lovell 2012: axial sigma a0 + a1 (z - z0)^2 for 10..60 deg,
+// plus their angle term beyond 60 deg; lateral sigma l0 + l1 theta / (pi/2 - theta) px.
+struct NguyenConstants {
+  static constexpr double a0 = 0.0012, a1 = 0.0019, z0 = 0.4, angle = 0.0001;
+  static constexpr double l0 = 0.8, l1 = 0.035;
+};
+// Khoshelham & Elberink 2012: sigma_Z = k Z^2.
+inline constexpr double kKhoshelhamK = 1.425e-3;
 double NguyenAxialSigmaM(double z_m, double theta_rad);
 // Nguyen et al. 2012 lateral sigma, pixels.
 double NguyenLateralSigmaPx(double theta_rad);
@@ -117,6 +128,7 @@ class DepthSensor {
   explicit DepthSensor(const DepthSensorOptions& options);
 
   const DepthSensorOptions& options() const { return options_; }
+  const DepthModel& model() const { return *model_; }
   // The model's total axial sigma (metres) at depth z and incidence theta.
   double AxialSigmaM(double z_m, double theta_rad) const;
   // Depth quantization step (metres) at depth z.
@@ -164,16 +176,9 @@ class DepthSensor {
                 CastMode mode = CastMode::kPackets16) const;
 
  private:
-  inline void ReturnAt(const HitBuffer& hits, const std::vector<float>& ir, size_t p, DepthReturns* out) const;
-
   DepthSensorOptions options_;
-  // Per-pixel constants of the return model, derived once from the options.
-  struct ReturnConstants {
-    float fb = 0, step = 0, zmin = 0, zmax = 0, cos_max = 0, min_ir = 0, a0 = 0, a1 = 0, z0 = 0, q2 = 0;
-    bool lateral = false, noisy = false, nguyen = false;
-  } rc_;
+  std::shared_ptr<const DepthModel> model_;
   CameraRays rays_;
-  std::vector<uint16_t> mm_of_disparity_;  // output millimetres by quantized disparity index
 };
 
 }  // namespace procamsim

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "core/util/random.h"
+#include "sim/depth_models.h"
 #include "sim/hand.h"
 #include "sim/test_scenes.h"
 
@@ -66,7 +67,7 @@ TEST(DepthSensorTest, NoiseOffEqualsAnalyticPlaneToTheQuantizationStep) {
   }
   const DepthSensorOptions ideal_opts = [] {
     DepthSensorOptions o;
-    o.model = DepthModel::kIdeal;
+    o.model = "ideal";
     return o;
   }();
   const DepthCapture c = DepthSensor(ideal_opts).Capture(tracer, WorldFromCameraLookAt({0, 0, 1.2345}, {0, 0, 0}), 1, 0, pool);
@@ -231,8 +232,53 @@ TEST(DepthSensorTest, OptionsValidate) {
   o = DepthSensorOptions();
   o.emitter_in_camera_m.setZero();
   EXPECT_NE(o.Validate(), "");
-  o.model = DepthModel::kIdeal;
+  o.model = "ideal";
   EXPECT_EQ(o.Validate(), "");
+}
+
+TEST(DepthSensorTest, EveryModelInTheTableIsFoundByNameAndNamesItself) {
+  ASSERT_GE(DepthModels().size(), 2u);
+  for (const DepthModelInfo& info : DepthModels()) {
+    ASSERT_EQ(FindDepthModel(info.name), &info);
+    EXPECT_GT(std::string(info.summary).size(), 20u) << info.name;
+    DepthSensorOptions o;
+    o.model = info.name;
+    const DepthSensor sensor(o);
+    EXPECT_EQ(sensor.model().name(), info.name);
+    EXPECT_GT(sensor.DepthStepM(1.0), 0) << info.name;
+    EXPECT_FALSE(sensor.model().Sidecar().empty()) << info.name;
+  }
+  EXPECT_EQ(FindDepthModel("kinect_v3"), nullptr);
+  DepthSensorOptions o;
+  o.model = "kinect_v3";
+  EXPECT_NE(o.Validate().find("unknown depth model 'kinect_v3'"), std::string::npos) << o.Validate();
+  // A bad option passed from C++ throws, naming the field.
+  o = DepthSensorOptions();
+  o.max_incidence_deg = 120;
+  try {
+    DepthSensor sensor(o);
+    FAIL() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("max_incidence_deg"), std::string::npos) << e.what();
+  }
+}
+
+TEST(DepthSensorTest, IdealModelIsThePlanarDepthInWholeMillimetres) {
+  Scene s;
+  s.objects.push_back(MakeBox(1, {10, 10, 0.02}, {0, 0, -0.01}));
+  const RayTracer tracer(s);
+  ThreadPool pool(2);
+  DepthSensorOptions o;
+  o.model = "ideal";
+  const DepthSensor sensor(o);
+  EXPECT_FALSE(sensor.model().UsesEmitter());
+  const DepthCapture c = sensor.Capture(tracer, WorldFromCameraLookAt({0, 0, 1.2345}, {0, 0, 0}), 1, 0, pool);
+  int bad = 0;
+  for (int v = 0; v < c.gt_ids.rows; ++v)
+    for (int u = 0; u < c.gt_ids.cols; ++u)
+      bad += c.frame.depth_mm(v, u) != uint16_t(c.gt_planar_z_m(v, u) * 1000 + 0.5f);
+  EXPECT_EQ(bad, 0);
+  EXPECT_EQ(c.frame.depth_mm(240, 320), 1235);
 }
 
 TEST(DepthSensorTest, PublishedModelValues) {

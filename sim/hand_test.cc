@@ -126,7 +126,7 @@ TEST(HandTest, SkinnedHandMatchesTheCapsuleHandAtTheFingertips) {
   const SkinnedMesh skinned = LoadSkinnedGltf(path);
   std::filesystem::remove(path);
   DepthSensorOptions so;
-  so.model = DepthModel::kIdeal;
+  so.model = "ideal";
   so.axial_noise = AxialNoise::kNone;
   so.lateral_noise = LateralNoise::kNone;
   const DepthSensor sensor(so);
