@@ -8,7 +8,9 @@ add_library(procamsim_core
   calib/dlt.cc
   calib/disk_detector.cc
   calib/procam_calibration.cc
-  touch/poi_touch.cc)
+  touch/poi_touch.cc
+  touch/touch_detector.cc
+  touch/wilson_touch.cc)
 target_include_directories(procamsim_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(procamsim_core PUBLIC Eigen3::Eigen ${OpenCV_LIBS} Ceres::ceres)
 target_include_directories(procamsim_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})

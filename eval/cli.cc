@@ -80,6 +80,7 @@ void WriteRunOutputs(OutputDir& dir, const Scenario& sc, const Timed& t, int thr
                            {"simulated_s", t.stats.simulated_s},
                            {"realtime_factor", t.stats.simulated_s / t.wall_s}};
   if (t.stats.solve_s > 0) timing["solve_s"] = t.stats.solve_s, timing["solve_fraction"] = t.stats.solve_s / t.wall_s;
+  for (const auto& [label, ms] : t.stats.detector_ms_per_frame) timing["detector_ms_per_frame"][label] = ms;
   WriteJson(dir.Path("timing.json"), timing);
   for (const auto& [name, write] : t.stats.artifacts) write(dir.Path(name));
   dir.Commit();

@@ -3,9 +3,13 @@
 #include "eval/scenario_parse.h"
 #include "eval/yaml_reader.h"
 #include "eval/progress.h"
+#include "eval/touch_detectors.h"
 #include "sim/gltf_mesh.h"
 
 #include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <cmath>
 #include <map>
 #include <mutex>
@@ -57,9 +61,18 @@ struct PoiClickRunner::Rig {
   std::unique_ptr<RayTracer> world_tracer;
   DepthBackground background;
   MenuLayout menu;
-  std::vector<int> tfs;
-  std::vector<PoiTouchPipeline> pipelines;  // one per Tf, reference and plate set
+  // The detectors, set up: the scenario's in order, then the first's Tf
+  // variants (extra_min_pixels; scored for click_tpr_tf<N> only).
+  struct Slot {
+    std::string label;
+    int tf = 0;  // > 0: a Tf variant of the first detector
+    std::unique_ptr<TouchDetector> detector;
+    bool set_up = false;
+  };
+  std::vector<Slot> slots;
+  std::vector<int> tfs;  // the first detector's Tf, then extra_min_pixels
   bool plate_found = false;
+  TouchSetupFrames setup;
   cv::Matx23d M, Minv;
   double px_per_mm = 0;  // menu pixels per millimetre on the plate
   PixelRect roi;         // the depth pixels the pipelines read (everything with depth_roi: full)
@@ -125,28 +138,53 @@ std::unique_ptr<PoiClickRunner::Rig> PoiClickRunner::BuildRig(ThreadPool& pool) 
     };
   }
   r.menu = MenuLayout::Grid({600, 400}, t_.menu_cols, t_.menu_rows, 20);
+  const RayTracer empty_tracer(empty);
+  r.setup.empty =
+      r.sensor->Capture(empty_tracer, r.world_from_camera, StreamKey(sc_.seed, 0, "setup_depth_noise"), 0, pool).frame;
+  for (const auto& d : t_.detectors) r.slots.push_back({d.label, 0, d.make()});
   r.tfs = {t_.touch.min_pixels};
-  r.tfs.insert(r.tfs.end(), t_.extra_min_pixels.begin(), t_.extra_min_pixels.end());
-  for (int tf : r.tfs) {
+  for (int tf : t_.extra_min_pixels) {
     PoiTouchOptions o = t_.touch;
     o.min_pixels = tf;
-    r.pipelines.emplace_back(o, r.menu, mapping);
+    r.tfs.push_back(tf);
+    r.slots.push_back({"tf" + std::to_string(tf), tf, std::make_unique<PoiTouchDetector>(o)});
   }
-  const RayTracer empty_tracer(empty);
-  const DepthFrame empty_frame =
-      r.sensor->Capture(empty_tracer, r.world_from_camera, StreamKey(sc_.seed, 0, "setup_depth_noise"), 0, pool).frame;
-  const DepthFrame plate_frame =
-      r.sensor->Capture(*r.world_tracer, r.world_from_camera, StreamKey(sc_.seed, 1, "setup_depth_noise"), 0, pool).frame;
-  r.setup_frames = 2;
-  r.plate_found = true;
-  for (auto& p : r.pipelines) r.plate_found = r.plate_found && p.SetReference(empty_frame) && p.DetectPlate(plate_frame);
+  int surface_frames = 1;
+  for (const auto& slot : r.slots) surface_frames = std::max(surface_frames, slot.detector->SurfaceFramesWanted());
+  for (int i = 0; i < surface_frames; ++i)
+    r.setup.surface.push_back(
+        r.sensor->Capture(*r.world_tracer, r.world_from_camera, StreamKey(sc_.seed, 1 + i, "setup_depth_noise"), 0, pool).frame);
+  r.setup_frames = 1 + surface_frames;
+  // The app places its menu on the plate it finds (the POI system's plate
+  // finder with the scenario's top-level options); every detector is told where.
+  PoiTouchPipeline app(t_.touch, r.menu, mapping);
+  r.plate_found = app.SetReference(r.setup.empty) && app.DetectPlate(r.setup.surface[0]);
   if (!r.plate_found) return rig;
-  if (t_.depth_roi_plate) {
-    cv::Rect u = r.pipelines[0].plate()->camera_roi;
-    for (const auto& p : r.pipelines) u |= p.plate()->camera_roi;
-    r.roi = {u.x, u.y, u.x + u.width, u.y + u.height};
+  TouchSetup setup;
+  setup.depth_intrinsics = k;
+  setup.fps = r.sensor->options().fps;
+  setup.menu = r.menu;
+  setup.menu_to_projector = app.plate()->menu_to_projector;
+  setup.projector_size = {r.proj->options().intrinsics.width, r.proj->options().intrinsics.height};
+  setup.plate_height_mm = app.plate()->height_mm;
+  setup.calibration = mapping;
+  bool whole_frame = !t_.depth_roi_plate;
+  cv::Rect u;
+  for (auto& slot : r.slots) {
+    std::string why;
+    slot.set_up = slot.detector->SetUp(setup, r.setup, &why);
+    if (!slot.set_up) continue;
+    const cv::Rect roi = slot.detector->InputRoi();
+    if (roi.area() == 0) whole_frame = true;
+    u = u.area() ? (u | roi) : roi;
   }
-  r.M = r.pipelines[0].plate()->menu_to_projector;
+  // The first detector failing to set up fails the run as a missing plate did.
+  if (!r.slots[0].set_up) {
+    r.plate_found = false;
+    return rig;
+  }
+  if (!whole_frame) r.roi = {u.x, u.y, u.x + u.width, u.y + u.height};
+  r.M = app.plate()->menu_to_projector;
   cv::invertAffineTransform(r.M, r.Minv);
   // Menu pixels per millimetre along the plate (the menu's top edge, on the plate).
   r.px_per_mm = r.menu.size.width / (1000 * (ProjectorRayAtZ(*r.proj, Apply(r.M, {0, 0}), r.plate_top) -
@@ -230,12 +268,6 @@ PoiClickRunner::Plan PoiClickRunner::PlanTrial(const Rig& rig, int trial) const 
 
 namespace {
 
-struct Outcome {
-  std::vector<std::vector<TouchEvent>> downs;  // click-downs per Tf
-  int frames = 0;
-  int contact_frames = 0, tracked_frames = 0;  // drag trials: in contact over a button / pressed button = that one
-};
-
 // The trial's hand over time: its pose (fixed, or blended along the path's
 // pose weights), its surface as a rigid tracer (capsules, or the skinned glTF
 // posed to the same joints; rebuilt only when the pose changes) and where
@@ -300,15 +332,23 @@ struct TrialFrame {
   bool in_contact = false;  // the finger within contact_threshold_mm of the plate
 };
 
-// A trial's frames in order: sensor frames sample the path at their exposure
-// midpoints, until 0.2 s past its end. `fn` returns false to stop early.
+// A trial's frame times: sensor frames sample the path at their exposure
+// midpoints, until 0.2 s past its end.
+std::vector<double> FrameTimes(const PoiClickRunner::Rig& r, const PoiClickRunner::Plan& pl) {
+  const double dt = 1.0 / r.sensor->options().fps;
+  std::vector<double> times;
+  for (double time = 0.5 * dt; time <= pl.path.end_s() + 0.2; time += dt) times.push_back(time);
+  return times;
+}
+
+// A trial's frames in order; `fn` returns false to stop early.
 void ForEachFrame(const PoiClickRunner::Rig& r, const PoiClickRunner::Plan& pl, int trial, const Scenario& sc,
                   const PoiClickTrials& t, ThreadPool& pool, DepthWorkspace* ws, const PixelRect& roi,
                   const std::function<bool(const TrialFrame&)>& fn) {
-  const double dt = 1.0 / r.sensor->options().fps;
   TrialHand hand(pl, Skin(), t.hand_gltf);
-  int frame = 0;
-  for (double time = 0.5 * dt; time <= pl.path.end_s() + 0.2; time += dt, ++frame) {
+  const std::vector<double> times = FrameTimes(r, pl);
+  for (int frame = 0; frame < int(times.size()); ++frame) {
+    const double time = times[size_t(frame)];
     TrialFrame f;
     f.t = time, f.index = frame, f.hand = &hand.model();
     f.world_from_hand = hand.At(time);
@@ -325,61 +365,41 @@ const char* KindName(TrialKind k) {
 
 }  // namespace
 
-Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendered) const {
-  const std::unique_ptr<Rig> rig = BuildRig(pool);
-  *frames_rendered = rig->setup_frames;
-  if (!rig->plate_found) return {{"plate_found", 0}};
-  const Rig& r = *rig;
-  const int n_trials = t_.total_trials();
-  Progress bar(sc_.name, n_trials, progress);
-  std::mutex bar_mu;
-  std::vector<Plan> plans;
-  for (int trial = 0; trial < n_trials; ++trial) plans.push_back(PlanTrial(r, trial));
-  std::vector<Outcome> outcomes(n_trials);
-  // One trial per thread: its frames are rendered and processed in order on it.
-  pool.ParallelFor(n_trials, [&](int trial) {
-    ThreadPool inline_pool(1);
-    DepthWorkspace ws;
-    const Plan& pl = plans[trial];
-    Outcome& out = outcomes[trial];
-    std::vector<PoiTouchPipeline> pipes = r.pipelines;
-    out.downs.resize(pipes.size());
-    int frame = 0;
-    ForEachFrame(r, pl, trial, sc_, t_, inline_pool, &ws, r.roi, [&](const TrialFrame& f) {
-      ++frame;
-      for (size_t i = 0; i < pipes.size(); ++i)
-        for (const auto& e : pipes[i].Process(f.capture->frame))
-          if (e.kind == TouchEvent::kDown) out.downs[i].push_back(e);
-      if (pl.kind == TrialKind::kDrag && f.in_contact) {
-        // The button whose light falls on the finger's contact point now.
-        Eigen::Vector2d px;
-        if (r.proj->ProjectToPixel(pl.path.PositionAt(f.t), &px)) {
-          const int under = r.menu.ButtonAt(cv::Point2f(Apply(r.Minv, {px.x(), px.y()})));
-          if (under >= 0) ++out.contact_frames, out.tracked_frames += pipes[0].pressed() == under;
-        }
-      }
-      return true;
-    });
-    out.frames = frame;
-    std::lock_guard<std::mutex> lock(bar_mu);
-    bar.Step();
-  });
+namespace {
 
-  const std::vector<int>& tfs = r.tfs;
-  std::vector<int> tp(tfs.size(), 0);
-  int wrong = 0, extra = 0, tn = 0, negatives = 0, touches = 0;
+// Drag trials: the frames with the finger in contact over a button, and that button.
+std::vector<std::pair<int, int>> DragContactFrames(const PoiClickRunner::Rig& r, const PoiClickRunner::Plan& pl,
+                                                   const PoiClickTrials& t) {
+  std::vector<std::pair<int, int>> out;
+  const std::vector<double> times = FrameTimes(r, pl);
+  for (int f = 0; f < int(times.size()); ++f) {
+    const Eigen::Vector3d p = pl.path.PositionAt(times[size_t(f)]);
+    if (p.z() - r.plate_top > t.contact_threshold_mm / 1000) continue;
+    // The button whose light falls on the finger's contact point now.
+    Eigen::Vector2d px;
+    if (!r.proj->ProjectToPixel(p, &px)) continue;
+    const int under = r.menu.ButtonAt(cv::Point2f(Apply(r.Minv, {px.x(), px.y()})));
+    if (under >= 0) out.emplace_back(f, under);
+  }
+  return out;
+}
+
+// One detector's metrics from its events over every trial (by trial, in order).
+Metrics ScoreEvents(const PoiClickRunner::Rig& r, const std::vector<PoiClickRunner::Plan>& plans,
+                    const std::vector<std::vector<LoggedEvent>>& by_trial, const PoiClickTrials& t) {
+  int tp = 0, wrong = 0, extra = 0, tn = 0, negatives = 0, touches = 0;
   std::vector<double> latencies, position_errors;
   std::vector<Eigen::Vector2d> click_errors;
   std::vector<int> click_buttons;
   int drag_contact = 0, drag_tracked = 0;
-  for (int trial = 0; trial < n_trials; ++trial) {
-    const Plan& pl = plans[trial];
-    const Outcome& o = outcomes[trial];
-    *frames_rendered += o.frames;
+  for (size_t trial = 0; trial < plans.size(); ++trial) {
+    const PoiClickRunner::Plan& pl = plans[trial];
+    std::vector<TouchEvent> d;
+    for (const LoggedEvent& e : by_trial[trial])
+      if (e.event.kind == TouchEvent::kDown) d.push_back(e.event);
     if (pl.kind == TrialKind::kTouch) {
       ++touches;
-      for (size_t i = 0; i < tfs.size(); ++i) tp[i] += o.downs[i].size() == 1 && o.downs[i][0].button == pl.true_button;
-      const auto& d = o.downs[0];
+      tp += d.size() == 1 && d[0].button == pl.true_button;
       extra += d.size() > 1;
       wrong += !d.empty() && d[0].button != pl.true_button;
       if (!d.empty() && pl.t_down >= 0) {
@@ -390,18 +410,25 @@ Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
         position_errors.push_back(click_errors.back().norm());
       }
     } else if (pl.kind == TrialKind::kDrag) {
-      drag_contact += o.contact_frames, drag_tracked += o.tracked_frames;
+      // The button held after each frame, from the events up to it.
+      const auto& events = by_trial[trial];
+      size_t next = 0;
+      int pressed = -1, frame = 0;
+      for (const auto& [f, under] : DragContactFrames(r, pl, t)) {
+        for (; frame <= f; ++frame)
+          for (; next < events.size() && events[next].frame <= frame; ++next)
+            pressed = events[next].event.kind == TouchEvent::kDown ? events[next].event.button : -1;
+        ++drag_contact, drag_tracked += pressed == under;
+      }
     } else {
       ++negatives;
-      tn += o.downs[0].empty();
+      tn += d.empty();
     }
   }
   Metrics m;
-  m["plate_found"] = 1;
   // Rates only where there were trials to take them over.
   if (touches) {
-    m["click_tpr"] = double(tp[0]) / touches;
-    for (size_t i = 0; i < tfs.size(); ++i) m["click_tpr_tf" + std::to_string(tfs[i])] = double(tp[i]) / touches;
+    m["click_tpr"] = double(tp) / touches;
     m["wrong_button_rate"] = double(wrong) / touches;
     m["extra_click_rate"] = double(extra) / touches;
   }
@@ -431,10 +458,135 @@ Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
   return m;
 }
 
-int PoiClickRunner::Render(int max_frames, ThreadPool& pool, const std::function<void(const PoiFrameTruth&)>& fn) const {
+// Every slot's metrics: the first unprefixed, the others "<label>.", Tf variants as click_tpr_tf<N>.
+Metrics ScoreSlots(const PoiClickRunner::Rig& r, const std::vector<PoiClickRunner::Plan>& plans,
+                   const std::vector<const std::vector<std::vector<LoggedEvent>>*>& logs, const PoiClickTrials& t) {
+  Metrics m;
+  m["plate_found"] = 1;
+  for (size_t s = 0; s < r.slots.size(); ++s) {
+    const auto& slot = r.slots[s];
+    if (!logs[s]) continue;
+    const std::string prefix = s == 0 || slot.tf ? "" : slot.label + ".";
+    if (!slot.set_up) {
+      m[prefix + "set_up"] = 0;
+      continue;
+    }
+    const Metrics d = ScoreEvents(r, plans, *logs[s], t);
+    if (slot.tf) {
+      if (d.count("click_tpr")) m["click_tpr_tf" + std::to_string(slot.tf)] = d.at("click_tpr");
+      continue;
+    }
+    for (const auto& [k, v] : d) m[prefix + k] = v;
+    if (s == 0 && d.count("click_tpr")) m["click_tpr_tf" + std::to_string(r.tfs[0])] = d.at("click_tpr");
+  }
+  return m;
+}
+
+}  // namespace
+
+Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendered,
+                            std::map<std::string, std::vector<LoggedEvent>>* events,
+                            std::map<std::string, double>* ms_per_frame) const {
+  const std::unique_ptr<Rig> rig = BuildRig(pool);
+  *frames_rendered = rig->setup_frames;
+  if (!rig->plate_found) return {{"plate_found", 0}};
+  const Rig& r = *rig;
+  const int n_trials = t_.total_trials();
+  const size_t n_slots = r.slots.size();
+  Progress bar(sc_.name, n_trials, progress);
+  std::mutex bar_mu;
+  std::vector<Plan> plans;
+  for (int trial = 0; trial < n_trials; ++trial) plans.push_back(PlanTrial(r, trial));
+  // logs[slot][trial]: the slot's events in that trial.
+  std::vector<std::vector<std::vector<LoggedEvent>>> logs(n_slots, std::vector<std::vector<LoggedEvent>>(n_trials));
+  std::vector<int> frames(n_trials, 0);
+  std::vector<std::vector<double>> seconds(n_trials, std::vector<double>(n_slots, 0.0));
+  // One trial per thread: its frames are rendered and processed in order on it.
+  pool.ParallelFor(n_trials, [&](int trial) {
+    ThreadPool inline_pool(1);
+    DepthWorkspace ws;
+    std::vector<std::unique_ptr<TouchDetector>> dets(n_slots);
+    for (size_t s = 0; s < n_slots; ++s)
+      if (r.slots[s].set_up) dets[s] = r.slots[s].detector->Clone(), dets[s]->BeginTrial(trial);
+    ForEachFrame(r, plans[trial], trial, sc_, t_, inline_pool, &ws, r.roi, [&](const TrialFrame& f) {
+      ++frames[trial];
+      for (size_t s = 0; s < n_slots; ++s) {
+        if (!dets[s]) continue;
+        const auto start = std::chrono::steady_clock::now();
+        const std::vector<TouchEvent> out = dets[s]->Process(f.capture->frame);
+        seconds[trial][s] += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        for (const TouchEvent& e : out) logs[s][trial].push_back({trial, f.index, e});
+      }
+      return true;
+    });
+    std::lock_guard<std::mutex> lock(bar_mu);
+    bar.Step();
+  });
+  int trial_frames = 0;
+  for (int n : frames) trial_frames += n;
+  *frames_rendered += trial_frames;
+  std::vector<const std::vector<std::vector<LoggedEvent>>*> views;
+  for (const auto& l : logs) views.push_back(&l);
+  for (size_t s = 0; s < n_slots; ++s) {
+    if (events && r.slots[s].set_up)
+      for (const auto& trial_events : logs[s])
+        (*events)[r.slots[s].label].insert((*events)[r.slots[s].label].end(), trial_events.begin(), trial_events.end());
+    if (ms_per_frame && r.slots[s].set_up && trial_frames) {
+      double total = 0;
+      for (const auto& per_trial : seconds) total += per_trial[s];
+      (*ms_per_frame)[r.slots[s].label] = 1000 * total / trial_frames;
+    }
+  }
+  return ScoreSlots(r, plans, views, t_);
+}
+
+Metrics PoiClickRunner::Score(ThreadPool& pool, const std::map<std::string, std::vector<LoggedEvent>>& events) const {
+  const std::unique_ptr<Rig> rig = BuildRig(pool);
+  if (!rig->plate_found) return {{"plate_found", 0}};
+  const Rig& r = *rig;
+  const int n_trials = t_.total_trials();
+  for (const auto& [label, list] : events) {
+    bool known = label.empty();
+    std::string labels;
+    for (const auto& slot : r.slots) known |= slot.label == label, labels += (labels.empty() ? "" : ", ") + slot.label;
+    if (!known) throw std::invalid_argument("events for detector '" + label + "', which this scenario does not run (it runs: " + labels + ")");
+  }
+  if (events.count("") && events.count(r.slots[0].label))
+    throw std::invalid_argument("events both without \"detector\" (taken as '" + r.slots[0].label + "') and labelled '" +
+                                r.slots[0].label + "'");
+  std::vector<Plan> plans;
+  for (int trial = 0; trial < n_trials; ++trial) plans.push_back(PlanTrial(r, trial));
+  std::vector<std::vector<std::vector<LoggedEvent>>> logs(r.slots.size());
+  std::vector<const std::vector<std::vector<LoggedEvent>>*> views(r.slots.size(), nullptr);
+  for (size_t s = 0; s < r.slots.size(); ++s) {
+    auto it = events.find(r.slots[s].label);
+    if (it == events.end() && s == 0) it = events.find("");
+    if (it == events.end()) continue;
+    logs[s].resize(n_trials);
+    for (LoggedEvent e : it->second) {
+      if (e.trial < 0 || e.trial >= n_trials)
+        throw std::invalid_argument("event for trial " + std::to_string(e.trial) + " of a scenario with " +
+                                    std::to_string(n_trials) + " trials");
+      const std::vector<double> times = FrameTimes(r, plans[size_t(e.trial)]);
+      if (e.frame < 0 || e.frame >= int(times.size()))
+        throw std::invalid_argument("event for frame " + std::to_string(e.frame) + " of trial " + std::to_string(e.trial) +
+                                    ", which has " + std::to_string(times.size()) + " frames");
+      // No timestamp given: the frame's own (what the detector would have stamped).
+      if (std::isnan(e.event.timestamp_s)) e.event.timestamp_s = times[size_t(e.frame)];
+      logs[s][e.trial].push_back(e);
+    }
+    for (auto& l : logs[s]) std::stable_sort(l.begin(), l.end(), [](const LoggedEvent& a, const LoggedEvent& b) { return a.frame < b.frame; });
+    views[s] = &logs[s];
+  }
+  return ScoreSlots(r, plans, views, t_);
+}
+
+int PoiClickRunner::Render(int max_frames, ThreadPool& pool, const std::function<void(const PoiFrameTruth&)>& fn,
+                           const std::function<void(const TouchSetupFrames&)>& setup) const {
   const std::unique_ptr<Rig> rig = BuildRig(pool);
   if (!rig->plate_found) throw std::runtime_error(sc_.name + ": the POI plate was not found in the set-up frame");
   const Rig& r = *rig;
+  if (setup) setup(r.setup);
   const int n_trials = t_.total_trials();
   DepthWorkspace ws;
   int n = 0;
@@ -457,6 +609,57 @@ int PoiClickRunner::Render(int max_frames, ThreadPool& pool, const std::function
 }
 
 namespace {
+
+// `detectors: [poi, {wilson2010: {near_mm: 12}, label: w12}, ...]`; default [poi].
+void ParseDetectors(YamlMap& m, const std::string& scenario_dir, std::vector<std::string>* inputs, PoiClickTrials* t) {
+  DetectorContext ctx{scenario_dir, inputs, t->touch, ""};
+  if (!m.Has("detectors")) {
+    ctx.label = "poi";
+    t->detectors.push_back({"poi", "poi", FindTouchDetector("poi")->parse(nullptr, ctx)});
+    return;
+  }
+  std::vector<std::string> known;
+  for (const auto& k : TouchDetectors()) known.push_back(k.name);
+  std::string known_list;
+  for (const auto& k : known) known_list += (known_list.empty() ? "" : ", ") + k;
+  for (auto& item : m.NamesOrMaps("detectors")) {
+    std::string kind = item.name, label;
+    if (item.map) {
+      for (const std::string& key : item.map->Keys()) {
+        if (key == "label") continue;
+        if (!kind.empty())
+          throw item.map->Error(key, "one detector per list item (this one already names '" + kind + "')");
+        kind = key;
+      }
+      if (kind.empty()) throw InputError(item.where, item.context + ": expected a detector name (known: " + known_list + ")");
+    }
+    const TouchDetectorKind* k = FindTouchDetector(kind);
+    if (!k) {
+      const std::string guess = DidYouMean(kind, known);
+      const std::string where = item.map ? item.map->Where(kind) : item.where;
+      throw InputError(where, item.context + ": unknown touch detector '" + kind + "' (" +
+                                  (guess.empty() ? "" : "did you mean '" + guess + "'? ") + "known: " + known_list + ")");
+    }
+    label = item.map && item.map->Has("label") ? item.map->String("label") : kind;
+    const bool label_ok = !label.empty() && label.size() <= 64 &&
+                          std::all_of(label.begin(), label.end(), [](char c) { return std::islower(c) || std::isdigit(c) || c == '_'; });
+    if (!label_ok)
+      throw InputError(item.map && item.map->Has("label") ? item.map->Where("label") : item.where,
+                       item.context + ": label '" + label + "' must be 1-64 of a-z, 0-9, _ (it prefixes metric names)");
+    for (const auto& d : t->detectors)
+      if (d.label == label)
+        throw InputError(item.where, item.context + ": a second detector labelled '" + label + "' (give one a `label:`)");
+    ctx.label = label;
+    std::optional<YamlMap> options;
+    if (item.map) {
+      options = item.map->OptionalMapIfMap(kind);
+      if (!options) throw item.map->Error(kind, "expected a map of the detector's options ({} for its defaults)");
+      item.map->ReportUnused();
+    }
+    t->detectors.push_back({kind, label, k->parse(options ? &*options : nullptr, ctx)});
+  }
+}
+
 PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world, const std::string& scenario_dir,
                              std::vector<std::string>* inputs) {
   PoiClickTrials t;
@@ -523,20 +726,107 @@ PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world, const std::string& 
   }
   t.targets_in_turn = m.Choice("targets", "random", {"random", "in_turn"}) == "in_turn";
   t.contact_threshold_mm = m.DoubleIn("contact_threshold_mm", t.contact_threshold_mm, 0, 100, true);
-  t.touch.band_low_mm = m.DoubleIn("band_low_mm", t.touch.band_low_mm, 0, 1000);
-  t.touch.band_high_mm = m.DoubleIn("band_high_mm", t.touch.band_high_mm, 0, 1000, true);
-  t.touch.min_pixels = int(m.IntIn("min_pixels", t.touch.min_pixels, 1, 1000000));
-  t.touch.press_frames = int(m.IntIn("press_frames", t.touch.press_frames, 1, 100));
-  t.touch.release_frames = int(m.IntIn("release_frames", t.touch.release_frames, 1, 100));
+  t.touch = ParsePoiTouchOptions(m, t.touch);
+  if (const std::string bad = t.touch.Validate(); !bad.empty()) Finish(m, bad);
+  ParseDetectors(m, scenario_dir, inputs, &t);
   if (m.Has("extra_min_pixels"))
     for (double v : m.Doubles("extra_min_pixels")) {
       if (v < 1 || v > 1e6 || v != std::floor(v)) throw m.Error("extra_min_pixels", "expected whole pixel counts in [1, 1000000]");
       t.extra_min_pixels.push_back(int(v));
     }
   CheckDistinctTags(m, "extra_min_pixels", std::vector<double>(t.extra_min_pixels.begin(), t.extra_min_pixels.end()), "");
+  if (!t.extra_min_pixels.empty() && t.detectors[0].kind != "poi")
+    throw m.Error("extra_min_pixels", "applies to the poi detector, and the first detector is '" + t.detectors[0].kind + "'");
   Finish(m, t.touch.Validate());
   return t;
 }
+}  // namespace
+
+namespace {
+
+// One JSON object per line: {"detector", "trial", "frame", "timestamp_s", "kind": "down"|"up", "button", "menu_px"}.
+void WriteEventLog(const std::string& path, const std::map<std::string, std::vector<LoggedEvent>>& events) {
+  std::ofstream f(path);
+  for (const auto& [label, list] : events)
+    for (const LoggedEvent& e : list) {
+      nlohmann::json j = {{"detector", label},
+                          {"trial", e.trial},
+                          {"frame", e.frame},
+                          {"timestamp_s", e.event.timestamp_s},
+                          {"kind", e.event.kind == TouchEvent::kDown ? "down" : "up"},
+                          {"button", e.event.button}};
+      if (e.event.kind == TouchEvent::kDown) j["menu_px"] = {e.event.menu_px.x, e.event.menu_px.y};
+      f << j.dump() << "\n";
+    }
+  f.close();
+  if (!f) throw std::runtime_error("cannot write " + path);
+}
+
+// The inverse; a line without "detector" is the scenario's first detector's ("").
+std::map<std::string, std::vector<LoggedEvent>> ReadEventLog(const std::string& file) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) throw InputError(file, "no such file (expected an events .jsonl)");
+  if (fs::file_size(file, ec) > (256u << 20)) throw InputError(file, "larger than 256 MiB");
+  std::ifstream in(file);
+  if (!in) throw InputError(file, "cannot read");
+  std::map<std::string, std::vector<LoggedEvent>> out;
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    const std::string at = file + ":" + std::to_string(n);
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
+    if (j.is_discarded() || !j.is_object()) throw InputError(at, "expected one JSON object per line");
+    auto integer = [&](const char* key, bool required, int64_t lo, int64_t hi, int64_t fallback) -> int64_t {
+      if (!j.contains(key)) {
+        if (required) throw InputError(at, std::string("missing \"") + key + "\"");
+        return fallback;
+      }
+      const auto& v = j[key];
+      if (!v.is_number_integer() || v.get<int64_t>() < lo || v.get<int64_t>() > hi)
+        throw InputError(at, std::string("\"") + key + "\" must be a whole number in [" + std::to_string(lo) + ", " +
+                                 std::to_string(hi) + "]");
+      return v.get<int64_t>();
+    };
+    for (const auto& [key, value] : j.items())
+      if (key != "detector" && key != "trial" && key != "frame" && key != "timestamp_s" && key != "kind" &&
+          key != "button" && key != "menu_px")
+        throw InputError(at, "unknown field \"" + key + "\" (fields: detector, trial, frame, timestamp_s, kind, button, menu_px)");
+    LoggedEvent e;
+    e.trial = int(integer("trial", true, 0, 100000000, 0));
+    e.frame = int(integer("frame", true, 0, 100000000, 0));
+    e.event.button = int(integer("button", true, -1, 10000, 0));
+    if (!j.contains("kind") || !j["kind"].is_string() || (j["kind"] != "down" && j["kind"] != "up"))
+      throw InputError(at, "\"kind\" must be \"down\" or \"up\"");
+    e.event.kind = j["kind"] == "down" ? TouchEvent::kDown : TouchEvent::kUp;
+    e.event.timestamp_s = std::nan("");
+    if (j.contains("timestamp_s")) {
+      if (!j["timestamp_s"].is_number() || !std::isfinite(j["timestamp_s"].get<double>()))
+        throw InputError(at, "\"timestamp_s\" must be a finite number of seconds");
+      e.event.timestamp_s = j["timestamp_s"].get<double>();
+    }
+    if (e.event.kind == TouchEvent::kDown) {
+      const auto& p = j.contains("menu_px") ? j["menu_px"] : nlohmann::json();
+      if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number() ||
+          !std::isfinite(p[0].get<double>()) || !std::isfinite(p[1].get<double>()) ||
+          std::abs(p[0].get<double>()) > 1e6 || std::abs(p[1].get<double>()) > 1e6)
+        throw InputError(at, "a \"down\" event needs \"menu_px\": [x, y] (menu pixels, finite)");
+      e.event.menu_px = cv::Point2f(float(p[0].get<double>()), float(p[1].get<double>()));
+      if (e.event.button < 0) throw InputError(at, "a \"down\" event needs a \"button\" >= 0");
+    }
+    std::string label;
+    if (j.contains("detector")) {
+      if (!j["detector"].is_string() || j["detector"].get<std::string>().empty())
+        throw InputError(at, "\"detector\" must be a detector label");
+      label = j["detector"].get<std::string>();
+    }
+    auto& list = out[label];
+    if (list.size() >= 10000000) throw InputError(at, "more than 10^7 events");
+    list.push_back(e);
+  }
+  return out;
+}
+
 }  // namespace
 
 ExperimentKind PoiClickExperiment() {
@@ -547,9 +837,16 @@ ExperimentKind PoiClickExperiment() {
   k.parse = [](YamlMap& m, Scenario& sc) -> std::any { return ParsePoiClick(m, sc.world, ScenarioDir(sc), &sc.inputs); };
   k.run = [](const Scenario& sc, ThreadPool& pool, bool progress, RunStats* stats) {
     const PoiClickRunner runner(sc);
-    const Metrics m = runner.Run(pool, progress, &stats->frames);
+    auto events = std::make_shared<std::map<std::string, std::vector<LoggedEvent>>>();
+    const Metrics m = runner.Run(pool, progress, &stats->frames, events.get(), &stats->detector_ms_per_frame);
     stats->simulated_s = stats->frames / sc.depth_camera->sensor.fps;
+    // Every detector's events, the log `procamsim score` reads back.
+    stats->artifacts.emplace_back("events.jsonl", [events](const std::string& path) { WriteEventLog(path, *events); });
     return m;
+  };
+  k.score = [](const Scenario& sc, ThreadPool& pool, const std::string& file) {
+    const PoiClickRunner runner(sc);
+    return runner.Score(pool, ReadEventLog(file));
   };
   // Trials' frames in order, each with its truth: hand mask, 3D landmarks, contact.
   k.render = [](const Scenario& sc, int max_frames, ThreadPool& pool, const OutputDir& out, bool progress) {
@@ -557,6 +854,16 @@ ExperimentKind PoiClickExperiment() {
     Progress bar(sc.name + " render", max_frames < 0 ? 0 : max_frames, progress && max_frames >= 0);
     int i = 0;
     auto vec = [](const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
+    // The set-up frames first: what a detector builds its background from.
+    const auto setup = [&](const TouchSetupFrames& s) {
+      WriteImage(out.Path("setup_empty.png"), s.empty.depth_mm);
+      WriteJson(out.Path("setup_empty.json"), DepthSidecar(sc.depth_camera->sensor, sc.depth_camera->WorldFromSensor(), 0, -1));
+      for (size_t j = 0; j < s.surface.size(); ++j) {
+        WriteImage(out.Path(FrameStem("setup_surface", int(j)) + ".png"), s.surface[j].depth_mm);
+        WriteJson(out.Path(FrameStem("setup_surface", int(j)) + ".json"),
+                  DepthSidecar(sc.depth_camera->sensor, sc.depth_camera->WorldFromSensor(), 0, -1));
+      }
+    };
     return runner.Render(max_frames, pool, [&](const PoiFrameTruth& f) {
       const DepthCapture& c = *f.capture;
       WriteDepthFrame(out, i, sc.depth_camera->sensor, sc.depth_camera->WorldFromSensor(), c, f.timestamp_s, i);
@@ -573,7 +880,7 @@ ExperimentKind PoiClickExperiment() {
       WriteJson(out.Path(FrameStem("truth", i) + ".json"), t);
       ++i;
       bar.Step();
-    });
+    }, setup);
   };
   return k;
 }

@@ -22,16 +22,19 @@
 
 #include "core/calib/dlt.h"
 #include "core/touch/poi_touch.h"
+#include "core/touch/touch_detector.h"
 #include "sim/hand.h"
 #include "sim/skinned_mesh.h"
 
 #include <array>
+#include <map>
 #include <functional>
 #include <memory>
 
 #include "eval/metrics.h"
 #include "eval/registry.h"
 #include "eval/scenario.h"
+#include "eval/touch_detectors.h"
 #include "sim/depth_sensor.h"
 #include "sim/thread_pool.h"
 
@@ -69,7 +72,14 @@ struct PoiClickTrials {
   // joints carry the hand joint names (hand_gltf: path, e.g. from
   // `procamsim make-hand`), posed by linear blend skinning to the same joints.
   std::shared_ptr<const SkinnedMesh> hand_gltf;       // touch trial i aims at button i mod buttons (else a seeded random button)
-  PoiTouchOptions touch;
+  PoiTouchOptions touch;  // the top-level POI keys: the app's plate finder and the poi detector's defaults
+  // The detectors under test (`detectors:`; default [poi]), all on the same
+  // frames. The first's metrics are unprefixed, the others' are "<label>.<metric>".
+  struct Detector {
+    std::string kind, label;
+    DetectorFactory make;
+  };
+  std::vector<Detector> detectors;
 };
 
 // One rendered frame of a trial with its ground truth (for `render`).
@@ -85,14 +95,30 @@ struct PoiFrameTruth {
   std::string kind;                    // touch | hover | near_miss
 };
 
+// One detector's event, at the trial frame that completed it.
+struct LoggedEvent {
+  int trial = 0, frame = 0;
+  TouchEvent event;
+};
+
 class PoiClickRunner {
  public:
   explicit PoiClickRunner(const Scenario& scenario);
   ~PoiClickRunner();
-  Metrics Run(ThreadPool& pool, bool progress, int* frames_rendered) const;
+  // Runs every detector on the trials' frames; `events` (if given) receives
+  // each detector's events by label, `ms_per_frame` its mean processing time.
+  Metrics Run(ThreadPool& pool, bool progress, int* frames_rendered,
+              std::map<std::string, std::vector<LoggedEvent>>* events = nullptr,
+              std::map<std::string, double>* ms_per_frame = nullptr) const;
+  // Scores event logs by detector label (from `run`'s events.jsonl or any
+  // tool's) with the code Run uses: the same metrics for the same events.
+  // Labels not in the scenario are refused; detectors with no log are skipped.
+  Metrics Score(ThreadPool& pool, const std::map<std::string, std::vector<LoggedEvent>>& events) const;
   // Renders the trials' frames in order, from the first trial, until
   // `max_frames` (< 0: all); calls `fn` for each. Returns the frame count.
-  int Render(int max_frames, ThreadPool& pool, const std::function<void(const PoiFrameTruth&)>& fn) const;
+  // `setup` (if given) first receives the set-up frames (empty table, then the surface).
+  int Render(int max_frames, ThreadPool& pool, const std::function<void(const PoiFrameTruth&)>& fn,
+             const std::function<void(const TouchSetupFrames&)>& setup = {}) const;
 
   struct Rig;
   struct Plan;

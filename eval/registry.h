@@ -17,6 +17,7 @@
 
 #include <any>
 #include <functional>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -36,6 +37,8 @@ struct RunStats {
   double solve_s = 0;      // wall time spent in calibration solvers (calibration experiments)
   // Files a run leaves beside metrics.json (e.g. the calibration it made): name, writer(path).
   std::vector<std::pair<std::string, std::function<void(const std::string&)>>> artifacts;
+  // Mean wall time per frame of each algorithm under test, by label (timing.json).
+  std::map<std::string, double> detector_ms_per_frame;
 };
 
 struct ExperimentKind {
@@ -48,6 +51,9 @@ struct ExperimentKind {
   std::function<Metrics(const Scenario&, ThreadPool&, bool progress, RunStats*)> run;
   // Writes the first `max_frames` frames (all if < 0) into `out`; returns how many.
   std::function<int(const Scenario&, int max_frames, ThreadPool&, const OutputDir& out, bool progress)> render;
+  // Scores an event log (`procamsim score`) with the code `run` scores with;
+  // bad lines are InputErrors at file:line. Empty if the experiment has no events.
+  std::function<Metrics(const Scenario&, ThreadPool&, const std::string& events_file)> score;
 };
 
 // In catalogue order.

@@ -51,7 +51,12 @@ Material ParseMaterial(YamlMap& m) {
 }
 
 void Finish(YamlMap& m, const std::string& validation) {
-  if (!validation.empty()) throw InputError(m.WhereMap(), m.context() + ": " + validation);
+  if (!validation.empty()) {
+    // A message that starts with a key of the map ("near_mm must be ...") points at that key.
+    for (const std::string& key : m.Keys())
+      if (validation.rfind(key + " ", 0) == 0) throw m.Error(key, validation.substr(key.size() + 1));
+    throw InputError(m.WhereMap(), m.context() + ": " + validation);
+  }
   m.ReportUnused();
 }
 

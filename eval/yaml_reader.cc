@@ -298,6 +298,29 @@ std::vector<YamlMap> YamlMap::MapList(const std::string& key) {
   return out;
 }
 
+std::vector<YamlItem> YamlMap::NamesOrMaps(const std::string& key) {
+  const YAML::Node n = Required(key);
+  if (!n.IsSequence() || n.size() == 0) throw Error(key, "expected a non-empty list of names or maps");
+  std::vector<YamlItem> out;
+  const std::string base = context_.empty() ? key : context_ + "." + key;
+  for (size_t i = 0; i < n.size(); ++i) {
+    YamlItem item;
+    item.where = Where(n[i].Mark());
+    item.context = base + "[" + std::to_string(i) + "]";
+    if (n[i].IsScalar()) item.name = n[i].Scalar();
+    else if (n[i].IsMap()) item.map.emplace(n[i], file_, item.context);
+    else throw InputError(item.where, item.context + ": expected a name or a map");
+    out.push_back(std::move(item));
+  }
+  return out;
+}
+
+std::vector<std::string> YamlMap::Keys() const {
+  std::vector<std::string> keys;
+  for (auto it = node_.begin(); it != node_.end(); ++it) keys.push_back(it->first.Scalar());
+  return keys;
+}
+
 void YamlMap::ReportUnused() const {
   const std::vector<std::string> known(asked_->begin(), asked_->end());
   for (auto it = node_.begin(); it != node_.end(); ++it) {

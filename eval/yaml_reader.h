@@ -22,6 +22,8 @@ int EditDistance(const std::string& a, const std::string& b);
 // The closest candidate within a small edit distance, or "".
 std::string DidYouMean(const std::string& word, const std::vector<std::string>& candidates);
 
+struct YamlItem;
+
 class YamlMap {
  public:
   // `context` names the map in messages ("rig.depth_camera", "world.objects[2]").
@@ -57,6 +59,10 @@ class YamlMap {
   // The key's value as a map if it is one (for keys that take a number or a map).
   std::optional<YamlMap> OptionalMapIfMap(const std::string& key);
   std::vector<YamlMap> MapList(const std::string& key);
+  // A list whose items are names or maps (`detectors: [poi, {wilson2010: {...}}]`).
+  std::vector<YamlItem> NamesOrMaps(const std::string& key);
+  // The map's keys, in document order.
+  std::vector<std::string> Keys() const;
 
   // Throws at the first (in document order) key that nothing asked for.
   void ReportUnused() const;
@@ -73,6 +79,13 @@ class YamlMap {
   YAML::Node node_;
   std::string file_, context_;
   std::shared_ptr<std::set<std::string>> asked_;
+};
+
+struct YamlItem {
+  std::string name;            // a scalar item, or ""
+  std::optional<YamlMap> map;  // a map item
+  std::string where;           // file:line:col of the item
+  std::string context;         // "trials.detectors[1]"
 };
 
 }  // namespace procamsim

@@ -1,6 +1,8 @@
 #include "core/touch/poi_touch.h"
+#include "core/touch/touch_detector.h"
 
 #include <algorithm>
+#include <stdexcept>
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -8,13 +10,15 @@
 namespace procamsim {
 
 std::string PoiTouchOptions::Validate() const {
-  if (!(band_low_mm >= 0 && band_high_mm > band_low_mm)) return "need 0 <= band_low_mm < band_high_mm";
-  if (min_pixels < 1) return "min_pixels must be >= 1";
-  if (open_iterations < 0) return "open_iterations must be >= 0";
+  if (!(band_low_mm >= 0 && band_low_mm <= 1000)) return "band_low_mm must be in [0, 1000] mm";
+  if (!(band_high_mm > band_low_mm && band_high_mm <= 1000)) return "band_high_mm must be in (band_low_mm, 1000] mm";
+  if (min_pixels < 1 || min_pixels > 1000000) return "min_pixels must be in 1..1000000";
+  if (open_iterations < 0 || open_iterations > 20) return "open_iterations must be in 0..20";
   if (!(plate_min_height_mm > 0 && plate_max_height_mm > plate_min_height_mm))
     return "need 0 < plate_min_height_mm < plate_max_height_mm";
   if (plate_min_area_px < 16) return "plate_min_area_px must be >= 16";
-  if (press_frames < 1 || release_frames < 1) return "press_frames and release_frames must be >= 1";
+  if (press_frames < 1 || press_frames > 100) return "press_frames must be in 1..100";
+  if (release_frames < 1 || release_frames > 100) return "release_frames must be in 1..100";
   return "";
 }
 
@@ -34,8 +38,10 @@ int MenuLayout::ButtonAt(const cv::Point2f& p) const {
 }
 
 PoiTouchPipeline::PoiTouchPipeline(const PoiTouchOptions& options, const MenuLayout& menu, CameraToProjector calibration)
-    : options_(options), menu_(menu), calibration_(std::move(calibration)) {
-  CV_Assert(options_.Check());
+    : options_(options), menu_(menu), calibration_(std::move(calibration)),
+      debounce_(options.press_frames, options.release_frames) {
+  const std::string why = options.Validate();
+  if (!why.empty()) throw std::invalid_argument("PoiTouchOptions: " + why);
 }
 
 bool PoiTouchPipeline::SetReference(const DepthFrame& empty, const ReferencePlaneOptions& options) {
@@ -149,32 +155,19 @@ std::vector<TouchEvent> PoiTouchPipeline::Process(const DepthFrame& frame) {
     }
     if (last_count_ < options_.min_pixels) last_candidate_ = -1;
   }
-  // Debouncing.
-  const int c = last_candidate_;
-  if (c >= 0 && c == streak_button_) ++streak_;
-  else streak_button_ = c, streak_ = c >= 0 ? 1 : 0;
-  if (pressed_ >= 0) {
-    absent_ = c == pressed_ ? 0 : absent_ + 1;
-    if (absent_ >= options_.release_frames) {
-      events.push_back({TouchEvent::kUp, pressed_, frame.timestamp_s, {}});
-      pressed_ = -1, absent_ = 0;
-    }
-  }
-  if (pressed_ < 0 && c >= 0 && streak_ >= options_.press_frames) {
-    const cv::Moments mo = cv::moments(menu_mask_(menu_.buttons[c]), true);
-    const cv::Point2f centroid = mo.m00 > 0 ? cv::Point2f(float(mo.m10 / mo.m00 + menu_.buttons[c].x),
-                                                            float(mo.m01 / mo.m00 + menu_.buttons[c].y))
-                                            : cv::Point2f();
-    events.push_back({TouchEvent::kDown, c, frame.timestamp_s, centroid});
-    pressed_ = c, absent_ = 0;
-  }
+  // Debouncing; the click position is the band's centroid in the winning button.
+  debounce_.Step(last_candidate_, frame.timestamp_s, [&] {
+    const cv::Rect& b = menu_.buttons[last_candidate_];
+    const cv::Moments mo = cv::moments(menu_mask_(b), true);
+    return mo.m00 > 0 ? cv::Point2f(float(mo.m10 / mo.m00 + b.x), float(mo.m01 / mo.m00 + b.y)) : cv::Point2f();
+  }, &events);
   return events;
 }
 
 cv::Mat3b PoiTouchPipeline::ProjectorImage(cv::Size projector_size) const {
   cv::Mat3b menu(menu_.size, cv::Vec3b(40, 40, 40));
   for (size_t b = 0; b < menu_.buttons.size(); ++b)
-    cv::rectangle(menu, menu_.buttons[b], int(b) == pressed_ ? cv::Scalar(60, 220, 60) : cv::Scalar(200, 200, 200), cv::FILLED);
+    cv::rectangle(menu, menu_.buttons[b], int(b) == debounce_.pressed() ? cv::Scalar(60, 220, 60) : cv::Scalar(200, 200, 200), cv::FILLED);
   cv::Mat3b out(projector_size, cv::Vec3b(0, 0, 0));
   if (plate_) cv::warpAffine(menu, out, cv::Mat(plate_->menu_to_projector), projector_size, cv::INTER_LINEAR, cv::BORDER_TRANSPARENT);
   return out;

@@ -23,6 +23,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/calib/reference_plane.h"
+#include "core/touch/touch_events.h"
 
 namespace procamsim {
 
@@ -39,16 +40,6 @@ struct PoiTouchOptions {
   bool Check() const { return Validate().empty(); }
 };
 
-struct MenuLayout {
-  cv::Size size{600, 400};           // the in-memory menu image
-  std::vector<cv::Rect> buttons;     // in menu pixels
-  static MenuLayout Grid(cv::Size size, int cols, int rows, int gap_px);
-  int ButtonAt(const cv::Point2f& menu_px) const;  // -1 if none
-};
-
-// camera pixel + height above the reference plane (mm) -> projector pixel.
-using CameraToProjector = std::function<cv::Point2d(const cv::Point2d& camera_px, double height_mm)>;
-
 struct PlateGeometry {
   cv::RotatedRect outline_camera;  // minimum-area rectangle, camera pixels
   double height_mm = 0;            // above the reference plane
@@ -57,13 +48,6 @@ struct PlateGeometry {
   cv::Matx33d camera_to_menu;      // the band image's warp (plate plane at the band's middle)
   cv::Matx33d menu_to_camera;      // its inverse
   cv::Rect camera_roi;             // camera pixels the menu covers (bounding box + 2 px): all Process reads
-};
-
-struct TouchEvent {
-  enum Kind { kDown, kUp } kind = kDown;
-  int button = -1;
-  double timestamp_s = 0;
-  cv::Point2f menu_px;  // fingertip centroid in menu pixels (for kDown)
 };
 
 class PoiTouchPipeline {
@@ -83,7 +67,7 @@ class PoiTouchPipeline {
   int last_candidate() const { return last_candidate_; }
   int last_count() const { return last_count_; }
   const cv::Mat1b& last_menu_mask() const { return menu_mask_; }
-  int pressed() const { return pressed_; }
+  int pressed() const { return debounce_.pressed(); }
 
   // The app's projector image: the menu through M, the pressed button highlighted.
   cv::Mat3b ProjectorImage(cv::Size projector_size) const;
@@ -97,7 +81,7 @@ class PoiTouchPipeline {
   std::optional<PlateGeometry> plate_;
   cv::Mat1b menu_mask_;
   int last_candidate_ = -1, last_count_ = 0;
-  int pressed_ = -1, streak_button_ = -1, streak_ = 0, absent_ = 0;
+  ButtonDebouncer debounce_;
 };
 
 }  // namespace procamsim
