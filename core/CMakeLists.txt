@@ -25,3 +25,4 @@ procamsim_test(calib/disk_detector_test calib/disk_detector_test.cc procamsim_co
 procamsim_test(util/matrix_io_test util/matrix_io_test.cc procamsim_core)
 procamsim_test(calib/procam_calibration_test calib/procam_calibration_test.cc procamsim_core)
 procamsim_test(touch/poi_touch_test touch/poi_touch_test.cc procamsim_core)
+procamsim_test(touch/wilson_touch_test touch/wilson_touch_test.cc procamsim_core)

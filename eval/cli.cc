@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -14,12 +15,15 @@
 #include <nlohmann/json.hpp>
 
 #include "eval/experiment.h"
+#include "eval/registry.h"
+#include "eval/touch_detectors.h"
 #include "eval/golden.h"
 #include "eval/input_error.h"
 #include "eval/output.h"
 #include "eval/quiet.h"
 #include "eval/yaml_reader.h"
 #include "eval/scenario.h"
+#include "sim/depth_models.h"
 #include "sim/gltf_mesh.h"
 #include "sim/hand.h"
 
@@ -192,11 +196,54 @@ int CmdMakeHand(const std::string& out, const HandOptions& o) {
   return 0;
 }
 
+// What the registries hold: experiments, depth models, touch detectors.
+std::string RegistryText() {
+  std::string s = "experiments:\n";
+  auto row = [&](const std::string& name, const std::string& summary) {
+    char line[64];
+    std::snprintf(line, sizeof line, "  %-22s ", name.c_str());
+    s += line + summary + "\n";
+  };
+  for (const auto& e : Experiments()) row(e.name, e.summary);
+  s += "depth models (rig.depth_camera.model):\n";
+  for (const auto& m : DepthModels()) row(m.name, m.summary);
+  s += "touch detectors (poi_click trials.detectors):\n";
+  for (const auto& d : TouchDetectors()) row(d.name, d.summary);
+  return s;
+}
+
 int CmdList(const std::string& scenario_dir) {
   for (const auto& f : FilesIn(scenario_dir, ".yaml")) {
     const Scenario sc = LoadScenario(f.string());
     std::printf("%-32s %-16s %s\n", sc.name.c_str(), sc.experiment.c_str(), sc.description.c_str());
   }
+  std::printf("\n%s", RegistryText().c_str());
+  return 0;
+}
+
+int CmdScore(const std::string& path, const std::string& events, const std::string& out, int threads) {
+  if (!out.empty()) RecoverOutput(out);
+  Scenario sc = LoadScenario(path);
+  const ExperimentKind* k = FindExperiment(sc.experiment);
+  if (!k || !k->score) throw InputError(sc.file, "experiment " + sc.experiment + " has no event log to score (poi_click has)");
+  sc.inputs.push_back(events);
+  std::unique_ptr<OutputDir> dir;
+  if (!out.empty()) dir = std::make_unique<OutputDir>(out, sc.inputs);
+  ThreadPool pool(threads);
+  Metrics metrics;
+  try {
+    metrics = k->score(sc, pool, events);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(events, e.what());
+  }
+  for (const auto& [name, v] : metrics)
+    if (!std::isfinite(v)) throw std::runtime_error("metric " + name + " is not finite");
+  if (dir) {
+    WriteJson(dir->Path("metrics.json"), MetricsJson(sc, metrics));
+    dir->Commit();
+  }
+  for (const auto& [name, v] : metrics) std::printf("%-36s %.6g\n", name.c_str(), v);
+  if (dir) std::printf("wrote %s/metrics.json\n", dir->target().c_str());
   return 0;
 }
 
@@ -205,6 +252,7 @@ int CmdList(const std::string& scenario_dir) {
 int RunCli(int argc, const char* const* argv) {
   CLI::App app{"procamsim: simulate projector-camera rigs and score the real algorithms against ground truth"};
   app.require_subcommand(1);
+  app.footer("\n" + RegistryText());
   app.fallthrough();  // global flags may also follow the subcommand
   int threads = DefaultThreads();
   bool no_progress = false;
@@ -251,7 +299,14 @@ int RunCli(int argc, const char* const* argv) {
   make_hand->add_option("--finger-width", hand.finger_width_scale, "finger radius multiplier");
   make_hand->add_option("--segments", hand.capsule_segments, "tessellation around each capsule");
 
-  auto* list = app.add_subcommand("list", "print the scenario catalogue");
+  std::string events;
+  auto* score = app.add_subcommand("score", "score an event log (from run's events.jsonl or any tool) as run scores its detectors");
+  score->add_option("scenario", scenario, "scenario YAML file")->required();
+  score->add_option("--events", events, "events .jsonl: one JSON object per event (docs/protocol.md)")->required();
+  score->add_option("--out", out, "also write DIR/metrics.json (replaced whole on success)");
+  score->add_option("--threads", threads, "worker threads")->check(CLI::Range(1, 256));
+
+  auto* list = app.add_subcommand("list", "print the scenario catalogue, the experiments, depth models and touch detectors");
   list->add_option("--scenarios", scenario_dir, "directory of scenario YAML files");
 
   // The first word that is not a global flag (or its value) must name a command.
@@ -297,6 +352,7 @@ int RunCli(int argc, const char* const* argv) {
     if (*render) return CmdRender(scenario, out, frames, threads, progress);
     if (*regress) return CmdRegress(golden_dir, scenario_dir, junit, regress_out, threads, progress);
     if (*list) return CmdList(scenario_dir);
+    if (*score) return CmdScore(scenario, events, out, threads);
     if (*make_hand) {
       hand.right = !left;
       return CmdMakeHand(out, hand);

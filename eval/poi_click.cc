@@ -744,10 +744,12 @@ PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world, const std::string& 
 
 namespace {
 
-// One JSON object per line: {"detector", "trial", "frame", "timestamp_s", "kind": "down"|"up", "button", "menu_px"}.
+// One JSON object per line: {"detector", "trial", "frame", "timestamp_s", "kind": "down"|"up", "button", "menu_px"};
+// each detector's events follow a {"detector", "kind": "begin"} line (its log, even if empty).
 void WriteEventLog(const std::string& path, const std::map<std::string, std::vector<LoggedEvent>>& events) {
   std::ofstream f(path);
-  for (const auto& [label, list] : events)
+  for (const auto& [label, list] : events) {
+    f << nlohmann::json({{"detector", label}, {"kind", "begin"}}).dump() << "\n";
     for (const LoggedEvent& e : list) {
       nlohmann::json j = {{"detector", label},
                           {"trial", e.trial},
@@ -758,6 +760,7 @@ void WriteEventLog(const std::string& path, const std::map<std::string, std::vec
       if (e.event.kind == TouchEvent::kDown) j["menu_px"] = {e.event.menu_px.x, e.event.menu_px.y};
       f << j.dump() << "\n";
     }
+  }
   f.close();
   if (!f) throw std::runtime_error("cannot write " + path);
 }
@@ -792,12 +795,23 @@ std::map<std::string, std::vector<LoggedEvent>> ReadEventLog(const std::string& 
       if (key != "detector" && key != "trial" && key != "frame" && key != "timestamp_s" && key != "kind" &&
           key != "button" && key != "menu_px")
         throw InputError(at, "unknown field \"" + key + "\" (fields: detector, trial, frame, timestamp_s, kind, button, menu_px)");
+    std::string label;
+    if (j.contains("detector")) {
+      if (!j["detector"].is_string() || j["detector"].get<std::string>().empty())
+        throw InputError(at, "\"detector\" must be a detector label");
+      label = j["detector"].get<std::string>();
+    }
+    if (j.contains("kind") && j["kind"] == "begin") {
+      if (j.size() != 2 || label.empty()) throw InputError(at, "a \"begin\" line has exactly \"detector\" and \"kind\"");
+      out[label];  // this detector's log, even if no event follows
+      continue;
+    }
     LoggedEvent e;
     e.trial = int(integer("trial", true, 0, 100000000, 0));
     e.frame = int(integer("frame", true, 0, 100000000, 0));
     e.event.button = int(integer("button", true, -1, 10000, 0));
     if (!j.contains("kind") || !j["kind"].is_string() || (j["kind"] != "down" && j["kind"] != "up"))
-      throw InputError(at, "\"kind\" must be \"down\" or \"up\"");
+      throw InputError(at, "\"kind\" must be \"down\", \"up\" or \"begin\"");
     e.event.kind = j["kind"] == "down" ? TouchEvent::kDown : TouchEvent::kUp;
     e.event.timestamp_s = std::nan("");
     if (j.contains("timestamp_s")) {
@@ -813,12 +827,6 @@ std::map<std::string, std::vector<LoggedEvent>> ReadEventLog(const std::string& 
         throw InputError(at, "a \"down\" event needs \"menu_px\": [x, y] (menu pixels, finite)");
       e.event.menu_px = cv::Point2f(float(p[0].get<double>()), float(p[1].get<double>()));
       if (e.event.button < 0) throw InputError(at, "a \"down\" event needs a \"button\" >= 0");
-    }
-    std::string label;
-    if (j.contains("detector")) {
-      if (!j["detector"].is_string() || j["detector"].get<std::string>().empty())
-        throw InputError(at, "\"detector\" must be a detector label");
-      label = j["detector"].get<std::string>();
     }
     auto& list = out[label];
     if (list.size() >= 10000000) throw InputError(at, "more than 10^7 events");

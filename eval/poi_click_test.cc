@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include "core/calib/dlt.h"
+#include "eval/registry.h"
+#include "eval/touch_detectors.h"
 #include "sim/hand.h"
 #include "sim/projector.h"
 
@@ -163,6 +165,56 @@ TEST(PoiClickTest, SkinnedGltfHandClicksLikeTheCapsuleHand) {
   EXPECT_EQ(m.at("click_tnr"), 1.0);
   EXPECT_NEAR(m.at("position_error_mm_mean"), capsules.at("position_error_mm_mean"), 0.5);
   EXPECT_NEAR(m.at("latency_ms_mean"), capsules.at("latency_ms_mean"), 1000.0 / 30 + 1);
+}
+
+}  // namespace
+}  // namespace procamsim
+
+namespace procamsim {
+namespace {
+
+void AddDetector(PoiClickTrials& t, const std::string& kind, const std::string& label) {
+  DetectorContext ctx{"", nullptr, t.touch, label};
+  t.detectors.push_back({kind, label, FindTouchDetector(kind)->parse(nullptr, ctx)});
+}
+
+// `score` on the event log `run` wrote gives run's metrics exactly, for every
+// detector (POI, its Tf variant, the Wilson baseline), drags included.
+TEST(PoiClickTest, ScoringRunsOwnEventLogGivesRunsMetricsExactly) {
+  Scenario sc = Small("kinect_v1");
+  auto& t = sc.Trials<PoiClickTrials>();
+  t.drag_trials = 2;
+  t.extra_min_pixels = {85};
+  AddDetector(t, "wilson2010", "wilson2010");
+  const ExperimentKind* k = FindExperiment("poi_click");
+  ThreadPool pool(2);
+  RunStats stats;
+  const Metrics run = k->run(sc, pool, false, &stats);
+  ASSERT_TRUE(run.count("wilson2010.click_tpr"));
+  ASSERT_TRUE(run.count("click_tpr_tf85"));
+  ASSERT_TRUE(run.count("drag_tracked_fraction"));
+  ASSERT_EQ(stats.artifacts.size(), 1u);
+  const std::string file = testing::TempDir() + "/poi_events.jsonl";
+  stats.artifacts[0].second(file);
+  const Metrics scored = k->score(sc, pool, file);
+  EXPECT_EQ(scored, run);
+  EXPECT_EQ(stats.detector_ms_per_frame.size(), 3u);  // poi, wilson2010, tf85
+  std::remove(file.c_str());
+}
+
+// Wilson's baseline on ideal depth: touches click (no noise to fight); hovers do not.
+TEST(PoiClickTest, WilsonBaselineOnIdealDepth) {
+  Scenario sc = Small("ideal");
+  auto& t = sc.Trials<PoiClickTrials>();
+  t.detectors.clear();
+  AddDetector(t, "wilson2010", "wilson2010");
+  ThreadPool pool(2);
+  int frames = 0;
+  const Metrics m = PoiClickRunner(sc).Run(pool, false, &frames);
+  EXPECT_EQ(m.at("click_tnr"), 1.0);
+  EXPECT_EQ(m.at("click_tpr"), 1.0);
+  EXPECT_EQ(m.at("wrong_button_rate"), 0.0);
+  EXPECT_LT(m.at("position_error_mm_mean"), 10);
 }
 
 }  // namespace

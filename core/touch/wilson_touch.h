@@ -28,7 +28,7 @@ namespace procamsim {
 struct WilsonTouchOptions {
   int background_frames = 30;  // surface frames in the per-pixel histogram (1 s at 30 fps)
   double far_margin_mm = 2;    // below the nearest surface depth seen: the far threshold
-  double near_mm = 14;         // above the surface: the near threshold (index fingertip thickness)
+  double near_mm = 20;         // above the surface: the near threshold (a touching fingertip's top: its ~15 mm thickness + posture)
   int smooth_px = 3;           // median filter aperture on the touch image (1: none; odd)
   int min_blob_px = 15;        // smallest connected component that is a touch
   int press_frames = 2;        // as PoiTouchOptions
