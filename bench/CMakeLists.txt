@@ -1,2 +1,3 @@
 add_executable(procamsim_bench bench_main.cc)
 target_link_libraries(procamsim_bench PRIVATE procamsim_eval benchmark::benchmark)
+target_compile_definitions(procamsim_bench PRIVATE PROCAMSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

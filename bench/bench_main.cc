@@ -11,6 +11,7 @@
 #include "core/touch/poi_touch.h"
 #include <opencv2/imgproc.hpp>
 #include "eval/calib_procam.h"
+#include "eval/external_detector.h"
 #include "eval/scenario.h"
 #include "sim/depth_sensor.h"
 #include "sim/hand.h"
@@ -208,6 +209,32 @@ BENCHMARK(BM_RgbProjectorFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_DltSolve60)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ProcamBundleAdjust)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ProcamOpenCvStages)->Unit(benchmark::kMillisecond);
+// One 640x480 depth frame through the out-of-process protocol and back
+// (bench/null_detector.py answers no events): procamsim's write, the pipe, a
+// Python reader and its one-line answer. Goal: <= 1 ms, 1/33 of the frame period.
+void BM_ExternalDetectorRoundTrip(benchmark::State& state) {
+  ExternalDetectorOptions o;
+  o.command = {PROCAMSIM_SOURCE_DIR "/bench/null_detector.py"};
+  ExternalDetector det(o);
+  TouchSetup setup;
+  setup.menu = MenuLayout::Grid({600, 400}, 3, 2, 20);
+  setup.menu_to_projector = cv::Matx23d(1, 0, 0, 0, 1, 0);
+  setup.projector_size = {1280, 800};
+  setup.calibration = [](const cv::Point2d& q, double) { return q; };
+  TouchSetupFrames frames;
+  frames.empty.depth_mm = cv::Mat1w(480, 640, uint16_t(1000));
+  frames.surface = {frames.empty};
+  std::string why;
+  det.SetUp(setup, frames, &why);
+  auto trial = det.Clone();
+  trial->BeginTrial(0);
+  DepthFrame f = frames.empty;
+  for (auto _ : state) benchmark::DoNotOptimize(trial->Process(f));
+  trial.reset();
+  det.Finish();
+}
+
+BENCHMARK(BM_ExternalDetectorRoundTrip)->Unit(benchmark::kMillisecond)->UseRealTime()->Repetitions(3)->ReportAggregatesOnly(true);
 BENCHMARK(BM_PoiTouchFrame)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
 
 }  // namespace

@@ -8,6 +8,7 @@ add_library(procamsim_eval
   aruco_experiments.cc
   calib_dlt.cc
   calib_procam.cc
+  external_detector.cc
   touch_detectors.cc
   poi_click.cc
   output.cc

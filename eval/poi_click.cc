@@ -7,7 +7,9 @@
 #include "sim/gltf_mesh.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <cmath>
@@ -64,7 +66,7 @@ struct PoiClickRunner::Rig {
   // The detectors, set up: the scenario's in order, then the first's Tf
   // variants (extra_min_pixels; scored for click_tpr_tf<N> only).
   struct Slot {
-    std::string label;
+    std::string label, kind;
     int tf = 0;  // > 0: a Tf variant of the first detector
     std::unique_ptr<TouchDetector> detector;
     bool set_up = false;
@@ -141,13 +143,13 @@ std::unique_ptr<PoiClickRunner::Rig> PoiClickRunner::BuildRig(ThreadPool& pool) 
   const RayTracer empty_tracer(empty);
   r.setup.empty =
       r.sensor->Capture(empty_tracer, r.world_from_camera, StreamKey(sc_.seed, 0, "setup_depth_noise"), 0, pool).frame;
-  for (const auto& d : t_.detectors) r.slots.push_back({d.label, 0, d.make()});
+  for (const auto& d : t_.detectors) r.slots.push_back({d.label, d.kind, 0, d.make()});
   r.tfs = {t_.touch.min_pixels};
   for (int tf : t_.extra_min_pixels) {
     PoiTouchOptions o = t_.touch;
     o.min_pixels = tf;
     r.tfs.push_back(tf);
-    r.slots.push_back({"tf" + std::to_string(tf), tf, std::make_unique<PoiTouchDetector>(o)});
+    r.slots.push_back({"tf" + std::to_string(tf), "poi", tf, std::make_unique<PoiTouchDetector>(o)});
   }
   int surface_frames = 1;
   for (const auto& slot : r.slots) surface_frames = std::max(surface_frames, slot.detector->SurfaceFramesWanted());
@@ -477,7 +479,7 @@ Metrics ScoreSlots(const PoiClickRunner::Rig& r, const std::vector<PoiClickRunne
       continue;
     }
     for (const auto& [k, v] : d) m[prefix + k] = v;
-    if (s == 0 && d.count("click_tpr")) m["click_tpr_tf" + std::to_string(r.tfs[0])] = d.at("click_tpr");
+    if (s == 0 && slot.kind == "poi" && d.count("click_tpr")) m["click_tpr_tf" + std::to_string(r.tfs[0])] = d.at("click_tpr");
   }
   return m;
 }
@@ -486,7 +488,8 @@ Metrics ScoreSlots(const PoiClickRunner::Rig& r, const std::vector<PoiClickRunne
 
 Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendered,
                             std::map<std::string, std::vector<LoggedEvent>>* events,
-                            std::map<std::string, double>* ms_per_frame) const {
+                            std::map<std::string, double>* ms_per_frame,
+                            std::vector<std::pair<std::string, std::string>>* logs_out) const {
   const std::unique_ptr<Rig> rig = BuildRig(pool);
   *frames_rendered = rig->setup_frames;
   if (!rig->plate_found) return {{"plate_found", 0}};
@@ -502,7 +505,7 @@ Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
   std::vector<int> frames(n_trials, 0);
   std::vector<std::vector<double>> seconds(n_trials, std::vector<double>(n_slots, 0.0));
   // One trial per thread: its frames are rendered and processed in order on it.
-  pool.ParallelFor(n_trials, [&](int trial) {
+  const auto run_trial = [&](int trial) {
     ThreadPool inline_pool(1);
     DepthWorkspace ws;
     std::vector<std::unique_ptr<TouchDetector>> dets(n_slots);
@@ -521,7 +524,26 @@ Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
     });
     std::lock_guard<std::mutex> lock(bar_mu);
     bar.Step();
+  };
+  // A detector that fails (an external program's fault) stops the run: the
+  // lowest failing trial's error is rethrown, whatever the thread count.
+  std::vector<std::exception_ptr> errors(n_trials);
+  std::atomic<bool> failed{false};
+  pool.ParallelFor(n_trials, [&](int trial) {
+    if (failed) return;
+    try {
+      run_trial(trial);
+    } catch (...) {
+      errors[trial] = std::current_exception();
+      failed = true;
+    }
   });
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  for (auto& slot : r.slots)
+    if (slot.set_up)
+      for (auto& log : slot.detector->Finish())
+        if (logs_out) logs_out->push_back(std::move(log));
   int trial_frames = 0;
   for (int n : frames) trial_frames += n;
   *frames_rendered += trial_frames;
@@ -656,7 +678,11 @@ void ParseDetectors(YamlMap& m, const std::string& scenario_dir, std::vector<std
       if (!options) throw item.map->Error(kind, "expected a map of the detector's options ({} for its defaults)");
       item.map->ReportUnused();
     }
-    t->detectors.push_back({kind, label, k->parse(options ? &*options : nullptr, ctx)});
+    try {
+      t->detectors.push_back({kind, label, k->parse(options ? &*options : nullptr, ctx)});
+    } catch (const std::invalid_argument& e) {
+      throw InputError(item.where, item.context + ": " + e.what());
+    }
   }
 }
 
@@ -846,8 +872,16 @@ ExperimentKind PoiClickExperiment() {
   k.run = [](const Scenario& sc, ThreadPool& pool, bool progress, RunStats* stats) {
     const PoiClickRunner runner(sc);
     auto events = std::make_shared<std::map<std::string, std::vector<LoggedEvent>>>();
-    const Metrics m = runner.Run(pool, progress, &stats->frames, events.get(), &stats->detector_ms_per_frame);
+    std::vector<std::pair<std::string, std::string>> logs;
+    const Metrics m = runner.Run(pool, progress, &stats->frames, events.get(), &stats->detector_ms_per_frame, &logs);
     stats->simulated_s = stats->frames / sc.depth_camera->sensor.fps;
+    // Logs the detectors keep (an external program's stderr).
+    for (auto& [name, text] : logs)
+      stats->artifacts.emplace_back(name, [text = std::move(text)](const std::string& path) {
+        std::ofstream f(path, std::ios::binary);
+        f << text;
+        if (!f) throw std::runtime_error("cannot write " + path);
+      });
     // Every detector's events, the log `procamsim score` reads back.
     stats->artifacts.emplace_back("events.jsonl", [events](const std::string& path) { WriteEventLog(path, *events); });
     return m;

@@ -109,7 +109,8 @@ class PoiClickRunner {
   // each detector's events by label, `ms_per_frame` its mean processing time.
   Metrics Run(ThreadPool& pool, bool progress, int* frames_rendered,
               std::map<std::string, std::vector<LoggedEvent>>* events = nullptr,
-              std::map<std::string, double>* ms_per_frame = nullptr) const;
+              std::map<std::string, double>* ms_per_frame = nullptr,
+              std::vector<std::pair<std::string, std::string>>* logs = nullptr) const;
   // Scores event logs by detector label (from `run`'s events.jsonl or any
   // tool's) with the code Run uses: the same metrics for the same events.
   // Labels not in the scenario are refused; detectors with no log are skipped.

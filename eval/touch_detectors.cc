@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "core/touch/wilson_touch.h"
+#include "eval/external_detector.h"
 #include "eval/scenario_parse.h"
 #include "eval/yaml_reader.h"
 
@@ -51,10 +52,28 @@ TouchDetectorKind WilsonKind() {
           }};
 }
 
+TouchDetectorKind ExternalKind() {
+  return {"external", "any program speaking docs/protocol.md on stdin/stdout (depth frames in, button events out)",
+          [](YamlMap* m, const DetectorContext& ctx) -> DetectorFactory {
+            if (!m) throw std::invalid_argument("external needs its options: {external: {command: [program, args...]}}");
+            ExternalDetectorOptions o;
+            o.where = m->Where("command");
+            o.label = ctx.label;
+            o.command = m->Strings("command");
+            o.timeout_s = m->Double("timeout_s", o.timeout_s);
+            o.surface_frames = int(m->IntIn("surface_frames", o.surface_frames, -1000000, 1000000));
+            Finish(*m, o.Validate());
+            std::string why;
+            if (ResolveProgram(o.command[0], &why).empty()) throw m->Error("command", "cannot run it: " + why);
+            return [o] { return std::make_unique<ExternalDetector>(o); };
+          }};
+}
+
 std::vector<TouchDetectorKind>& Table() {
   static std::vector<TouchDetectorKind> table = {
       PoiKind(),
       WilsonKind(),
+      ExternalKind(),
   };
   return table;
 }

@@ -12,6 +12,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -57,6 +58,10 @@ class TouchDetector {
   virtual int pressed() const = 0;
   // The app's projector image the detector would show now, if it draws one.
   virtual std::optional<cv::Mat3b> ProjectorImage(cv::Size projector_size) const { return std::nullopt; }
+  // Called on the set-up detector once after the last trial: ends whatever it
+  // runs besides (helper processes) and returns logs to keep beside the run's
+  // metrics, as (file name, contents).
+  virtual std::vector<std::pair<std::string, std::string>> Finish() { return {}; }
 };
 
 // The POI pipeline (core/touch/poi_touch) as a TouchDetector: its reference

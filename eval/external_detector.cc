@@ -1,0 +1,407 @@
+#include "eval/external_detector.h"
+
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+
+#include <fcntl.h>
+#include <poll.h>
+#include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/calib3d.hpp>
+
+#include "eval/input_error.h"
+
+extern char** environ;
+
+namespace procamsim {
+
+namespace {
+
+std::string Joined(const std::vector<std::string>& argv) {
+  std::string s;
+  for (const auto& a : argv) s += (s.empty() ? "" : " ") + a;
+  return s;
+}
+
+constexpr size_t kMaxLine = 64u << 20;  // an answer line: 64 MiB (a projector image as base64 fits)
+
+}  // namespace
+
+std::string ResolveProgram(const std::string& program, std::string* why) {
+  auto runnable = [](const std::string& p) {
+    struct stat st;
+    return ::stat(p.c_str(), &st) == 0 && S_ISREG(st.st_mode) && ::access(p.c_str(), X_OK) == 0;
+  };
+  if (program.empty()) return *why = "the command is empty", "";
+  if (program.find('/') != std::string::npos) {
+    if (runnable(program)) return program;
+    return *why = std::filesystem::exists(program) ? "'" + program + "' is not an executable file" : "'" + program + "' does not exist", "";
+  }
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path ? path : "/usr/bin:/bin");
+  for (std::string dir; std::getline(dirs, dir, ':');)
+    if (!dir.empty() && runnable(dir + "/" + program)) return dir + "/" + program;
+  return *why = "'" + program + "' is not in PATH", "";
+}
+
+std::string ExternalDetectorOptions::Validate() const {
+  if (command.empty()) return "command must name a program and its arguments";
+  if (command.size() > 256) return "command has more than 256 words";
+  for (const auto& a : command)
+    if (a.find('\0') != std::string::npos || a.size() > 4096) return "command words must be text under 4096 bytes";
+  if (!(timeout_s > 0 && timeout_s <= 3600)) return "timeout_s must be in (0, 3600] seconds";
+  if (surface_frames < 1 || surface_frames > 1000) return "surface_frames must be in 1..1000";
+  return "";
+}
+
+// One running program: pipes to its stdin/stdout, stderr into a temp file.
+class ExternalDetector::Child {
+ public:
+  Child(const ExternalDetectorOptions& o, const std::string& stderr_path) : o_(o) {
+    std::signal(SIGPIPE, SIG_IGN);  // a dead reader is an EPIPE, not the end of procamsim
+    int in[2], out[2];
+    if (::pipe2(in, O_CLOEXEC) != 0 || ::pipe2(out, O_CLOEXEC) != 0) Fail("cannot create pipes: " + std::string(std::strerror(errno)));
+    const int err = ::open(stderr_path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_adddup2(&fa, in[0], 0);
+    posix_spawn_file_actions_adddup2(&fa, out[1], 1);
+    if (err >= 0) posix_spawn_file_actions_adddup2(&fa, err, 2);
+    std::vector<char*> argv;
+    for (const auto& a : o.command) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    const int rc = posix_spawnp(&pid_, o.command[0].c_str(), &fa, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&fa);
+    ::close(in[0]), ::close(out[1]);
+    if (err >= 0) ::close(err);
+    to_ = in[1], from_ = out[0];
+    if (rc != 0) {
+      pid_ = -1;
+      Fail("cannot start: " + std::string(std::strerror(rc)));
+    }
+  }
+  ~Child() {
+    if (to_ >= 0) ::close(to_);  // EOF on its stdin: a well-behaved program exits
+    if (from_ >= 0) ::close(from_);
+    if (pid_ > 0) {
+      for (int i = 0; i < 200; ++i) {  // up to 2 s
+        if (::waitpid(pid_, nullptr, WNOHANG) == pid_) return;
+        ::usleep(10000);
+      }
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, nullptr, 0);
+    }
+  }
+  Child(const Child&) = delete;
+
+  [[noreturn]] void Fail(const std::string& what) const {
+    throw InputError(o_.where, "external detector '" + Joined(o_.command) + "': " + context_ + what);
+  }
+  void SetContext(const std::string& c) { context_ = c; }
+
+  void Write(const void* data, size_t n, double timeout_s) {
+    const char* p = static_cast<const char*>(data);
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (n > 0) {
+      pollfd pf{to_, POLLOUT, 0};
+      const int ms = int(std::max(0.0, std::chrono::duration<double, std::milli>(deadline - std::chrono::steady_clock::now()).count()));
+      const int r = ::poll(&pf, 1, ms);
+      if (r == 0) Fail("did not read its input within " + Seconds(timeout_s));
+      if (r < 0 && errno == EINTR) continue;
+      const ssize_t w = ::write(to_, p, n);
+      if (w < 0) {
+        if (errno == EINTR || errno == EAGAIN) continue;
+        Fail(errno == EPIPE ? ExitText() : "cannot write to it: " + std::string(std::strerror(errno)));
+      }
+      p += w, n -= size_t(w);
+    }
+  }
+  void WriteLine(const nlohmann::json& j, double timeout_s) {
+    const std::string s = j.dump() + "\n";
+    Write(s.data(), s.size(), timeout_s);
+  }
+
+  // One line of its stdout (without the newline), within the timeout.
+  std::string ReadLine(double timeout_s) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    for (;;) {
+      const size_t nl = buf_.find('\n');
+      if (nl != std::string::npos) {
+        std::string line = buf_.substr(0, nl);
+        buf_.erase(0, nl + 1);
+        return line;
+      }
+      if (buf_.size() > kMaxLine) Fail("printed a line longer than 64 MiB");
+      pollfd pf{from_, POLLIN, 0};
+      const int ms = int(std::max(0.0, std::chrono::duration<double, std::milli>(deadline - std::chrono::steady_clock::now()).count()));
+      const int r = ::poll(&pf, 1, ms);
+      if (r == 0) Fail("no answer within " + Seconds(timeout_s) + " (the timeout_s option)");
+      if (r < 0) {
+        if (errno == EINTR) continue;
+        Fail("cannot read from it: " + std::string(std::strerror(errno)));
+      }
+      char tmp[65536];
+      const ssize_t n = ::read(from_, tmp, sizeof tmp);
+      if (n == 0) Fail(ExitText());
+      if (n < 0) {
+        if (errno == EINTR || errno == EAGAIN) continue;
+        Fail("cannot read from it: " + std::string(std::strerror(errno)));
+      }
+      buf_.append(tmp, size_t(n));
+    }
+  }
+
+  nlohmann::json ReadJson(double timeout_s, const char* type) {
+    const std::string line = ReadLine(timeout_s);
+    nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
+    if (j.is_discarded() || !j.is_object())
+      Fail("printed something that is not a JSON object: '" + Clip(line) + "' (stdout is the protocol; log to stderr)");
+    if (j.contains("type") && j["type"] == "error")
+      Fail("reported an error: " + (j.contains("message") && j["message"].is_string() ? j["message"].get<std::string>() : j.dump()));
+    if (!j.contains("type") || j["type"] != type) Fail("answered '" + Clip(line) + "', expected a \"" + type + "\" message");
+    return j;
+  }
+
+ private:
+  static std::string Seconds(double s) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%g s", s);
+    return b;
+  }
+  static std::string Clip(const std::string& s) { return s.size() > 120 ? s.substr(0, 120) + "..." : s; }
+  std::string ExitText() {
+    int status = 0;
+    for (int i = 0; i < 100 && pid_ > 0; ++i) {  // up to 1 s for it to be reaped
+      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        if (WIFEXITED(status)) return "exited with status " + std::to_string(WEXITSTATUS(status));
+        if (WIFSIGNALED(status)) return "was killed by signal " + std::to_string(WTERMSIG(status));
+      }
+      ::usleep(10000);
+    }
+    return "closed its stdout";
+  }
+
+  const ExternalDetectorOptions& o_;
+  pid_t pid_ = -1;
+  int to_ = -1, from_ = -1;
+  std::string buf_, context_;
+};
+
+struct ExternalDetector::Shared {
+  ExternalDetectorOptions options;
+  TouchSetup setup;
+  nlohmann::json hello;
+  std::vector<std::pair<std::string, std::vector<uint16_t>>> setup_data;  // kept for processes started later
+  int menu_buttons = 0;
+  std::mutex mu;
+  std::vector<std::unique_ptr<Child>> idle;
+  std::vector<std::string> stderr_paths;
+  ~Shared() {
+    idle.clear();
+    for (const auto& p : stderr_paths) std::remove(p.c_str());
+  }
+
+  // A process that has had the hello and the set-up frames and answered ready.
+  std::unique_ptr<Child> Acquire() {
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      if (!idle.empty()) {
+        auto p = std::move(idle.back());
+        idle.pop_back();
+        return p;
+      }
+    }
+    std::string path = (std::filesystem::temp_directory_path() / "procamsim-external-XXXXXX").string();
+    const int fd = ::mkstemp(path.data());
+    if (fd < 0) throw std::runtime_error("cannot create a temporary file for the detector's stderr");
+    ::close(fd);
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      stderr_paths.push_back(path);
+    }
+    auto p = std::make_unique<Child>(options, path);
+    const double t = options.timeout_s;
+    p->SetContext("at set-up: ");
+    p->WriteLine(hello, t);
+    for (const auto& [kind, data] : setup_data) {
+      p->WriteLine({{"type", "setup"}, {"kind", kind}, {"bytes", data.size() * 2}}, t);
+      p->Write(data.data(), data.size() * 2, t);
+    }
+    p->WriteLine({{"type", "setup_done"}}, t);
+    p->ReadJson(6 * t, "ready");
+    return p;
+  }
+  void Release(std::unique_ptr<Child> p) {
+    std::lock_guard<std::mutex> lock(mu);
+    idle.push_back(std::move(p));
+  }
+};
+
+ExternalDetector::ExternalDetector(const ExternalDetectorOptions& options) : shared_(std::make_shared<Shared>()) {
+  const std::string why = options.Validate();
+  if (!why.empty()) throw std::invalid_argument("ExternalDetectorOptions: " + why);
+  shared_->options = options;
+}
+
+ExternalDetector::ExternalDetector(std::shared_ptr<Shared> shared) : shared_(std::move(shared)) {}
+
+ExternalDetector::~ExternalDetector() { Release(); }
+
+void ExternalDetector::Release() {
+  if (process_) shared_->Release(std::move(process_));
+}
+
+int ExternalDetector::SurfaceFramesWanted() const { return shared_->options.surface_frames; }
+
+namespace {
+nlohmann::json Matx(const cv::Matx33d& H) {
+  nlohmann::json m = nlohmann::json::array();
+  for (int r = 0; r < 3; ++r) m.push_back({H(r, 0), H(r, 1), H(r, 2)});
+  return m;
+}
+}  // namespace
+
+bool ExternalDetector::SetUp(const TouchSetup& setup, const TouchSetupFrames& frames, std::string* why) {
+  Shared& s = *shared_;
+  s.setup = setup;
+  s.menu_buttons = int(setup.menu.buttons.size());
+  const CameraIntrinsics& k = setup.depth_intrinsics;
+  nlohmann::json buttons = nlohmann::json::array();
+  for (const auto& b : setup.menu.buttons) buttons.push_back({b.x, b.y, b.width, b.height});
+  // The app's camera -> projector mapping, as the exact homography of each
+  // plane at height h above the table (a plane's points map by one).
+  nlohmann::json homographies = nlohmann::json::array();
+  for (double h = 0; h <= 100; h += 5) {
+    std::vector<cv::Point2f> cam, proj;
+    for (int v = 0; v <= 8; ++v)
+      for (int u = 0; u <= 8; ++u) {
+        const cv::Point2d c(u * (k.width - 1) / 8.0, v * (k.height - 1) / 8.0);
+        const cv::Point2d q = setup.calibration(c, h);
+        if (!std::isfinite(q.x) || !std::isfinite(q.y)) continue;
+        cam.emplace_back(c), proj.emplace_back(q);
+      }
+    if (cam.size() < 4) continue;
+    const cv::Mat H = cv::findHomography(cam, proj, 0);
+    if (H.empty()) continue;
+    homographies.push_back({{"height_mm", h}, {"camera_to_projector", Matx(cv::Matx33d(H))}});
+  }
+  const auto& M = setup.menu_to_projector;
+  s.hello = {{"type", "hello"},
+             {"protocol", kProtocolVersion},
+             {"label", s.options.label},
+             {"depth",
+              {{"width", k.width}, {"height", k.height}, {"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy},
+               {"distortion", k.distortion.AsArray()}, {"format", "uint16le"}, {"unit", "mm"},
+               {"semantics", "planar_z"}, {"invalid_value", 0}}},
+             {"fps", setup.fps},
+             {"menu", {{"width", setup.menu.size.width}, {"height", setup.menu.size.height}, {"buttons", buttons}}},
+             {"menu_to_projector", {{M(0, 0), M(0, 1), M(0, 2)}, {M(1, 0), M(1, 1), M(1, 2)}}},
+             {"projector", {{"width", setup.projector_size.width}, {"height", setup.projector_size.height}}},
+             {"plate_height_mm", setup.plate_height_mm},
+             {"camera_to_projector_at_height", homographies},
+             {"setup_frames", {{"empty", 1}, {"surface", int(frames.surface.size())}}}};
+  auto raw = [](const DepthFrame& f) {
+    std::vector<uint16_t> d(size_t(f.depth_mm.rows) * f.depth_mm.cols);
+    for (int v = 0; v < f.depth_mm.rows; ++v)
+      std::memcpy(&d[size_t(v) * f.depth_mm.cols], f.depth_mm.ptr<uint16_t>(v), f.depth_mm.cols * sizeof(uint16_t));
+    return d;
+  };
+  s.setup_data.clear();
+  s.setup_data.emplace_back("empty", raw(frames.empty));
+  for (const auto& f : frames.surface) s.setup_data.emplace_back("surface", raw(f));
+  // Start one process now: a program that cannot set up fails the run before any trial.
+  s.Release(s.Acquire());
+  (void)why;
+  return true;
+}
+
+std::unique_ptr<TouchDetector> ExternalDetector::Clone() const {
+  return std::unique_ptr<TouchDetector>(new ExternalDetector(shared_));
+}
+
+void ExternalDetector::BeginTrial(int trial) {
+  if (!process_) process_ = shared_->Acquire();
+  trial_ = trial, frame_ = 0, pressed_ = -1;
+  process_->SetContext("trial " + std::to_string(trial) + ": ");
+  process_->WriteLine({{"type", "trial"}, {"trial", trial}}, shared_->options.timeout_s);
+}
+
+std::vector<TouchEvent> ExternalDetector::Process(const DepthFrame& frame) {
+  if (!process_) BeginTrial(0);
+  const double t = shared_->options.timeout_s;
+  Child& p = *process_;
+  const int index = frame_++;
+  p.SetContext("frame " + std::to_string(index) + " of trial " + std::to_string(trial_) + ": ");
+  const size_t n = size_t(frame.depth_mm.rows) * frame.depth_mm.cols;
+  p.WriteLine({{"type", "frame"}, {"trial", trial_}, {"index", index}, {"timestamp_s", frame.timestamp_s}, {"bytes", n * 2}}, t);
+  if (frame.depth_mm.isContinuous()) {
+    p.Write(frame.depth_mm.data, n * 2, t);
+  } else {
+    for (int v = 0; v < frame.depth_mm.rows; ++v) p.Write(frame.depth_mm.ptr<uint16_t>(v), frame.depth_mm.cols * 2, t);
+  }
+  const nlohmann::json j = p.ReadJson(t, "events");
+  if (!j.contains("trial") || !j.contains("index") || j["trial"] != trial_ || j["index"] != index)
+    p.Fail("answered for trial " + (j.contains("trial") ? j["trial"].dump() : "?") + " frame " +
+           (j.contains("index") ? j["index"].dump() : "?") + ", expected trial " + std::to_string(trial_) + " frame " +
+           std::to_string(index));
+  if (!j.contains("events") || !j["events"].is_array()) p.Fail("an \"events\" message needs an \"events\" list");
+  std::vector<TouchEvent> out;
+  for (const auto& e : j["events"]) {
+    if (!e.is_object() || !e.contains("kind") || (e["kind"] != "down" && e["kind"] != "up"))
+      p.Fail("an event needs \"kind\": \"down\" or \"up\": " + e.dump());
+    TouchEvent te;
+    te.kind = e["kind"] == "down" ? TouchEvent::kDown : TouchEvent::kUp;
+    te.timestamp_s = frame.timestamp_s;
+    if (!e.contains("button") || !e["button"].is_number_integer() || e["button"].get<int64_t>() < 0 ||
+        e["button"].get<int64_t>() >= shared_->menu_buttons)
+      p.Fail("an event needs \"button\": 0.." + std::to_string(shared_->menu_buttons - 1) + ": " + e.dump());
+    te.button = int(e["button"].get<int64_t>());
+    if (te.kind == TouchEvent::kDown) {
+      const auto& m = e.contains("menu_px") ? e["menu_px"] : nlohmann::json();
+      if (!m.is_array() || m.size() != 2 || !m[0].is_number() || !m[1].is_number() || !std::isfinite(m[0].get<double>()) ||
+          !std::isfinite(m[1].get<double>()) || std::abs(m[0].get<double>()) > 1e6 || std::abs(m[1].get<double>()) > 1e6)
+        p.Fail("a \"down\" event needs \"menu_px\": [x, y], finite: " + e.dump());
+      te.menu_px = cv::Point2f(float(m[0].get<double>()), float(m[1].get<double>()));
+      pressed_ = te.button;
+    } else {
+      pressed_ = -1;
+    }
+    out.push_back(te);
+  }
+  return out;
+}
+
+std::vector<std::pair<std::string, std::string>> ExternalDetector::Finish() {
+  Release();
+  Shared& s = *shared_;
+  {
+    std::lock_guard<std::mutex> lock(s.mu);
+    s.idle.clear();  // EOF on each stdin; each exits (or is killed after 2 s)
+  }
+  std::string all;
+  for (size_t i = 0; i < s.stderr_paths.size(); ++i) {
+    std::ifstream f(s.stderr_paths[i], std::ios::binary);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    std::string text = ss.str();
+    if (text.size() > (16u << 20)) text = text.substr(0, 16u << 20) + "\n[procamsim: cut at 16 MiB]\n";
+    all += "== process " + std::to_string(i + 1) + " of " + std::to_string(s.stderr_paths.size()) + " ==\n" + text;
+  }
+  return {{s.options.label + ".stderr", all}};
+}
+
+}  // namespace procamsim
