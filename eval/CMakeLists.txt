@@ -55,3 +55,4 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME eval/bad_input_catalogue
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_catalogue_test.py $<TARGET_FILE:procamsim>)
 add_test(NAME eval/kill_test COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/kill_test.py $<TARGET_FILE:procamsim> 20)
+add_test(NAME eval/external_detector COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/external_detector_test.py $<TARGET_FILE:procamsim>)
