@@ -16,13 +16,6 @@ namespace procamsim {
 
 namespace {
 
-// Where the projector ray through pixel q meets the horizontal plane z = h (world).
-Eigen::Vector3d OnPlaneZ(const Projector& proj, const Eigen::Vector2d& q, double h) {
-  Eigen::Vector3d o, d;
-  proj.PixelRay(q, &o, &d);
-  return o + d * ((h - o.z()) / d.z());
-}
-
 // One correspondence as both kinds of camera point.
 struct Pair {
   Eigen::Vector3d pixel_height;  // (u px, v px, height mm): the paper's V_C
@@ -140,7 +133,7 @@ Metrics CalibDltRunner::RunOnce(uint64_t seed, ThreadPool& pool, Progress* bar, 
       // The person centres the disk on the projected crosshair: where the
       // projector ray meets the disk's top, plus a placement error.
       const double top = block + t_.disk_thickness_m;
-      Eigen::Vector3d centre = OnPlaneZ(proj, grid[idx], top);
+      Eigen::Vector3d centre = proj.RayAtWorldZ(grid[idx], top);
       centre.x() += rng.Normal(0, t_.placement_sigma_m);
       centre.y() += rng.Normal(0, t_.placement_sigma_m);
       Scene before = sc_.world;
@@ -183,7 +176,7 @@ Metrics CalibDltRunner::RunOnce(uint64_t seed, ThreadPool& pool, Progress* bar, 
       const Eigen::Vector2d q(rng.Uniform(t_.grid_margin_px, pk.width - 1 - t_.grid_margin_px),
                               rng.Uniform(t_.grid_margin_px, pk.height - 1 - t_.grid_margin_px));
       const double h = fixed_height ? *fixed_height : rng.Uniform(0, t_.volume_max_height_m);
-      const Eigen::Vector3d p_cam = camera_from_world * OnPlaneZ(proj, q, h);
+      const Eigen::Vector3d p_cam = camera_from_world * proj.RayAtWorldZ(q, h);
       const Eigen::Vector2d px = k.Project(p_cam);
       pts.push_back({{px.x(), px.y(), 1e3 * plane->HeightM(p_cam)}, p_cam, q});
     }

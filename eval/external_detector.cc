@@ -22,6 +22,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/calib3d.hpp>
 
+#include "core/util/options.h"
 #include "eval/input_error.h"
 
 extern char** environ;
@@ -252,8 +253,7 @@ struct ExternalDetector::Shared {
 };
 
 ExternalDetector::ExternalDetector(const ExternalDetectorOptions& options) : shared_(std::make_shared<Shared>()) {
-  const std::string why = options.Validate();
-  if (!why.empty()) throw std::invalid_argument("ExternalDetectorOptions: " + why);
+  RequireValid(options, "ExternalDetectorOptions");
   shared_->options = options;
 }
 

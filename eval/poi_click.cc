@@ -35,9 +35,7 @@ constexpr int kHandId = kHandObjectId;
 
 // Where the projector ray through pixel q meets the horizontal plane z = h.
 Eigen::Vector3d ProjectorRayAtZ(const Projector& proj, const cv::Point2d& q, double h) {
-  Eigen::Vector3d o, d;
-  proj.PixelRay({q.x, q.y}, &o, &d);
-  return o + d * ((h - o.z()) / d.z());
+  return proj.RayAtWorldZ({q.x, q.y}, h);
 }
 
 cv::Point2d Apply(const cv::Matx23d& M, const cv::Point2d& p) {

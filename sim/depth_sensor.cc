@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "sim/depth_models.h"
+#include "core/util/options.h"
 
 namespace procamsim {
 
@@ -56,8 +57,7 @@ void DepthReturns::Resize(int w, int h) {
 
 DepthSensor::DepthSensor(const DepthSensorOptions& options)
     : options_(options), rays_(CameraRays::For(options.intrinsics)) {
-  const std::string why = options.Validate();
-  if (!why.empty()) throw std::invalid_argument("DepthSensorOptions: " + why);
+  RequireValid(options, "DepthSensorOptions");
   model_ = FindDepthModel(options.model)->make(options);
 }
 

@@ -6,6 +6,7 @@
 #include <tuple>
 
 #include <Eigen/Geometry>
+#include "core/util/options.h"
 
 namespace procamsim {
 
@@ -63,6 +64,7 @@ HandJoints HandJoints::FromWeights(const std::vector<double>& w) {
 }
 
 HandModel PoseHand(const HandOptions& o, const HandJoints& j) {
+  RequireValid(o, "HandOptions");
   // Adult segment lengths (m) and radii: metacarpal base offsets from the
   // wrist, then proximal / middle / distal phalanges.
   struct Finger {

@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <filesystem>
 
+#include <stdexcept>
+
 #include <gtest/gtest.h>
 
 #include "sim/depth_sensor.h"
@@ -171,6 +173,29 @@ TEST(HandTest, SkinnedHandMatchesTheCapsuleHandAtTheFingertips) {
     std::printf("%-10s silhouette IoU %.4f, fingertip depth difference max %.3f mm over %d tips\n", name,
                 double(inter) / uni, worst, tips);
   }
+}
+
+}  // namespace
+}  // namespace procamsim
+
+namespace procamsim {
+namespace {
+
+// A bad option passed from C++ throws std::invalid_argument naming the field.
+template <class F>
+void ExpectThrowsNaming(F f, const std::string& field) {
+  try {
+    f();
+    ADD_FAILURE() << "no throw for " << field;
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+  }
+}
+
+TEST(HandTestOptions, BadOptionsThrowNamingTheField) {
+  HandOptions o;
+  o.finger_width_scale = 0;
+  ExpectThrowsNaming([&] { PoseHand(o, HandJoints::Of(HandPose::kPoint)); }, "finger_width_scale");
 }
 
 }  // namespace

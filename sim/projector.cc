@@ -100,4 +100,10 @@ void Projector::PixelRay(const Eigen::Vector2d& pixel, Eigen::Vector3d* origin, 
   *direction = (world_from_projector_.linear() * options_.intrinsics.Unproject(pixel)).normalized();
 }
 
+Eigen::Vector3d Projector::RayAtWorldZ(const Eigen::Vector2d& q, double z_m) const {
+  Eigen::Vector3d o, d;
+  PixelRay(q, &o, &d);
+  return o + d * ((z_m - o.z()) / d.z());
+}
+
 }  // namespace procamsim

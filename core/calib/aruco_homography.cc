@@ -8,6 +8,7 @@
 #include <opencv2/aruco.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
+#include "core/util/options.h"
 
 namespace procamsim {
 
@@ -28,7 +29,7 @@ std::string ArucoCalibrationOptions::Validate() const {
 }
 
 ArucoPattern MakeArucoCalibrationPattern(const ArucoPatternOptions& o) {
-  CV_Assert(o.Validate().empty());
+  RequireValid(o, "ArucoPatternOptions");
   const auto dict = cv::aruco::getPredefinedDictionary(o.dictionary);
   ArucoPattern pat;
   pat.image = cv::Mat3b(o.height, o.width, cv::Vec3b(255, 255, 255));
@@ -87,7 +88,7 @@ cv::Point2d ApplyHomography(const cv::Matx33d& H, const cv::Point2d& p) {
 ArucoHomographyCalibrator::ArucoHomographyCalibrator(const ArucoCalibrationOptions& options, const ArucoPattern& pattern,
                                                      int dictionary)
     : options_(options), pattern_(pattern), dictionary_(dictionary) {
-  CV_Assert(options.Validate().empty());
+  RequireValid(options, "ArucoCalibrationOptions");
 }
 
 bool ArucoHomographyCalibrator::AddFrame(const cv::Mat& image) {

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
+#include "core/util/options.h"
 
 namespace procamsim {
 
@@ -25,6 +26,7 @@ double Median(std::vector<double> v) {
 
 std::optional<DiskDetection> DetectDisk(const cv::Mat1f& before, const cv::Mat1f& after, const CameraIntrinsics& k,
                                         const Plane& reference, const DiskDetectorOptions& o) {
+  RequireValid(o, "DiskDetectorOptions");
   cv::Mat1b mask(after.size(), uchar(0));
   for (int v = 0; v < mask.rows; ++v)
     for (int u = 0; u < mask.cols; ++u)

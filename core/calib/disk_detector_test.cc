@@ -1,5 +1,7 @@
 #include "core/calib/disk_detector.h"
 
+#include <stdexcept>
+
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
@@ -38,6 +40,29 @@ TEST(DiskDetectorTest, FindsTheCentreAndHeightOfARaisedDisk) {
   DiskDetectorOptions bad;
   bad.min_area_px = 0;
   EXPECT_FALSE(bad.Validate().empty());
+}
+
+}  // namespace
+}  // namespace procamsim
+
+namespace procamsim {
+namespace {
+
+// A bad option passed from C++ throws std::invalid_argument naming the field.
+template <class F>
+void ExpectThrowsNaming(F f, const std::string& field) {
+  try {
+    f();
+    ADD_FAILURE() << "no throw for " << field;
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+  }
+}
+
+TEST(DiskDetectorTestOptions, BadOptionsThrowNamingTheField) {
+  DiskDetectorOptions o;
+  o.min_rise_mm = 0;
+  ExpectThrowsNaming([&] { DetectDisk(cv::Mat1f(4, 4, 1.f), cv::Mat1f(4, 4, 1.f), CameraIntrinsics(), Plane(), o); }, "min_rise_mm");
 }
 
 }  // namespace

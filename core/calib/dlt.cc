@@ -10,6 +10,7 @@
 #include <Eigen/Dense>
 #include <opencv2/core.hpp>
 #include <opencv2/core/eigen.hpp>
+#include "core/util/options.h"
 
 namespace procamsim {
 
@@ -62,6 +63,7 @@ struct ReprojectionError {
 
 std::optional<DltFit> FitDlt11(const std::vector<Eigen::Vector3d>& X, const std::vector<Eigen::Vector2d>& q,
                                const DltOptions& o) {
+  RequireValid(o, "DltOptions");
   const size_t n = X.size();
   if (n < 6 || q.size() != n) return std::nullopt;
   const Eigen::Matrix4d T3 = Normalizer<3>(X, o.hartley_normalize);

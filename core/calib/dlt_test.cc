@@ -2,6 +2,8 @@
 
 #include <filesystem>
 
+#include <stdexcept>
+
 #include <gtest/gtest.h>
 
 #include "core/geometry/camera.h"
@@ -108,6 +110,29 @@ TEST(DltTest, ValidateRefusesNonFiniteAndDegenerateMaps) {
   EXPECT_NE(line.Validate().find("degenerate"), std::string::npos);
   d.P(0, 0) = NAN;
   EXPECT_NE(d.Validate().find("non-finite"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace procamsim
+
+namespace procamsim {
+namespace {
+
+// A bad option passed from C++ throws std::invalid_argument naming the field.
+template <class F>
+void ExpectThrowsNaming(F f, const std::string& field) {
+  try {
+    f();
+    ADD_FAILURE() << "no throw for " << field;
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+  }
+}
+
+TEST(DltTestOptions, BadOptionsThrowNamingTheField) {
+  DltOptions o;
+  o.huber_px = 0;
+  ExpectThrowsNaming([&] { FitDlt11({}, {}, o); }, "huber_px");
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <ceres/rotation.h>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
+#include "core/util/options.h"
 
 namespace procamsim {
 
@@ -76,6 +77,7 @@ std::string ProcamCalibrationOptions::Validate() const {
 std::optional<ProcamCalibration> CalibrateProcam(const std::vector<ProcamView>& views, const CircleGrid& printed,
                                                  const DotPattern& projected, cv::Size camera_size,
                                                  cv::Size projector_size, const ProcamCalibrationOptions& o) {
+  RequireValid(o, "ProcamCalibrationOptions");
   if (int(views.size()) < o.min_views) return std::nullopt;
   const std::vector<cv::Point3f> board = printed.Points();
   const std::vector<cv::Point2f> dots = projected.Centres();

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <filesystem>
 
+#include <stdexcept>
+
 #include <gtest/gtest.h>
 #include <opencv2/calib3d.hpp>
 
@@ -114,6 +116,29 @@ TEST(ProcamCalibrationTest, SavesOpenCvFileStorage) {
   EXPECT_EQ(K.at<double>(0, 0), 1400);
   EXPECT_EQ(T.at<double>(0), -0.15);
   std::filesystem::remove(path);
+}
+
+}  // namespace
+}  // namespace procamsim
+
+namespace procamsim {
+namespace {
+
+// A bad option passed from C++ throws std::invalid_argument naming the field.
+template <class F>
+void ExpectThrowsNaming(F f, const std::string& field) {
+  try {
+    f();
+    ADD_FAILURE() << "no throw for " << field;
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+  }
+}
+
+TEST(ProcamCalibrationTestOptions, BadOptionsThrowNamingTheField) {
+  ProcamCalibrationOptions o;
+  o.min_views = 1;
+  ExpectThrowsNaming([&] { CalibrateProcam({}, CircleGrid(), DotPattern(), {640, 480}, {1024, 768}, o); }, "min_views");
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <Eigen/Dense>
 
 #include "core/util/random.h"
+#include "core/util/options.h"
 
 namespace procamsim {
 
@@ -29,6 +30,7 @@ Plane Oriented(Eigen::Vector3d n, double d) {
 }  // namespace
 
 std::optional<Plane> FitReferencePlane(const DepthFrame& f, const ReferencePlaneOptions& o, int* inliers_out) {
+  RequireValid(o, "ReferencePlaneOptions");
   std::vector<Eigen::Vector3d> pts;
   for (int v = 0; v < f.depth_mm.rows; v += o.pixel_stride)
     for (int u = 0; u < f.depth_mm.cols; u += o.pixel_stride)

@@ -1,5 +1,7 @@
 #include "core/calib/reference_plane.h"
 
+#include <stdexcept>
+
 #include <gtest/gtest.h>
 
 #include "core/util/random.h"
@@ -54,6 +56,29 @@ TEST(ReferencePlaneTest, HeightMapOfAPointAbove) {
   EXPECT_NEAR(h(240, 320), 100, 1e-3);
   EXPECT_NEAR(h(100, 100), 0, 1e-3);
   EXPECT_EQ(h(0, 0), 0);
+}
+
+}  // namespace
+}  // namespace procamsim
+
+namespace procamsim {
+namespace {
+
+// A bad option passed from C++ throws std::invalid_argument naming the field.
+template <class F>
+void ExpectThrowsNaming(F f, const std::string& field) {
+  try {
+    f();
+    ADD_FAILURE() << "no throw for " << field;
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+  }
+}
+
+TEST(ReferencePlaneTestOptions, BadOptionsThrowNamingTheField) {
+  ReferencePlaneOptions o;
+  o.pixel_stride = 0;
+  ExpectThrowsNaming([&] { FitReferencePlane(DepthFrame{cv::Mat1w(4, 4, uint16_t(1000)), 0, {}}, o); }, "pixel_stride");
 }
 
 }  // namespace

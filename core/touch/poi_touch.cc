@@ -6,6 +6,7 @@
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
+#include "core/util/options.h"
 
 namespace procamsim {
 
@@ -40,8 +41,7 @@ int MenuLayout::ButtonAt(const cv::Point2f& p) const {
 PoiTouchPipeline::PoiTouchPipeline(const PoiTouchOptions& options, const MenuLayout& menu, CameraToProjector calibration)
     : options_(options), menu_(menu), calibration_(std::move(calibration)),
       debounce_(options.press_frames, options.release_frames) {
-  const std::string why = options.Validate();
-  if (!why.empty()) throw std::invalid_argument("PoiTouchOptions: " + why);
+  RequireValid(options, "PoiTouchOptions");
 }
 
 bool PoiTouchPipeline::SetReference(const DepthFrame& empty, const ReferencePlaneOptions& options) {

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include <opencv2/imgproc.hpp>
+#include "core/util/options.h"
 
 namespace procamsim {
 
@@ -21,8 +22,7 @@ std::string WilsonTouchOptions::Validate() const {
 
 WilsonTouchDetector::WilsonTouchDetector(const WilsonTouchOptions& options)
     : options_(options), debounce_(options.press_frames, options.release_frames) {
-  const std::string why = options.Validate();
-  if (!why.empty()) throw std::invalid_argument("WilsonTouchOptions: " + why);
+  RequireValid(options, "WilsonTouchOptions");
 }
 
 bool WilsonTouchDetector::SetUp(const TouchSetup& setup, const TouchSetupFrames& frames, std::string* why) {
