@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(procamsim LANGUAGES C CXX)
+project(procamsim VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -67,4 +67,27 @@ if(PROCAMSIM_FUZZ)
   add_subdirectory(fuzz)
 elseif(NOT PROCAMSIM_SANITIZE)  # benchmarks under sanitizers measure the sanitizer
   add_subdirectory(bench)
+endif()
+
+# `cmake --install build --prefix P`: headers, libraries, the procamsim tool
+# and a procamsimConfig.cmake, so that a separate project can
+# find_package(procamsim) and link procamsim::procamsim_eval
+# (examples/cpp_detector registers its own touch detector that way).
+if(NOT PROCAMSIM_FUZZ)
+  include(GNUInstallDirs)
+  include(CMakePackageConfigHelpers)
+  install(TARGETS procamsim_core procamsim_sim procamsim_eval procamsim EXPORT procamsimTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  foreach(dir core sim eval)
+    install(DIRECTORY ${dir}/ DESTINATION include/procamsim/${dir} FILES_MATCHING PATTERN "*.h"
+            PATTERN "*_test*" EXCLUDE)
+  endforeach()
+  install(EXPORT procamsimTargets NAMESPACE procamsim:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/procamsim)
+  configure_package_config_file(cmake/procamsimConfig.cmake.in ${CMAKE_BINARY_DIR}/procamsimConfig.cmake
+                                INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/procamsim)
+  write_basic_package_version_file(${CMAKE_BINARY_DIR}/procamsimConfigVersion.cmake VERSION 0.1.0
+                                   COMPATIBILITY SameMinorVersion)
+  install(FILES ${CMAKE_BINARY_DIR}/procamsimConfig.cmake ${CMAKE_BINARY_DIR}/procamsimConfigVersion.cmake
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/procamsim)
 endif()

@@ -11,9 +11,9 @@ add_library(procamsim_core
   touch/poi_touch.cc
   touch/touch_detector.cc
   touch/wilson_touch.cc)
-target_include_directories(procamsim_core PUBLIC ${CMAKE_SOURCE_DIR})
+target_include_directories(procamsim_core PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}> $<INSTALL_INTERFACE:include/procamsim>)
 target_link_libraries(procamsim_core PUBLIC Eigen3::Eigen ${OpenCV_LIBS} Ceres::ceres)
-target_include_directories(procamsim_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_include_directories(procamsim_core SYSTEM PUBLIC $<BUILD_INTERFACE:${OpenCV_INCLUDE_DIRS}>)
 
 procamsim_test(geometry/camera_test geometry/camera_test.cc procamsim_core)
 procamsim_test(geometry/pose_test geometry/pose_test.cc procamsim_core)

@@ -56,3 +56,7 @@ add_test(NAME eval/bad_input_catalogue
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_catalogue_test.py $<TARGET_FILE:procamsim>)
 add_test(NAME eval/kill_test COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/kill_test.py $<TARGET_FILE:procamsim> 20)
 add_test(NAME eval/external_detector COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/external_detector_test.py $<TARGET_FILE:procamsim>)
+if(NOT PROCAMSIM_SANITIZE)  # the example links the installed (here: sanitized) libraries without the sanitizer
+  add_test(NAME examples/cpp_detector COMMAND ${CMAKE_SOURCE_DIR}/scripts/cpp_detector_test ${CMAKE_BINARY_DIR}
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+endif()
