@@ -202,19 +202,13 @@ TEST(PoiClickTest, ScoringRunsOwnEventLogGivesRunsMetricsExactly) {
   std::remove(file.c_str());
 }
 
-// Wilson's baseline on ideal depth: touches click (no noise to fight); hovers do not.
+// Wilson's baseline on ideal depth: every touch clicks once (no noise to
+// fight), hovers and near misses do not.
 TEST(PoiClickTest, WilsonBaselineOnIdealDepth) {
-  Scenario sc = Small("ideal");
-  auto& t = sc.Trials<PoiClickTrials>();
-  t.detectors.clear();
-  AddDetector(t, "wilson2010", "wilson2010");
-  ThreadPool pool(2);
-  int frames = 0;
-  const Metrics m = PoiClickRunner(sc).Run(pool, false, &frames);
-  EXPECT_EQ(m.at("click_tnr"), 1.0);
-  EXPECT_EQ(m.at("click_tpr"), 1.0);
-  EXPECT_EQ(m.at("wrong_button_rate"), 0.0);
-  EXPECT_LT(m.at("position_error_mm_mean"), 10);
+  ExpectIdealTouchesClick([](PoiClickTrials& t) {
+    t.detectors.clear();
+    AddDetector(t, "wilson2010", "wilson2010");
+  });
 }
 
 }  // namespace

@@ -296,8 +296,11 @@ TEST_F(ScenarioTest, TrialDistributionsAreRangeChecked) {
 }
 
 TEST_F(ScenarioTest, ShippedScenariosParse) {
-  for (const auto& e : fs::directory_iterator("scenarios"))
-    if (e.path().extension() == ".yaml") EXPECT_NO_THROW(LoadScenario(e.path().string())) << e.path();
+  for (const auto& e : fs::directory_iterator("scenarios")) {
+    if (e.path().extension() == ".yaml") {
+      EXPECT_NO_THROW(LoadScenario(e.path().string())) << e.path();
+    }
+  }
 }
 
 }  // namespace

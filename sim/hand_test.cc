@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "core/util/testing.h"
+
 #include "sim/depth_sensor.h"
 #include "sim/gltf_mesh.h"
 #include "sim/motion.h"
@@ -180,17 +182,6 @@ TEST(HandTest, SkinnedHandMatchesTheCapsuleHandAtTheFingertips) {
 
 namespace procamsim {
 namespace {
-
-// A bad option passed from C++ throws std::invalid_argument naming the field.
-template <class F>
-void ExpectThrowsNaming(F f, const std::string& field) {
-  try {
-    f();
-    ADD_FAILURE() << "no throw for " << field;
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
-  }
-}
 
 TEST(HandTestOptions, BadOptionsThrowNamingTheField) {
   HandOptions o;

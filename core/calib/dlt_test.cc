@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "core/util/testing.h"
+
 #include "core/geometry/camera.h"
 #include "core/geometry/pose.h"
 #include "core/util/random.h"
@@ -117,17 +119,6 @@ TEST(DltTest, ValidateRefusesNonFiniteAndDegenerateMaps) {
 
 namespace procamsim {
 namespace {
-
-// A bad option passed from C++ throws std::invalid_argument naming the field.
-template <class F>
-void ExpectThrowsNaming(F f, const std::string& field) {
-  try {
-    f();
-    ADD_FAILURE() << "no throw for " << field;
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
-  }
-}
 
 TEST(DltTestOptions, BadOptionsThrowNamingTheField) {
   DltOptions o;

@@ -6,6 +6,8 @@
 #include <stdexcept>
 
 #include <gtest/gtest.h>
+
+#include "core/util/testing.h"
 #include <opencv2/calib3d.hpp>
 
 #include "core/geometry/camera.h"
@@ -123,17 +125,6 @@ TEST(ProcamCalibrationTest, SavesOpenCvFileStorage) {
 
 namespace procamsim {
 namespace {
-
-// A bad option passed from C++ throws std::invalid_argument naming the field.
-template <class F>
-void ExpectThrowsNaming(F f, const std::string& field) {
-  try {
-    f();
-    ADD_FAILURE() << "no throw for " << field;
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
-  }
-}
 
 TEST(ProcamCalibrationTestOptions, BadOptionsThrowNamingTheField) {
   ProcamCalibrationOptions o;

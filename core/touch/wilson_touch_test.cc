@@ -29,16 +29,20 @@ struct Rig {
     if (radius > 0) cv::circle(f.depth_mm, centre, radius, cv::Scalar(1000 - above_mm), cv::FILLED);
     return f;
   }
+  // The empty frame, then 30 surface frames from seeds `seed`..
+  void SetUp(WilsonTouchDetector* det, int seed) const {
+    TouchSetupFrames frames;
+    frames.empty = Frame(0);
+    for (int i = 0; i < 30; ++i) frames.surface.push_back(Frame(seed + i));
+    std::string why;
+    ASSERT_TRUE(det->SetUp(setup, frames, &why)) << why;
+  }
 };
 
 TEST(WilsonTouchTest, AFingertipInTheBandClicksItsButtonAndAHoverDoesNot) {
   Rig rig;
-  TouchSetupFrames frames;
-  frames.empty = rig.Frame(0);
-  for (int i = 0; i < 30; ++i) frames.surface.push_back(rig.Frame(100 + i));
   WilsonTouchDetector det{WilsonTouchOptions()};
-  std::string why;
-  ASSERT_TRUE(det.SetUp(rig.setup, frames, &why)) << why;
+  rig.SetUp(&det, 100);
   // Button 4 is the bottom row's middle one: (220..380, 210..380).
   const cv::Point tip(300, 300);
   std::vector<TouchEvent> all;
@@ -70,12 +74,8 @@ TEST(WilsonTouchTest, AFingertipInTheBandClicksItsButtonAndAHoverDoesNot) {
 
 TEST(WilsonTouchTest, TheSurfaceItselfNeverTouches) {
   Rig rig;
-  TouchSetupFrames frames;
-  frames.empty = rig.Frame(0);
-  for (int i = 0; i < 30; ++i) frames.surface.push_back(rig.Frame(500 + i));
   WilsonTouchDetector det{WilsonTouchOptions()};
-  std::string why;
-  ASSERT_TRUE(det.SetUp(rig.setup, frames, &why)) << why;
+  rig.SetUp(&det, 500);
   for (int i = 0; i < 20; ++i) {
     EXPECT_TRUE(det.Process(rig.Frame(600 + i)).empty());
     EXPECT_EQ(cv::countNonZero(det.last_touch_image()), 0) << i;
