@@ -103,9 +103,11 @@ int CmdRun(const std::string& path, const std::string& out, std::optional<uint64
   return 0;
 }
 
-int CmdRender(const std::string& path, const std::string& out, int frames, int threads, bool progress) {
+int CmdRender(const std::string& path, const std::string& out, std::optional<uint64_t> seed, int frames, int threads,
+              bool progress) {
   RecoverOutput(out);
-  const Scenario sc = LoadScenario(path);
+  Scenario sc = LoadScenario(path);
+  if (seed) sc.seed = *seed;
   ThreadPool pool(threads);
   OutputDir dir(out, sc.inputs);
   const int n = RenderExperiment(sc, frames, pool, dir, progress);
@@ -212,7 +214,11 @@ std::string RegistryText() {
   return s;
 }
 
-int CmdList(const std::string& scenario_dir) {
+int CmdList(const std::string& scenario_dir, bool dir_given) {
+  if (!dir_given && !fs::is_directory(scenario_dir)) {  // outside a checkout (an installed procamsim): the registries only
+    std::printf("(no %s/ here: pass --scenarios DIR for the scenario catalogue)\n\n%s", scenario_dir.c_str(), RegistryText().c_str());
+    return 0;
+  }
   for (const auto& f : FilesIn(scenario_dir, ".yaml")) {
     const Scenario sc = LoadScenario(f.string());
     std::printf("%-32s %-16s %s\n", sc.name.c_str(), sc.experiment.c_str(), sc.description.c_str());
@@ -221,9 +227,11 @@ int CmdList(const std::string& scenario_dir) {
   return 0;
 }
 
-int CmdScore(const std::string& path, const std::string& events, const std::string& out, int threads) {
+int CmdScore(const std::string& path, const std::string& events, const std::string& out, std::optional<uint64_t> seed,
+             int threads) {
   if (!out.empty()) RecoverOutput(out);
   Scenario sc = LoadScenario(path);
+  if (seed) sc.seed = *seed;
   const ExperimentKind* k = FindExperiment(sc.experiment);
   if (!k || !k->score) throw InputError(sc.file, "experiment " + sc.experiment + " has no event log to score (poi_click has)");
   sc.inputs.push_back(events);
@@ -234,7 +242,11 @@ int CmdScore(const std::string& path, const std::string& events, const std::stri
   try {
     metrics = k->score(sc, pool, events);
   } catch (const std::invalid_argument& e) {
-    throw InputError(events, e.what());
+    // "line N: ..." from the scorer -> events:N.
+    const std::string what = e.what();
+    if (what.rfind("line ", 0) == 0 && what.find(": ") != std::string::npos)
+      throw InputError(events + ":" + what.substr(5, what.find(": ") - 5), what.substr(what.find(": ") + 2));
+    throw InputError(events, what);
   }
   for (const auto& [name, v] : metrics)
     if (!std::isfinite(v)) throw std::runtime_error("metric " + name + " is not finite");
@@ -280,6 +292,7 @@ int RunCli(int argc, const char* const* argv) {
           },
           "FRAMES"));
   render->add_option("--threads", threads, "worker threads")->check(CLI::Range(1, 256));
+  render->add_option("--seed", seed_text, "override the scenario's seed, as run --seed (0 .. 2^63-1)");
 
   std::string golden_dir = "golden", scenario_dir = "scenarios", junit;
   auto* regress = app.add_subcommand("regress", "run every scenario with a golden file and compare; exit 1 on regression");
@@ -304,10 +317,11 @@ int RunCli(int argc, const char* const* argv) {
   score->add_option("scenario", scenario, "scenario YAML file")->required();
   score->add_option("--events", events, "events .jsonl: one JSON object per event (docs/protocol.md)")->required();
   score->add_option("--out", out, "also write DIR/metrics.json (replaced whole on success)");
+  score->add_option("--seed", seed_text, "the seed the events were made with, as run --seed (0 .. 2^63-1)");
   score->add_option("--threads", threads, "worker threads")->check(CLI::Range(1, 256));
 
   auto* list = app.add_subcommand("list", "print the scenario catalogue, the experiments, depth models and touch detectors");
-  list->add_option("--scenarios", scenario_dir, "directory of scenario YAML files");
+  auto* list_dir = list->add_option("--scenarios", scenario_dir, "directory of scenario YAML files");
 
   // The first word that is not a global flag (or its value) must name a command.
   int word = 1;
@@ -349,10 +363,10 @@ int RunCli(int argc, const char* const* argv) {
       seed = std::stoull(seed_text);
     }
     if (*run) return CmdRun(scenario, out, seed, threads, progress);
-    if (*render) return CmdRender(scenario, out, frames, threads, progress);
+    if (*render) return CmdRender(scenario, out, seed, frames, threads, progress);
     if (*regress) return CmdRegress(golden_dir, scenario_dir, junit, regress_out, threads, progress);
-    if (*list) return CmdList(scenario_dir);
-    if (*score) return CmdScore(scenario, events, out, threads);
+    if (*list) return CmdList(scenario_dir, list_dir->count() > 0);
+    if (*score) return CmdScore(scenario, events, out, seed, threads);
     if (*make_hand) {
       hand.right = !left;
       return CmdMakeHand(out, hand);

@@ -39,6 +39,25 @@ std::string Joined(const std::vector<std::string>& argv) {
 
 constexpr size_t kMaxLine = 64u << 20;  // an answer line: 64 MiB (a projector image as base64 fits)
 
+// "; its stderr ends: '...'" with the last non-empty line the program wrote, or "".
+std::string StderrTail(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return "";
+  f.seekg(0, std::ios::end);
+  const std::streamoff size = f.tellg();
+  const std::streamoff from = std::max<std::streamoff>(0, size - 4096);
+  f.seekg(from);
+  std::string text(size_t(size - from), '\0');
+  f.read(text.data(), std::streamsize(text.size()));
+  while (!text.empty() && (text.back() == '\n' || text.back() == '\r' || text.back() == ' ')) text.pop_back();
+  if (text.empty()) return "";
+  std::string last = text.substr(text.find_last_of('\n') == std::string::npos ? 0 : text.find_last_of('\n') + 1);
+  for (char& c : last)
+    if (c == '\r' || c == '\t') c = ' ';
+  if (last.size() > 200) last = last.substr(0, 200) + "...";
+  return "; its stderr ends: '" + last + "'";
+}
+
 }  // namespace
 
 std::string ResolveProgram(const std::string& program, std::string* why) {
@@ -71,7 +90,7 @@ std::string ExternalDetectorOptions::Validate() const {
 // One running program: pipes to its stdin/stdout, stderr into a temp file.
 class ExternalDetector::Child {
  public:
-  Child(const ExternalDetectorOptions& o, const std::string& stderr_path) : o_(o) {
+  Child(const ExternalDetectorOptions& o, const std::string& stderr_path) : o_(o), stderr_path_(stderr_path) {
     std::signal(SIGPIPE, SIG_IGN);  // a dead reader is an EPIPE, not the end of procamsim
     int in[2], out[2];
     if (::pipe2(in, O_CLOEXEC) != 0 || ::pipe2(out, O_CLOEXEC) != 0) Fail("cannot create pipes: " + std::string(std::strerror(errno)));
@@ -94,22 +113,36 @@ class ExternalDetector::Child {
       Fail("cannot start: " + std::string(std::strerror(rc)));
     }
   }
-  ~Child() {
-    if (to_ >= 0) ::close(to_);  // EOF on its stdin: a well-behaved program exits
-    if (from_ >= 0) ::close(from_);
-    if (pid_ > 0) {
-      for (int i = 0; i < 200; ++i) {  // up to 2 s
-        if (::waitpid(pid_, nullptr, WNOHANG) == pid_) return;
-        ::usleep(10000);
+  ~Child() { Close(0.5); }
+  // EOF on its stdin, then up to `timeout_s` for it to exit; "" if it exited
+  // with status 0, else what happened (it is killed past the timeout).
+  void CloseInput() {
+    if (to_ >= 0) ::close(to_), to_ = -1;
+  }
+  std::string Close(double timeout_s) {
+    CloseInput();
+    if (from_ >= 0) ::close(from_), from_ = -1;
+    if (pid_ <= 0) return "";
+    const pid_t pid = pid_;
+    pid_ = -1;
+    int status = 0;
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    do {
+      if (::waitpid(pid, &status, WNOHANG) == pid) {
+        if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return "";
+        return WIFEXITED(status) ? "exited with status " + std::to_string(WEXITSTATUS(status)) + " at the end of the run (expected 0)"
+                                 : "was killed by signal " + std::to_string(WTERMSIG(status)) + " at the end of the run";
       }
-      ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
-    }
+      ::usleep(5000);
+    } while (std::chrono::steady_clock::now() < deadline);
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, nullptr, 0);
+    return "did not exit within " + Seconds(timeout_s) + " of the end of its input; killed";
   }
   Child(const Child&) = delete;
 
   [[noreturn]] void Fail(const std::string& what) const {
-    throw InputError(o_.where, "external detector '" + Joined(o_.command) + "': " + context_ + what);
+    throw InputError(o_.where, "external detector '" + Joined(o_.command) + "': " + context_ + what + StderrTail(stderr_path_));
   }
   void SetContext(const std::string& c) { context_ = c; }
 
@@ -197,6 +230,7 @@ class ExternalDetector::Child {
   }
 
   const ExternalDetectorOptions& o_;
+  std::string stderr_path_;
   pid_t pid_ = -1;
   int to_ = -1, from_ = -1;
   std::string buf_, context_;
@@ -275,15 +309,13 @@ nlohmann::json Matx(const cv::Matx33d& H) {
 }
 }  // namespace
 
-bool ExternalDetector::SetUp(const TouchSetup& setup, const TouchSetupFrames& frames, std::string* why) {
-  Shared& s = *shared_;
-  s.setup = setup;
-  s.menu_buttons = int(setup.menu.buttons.size());
+nlohmann::json AppDescription(const TouchSetup& setup, int surface_frames) {
   const CameraIntrinsics& k = setup.depth_intrinsics;
   nlohmann::json buttons = nlohmann::json::array();
   for (const auto& b : setup.menu.buttons) buttons.push_back({b.x, b.y, b.width, b.height});
   // The app's camera -> projector mapping, as the exact homography of each
-  // plane at height h above the table (a plane's points map by one).
+  // plane at height h above the table (a plane's points map by one; exact
+  // while the depth camera has no lens distortion, a fit over the image otherwise).
   nlohmann::json homographies = nlohmann::json::array();
   for (double h = 0; h <= 100; h += 5) {
     std::vector<cv::Point2f> cam, proj;
@@ -300,20 +332,30 @@ bool ExternalDetector::SetUp(const TouchSetup& setup, const TouchSetupFrames& fr
     homographies.push_back({{"height_mm", h}, {"camera_to_projector", Matx(cv::Matx33d(H))}});
   }
   const auto& M = setup.menu_to_projector;
-  s.hello = {{"type", "hello"},
-             {"protocol", kProtocolVersion},
-             {"label", s.options.label},
-             {"depth",
-              {{"width", k.width}, {"height", k.height}, {"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy},
-               {"distortion", k.distortion.AsArray()}, {"format", "uint16le"}, {"unit", "mm"},
-               {"semantics", "planar_z"}, {"invalid_value", 0}}},
-             {"fps", setup.fps},
-             {"menu", {{"width", setup.menu.size.width}, {"height", setup.menu.size.height}, {"buttons", buttons}}},
-             {"menu_to_projector", {{M(0, 0), M(0, 1), M(0, 2)}, {M(1, 0), M(1, 1), M(1, 2)}}},
-             {"projector", {{"width", setup.projector_size.width}, {"height", setup.projector_size.height}}},
-             {"plate_height_mm", setup.plate_height_mm},
-             {"camera_to_projector_at_height", homographies},
-             {"setup_frames", {{"empty", 1}, {"surface", int(frames.surface.size())}}}};
+  return {{"depth",
+           {{"width", k.width}, {"height", k.height}, {"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy},
+            {"distortion", k.distortion.AsArray()}, {"format", "uint16le"}, {"unit", "mm"},
+            {"semantics", "planar_z"}, {"invalid_value", 0}}},
+          {"fps", setup.fps},
+          {"menu", {{"width", setup.menu.size.width}, {"height", setup.menu.size.height}, {"buttons", buttons}}},
+          {"menu_to_projector", {{M(0, 0), M(0, 1), M(0, 2)}, {M(1, 0), M(1, 1), M(1, 2)}}},
+          {"projector", {{"width", setup.projector_size.width}, {"height", setup.projector_size.height}}},
+          {"plate_height_mm", setup.plate_height_mm},
+          {"camera_to_projector_at_height", homographies},
+          {"setup_frames", {{"empty", 1}, {"surface", surface_frames}}}};
+}
+
+bool ExternalDetector::SetUp(const TouchSetup& setup, const TouchSetupFrames& frames, std::string* why) {
+  Shared& s = *shared_;
+  std::string cannot;
+  if (ResolveProgram(s.options.command[0], &cannot).empty())
+    throw InputError(s.options.where, "external detector '" + Joined(s.options.command) + "': cannot run it: " + cannot);
+  s.setup = setup;
+  s.menu_buttons = int(setup.menu.buttons.size());
+  s.hello = AppDescription(setup, int(frames.surface.size()));
+  s.hello["type"] = "hello";
+  s.hello["protocol"] = kProtocolVersion;
+  s.hello["label"] = s.options.label;
   auto raw = [](const DepthFrame& f) {
     std::vector<uint16_t> d(size_t(f.depth_mm.rows) * f.depth_mm.cols);
     for (int v = 0; v < f.depth_mm.rows; ++v)
@@ -359,10 +401,16 @@ std::vector<TouchEvent> ExternalDetector::Process(const DepthFrame& frame) {
            (j.contains("index") ? j["index"].dump() : "?") + ", expected trial " + std::to_string(trial_) + " frame " +
            std::to_string(index));
   if (!j.contains("events") || !j["events"].is_array()) p.Fail("an \"events\" message needs an \"events\" list");
+  for (const auto& [key, value] : j.items())
+    if (key != "type" && key != "trial" && key != "index" && key != "events")
+      p.Fail("unknown field \"" + key + "\" in an \"events\" message (fields: type, trial, index, events)");
   std::vector<TouchEvent> out;
   for (const auto& e : j["events"]) {
     if (!e.is_object() || !e.contains("kind") || (e["kind"] != "down" && e["kind"] != "up"))
       p.Fail("an event needs \"kind\": \"down\" or \"up\": " + e.dump());
+    for (const auto& [key, value] : e.items())
+      if (key != "kind" && key != "button" && key != "menu_px")
+        p.Fail("unknown field \"" + key + "\" in an event (fields: kind, button, menu_px): " + e.dump());
     TouchEvent te;
     te.kind = e["kind"] == "down" ? TouchEvent::kDown : TouchEvent::kUp;
     te.timestamp_s = frame.timestamp_s;
@@ -376,8 +424,12 @@ std::vector<TouchEvent> ExternalDetector::Process(const DepthFrame& frame) {
           !std::isfinite(m[1].get<double>()) || std::abs(m[0].get<double>()) > 1e6 || std::abs(m[1].get<double>()) > 1e6)
         p.Fail("a \"down\" event needs \"menu_px\": [x, y], finite: " + e.dump());
       te.menu_px = cv::Point2f(float(m[0].get<double>()), float(m[1].get<double>()));
+      if (pressed_ >= 0) p.Fail("a \"down\" while button " + std::to_string(pressed_) + " is pressed (send its \"up\" first): " + e.dump());
       pressed_ = te.button;
     } else {
+      if (te.button != pressed_)
+        p.Fail("an \"up\" for button " + std::to_string(te.button) + " while " +
+               (pressed_ < 0 ? std::string("none") : "button " + std::to_string(pressed_)) + " is pressed: " + e.dump());
       pressed_ = -1;
     }
     out.push_back(te);
@@ -388,9 +440,17 @@ std::vector<TouchEvent> ExternalDetector::Process(const DepthFrame& frame) {
 std::vector<std::pair<std::string, std::string>> ExternalDetector::Finish() {
   Release();
   Shared& s = *shared_;
+  std::vector<std::unique_ptr<Child>> children;
   {
     std::lock_guard<std::mutex> lock(s.mu);
-    s.idle.clear();  // EOF on each stdin; each exits (or is killed after 2 s)
+    children.swap(s.idle);
+  }
+  // EOF to every program first, then wait: they wind down in parallel.
+  for (auto& c : children) c->CloseInput();
+  std::string problem;
+  for (auto& c : children) {
+    const std::string p = c->Close(s.options.timeout_s);
+    if (problem.empty() && !p.empty()) problem = p;
   }
   std::string all;
   for (size_t i = 0; i < s.stderr_paths.size(); ++i) {
@@ -401,6 +461,9 @@ std::vector<std::pair<std::string, std::string>> ExternalDetector::Finish() {
     if (text.size() > (16u << 20)) text = text.substr(0, 16u << 20) + "\n[procamsim: cut at 16 MiB]\n";
     all += "== process " + std::to_string(i + 1) + " of " + std::to_string(s.stderr_paths.size()) + " ==\n" + text;
   }
+  if (!problem.empty())
+    throw InputError(s.options.where, "external detector '" + Joined(s.options.command) + "': " + problem +
+                                          StderrTail(s.stderr_paths.empty() ? "" : s.stderr_paths.back()));
   return {{s.options.label + ".stderr", all}};
 }
 

@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "core/touch/touch_detector.h"
 
 namespace procamsim {
@@ -54,6 +56,11 @@ class ExternalDetector final : public TouchDetector {
   std::unique_ptr<Child> process_;  // held for the current trial
   int trial_ = -1, frame_ = 0, pressed_ = -1;
 };
+
+// What a detector is told about the rig and the app, as the protocol's hello
+// carries it (and `render` writes as app.json): depth intrinsics and format,
+// menu buttons, menu -> projector, camera -> projector per height, plate height.
+nlohmann::json AppDescription(const TouchSetup& setup, int surface_frames);
 
 // The command's program, resolved: "" if it cannot be run (with `why`).
 std::string ResolveProgram(const std::string& program, std::string* why);

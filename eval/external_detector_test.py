@@ -90,6 +90,38 @@ def compare(binary, tmp):
     if r.returncode == 0:
         scored = json.load(open(os.path.join(tmp, "scored", "metrics.json")))["metrics"]
         check(scored == m, "score on run's events.jsonl gives run's metrics")
+    events = os.path.join(out, "events.jsonl")
+    r = run(binary, ["score", s, "--events", events, "--seed", "7"], tmp)
+    check(r.returncode == 2 and "seed 41" in r.stderr and "--seed 41" in r.stderr,
+          "score of events from seed 41 with --seed 7 is refused: %r" % r.stderr)
+    empty = os.path.join(tmp, "empty.jsonl")
+    open(empty, "w").close()
+    r = run(binary, ["score", s, "--events", empty], tmp)
+    check(r.returncode == 2 and "nothing to score" in r.stderr, "an empty event log is refused: %r" % r.stderr)
+    bad = os.path.join(tmp, "bad.jsonl")
+    with open(bad, "w") as f:
+        f.write('{"trial": 0, "frame": 20, "kind": "down", "button": 1, "menu_px": [1, 2]}\n')
+        f.write('{"trial": 0, "frame": 21, "kind": "down", "button": 2, "menu_px": [1, 2]}\n')
+    r = run(binary, ["score", s, "--events", bad], tmp)
+    check(r.returncode == 2 and "bad.jsonl:2:" in r.stderr and "while button 1 is pressed" in r.stderr,
+          "two downs in a row are refused at their line: %r" % r.stderr)
+    # Each detector gets its own number of surface frames, whatever the others ask for.
+    counter = os.path.join(tmp, "count_surface.py")
+    with open(counter, "w") as f:
+        f.write(FAKE_HEAD + """    if m["type"] == "setup": sys.stderr.write("setup %s\\n" % m["kind"])
+    if m["type"] == "setup_done": send('{"type": "ready"}')
+    if m["type"] == "frame": send(json.dumps({"type": "events", "trial": m["trial"], "index": m["index"], "events": []}))
+""")
+    os.chmod(counter, 0o755)
+    s2 = os.path.join(tmp, "s2.yaml")
+    with open(s2, "w") as f:
+        f.write(scenario(f"[wilson2010, {{external: {{command: [{counter}], surface_frames: 3}}, label: three}}]", touch=1, hover=0, near=0, drag=0))
+    r = run(binary, ["run", s2, "--out", os.path.join(tmp, "out2"), "--no-progress"], tmp)
+    check(r.returncode == 0, "surface-frame run: %r" % r.stderr[-300:])
+    if r.returncode == 0:
+        err = open(os.path.join(tmp, "out2", "three.stderr")).read()
+        check(err.count("setup surface") == 3 and err.count("setup empty") == 1,
+              "the external detector gets its own 3 surface frames beside wilson2010's 30: %r" % err[:300])
 
 
 FAKE_HEAD = """#!/usr/bin/python3
@@ -123,6 +155,19 @@ FAKES = {
     "bad_button": ("""    if m["type"] == "setup_done": send('{"type": "ready"}')
     if m["type"] == "frame": send(json.dumps({"type": "events", "trial": m["trial"], "index": m["index"], "events": [{"kind": "down", "button": 99, "menu_px": [1, 2]}]}))
 """, "\"button\": 0..5", True),
+    "double_down": ("""    if m["type"] == "setup_done": send('{"type": "ready"}')
+    if m["type"] == "frame": send(json.dumps({"type": "events", "trial": m["trial"], "index": m["index"], "events": [{"kind": "down", "button": 1, "menu_px": [1, 2]}]}))
+""", "while button 1 is pressed", False),
+    "unknown_field": ("""    if m["type"] == "setup_done": send('{"type": "ready"}')
+    if m["type"] == "frame": send(json.dumps({"type": "events", "trial": m["trial"], "index": m["index"], "events": [], "confidence": 1}))
+""", "unknown field \"confidence\"", True),
+    "crash_with_traceback": ("""    if m["type"] == "setup_done": send('{"type": "ready"}')
+    if m["type"] == "frame": raise RuntimeError("my detector broke here")
+""", "its stderr ends: 'RuntimeError: my detector broke here'", True),
+    "bad_exit_at_end": ("""    if m["type"] == "setup_done": send('{"type": "ready"}')
+    if m["type"] == "frame": send(json.dumps({"type": "events", "trial": m["trial"], "index": m["index"], "events": []}))
+sys.exit(5)
+""", "exited with status 5 at the end of the run", False),
     "error_at_setup": ("""    if m["type"] == "setup_done": send('{"type": "error", "message": "no table here"}')
 """, "reported an error: no table here", False),
     "never_ready": ("""    pass

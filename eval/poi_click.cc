@@ -1,4 +1,5 @@
 #include "eval/poi_click.h"
+#include "eval/external_detector.h"
 #include "eval/input_error.h"
 #include "eval/scenario_parse.h"
 #include "eval/yaml_reader.h"
@@ -73,6 +74,7 @@ struct PoiClickRunner::Rig {
   std::vector<int> tfs;  // the first detector's Tf, then extra_min_pixels
   bool plate_found = false;
   TouchSetupFrames setup;
+  TouchSetup touch_setup;  // what the detectors were told (render writes it as app.json)
   cv::Matx23d M, Minv;
   double px_per_mm = 0;  // menu pixels per millimetre on the plate
   PixelRect roi;         // the depth pixels the pipelines read (everything with depth_roi: full)
@@ -94,7 +96,7 @@ struct PoiClickRunner::Plan {
 PoiClickRunner::PoiClickRunner(const Scenario& sc) : sc_(sc), t_(sc.Trials<PoiClickTrials>()) {}
 PoiClickRunner::~PoiClickRunner() = default;
 
-std::unique_ptr<PoiClickRunner::Rig> PoiClickRunner::BuildRig(ThreadPool& pool) const {
+std::unique_ptr<PoiClickRunner::Rig> PoiClickRunner::BuildRig(ThreadPool& pool, bool set_up_detectors) const {
   auto rig = std::make_unique<Rig>();
   Rig& r = *rig;
   r.world = sc_.world;
@@ -142,9 +144,12 @@ std::unique_ptr<PoiClickRunner::Rig> PoiClickRunner::BuildRig(ThreadPool& pool) 
   r.setup.empty =
       r.sensor->Capture(empty_tracer, r.world_from_camera, StreamKey(sc_.seed, 0, "setup_depth_noise"), 0, pool).frame;
   for (const auto& d : t_.detectors) r.slots.push_back({d.label, d.kind, 0, d.make()});
-  r.tfs = {t_.touch.min_pixels};
+  // Tf variants of the first detector (a poi one: the parser checks), from its own options.
+  const auto* first_poi = dynamic_cast<const PoiTouchDetector*>(r.slots[0].detector.get());
+  const PoiTouchOptions base = first_poi ? first_poi->options() : t_.touch;
+  r.tfs = {base.min_pixels};
   for (int tf : t_.extra_min_pixels) {
-    PoiTouchOptions o = t_.touch;
+    PoiTouchOptions o = base;
     o.min_pixels = tf;
     r.tfs.push_back(tf);
     r.slots.push_back({"tf" + std::to_string(tf), "poi", tf, std::make_unique<PoiTouchDetector>(o)});
@@ -170,9 +175,20 @@ std::unique_ptr<PoiClickRunner::Rig> PoiClickRunner::BuildRig(ThreadPool& pool) 
   setup.calibration = mapping;
   bool whole_frame = !t_.depth_roi_plate;
   cv::Rect u;
+  r.touch_setup = setup;
   for (auto& slot : r.slots) {
+    if (!set_up_detectors) {  // scoring an event log, rendering: no detector runs
+      slot.set_up = true;
+      continue;
+    }
+    // Each detector gets the surface frames it asked for (the first N of the
+    // same frames), whatever the other detectors of the scenario want.
+    TouchSetupFrames own;
+    own.empty = r.setup.empty;
+    own.surface.assign(r.setup.surface.begin(),
+                       r.setup.surface.begin() + std::max(1, std::min(int(r.setup.surface.size()), slot.detector->SurfaceFramesWanted())));
     std::string why;
-    slot.set_up = slot.detector->SetUp(setup, r.setup, &why);
+    slot.set_up = slot.detector->SetUp(setup, own, &why);
     if (!slot.set_up) continue;
     const cv::Rect roi = slot.detector->InputRoi();
     if (roi.area() == 0) whole_frame = true;
@@ -561,7 +577,7 @@ Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
 }
 
 Metrics PoiClickRunner::Score(ThreadPool& pool, const std::map<std::string, std::vector<LoggedEvent>>& events) const {
-  const std::unique_ptr<Rig> rig = BuildRig(pool);
+  const std::unique_ptr<Rig> rig = BuildRig(pool, false);
   if (!rig->plate_found) return {{"plate_found", 0}};
   const Rig& r = *rig;
   const int n_trials = t_.total_trials();
@@ -583,30 +599,51 @@ Metrics PoiClickRunner::Score(ThreadPool& pool, const std::map<std::string, std:
     if (it == events.end() && s == 0) it = events.find("");
     if (it == events.end()) continue;
     logs[s].resize(n_trials);
+    const int n_buttons = int(r.menu.buttons.size());
     for (LoggedEvent e : it->second) {
+      const std::string at = "line " + std::to_string(e.line) + ": ";
       if (e.trial < 0 || e.trial >= n_trials)
-        throw std::invalid_argument("event for trial " + std::to_string(e.trial) + " of a scenario with " +
+        throw std::invalid_argument(at + "event for trial " + std::to_string(e.trial) + " of a scenario with " +
                                     std::to_string(n_trials) + " trials");
       const std::vector<double> times = FrameTimes(r, plans[size_t(e.trial)]);
       if (e.frame < 0 || e.frame >= int(times.size()))
-        throw std::invalid_argument("event for frame " + std::to_string(e.frame) + " of trial " + std::to_string(e.trial) +
+        throw std::invalid_argument(at + "event for frame " + std::to_string(e.frame) + " of trial " + std::to_string(e.trial) +
                                     ", which has " + std::to_string(times.size()) + " frames");
+      if (e.event.button < 0 || e.event.button >= n_buttons)
+        throw std::invalid_argument(at + "\"button\" must be 0.." + std::to_string(n_buttons - 1) + " (the menu's buttons)");
       // No timestamp given: the frame's own (what the detector would have stamped).
       if (std::isnan(e.event.timestamp_s)) e.event.timestamp_s = times[size_t(e.frame)];
+      if (e.event.timestamp_s < times.front() || e.event.timestamp_s > times.back())
+        throw std::invalid_argument(at + "\"timestamp_s\" must lie within the trial's frames (" + std::to_string(times.front()) +
+                                    " .. " + std::to_string(times.back()) + " s)");
       logs[s][e.trial].push_back(e);
     }
-    for (auto& l : logs[s]) std::stable_sort(l.begin(), l.end(), [](const LoggedEvent& a, const LoggedEvent& b) { return a.frame < b.frame; });
+    for (auto& l : logs[s]) {
+      std::stable_sort(l.begin(), l.end(), [](const LoggedEvent& a, const LoggedEvent& b) { return a.frame < b.frame; });
+      // Downs and ups alternate per trial, an up for the pressed button (as run requires of a detector).
+      int pressed = -1;
+      for (const LoggedEvent& e : l) {
+        const std::string at = "line " + std::to_string(e.line) + ": ";
+        if (e.event.kind == TouchEvent::kDown && pressed >= 0)
+          throw std::invalid_argument(at + "a \"down\" while button " + std::to_string(pressed) + " is pressed in trial " +
+                                      std::to_string(e.trial));
+        if (e.event.kind == TouchEvent::kUp && e.event.button != pressed)
+          throw std::invalid_argument(at + "an \"up\" for button " + std::to_string(e.event.button) + " while " +
+                                      (pressed < 0 ? std::string("none") : "button " + std::to_string(pressed)) + " is pressed");
+        pressed = e.event.kind == TouchEvent::kDown ? e.event.button : -1;
+      }
+    }
     views[s] = &logs[s];
   }
   return ScoreSlots(r, plans, views, t_);
 }
 
 int PoiClickRunner::Render(int max_frames, ThreadPool& pool, const std::function<void(const PoiFrameTruth&)>& fn,
-                           const std::function<void(const TouchSetupFrames&)>& setup) const {
-  const std::unique_ptr<Rig> rig = BuildRig(pool);
+                           const std::function<void(const TouchSetupFrames&, const TouchSetup&)>& setup) const {
+  const std::unique_ptr<Rig> rig = BuildRig(pool, false);
   if (!rig->plate_found) throw std::runtime_error(sc_.name + ": the POI plate was not found in the set-up frame");
   const Rig& r = *rig;
-  if (setup) setup(r.setup);
+  if (setup) setup(r.setup, r.touch_setup);
   const int n_trials = t_.total_trials();
   DepthWorkspace ws;
   int n = 0;
@@ -619,6 +656,7 @@ int PoiClickRunner::Render(int max_frames, ThreadPool& pool, const std::function
       f.index_pad_world = tf.world_from_hand * tf.hand->index_pad_in_hand;
       f.in_contact = tf.in_contact;
       f.target_world = pl.target;
+      f.target_button = pl.true_button;
       f.kind = KindName(pl.kind);
       fn(f);
       ++n;
@@ -645,12 +683,23 @@ void ParseDetectors(YamlMap& m, const std::string& scenario_dir, std::vector<std
   for (auto& item : m.NamesOrMaps("detectors")) {
     std::string kind = item.name, label;
     if (item.map) {
-      for (const std::string& key : item.map->Keys()) {
-        if (key == "label") continue;
-        if (!kind.empty())
-          throw item.map->Error(key, "one detector per list item (this one already names '" + kind + "')");
-        kind = key;
+      std::vector<std::string> names;
+      for (const std::string& key : item.map->Keys())
+        if (key != "label") names.push_back(key);
+      if (names.size() > 1) {
+        // Two keys besides label: a typo of label, or two detectors in one item.
+        std::vector<std::string> allowed = known;
+        allowed.push_back("label");
+        for (const std::string& key : names)
+          if (!FindTouchDetector(key)) {
+            const std::string guess = DidYouMean(key, allowed);
+            throw InputError(item.map->Where(key), "unknown key '" + key + "' in " + item.context +
+                                                       (guess.empty() ? " (a detector item is {NAME: {options}, label: L})"
+                                                                      : " (did you mean '" + guess + "'?)"));
+          }
+        throw item.map->Error(names[1], "one detector per list item (this one already names '" + names[0] + "')");
       }
+      if (!names.empty()) kind = names[0];
       if (kind.empty()) throw InputError(item.where, item.context + ": expected a detector name (known: " + known_list + ")");
     }
     const TouchDetectorKind* k = FindTouchDetector(kind);
@@ -770,10 +819,11 @@ namespace {
 
 // One JSON object per line: {"detector", "trial", "frame", "timestamp_s", "kind": "down"|"up", "button", "menu_px"};
 // each detector's events follow a {"detector", "kind": "begin"} line (its log, even if empty).
-void WriteEventLog(const std::string& path, const std::map<std::string, std::vector<LoggedEvent>>& events) {
+void WriteEventLog(const std::string& path, const std::map<std::string, std::vector<LoggedEvent>>& events,
+                   const std::string& scenario, uint64_t seed) {
   std::ofstream f(path);
   for (const auto& [label, list] : events) {
-    f << nlohmann::json({{"detector", label}, {"kind", "begin"}}).dump() << "\n";
+    f << nlohmann::json({{"detector", label}, {"kind", "begin"}, {"scenario", scenario}, {"seed", seed}}).dump() << "\n";
     for (const LoggedEvent& e : list) {
       nlohmann::json j = {{"detector", label},
                           {"trial", e.trial},
@@ -790,7 +840,8 @@ void WriteEventLog(const std::string& path, const std::map<std::string, std::vec
 }
 
 // The inverse; a line without "detector" is the scenario's first detector's ("").
-std::map<std::string, std::vector<LoggedEvent>> ReadEventLog(const std::string& file) {
+std::map<std::string, std::vector<LoggedEvent>> ReadEventLog(const std::string& file, const std::string& scenario,
+                                                             uint64_t seed) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::is_regular_file(file, ec)) throw InputError(file, "no such file (expected an events .jsonl)");
@@ -815,10 +866,6 @@ std::map<std::string, std::vector<LoggedEvent>> ReadEventLog(const std::string& 
                                  std::to_string(hi) + "]");
       return v.get<int64_t>();
     };
-    for (const auto& [key, value] : j.items())
-      if (key != "detector" && key != "trial" && key != "frame" && key != "timestamp_s" && key != "kind" &&
-          key != "button" && key != "menu_px")
-        throw InputError(at, "unknown field \"" + key + "\" (fields: detector, trial, frame, timestamp_s, kind, button, menu_px)");
     std::string label;
     if (j.contains("detector")) {
       if (!j["detector"].is_string() || j["detector"].get<std::string>().empty())
@@ -826,11 +873,28 @@ std::map<std::string, std::vector<LoggedEvent>> ReadEventLog(const std::string& 
       label = j["detector"].get<std::string>();
     }
     if (j.contains("kind") && j["kind"] == "begin") {
-      if (j.size() != 2 || label.empty()) throw InputError(at, "a \"begin\" line has exactly \"detector\" and \"kind\"");
+      for (const auto& [key, value] : j.items())
+        if (key != "detector" && key != "kind" && key != "scenario" && key != "seed")
+          throw InputError(at, "a \"begin\" line has \"detector\", \"kind\" and optionally \"scenario\", \"seed\"; not \"" + key + "\"");
+      if (label.empty()) throw InputError(at, "a \"begin\" line needs its \"detector\"");
+      if (j.contains("seed")) {
+        if (!j["seed"].is_number_unsigned()) throw InputError(at, "\"seed\" must be the run's seed, a whole number >= 0");
+        if (j["seed"].get<uint64_t>() != seed)
+          throw InputError(at, "these events come from a run with seed " + std::to_string(j["seed"].get<uint64_t>()) +
+                                   "; this scenario scores seed " + std::to_string(seed) + " (score --seed " +
+                                   std::to_string(j["seed"].get<uint64_t>()) + ")");
+      }
+      if (j.contains("scenario") && (!j["scenario"].is_string() || j["scenario"] != scenario))
+        throw InputError(at, "these events come from scenario " + j["scenario"].dump() + ", not '" + scenario + "'");
       out[label];  // this detector's log, even if no event follows
       continue;
     }
+    for (const auto& [key, value] : j.items())
+      if (key != "detector" && key != "trial" && key != "frame" && key != "timestamp_s" && key != "kind" &&
+          key != "button" && key != "menu_px")
+        throw InputError(at, "unknown field \"" + key + "\" (fields: detector, trial, frame, timestamp_s, kind, button, menu_px)");
     LoggedEvent e;
+    e.line = n;
     e.trial = int(integer("trial", true, 0, 100000000, 0));
     e.frame = int(integer("frame", true, 0, 100000000, 0));
     e.event.button = int(integer("button", true, -1, 10000, 0));
@@ -856,6 +920,7 @@ std::map<std::string, std::vector<LoggedEvent>> ReadEventLog(const std::string& 
     if (list.size() >= 10000000) throw InputError(at, "more than 10^7 events");
     list.push_back(e);
   }
+  if (out.empty()) throw InputError(file, "no events and no detector's \"begin\" line: nothing to score");
   return out;
 }
 
@@ -881,12 +946,14 @@ ExperimentKind PoiClickExperiment() {
         if (!f) throw std::runtime_error("cannot write " + path);
       });
     // Every detector's events, the log `procamsim score` reads back.
-    stats->artifacts.emplace_back("events.jsonl", [events](const std::string& path) { WriteEventLog(path, *events); });
+    stats->artifacts.emplace_back("events.jsonl", [events, name = sc.name, seed = sc.seed](const std::string& path) {
+      WriteEventLog(path, *events, name, seed);
+    });
     return m;
   };
   k.score = [](const Scenario& sc, ThreadPool& pool, const std::string& file) {
     const PoiClickRunner runner(sc);
-    return runner.Score(pool, ReadEventLog(file));
+    return runner.Score(pool, ReadEventLog(file, sc.name, sc.seed));
   };
   // Trials' frames in order, each with its truth: hand mask, 3D landmarks, contact.
   k.render = [](const Scenario& sc, int max_frames, ThreadPool& pool, const OutputDir& out, bool progress) {
@@ -895,7 +962,8 @@ ExperimentKind PoiClickExperiment() {
     int i = 0;
     auto vec = [](const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
     // The set-up frames first: what a detector builds its background from.
-    const auto setup = [&](const TouchSetupFrames& s) {
+    const auto setup = [&](const TouchSetupFrames& s, const TouchSetup& app) {
+      WriteJson(out.Path("app.json"), AppDescription(app, int(s.surface.size())));
       WriteImage(out.Path("setup_empty.png"), s.empty.depth_mm);
       WriteJson(out.Path("setup_empty.json"), DepthSidecar(sc.depth_camera->sensor, sc.depth_camera->WorldFromSensor(), 0, -1));
       for (size_t j = 0; j < s.surface.size(); ++j) {
@@ -917,6 +985,7 @@ ExperimentKind PoiClickExperiment() {
       t["index_pad_world_m"] = vec(f.index_pad_world);
       t["in_contact"] = f.in_contact;
       t["target_world_m"] = vec(f.target_world);
+      t["target_button"] = f.target_button;
       WriteJson(out.Path(FrameStem("truth", i) + ".json"), t);
       ++i;
       bar.Step();

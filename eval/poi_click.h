@@ -92,6 +92,7 @@ struct PoiFrameTruth {
   Eigen::Vector3d index_pad_world;     // the skin point of the index tip that touches
   bool in_contact = false;             // finger within contact_threshold_mm of the plate
   Eigen::Vector3d target_world;        // where the trial's finger lands (or passes over)
+  int target_button = -1;              // touch trials: the button whose light falls on the contact point
   std::string kind;                    // touch | hover | near_miss
 };
 
@@ -99,6 +100,7 @@ struct PoiFrameTruth {
 struct LoggedEvent {
   int trial = 0, frame = 0;
   TouchEvent event;
+  int line = 0;  // read from an event log: its line (for messages)
 };
 
 class PoiClickRunner {
@@ -117,15 +119,17 @@ class PoiClickRunner {
   Metrics Score(ThreadPool& pool, const std::map<std::string, std::vector<LoggedEvent>>& events) const;
   // Renders the trials' frames in order, from the first trial, until
   // `max_frames` (< 0: all); calls `fn` for each. Returns the frame count.
-  // `setup` (if given) first receives the set-up frames (empty table, then the surface).
+  // `setup` (if given) first receives the set-up frames (empty table, then the
+  // surface) and what the detectors are told about the app.
   int Render(int max_frames, ThreadPool& pool, const std::function<void(const PoiFrameTruth&)>& fn,
-             const std::function<void(const TouchSetupFrames&)>& setup = {}) const;
+             const std::function<void(const TouchSetupFrames&, const TouchSetup&)>& setup = {}) const;
 
   struct Rig;
   struct Plan;
 
  private:
-  std::unique_ptr<Rig> BuildRig(ThreadPool& pool) const;
+  // `set_up_detectors` false: the rig and the app only (score, render).
+  std::unique_ptr<Rig> BuildRig(ThreadPool& pool, bool set_up_detectors = true) const;
   Plan PlanTrial(const Rig& rig, int trial) const;
 
   const Scenario& sc_;

@@ -63,8 +63,8 @@ TouchDetectorKind ExternalKind() {
             o.timeout_s = m->Double("timeout_s", o.timeout_s);
             o.surface_frames = int(m->IntIn("surface_frames", o.surface_frames, -1000000, 1000000));
             Finish(*m, o.Validate());
-            std::string why;
-            if (ResolveProgram(o.command[0], &why).empty()) throw m->Error("command", "cannot run it: " + why);
+            // Whether the program can run is checked when a run sets it up
+            // (score and render never start it).
             return [o] { return std::make_unique<ExternalDetector>(o); };
           }};
 }

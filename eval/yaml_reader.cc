@@ -327,8 +327,13 @@ void YamlMap::ReportUnused() const {
     const std::string key = it->first.as<std::string>();
     if (asked_->count(key)) continue;
     const std::string hint = DidYouMean(key, known);
+    std::string list;
+    for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
     throw InputError(Where(it->first.Mark()), "unknown key " + Describe(key) +
-                                                  (hint.empty() ? "" : " (did you mean '" + hint + "'?)"));
+                                                  (!hint.empty()            ? " (did you mean '" + hint + "'?)"
+                                                   : known.empty()          ? ""
+                                                   : known.size() <= 16     ? " (known: " + list + ")"
+                                                                            : ""));
   }
 }
 

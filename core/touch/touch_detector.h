@@ -77,6 +77,7 @@ class PoiTouchDetector final : public TouchDetector {
   int pressed() const override { return pipeline_->pressed(); }
   std::optional<cv::Mat3b> ProjectorImage(cv::Size size) const override { return pipeline_->ProjectorImage(size); }
   const PoiTouchPipeline& pipeline() const { return *pipeline_; }
+  const PoiTouchOptions& options() const { return options_; }
 
  private:
   PoiTouchOptions options_;
