@@ -39,6 +39,13 @@ std::string Joined(const std::vector<std::string>& argv) {
 
 constexpr size_t kMaxLine = 64u << 20;  // an answer line: 64 MiB (a projector image as base64 fits)
 
+// Text from the program, safe on a terminal: control bytes and non-ASCII as '?'.
+std::string Printable(std::string s) {
+  for (char& c : s)
+    if ((unsigned char)c < 0x20 || (unsigned char)c >= 0x7f) c = '?';
+  return s;
+}
+
 // "; its stderr ends: '...'" with the last non-empty line the program wrote, or "".
 std::string StderrTail(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
@@ -55,7 +62,7 @@ std::string StderrTail(const std::string& path) {
   for (char& c : last)
     if (c == '\r' || c == '\t') c = ' ';
   if (last.size() > 200) last = last.substr(0, 200) + "...";
-  return "; its stderr ends: '" + last + "'";
+  return "; its stderr ends: '" + Printable(last) + "'";
 }
 
 }  // namespace
@@ -68,7 +75,10 @@ std::string ResolveProgram(const std::string& program, std::string* why) {
   if (program.empty()) return *why = "the command is empty", "";
   if (program.find('/') != std::string::npos) {
     if (runnable(program)) return program;
-    return *why = std::filesystem::exists(program) ? "'" + program + "' is not an executable file" : "'" + program + "' does not exist", "";
+    struct stat st;
+    if (::stat(program.c_str(), &st) != 0)
+      return *why = "'" + program + "': " + (errno == ENOENT ? std::string("does not exist") : std::strerror(errno)), "";
+    return *why = "'" + program + "' is not an executable file", "";
   }
   const char* path = std::getenv("PATH");
   std::stringstream dirs(path ? path : "/usr/bin:/bin");
@@ -80,8 +90,10 @@ std::string ResolveProgram(const std::string& program, std::string* why) {
 std::string ExternalDetectorOptions::Validate() const {
   if (command.empty()) return "command must name a program and its arguments";
   if (command.size() > 256) return "command has more than 256 words";
-  for (const auto& a : command)
-    if (a.find('\0') != std::string::npos || a.size() > 4096) return "command words must be text under 4096 bytes";
+  for (const auto& a : command) {
+    if (a.find('\0') != std::string::npos) return "command words must not contain NUL bytes";
+    if (a.size() > 4096) return "command words must be under 4096 bytes";
+  }
   if (!(timeout_s > 0 && timeout_s <= 3600)) return "timeout_s must be in (0, 3600] seconds";
   if (surface_frames < 1 || surface_frames > 1000) return "surface_frames must be in 1..1000";
   return "";
@@ -103,11 +115,19 @@ class ExternalDetector::Child {
     std::vector<char*> argv;
     for (const auto& a : o.command) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
-    const int rc = posix_spawnp(&pid_, o.command[0].c_str(), &fa, nullptr, argv.data(), environ);
+    // Its own process group: what it starts is ended with it.
+    posix_spawnattr_t attr;
+    posix_spawnattr_init(&attr);
+    posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
+    posix_spawnattr_setpgroup(&attr, 0);
+    const int rc = posix_spawnp(&pid_, o.command[0].c_str(), &fa, &attr, argv.data(), environ);
+    posix_spawnattr_destroy(&attr);
     posix_spawn_file_actions_destroy(&fa);
     ::close(in[0]), ::close(out[1]);
     if (err >= 0) ::close(err);
     to_ = in[1], from_ = out[0];
+    // Writes never block past the timeout: a program that stops reading is a fault, not a hang.
+    ::fcntl(to_, F_SETFL, ::fcntl(to_, F_GETFL) | O_NONBLOCK);
     if (rc != 0) {
       pid_ = -1;
       Fail("cannot start: " + std::string(std::strerror(rc)));
@@ -129,13 +149,14 @@ class ExternalDetector::Child {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
     do {
       if (::waitpid(pid, &status, WNOHANG) == pid) {
+        ::kill(-pid, SIGKILL);  // whatever it started and left running
         if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return "";
         return WIFEXITED(status) ? "exited with status " + std::to_string(WEXITSTATUS(status)) + " at the end of the run (expected 0)"
                                  : "was killed by signal " + std::to_string(WTERMSIG(status)) + " at the end of the run";
       }
       ::usleep(5000);
     } while (std::chrono::steady_clock::now() < deadline);
-    ::kill(pid, SIGKILL);
+    ::kill(-pid, SIGKILL);
     ::waitpid(pid, nullptr, 0);
     return "did not exit within " + Seconds(timeout_s) + " of the end of its input; killed";
   }
@@ -153,12 +174,13 @@ class ExternalDetector::Child {
       pollfd pf{to_, POLLOUT, 0};
       const int ms = int(std::max(0.0, std::chrono::duration<double, std::milli>(deadline - std::chrono::steady_clock::now()).count()));
       const int r = ::poll(&pf, 1, ms);
-      if (r == 0) Fail("did not read its input within " + Seconds(timeout_s));
+      if (r == 0) Fail("did not read its input within " + Seconds(timeout_s) + " (the timeout_s option)");
       if (r < 0 && errno == EINTR) continue;
+      if (r > 0 && (pf.revents & (POLLERR | POLLHUP)) && !(pf.revents & POLLOUT)) Fail(ExitText("closed its stdin"));
       const ssize_t w = ::write(to_, p, n);
       if (w < 0) {
         if (errno == EINTR || errno == EAGAIN) continue;
-        Fail(errno == EPIPE ? ExitText() : "cannot write to it: " + std::string(std::strerror(errno)));
+        Fail(errno == EPIPE ? ExitText("closed its stdin") : "cannot write to it: " + std::string(std::strerror(errno)));
       }
       p += w, n -= size_t(w);
     }
@@ -189,7 +211,7 @@ class ExternalDetector::Child {
       }
       char tmp[65536];
       const ssize_t n = ::read(from_, tmp, sizeof tmp);
-      if (n == 0) Fail(ExitText());
+      if (n == 0) Fail(ExitText("closed its stdout"));
       if (n < 0) {
         if (errno == EINTR || errno == EAGAIN) continue;
         Fail("cannot read from it: " + std::string(std::strerror(errno)));
@@ -204,7 +226,7 @@ class ExternalDetector::Child {
     if (j.is_discarded() || !j.is_object())
       Fail("printed something that is not a JSON object: '" + Clip(line) + "' (stdout is the protocol; log to stderr)");
     if (j.contains("type") && j["type"] == "error")
-      Fail("reported an error: " + (j.contains("message") && j["message"].is_string() ? j["message"].get<std::string>() : j.dump()));
+      Fail("reported an error: " + Printable(j.contains("message") && j["message"].is_string() ? j["message"].get<std::string>() : j.dump()));
     if (!j.contains("type") || j["type"] != type) Fail("answered '" + Clip(line) + "', expected a \"" + type + "\" message");
     return j;
   }
@@ -215,18 +237,19 @@ class ExternalDetector::Child {
     std::snprintf(b, sizeof b, "%g s", s);
     return b;
   }
-  static std::string Clip(const std::string& s) { return s.size() > 120 ? s.substr(0, 120) + "..." : s; }
-  std::string ExitText() {
+  static std::string Clip(const std::string& s) { return Printable(s.size() > 120 ? s.substr(0, 120) + "..." : s); }
+  std::string ExitText(const char* otherwise) {
     int status = 0;
     for (int i = 0; i < 100 && pid_ > 0; ++i) {  // up to 1 s for it to be reaped
       if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+        ::kill(-pid_, SIGKILL);
         pid_ = -1;
         if (WIFEXITED(status)) return "exited with status " + std::to_string(WEXITSTATUS(status));
         if (WIFSIGNALED(status)) return "was killed by signal " + std::to_string(WTERMSIG(status));
       }
       ::usleep(10000);
     }
-    return "closed its stdout";
+    return otherwise;
   }
 
   const ExternalDetectorOptions& o_;
@@ -277,7 +300,8 @@ struct ExternalDetector::Shared {
       p->Write(data.data(), data.size() * 2, t);
     }
     p->WriteLine({{"type", "setup_done"}}, t);
-    p->ReadJson(6 * t, "ready");
+    const nlohmann::json ready = p->ReadJson(6 * t, "ready");
+    if (ready.size() != 1) p->Fail("a \"ready\" message has only \"type\": " + Printable(ready.dump()));
     return p;
   }
   void Release(std::unique_ptr<Child> p) {
@@ -396,7 +420,8 @@ std::vector<TouchEvent> ExternalDetector::Process(const DepthFrame& frame) {
     for (int v = 0; v < frame.depth_mm.rows; ++v) p.Write(frame.depth_mm.ptr<uint16_t>(v), frame.depth_mm.cols * 2, t);
   }
   const nlohmann::json j = p.ReadJson(t, "events");
-  if (!j.contains("trial") || !j.contains("index") || j["trial"] != trial_ || j["index"] != index)
+  if (!j.contains("trial") || !j.contains("index") || !j["trial"].is_number_integer() ||
+      !j["index"].is_number_integer() || j["trial"] != trial_ || j["index"] != index)
     p.Fail("answered for trial " + (j.contains("trial") ? j["trial"].dump() : "?") + " frame " +
            (j.contains("index") ? j["index"].dump() : "?") + ", expected trial " + std::to_string(trial_) + " frame " +
            std::to_string(index));

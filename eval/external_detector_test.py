@@ -191,6 +191,33 @@ def faults(binary, tmp):
         check(ok, "%s: exit %d, stderr %r, output %s" % (name, r.returncode, r.stderr[-400:], os.path.exists(out)))
         print("%-15s exit %d: %s" % (name, r.returncode, lines[-1] if lines else ""))
 
+    # A program that never reads its input: a timeout, not a hang.
+    never = os.path.join(tmp, "never_reads.py")
+    with open(never, "w") as f:
+        f.write("#!/usr/bin/python3\nimport time\ntime.sleep(60)\n")
+    os.chmod(never, 0o755)
+    attempt("never_reads", f"[{never}]", "did not read its input within 1 s", False)
+    # What a program starts is ended with it (its process group).
+    forker = os.path.join(tmp, "forker.py")
+    with open(forker, "w") as f:
+        f.write(FAKE_HEAD.replace("import json, sys, time", "import json, os, sys, time") + """    if m["type"] == "setup_done":
+        if os.fork() == 0:
+            os.execvp("sleep", ["sleep", "61.5"])
+        send('{"type": "ready"}')
+    if m["type"] == "frame": send(json.dumps({"type": "events", "trial": m["trial"], "index": m["index"], "events": []}))
+""")
+    os.chmod(forker, 0o755)
+    d = os.path.join(tmp, "forker")
+    os.makedirs(d)
+    s = os.path.join(d, "s.yaml")
+    with open(s, "w") as f:
+        f.write(scenario(f"[{{external: {{command: [{forker}], timeout_s: 2}}}}]", touch=1, hover=0, near=0, drag=0))
+    r = run(binary, ["run", s, "--out", os.path.join(d, "out"), "--no-progress"], d)
+    left = subprocess.run(["pgrep", "-f", "sleep 61.5"], capture_output=True, text=True).stdout.split()
+    check(r.returncode == 0 and not left, "forker: exit %d, children left running: %s" % (r.returncode, left))
+    for pid in left:
+        os.kill(int(pid), 9)
+
     attempt("missing", "[/nonexistent/detector]", "does not exist", False)
     attempt("not_in_path", "[no-such-detector-xyz]", "is not in PATH", False)
     plain = os.path.join(tmp, "plain.py")

@@ -680,7 +680,9 @@ void ParseDetectors(YamlMap& m, const std::string& scenario_dir, std::vector<std
   for (const auto& k : TouchDetectors()) known.push_back(k.name);
   std::string known_list;
   for (const auto& k : known) known_list += (known_list.empty() ? "" : ", ") + k;
-  for (auto& item : m.NamesOrMaps("detectors")) {
+  auto items = m.NamesOrMaps("detectors");
+  if (items.size() > 16) throw m.Error("detectors", "at most 16 detectors in one run (" + std::to_string(items.size()) + " given)");
+  for (auto& item : items) {
     std::string kind = item.name, label;
     if (item.map) {
       std::vector<std::string> names;
@@ -802,6 +804,8 @@ PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world, const std::string& 
   t.touch = ParsePoiTouchOptions(m, t.touch);
   if (const std::string bad = t.touch.Validate(); !bad.empty()) Finish(m, bad);
   ParseDetectors(m, scenario_dir, inputs, &t);
+  if (m.Has("extra_min_pixels") && m.Doubles("extra_min_pixels").size() > 32)
+    throw m.Error("extra_min_pixels", "at most 32 extra Tf values");
   if (m.Has("extra_min_pixels"))
     for (double v : m.Doubles("extra_min_pixels")) {
       if (v < 1 || v > 1e6 || v != std::floor(v)) throw m.Error("extra_min_pixels", "expected whole pixel counts in [1, 1000000]");
@@ -844,7 +848,8 @@ std::map<std::string, std::vector<LoggedEvent>> ReadEventLog(const std::string& 
                                                              uint64_t seed) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (!fs::is_regular_file(file, ec)) throw InputError(file, "no such file (expected an events .jsonl)");
+  if (!fs::exists(file, ec)) throw InputError(file, "no such file (expected an events .jsonl)");
+  if (!fs::is_regular_file(file, ec)) throw InputError(file, "not a regular file (expected an events .jsonl)");
   if (fs::file_size(file, ec) > (256u << 20)) throw InputError(file, "larger than 256 MiB");
   std::ifstream in(file);
   if (!in) throw InputError(file, "cannot read");
@@ -853,6 +858,7 @@ std::map<std::string, std::vector<LoggedEvent>> ReadEventLog(const std::string& 
   for (int n = 1; std::getline(in, line); ++n) {
     const std::string at = file + ":" + std::to_string(n);
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    if (line.size() > 4096) throw InputError(at, "a line longer than 4096 bytes (an event is one short JSON object)");
     const nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
     if (j.is_discarded() || !j.is_object()) throw InputError(at, "expected one JSON object per line");
     auto integer = [&](const char* key, bool required, int64_t lo, int64_t hi, int64_t fallback) -> int64_t {
