@@ -41,7 +41,8 @@ void CastLoop(benchmark::State& state, CastMode mode) {
     benchmark::DoNotOptimize(hits.planar_z_m.data());
   }
   state.counters["triangles"] = double(f.scene.TriangleCount());
-  state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["fps"] =
+      benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 void BM_RaycastSingleRay(benchmark::State& state) { CastLoop(state, CastMode::kSingleRays); }
@@ -54,7 +55,8 @@ void BM_KinectV1Frame(benchmark::State& state) {
     DepthCapture c = f.sensor.Capture(f.tracer, f.pose, StreamKey(1, i++, "bench"), 0, f.pool);
     benchmark::DoNotOptimize(c.frame.depth_mm.data);
   }
-  state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["fps"] =
+      benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 // The same table as a fixed background and a rigid hand moving over it: the
@@ -67,7 +69,8 @@ void BM_KinectV1HandOverBackground(benchmark::State& state) {
   Scene hand;
   Material skin;
   skin.ir_reflectivity = 0.6;
-  hand.objects.push_back(HandObject(9, ho, PoseHand(ho, HandJoints::Of(HandPose::kPoint)), Rigid3::Identity(), skin));
+  hand.objects.push_back(
+      HandObject(9, ho, PoseHand(ho, HandJoints::Of(HandPose::kPoint)), Rigid3::Identity(), skin));
   RayTracer moving(hand, RayTracer::RigidTag{});
   DepthWorkspace ws;
   uint64_t i = 0;
@@ -76,10 +79,12 @@ void BM_KinectV1HandOverBackground(benchmark::State& state) {
     pose.linear() = Eigen::AngleAxisd(-0.8, Eigen::Vector3d::UnitX()).toRotationMatrix();
     pose.translation() = Eigen::Vector3d(0.05 + 0.001 * double(i % 50), 0.0, 0.12);
     moving.SetPose(pose);
-    const DepthCapture& c = f.sensor.CaptureOver(bg, moving, StreamKey(1, i++, "bench"), 0, f.pool, &ws);
+    const DepthCapture& c =
+        f.sensor.CaptureOver(bg, moving, StreamKey(1, i++, "bench"), 0, f.pool, &ws);
     benchmark::DoNotOptimize(c.frame.depth_mm.data);
   }
-  state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["fps"] =
+      benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 // RGB camera + projector over the same table: 640x480, 2x2 samples per pixel,
@@ -105,17 +110,20 @@ struct RgbFixture {
 void BM_RaycastRgb(benchmark::State& state) {
   RgbFixture& f = RgbFixture::Get();
   for (auto _ : state) f.camera.CastOnly(f.tracer, f.pose, &f.projector, f.pool);
-  state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["fps"] =
+      benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 void BM_RgbProjectorFrame(benchmark::State& state) {
   RgbFixture& f = RgbFixture::Get();
   uint64_t i = 0;
   for (auto _ : state) {
-    RgbCapture c = f.camera.Capture(f.tracer, f.pose, &f.projector, 0.0, 400.0, StreamKey(2, i++, "bench"), f.pool);
+    RgbCapture c = f.camera.Capture(f.tracer, f.pose, &f.projector, 0.0, 400.0,
+                                    StreamKey(2, i++, "bench"), f.pool);
     benchmark::DoNotOptimize(c.image.data);
   }
-  state.counters["fps"] = benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["fps"] =
+      benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 // The POI calibration's solve: 11-parameter DLT from 60 noisy correspondences.
@@ -123,7 +131,9 @@ void BM_DltSolve60(benchmark::State& state) {
   Rng rng(StreamKey(1, 0, "bench_dlt"));
   std::vector<Eigen::Vector3d> X;
   std::vector<Eigen::Vector2d> q;
-  const Eigen::Matrix<double, 3, 4> P = (Eigen::Matrix<double, 3, 4>() << 1100, 0, 512, 60, 0, 1100, 384, 20, 0, 0, 1, 0.05).finished();
+  const Eigen::Matrix<double, 3, 4> P =
+      (Eigen::Matrix<double, 3, 4>() << 1100, 0, 512, 60, 0, 1100, 384, 20, 0, 0, 1, 0.05)
+          .finished();
   for (int i = 0; i < 60; ++i) {
     X.emplace_back(rng.Uniform(-0.4, 0.4), rng.Uniform(-0.3, 0.3), 1.0 - rng.Uniform(0, 0.15));
     const Eigen::Vector3d h = P * X.back().homogeneous();
@@ -150,12 +160,14 @@ struct ProcamViews {
     const CalibProcamRunner runner(sc);
     for (int i = 0; i < t.views; ++i) {
       ProcamView v;
-      if (DetectProcamView(runner.RenderView(i, sc.seed, pool, false).image, t.printed, t.projected, &v))
+      if (DetectProcamView(runner.RenderView(i, sc.seed, pool, false).image, t.printed, t.projected,
+                           &v))
         views.push_back(v);
     }
     const auto& kc = sc.rgb_camera->options.intrinsics;
     const auto& kp = sc.projector->options.intrinsics;
-    cal = CalibrateProcam(views, t.printed, t.projected, {kc.width, kc.height}, {kp.width, kp.height}, t.calibration);
+    cal = CalibrateProcam(views, t.printed, t.projected, {kc.width, kc.height},
+                          {kp.width, kp.height}, t.calibration);
   }
 };
 
@@ -163,7 +175,8 @@ void BM_ProcamBundleAdjust(benchmark::State& state) {
   ProcamViews& p = ProcamViews::Get();
   for (auto _ : state) {
     ProcamCalibration c = *p.cal;
-    benchmark::DoNotOptimize(BundleAdjustProcam(p.views, p.t.printed, p.t.projected, p.t.calibration, &c));
+    benchmark::DoNotOptimize(
+        BundleAdjustProcam(p.views, p.t.printed, p.t.projected, p.t.calibration, &c));
   }
   state.counters["views"] = double(p.views.size());
 }
@@ -174,8 +187,9 @@ void BM_ProcamOpenCvStages(benchmark::State& state) {
   const auto& kc = p.sc.rgb_camera->options.intrinsics;
   const auto& kp = p.sc.projector->options.intrinsics;
   for (auto _ : state)
-    benchmark::DoNotOptimize(CalibrateProcam(p.views, p.t.printed, p.t.projected, {kc.width, kc.height},
-                                             {kp.width, kp.height}, p.t.calibration));
+    benchmark::DoNotOptimize(CalibrateProcam(p.views, p.t.printed, p.t.projected,
+                                             {kc.width, kc.height}, {kp.width, kp.height},
+                                             p.t.calibration));
 }
 
 // The core POI pipeline alone on one 640x480 frame (plate + fingertip), the
@@ -191,8 +205,9 @@ void BM_PoiTouchFrame(benchmark::State& state) {
   cv::RotatedRect({320, 240}, {300, 200}, 30).points(c);
   std::vector<cv::Point> poly(c, c + 4);
   cv::fillConvexPoly(plate.depth_mm, poly, cv::Scalar(980));
-  PoiTouchPipeline p({}, MenuLayout::Grid({600, 400}, 3, 2, 20),
-                     [](const cv::Point2d& q, double) { return cv::Point2d(1.6 * q.x + 10, 1.6 * q.y + 5); });
+  PoiTouchPipeline p({}, MenuLayout::Grid({600, 400}, 3, 2, 20), [](const cv::Point2d& q, double) {
+    return cv::Point2d(1.6 * q.x + 10, 1.6 * q.y + 5);
+  });
   p.SetReference(flat());
   p.DetectPlate(plate);
   DepthFrame touch = plate;
@@ -234,8 +249,15 @@ void BM_ExternalDetectorRoundTrip(benchmark::State& state) {
   det.Finish();
 }
 
-BENCHMARK(BM_ExternalDetectorRoundTrip)->Unit(benchmark::kMillisecond)->UseRealTime()->Repetitions(3)->ReportAggregatesOnly(true);
-BENCHMARK(BM_PoiTouchFrame)->Unit(benchmark::kMillisecond)->Repetitions(5)->ReportAggregatesOnly(true);
+BENCHMARK(BM_ExternalDetectorRoundTrip)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Repetitions(3)
+    ->ReportAggregatesOnly(true);
+BENCHMARK(BM_PoiTouchFrame)
+    ->Unit(benchmark::kMillisecond)
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true);
 
 }  // namespace
 }  // namespace procamsim

@@ -21,7 +21,8 @@ inline Scene BenchTableScene() {
     mesh.id = id++;
     mesh.type = ShapeType::kMesh;
     mesh.mesh = ball.WorldTriangles();
-    mesh.world_from_object.translation() = Eigen::Vector3d(-0.45 + 0.09 * i, 0.18 * ((i % 3) - 1), ball.radius_m);
+    mesh.world_from_object.translation() =
+        Eigen::Vector3d(-0.45 + 0.09 * i, 0.18 * ((i % 3) - 1), ball.radius_m);
     s.objects.push_back(mesh);
   }
   for (int i = 0; i < 6; ++i) {

@@ -17,7 +17,8 @@ std::vector<Eigen::Vector2d> MarkerGrid(const ArucoPattern& pat, int cols, int r
   for (int j = 0; j < rows; ++j)
     for (int i = 0; i < cols; ++i) {
       const double s = (i + 0.5) / cols, t = (j + 0.5) / rows;
-      const cv::Point2f top = c[0] * float(1 - s) + c[1] * float(s), bottom = c[3] * float(1 - s) + c[2] * float(s);
+      const cv::Point2f top = c[0] * float(1 - s) + c[1] * float(s),
+                        bottom = c[3] * float(1 - s) + c[2] * float(s);
       const cv::Point2f p = top * float(1 - t) + bottom * float(t);
       out.emplace_back(p.x, p.y);
     }
@@ -72,7 +73,8 @@ ArucoRunner::ArucoRunner(const Scenario& sc)
         // Every trial draws from its own stream: (seed, level, trial).
         Rng rng(StreamKey(sc.seed, l * 1000003 + i, "aruco_ambient_trial"));
         const double albedo = t->albedo.Sample(rng);
-        const Eigen::Vector3d shift(t->position_jitter_m.Sample(rng), t->position_jitter_m.Sample(rng),
+        const Eigen::Vector3d shift(t->position_jitter_m.Sample(rng),
+                                    t->position_jitter_m.Sample(rng),
                                     t->position_jitter_m.Sample(rng));
         const double yaw = t->angle_jitter_deg.Sample(rng) * M_PI / 180;
         // The whole rig moves: rotate about the vertical through the look-at point, then shift.
@@ -83,8 +85,9 @@ ArucoRunner::ArucoRunner(const Scenario& sc)
         Rigid3 shift_t = Rigid3::Identity();
         shift_t.translation() = shift;
         tracers_.push_back(std::make_unique<RayTracer>(WithAlbedo(sc.world, surface_id_, albedo)));
-        frames_.push_back({index, int(tracers_.size()) - 1, shift_t * move * proj0, shift_t * move * cam0,
-                           AmbientLux(t->ambient_levels[l]), 0.0, i, int(l)});
+        frames_.push_back({index, int(tracers_.size()) - 1, shift_t * move * proj0,
+                           shift_t * move * cam0, AmbientLux(t->ambient_levels[l]), 0.0, i,
+                           int(l)});
       }
   } else if (const auto* t = std::any_cast<PlatformPoseTrials>(&sc.trials)) {
     surface_id_ = t->surface_object_id, grid_cols_ = t->grid_cols, grid_rows_ = t->grid_rows;
@@ -106,11 +109,13 @@ ArucoRunner::~ArucoRunner() = default;
 RgbCapture ArucoRunner::Render(const RgbFrameSpec& f, ThreadPool& pool, bool with_truth) const {
   Projector projector(sc_.projector->options, f.world_from_projector);
   projector.Submit(pattern_.image, 0.0);  // the app shows its pattern from the first vsync
-  return camera_.Capture(*tracers_[f.world], f.world_from_camera, &projector, f.timestamp_s, f.ambient_lux,
-                         StreamKey(sc_.seed, f.index, "rgb_noise"), pool, with_truth);
+  return camera_.Capture(*tracers_[f.world], f.world_from_camera, &projector, f.timestamp_s,
+                         f.ambient_lux, StreamKey(sc_.seed, f.index, "rgb_noise"), pool,
+                         with_truth);
 }
 
-ArucoRunner::Calibration ArucoRunner::Calibrate(int trial, ThreadPool& pool, int* frames_rendered) const {
+ArucoRunner::Calibration ArucoRunner::Calibrate(int trial, ThreadPool& pool,
+                                                int* frames_rendered) const {
   ArucoHomographyCalibrator cal(aruco_.calibration, pattern_, aruco_.pattern.dictionary);
   Calibration out;
   for (const RgbFrameSpec& f : frames_) {
@@ -126,8 +131,10 @@ ArucoRunner::Calibration ArucoRunner::Calibrate(int trial, ThreadPool& pool, int
   return out;
 }
 
-ArucoRunner::MappingError ArucoRunner::Score(const std::optional<cv::Matx33d>& H, const Rigid3& world_from_projector,
-                                             const Rigid3& world_from_camera, double height_m) const {
+ArucoRunner::MappingError ArucoRunner::Score(const std::optional<cv::Matx33d>& H,
+                                             const Rigid3& world_from_projector,
+                                             const Rigid3& world_from_camera,
+                                             double height_m) const {
   MappingError e;
   if (!H) return e;
   const Projector projector(sc_.projector->options, world_from_projector);
@@ -155,8 +162,10 @@ ArucoRunner::MappingError ArucoRunner::Score(const std::optional<cv::Matx33d>& H
 
 Metrics ArucoRunner::Run(ThreadPool& pool, bool progress, int* frames_rendered) const {
   *frames_rendered = 0;
-  if (sc_.trials.type() == typeid(ArucoHomographyTrials)) return RunHomography(pool, progress, frames_rendered);
-  if (sc_.trials.type() == typeid(ArucoAmbientTrials)) return RunAmbient(pool, progress, frames_rendered);
+  if (sc_.trials.type() == typeid(ArucoHomographyTrials))
+    return RunHomography(pool, progress, frames_rendered);
+  if (sc_.trials.type() == typeid(ArucoAmbientTrials))
+    return RunAmbient(pool, progress, frames_rendered);
   return RunPlatform(pool, progress, frames_rendered);
 }
 
@@ -174,7 +183,8 @@ Metrics ArucoRunner::RunHomography(ThreadPool& pool, bool progress, int* frames_
   m[grid + "_rms_px"] = on.rms_px;
   m[grid + "_max_px"] = on.max_px;
   for (double h : t.offplane_heights_mm)
-    m["offplane_rms_px_at_" + ValueTag(h, "mm")] = Score(c.camera_to_projector, proj, cam, h / 1000).rms_px;
+    m["offplane_rms_px_at_" + ValueTag(h, "mm")] =
+        Score(c.camera_to_projector, proj, cam, h / 1000).rms_px;
   return m;
 }
 
@@ -193,7 +203,8 @@ Metrics ArucoRunner::RunAmbient(ThreadPool& pool, bool progress, int* frames_ren
   Metrics m;
   for (size_t l = 0; l < t.ambient_levels.size(); ++l) {
     m["detect_rate_" + t.ambient_levels[l]] = double(found[l]) / t.trials_per_level;
-    m["markers_found_rate_" + t.ambient_levels[l]] = double(markers[l]) / (4.0 * t.trials_per_level);
+    m["markers_found_rate_" + t.ambient_levels[l]] =
+        double(markers[l]) / (4.0 * t.trials_per_level);
   }
   return m;
 }
@@ -217,7 +228,8 @@ Metrics ArucoRunner::RunPlatform(ThreadPool& pool, bool progress, int* frames_re
     // Yaw turning the axis towards image +x moves a fixed point towards -x in
     // the projector image, hence the minus sign.
     if (rest.camera_to_projector)
-      updated = TranslationalPoseUpdate(*rest.camera_to_projector, r, r, k.width, k.height, fov_v, -1.0);
+      updated =
+          TranslationalPoseUpdate(*rest.camera_to_projector, r, r, k.width, k.height, fov_v, -1.0);
     m["update_error_px_at_" + tag] = Score(updated, proj, cam, 0).rms_px;
     // The same formula fed the projector's image size and field of view, which
     // is what converts its rotation into projector-pixel offsets.
@@ -249,22 +261,25 @@ namespace {
 ArucoSpec ParseAruco(std::optional<YamlMap> m, const Scenario& sc) {
   ArucoSpec a;
   if (m) {
-  a.pattern.marker_px = int(m->IntIn("marker_px", a.pattern.marker_px, 16, 4096));
-  a.pattern.margin_px = int(m->IntIn("margin_px", a.pattern.margin_px, 0, 4096));
-  a.calibration.ransac_threshold_px = m->DoubleIn("ransac_threshold_px", 5.0, 0, 1e3, true);
-  a.calibration.stable_frames = int(m->IntIn("stable_frames", 5, 1, 1000));
-  a.calibration.stable_tolerance_px = m->DoubleIn("stable_tolerance_px", 1.0, 0, 1e3, true);
-  a.max_frames = int(m->IntIn("max_frames", a.max_frames, 1, 100000));
-  if (a.max_frames < a.calibration.stable_frames) throw m->Error("max_frames", "must be >= stable_frames");
-  Finish(*m, a.calibration.Validate());
+    a.pattern.marker_px = int(m->IntIn("marker_px", a.pattern.marker_px, 16, 4096));
+    a.pattern.margin_px = int(m->IntIn("margin_px", a.pattern.margin_px, 0, 4096));
+    a.calibration.ransac_threshold_px = m->DoubleIn("ransac_threshold_px", 5.0, 0, 1e3, true);
+    a.calibration.stable_frames = int(m->IntIn("stable_frames", 5, 1, 1000));
+    a.calibration.stable_tolerance_px = m->DoubleIn("stable_tolerance_px", 1.0, 0, 1e3, true);
+    a.max_frames = int(m->IntIn("max_frames", a.max_frames, 1, 100000));
+    if (a.max_frames < a.calibration.stable_frames)
+      throw m->Error("max_frames", "must be >= stable_frames");
+    Finish(*m, a.calibration.Validate());
   }
   // The markers must fit the projector's image (the runner draws them at its size).
   ArucoPatternOptions p = a.pattern;
-  p.width = sc.projector->options.intrinsics.width, p.height = sc.projector->options.intrinsics.height;
+  p.width = sc.projector->options.intrinsics.width,
+  p.height = sc.projector->options.intrinsics.height;
   const std::string err = p.Validate();
   if (!err.empty())
-    throw InputError(m ? m->WhereMap() : sc.file, "the ArUco pattern on a " + std::to_string(p.width) + "x" +
-                                                      std::to_string(p.height) + " projector: " + err);
+    throw InputError(m ? m->WhereMap() : sc.file,
+                     "the ArUco pattern on a " + std::to_string(p.width) + "x" +
+                         std::to_string(p.height) + " projector: " + err);
   return a;
 }
 
@@ -277,7 +292,8 @@ ArucoHomographyTrials ParseArucoHomography(YamlMap& m, const Scenario& sc) {
   ParseGrid(m, &t.grid_cols, &t.grid_rows);
   if (m.Has("offplane_heights_mm")) t.offplane_heights_mm = m.Doubles("offplane_heights_mm");
   for (double h : t.offplane_heights_mm)
-    if (!(h > 0 && h <= 1000)) throw m.Error("offplane_heights_mm", "heights must be in (0, 1000] millimetres");
+    if (!(h > 0 && h <= 1000))
+      throw m.Error("offplane_heights_mm", "heights must be in (0, 1000] millimetres");
   CheckDistinctTags(m, "offplane_heights_mm", t.offplane_heights_mm, "mm");
   m.ReportUnused();
   return t;
@@ -287,15 +303,18 @@ ArucoAmbientTrials ParseArucoAmbient(YamlMap& m, const Scenario& sc) {
   const Scene& world = sc.world;
   ArucoAmbientTrials t;
   t.aruco = ParseAruco(m.OptionalMap("aruco"), sc);
-  if (!m.Has("ambient_levels")) throw InputError(m.WhereMap(), "missing required key 'ambient_levels' in trials");
+  if (!m.Has("ambient_levels"))
+    throw InputError(m.WhereMap(), "missing required key 'ambient_levels' in trials");
   t.ambient_levels = m.Strings("ambient_levels");
   for (const auto& l : t.ambient_levels)
     if (std::find(AmbientNames().begin(), AmbientNames().end(), l) == AmbientNames().end()) {
       const std::string hint = DidYouMean(l, AmbientNames());
-      throw m.Error("ambient_levels", "unknown ambient level '" + l + "'" + (hint.empty() ? "" : "; did you mean '" + hint + "'?"));
+      throw m.Error("ambient_levels", "unknown ambient level '" + l + "'" +
+                                          (hint.empty() ? "" : "; did you mean '" + hint + "'?"));
     }
   for (size_t i = 1; i < t.ambient_levels.size(); ++i)
-    if (std::find(t.ambient_levels.begin(), t.ambient_levels.begin() + i, t.ambient_levels[i]) != t.ambient_levels.begin() + i)
+    if (std::find(t.ambient_levels.begin(), t.ambient_levels.begin() + i, t.ambient_levels[i]) !=
+        t.ambient_levels.begin() + i)
       throw m.Error("ambient_levels", "'" + t.ambient_levels[i] + "' is given twice");
   t.trials_per_level = int(m.IntIn("trials_per_level", t.trials_per_level, 1, 1000000));
   t.surface_object_id = ParseSurfaceId(m, world);
@@ -323,14 +342,16 @@ PlatformPoseTrials ParsePlatformPose(YamlMap& m, const Scenario& sc) {
 }
 
 // The frames of an ArUco experiment in order, colour + sidecar + truth.
-int RenderAruco(const Scenario& sc, int max_frames, ThreadPool& pool, const OutputDir& out, bool progress) {
+int RenderAruco(const Scenario& sc, int max_frames, ThreadPool& pool, const OutputDir& out,
+                bool progress) {
   const ArucoRunner runner(sc);
   const int n = FrameCount(max_frames, runner.frames().size());
   Progress bar(sc.name + " render", n, progress);
   for (int i = 0; i < n; ++i) {
     const RgbFrameSpec& f = runner.frames()[i];
     const RgbCapture c = runner.Render(f, pool, true);
-    WriteColorFrame(out, i, sc.rgb_camera->options, sc.projector->options, f.world_from_camera, f.world_from_projector, c, f.ambient_lux, f.index);
+    WriteColorFrame(out, i, sc.rgb_camera->options, sc.projector->options, f.world_from_camera,
+                    f.world_from_projector, c, f.ambient_lux, f.index);
     bar.Step();
   }
   return n;
@@ -358,18 +379,23 @@ ExperimentKind ArucoKind(const char* name, const char* summary,
 }  // namespace
 
 ExperimentKind ArucoHomographyExperiment() {
-  return ArucoKind("aruco_homography", "four projected ArUco markers -> camera-projector homography; grid and off-plane error",
-                   [](YamlMap& m, Scenario& sc) -> std::any { return ParseArucoHomography(m, sc); });
+  return ArucoKind(
+      "aruco_homography",
+      "four projected ArUco markers -> camera-projector homography; grid and off-plane error",
+      [](YamlMap& m, Scenario& sc) -> std::any { return ParseArucoHomography(m, sc); });
 }
 
 ExperimentKind ArucoAmbientExperiment() {
-  return ArucoKind("aruco_ambient", "ArUco detection rate per ambient light level, randomized rig pose and albedo",
+  return ArucoKind("aruco_ambient",
+                   "ArUco detection rate per ambient light level, randomized rig pose and albedo",
                    [](YamlMap& m, Scenario& sc) -> std::any { return ParseArucoAmbient(m, sc); });
 }
 
 ExperimentKind PlatformPoseExperiment() {
-  return ArucoKind("platform_pose_update", "the translational homography update after the projector yaws / pitches vs recalibration",
-                   [](YamlMap& m, Scenario& sc) -> std::any { return ParsePlatformPose(m, sc); });
+  return ArucoKind(
+      "platform_pose_update",
+      "the translational homography update after the projector yaws / pitches vs recalibration",
+      [](YamlMap& m, Scenario& sc) -> std::any { return ParsePlatformPose(m, sc); });
 }
 
 }  // namespace procamsim

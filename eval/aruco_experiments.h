@@ -72,7 +72,7 @@ struct RgbFrameSpec {
   Rigid3 world_from_camera = Rigid3::Identity();
   double ambient_lux = 0;
   double timestamp_s = 0;
-  int trial = 0;   // what the frame belongs to (trial / angle; -1: the rest pose)
+  int trial = 0;  // what the frame belongs to (trial / angle; -1: the rest pose)
   int group = 0;
 };
 
@@ -117,7 +117,8 @@ class ArucoRunner {
   std::vector<RgbFrameSpec> frames_;
 };
 
-// Projector pixels on a cols x rows grid of cell centres inside the quadrilateral of marker centres.
+// Projector pixels on a cols x rows grid of cell centres inside the quadrilateral of marker
+// centres.
 std::vector<Eigen::Vector2d> MarkerGrid(const ArucoPattern& pattern, int cols, int rows);
 
 // Rotates a pose about its own centre: yaw turns the optical axis towards

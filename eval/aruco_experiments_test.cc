@@ -30,8 +30,8 @@ cv::Matx33d TrueHomography(const ArucoRunner& runner, const Scenario& sc) {
   const Projector proj(sc.projector->options, sc.projector->WorldFromSensor());
   const Rigid3 camera_from_world = sc.rgb_camera->WorldFromSensor().inverse();
   std::vector<cv::Point2f> cam, pro;
-  for (const Eigen::Vector2d q : {Eigen::Vector2d(100, 100), Eigen::Vector2d(900, 120), Eigen::Vector2d(880, 650),
-                                  Eigen::Vector2d(120, 700)}) {
+  for (const Eigen::Vector2d q : {Eigen::Vector2d(100, 100), Eigen::Vector2d(900, 120),
+                                  Eigen::Vector2d(880, 650), Eigen::Vector2d(120, 700)}) {
     Eigen::Vector3d o, d;
     proj.PixelRay(q, &o, &d);
     const Eigen::Vector3d p = o + d * (-o.z() / d.z());
@@ -88,7 +88,9 @@ TEST(ArucoExperimentsTest, RenderedCalibrationIsSubPixelAndDeterministic) {
   EXPECT_LT(a.at("grid48_max_px"), 1.0);
   // Off-plane error is dominated by parallax: close to the exact homography's.
   const cv::Matx33d H = TrueHomography(runner, sc);
-  const double parallax = runner.Score(H, sc.projector->WorldFromSensor(), sc.rgb_camera->WorldFromSensor(), 0.025).rms_px;
+  const double parallax =
+      runner.Score(H, sc.projector->WorldFromSensor(), sc.rgb_camera->WorldFromSensor(), 0.025)
+          .rms_px;
   EXPECT_NEAR(a.at("offplane_rms_px_at_25mm"), parallax, 0.5);
 }
 

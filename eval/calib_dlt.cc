@@ -26,21 +26,22 @@ struct Pair {
 double Rms(const std::optional<DltFit>& fit, const std::vector<Pair>& pts, bool metric) {
   if (!fit || pts.empty()) return NAN;
   double s = 0;
-  for (const auto& p : pts) s += (fit->dlt.Apply(metric ? p.metric : p.pixel_height) - p.projector).squaredNorm();
+  for (const auto& p : pts)
+    s += (fit->dlt.Apply(metric ? p.metric : p.pixel_height) - p.projector).squaredNorm();
   return std::sqrt(s / double(pts.size()));
 }
 
 std::optional<DltFit> Fit(const std::vector<Pair>& pts, bool metric, const DltOptions& o) {
   std::vector<Eigen::Vector3d> x;
   std::vector<Eigen::Vector2d> q;
-  for (const auto& p : pts) x.push_back(metric ? p.metric : p.pixel_height), q.push_back(p.projector);
+  for (const auto& p : pts)
+    x.push_back(metric ? p.metric : p.pixel_height), q.push_back(p.projector);
   return FitDlt11(x, q, o);
 }
 
 }  // namespace
 
 CalibDltRunner::CalibDltRunner(const Scenario& sc) : sc_(sc), t_(sc.Trials<CalibDltTrials>()) {}
-
 
 Metrics CalibDltRunner::Run(ThreadPool& pool, bool progress, int* frames_rendered, double* solve_s,
                             std::vector<std::pair<std::string, Dlt11>>* fits) const {
@@ -50,7 +51,8 @@ Metrics CalibDltRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
   for (int r = 0; r < t_.repetitions; ++r) {
     // Repetition 0 uses the scenario seed itself; the others derive from it.
     const uint64_t rep_seed = r == 0 ? sc_.seed : StreamKey(sc_.seed, r, "calib_dlt_repetition");
-    for (const auto& [k, v] : RunOnce(rep_seed, pool, &bar, frames_rendered, solve_s, r == 0 ? fits : nullptr))
+    for (const auto& [k, v] :
+         RunOnce(rep_seed, pool, &bar, frames_rendered, solve_s, r == 0 ? fits : nullptr))
       sum[k] += v / t_.repetitions;
   }
   return sum;
@@ -75,8 +77,9 @@ int CalibDltRunner::Render(int max_frames, ThreadPool& pool, const FrameFn& fn) 
   return n;
 }
 
-Metrics CalibDltRunner::RunOnce(uint64_t seed, ThreadPool& pool, Progress* bar, int* frames_rendered,
-                                double* solve_s, std::vector<std::pair<std::string, Dlt11>>* fits,
+Metrics CalibDltRunner::RunOnce(uint64_t seed, ThreadPool& pool, Progress* bar,
+                                int* frames_rendered, double* solve_s,
+                                std::vector<std::pair<std::string, Dlt11>>* fits,
                                 const FrameFn* on_frame) const {
   const DepthSensor sensor(sc_.depth_camera->sensor);
   const CameraIntrinsics& k = sensor.options().intrinsics;
@@ -90,7 +93,8 @@ Metrics CalibDltRunner::RunOnce(uint64_t seed, ThreadPool& pool, Progress* bar, 
     std::vector<DepthFrame> frames;
     for (int i = 0; i < t_.frames_per_capture; ++i, ++frame) {
       const double t = frame / sensor.options().fps;
-      const DepthCapture c = sensor.Capture(tracer, world_from_camera, StreamKey(seed, frame, "depth_noise"), t, pool);
+      const DepthCapture c =
+          sensor.Capture(tracer, world_from_camera, StreamKey(seed, frame, "depth_noise"), t, pool);
       if (on_frame) (*on_frame)(c, frame, t);
       frames.push_back(c.frame);
     }
@@ -114,8 +118,9 @@ Metrics CalibDltRunner::RunOnce(uint64_t seed, ThreadPool& pool, Progress* bar, 
   std::vector<Eigen::Vector2d> grid;
   for (int j = 0; j < t_.grid_rows; ++j)
     for (int i = 0; i < t_.grid_cols; ++i)
-      grid.emplace_back(t_.grid_margin_px + i * (pk.width - 1 - 2.0 * t_.grid_margin_px) / (t_.grid_cols - 1),
-                        t_.grid_margin_px + j * (pk.height - 1 - 2.0 * t_.grid_margin_px) / (t_.grid_rows - 1));
+      grid.emplace_back(
+          t_.grid_margin_px + i * (pk.width - 1 - 2.0 * t_.grid_margin_px) / (t_.grid_cols - 1),
+          t_.grid_margin_px + j * (pk.height - 1 - 2.0 * t_.grid_margin_px) / (t_.grid_rows - 1));
   // Which block height each intersection gets in the multi-height set: a seeded shuffle.
   std::vector<int> order(grid.size());
   std::iota(order.begin(), order.end(), 0);
@@ -151,7 +156,8 @@ Metrics CalibDltRunner::RunOnce(uint64_t seed, ThreadPool& pool, Progress* bar, 
       disk.type = ShapeType::kCylinder;
       disk.radius_m = t_.disk_diameter_m / 2;
       disk.height_m = t_.disk_thickness_m;
-      disk.world_from_object.translation() = Eigen::Vector3d(centre.x(), centre.y(), block + t_.disk_thickness_m / 2);
+      disk.world_from_object.translation() =
+          Eigen::Vector3d(centre.x(), centre.y(), block + t_.disk_thickness_m / 2);
       after.objects.push_back(disk);
       const cv::Mat1f before_mm = block > 0 ? AverageDepthMm(capture(before)) : empty_mm;
       const cv::Mat1f after_mm = AverageDepthMm(capture(after));
@@ -198,7 +204,8 @@ Metrics CalibDltRunner::RunOnce(uint64_t seed, ThreadPool& pool, Progress* bar, 
     for (int n : t_.subsets)
       if (size_t(n) <= multi.size()) {
         const std::vector<Pair> sub(multi.begin(), multi.begin() + n);
-        m["true_rms_px_n" + std::to_string(n) + suffix] = Rms(Fit(sub, metric, t_.dlt), vol, metric);
+        m["true_rms_px_n" + std::to_string(n) + suffix] =
+            Rms(Fit(sub, metric, t_.dlt), vol, metric);
       }
     m["true_rms_px_" + at + "_coplanar" + suffix] = Rms(fit_flat, check, metric);
     m["true_rms_px_" + at + "_multiheight" + suffix] = Rms(fit_multi, check, metric);
@@ -208,7 +215,9 @@ Metrics CalibDltRunner::RunOnce(uint64_t seed, ThreadPool& pool, Progress* bar, 
       if (fit_flat) fits->emplace_back("dlt_coplanar.yaml", fit_flat->dlt);
     }
   }
-  if (solve_s) *solve_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start).count();
+  if (solve_s)
+    *solve_s +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start).count();
   return m;
 }
 
@@ -217,7 +226,8 @@ CalibDltTrials ParseCalibDlt(YamlMap& m, const Scene& world) {
   CalibDltTrials t;
   t.surface_object_id = ParseSurfaceId(m, world);
   ParseGrid(m, &t.grid_cols, &t.grid_rows);
-  if (t.grid_cols < 2 || t.grid_rows < 2) throw m.Error("grid", "needs at least 2 x 2 intersections");
+  if (t.grid_cols < 2 || t.grid_rows < 2)
+    throw m.Error("grid", "needs at least 2 x 2 intersections");
   t.grid_margin_px = int(m.IntIn("grid_margin_px", t.grid_margin_px, 0, 10000));
   t.disk_diameter_m = m.DoubleIn("disk_diameter_m", t.disk_diameter_m, 0, 1, true);
   t.disk_thickness_m = m.DoubleIn("disk_thickness_m", t.disk_thickness_m, 0, 1, true);
@@ -230,14 +240,17 @@ CalibDltTrials ParseCalibDlt(YamlMap& m, const Scene& world) {
   if (m.Has("subsets")) {
     t.subsets.clear();
     for (double n : m.Doubles("subsets")) {
-      if (n < 6 || n > 1e6 || n != std::floor(n)) throw m.Error("subsets", "subset sizes must be whole numbers >= 6 (the DLT needs 6 points)");
+      if (n < 6 || n > 1e6 || n != std::floor(n))
+        throw m.Error("subsets",
+                      "subset sizes must be whole numbers >= 6 (the DLT needs 6 points)");
       t.subsets.push_back(int(n));
     }
     CheckDistinctTags(m, "subsets", std::vector<double>(t.subsets.begin(), t.subsets.end()), "");
   }
   for (int n : t.subsets)
     if (n > t.grid_cols * t.grid_rows)
-      throw m.Error("subsets", "a subset is larger than the grid (" + std::to_string(t.grid_cols * t.grid_rows) + " points)");
+      throw m.Error("subsets", "a subset is larger than the grid (" +
+                                   std::to_string(t.grid_cols * t.grid_rows) + " points)");
   t.volume_points = int(m.IntIn("volume_points", t.volume_points, 1, 1000000));
   t.volume_max_height_m = m.DoubleIn("volume_max_height_m", t.volume_max_height_m, 0, 2);
   t.check_height_m = m.DoubleIn("check_height_m", t.check_height_m, 0, 2);
@@ -253,7 +266,9 @@ CalibDltTrials ParseCalibDlt(YamlMap& m, const Scene& world) {
 ExperimentKind CalibDltExperiment() {
   ExperimentKind k;
   k.name = "calib_dlt";
-  k.summary = "POI calibration: disks at projected grid intersections, the 11-parameter DLT, true error over the volume";
+  k.summary =
+      "POI calibration: disks at projected grid intersections, the 11-parameter DLT, true error "
+      "over the volume";
   k.needs = {"depth_camera", "projector"};
   k.parse = [](YamlMap& m, Scenario& sc) -> std::any { return ParseCalibDlt(m, sc.world); };
   k.run = [](const Scenario& sc, ThreadPool& pool, bool progress, RunStats* stats) {
@@ -261,12 +276,14 @@ ExperimentKind CalibDltExperiment() {
     std::vector<std::pair<std::string, Dlt11>> fits;
     const Metrics m = runner.Run(pool, progress, &stats->frames, &stats->solve_s, &fits);
     for (const auto& [name, dlt] : fits)
-      stats->artifacts.emplace_back(name, [dlt = dlt](const std::string& path) { SaveDlt(path, dlt); });
+      stats->artifacts.emplace_back(name,
+                                    [dlt = dlt](const std::string& path) { SaveDlt(path, dlt); });
     stats->simulated_s = stats->frames / sc.depth_camera->sensor.fps;
     return m;
   };
   // The first calibration's captures in order: empty table, then before / after each disk.
-  k.render = [](const Scenario& sc, int max_frames, ThreadPool& pool, const OutputDir& out, bool progress) {
+  k.render = [](const Scenario& sc, int max_frames, ThreadPool& pool, const OutputDir& out,
+                bool progress) {
     const CalibDltRunner runner(sc);
     Progress bar(sc.name + " render", max_frames < 0 ? 0 : max_frames, progress && max_frames >= 0);
     int i = 0;

@@ -3,11 +3,12 @@
 //
 // Metrics (projector pixels unless named otherwise):
 //   reproj_rms_px                     DLT fit on all multi-height points, on those points
-//   true_rms_px_volume                that fit on held-out points filling the volume (0..volume_max_height_m)
-//   true_rms_px_n<N>                  the same for a fit on the first N points (seeded order)
-//   true_rms_px_at_<h>mm_coplanar     a fit on disks all on the table, at points check_height_m above it
-//   true_rms_px_at_<h>mm_multiheight  the multi-height fit at the same points
-//   coplanar_warning                  1 if the coplanar fit raised the coplanarity warning
+//   true_rms_px_volume                that fit on held-out points filling the volume
+//   (0..volume_max_height_m) true_rms_px_n<N>                  the same for a fit on the first N
+//   points (seeded order) true_rms_px_at_<h>mm_coplanar     a fit on disks all on the table, at
+//   points check_height_m above it true_rms_px_at_<h>mm_multiheight  the multi-height fit at the
+//   same points coplanar_warning                  1 if the coplanar fit raised the coplanarity
+//   warning
 //   *_metric variants                 the same with metric 3D camera points instead of the paper's
 //                                     (pixel x, pixel y, height above the plane)
 //   disk_centre_error_mm_rms          detected disk centre (3D, from depth) vs the true one
@@ -56,7 +57,8 @@ struct CalibDltTrials {
   int volume_points = 400;
   double volume_max_height_m = 0.15;
   double check_height_m = 0.10;
-  int repetitions = 1;  // independent calibrations (fresh placement and sensor noise); metrics are their means
+  int repetitions =
+      1;  // independent calibrations (fresh placement and sensor noise); metrics are their means
   DltOptions dlt;
   DiskDetectorOptions detector;
   ReferencePlaneOptions plane;
@@ -75,8 +77,9 @@ class CalibDltRunner {
   int Render(int max_frames, ThreadPool& pool, const FrameFn& fn) const;
 
  private:
-  Metrics RunOnce(uint64_t seed, ThreadPool& pool, Progress* bar, int* frames_rendered, double* solve_s,
-                  std::vector<std::pair<std::string, Dlt11>>* fits, const FrameFn* on_frame = nullptr) const;
+  Metrics RunOnce(uint64_t seed, ThreadPool& pool, Progress* bar, int* frames_rendered,
+                  double* solve_s, std::vector<std::pair<std::string, Dlt11>>* fits,
+                  const FrameFn* on_frame = nullptr) const;
   const Scenario& sc_;
   const CalibDltTrials& t_;
 };

@@ -22,7 +22,8 @@ Scenario Small(const std::string& model) {
   CalibDltTrials t;
   t.grid_cols = 4, t.grid_rows = 3;
   t.subsets = {6, 12};
-  t.frames_per_capture = model == "ideal" ? 1 : 3;  // as the scenario: single Kinect frames flicker at block edges
+  t.frames_per_capture =
+      model == "ideal" ? 1 : 3;  // as the scenario: single Kinect frames flicker at block edges
   t.volume_points = 100;
   t.placement_sigma_m = 0;
   sc.trials = t;
@@ -34,7 +35,8 @@ TEST(CalibDltTest, IdealDepthGivesASubPixelVolumeFitAndTheCoplanarWarning) {
   ThreadPool pool(2);
   int frames = 0;
   const Metrics m = CalibDltRunner(sc).Run(pool, false, &frames);
-  // The empty table; multi-height: 9 disks on blocks need a before frame, all 12 an after frame; coplanar: 12 after.
+  // The empty table; multi-height: 9 disks on blocks need a before frame, all 12 an after frame;
+  // coplanar: 12 after.
   EXPECT_EQ(frames, 1 + (9 + 12) + 12);
   EXPECT_EQ(m.at("detected_fraction"), 1.0);
   EXPECT_LT(m.at("disk_centre_error_mm_rms"), 1.0);
@@ -49,7 +51,8 @@ TEST(CalibDltTest, KinectNoiseCostsAccuracyAndResultsAreThreadInvariant) {
   const Scenario sc = Small("kinect_v1");
   ThreadPool one(1), two(2);
   int f1 = 0, f2 = 0;
-  const Metrics a = CalibDltRunner(sc).Run(one, false, &f1), b = CalibDltRunner(sc).Run(two, false, &f2);
+  const Metrics a = CalibDltRunner(sc).Run(one, false, &f1),
+                b = CalibDltRunner(sc).Run(two, false, &f2);
   EXPECT_EQ(a, b);
   EXPECT_GT(a.at("detected_fraction"), 0.9);
   EXPECT_LT(a.at("true_rms_px_volume_metric"), 5.0);

@@ -17,14 +17,17 @@ namespace {
 // The printed board: white (0.85) with black (0.04) circles, 2 mm per texel.
 std::shared_ptr<const cv::Mat3f> MakeBoardTexture(const CalibProcamTrials& t) {
   const double texel_m = 0.0005;
-  const int W = int(std::lround(t.board_width_m / texel_m)), H = int(std::lround(t.board_height_m / texel_m));
+  const int W = int(std::lround(t.board_width_m / texel_m)),
+            H = int(std::lround(t.board_height_m / texel_m));
   auto tex = std::make_shared<cv::Mat3f>(H, W, cv::Vec3f(0.85f, 0.85f, 0.85f));
   for (const auto& c : t.printed.Points()) {
     // Texel (u, v) covers board x in [-w/2 + u*texel, ...], y from +h/2 downwards.
     for (int v = 0; v < H; ++v)
       for (int u = 0; u < W; ++u) {
-        const double x = -t.board_width_m / 2 + (u + 0.5) * texel_m, y = t.board_height_m / 2 - (v + 0.5) * texel_m;
-        if ((x - c.x) * (x - c.x) + (y - c.y) * (y - c.y) <= t.printed_radius_m * t.printed_radius_m)
+        const double x = -t.board_width_m / 2 + (u + 0.5) * texel_m,
+                     y = t.board_height_m / 2 - (v + 0.5) * texel_m;
+        if ((x - c.x) * (x - c.x) + (y - c.y) * (y - c.y) <=
+            t.printed_radius_m * t.printed_radius_m)
           (*tex)(v, u) = cv::Vec3f(0.04f, 0.04f, 0.04f);
       }
   }
@@ -41,10 +44,12 @@ CalibProcamRunner::CalibProcamRunner(const Scenario& sc)
   projector_.Submit(t_.projected.Image(), 0.0);  // the app shows its dot grid
 }
 
-RgbCapture CalibProcamRunner::RenderView(int i, uint64_t seed, ThreadPool& pool, bool with_truth) const {
+RgbCapture CalibProcamRunner::RenderView(int i, uint64_t seed, ThreadPool& pool,
+                                         bool with_truth) const {
   const RayTracer tracer(BoardScene(i, seed));
-  return camera_.Capture(tracer, sc_.rgb_camera->WorldFromSensor(), &projector_, i / camera_.options().fps,
-                         AmbientLux(t_.ambient), StreamKey(seed, i, "rgb_noise"), pool, with_truth);
+  return camera_.Capture(tracer, sc_.rgb_camera->WorldFromSensor(), &projector_,
+                         i / camera_.options().fps, AmbientLux(t_.ambient),
+                         StreamKey(seed, i, "rgb_noise"), pool, with_truth);
 }
 
 Scene CalibProcamRunner::BoardScene(int view, uint64_t seed) const {
@@ -60,7 +65,8 @@ Scene CalibProcamRunner::BoardScene(int view, uint64_t seed) const {
   facing.col(0) = Rp.col(0);
   facing.col(2) = -Rp.col(2);
   facing.col(1) = facing.col(2).cross(facing.col(0));
-  const double tx = rng.Uniform(-t_.tilt_deg, t_.tilt_deg), ty = rng.Uniform(-t_.tilt_deg, t_.tilt_deg);
+  const double tx = rng.Uniform(-t_.tilt_deg, t_.tilt_deg),
+               ty = rng.Uniform(-t_.tilt_deg, t_.tilt_deg);
   const Eigen::Matrix3d R = facing * RotationFromEulerXyzDeg({tx, ty, rng.Uniform(-10, 10)});
   SceneObject board;
   board.id = 1;
@@ -75,7 +81,8 @@ Scene CalibProcamRunner::BoardScene(int view, uint64_t seed) const {
   return s;
 }
 
-Metrics CalibProcamRunner::Run(ThreadPool& pool, bool progress, int* frames_rendered, double* solve_s) const {
+Metrics CalibProcamRunner::Run(ThreadPool& pool, bool progress, int* frames_rendered,
+                               double* solve_s) const {
   const Projector& proj = projector_;
   const Rigid3 world_from_camera = sc_.rgb_camera->WorldFromSensor();
   const Rigid3 camera_from_world = world_from_camera.inverse();
@@ -92,7 +99,8 @@ Metrics CalibProcamRunner::Run(ThreadPool& pool, bool progress, int* frames_rend
       const Eigen::Vector2d q(rng.Uniform(0, kp.width - 1), rng.Uniform(0, kp.height - 1));
       proj.PixelRay(q, &o, &d);
       const double depth = rng.Uniform(t_.volume_min_depth_m, t_.volume_max_depth_m);
-      const Eigen::Vector3d p_world = o + d * depth / d.dot(proj.world_from_projector().linear().col(2));
+      const Eigen::Vector3d p_world =
+          o + d * depth / d.dot(proj.world_from_projector().linear().col(2));
       Eigen::Vector2d q_true;
       proj.ProjectToPixel(p_world, &q_true);
       pts.emplace_back(camera_from_world * p_world, q_true);
@@ -137,7 +145,9 @@ Metrics CalibProcamRunner::Run(ThreadPool& pool, bool progress, int* frames_rend
     m["true_rms_px_volume_opencv"] = volume_rms(*cal);
     m["fx_rel_error_opencv"] = std::abs(cal->K_projector(0, 0) - kp.fx) / kp.fx;
     const auto ba = BundleAdjustProcam(views, t_.printed, t_.projected, t_.calibration, &*cal);
-    if (solve_s) *solve_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start).count();
+    if (solve_s)
+      *solve_s +=
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start).count();
     if (!ba) continue;
     ++calibrated;
     m["camera_reproj_rms_px"] = ba->camera_rms_px;
@@ -145,13 +155,16 @@ Metrics CalibProcamRunner::Run(ThreadPool& pool, bool progress, int* frames_rend
     m["stereo_reproj_rms_px"] = ba->rms_after_px;
     m["camera_fx_rel_error"] = std::abs(cal->K_camera(0, 0) - kc.fx) / kc.fx;
     m["fx_rel_error"] = std::abs(cal->K_projector(0, 0) - kp.fx) / kp.fx;
-    m["principal_point_error_px"] = std::hypot(cal->K_projector(0, 2) - kp.cx, cal->K_projector(1, 2) - kp.cy);
+    m["principal_point_error_px"] =
+        std::hypot(cal->K_projector(0, 2) - kp.cx, cal->K_projector(1, 2) - kp.cy);
     Eigen::Matrix3d R_est;
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) R_est(i, j) = cal->R(i, j);
-    m["rotation_error_deg"] = Eigen::AngleAxisd(R_est * projector_from_camera.linear().transpose()).angle() * 180 / M_PI;
-    m["translation_error_mm"] =
-        1e3 * (Eigen::Vector3d(cal->T[0], cal->T[1], cal->T[2]) - projector_from_camera.translation()).norm();
+    m["rotation_error_deg"] =
+        Eigen::AngleAxisd(R_est * projector_from_camera.linear().transpose()).angle() * 180 / M_PI;
+    m["translation_error_mm"] = 1e3 * (Eigen::Vector3d(cal->T[0], cal->T[1], cal->T[2]) -
+                                       projector_from_camera.translation())
+                                          .norm();
     m["true_rms_px_volume"] = volume_rms(*cal);
     for (const auto& [k, v] : m) sum[k] += v;
     probe_est.emplace_back();
@@ -175,7 +188,9 @@ Metrics CalibProcamRunner::Run(ThreadPool& pool, bool progress, int* frames_rend
       cv::Point2d mean(0, 0);
       for (const auto& rep : probe_est) mean += rep[p] / double(probe_est.size());
       double vx = 0, vy = 0;
-      for (const auto& rep : probe_est) vx += (rep[p].x - mean.x) * (rep[p].x - mean.x), vy += (rep[p].y - mean.y) * (rep[p].y - mean.y);
+      for (const auto& rep : probe_est)
+        vx += (rep[p].x - mean.x) * (rep[p].x - mean.x),
+            vy += (rep[p].y - mean.y) * (rep[p].y - mean.y);
       emp2 += (vx + vy) / (probe_est.size() - 1), emp_n += 2;
     }
     m["uncertainty_predicted_px"] = std::sqrt(pred2 / pred_n);
@@ -192,7 +207,8 @@ CalibProcamTrials ParseCalibProcam(YamlMap& m) {
   t.ambient = ParseAmbient(m, "ambient", t.ambient);
   t.min_distance_m = m.DoubleIn("min_distance_m", t.min_distance_m, 0.1, 10);
   t.max_distance_m = m.DoubleIn("max_distance_m", t.max_distance_m, 0.1, 10);
-  if (t.max_distance_m < t.min_distance_m) throw m.Error("max_distance_m", "must be >= min_distance_m");
+  if (t.max_distance_m < t.min_distance_m)
+    throw m.Error("max_distance_m", "must be >= min_distance_m");
   t.tilt_deg = m.DoubleIn("tilt_deg", t.tilt_deg, 0, 60);
   t.volume_points = int(m.IntIn("volume_points", t.volume_points, 1, 1000000));
   t.repetitions = int(m.IntIn("repetitions", t.repetitions, 1, 10000));
@@ -204,7 +220,9 @@ CalibProcamTrials ParseCalibProcam(YamlMap& m) {
 ExperimentKind CalibProcamExperiment() {
   ExperimentKind k;
   k.name = "calib_procam";
-  k.summary = "projector-camera calibration (printed circles + projected dots, Ceres bundle) against the true devices";
+  k.summary =
+      "projector-camera calibration (printed circles + projected dots, Ceres bundle) against the "
+      "true devices";
   k.needs = {"projector", "rgb_camera"};
   k.parse = [](YamlMap& m, Scenario& sc) -> std::any {
     CalibProcamTrials t = ParseCalibProcam(m);
@@ -214,11 +232,13 @@ ExperimentKind CalibProcamExperiment() {
     DotPattern& d = t.projected;
     d.centre_px = {d.centre_px.x * kp.width / d.width, d.centre_px.y * kp.height / d.height};
     d.width = kp.width, d.height = kp.height;
-    const double half_w = (d.cols - 1) / 2.0 * d.spacing_px + d.radius_px, half_h = (d.rows - 1) / 2.0 * d.spacing_px + d.radius_px;
-    if (d.centre_px.x - half_w < 0 || d.centre_px.x + half_w > kp.width || d.centre_px.y - half_h < 0 ||
-        d.centre_px.y + half_h > kp.height)
-      throw InputError(sc.file, "calib_procam: the projected dot grid does not fit a " + std::to_string(kp.width) + "x" +
-                                    std::to_string(kp.height) + " projector");
+    const double half_w = (d.cols - 1) / 2.0 * d.spacing_px + d.radius_px,
+                 half_h = (d.rows - 1) / 2.0 * d.spacing_px + d.radius_px;
+    if (d.centre_px.x - half_w < 0 || d.centre_px.x + half_w > kp.width ||
+        d.centre_px.y - half_h < 0 || d.centre_px.y + half_h > kp.height)
+      throw InputError(sc.file, "calib_procam: the projected dot grid does not fit a " +
+                                    std::to_string(kp.width) + "x" + std::to_string(kp.height) +
+                                    " projector");
     return t;
   };
   k.run = [](const Scenario& sc, ThreadPool& pool, bool progress, RunStats* stats) {
@@ -227,13 +247,15 @@ ExperimentKind CalibProcamExperiment() {
     stats->simulated_s = stats->frames / sc.rgb_camera->options.fps;
     return m;
   };
-  k.render = [](const Scenario& sc, int max_frames, ThreadPool& pool, const OutputDir& out, bool progress) {
+  k.render = [](const Scenario& sc, int max_frames, ThreadPool& pool, const OutputDir& out,
+                bool progress) {
     const CalibProcamRunner runner(sc);
     const int n = FrameCount(max_frames, size_t(runner.views()));
     Progress bar(sc.name + " render", n, progress);
     for (int i = 0; i < n; ++i) {
       const RgbCapture c = runner.RenderView(i, sc.seed, pool, true);
-      WriteColorFrame(out, i, sc.rgb_camera->options, sc.projector->options, sc.rgb_camera->WorldFromSensor(), sc.projector->WorldFromSensor(), c,
+      WriteColorFrame(out, i, sc.rgb_camera->options, sc.projector->options,
+                      sc.rgb_camera->WorldFromSensor(), sc.projector->WorldFromSensor(), c,
                       runner.ambient_lux(), i);
       bar.Step();
     }

@@ -31,13 +31,15 @@ struct CalibProcamTrials {
   CircleGrid printed{4, 5, 0.035, -0.175, 0.07};
   double printed_radius_m = 0.009;
   DotPattern projected;
-  Eigen::Vector2d projected_on_board_m{0.09, 0.0};  // where the dot grid's centre lands on the board
+  Eigen::Vector2d projected_on_board_m{0.09,
+                                       0.0};  // where the dot grid's centre lands on the board
   double min_distance_m = 0.75, max_distance_m = 1.05;
   double tilt_deg = 20;
   std::string ambient = "office";
   int volume_points = 400;
   double volume_min_depth_m = 0.6, volume_max_depth_m = 1.2;
-  int repetitions = 1;  // independent calibrations: means of the metrics, and the Monte-Carlo check of the covariance
+  int repetitions = 1;  // independent calibrations: means of the metrics, and the Monte-Carlo check
+                        // of the covariance
   ProcamCalibrationOptions calibration;
 };
 
@@ -50,7 +52,8 @@ class CalibProcamRunner {
   double ambient_lux() const { return AmbientLux(t_.ambient); }
   RgbCapture RenderView(int view, uint64_t seed, ThreadPool& pool, bool with_truth) const;
   // `solve_s` (optional) accumulates the wall time spent calibrating (OpenCV stages + bundle).
-  Metrics Run(ThreadPool& pool, bool progress, int* frames_rendered, double* solve_s = nullptr) const;
+  Metrics Run(ThreadPool& pool, bool progress, int* frames_rendered,
+              double* solve_s = nullptr) const;
 
  private:
   const Scenario& sc_;

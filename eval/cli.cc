@@ -36,7 +36,8 @@ namespace {
 // A message as one line: newlines (from a key, a path) shown as \n.
 std::string OneLine(const std::string& s) {
   std::string out;
-  for (char c : s) out += c == '\n' ? std::string("\\n") : c == '\r' ? std::string("\\r") : std::string(1, c);
+  for (char c : s)
+    out += c == '\n' ? std::string("\\n") : c == '\r' ? std::string("\\r") : std::string(1, c);
   return out;
 }
 
@@ -65,8 +66,10 @@ Timed RunTimed(const Scenario& sc, int threads, bool progress) {
 
 std::vector<fs::path> FilesIn(const std::string& dir, const std::string& ext) {
   if (!fs::is_directory(dir))
-    throw InputError(dir, "no such directory (looked for " + fs::absolute(dir).string() +
-                              "; run from the procamsim checkout or name the directory with --scenarios / --golden)");
+    throw InputError(
+        dir,
+        "no such directory (looked for " + fs::absolute(dir).string() +
+            "; run from the procamsim checkout or name the directory with --scenarios / --golden)");
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(dir))
     if (e.is_regular_file() && e.path().extension() == ext) files.push_back(e.path());
@@ -83,14 +86,17 @@ void WriteRunOutputs(OutputDir& dir, const Scenario& sc, const Timed& t, int thr
                            {"frames_per_s", t.stats.frames / t.wall_s},
                            {"simulated_s", t.stats.simulated_s},
                            {"realtime_factor", t.stats.simulated_s / t.wall_s}};
-  if (t.stats.solve_s > 0) timing["solve_s"] = t.stats.solve_s, timing["solve_fraction"] = t.stats.solve_s / t.wall_s;
-  for (const auto& [label, ms] : t.stats.detector_ms_per_frame) timing["detector_ms_per_frame"][label] = ms;
+  if (t.stats.solve_s > 0)
+    timing["solve_s"] = t.stats.solve_s, timing["solve_fraction"] = t.stats.solve_s / t.wall_s;
+  for (const auto& [label, ms] : t.stats.detector_ms_per_frame)
+    timing["detector_ms_per_frame"][label] = ms;
   WriteJson(dir.Path("timing.json"), timing);
   for (const auto& [name, write] : t.stats.artifacts) write(dir.Path(name));
   dir.Commit();
 }
 
-int CmdRun(const std::string& path, const std::string& out, std::optional<uint64_t> seed, int threads, bool progress) {
+int CmdRun(const std::string& path, const std::string& out, std::optional<uint64_t> seed,
+           int threads, bool progress) {
   RecoverOutput(out);
   Scenario sc = LoadScenario(path);
   if (seed) sc.seed = *seed;
@@ -98,13 +104,13 @@ int CmdRun(const std::string& path, const std::string& out, std::optional<uint64
   const Timed t = RunTimed(sc, threads, progress);
   WriteRunOutputs(dir, sc, t, threads);
   for (const auto& [k, v] : t.metrics) std::printf("%-36s %.6g\n", k.c_str(), v);
-  std::printf("wrote %s/metrics.json (%d frames in %.2f s, realtime factor %.1f)\n", dir.target().c_str(), t.stats.frames,
-              t.wall_s, t.stats.simulated_s / t.wall_s);
+  std::printf("wrote %s/metrics.json (%d frames in %.2f s, realtime factor %.1f)\n",
+              dir.target().c_str(), t.stats.frames, t.wall_s, t.stats.simulated_s / t.wall_s);
   return 0;
 }
 
-int CmdRender(const std::string& path, const std::string& out, std::optional<uint64_t> seed, int frames, int threads,
-              bool progress) {
+int CmdRender(const std::string& path, const std::string& out, std::optional<uint64_t> seed,
+              int frames, int threads, bool progress) {
   RecoverOutput(out);
   Scenario sc = LoadScenario(path);
   if (seed) sc.seed = *seed;
@@ -116,8 +122,8 @@ int CmdRender(const std::string& path, const std::string& out, std::optional<uin
   return 0;
 }
 
-int CmdRegress(const std::string& golden_dir, const std::string& scenario_dir, const std::string& junit,
-               const std::string& out, int threads, bool progress) {
+int CmdRegress(const std::string& golden_dir, const std::string& scenario_dir,
+               const std::string& junit, const std::string& out, int threads, bool progress) {
   std::vector<Golden> goldens;
   for (const auto& f : FilesIn(golden_dir, ".json")) goldens.push_back(LoadGolden(f.string()));
   if (goldens.empty()) throw InputError(golden_dir, "no golden files (*.json)");
@@ -125,14 +131,17 @@ int CmdRegress(const std::string& golden_dir, const std::string& scenario_dir, c
   for (size_t i = 0; i < goldens.size(); ++i)
     for (size_t j = 0; j < i; ++j)
       if (goldens[i].scenario == goldens[j].scenario)
-        throw InputError(goldens[i].file, "golden for scenario '" + goldens[i].scenario + "', which " + goldens[j].file +
+        throw InputError(goldens[i].file, "golden for scenario '" + goldens[i].scenario +
+                                              "', which " + goldens[j].file +
                                               " already checks: one golden per scenario");
   for (const auto& g : goldens) {
     const fs::path p = fs::path(scenario_dir) / (g.scenario + ".yaml");
-    if (!fs::exists(p)) throw InputError(g.file, "golden for '" + g.scenario + "' but no " + p.string());
+    if (!fs::exists(p))
+      throw InputError(g.file, "golden for '" + g.scenario + "' but no " + p.string());
     scenarios.push_back(LoadScenario(p.string()));
     if (scenarios.back().name != g.scenario)
-      throw InputError(p.string(), "scenario is named '" + scenarios.back().name + "', golden expects '" + g.scenario + "'");
+      throw InputError(p.string(), "scenario is named '" + scenarios.back().name +
+                                       "', golden expects '" + g.scenario + "'");
   }
   // Every output is checked (and its partial created) before any work.
   std::vector<std::string> inputs;
@@ -141,11 +150,13 @@ int CmdRegress(const std::string& golden_dir, const std::string& scenario_dir, c
   std::unique_ptr<OutputFile> junit_file;
   if (!junit.empty())
     junit_file = std::make_unique<OutputFile>(junit, [](const std::string& head) {
-      return head.rfind(std::string(kJunitHeader) + kJunitSignature, 0) == 0;  // starts like what regress writes
+      return head.rfind(std::string(kJunitHeader) + kJunitSignature, 0) ==
+             0;  // starts like what regress writes
     });
   std::vector<std::unique_ptr<OutputDir>> dirs;
   if (!out.empty())
-    for (const auto& sc : scenarios) dirs.push_back(std::make_unique<OutputDir>((fs::path(out) / sc.name).string(), inputs));
+    for (const auto& sc : scenarios)
+      dirs.push_back(std::make_unique<OutputDir>((fs::path(out) / sc.name).string(), inputs));
   std::vector<Verdict> all;
   std::map<std::string, double> seconds;
   std::vector<Timed> runs;  // outputs are committed only once every scenario ran
@@ -156,12 +167,13 @@ int CmdRegress(const std::string& golden_dir, const std::string& scenario_dir, c
     const auto v = Compare(goldens[i], t.metrics);
     all.insert(all.end(), v.begin(), v.end());
   }
-  for (size_t i = 0; i < runs.size(); ++i) WriteRunOutputs(*dirs[i], scenarios[i], runs[i], threads);
+  for (size_t i = 0; i < runs.size(); ++i)
+    WriteRunOutputs(*dirs[i], scenarios[i], runs[i], threads);
   std::fputs(FormatVerdictTable(all).c_str(), stdout);
   int failed = 0, improved = 0;
   for (const auto& v : all) failed += v.failed(), improved += v.verdict == "improved";
-  std::printf("%zu scenarios, %zu metrics: %d regressed or missing, %d improved beyond tolerance\n", goldens.size(),
-              all.size(), failed, improved);
+  std::printf("%zu scenarios, %zu metrics: %d regressed or missing, %d improved beyond tolerance\n",
+              goldens.size(), all.size(), failed, improved);
   std::printf("regress: %zu passed, %d failed\n", all.size() - failed, failed);
   if (junit_file) {
     std::ofstream f(junit_file->partial());
@@ -176,8 +188,10 @@ int CmdRegress(const std::string& golden_dir, const std::string& scenario_dir, c
 // The parametric hand as a skinned glTF, written whole or not at all.
 int CmdMakeHand(const std::string& out, const HandOptions& o) {
   std::string err = o.Validate();
-  for (const auto& [field, flag] : {std::pair<std::string, std::string>{"capsule_segments", "--segments"},
-                                    {"finger_width_scale", "--finger-width"}, {"hand scale", "--scale"}})
+  for (const auto& [field, flag] :
+       {std::pair<std::string, std::string>{"capsule_segments", "--segments"},
+        {"finger_width_scale", "--finger-width"},
+        {"hand scale", "--scale"}})
     if (err.rfind(field, 0) == 0) err = flag + err.substr(field.size());
   if (!err.empty()) throw InputError("make-hand", err);
   const fs::path target(out);
@@ -185,7 +199,8 @@ int CmdMakeHand(const std::string& out, const HandOptions& o) {
   if (ext != ".glb" && ext != ".gltf") throw InputError(out, "expected a .glb or .gltf file name");
   OutputFile file(out, [](const std::string& head) {
     // asset.generator exactly "procamsim" (compact in .glb, pretty in .gltf).
-    return head.find(std::string("\"generator\":\"") + kGltfSignature + "\"") != std::string::npos ||
+    return head.find(std::string("\"generator\":\"") + kGltfSignature + "\"") !=
+               std::string::npos ||
            head.find(std::string("\"generator\": \"") + kGltfSignature + "\"") != std::string::npos;
   });
   try {
@@ -194,7 +209,8 @@ int CmdMakeHand(const std::string& out, const HandOptions& o) {
     throw InputError(out, std::string("cannot write: ") + e.what());
   }
   file.Commit();
-  std::printf("wrote %s (%s hand, scale %g, 21 joints)\n", out.c_str(), o.right ? "right" : "left", o.scale);
+  std::printf("wrote %s (%s hand, scale %g, 21 joints)\n", out.c_str(), o.right ? "right" : "left",
+              o.scale);
   return 0;
 }
 
@@ -215,8 +231,11 @@ std::string RegistryText() {
 }
 
 int CmdList(const std::string& scenario_dir, bool dir_given) {
-  if (!dir_given && !fs::is_directory(scenario_dir)) {  // outside a checkout (an installed procamsim): the registries only
-    std::printf("(no %s/ here: pass --scenarios DIR for the scenario catalogue)\n\n%s", scenario_dir.c_str(), RegistryText().c_str());
+  if (!dir_given &&
+      !fs::is_directory(
+          scenario_dir)) {  // outside a checkout (an installed procamsim): the registries only
+    std::printf("(no %s/ here: pass --scenarios DIR for the scenario catalogue)\n\n%s",
+                scenario_dir.c_str(), RegistryText().c_str());
     return 0;
   }
   for (const auto& f : FilesIn(scenario_dir, ".yaml")) {
@@ -227,13 +246,15 @@ int CmdList(const std::string& scenario_dir, bool dir_given) {
   return 0;
 }
 
-int CmdScore(const std::string& path, const std::string& events, const std::string& out, std::optional<uint64_t> seed,
-             int threads) {
+int CmdScore(const std::string& path, const std::string& events, const std::string& out,
+             std::optional<uint64_t> seed, int threads) {
   if (!out.empty()) RecoverOutput(out);
   Scenario sc = LoadScenario(path);
   if (seed) sc.seed = *seed;
   const ExperimentKind* k = FindExperiment(sc.experiment);
-  if (!k || !k->score) throw InputError(sc.file, "experiment " + sc.experiment + " has no event log to score (poi_click has)");
+  if (!k || !k->score)
+    throw InputError(sc.file,
+                     "experiment " + sc.experiment + " has no event log to score (poi_click has)");
   sc.inputs.push_back(events);
   std::unique_ptr<OutputDir> dir;
   if (!out.empty()) dir = std::make_unique<OutputDir>(out, sc.inputs);
@@ -245,7 +266,8 @@ int CmdScore(const std::string& path, const std::string& events, const std::stri
     // "line N: ..." from the scorer -> events:N.
     const std::string what = e.what();
     if (what.rfind("line ", 0) == 0 && what.find(": ") != std::string::npos)
-      throw InputError(events + ":" + what.substr(5, what.find(": ") - 5), what.substr(what.find(": ") + 2));
+      throw InputError(events + ":" + what.substr(5, what.find(": ") - 5),
+                       what.substr(what.find(": ") + 2));
     throw InputError(events, what);
   }
   for (const auto& [name, v] : metrics)
@@ -262,50 +284,61 @@ int CmdScore(const std::string& path, const std::string& events, const std::stri
 }  // namespace
 
 int RunCli(int argc, const char* const* argv) {
-  CLI::App app{"procamsim: simulate projector-camera rigs and score the real algorithms against ground truth"};
+  CLI::App app{
+      "procamsim: simulate projector-camera rigs and score the real algorithms against ground "
+      "truth"};
   app.require_subcommand(1);
   app.footer("\n" + RegistryText());
   app.fallthrough();  // global flags may also follow the subcommand
   int threads = DefaultThreads();
   bool no_progress = false;
-  app.add_option("--threads", threads, "worker threads (results do not depend on it)")->check(CLI::Range(1, 256));
+  app.add_option("--threads", threads, "worker threads (results do not depend on it)")
+      ->check(CLI::Range(1, 256));
   app.add_flag("--no-progress", no_progress, "no progress lines on stderr");
 
   std::string scenario, out, seed_text;
   std::optional<uint64_t> seed;
-  auto* run = app.add_subcommand("run", "run a scenario, write DIR/metrics.json and DIR/timing.json");
+  auto* run =
+      app.add_subcommand("run", "run a scenario, write DIR/metrics.json and DIR/timing.json");
   run->add_option("scenario", scenario, "scenario YAML file")->required();
   run->add_option("--out", out, "output directory (replaced whole on success)")->required();
   run->add_option("--seed", seed_text, "override the scenario's seed (0 .. 2^63-1)");
-  run->add_option("--threads", threads, "worker threads (results do not depend on it)")->check(CLI::Range(1, 256));
+  run->add_option("--threads", threads, "worker threads (results do not depend on it)")
+      ->check(CLI::Range(1, 256));
 
   int frames = -1;
-  auto* render = app.add_subcommand("render", "write a scenario's frames: depth PNG + JSON sidecar, truth EXR, id PNG");
+  auto* render = app.add_subcommand(
+      "render", "write a scenario's frames: depth PNG + JSON sidecar, truth EXR, id PNG");
   render->add_option("scenario", scenario, "scenario YAML file")->required();
   render->add_option("--out", out, "output directory (replaced whole on success)")->required();
   render->add_option("--frames", frames, "number of frames (default: all)")
       ->check(CLI::Validator(
           [](std::string& v) {
-            return v.find_first_not_of("0123456789") == std::string::npos && !v.empty() && v.size() <= 7
+            return v.find_first_not_of("0123456789") == std::string::npos && !v.empty() &&
+                           v.size() <= 7
                        ? std::string()
                        : "expected a whole number of frames in [0, 9999999], got '" + v + "'";
           },
           "FRAMES"));
   render->add_option("--threads", threads, "worker threads")->check(CLI::Range(1, 256));
-  render->add_option("--seed", seed_text, "override the scenario's seed, as run --seed (0 .. 2^63-1)");
+  render->add_option("--seed", seed_text,
+                     "override the scenario's seed, as run --seed (0 .. 2^63-1)");
 
   std::string golden_dir = "golden", scenario_dir = "scenarios", junit;
-  auto* regress = app.add_subcommand("regress", "run every scenario with a golden file and compare; exit 1 on regression");
+  auto* regress = app.add_subcommand(
+      "regress", "run every scenario with a golden file and compare; exit 1 on regression");
   regress->add_option("--golden", golden_dir, "directory of golden JSON files");
   regress->add_option("--scenarios", scenario_dir, "directory of scenario YAML files");
   regress->add_option("--junit", junit, "also write JUnit XML here");
   std::string regress_out;
-  regress->add_option("--out", regress_out, "also write each scenario's metrics.json and timing.json to DIR/<scenario>/");
+  regress->add_option("--out", regress_out,
+                      "also write each scenario's metrics.json and timing.json to DIR/<scenario>/");
   regress->add_option("--threads", threads, "worker threads")->check(CLI::Range(1, 256));
 
   HandOptions hand;
   bool left = false;
-  auto* make_hand = app.add_subcommand("make-hand", "write the parametric hand as a skinned glTF (21-joint skeleton)");
+  auto* make_hand = app.add_subcommand(
+      "make-hand", "write the parametric hand as a skinned glTF (21-joint skeleton)");
   make_hand->add_option("--out", out, "output file, .glb or .gltf")->required();
   make_hand->add_flag("--left", left, "a left hand (default right)");
   make_hand->add_option("--scale", hand.scale, "global scale: adult 1.0, child ~0.7");
@@ -313,22 +346,32 @@ int RunCli(int argc, const char* const* argv) {
   make_hand->add_option("--segments", hand.capsule_segments, "tessellation around each capsule");
 
   std::string events;
-  auto* score = app.add_subcommand("score", "score an event log (from run's events.jsonl or any tool) as run scores its detectors");
+  auto* score = app.add_subcommand(
+      "score",
+      "score an event log (from run's events.jsonl or any tool) as run scores its detectors");
   score->add_option("scenario", scenario, "scenario YAML file")->required();
-  score->add_option("--events", events, "events .jsonl: one JSON object per event (docs/protocol.md)")->required();
+  score
+      ->add_option("--events", events,
+                   "events .jsonl: one JSON object per event (docs/protocol.md)")
+      ->required();
   score->add_option("--out", out, "also write DIR/metrics.json (replaced whole on success)");
-  score->add_option("--seed", seed_text, "the seed the events were made with, as run --seed (0 .. 2^63-1)");
+  score->add_option("--seed", seed_text,
+                    "the seed the events were made with, as run --seed (0 .. 2^63-1)");
   score->add_option("--threads", threads, "worker threads")->check(CLI::Range(1, 256));
 
-  auto* list = app.add_subcommand("list", "print the scenario catalogue, the experiments, depth models and touch detectors");
-  auto* list_dir = list->add_option("--scenarios", scenario_dir, "directory of scenario YAML files");
+  auto* list = app.add_subcommand(
+      "list", "print the scenario catalogue, the experiments, depth models and touch detectors");
+  auto* list_dir =
+      list->add_option("--scenarios", scenario_dir, "directory of scenario YAML files");
 
   // The first word that is not a global flag (or its value) must name a command.
   int word = 1;
-  while (word < argc && argv[word][0] == '-') word += std::string(argv[word]) == "--threads" ? 2 : 1;
+  while (word < argc && argv[word][0] == '-')
+    word += std::string(argv[word]) == "--threads" ? 2 : 1;
   if (word < argc) {
     std::vector<std::string> known;
-    for (const auto* sub : app.get_subcommands([](const CLI::App*) { return true; })) known.push_back(sub->get_name());
+    for (const auto* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+      known.push_back(sub->get_name());
     if (std::find(known.begin(), known.end(), argv[word]) == known.end()) {
       std::string list;
       for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
@@ -357,14 +400,17 @@ int RunCli(int argc, const char* const* argv) {
   try {
     if (!seed_text.empty()) {
       // 0 .. 2^63-1, as in scenario files; no wrapping of -1 or 2^64.
-      const bool digits = seed_text.find_first_not_of("0123456789") == std::string::npos && seed_text.size() <= 19;
+      const bool digits =
+          seed_text.find_first_not_of("0123456789") == std::string::npos && seed_text.size() <= 19;
       if (!digits || (seed_text.size() == 19 && seed_text > "9223372036854775807"))
-        throw InputError("--seed", "expected a whole number in [0, 9223372036854775807], got '" + seed_text + "'");
+        throw InputError("--seed", "expected a whole number in [0, 9223372036854775807], got '" +
+                                       seed_text + "'");
       seed = std::stoull(seed_text);
     }
     if (*run) return CmdRun(scenario, out, seed, threads, progress);
     if (*render) return CmdRender(scenario, out, seed, frames, threads, progress);
-    if (*regress) return CmdRegress(golden_dir, scenario_dir, junit, regress_out, threads, progress);
+    if (*regress)
+      return CmdRegress(golden_dir, scenario_dir, junit, regress_out, threads, progress);
     if (*list) return CmdList(scenario_dir, list_dir->count() > 0);
     if (*score) return CmdScore(scenario, events, out, seed, threads);
     if (*make_hand) {

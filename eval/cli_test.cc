@@ -85,9 +85,14 @@ TEST_F(CliTest, RunWritesSortedMetricsIdenticalAcrossThreadCounts) {
 }
 
 TEST_F(CliTest, RenderWritesFramesSidecarsAndTruth) {
-  ASSERT_EQ(Cli({"render", P("scenarios/cli_small.yaml"), "--out", P("r1"), "--frames", "2", "--threads", "1"}), 0);
-  ASSERT_EQ(Cli({"render", P("scenarios/cli_small.yaml"), "--out", P("r2"), "--frames", "2", "--threads", "2"}), 0);
-  for (const char* f : {"depth_0000.png", "depth_0001.png", "gt_depth_0001.exr", "gt_ids_0001.png", "depth_0001.json"})
+  ASSERT_EQ(Cli({"render", P("scenarios/cli_small.yaml"), "--out", P("r1"), "--frames", "2",
+                 "--threads", "1"}),
+            0);
+  ASSERT_EQ(Cli({"render", P("scenarios/cli_small.yaml"), "--out", P("r2"), "--frames", "2",
+                 "--threads", "2"}),
+            0);
+  for (const char* f : {"depth_0000.png", "depth_0001.png", "gt_depth_0001.exr", "gt_ids_0001.png",
+                        "depth_0001.json"})
     EXPECT_TRUE(fs::exists(dir_ / "r1" / f)) << f;
   EXPECT_FALSE(fs::exists(dir_ / "r1/depth_0002.png"));
   EXPECT_EQ(ReadFile(dir_ / "r1/depth_0000.png"), ReadFile(dir_ / "r2/depth_0000.png"));
@@ -125,8 +130,8 @@ trials:
   ASSERT_EQ(c.type(), CV_8UC3);
   ASSERT_EQ(uv.type(), CV_32FC3);
   EXPECT_FALSE(fs::exists(dir_ / "rc/color_0002.png"));
-  // Looking at the table centre: lit near the projector's principal point. A corner of the view is unlit.
-  // OpenCV's channel order is B, G, R: u in R (2), v in G (1), 1 in B (0).
+  // Looking at the table centre: lit near the projector's principal point. A corner of the view is
+  // unlit. OpenCV's channel order is B, G, R: u in R (2), v in G (1), 1 in B (0).
   const cv::Vec3f centre = uv.at<cv::Vec3f>(240, 320), corner = uv.at<cv::Vec3f>(0, 0);
   EXPECT_NEAR(centre[2], 511.5, 40);
   EXPECT_NEAR(centre[1], 383.5, 40);
@@ -152,7 +157,8 @@ TEST_F(CliTest, BadInputGivesOneLineExitTwoAndNoOutput) {
       {"position_m: [0, 0, 1]", "position_m: [0, 0, .inf]", "expected a finite number"},
       {"{model: kinect_v1,", "{model: kinect_v1, fx: -580,", "expected a value in [16, 1e+06]"},
       {"{model: kinect_v1,", "{model: kinect_v1, width: 0,", "expected an integer in [1"},
-      {"{type: box, id: 2, size_m: [0.1, 0.1, 0.1]", "{type: mesh, id: 2, file: missing.glb", "cannot load mesh"},
+      {"{type: box, id: 2, size_m: [0.1, 0.1, 0.1]", "{type: mesh, id: 2, file: missing.glb",
+       "cannot load mesh"},
   };
   for (const Case& c : cases) {
     std::string text = kScenario;
@@ -169,18 +175,21 @@ TEST_F(CliTest, BadInputGivesOneLineExitTwoAndNoOutput) {
   EXPECT_EQ(Cli({"run", P("scenarios/nope.yaml"), "--out", P("bad_out")}, &err), 2);
   EXPECT_EQ(Cli({"frobnicate"}, &err), 2);
   EXPECT_FALSE(fs::exists(dir_ / "bad_out"));
-  for (const auto& e : fs::directory_iterator(dir_)) EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos);
+  for (const auto& e : fs::directory_iterator(dir_))
+    EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos);
 }
 
 TEST_F(CliTest, RegressPassesOnGoldenAndFailsOnRegression) {
   ASSERT_EQ(Cli({"run", P("scenarios/cli_small.yaml"), "--out", P("o")}), 0);
   const auto m = nlohmann::json::parse(ReadFile(dir_ / "o/metrics.json"))["metrics"];
   const double err = m["worst_mean_abs_error_mm"];
-  nlohmann::json g = {{"scenario", "cli_small"},
-                      {"metrics", {{"worst_mean_abs_error_mm", {{"value", err}, {"tol_abs", 0.01}, {"better", "lower"}}}}}};
+  nlohmann::json g = {
+      {"scenario", "cli_small"},
+      {"metrics",
+       {{"worst_mean_abs_error_mm", {{"value", err}, {"tol_abs", 0.01}, {"better", "lower"}}}}}};
   Write("golden/cli_small.json", g.dump());
-  const std::vector<std::string> args = {"regress", "--golden", P("golden"), "--scenarios", P("scenarios"), "--junit",
-                                         P("junit.xml")};
+  const std::vector<std::string> args = {"regress",      "--golden", P("golden"),   "--scenarios",
+                                         P("scenarios"), "--junit",  P("junit.xml")};
   EXPECT_EQ(Cli(args), 0);
   EXPECT_NE(ReadFile(dir_ / "junit.xml").find("failures=\"0\""), std::string::npos);
   g["metrics"]["worst_mean_abs_error_mm"]["value"] = err - 0.5;  // we got worse than golden
@@ -216,12 +225,15 @@ TEST_F(CliTest, RenderPoiFramesCarryHandTruth) {
   for (int i = 0; i < 12; ++i) {
     char stem[32];
     std::snprintf(stem, sizeof stem, "%04d", i);
-    const auto t = nlohmann::json::parse(ReadFile(dir_ / ("rp/truth_" + std::string(stem) + ".json")));
+    const auto t =
+        nlohmann::json::parse(ReadFile(dir_ / ("rp/truth_" + std::string(stem) + ".json")));
     ASSERT_EQ(t["landmarks_world_m"].size(), 21u);
     EXPECT_EQ(t["trial"], 0);
     EXPECT_EQ(t["trial_kind"], "touch");
-    const cv::Mat1b mask = cv::imread(P("rp/hand_mask_" + std::string(stem) + ".png"), cv::IMREAD_UNCHANGED);
-    const cv::Mat depth = cv::imread(P("rp/depth_" + std::string(stem) + ".png"), cv::IMREAD_UNCHANGED);
+    const cv::Mat1b mask =
+        cv::imread(P("rp/hand_mask_" + std::string(stem) + ".png"), cv::IMREAD_UNCHANGED);
+    const cv::Mat depth =
+        cv::imread(P("rp/depth_" + std::string(stem) + ".png"), cv::IMREAD_UNCHANGED);
     ASSERT_EQ(depth.type(), CV_16UC1);
     ASSERT_GT(cv::countNonZero(mask), 500);
     // The index MCP (landmark 5) lies inside the hand: its image falls on the mask.

@@ -26,7 +26,8 @@ DepthAccuracyRunner::DepthAccuracyRunner(const Scenario& scenario)
   for (size_t h = 0; h < trials_.heights_m.size(); ++h)
     for (int f = 0; f < trials_.frames_per_height; ++f, ++index)
       frames_.push_back({index, 0, int(h),
-                         WorldFromCameraLookAt(cam.look_at_m + trials_.heights_m[h] * view, cam.look_at_m, cam.up_m),
+                         WorldFromCameraLookAt(cam.look_at_m + trials_.heights_m[h] * view,
+                                               cam.look_at_m, cam.up_m),
                          index * dt});
   for (size_t d = 0; d < trials_.frontal_plane_distances_m.size(); ++d) {
     // A wall of its own: the plane z = 0 seen head-on from z = distance.
@@ -40,15 +41,16 @@ DepthAccuracyRunner::DepthAccuracyRunner(const Scenario& scenario)
     tracers_.push_back(std::make_unique<RayTracer>(wall));
     const double dist = trials_.frontal_plane_distances_m[d];
     for (int f = 0; f < trials_.frames_per_distance; ++f, ++index)
-      frames_.push_back({index, int(d) + 1, int(d), WorldFromCameraLookAt({0, 0, dist}, {0, 0, 0}, {0, 1, 0}), index * dt});
+      frames_.push_back({index, int(d) + 1, int(d),
+                         WorldFromCameraLookAt({0, 0, dist}, {0, 0, 0}, {0, 1, 0}), index * dt});
   }
 }
 
 DepthAccuracyRunner::~DepthAccuracyRunner() = default;
 
 DepthCapture DepthAccuracyRunner::Render(const DepthAccuracyFrame& f, ThreadPool& pool) const {
-  return sensor_.Capture(*tracers_[f.world], f.world_from_camera, StreamKey(scenario_.seed, f.index, "depth_noise"),
-                         f.timestamp_s, pool);
+  return sensor_.Capture(*tracers_[f.world], f.world_from_camera,
+                         StreamKey(scenario_.seed, f.index, "depth_noise"), f.timestamp_s, pool);
 }
 
 namespace {
@@ -59,7 +61,8 @@ struct Accum {
 }  // namespace
 
 Metrics DepthAccuracyRunner::Run(ThreadPool& pool, bool progress) const {
-  std::vector<Accum> heights(trials_.heights_m.size()), walls(trials_.frontal_plane_distances_m.size());
+  std::vector<Accum> heights(trials_.heights_m.size()),
+      walls(trials_.frontal_plane_distances_m.size());
   Progress bar(scenario_.name, int(frames_.size()), progress);
   for (const DepthAccuracyFrame& f : frames_) {
     const DepthCapture c = Render(f, pool);
@@ -86,9 +89,11 @@ Metrics DepthAccuracyRunner::Run(ThreadPool& pool, bool progress) const {
     const Accum& a = heights[h];
     const std::string tag = LengthTag(trials_.heights_m[h]);
     if (!a.valid)
-      throw InputError(scenario_.file, "metric 'mean_abs_error_mm_at_" + tag + "' cannot be computed: no valid depth pixel on object " +
-                                     std::to_string(trials_.ground_object_id) + " (" + std::to_string(a.seen) +
-                                     " seen) from " + tag + "; does the depth camera see it within its range?");
+      throw InputError(scenario_.file, "metric 'mean_abs_error_mm_at_" + tag +
+                                           "' cannot be computed: no valid depth pixel on object " +
+                                           std::to_string(trials_.ground_object_id) + " (" +
+                                           std::to_string(a.seen) + " seen) from " + tag +
+                                           "; does the depth camera see it within its range?");
     const double mae = a.sum_abs / a.valid;
     const double vf = double(a.valid) / a.seen;
     m["mean_abs_error_mm_at_" + tag] = mae;
@@ -104,8 +109,10 @@ Metrics DepthAccuracyRunner::Run(ThreadPool& pool, bool progress) const {
     const Accum& a = walls[d];
     const std::string tag = LengthTag(trials_.frontal_plane_distances_m[d]);
     if (!a.valid)
-      throw InputError(scenario_.file, "metric 'noise_std_mm_at_" + tag + "' cannot be computed: no valid depth pixel on the frontal plane at " +
-                                     tag + "; is it within the depth camera's range?");
+      throw InputError(scenario_.file,
+                       "metric 'noise_std_mm_at_" + tag +
+                           "' cannot be computed: no valid depth pixel on the frontal plane at " +
+                           tag + "; is it within the depth camera's range?");
     const double mean = a.sum / a.valid;
     m["bias_mm_at_" + tag] = mean;
     m["noise_std_mm_at_" + tag] = std::sqrt(std::max(0.0, a.sum_sq / a.valid - mean * mean));
@@ -122,13 +129,15 @@ DepthAccuracyTrials ParseDepthAccuracy(YamlMap& m, const Scene& world) {
   if (!found) throw m.Error("ground_object_id", "no object in world.objects has this id");
   t.heights_m = m.Doubles("heights_m");
   for (double h : t.heights_m)
-    if (!(h > 0 && h <= 100)) throw m.Error("heights_m", "heights must be distances in (0, 100] metres");
+    if (!(h > 0 && h <= 100))
+      throw m.Error("heights_m", "heights must be distances in (0, 100] metres");
   CheckDistinctTags(m, "heights_m", t.heights_m, "m");
   t.frames_per_height = int(m.IntIn("frames_per_height", 10, 1, 100000));
   if (m.Has("frontal_plane_distances_m")) {
     t.frontal_plane_distances_m = m.Doubles("frontal_plane_distances_m");
     for (double d : t.frontal_plane_distances_m)
-      if (!(d > 0 && d <= 100)) throw m.Error("frontal_plane_distances_m", "distances must be in (0, 100] metres");
+      if (!(d > 0 && d <= 100))
+        throw m.Error("frontal_plane_distances_m", "distances must be in (0, 100] metres");
     CheckDistinctTags(m, "frontal_plane_distances_m", t.frontal_plane_distances_m, "m");
   }
   t.frames_per_distance = int(m.IntIn("frames_per_distance", 5, 1, 100000));
@@ -150,7 +159,9 @@ DepthAccuracyTrials ParseDepthAccuracy(YamlMap& m, const Scene& world) {
 ExperimentKind DepthAccuracyExperiment() {
   ExperimentKind k;
   k.name = "depth_accuracy";
-  k.summary = "a depth sensor's error over a ground surface at several heights, and its noise on a frontal wall";
+  k.summary =
+      "a depth sensor's error over a ground surface at several heights, and its noise on a frontal "
+      "wall";
   k.needs = {"depth_camera"};
   k.parse = [](YamlMap& m, Scenario& sc) -> std::any { return ParseDepthAccuracy(m, sc.world); };
   k.run = [](const Scenario& sc, ThreadPool& pool, bool progress, RunStats* stats) {
@@ -160,14 +171,16 @@ ExperimentKind DepthAccuracyExperiment() {
     stats->simulated_s = stats->frames / sc.depth_camera->sensor.fps;
     return m;
   };
-  k.render = [](const Scenario& sc, int max_frames, ThreadPool& pool, const OutputDir& out, bool progress) {
+  k.render = [](const Scenario& sc, int max_frames, ThreadPool& pool, const OutputDir& out,
+                bool progress) {
     const DepthAccuracyRunner runner(sc);
     const int n = FrameCount(max_frames, runner.frames().size());
     Progress bar(sc.name + " render", n, progress);
     for (int i = 0; i < n; ++i) {
       const DepthAccuracyFrame& f = runner.frames()[i];
       const DepthCapture c = runner.Render(f, pool);
-      WriteDepthFrame(out, i, sc.depth_camera->sensor, f.world_from_camera, c, f.timestamp_s, f.index);
+      WriteDepthFrame(out, i, sc.depth_camera->sensor, f.world_from_camera, c, f.timestamp_s,
+                      f.index);
       bar.Step();
     }
     return n;

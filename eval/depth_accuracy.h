@@ -3,15 +3,14 @@
 // on a frontal wall at several distances.
 //
 // Metrics (mm; fractions in 0..1):
-//   mean_abs_error_mm_at_<h>  mean |measured - true| over valid ground pixels, all frames at height h
-//   valid_fraction_at_<h>     valid ground pixels / ground pixels the camera sees
+//   mean_abs_error_mm_at_<h>  mean |measured - true| over valid ground pixels, all frames at height
+//   h valid_fraction_at_<h>     valid ground pixels / ground pixels the camera sees
 //   worst_mean_abs_error_mm   max over heights of mean_abs_error_mm_at_<h>
 //   min_valid_fraction        min over heights of valid_fraction_at_<h>
-//   noise_std_mm_at_<d>       std of (measured - true) over valid wall pixels, all frames at distance d
-//   bias_mm_at_<d>            mean of (measured - true) over the same pixels
+//   noise_std_mm_at_<d>       std of (measured - true) over valid wall pixels, all frames at
+//   distance d bias_mm_at_<d>            mean of (measured - true) over the same pixels
 // <h> and <d> print as "1m" for whole metres, else "0p70m".
 #pragma once
-
 
 #include <map>
 #include <memory>
@@ -39,11 +38,10 @@ struct DepthAccuracyTrials {
   Material frontal_plane_material;
 };
 
-
 struct DepthAccuracyFrame {
-  int index = 0;         // frame number in the scenario
-  int world = 0;         // 0: the scenario's world; k >= 1: frontal wall k-1
-  int group = 0;         // index of the height (world 0) or distance
+  int index = 0;  // frame number in the scenario
+  int world = 0;  // 0: the scenario's world; k >= 1: frontal wall k-1
+  int group = 0;  // index of the height (world 0) or distance
   Rigid3 world_from_camera = Rigid3::Identity();
   double timestamp_s = 0;
 };

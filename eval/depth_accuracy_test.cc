@@ -44,9 +44,12 @@ TEST(DepthAccuracyTest, NoiselessSensorErrorIsBoundedByQuantization) {
   }
   EXPECT_EQ(m.at("worst_mean_abs_error_mm"),
             std::max(m.at("mean_abs_error_mm_at_0p70m"), m.at("mean_abs_error_mm_at_1m")));
-  EXPECT_EQ(m.at("min_valid_fraction"), std::min(m.at("valid_fraction_at_0p70m"), m.at("valid_fraction_at_1m")));
-  // Without noise the wall error is deterministic quantization: std below step / sqrt(12) + rounding.
-  EXPECT_LT(m.at("noise_std_mm_at_1m"), 1000 * runner.sensor().DepthStepM(1.0) / std::sqrt(12.0) + 0.5);
+  EXPECT_EQ(m.at("min_valid_fraction"),
+            std::min(m.at("valid_fraction_at_0p70m"), m.at("valid_fraction_at_1m")));
+  // Without noise the wall error is deterministic quantization: std below step / sqrt(12) +
+  // rounding.
+  EXPECT_LT(m.at("noise_std_mm_at_1m"),
+            1000 * runner.sensor().DepthStepM(1.0) / std::sqrt(12.0) + 0.5);
 }
 
 TEST(DepthAccuracyTest, NoisyWallStdMatchesModelAndThreadsDoNotMatter) {

@@ -42,13 +42,16 @@ void Shrink(Scenario* sc) {
   } else if (auto* t = As<PlatformPoseTrials>(sc)) {
     Keep(&t->angles_deg, 1);
   } else if (auto* t = As<CalibDltTrials>(sc)) {
-    t->grid_cols = 4, t->grid_rows = 3, t->subsets = {6, 12}, t->volume_points = 50, t->repetitions = 1;
+    t->grid_cols = 4, t->grid_rows = 3, t->subsets = {6, 12}, t->volume_points = 50,
+    t->repetitions = 1;
     t->frames_per_capture = 1;
   } else if (auto* t = As<CalibProcamTrials>(sc)) {
-    t->volume_points = 50;  // all its calibrations: the covariance differed run to run only with several in parallel
+    t->volume_points = 50;  // all its calibrations: the covariance differed run to run only with
+                            // several in parallel
   } else if (auto* t = As<PoiClickTrials>(sc)) {
     t->touch_trials = std::min(t->touch_trials, 2), t->hover_trials = std::min(t->hover_trials, 1);
-    t->near_miss_trials = std::min(t->near_miss_trials, 1), t->drag_trials = std::min(t->drag_trials, 1);
+    t->near_miss_trials = std::min(t->near_miss_trials, 1),
+    t->drag_trials = std::min(t->drag_trials, 1);
   } else {
     ADD_FAILURE() << sc->file << ": no smallest variant for experiment " << sc->experiment;
   }

@@ -22,12 +22,15 @@ Metrics RunExperiment(const Scenario& sc, ThreadPool& pool, bool progress, RunSt
   const Metrics m = KindOf(sc).run(sc, pool, progress, stats);
   for (const auto& [name, v] : m)
     if (!std::isfinite(v))
-      throw InputError(sc.file, "metric '" + name + "' could not be computed (" + (std::isnan(v) ? "NaN" : "infinite") +
-                                    "): the trials gave it no data; check the rig sees what the trials score");
+      throw InputError(
+          sc.file, "metric '" + name + "' could not be computed (" +
+                       (std::isnan(v) ? "NaN" : "infinite") +
+                       "): the trials gave it no data; check the rig sees what the trials score");
   return m;
 }
 
-int RenderExperiment(const Scenario& sc, int max_frames, ThreadPool& pool, const OutputDir& out, bool progress) {
+int RenderExperiment(const Scenario& sc, int max_frames, ThreadPool& pool, const OutputDir& out,
+                     bool progress) {
   const ExperimentKind& k = KindOf(sc);
   if (!k.render) throw InputError(sc.file, "experiment " + k.name + " cannot render frames");
   return k.render(sc, max_frames, pool, out, progress);

@@ -15,6 +15,7 @@ Metrics RunExperiment(const Scenario& scenario, ThreadPool& pool, bool progress,
 
 // Writes the first `max_frames` frames (all if < 0) of the scenario into `out`;
 // returns how many were written.
-int RenderExperiment(const Scenario& scenario, int max_frames, ThreadPool& pool, const OutputDir& out, bool progress);
+int RenderExperiment(const Scenario& scenario, int max_frames, ThreadPool& pool,
+                     const OutputDir& out, bool progress);
 
 }  // namespace procamsim

@@ -4,7 +4,6 @@
 
 #include <gtest/gtest.h>
 
-
 namespace procamsim {
 namespace {
 
@@ -18,10 +17,11 @@ TEST(ExperimentTest, RenderWritesTheRequestedFramesOfEachKind) {
     int files_per_frame;
     int setup_files = 0;  // poi_click: setup_empty + setup_surface_0000, PNG + sidecar each
   };
-  for (const Kind& k : std::vector<Kind>{{"scenarios/depth_accuracy_kinect_v1.yaml", "depth_0000.png", 4},
-                                         {"scenarios/aruco_homography_indoor.yaml", "color_0000.png", 4},
-                                         {"scenarios/calib_dlt_disks.yaml", "gt_ids_0000.png", 4},
-                                         {"scenarios/poi_click_paper.yaml", "hand_mask_0000.png", 6, 4}}) {
+  for (const Kind& k :
+       std::vector<Kind>{{"scenarios/depth_accuracy_kinect_v1.yaml", "depth_0000.png", 4},
+                         {"scenarios/aruco_homography_indoor.yaml", "color_0000.png", 4},
+                         {"scenarios/calib_dlt_disks.yaml", "gt_ids_0000.png", 4},
+                         {"scenarios/poi_click_paper.yaml", "hand_mask_0000.png", 6, 4}}) {
     const Scenario sc = LoadScenario(k.file);
     const fs::path dir = fs::temp_directory_path() / ("procamsim_experiment_test_" + sc.name);
     OutputDir out(dir.string());
@@ -29,7 +29,8 @@ TEST(ExperimentTest, RenderWritesTheRequestedFramesOfEachKind) {
     out.Commit();
     EXPECT_TRUE(fs::exists(dir / k.first)) << k.file;
     EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()),
-              2 * k.files_per_frame + k.setup_files + 1) << k.file;  // + the .procamsim-output marker
+              2 * k.files_per_frame + k.setup_files + 1)
+        << k.file;  // + the .procamsim-output marker
     fs::remove_all(dir);
   }
 }

@@ -56,9 +56,11 @@ std::string StderrTail(const std::string& path) {
   f.seekg(from);
   std::string text(size_t(size - from), '\0');
   f.read(text.data(), std::streamsize(text.size()));
-  while (!text.empty() && (text.back() == '\n' || text.back() == '\r' || text.back() == ' ')) text.pop_back();
+  while (!text.empty() && (text.back() == '\n' || text.back() == '\r' || text.back() == ' '))
+    text.pop_back();
   if (text.empty()) return "";
-  std::string last = text.substr(text.find_last_of('\n') == std::string::npos ? 0 : text.find_last_of('\n') + 1);
+  std::string last =
+      text.substr(text.find_last_of('\n') == std::string::npos ? 0 : text.find_last_of('\n') + 1);
   for (char& c : last)
     if (c == '\r' || c == '\t') c = ' ';
   if (last.size() > 200) last = last.substr(0, 200) + "...";
@@ -77,7 +79,9 @@ std::string ResolveProgram(const std::string& program, std::string* why) {
     if (runnable(program)) return program;
     struct stat st;
     if (::stat(program.c_str(), &st) != 0)
-      return *why = "'" + program + "': " + (errno == ENOENT ? std::string("does not exist") : std::strerror(errno)), "";
+      return *why = "'" + program + "': " +
+                    (errno == ENOENT ? std::string("does not exist") : std::strerror(errno)),
+             "";
     return *why = "'" + program + "' is not an executable file", "";
   }
   const char* path = std::getenv("PATH");
@@ -102,10 +106,12 @@ std::string ExternalDetectorOptions::Validate() const {
 // One running program: pipes to its stdin/stdout, stderr into a temp file.
 class ExternalDetector::Child {
  public:
-  Child(const ExternalDetectorOptions& o, const std::string& stderr_path) : o_(o), stderr_path_(stderr_path) {
+  Child(const ExternalDetectorOptions& o, const std::string& stderr_path)
+      : o_(o), stderr_path_(stderr_path) {
     std::signal(SIGPIPE, SIG_IGN);  // a dead reader is an EPIPE, not the end of procamsim
     int in[2], out[2];
-    if (::pipe2(in, O_CLOEXEC) != 0 || ::pipe2(out, O_CLOEXEC) != 0) Fail("cannot create pipes: " + std::string(std::strerror(errno)));
+    if (::pipe2(in, O_CLOEXEC) != 0 || ::pipe2(out, O_CLOEXEC) != 0)
+      Fail("cannot create pipes: " + std::string(std::strerror(errno)));
     const int err = ::open(stderr_path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
     posix_spawn_file_actions_t fa;
     posix_spawn_file_actions_init(&fa);
@@ -146,13 +152,16 @@ class ExternalDetector::Child {
     const pid_t pid = pid_;
     pid_ = -1;
     int status = 0;
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    const auto deadline =
+        std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
     do {
       if (::waitpid(pid, &status, WNOHANG) == pid) {
         ::kill(-pid, SIGKILL);  // whatever it started and left running
         if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return "";
-        return WIFEXITED(status) ? "exited with status " + std::to_string(WEXITSTATUS(status)) + " at the end of the run (expected 0)"
-                                 : "was killed by signal " + std::to_string(WTERMSIG(status)) + " at the end of the run";
+        return WIFEXITED(status) ? "exited with status " + std::to_string(WEXITSTATUS(status)) +
+                                       " at the end of the run (expected 0)"
+                                 : "was killed by signal " + std::to_string(WTERMSIG(status)) +
+                                       " at the end of the run";
       }
       ::usleep(5000);
     } while (std::chrono::steady_clock::now() < deadline);
@@ -163,24 +172,31 @@ class ExternalDetector::Child {
   Child(const Child&) = delete;
 
   [[noreturn]] void Fail(const std::string& what) const {
-    throw InputError(o_.where, "external detector '" + Joined(o_.command) + "': " + context_ + what + StderrTail(stderr_path_));
+    throw InputError(o_.where, "external detector '" + Joined(o_.command) + "': " + context_ +
+                                   what + StderrTail(stderr_path_));
   }
   void SetContext(const std::string& c) { context_ = c; }
 
   void Write(const void* data, size_t n, double timeout_s) {
     const char* p = static_cast<const char*>(data);
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    const auto deadline =
+        std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
     while (n > 0) {
       pollfd pf{to_, POLLOUT, 0};
-      const int ms = int(std::max(0.0, std::chrono::duration<double, std::milli>(deadline - std::chrono::steady_clock::now()).count()));
+      const int ms = int(std::max(0.0, std::chrono::duration<double, std::milli>(
+                                           deadline - std::chrono::steady_clock::now())
+                                           .count()));
       const int r = ::poll(&pf, 1, ms);
-      if (r == 0) Fail("did not read its input within " + Seconds(timeout_s) + " (the timeout_s option)");
+      if (r == 0)
+        Fail("did not read its input within " + Seconds(timeout_s) + " (the timeout_s option)");
       if (r < 0 && errno == EINTR) continue;
-      if (r > 0 && (pf.revents & (POLLERR | POLLHUP)) && !(pf.revents & POLLOUT)) Fail(ExitText("closed its stdin"));
+      if (r > 0 && (pf.revents & (POLLERR | POLLHUP)) && !(pf.revents & POLLOUT))
+        Fail(ExitText("closed its stdin"));
       const ssize_t w = ::write(to_, p, n);
       if (w < 0) {
         if (errno == EINTR || errno == EAGAIN) continue;
-        Fail(errno == EPIPE ? ExitText("closed its stdin") : "cannot write to it: " + std::string(std::strerror(errno)));
+        Fail(errno == EPIPE ? ExitText("closed its stdin")
+                            : "cannot write to it: " + std::string(std::strerror(errno)));
       }
       p += w, n -= size_t(w);
     }
@@ -192,7 +208,8 @@ class ExternalDetector::Child {
 
   // One line of its stdout (without the newline), within the timeout.
   std::string ReadLine(double timeout_s) {
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    const auto deadline =
+        std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
     for (;;) {
       const size_t nl = buf_.find('\n');
       if (nl != std::string::npos) {
@@ -202,7 +219,9 @@ class ExternalDetector::Child {
       }
       if (buf_.size() > kMaxLine) Fail("printed a line longer than 64 MiB");
       pollfd pf{from_, POLLIN, 0};
-      const int ms = int(std::max(0.0, std::chrono::duration<double, std::milli>(deadline - std::chrono::steady_clock::now()).count()));
+      const int ms = int(std::max(0.0, std::chrono::duration<double, std::milli>(
+                                           deadline - std::chrono::steady_clock::now())
+                                           .count()));
       const int r = ::poll(&pf, 1, ms);
       if (r == 0) Fail("no answer within " + Seconds(timeout_s) + " (the timeout_s option)");
       if (r < 0) {
@@ -224,10 +243,14 @@ class ExternalDetector::Child {
     const std::string line = ReadLine(timeout_s);
     nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
     if (j.is_discarded() || !j.is_object())
-      Fail("printed something that is not a JSON object: '" + Clip(line) + "' (stdout is the protocol; log to stderr)");
+      Fail("printed something that is not a JSON object: '" + Clip(line) +
+           "' (stdout is the protocol; log to stderr)");
     if (j.contains("type") && j["type"] == "error")
-      Fail("reported an error: " + Printable(j.contains("message") && j["message"].is_string() ? j["message"].get<std::string>() : j.dump()));
-    if (!j.contains("type") || j["type"] != type) Fail("answered '" + Clip(line) + "', expected a \"" + type + "\" message");
+      Fail("reported an error: " + Printable(j.contains("message") && j["message"].is_string()
+                                                 ? j["message"].get<std::string>()
+                                                 : j.dump()));
+    if (!j.contains("type") || j["type"] != type)
+      Fail("answered '" + Clip(line) + "', expected a \"" + type + "\" message");
     return j;
   }
 
@@ -237,7 +260,9 @@ class ExternalDetector::Child {
     std::snprintf(b, sizeof b, "%g s", s);
     return b;
   }
-  static std::string Clip(const std::string& s) { return Printable(s.size() > 120 ? s.substr(0, 120) + "..." : s); }
+  static std::string Clip(const std::string& s) {
+    return Printable(s.size() > 120 ? s.substr(0, 120) + "..." : s);
+  }
   std::string ExitText(const char* otherwise) {
     int status = 0;
     for (int i = 0; i < 100 && pid_ > 0; ++i) {  // up to 1 s for it to be reaped
@@ -263,7 +288,8 @@ struct ExternalDetector::Shared {
   ExternalDetectorOptions options;
   TouchSetup setup;
   nlohmann::json hello;
-  std::vector<std::pair<std::string, std::vector<uint16_t>>> setup_data;  // kept for processes started later
+  std::vector<std::pair<std::string, std::vector<uint16_t>>>
+      setup_data;  // kept for processes started later
   int menu_buttons = 0;
   std::mutex mu;
   std::vector<std::unique_ptr<Child>> idle;
@@ -283,9 +309,11 @@ struct ExternalDetector::Shared {
         return p;
       }
     }
-    std::string path = (std::filesystem::temp_directory_path() / "procamsim-external-XXXXXX").string();
+    std::string path =
+        (std::filesystem::temp_directory_path() / "procamsim-external-XXXXXX").string();
     const int fd = ::mkstemp(path.data());
-    if (fd < 0) throw std::runtime_error("cannot create a temporary file for the detector's stderr");
+    if (fd < 0)
+      throw std::runtime_error("cannot create a temporary file for the detector's stderr");
     ::close(fd);
     {
       std::lock_guard<std::mutex> lock(mu);
@@ -301,7 +329,8 @@ struct ExternalDetector::Shared {
     }
     p->WriteLine({{"type", "setup_done"}}, t);
     const nlohmann::json ready = p->ReadJson(6 * t, "ready");
-    if (ready.size() != 1) p->Fail("a \"ready\" message has only \"type\": " + Printable(ready.dump()));
+    if (ready.size() != 1)
+      p->Fail("a \"ready\" message has only \"type\": " + Printable(ready.dump()));
     return p;
   }
   void Release(std::unique_ptr<Child> p) {
@@ -310,7 +339,8 @@ struct ExternalDetector::Shared {
   }
 };
 
-ExternalDetector::ExternalDetector(const ExternalDetectorOptions& options) : shared_(std::make_shared<Shared>()) {
+ExternalDetector::ExternalDetector(const ExternalDetectorOptions& options)
+    : shared_(std::make_shared<Shared>()) {
   RequireValid(options, "ExternalDetectorOptions");
   shared_->options = options;
 }
@@ -357,23 +387,37 @@ nlohmann::json AppDescription(const TouchSetup& setup, int surface_frames) {
   }
   const auto& M = setup.menu_to_projector;
   return {{"depth",
-           {{"width", k.width}, {"height", k.height}, {"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy},
-            {"distortion", k.distortion.AsArray()}, {"format", "uint16le"}, {"unit", "mm"},
-            {"semantics", "planar_z"}, {"invalid_value", 0}}},
+           {{"width", k.width},
+            {"height", k.height},
+            {"fx", k.fx},
+            {"fy", k.fy},
+            {"cx", k.cx},
+            {"cy", k.cy},
+            {"distortion", k.distortion.AsArray()},
+            {"format", "uint16le"},
+            {"unit", "mm"},
+            {"semantics", "planar_z"},
+            {"invalid_value", 0}}},
           {"fps", setup.fps},
-          {"menu", {{"width", setup.menu.size.width}, {"height", setup.menu.size.height}, {"buttons", buttons}}},
+          {"menu",
+           {{"width", setup.menu.size.width},
+            {"height", setup.menu.size.height},
+            {"buttons", buttons}}},
           {"menu_to_projector", {{M(0, 0), M(0, 1), M(0, 2)}, {M(1, 0), M(1, 1), M(1, 2)}}},
-          {"projector", {{"width", setup.projector_size.width}, {"height", setup.projector_size.height}}},
+          {"projector",
+           {{"width", setup.projector_size.width}, {"height", setup.projector_size.height}}},
           {"plate_height_mm", setup.plate_height_mm},
           {"camera_to_projector_at_height", homographies},
           {"setup_frames", {{"empty", 1}, {"surface", surface_frames}}}};
 }
 
-bool ExternalDetector::SetUp(const TouchSetup& setup, const TouchSetupFrames& frames, std::string* why) {
+bool ExternalDetector::SetUp(const TouchSetup& setup, const TouchSetupFrames& frames,
+                             std::string* why) {
   Shared& s = *shared_;
   std::string cannot;
   if (ResolveProgram(s.options.command[0], &cannot).empty())
-    throw InputError(s.options.where, "external detector '" + Joined(s.options.command) + "': cannot run it: " + cannot);
+    throw InputError(s.options.where, "external detector '" + Joined(s.options.command) +
+                                          "': cannot run it: " + cannot);
   s.setup = setup;
   s.menu_buttons = int(setup.menu.buttons.size());
   s.hello = AppDescription(setup, int(frames.surface.size()));
@@ -383,7 +427,8 @@ bool ExternalDetector::SetUp(const TouchSetup& setup, const TouchSetupFrames& fr
   auto raw = [](const DepthFrame& f) {
     std::vector<uint16_t> d(size_t(f.depth_mm.rows) * f.depth_mm.cols);
     for (int v = 0; v < f.depth_mm.rows; ++v)
-      std::memcpy(&d[size_t(v) * f.depth_mm.cols], f.depth_mm.ptr<uint16_t>(v), f.depth_mm.cols * sizeof(uint16_t));
+      std::memcpy(&d[size_t(v) * f.depth_mm.cols], f.depth_mm.ptr<uint16_t>(v),
+                  f.depth_mm.cols * sizeof(uint16_t));
     return d;
   };
   s.setup_data.clear();
@@ -413,48 +458,62 @@ std::vector<TouchEvent> ExternalDetector::Process(const DepthFrame& frame) {
   const int index = frame_++;
   p.SetContext("frame " + std::to_string(index) + " of trial " + std::to_string(trial_) + ": ");
   const size_t n = size_t(frame.depth_mm.rows) * frame.depth_mm.cols;
-  p.WriteLine({{"type", "frame"}, {"trial", trial_}, {"index", index}, {"timestamp_s", frame.timestamp_s}, {"bytes", n * 2}}, t);
+  p.WriteLine({{"type", "frame"},
+               {"trial", trial_},
+               {"index", index},
+               {"timestamp_s", frame.timestamp_s},
+               {"bytes", n * 2}},
+              t);
   if (frame.depth_mm.isContinuous()) {
     p.Write(frame.depth_mm.data, n * 2, t);
   } else {
-    for (int v = 0; v < frame.depth_mm.rows; ++v) p.Write(frame.depth_mm.ptr<uint16_t>(v), frame.depth_mm.cols * 2, t);
+    for (int v = 0; v < frame.depth_mm.rows; ++v)
+      p.Write(frame.depth_mm.ptr<uint16_t>(v), frame.depth_mm.cols * 2, t);
   }
   const nlohmann::json j = p.ReadJson(t, "events");
   if (!j.contains("trial") || !j.contains("index") || !j["trial"].is_number_integer() ||
       !j["index"].is_number_integer() || j["trial"] != trial_ || j["index"] != index)
     p.Fail("answered for trial " + (j.contains("trial") ? j["trial"].dump() : "?") + " frame " +
-           (j.contains("index") ? j["index"].dump() : "?") + ", expected trial " + std::to_string(trial_) + " frame " +
-           std::to_string(index));
-  if (!j.contains("events") || !j["events"].is_array()) p.Fail("an \"events\" message needs an \"events\" list");
+           (j.contains("index") ? j["index"].dump() : "?") + ", expected trial " +
+           std::to_string(trial_) + " frame " + std::to_string(index));
+  if (!j.contains("events") || !j["events"].is_array())
+    p.Fail("an \"events\" message needs an \"events\" list");
   for (const auto& [key, value] : j.items())
     if (key != "type" && key != "trial" && key != "index" && key != "events")
-      p.Fail("unknown field \"" + key + "\" in an \"events\" message (fields: type, trial, index, events)");
+      p.Fail("unknown field \"" + key +
+             "\" in an \"events\" message (fields: type, trial, index, events)");
   std::vector<TouchEvent> out;
   for (const auto& e : j["events"]) {
     if (!e.is_object() || !e.contains("kind") || (e["kind"] != "down" && e["kind"] != "up"))
       p.Fail("an event needs \"kind\": \"down\" or \"up\": " + e.dump());
     for (const auto& [key, value] : e.items())
       if (key != "kind" && key != "button" && key != "menu_px")
-        p.Fail("unknown field \"" + key + "\" in an event (fields: kind, button, menu_px): " + e.dump());
+        p.Fail("unknown field \"" + key +
+               "\" in an event (fields: kind, button, menu_px): " + e.dump());
     TouchEvent te;
     te.kind = e["kind"] == "down" ? TouchEvent::kDown : TouchEvent::kUp;
     te.timestamp_s = frame.timestamp_s;
-    if (!e.contains("button") || !e["button"].is_number_integer() || e["button"].get<int64_t>() < 0 ||
-        e["button"].get<int64_t>() >= shared_->menu_buttons)
-      p.Fail("an event needs \"button\": 0.." + std::to_string(shared_->menu_buttons - 1) + ": " + e.dump());
+    if (!e.contains("button") || !e["button"].is_number_integer() ||
+        e["button"].get<int64_t>() < 0 || e["button"].get<int64_t>() >= shared_->menu_buttons)
+      p.Fail("an event needs \"button\": 0.." + std::to_string(shared_->menu_buttons - 1) + ": " +
+             e.dump());
     te.button = int(e["button"].get<int64_t>());
     if (te.kind == TouchEvent::kDown) {
       const auto& m = e.contains("menu_px") ? e["menu_px"] : nlohmann::json();
-      if (!m.is_array() || m.size() != 2 || !m[0].is_number() || !m[1].is_number() || !std::isfinite(m[0].get<double>()) ||
-          !std::isfinite(m[1].get<double>()) || std::abs(m[0].get<double>()) > 1e6 || std::abs(m[1].get<double>()) > 1e6)
+      if (!m.is_array() || m.size() != 2 || !m[0].is_number() || !m[1].is_number() ||
+          !std::isfinite(m[0].get<double>()) || !std::isfinite(m[1].get<double>()) ||
+          std::abs(m[0].get<double>()) > 1e6 || std::abs(m[1].get<double>()) > 1e6)
         p.Fail("a \"down\" event needs \"menu_px\": [x, y], finite: " + e.dump());
       te.menu_px = cv::Point2f(float(m[0].get<double>()), float(m[1].get<double>()));
-      if (pressed_ >= 0) p.Fail("a \"down\" while button " + std::to_string(pressed_) + " is pressed (send its \"up\" first): " + e.dump());
+      if (pressed_ >= 0)
+        p.Fail("a \"down\" while button " + std::to_string(pressed_) +
+               " is pressed (send its \"up\" first): " + e.dump());
       pressed_ = te.button;
     } else {
       if (te.button != pressed_)
         p.Fail("an \"up\" for button " + std::to_string(te.button) + " while " +
-               (pressed_ < 0 ? std::string("none") : "button " + std::to_string(pressed_)) + " is pressed: " + e.dump());
+               (pressed_ < 0 ? std::string("none") : "button " + std::to_string(pressed_)) +
+               " is pressed: " + e.dump());
       pressed_ = -1;
     }
     out.push_back(te);
@@ -483,12 +542,15 @@ std::vector<std::pair<std::string, std::string>> ExternalDetector::Finish() {
     std::stringstream ss;
     ss << f.rdbuf();
     std::string text = ss.str();
-    if (text.size() > (16u << 20)) text = text.substr(0, 16u << 20) + "\n[procamsim: cut at 16 MiB]\n";
-    all += "== process " + std::to_string(i + 1) + " of " + std::to_string(s.stderr_paths.size()) + " ==\n" + text;
+    if (text.size() > (16u << 20))
+      text = text.substr(0, 16u << 20) + "\n[procamsim: cut at 16 MiB]\n";
+    all += "== process " + std::to_string(i + 1) + " of " + std::to_string(s.stderr_paths.size()) +
+           " ==\n" + text;
   }
   if (!problem.empty())
-    throw InputError(s.options.where, "external detector '" + Joined(s.options.command) + "': " + problem +
-                                          StderrTail(s.stderr_paths.empty() ? "" : s.stderr_paths.back()));
+    throw InputError(s.options.where,
+                     "external detector '" + Joined(s.options.command) + "': " + problem +
+                         StderrTail(s.stderr_paths.empty() ? "" : s.stderr_paths.back()));
   return {{s.options.label + ".stderr", all}};
 }
 

@@ -29,7 +29,7 @@ struct ExternalDetectorOptions {
   int surface_frames = 1;            // surface frames the program receives at set-up
   std::string where;                 // the scenario's file:line:col of the detector (for messages)
   std::string label = "external";
-  std::string Validate() const;      // empty if valid
+  std::string Validate() const;  // empty if valid
 };
 
 class ExternalDetector final : public TouchDetector {

@@ -23,28 +23,32 @@ Golden LoadGolden(const std::string& path) {
   std::vector<std::set<std::string>> keys;
   std::string duplicate;
   auto check = [&](int depth, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
-    if (event == nlohmann::json::parse_event_t::object_start) keys.resize(size_t(depth) + 1), keys[depth].clear();
-    if (event == nlohmann::json::parse_event_t::key && depth > 0 && !keys[depth - 1].insert(parsed.get<std::string>()).second &&
-        duplicate.empty())
+    if (event == nlohmann::json::parse_event_t::object_start)
+      keys.resize(size_t(depth) + 1), keys[depth].clear();
+    if (event == nlohmann::json::parse_event_t::key && depth > 0 &&
+        !keys[depth - 1].insert(parsed.get<std::string>()).second && duplicate.empty())
       duplicate = parsed.get<std::string>();
     return true;
   };
   try {
     j = nlohmann::json::parse(in, check);
-  } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for numbers beyond double (1e400)
+  } catch (const nlohmann::json::exception&
+               e) {  // parse_error, and out_of_range for numbers beyond double (1e400)
     throw InputError(path, std::string("not valid JSON: ") + e.what());
   }
   if (!duplicate.empty()) throw InputError(path, "duplicate key '" + duplicate + "' in one object");
   Golden g;
   g.file = path;
-  if (!j.is_object() || !j.contains("scenario") || !j["scenario"].is_string() || !j.contains("metrics") ||
-      !j["metrics"].is_object())
+  if (!j.is_object() || !j.contains("scenario") || !j["scenario"].is_string() ||
+      !j.contains("metrics") || !j["metrics"].is_object())
     throw InputError(path, "expected {\"scenario\": name, \"metrics\": {...}}");
   g.scenario = j["scenario"];
   for (const auto& [name, m] : j["metrics"].items()) {
-    if (!m.is_object() || !m.contains("value") || !m["value"].is_number() || !m.contains("tol_abs") ||
-        !m["tol_abs"].is_number())
-      throw InputError(path, "metric '" + name + "': expected {\"value\": number, \"tol_abs\": number, \"better\": ...}");
+    if (!m.is_object() || !m.contains("value") || !m["value"].is_number() ||
+        !m.contains("tol_abs") || !m["tol_abs"].is_number())
+      throw InputError(path,
+                       "metric '" + name +
+                           "': expected {\"value\": number, \"tol_abs\": number, \"better\": ...}");
     for (const auto& [k, _] : m.items())
       if (k != "value" && k != "tol_abs" && k != "better" && k != "note")
         throw InputError(path, "metric '" + name + "': unknown key '" + k + "'");
@@ -53,7 +57,8 @@ Golden LoadGolden(const std::string& path) {
     gm.tol_abs = m["tol_abs"];
     if (!(gm.tol_abs >= 0)) throw InputError(path, "metric '" + name + "': tol_abs must be >= 0");
     if (m.contains("better")) {
-      if (!m["better"].is_string()) throw InputError(path, "metric '" + name + "': better must be a string");
+      if (!m["better"].is_string())
+        throw InputError(path, "metric '" + name + "': better must be a string");
       gm.better = m["better"];
       if (gm.better != "lower" && gm.better != "higher" && gm.better != "either")
         throw InputError(path, "metric '" + name + "': better must be lower, higher or either");
@@ -80,9 +85,12 @@ std::vector<Verdict> Compare(const Golden& golden, const std::map<std::string, d
     } else {
       v.got = it->second;
       const double diff = v.got - v.golden;
-      if (std::abs(diff) <= gm.tol_abs) v.verdict = "ok";
-      else if ((gm.better == "lower" && diff < 0) || (gm.better == "higher" && diff > 0)) v.verdict = "improved";
-      else v.verdict = "REGRESSED";
+      if (std::abs(diff) <= gm.tol_abs)
+        v.verdict = "ok";
+      else if ((gm.better == "lower" && diff < 0) || (gm.better == "higher" && diff > 0))
+        v.verdict = "improved";
+      else
+        v.verdict = "REGRESSED";
     }
     out.push_back(v);
   }
@@ -94,16 +102,17 @@ std::string FormatVerdictTable(const std::vector<Verdict>& verdicts) {
   for (const auto& v : verdicts) w = std::max(w, v.scenario.size() + 1 + v.metric.size());
   std::ostringstream s;
   char line[512];
-  std::snprintf(line, sizeof line, "%-*s %12s %12s %10s  %s\n", int(w), "metric", "golden", "got", "tolerance", "verdict");
+  std::snprintf(line, sizeof line, "%-*s %12s %12s %10s  %s\n", int(w), "metric", "golden", "got",
+                "tolerance", "verdict");
   s << line;
   for (const auto& v : verdicts) {
     const std::string name = v.scenario + "/" + v.metric;
     if (v.present)
-      std::snprintf(line, sizeof line, "%-*s %12.6g %12.6g %10.4g  %s\n", int(w), name.c_str(), v.golden, v.got, v.tol,
-                    v.verdict.c_str());
+      std::snprintf(line, sizeof line, "%-*s %12.6g %12.6g %10.4g  %s\n", int(w), name.c_str(),
+                    v.golden, v.got, v.tol, v.verdict.c_str());
     else
-      std::snprintf(line, sizeof line, "%-*s %12.6g %12s %10.4g  %s\n", int(w), name.c_str(), v.golden, "-", v.tol,
-                    v.verdict.c_str());
+      std::snprintf(line, sizeof line, "%-*s %12.6g %12s %10.4g  %s\n", int(w), name.c_str(),
+                    v.golden, "-", v.tol, v.verdict.c_str());
     s << line;
   }
   return s.str();
@@ -114,18 +123,28 @@ std::string XmlEscape(const std::string& in) {
   std::string out;
   for (char c : in) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
 }
 }  // namespace
 
-std::string JunitXml(const std::vector<Verdict>& verdicts, const std::map<std::string, double>& seconds) {
+std::string JunitXml(const std::vector<Verdict>& verdicts,
+                     const std::map<std::string, double>& seconds) {
   std::map<std::string, std::vector<const Verdict*>> by;
   for (const auto& v : verdicts) by[v.scenario].push_back(&v);
   int total = 0, failures = 0;
@@ -137,17 +156,18 @@ std::string JunitXml(const std::vector<Verdict>& verdicts, const std::map<std::s
     int f = 0;
     for (auto* v : vs) f += v->failed();
     const auto t = seconds.find(scenario);
-    s << "  <testsuite name=\"" << XmlEscape(scenario) << "\" tests=\"" << vs.size() << "\" failures=\"" << f
-      << "\" time=\"" << (t == seconds.end() ? 0.0 : t->second) << "\">\n";
+    s << "  <testsuite name=\"" << XmlEscape(scenario) << "\" tests=\"" << vs.size()
+      << "\" failures=\"" << f << "\" time=\"" << (t == seconds.end() ? 0.0 : t->second) << "\">\n";
     for (auto* v : vs) {
-      s << "    <testcase classname=\"" << XmlEscape(scenario) << "\" name=\"" << XmlEscape(v->metric) << "\"";
+      s << "    <testcase classname=\"" << XmlEscape(scenario) << "\" name=\""
+        << XmlEscape(v->metric) << "\"";
       if (!v->failed()) {
         s << "/>\n";
         continue;
       }
       char msg[256];
-      std::snprintf(msg, sizeof msg, "%s: golden %.6g, got %.6g, tolerance %.4g", v->verdict.c_str(), v->golden, v->got,
-                    v->tol);
+      std::snprintf(msg, sizeof msg, "%s: golden %.6g, got %.6g, tolerance %.4g",
+                    v->verdict.c_str(), v->golden, v->got, v->tol);
       s << ">\n      <failure message=\"" << XmlEscape(msg) << "\"/>\n    </testcase>\n";
     }
     s << "  </testsuite>\n";

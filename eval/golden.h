@@ -43,6 +43,7 @@ std::string FormatVerdictTable(const std::vector<Verdict>& verdicts);
 // The root element's opening of every JUnit file regress writes (how it recognises its own files).
 inline constexpr const char* kJunitHeader = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
 inline constexpr const char* kJunitSignature = "<testsuites name=\"procamsim regress\"";
-std::string JunitXml(const std::vector<Verdict>& verdicts, const std::map<std::string, double>& seconds_by_scenario);
+std::string JunitXml(const std::vector<Verdict>& verdicts,
+                     const std::map<std::string, double>& seconds_by_scenario);
 
 }  // namespace procamsim

@@ -44,9 +44,11 @@ TEST(GoldenTest, DirectionAwareVerdicts) {
 TEST(GoldenTest, JunitCountsFailures) {
   const auto vs = Compare(MakeGolden(), {{"err_mm", 9.0}, {"rate", 0.9}, {"bias", 0}});
   const std::string xml = JunitXml(vs, {{"s", 1.5}});
-  EXPECT_NE(xml.find("<testsuites name=\"procamsim regress\" tests=\"3\" failures=\"1\">"), std::string::npos);
+  EXPECT_NE(xml.find("<testsuites name=\"procamsim regress\" tests=\"3\" failures=\"1\">"),
+            std::string::npos);
   EXPECT_NE(xml.find("<testcase classname=\"s\" name=\"err_mm\">"), std::string::npos);
-  EXPECT_NE(xml.find("<failure message=\"REGRESSED: golden 2, got 9, tolerance 0.3\"/>"), std::string::npos);
+  EXPECT_NE(xml.find("<failure message=\"REGRESSED: golden 2, got 9, tolerance 0.3\"/>"),
+            std::string::npos);
   EXPECT_NE(xml.find("<testcase classname=\"s\" name=\"rate\"/>"), std::string::npos);
   const std::string table = FormatVerdictTable(vs);
   EXPECT_NE(table.find("s/err_mm"), std::string::npos);
@@ -54,13 +56,16 @@ TEST(GoldenTest, JunitCountsFailures) {
 }
 
 TEST(GoldenTest, LoadValidatesShape) {
-  const std::string path = (std::filesystem::temp_directory_path() / "procamsim_golden_test.json").string();
-  std::ofstream(path) << R"({"scenario": "s", "metrics": {"a": {"value": 1.5, "tol_abs": 0.1, "better": "lower"}}})";
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "procamsim_golden_test.json").string();
+  std::ofstream(path)
+      << R"({"scenario": "s", "metrics": {"a": {"value": 1.5, "tol_abs": 0.1, "better": "lower"}}})";
   const Golden g = LoadGolden(path);
   EXPECT_EQ(g.scenario, "s");
   EXPECT_EQ(g.metrics.at("a").value, 1.5);
   EXPECT_EQ(g.metrics.at("a").better, "lower");
-  std::ofstream(path) << R"({"scenario": "s", "metrics": {"a": {"value": 1.5, "tol_abs": 0.1, "better": "smaller"}}})";
+  std::ofstream(path)
+      << R"({"scenario": "s", "metrics": {"a": {"value": 1.5, "tol_abs": 0.1, "better": "smaller"}}})";
   EXPECT_THROW(LoadGolden(path), InputError);
   std::ofstream(path) << R"({"scenario": "s", "metrics": {"a": {"value": 1.5}}})";
   EXPECT_THROW(LoadGolden(path), InputError);
@@ -80,22 +85,32 @@ TEST(GoldenTest, DuplicateKeysAndEmptyGoldensAreRefused) {
     }
     return std::string();
   };
-  EXPECT_NE(error_of(R"({"scenario": "s", "metrics": {"a": {"value": 1, "tol_abs": 1}, "a": {"value": 2, "tol_abs": 1}}})")
-                .find("duplicate key 'a'"),
-            std::string::npos);
-  EXPECT_NE(error_of(R"({"scenario": "s", "scenario": "t", "metrics": {"a": {"value": 1, "tol_abs": 1}}})").find("duplicate key"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of(
+          R"({"scenario": "s", "metrics": {"a": {"value": 1, "tol_abs": 1}, "a": {"value": 2, "tol_abs": 1}}})")
+          .find("duplicate key 'a'"),
+      std::string::npos);
+  EXPECT_NE(
+      error_of(
+          R"({"scenario": "s", "scenario": "t", "metrics": {"a": {"value": 1, "tol_abs": 1}}})")
+          .find("duplicate key"),
+      std::string::npos);
   EXPECT_NE(error_of(R"({"scenario": "s", "metrics": {}})").find("no metrics"), std::string::npos);
   // The same key in different objects is fine.
-  EXPECT_EQ(error_of(R"({"scenario": "s", "metrics": {"a": {"value": 1, "tol_abs": 1}, "b": {"value": 1, "tol_abs": 1}}})"), "");
+  EXPECT_EQ(
+      error_of(
+          R"({"scenario": "s", "metrics": {"a": {"value": 1, "tol_abs": 1}, "b": {"value": 1, "tol_abs": 1}}})"),
+      "");
   std::remove(path.c_str());
 }
 
 // Fuzz finding (golden_fuzz): a number beyond double made nlohmann throw
 // out_of_range (not parse_error), which escaped LoadGolden.
 TEST(GoldenTest, LoadRejectsNumberOverflow) {
-  const std::string path = (std::filesystem::temp_directory_path() / "procamsim_golden_overflow_test.json").string();
-  for (const char* text : {"3e400", R"({"scenario": "s", "metrics": {"a": {"value": 1e400, "tol_abs": 0.1}}})"}) {
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "procamsim_golden_overflow_test.json").string();
+  for (const char* text :
+       {"3e400", R"({"scenario": "s", "metrics": {"a": {"value": 1e400, "tol_abs": 0.1}}})"}) {
     std::ofstream(path) << text;
     try {
       LoadGolden(path);

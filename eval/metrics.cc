@@ -18,9 +18,12 @@ std::string ValueTag(double v, const std::string& unit) {
     std::snprintf(buf, sizeof buf, "%.*f", d, v);
   }
   for (char* c = buf; *c; ++c)
-    if (*c == '.') *c = 'p';
-    else if (*c == '+') *c = 'P';
-    else if (*c == '-') *c = 'm';
+    if (*c == '.')
+      *c = 'p';
+    else if (*c == '+')
+      *c = 'P';
+    else if (*c == '-')
+      *c = 'm';
   return buf + unit;
 }
 

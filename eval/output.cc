@@ -44,7 +44,9 @@ bool IsSameOrAncestor(const fs::path& a, const fs::path& b) {
   return true;
 }
 
-bool ProcessAlive(long pid) { return pid == ::getpid() ? false : ::kill(pid_t(pid), 0) == 0 || errno == EPERM; }
+bool ProcessAlive(long pid) {
+  return pid == ::getpid() ? false : ::kill(pid_t(pid), 0) == 0 || errno == EPERM;
+}
 
 // ".<name>.<kind>-<pid>" -> pid, or -1.
 long SiblingPid(const std::string& entry, const std::string& name, const std::string& kind) {
@@ -56,15 +58,16 @@ long SiblingPid(const std::string& entry, const std::string& name, const std::st
 }
 
 fs::path Sibling(const fs::path& target, const std::string& kind) {
-  return target.parent_path() / ("." + target.filename().string() + "." + kind + "-" + std::to_string(::getpid()));
+  return target.parent_path() /
+         ("." + target.filename().string() + "." + kind + "-" + std::to_string(::getpid()));
 }
-
 
 // Everything under `dir` (relative paths, sorted), the marker excluded.
 std::vector<std::string> Contents(const fs::path& dir) {
   std::vector<std::string> out;
   std::error_code ec;
-  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+  for (auto it = fs::recursive_directory_iterator(dir, ec);
+       !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
     const std::string rel = fs::relative(it->path(), dir, ec).string();
     if (rel != kOutputMarker) out.push_back(rel);
   }
@@ -109,7 +112,8 @@ std::string Head(const fs::path& p) {
 // "o/", "o/." and "./o" all name o.
 fs::path NormalTarget(const std::string& dir) {
   fs::path p = fs::path(dir).lexically_normal();
-  while (p.has_parent_path() && p != p.parent_path() && (p.filename().empty() || p.filename() == "."))
+  while (p.has_parent_path() && p != p.parent_path() &&
+         (p.filename().empty() || p.filename() == "."))
     p = p.parent_path();
   return p;
 }
@@ -142,10 +146,12 @@ void RecoverSiblings(const fs::path& target, const OutputFile::Recogniser* file_
       const fs::file_status st = fs::symlink_status(e.path(), ec);
       bool ours;
       if (directories)
-        ours = fs::is_directory(st) && (kind == "old" ? IsReplaceable(e.path()) && fs::exists(e.path() / kOutputMarker, ec)
-                                                      : IsMarked(e.path()));
+        ours = fs::is_directory(st) &&
+               (kind == "old" ? IsReplaceable(e.path()) && fs::exists(e.path() / kOutputMarker, ec)
+                              : IsMarked(e.path()));
       else
-        ours = fs::is_regular_file(st) && (fs::file_size(e.path(), ec) == 0 || (*file_ours)(Head(e.path())));
+        ours = fs::is_regular_file(st) &&
+               (fs::file_size(e.path(), ec) == 0 || (*file_ours)(Head(e.path())));
       if (!ours) continue;
       if (kind == "old" && !fs::exists(fs::symlink_status(target, ec))) {
         fs::rename(e.path(), target, ec);  // a commit was killed between its two renames
@@ -176,9 +182,12 @@ namespace {
 void CheckDirTarget(const std::string& dir, const std::vector<std::string>& inputs) {
   if (dir.empty()) throw InputError("--out", "empty output path");
   const fs::path t = Resolved(dir);
-  auto refuse = [&](const std::string& why) { throw InputError(dir, "refusing to use as output directory: " + why); };
+  auto refuse = [&](const std::string& why) {
+    throw InputError(dir, "refusing to use as output directory: " + why);
+  };
   if (t == t.root_path()) refuse("it is the root directory");
-  if (IsSameOrAncestor(t, Resolved(fs::current_path().string()))) refuse("it is the current directory or one of its parents");
+  if (IsSameOrAncestor(t, Resolved(fs::current_path().string())))
+    refuse("it is the current directory or one of its parents");
   for (const auto& in : inputs) {
     const fs::path ip = Resolved(in);
     if (t == ip) refuse("it is an input of this run");
@@ -192,7 +201,8 @@ void CheckDirTarget(const std::string& dir, const std::vector<std::string>& inpu
   std::string foreign;
   if (!IsReplaceable(dir, &foreign)) {
     if (!foreign.empty())
-      refuse("it holds '" + foreign + "', which procamsim did not write there; move it or choose a new path");
+      refuse("it holds '" + foreign +
+             "', which procamsim did not write there; move it or choose a new path");
     refuse(std::string("it is a non-empty directory procamsim did not write (no ") + kOutputMarker +
            " inside); choose a new path or empty it yourself");
   }
@@ -200,7 +210,9 @@ void CheckDirTarget(const std::string& dir, const std::vector<std::string>& inpu
 
 void CheckFileTarget(const std::string& path, const OutputFile::Recogniser& ours) {
   if (path.empty()) throw InputError("--out", "empty output path");
-  auto refuse = [&](const std::string& why) { throw InputError(path, "refusing to write: " + why); };
+  auto refuse = [&](const std::string& why) {
+    throw InputError(path, "refusing to write: " + why);
+  };
   std::error_code ec;
   const fs::path p(path);
   const fs::path parent = p.parent_path().empty() ? fs::path(".") : p.parent_path();
@@ -215,12 +227,14 @@ void CheckFileTarget(const std::string& path, const OutputFile::Recogniser& ours
 
 }  // namespace
 
-OutputDir::OutputDir(const std::string& dir, const std::vector<std::string>& inputs) : dir_(dir), inputs_(inputs) {
+OutputDir::OutputDir(const std::string& dir, const std::vector<std::string>& inputs)
+    : dir_(dir), inputs_(inputs) {
   CheckDirTarget(dir_, inputs_);
   const fs::path p = NormalTarget(dir);
   dir_ = p.string();
   std::error_code ec;
-  for (fs::path a = fs::absolute(p).parent_path(); !a.empty() && !fs::exists(a, ec); a = a.parent_path()) {
+  for (fs::path a = fs::absolute(p).parent_path(); !a.empty() && !fs::exists(a, ec);
+       a = a.parent_path()) {
     created_parents_.insert(created_parents_.begin(), a.string());
     if (a == a.parent_path()) break;
   }
@@ -228,18 +242,23 @@ OutputDir::OutputDir(const std::string& dir, const std::vector<std::string>& inp
     fs::create_directories(fs::absolute(p).parent_path());
     RecoverSiblings(fs::absolute(p), nullptr);
     CheckDirTarget(dir_, inputs_);  // a restored aside copy is a marked directory
-    // A path of that name that is not ours (RecoverSiblings left it) is never written into or deleted.
+    // A path of that name that is not ours (RecoverSiblings left it) is never written into or
+    // deleted.
     const std::string tmp = Sibling(fs::absolute(p), "partial").string();
     if (!fs::create_directory(tmp))
-      throw fs::filesystem_error("exists and is not procamsim's", tmp, std::make_error_code(std::errc::file_exists));
+      throw fs::filesystem_error("exists and is not procamsim's", tmp,
+                                 std::make_error_code(std::errc::file_exists));
     tmp_ = tmp;
     std::ofstream marker(fs::path(tmp_) / kOutputMarker);
     marker << kOutputMarkerHeader << "\n";
-    if (!marker) throw fs::filesystem_error("cannot write the marker file", tmp_, std::make_error_code(std::errc::io_error));
+    if (!marker)
+      throw fs::filesystem_error("cannot write the marker file", tmp_,
+                                 std::make_error_code(std::errc::io_error));
   } catch (const fs::filesystem_error& e) {
     const std::error_code code = e.code();
     if (!tmp_.empty()) fs::remove_all(tmp_, ec);
-    for (auto it = created_parents_.rbegin(); it != created_parents_.rend(); ++it) fs::remove(*it, ec);
+    for (auto it = created_parents_.rbegin(); it != created_parents_.rend(); ++it)
+      fs::remove(*it, ec);
     throw InputError(dir, "cannot write here: " + code.message());
   }
 }
@@ -248,10 +267,13 @@ OutputDir::~OutputDir() {
   if (committed_) return;
   std::error_code ec;
   fs::remove_all(tmp_, ec);
-  for (auto it = created_parents_.rbegin(); it != created_parents_.rend(); ++it) fs::remove(*it, ec);  // only if empty
+  for (auto it = created_parents_.rbegin(); it != created_parents_.rend(); ++it)
+    fs::remove(*it, ec);  // only if empty
 }
 
-std::string OutputDir::Path(const std::string& name) const { return (fs::path(tmp_) / name).string(); }
+std::string OutputDir::Path(const std::string& name) const {
+  return (fs::path(tmp_) / name).string();
+}
 
 void OutputDir::Commit() {
   CheckDirTarget(dir_, inputs_);  // the target may have changed while the run worked
@@ -264,8 +286,10 @@ void OutputDir::Commit() {
   std::error_code ec;
   if (fs::exists(fs::symlink_status(dir_, ec))) {
     const fs::path aside = Sibling(fs::absolute(dir_), "old");
-    if (fs::exists(fs::symlink_status(aside, ec)))  // not ours, or RecoverSiblings would have taken it
-      throw InputError(dir_, "cannot replace: " + aside.string() + " exists and is not procamsim's");
+    if (fs::exists(
+            fs::symlink_status(aside, ec)))  // not ours, or RecoverSiblings would have taken it
+      throw InputError(dir_,
+                       "cannot replace: " + aside.string() + " exists and is not procamsim's");
     fs::rename(dir_, aside);
     CommitPauseForTests();
     fs::rename(tmp_, dir_, ec);
@@ -282,13 +306,15 @@ void OutputDir::Commit() {
   }
 }
 
-OutputFile::OutputFile(const std::string& path, Recogniser ours) : path_(path), ours_(std::move(ours)) {
+OutputFile::OutputFile(const std::string& path, Recogniser ours)
+    : path_(path), ours_(std::move(ours)) {
   CheckFileTarget(path_, ours_);
   const fs::path abs = fs::absolute(path_);
   RecoverSiblings(abs, &ours_);
   const std::string tmp = Sibling(abs, "partial").string();
   std::error_code ec;
-  if (fs::exists(fs::symlink_status(tmp, ec)))  // not ours, or RecoverSiblings would have removed it
+  if (fs::exists(
+          fs::symlink_status(tmp, ec)))  // not ours, or RecoverSiblings would have removed it
     throw InputError(path_, "cannot write: " + tmp + " exists and is not procamsim's");
   std::ofstream probe(tmp, std::ios::binary);
   if (!probe) throw InputError(path_, "cannot write here: " + std::string(std::strerror(errno)));
@@ -326,8 +352,19 @@ std::vector<uchar> WithSrgbChunk(std::vector<uchar> png) {
   CV_Assert(png.size() > kAfterIhdr && std::memcmp(&png[12], "IHDR", 4) == 0);
   const uchar body[5] = {'s', 'R', 'G', 'B', 0};
   const uint32_t crc = uint32_t(crc32(crc32(0, nullptr, 0), body, 5));
-  const uchar chunk[13] = {0, 0, 0, 1, body[0], body[1], body[2], body[3], body[4],
-                           uchar(crc >> 24), uchar(crc >> 16), uchar(crc >> 8), uchar(crc)};
+  const uchar chunk[13] = {0,
+                           0,
+                           0,
+                           1,
+                           body[0],
+                           body[1],
+                           body[2],
+                           body[3],
+                           body[4],
+                           uchar(crc >> 24),
+                           uchar(crc >> 16),
+                           uchar(crc >> 8),
+                           uchar(crc)};
   png.insert(png.begin() + kAfterIhdr, chunk, chunk + 13);
   return png;
 }
@@ -415,23 +452,35 @@ nlohmann::json IntrinsicsJson(const CameraIntrinsics& k) {
 }
 
 nlohmann::json ColorSidecar(const RgbCameraOptions& c, const Rigid3& world_from_camera,
-                            const Rigid3& world_from_projector, const ProjectorOptions& p, double timestamp_s,
-                            double exposure_s, double ambient_lux, int frame) {
+                            const Rigid3& world_from_projector, const ProjectorOptions& p,
+                            double timestamp_s, double exposure_s, double ambient_lux, int frame) {
   return {{"frame", frame},
           {"timestamp_s", timestamp_s},
           {"exposure_s", exposure_s},
           {"ambient_lux", ambient_lux},
           {"encoding", "sRGB 8-bit (PNG sRGB chunk)"},
-          {"gt_projector_uv_channels", {{"R", "u (projector px)"}, {"G", "v (projector px)"}, {"B", "1 where lit; all NaN where no projector pixel lights this pixel"}}},
-          {"camera", {{"intrinsics", IntrinsicsJson(c.intrinsics)}, {"pose", PoseJson(world_from_camera)},
-                      {"gain", c.gain}, {"full_well_e", c.full_well_e}, {"read_noise_e", c.read_noise_e},
-                      {"samples_per_pixel", c.samples_per_axis * c.samples_per_axis}}},
-          {"projector", {{"intrinsics", IntrinsicsJson(p.intrinsics)}, {"pose", PoseJson(world_from_projector)},
-                         {"brightness_lm", p.brightness_lm}, {"black_level", p.black_level}, {"gamma", p.gamma},
-                         {"refresh_hz", p.refresh_hz}}}};
+          {"gt_projector_uv_channels",
+           {{"R", "u (projector px)"},
+            {"G", "v (projector px)"},
+            {"B", "1 where lit; all NaN where no projector pixel lights this pixel"}}},
+          {"camera",
+           {{"intrinsics", IntrinsicsJson(c.intrinsics)},
+            {"pose", PoseJson(world_from_camera)},
+            {"gain", c.gain},
+            {"full_well_e", c.full_well_e},
+            {"read_noise_e", c.read_noise_e},
+            {"samples_per_pixel", c.samples_per_axis * c.samples_per_axis}}},
+          {"projector",
+           {{"intrinsics", IntrinsicsJson(p.intrinsics)},
+            {"pose", PoseJson(world_from_projector)},
+            {"brightness_lm", p.brightness_lm},
+            {"black_level", p.black_level},
+            {"gamma", p.gamma},
+            {"refresh_hz", p.refresh_hz}}}};
 }
 
-nlohmann::json DepthSidecar(const DepthSensorOptions& o, const Rigid3& world_from_sensor, double timestamp_s, int frame) {
+nlohmann::json DepthSidecar(const DepthSensorOptions& o, const Rigid3& world_from_sensor,
+                            double timestamp_s, int frame) {
   const CameraIntrinsics& k = o.intrinsics;
   const nlohmann::json intr = IntrinsicsJson(k);
   return {{"frame", frame},
@@ -458,21 +507,24 @@ int FrameCount(int max_frames, size_t available) {
   return max_frames < 0 ? int(available) : std::min<int>(max_frames, int(available));
 }
 
-void WriteDepthFrame(const OutputDir& out, int i, const DepthSensorOptions& cam, const Rigid3& world_from_camera,
-                     const DepthCapture& c, double timestamp_s, int frame) {
+void WriteDepthFrame(const OutputDir& out, int i, const DepthSensorOptions& cam,
+                     const Rigid3& world_from_camera, const DepthCapture& c, double timestamp_s,
+                     int frame) {
   WriteImage(out.Path(FrameStem("depth", i) + ".png"), c.frame.depth_mm);
-  WriteJson(out.Path(FrameStem("depth", i) + ".json"), DepthSidecar(cam, world_from_camera, timestamp_s, frame));
+  WriteJson(out.Path(FrameStem("depth", i) + ".json"),
+            DepthSidecar(cam, world_from_camera, timestamp_s, frame));
   WriteImage(out.Path(FrameStem("gt_depth", i) + ".exr"), c.gt_planar_z_m);
   WriteImage(out.Path(FrameStem("gt_ids", i) + ".png"), c.gt_ids);
 }
 
-void WriteColorFrame(const OutputDir& out, int i, const RgbCameraOptions& camera, const ProjectorOptions& projector,
-                     const Rigid3& world_from_camera, const Rigid3& world_from_projector, const RgbCapture& c,
-                     double ambient_lux, int frame) {
+void WriteColorFrame(const OutputDir& out, int i, const RgbCameraOptions& camera,
+                     const ProjectorOptions& projector, const Rigid3& world_from_camera,
+                     const Rigid3& world_from_projector, const RgbCapture& c, double ambient_lux,
+                     int frame) {
   WriteSrgbPng(out.Path(FrameStem("color", i) + ".png"), c.image);
   WriteJson(out.Path(FrameStem("color", i) + ".json"),
-            ColorSidecar(camera, world_from_camera, world_from_projector, projector, c.timestamp_s, c.exposure_s,
-                         ambient_lux, frame));
+            ColorSidecar(camera, world_from_camera, world_from_projector, projector, c.timestamp_s,
+                         c.exposure_s, ambient_lux, frame));
   WriteProjectorUvExr(out.Path(FrameStem("gt_projector_uv", i) + ".exr"), c.gt_projector_uv);
   WriteImage(out.Path(FrameStem("gt_ids", i) + ".png"), c.gt_ids);
 }

@@ -34,7 +34,8 @@ namespace procamsim {
 // and removes stale partial / aside siblings whose process is gone. If never
 // committed (error, exception), the partial and any parent directories this
 // object created are removed.
-inline constexpr const char* kOutputMarker = ".procamsim-output";  // lists the files procamsim wrote
+inline constexpr const char* kOutputMarker =
+    ".procamsim-output";  // lists the files procamsim wrote
 // The marker's first line; the files follow, one per line.
 inline constexpr const char* kOutputMarkerHeader =
     "This directory was written by procamsim; procamsim may replace it. Its files:";
@@ -85,7 +86,8 @@ class OutputFile {
 
 // Pretty JSON (objects have sorted keys) with a trailing newline.
 void WriteJson(const std::string& path, const nlohmann::json& j);
-void WriteImage(const std::string& path, const cv::Mat& image);  // throws std::runtime_error on failure
+void WriteImage(const std::string& path,
+                const cv::Mat& image);  // throws std::runtime_error on failure
 // An 8-bit colour PNG that says it is sRGB (an sRGB chunk after IHDR).
 void WriteSrgbPng(const std::string& path, const cv::Mat& image);
 // float32 EXR of where projector pixels light camera pixels, channels named for
@@ -98,21 +100,24 @@ std::string FrameStem(const char* prefix, int i);
 // How many of `available` frames a render of `max_frames` (< 0: all) writes.
 int FrameCount(int max_frames, size_t available);
 // Frame i of a depth camera: depth PNG + sidecar, truth depth EXR, truth ids.
-void WriteDepthFrame(const OutputDir& out, int i, const DepthSensorOptions& camera, const Rigid3& world_from_camera,
-                     const DepthCapture& capture, double timestamp_s, int frame);
+void WriteDepthFrame(const OutputDir& out, int i, const DepthSensorOptions& camera,
+                     const Rigid3& world_from_camera, const DepthCapture& capture,
+                     double timestamp_s, int frame);
 // Frame i of an RGB camera: sRGB PNG + sidecar, projector-uv truth EXR, truth ids.
-void WriteColorFrame(const OutputDir& out, int i, const RgbCameraOptions& camera, const ProjectorOptions& projector,
-                     const Rigid3& world_from_camera, const Rigid3& world_from_projector, const RgbCapture& capture,
+void WriteColorFrame(const OutputDir& out, int i, const RgbCameraOptions& camera,
+                     const ProjectorOptions& projector, const Rigid3& world_from_camera,
+                     const Rigid3& world_from_projector, const RgbCapture& capture,
                      double ambient_lux, int frame);
 
 nlohmann::json PoseJson(const Rigid3& world_from_sensor);
 nlohmann::json DepthSensorJson(const DepthSensorOptions& o);
 // Sidecar of color_NNNN.png.
 nlohmann::json ColorSidecar(const RgbCameraOptions& camera, const Rigid3& world_from_camera,
-                            const Rigid3& world_from_projector, const ProjectorOptions& projector, double timestamp_s,
-                            double exposure_s, double ambient_lux, int frame);
+                            const Rigid3& world_from_projector, const ProjectorOptions& projector,
+                            double timestamp_s, double exposure_s, double ambient_lux, int frame);
 nlohmann::json IntrinsicsJson(const CameraIntrinsics& k);
 // Sidecar of depth_NNNN.png.
-nlohmann::json DepthSidecar(const DepthSensorOptions& o, const Rigid3& world_from_sensor, double timestamp_s, int frame);
+nlohmann::json DepthSidecar(const DepthSensorOptions& o, const Rigid3& world_from_sensor,
+                            double timestamp_s, int frame);
 
 }  // namespace procamsim

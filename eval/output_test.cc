@@ -19,7 +19,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path Temp(const std::string& name) { return fs::temp_directory_path() / ("procamsim_output_test_" + name); }
+fs::path Temp(const std::string& name) {
+  return fs::temp_directory_path() / ("procamsim_output_test_" + name);
+}
 
 TEST(OutputTest, DirectoryAppearsOnlyOnCommitAndReplacesOldContents) {
   const fs::path dir = Temp("dir");
@@ -31,7 +33,8 @@ TEST(OutputTest, DirectoryAppearsOnlyOnCommitAndReplacesOldContents) {
   }  // not committed: nothing left behind
   EXPECT_FALSE(fs::exists(dir));
   for (const auto& e : fs::directory_iterator(fs::temp_directory_path()))
-    EXPECT_EQ(e.path().filename().string().find(".procamsim_output_test_dir.partial"), std::string::npos);
+    EXPECT_EQ(e.path().filename().string().find(".procamsim_output_test_dir.partial"),
+              std::string::npos);
   {
     OutputDir out(dir.string());
     std::ofstream(out.Path("a.txt")) << "a";
@@ -52,7 +55,8 @@ TEST(OutputTest, DirectoryAppearsOnlyOnCommitAndReplacesOldContents) {
 std::set<std::string> Listing(const fs::path& dir) {
   std::set<std::string> out;
   for (const auto& e : fs::recursive_directory_iterator(dir))
-    out.insert(e.path().string() + (e.is_regular_file() ? ":" + std::to_string(e.file_size()) : "/"));
+    out.insert(e.path().string() +
+               (e.is_regular_file() ? ":" + std::to_string(e.file_size()) : "/"));
   return out;
 }
 
@@ -87,9 +91,10 @@ class OutputRulesTest : public ::testing::Test {
 TEST_F(OutputRulesTest, RefusesEverythingItDidNotWriteAndTouchesNothing) {
   const std::string scenario = (root_ / "inputs/s.yaml").string();
   const auto before = Listing(root_);
-  for (const std::string& bad : {std::string("."), std::string(".."), std::string("/"), scenario,
-                                (root_ / "inputs").string(), root_.string(), (root_ / "a_file").string(),
-                                (root_ / "foreign").string(), (root_ / "foreign/").string(), std::string("")}) {
+  for (const std::string& bad :
+       {std::string("."), std::string(".."), std::string("/"), scenario,
+        (root_ / "inputs").string(), root_.string(), (root_ / "a_file").string(),
+        (root_ / "foreign").string(), (root_ / "foreign/").string(), std::string("")}) {
     try {
       OutputDir out(bad, {scenario});
       ADD_FAILURE() << "accepted " << bad;
@@ -145,7 +150,9 @@ TEST_F(OutputRulesTest, AUsersPathNamedLikeOurPartialIsNeitherWrittenNorDeleted)
   EXPECT_FALSE(fs::exists(mine / kOutputMarker));
   const fs::path file = root_ / (".r.xml.partial-" + std::to_string(getpid()));
   std::ofstream(file) << "user data";
-  EXPECT_THROW(OutputFile((root_ / "r.xml").string(), [](const std::string& h) { return h.rfind("<ours", 0) == 0; }), InputError);
+  EXPECT_THROW(OutputFile((root_ / "r.xml").string(),
+                          [](const std::string& h) { return h.rfind("<ours", 0) == 0; }),
+               InputError);
   EXPECT_EQ(fs::file_size(file), 9u);
 }
 
@@ -170,7 +177,8 @@ TEST_F(OutputRulesTest, AKilledCommitsAsideCopyIsRestoredAndStalePartialsRemoved
   fs::create_directories(partial);
   std::ofstream(partial / kOutputMarker) << kOutputMarkerHeader << "\n";
   fs::create_directories(root_ / ".out.partial-notapid");  // not ours: left alone
-  fs::create_directories(root_ / ".out.old-20240101");      // a user's backup (no marker, pid > pid_max): left alone
+  fs::create_directories(
+      root_ / ".out.old-20240101");  // a user's backup (no marker, pid > pid_max): left alone
   std::ofstream(root_ / ".out.old-20240101/kept.txt") << "user data";
   {
     OutputDir out(target.string());
@@ -183,7 +191,9 @@ TEST_F(OutputRulesTest, AKilledCommitsAsideCopyIsRestoredAndStalePartialsRemoved
   EXPECT_TRUE(fs::exists(root_ / ".out.old-20240101/kept.txt"));
 }
 
-const OutputFile::Recogniser kSigned = [](const std::string& head) { return head.rfind("<x>SIGNED", 0) == 0 || head.rfind("<y>SIGNED", 0) == 0; };
+const OutputFile::Recogniser kSigned = [](const std::string& head) {
+  return head.rfind("<x>SIGNED", 0) == 0 || head.rfind("<y>SIGNED", 0) == 0;
+};
 
 TEST_F(OutputRulesTest, FilesAreReplacedOnlyIfSigned) {
   const fs::path f = root_ / "report.xml";
@@ -263,8 +273,8 @@ TEST(OutputTest, ProjectorUvExrChannelsAreNamedForWhatTheyHold) {
   // channels' floats last, in alphabetical name order (B, G, R).
   const fs::path raw = Temp("order.exr");
   ASSERT_TRUE(cv::imwrite(raw.string(), cv::Mat3f(1, 1, cv::Vec3f(10, 20, 30)),
-                          {cv::IMWRITE_EXR_TYPE, cv::IMWRITE_EXR_TYPE_FLOAT, cv::IMWRITE_EXR_COMPRESSION,
-                           cv::IMWRITE_EXR_COMPRESSION_NO}));
+                          {cv::IMWRITE_EXR_TYPE, cv::IMWRITE_EXR_TYPE_FLOAT,
+                           cv::IMWRITE_EXR_COMPRESSION, cv::IMWRITE_EXR_COMPRESSION_NO}));
   const std::string b = Bytes(raw);
   float f[3];
   std::memcpy(f, b.data() + b.size() - 12, 12);
@@ -295,7 +305,8 @@ TEST(OutputTest, JsonHasNoNegativeZeros) {
   EXPECT_EQ(text.find("-0.0"), std::string::npos) << text;
   EXPECT_NE(text.find("-2.0"), std::string::npos) << text;
   // A sidecar of a camera looking straight down has zero rotation entries.
-  WriteJson(p.string(), DepthSidecar(DepthSensorOptions{}, WorldFromCameraLookAt({0, 0, 1}, {0, 0, 0}), 0, 0));
+  WriteJson(p.string(),
+            DepthSidecar(DepthSensorOptions{}, WorldFromCameraLookAt({0, 0, 1}, {0, 0, 0}), 0, 0));
   EXPECT_EQ(Bytes(p).find("-0.0"), std::string::npos);
   fs::remove(p);
 }

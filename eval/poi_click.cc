@@ -43,7 +43,8 @@ cv::Point2d Apply(const cv::Matx23d& M, const cv::Point2d& p) {
   return {M(0, 0) * p.x + M(0, 1) * p.y + M(0, 2), M(1, 0) * p.x + M(1, 1) * p.y + M(1, 2)};
 }
 
-// The sorted sample's value at quantile q (the smallest value with at least q of the sample at or below it).
+// The sorted sample's value at quantile q (the smallest value with at least q of the sample at or
+// below it).
 double Quantile(std::vector<double> x, double q) {
   std::sort(x.begin(), x.end());
   return x[std::min(x.size() - 1, size_t(std::max(1.0, std::ceil(q * x.size()))) - 1)];
@@ -96,7 +97,8 @@ struct PoiClickRunner::Plan {
 PoiClickRunner::PoiClickRunner(const Scenario& sc) : sc_(sc), t_(sc.Trials<PoiClickTrials>()) {}
 PoiClickRunner::~PoiClickRunner() = default;
 
-std::unique_ptr<PoiClickRunner::Rig> PoiClickRunner::BuildRig(ThreadPool& pool, bool set_up_detectors) const {
+std::unique_ptr<PoiClickRunner::Rig> PoiClickRunner::BuildRig(ThreadPool& pool,
+                                                              bool set_up_detectors) const {
   auto rig = std::make_unique<Rig>();
   Rig& r = *rig;
   r.world = sc_.world;
@@ -105,7 +107,8 @@ std::unique_ptr<PoiClickRunner::Rig> PoiClickRunner::BuildRig(ThreadPool& pool, 
   Scene empty;
   for (auto& o : r.world.objects) {
     if (o.id == t_.plate_object_id) {
-      o.world_from_object.linear() = Eigen::AngleAxisd(plate_rot, Eigen::Vector3d::UnitZ()) * o.world_from_object.linear();
+      o.world_from_object.linear() =
+          Eigen::AngleAxisd(plate_rot, Eigen::Vector3d::UnitZ()) * o.world_from_object.linear();
       r.plate_top = o.world_from_object.translation().z() + o.size_m.z() / 2;
     } else {
       empty.objects.push_back(o);
@@ -141,8 +144,10 @@ std::unique_ptr<PoiClickRunner::Rig> PoiClickRunner::BuildRig(ThreadPool& pool, 
   }
   r.menu = MenuLayout::Grid({600, 400}, t_.menu_cols, t_.menu_rows, 20);
   const RayTracer empty_tracer(empty);
-  r.setup.empty =
-      r.sensor->Capture(empty_tracer, r.world_from_camera, StreamKey(sc_.seed, 0, "setup_depth_noise"), 0, pool).frame;
+  r.setup.empty = r.sensor
+                      ->Capture(empty_tracer, r.world_from_camera,
+                                StreamKey(sc_.seed, 0, "setup_depth_noise"), 0, pool)
+                      .frame;
   for (const auto& d : t_.detectors) r.slots.push_back({d.label, d.kind, 0, d.make()});
   // Tf variants of the first detector (a poi one: the parser checks), from its own options.
   const auto* first_poi = dynamic_cast<const PoiTouchDetector*>(r.slots[0].detector.get());
@@ -152,13 +157,18 @@ std::unique_ptr<PoiClickRunner::Rig> PoiClickRunner::BuildRig(ThreadPool& pool, 
     PoiTouchOptions o = base;
     o.min_pixels = tf;
     r.tfs.push_back(tf);
-    r.slots.push_back({"tf" + std::to_string(tf), "poi", tf, std::make_unique<PoiTouchDetector>(o)});
+    r.slots.push_back(
+        {"tf" + std::to_string(tf), "poi", tf, std::make_unique<PoiTouchDetector>(o)});
   }
   int surface_frames = 1;
-  for (const auto& slot : r.slots) surface_frames = std::max(surface_frames, slot.detector->SurfaceFramesWanted());
+  for (const auto& slot : r.slots)
+    surface_frames = std::max(surface_frames, slot.detector->SurfaceFramesWanted());
   for (int i = 0; i < surface_frames; ++i)
-    r.setup.surface.push_back(
-        r.sensor->Capture(*r.world_tracer, r.world_from_camera, StreamKey(sc_.seed, 1 + i, "setup_depth_noise"), 0, pool).frame);
+    r.setup.surface.push_back(r.sensor
+                                  ->Capture(*r.world_tracer, r.world_from_camera,
+                                            StreamKey(sc_.seed, 1 + i, "setup_depth_noise"), 0,
+                                            pool)
+                                  .frame);
   r.setup_frames = 1 + surface_frames;
   // The app places its menu on the plate it finds (the POI system's plate
   // finder with the scenario's top-level options); every detector is told where.
@@ -185,8 +195,10 @@ std::unique_ptr<PoiClickRunner::Rig> PoiClickRunner::BuildRig(ThreadPool& pool, 
     // same frames), whatever the other detectors of the scenario want.
     TouchSetupFrames own;
     own.empty = r.setup.empty;
-    own.surface.assign(r.setup.surface.begin(),
-                       r.setup.surface.begin() + std::max(1, std::min(int(r.setup.surface.size()), slot.detector->SurfaceFramesWanted())));
+    own.surface.assign(
+        r.setup.surface.begin(),
+        r.setup.surface.begin() + std::max(1, std::min(int(r.setup.surface.size()),
+                                                       slot.detector->SurfaceFramesWanted())));
     std::string why;
     slot.set_up = slot.detector->SetUp(setup, own, &why);
     if (!slot.set_up) continue;
@@ -203,28 +215,37 @@ std::unique_ptr<PoiClickRunner::Rig> PoiClickRunner::BuildRig(ThreadPool& pool, 
   r.M = app.plate()->menu_to_projector;
   cv::invertAffineTransform(r.M, r.Minv);
   // Menu pixels per millimetre along the plate (the menu's top edge, on the plate).
-  r.px_per_mm = r.menu.size.width / (1000 * (ProjectorRayAtZ(*r.proj, Apply(r.M, {0, 0}), r.plate_top) -
-                                             ProjectorRayAtZ(*r.proj, Apply(r.M, {double(r.menu.size.width), 0}), r.plate_top))
-                                                .norm());
+  r.px_per_mm =
+      r.menu.size.width /
+      (1000 * (ProjectorRayAtZ(*r.proj, Apply(r.M, {0, 0}), r.plate_top) -
+               ProjectorRayAtZ(*r.proj, Apply(r.M, {double(r.menu.size.width), 0}), r.plate_top))
+                  .norm());
   return rig;
 }
 
 PoiClickRunner::Plan PoiClickRunner::PlanTrial(const Rig& rig, int trial) const {
   Plan pl;
   const int a = t_.touch_trials, b = a + t_.hover_trials, c = b + t_.near_miss_trials;
-  pl.kind = trial < a ? TrialKind::kTouch : trial < b ? TrialKind::kHover : trial < c ? TrialKind::kNearMiss : TrialKind::kDrag;
+  pl.kind = trial < a   ? TrialKind::kTouch
+            : trial < b ? TrialKind::kHover
+            : trial < c ? TrialKind::kNearMiss
+                        : TrialKind::kDrag;
   Rng rng(StreamKey(sc_.seed, trial, "poi_trial"));
   pl.ho.scale = t_.hand_scale.Sample(rng);
   pl.ho.capsule_segments = 16;
   pl.hand = PoseHand(pl.ho, HandJoints::Of(HandPose::kPoint));
   const double yaw = rng.Uniform(0, 2 * M_PI), pitch = t_.pitch_deg.Sample(rng) * M_PI / 180;
-  pl.R = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(-pitch, Eigen::Vector3d::UnitX())).toRotationMatrix();
+  pl.R = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(-pitch, Eigen::Vector3d::UnitX()))
+             .toRotationMatrix();
   // Target: a button, an offset from its centre, projected onto the plate.
   const uint64_t draw = rng.Bits();
-  const int button = t_.targets_in_turn ? trial % int(rig.menu.buttons.size()) : int(draw % rig.menu.buttons.size());
+  const int button = t_.targets_in_turn ? trial % int(rig.menu.buttons.size())
+                                        : int(draw % rig.menu.buttons.size());
   const cv::Rect& br = rig.menu.buttons[button];
-  const cv::Point2d target_menu(br.x + br.width / 2.0 + t_.target_offset_mm.Sample(rng) * rig.px_per_mm,
-                                br.y + br.height / 2.0 + t_.target_offset_mm.Sample(rng) * rig.px_per_mm);
+  const cv::Point2d target_menu(
+      br.x + br.width / 2.0 + t_.target_offset_mm.Sample(rng) * rig.px_per_mm,
+      br.y + br.height / 2.0 + t_.target_offset_mm.Sample(rng) * rig.px_per_mm);
   pl.target = ProjectorRayAtZ(*rig.proj, Apply(rig.M, target_menu), rig.plate_top);
   const double approach = t_.approach_s.Sample(rng), dwell = t_.dwell_s.Sample(rng);
   // The approach starts 12 cm from the target: straight above it, or tilted
@@ -232,8 +253,10 @@ PoiClickRunner::Plan PoiClickRunner::PlanTrial(const Rig& rig, int trial) const 
   // the other draws do not depend on it).
   Rng angle_rng(StreamKey(sc_.seed, trial, "poi_approach_angle"));
   const double tilt = t_.approach_angle_deg.Sample(angle_rng) * M_PI / 180;
-  const Eigen::Vector3d back = -Eigen::Vector3d(std::cos(yaw + M_PI / 2), std::sin(yaw + M_PI / 2), 0);
-  const Eigen::Vector3d up = 0.12 * (std::cos(tilt) * Eigen::Vector3d::UnitZ() + std::sin(tilt) * back);
+  const Eigen::Vector3d back =
+      -Eigen::Vector3d(std::cos(yaw + M_PI / 2), std::sin(yaw + M_PI / 2), 0);
+  const Eigen::Vector3d up =
+      0.12 * (std::cos(tilt) * Eigen::Vector3d::UnitZ() + std::sin(tilt) * back);
   std::vector<Keyframe> keys;
   if (pl.kind == TrialKind::kHover) {
     const double h = t_.hover_height_m.Sample(rng);
@@ -247,8 +270,8 @@ PoiClickRunner::Plan PoiClickRunner::PlanTrial(const Rig& rig, int trial) const 
     const int n = int(rig.menu.buttons.size());
     const int other = n > 1 ? (button + 1 + int(rng.Bits() % uint64_t(n - 1))) % n : button;
     const cv::Rect& ob = rig.menu.buttons[other];
-    const Eigen::Vector3d end =
-        ProjectorRayAtZ(*rig.proj, Apply(rig.M, {ob.x + ob.width / 2.0, ob.y + ob.height / 2.0}), rig.plate_top);
+    const Eigen::Vector3d end = ProjectorRayAtZ(
+        *rig.proj, Apply(rig.M, {ob.x + ob.width / 2.0, ob.y + ob.height / 2.0}), rig.plate_top);
     const double slide = t_.drag_s.Sample(rng);
     keys = {{0, pl.target + up},
             {approach, pl.target},
@@ -257,10 +280,14 @@ PoiClickRunner::Plan PoiClickRunner::PlanTrial(const Rig& rig, int trial) const 
             {approach + dwell + slide, end},
             {approach + dwell + slide + 0.35, end + up}};
   } else {
-    const Eigen::Vector3d low = pl.kind == TrialKind::kTouch
-                                    ? pl.target
-                                    : Eigen::Vector3d(pl.target + Eigen::Vector3d(0, 0, t_.near_miss_height_m.Sample(rng)));
-    keys = {{0, pl.target + up}, {approach, low}, {approach + dwell, low}, {approach + dwell + 0.35, pl.target + up}};
+    const Eigen::Vector3d low =
+        pl.kind == TrialKind::kTouch
+            ? pl.target
+            : Eigen::Vector3d(pl.target + Eigen::Vector3d(0, 0, t_.near_miss_height_m.Sample(rng)));
+    keys = {{0, pl.target + up},
+            {approach, low},
+            {approach + dwell, low},
+            {approach + dwell + 0.35, pl.target + up}};
   }
   // The hand forms its pointing pose from start_pose over the approach
   // (min-jerk, like the motion); with start_pose point it keeps one pose.
@@ -272,7 +299,8 @@ PoiClickRunner::Plan PoiClickRunner::PlanTrial(const Rig& rig, int trial) const 
   }
   pl.path = Timeline(keys);
   const double thr = t_.contact_threshold_mm / 1000;
-  pl.t_down = pl.path.FirstTime([&](const Eigen::Vector3d& p) { return p.z() - rig.plate_top <= thr; }, 0, 1e-4);
+  pl.t_down = pl.path.FirstTime(
+      [&](const Eigen::Vector3d& p) { return p.z() - rig.plate_top <= thr; }, 0, 1e-4);
   if (pl.kind == TrialKind::kTouch) {
     // The true button: the one whose projected light falls on the contact point.
     Eigen::Vector2d q;
@@ -290,7 +318,8 @@ namespace {
 // it is (its contact point follows the path).
 class TrialHand {
  public:
-  TrialHand(const PoiClickRunner::Plan& pl, const Material& skin, std::shared_ptr<const SkinnedMesh> gltf)
+  TrialHand(const PoiClickRunner::Plan& pl, const Material& skin,
+            std::shared_ptr<const SkinnedMesh> gltf)
       : pl_(pl), skin_(skin), gltf_(std::move(gltf)), model_(pl.hand) {
     Rebuild();
   }
@@ -306,7 +335,8 @@ class TrialHand {
     }
     // The index tip's lowest point, in the hand frame: where it meets the plate.
     const Eigen::Vector3d contact_in_hand =
-        model_.landmarks_in_hand[8] - model_.radius_m[8] * (pl_.R.transpose() * Eigen::Vector3d::UnitZ());
+        model_.landmarks_in_hand[8] -
+        model_.radius_m[8] * (pl_.R.transpose() * Eigen::Vector3d::UnitZ());
     Rigid3 world_from_hand = Rigid3::Identity();
     world_from_hand.linear() = pl_.R;
     world_from_hand.translation() = pl_.path.PositionAt(t) - pl_.R * contact_in_hand;
@@ -358,9 +388,9 @@ std::vector<double> FrameTimes(const PoiClickRunner::Rig& r, const PoiClickRunne
 }
 
 // A trial's frames in order; `fn` returns false to stop early.
-void ForEachFrame(const PoiClickRunner::Rig& r, const PoiClickRunner::Plan& pl, int trial, const Scenario& sc,
-                  const PoiClickTrials& t, ThreadPool& pool, DepthWorkspace* ws, const PixelRect& roi,
-                  const std::function<bool(const TrialFrame&)>& fn) {
+void ForEachFrame(const PoiClickRunner::Rig& r, const PoiClickRunner::Plan& pl, int trial,
+                  const Scenario& sc, const PoiClickTrials& t, ThreadPool& pool, DepthWorkspace* ws,
+                  const PixelRect& roi, const std::function<bool(const TrialFrame&)>& fn) {
   TrialHand hand(pl, Skin(), t.hand_gltf);
   const std::vector<double> times = FrameTimes(r, pl);
   for (int frame = 0; frame < int(times.size()); ++frame) {
@@ -368,15 +398,19 @@ void ForEachFrame(const PoiClickRunner::Rig& r, const PoiClickRunner::Plan& pl, 
     TrialFrame f;
     f.t = time, f.index = frame, f.hand = &hand.model();
     f.world_from_hand = hand.At(time);
-    f.capture = &r.sensor->CaptureOver(r.background, hand.tracer(),
-                                       StreamKey(sc.seed, (uint64_t(trial) << 16) + frame, "depth_noise"), time, pool, ws, roi);
+    f.capture = &r.sensor->CaptureOver(
+        r.background, hand.tracer(),
+        StreamKey(sc.seed, (uint64_t(trial) << 16) + frame, "depth_noise"), time, pool, ws, roi);
     f.in_contact = pl.path.PositionAt(time).z() - r.plate_top <= t.contact_threshold_mm / 1000;
     if (!fn(f)) return;
   }
 }
 
 const char* KindName(TrialKind k) {
-  return k == TrialKind::kTouch ? "touch" : k == TrialKind::kHover ? "hover" : k == TrialKind::kNearMiss ? "near_miss" : "drag";
+  return k == TrialKind::kTouch      ? "touch"
+         : k == TrialKind::kHover    ? "hover"
+         : k == TrialKind::kNearMiss ? "near_miss"
+                                     : "drag";
 }
 
 }  // namespace
@@ -384,7 +418,8 @@ const char* KindName(TrialKind k) {
 namespace {
 
 // Drag trials: the frames with the finger in contact over a button, and that button.
-std::vector<std::pair<int, int>> DragContactFrames(const PoiClickRunner::Rig& r, const PoiClickRunner::Plan& pl,
+std::vector<std::pair<int, int>> DragContactFrames(const PoiClickRunner::Rig& r,
+                                                   const PoiClickRunner::Plan& pl,
                                                    const PoiClickTrials& t) {
   std::vector<std::pair<int, int>> out;
   const std::vector<double> times = FrameTimes(r, pl);
@@ -402,7 +437,8 @@ std::vector<std::pair<int, int>> DragContactFrames(const PoiClickRunner::Rig& r,
 
 // One detector's metrics from its events over every trial (by trial, in order).
 Metrics ScoreEvents(const PoiClickRunner::Rig& r, const std::vector<PoiClickRunner::Plan>& plans,
-                    const std::vector<std::vector<LoggedEvent>>& by_trial, const PoiClickTrials& t) {
+                    const std::vector<std::vector<LoggedEvent>>& by_trial,
+                    const PoiClickTrials& t) {
   int tp = 0, wrong = 0, extra = 0, tn = 0, negatives = 0, touches = 0;
   std::vector<double> latencies, position_errors;
   std::vector<Eigen::Vector2d> click_errors;
@@ -461,7 +497,8 @@ Metrics ScoreEvents(const PoiClickRunner::Rig& r, const std::vector<PoiClickRunn
     m["button_size_95_mm"] = 2 * Quantile(position_errors, 0.95);
     std::map<int, std::pair<Eigen::Vector2d, int>> mean_by_button;
     for (size_t i = 0; i < click_errors.size(); ++i) {
-      auto& [sum, n] = mean_by_button.try_emplace(click_buttons[i], Eigen::Vector2d::Zero(), 0).first->second;
+      auto& [sum, n] =
+          mean_by_button.try_emplace(click_buttons[i], Eigen::Vector2d::Zero(), 0).first->second;
       sum += click_errors[i], ++n;
     }
     std::vector<double> corrected;
@@ -474,9 +511,11 @@ Metrics ScoreEvents(const PoiClickRunner::Rig& r, const std::vector<PoiClickRunn
   return m;
 }
 
-// Every slot's metrics: the first unprefixed, the others "<label>.", Tf variants as click_tpr_tf<N>.
+// Every slot's metrics: the first unprefixed, the others "<label>.", Tf variants as
+// click_tpr_tf<N>.
 Metrics ScoreSlots(const PoiClickRunner::Rig& r, const std::vector<PoiClickRunner::Plan>& plans,
-                   const std::vector<const std::vector<std::vector<LoggedEvent>>*>& logs, const PoiClickTrials& t) {
+                   const std::vector<const std::vector<std::vector<LoggedEvent>>*>& logs,
+                   const PoiClickTrials& t) {
   Metrics m;
   m["plate_found"] = 1;
   for (size_t s = 0; s < r.slots.size(); ++s) {
@@ -493,7 +532,8 @@ Metrics ScoreSlots(const PoiClickRunner::Rig& r, const std::vector<PoiClickRunne
       continue;
     }
     for (const auto& [k, v] : d) m[prefix + k] = v;
-    if (s == 0 && slot.kind == "poi" && d.count("click_tpr")) m["click_tpr_tf" + std::to_string(r.tfs[0])] = d.at("click_tpr");
+    if (s == 0 && slot.kind == "poi" && d.count("click_tpr"))
+      m["click_tpr_tf" + std::to_string(r.tfs[0])] = d.at("click_tpr");
   }
   return m;
 }
@@ -515,7 +555,8 @@ Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
   std::vector<Plan> plans;
   for (int trial = 0; trial < n_trials; ++trial) plans.push_back(PlanTrial(r, trial));
   // logs[slot][trial]: the slot's events in that trial.
-  std::vector<std::vector<std::vector<LoggedEvent>>> logs(n_slots, std::vector<std::vector<LoggedEvent>>(n_trials));
+  std::vector<std::vector<std::vector<LoggedEvent>>> logs(
+      n_slots, std::vector<std::vector<LoggedEvent>>(n_trials));
   std::vector<int> frames(n_trials, 0);
   std::vector<std::vector<double>> seconds(n_trials, std::vector<double>(n_slots, 0.0));
   // One trial per thread: its frames are rendered and processed in order on it.
@@ -525,17 +566,19 @@ Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
     std::vector<std::unique_ptr<TouchDetector>> dets(n_slots);
     for (size_t s = 0; s < n_slots; ++s)
       if (r.slots[s].set_up) dets[s] = r.slots[s].detector->Clone(), dets[s]->BeginTrial(trial);
-    ForEachFrame(r, plans[trial], trial, sc_, t_, inline_pool, &ws, r.roi, [&](const TrialFrame& f) {
-      ++frames[trial];
-      for (size_t s = 0; s < n_slots; ++s) {
-        if (!dets[s]) continue;
-        const auto start = std::chrono::steady_clock::now();
-        const std::vector<TouchEvent> out = dets[s]->Process(f.capture->frame);
-        seconds[trial][s] += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        for (const TouchEvent& e : out) logs[s][trial].push_back({trial, f.index, e});
-      }
-      return true;
-    });
+    ForEachFrame(
+        r, plans[trial], trial, sc_, t_, inline_pool, &ws, r.roi, [&](const TrialFrame& f) {
+          ++frames[trial];
+          for (size_t s = 0; s < n_slots; ++s) {
+            if (!dets[s]) continue;
+            const auto start = std::chrono::steady_clock::now();
+            const std::vector<TouchEvent> out = dets[s]->Process(f.capture->frame);
+            seconds[trial][s] +=
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+            for (const TouchEvent& e : out) logs[s][trial].push_back({trial, f.index, e});
+          }
+          return true;
+        });
     std::lock_guard<std::mutex> lock(bar_mu);
     bar.Step();
   };
@@ -566,7 +609,8 @@ Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
   for (size_t s = 0; s < n_slots; ++s) {
     if (events && r.slots[s].set_up)
       for (const auto& trial_events : logs[s])
-        (*events)[r.slots[s].label].insert((*events)[r.slots[s].label].end(), trial_events.begin(), trial_events.end());
+        (*events)[r.slots[s].label].insert((*events)[r.slots[s].label].end(), trial_events.begin(),
+                                           trial_events.end());
     if (ms_per_frame && r.slots[s].set_up && trial_frames) {
       double total = 0;
       for (const auto& per_trial : seconds) total += per_trial[s];
@@ -576,7 +620,8 @@ Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
   return ScoreSlots(r, plans, views, t_);
 }
 
-Metrics PoiClickRunner::Score(ThreadPool& pool, const std::map<std::string, std::vector<LoggedEvent>>& events) const {
+Metrics PoiClickRunner::Score(ThreadPool& pool,
+                              const std::map<std::string, std::vector<LoggedEvent>>& events) const {
   const std::unique_ptr<Rig> rig = BuildRig(pool, false);
   if (!rig->plate_found) return {{"plate_found", 0}};
   const Rig& r = *rig;
@@ -584,12 +629,15 @@ Metrics PoiClickRunner::Score(ThreadPool& pool, const std::map<std::string, std:
   for (const auto& [label, list] : events) {
     bool known = label.empty();
     std::string labels;
-    for (const auto& slot : r.slots) known |= slot.label == label, labels += (labels.empty() ? "" : ", ") + slot.label;
-    if (!known) throw std::invalid_argument("events for detector '" + label + "', which this scenario does not run (it runs: " + labels + ")");
+    for (const auto& slot : r.slots)
+      known |= slot.label == label, labels += (labels.empty() ? "" : ", ") + slot.label;
+    if (!known)
+      throw std::invalid_argument("events for detector '" + label +
+                                  "', which this scenario does not run (it runs: " + labels + ")");
   }
   if (events.count("") && events.count(r.slots[0].label))
-    throw std::invalid_argument("events both without \"detector\" (taken as '" + r.slots[0].label + "') and labelled '" +
-                                r.slots[0].label + "'");
+    throw std::invalid_argument("events both without \"detector\" (taken as '" + r.slots[0].label +
+                                "') and labelled '" + r.slots[0].label + "'");
   std::vector<Plan> plans;
   for (int trial = 0; trial < n_trials; ++trial) plans.push_back(PlanTrial(r, trial));
   std::vector<std::vector<std::vector<LoggedEvent>>> logs(r.slots.size());
@@ -603,33 +651,41 @@ Metrics PoiClickRunner::Score(ThreadPool& pool, const std::map<std::string, std:
     for (LoggedEvent e : it->second) {
       const std::string at = "line " + std::to_string(e.line) + ": ";
       if (e.trial < 0 || e.trial >= n_trials)
-        throw std::invalid_argument(at + "event for trial " + std::to_string(e.trial) + " of a scenario with " +
-                                    std::to_string(n_trials) + " trials");
+        throw std::invalid_argument(at + "event for trial " + std::to_string(e.trial) +
+                                    " of a scenario with " + std::to_string(n_trials) + " trials");
       const std::vector<double> times = FrameTimes(r, plans[size_t(e.trial)]);
       if (e.frame < 0 || e.frame >= int(times.size()))
-        throw std::invalid_argument(at + "event for frame " + std::to_string(e.frame) + " of trial " + std::to_string(e.trial) +
-                                    ", which has " + std::to_string(times.size()) + " frames");
+        throw std::invalid_argument(at + "event for frame " + std::to_string(e.frame) +
+                                    " of trial " + std::to_string(e.trial) + ", which has " +
+                                    std::to_string(times.size()) + " frames");
       if (e.event.button < 0 || e.event.button >= n_buttons)
-        throw std::invalid_argument(at + "\"button\" must be 0.." + std::to_string(n_buttons - 1) + " (the menu's buttons)");
+        throw std::invalid_argument(at + "\"button\" must be 0.." + std::to_string(n_buttons - 1) +
+                                    " (the menu's buttons)");
       // No timestamp given: the frame's own (what the detector would have stamped).
       if (std::isnan(e.event.timestamp_s)) e.event.timestamp_s = times[size_t(e.frame)];
       if (e.event.timestamp_s < times.front() || e.event.timestamp_s > times.back())
-        throw std::invalid_argument(at + "\"timestamp_s\" must lie within the trial's frames (" + std::to_string(times.front()) +
-                                    " .. " + std::to_string(times.back()) + " s)");
+        throw std::invalid_argument(at + "\"timestamp_s\" must lie within the trial's frames (" +
+                                    std::to_string(times.front()) + " .. " +
+                                    std::to_string(times.back()) + " s)");
       logs[s][e.trial].push_back(e);
     }
     for (auto& l : logs[s]) {
-      std::stable_sort(l.begin(), l.end(), [](const LoggedEvent& a, const LoggedEvent& b) { return a.frame < b.frame; });
-      // Downs and ups alternate per trial, an up for the pressed button (as run requires of a detector).
+      std::stable_sort(l.begin(), l.end(), [](const LoggedEvent& a, const LoggedEvent& b) {
+        return a.frame < b.frame;
+      });
+      // Downs and ups alternate per trial, an up for the pressed button (as run requires of a
+      // detector).
       int pressed = -1;
       for (const LoggedEvent& e : l) {
         const std::string at = "line " + std::to_string(e.line) + ": ";
         if (e.event.kind == TouchEvent::kDown && pressed >= 0)
-          throw std::invalid_argument(at + "a \"down\" while button " + std::to_string(pressed) + " is pressed in trial " +
-                                      std::to_string(e.trial));
+          throw std::invalid_argument(at + "a \"down\" while button " + std::to_string(pressed) +
+                                      " is pressed in trial " + std::to_string(e.trial));
         if (e.event.kind == TouchEvent::kUp && e.event.button != pressed)
-          throw std::invalid_argument(at + "an \"up\" for button " + std::to_string(e.event.button) + " while " +
-                                      (pressed < 0 ? std::string("none") : "button " + std::to_string(pressed)) + " is pressed");
+          throw std::invalid_argument(
+              at + "an \"up\" for button " + std::to_string(e.event.button) + " while " +
+              (pressed < 0 ? std::string("none") : "button " + std::to_string(pressed)) +
+              " is pressed");
         pressed = e.event.kind == TouchEvent::kDown ? e.event.button : -1;
       }
     }
@@ -638,10 +694,12 @@ Metrics PoiClickRunner::Score(ThreadPool& pool, const std::map<std::string, std:
   return ScoreSlots(r, plans, views, t_);
 }
 
-int PoiClickRunner::Render(int max_frames, ThreadPool& pool, const std::function<void(const PoiFrameTruth&)>& fn,
-                           const std::function<void(const TouchSetupFrames&, const TouchSetup&)>& setup) const {
+int PoiClickRunner::Render(
+    int max_frames, ThreadPool& pool, const std::function<void(const PoiFrameTruth&)>& fn,
+    const std::function<void(const TouchSetupFrames&, const TouchSetup&)>& setup) const {
   const std::unique_ptr<Rig> rig = BuildRig(pool, false);
-  if (!rig->plate_found) throw std::runtime_error(sc_.name + ": the POI plate was not found in the set-up frame");
+  if (!rig->plate_found)
+    throw std::runtime_error(sc_.name + ": the POI plate was not found in the set-up frame");
   const Rig& r = *rig;
   if (setup) setup(r.setup, r.touch_setup);
   const int n_trials = t_.total_trials();
@@ -651,8 +709,10 @@ int PoiClickRunner::Render(int max_frames, ThreadPool& pool, const std::function
     const Plan pl = PlanTrial(r, trial);
     ForEachFrame(r, pl, trial, sc_, t_, pool, &ws, PixelRect(), [&](const TrialFrame& tf) {
       PoiFrameTruth f;
-      f.trial = trial, f.frame = tf.index, f.timestamp_s = tf.t, f.capture = tf.capture, f.hand_id = kHandId;
-      for (int i = 0; i < 21; ++i) f.landmarks_world[i] = tf.world_from_hand * tf.hand->landmarks_in_hand[i];
+      f.trial = trial, f.frame = tf.index, f.timestamp_s = tf.t, f.capture = tf.capture,
+      f.hand_id = kHandId;
+      for (int i = 0; i < 21; ++i)
+        f.landmarks_world[i] = tf.world_from_hand * tf.hand->landmarks_in_hand[i];
       f.index_pad_world = tf.world_from_hand * tf.hand->index_pad_in_hand;
       f.in_contact = tf.in_contact;
       f.target_world = pl.target;
@@ -669,7 +729,8 @@ int PoiClickRunner::Render(int max_frames, ThreadPool& pool, const std::function
 namespace {
 
 // `detectors: [poi, {wilson2010: {near_mm: 12}, label: w12}, ...]`; default [poi].
-void ParseDetectors(YamlMap& m, const std::string& scenario_dir, std::vector<std::string>* inputs, PoiClickTrials* t) {
+void ParseDetectors(YamlMap& m, const std::string& scenario_dir, std::vector<std::string>* inputs,
+                    PoiClickTrials* t) {
   DetectorContext ctx{scenario_dir, inputs, t->touch, ""};
   if (!m.Has("detectors")) {
     ctx.label = "poi";
@@ -681,7 +742,9 @@ void ParseDetectors(YamlMap& m, const std::string& scenario_dir, std::vector<std
   std::string known_list;
   for (const auto& k : known) known_list += (known_list.empty() ? "" : ", ") + k;
   auto items = m.NamesOrMaps("detectors");
-  if (items.size() > 16) throw m.Error("detectors", "at most 16 detectors in one run (" + std::to_string(items.size()) + " given)");
+  if (items.size() > 16)
+    throw m.Error("detectors",
+                  "at most 16 detectors in one run (" + std::to_string(items.size()) + " given)");
   for (auto& item : items) {
     std::string kind = item.name, label;
     if (item.map) {
@@ -695,36 +758,48 @@ void ParseDetectors(YamlMap& m, const std::string& scenario_dir, std::vector<std
         for (const std::string& key : names)
           if (!FindTouchDetector(key)) {
             const std::string guess = DidYouMean(key, allowed);
-            throw InputError(item.map->Where(key), "unknown key '" + key + "' in " + item.context +
-                                                       (guess.empty() ? " (a detector item is {NAME: {options}, label: L})"
-                                                                      : " (did you mean '" + guess + "'?)"));
+            throw InputError(
+                item.map->Where(key),
+                "unknown key '" + key + "' in " + item.context +
+                    (guess.empty() ? " (a detector item is {NAME: {options}, label: L})"
+                                   : " (did you mean '" + guess + "'?)"));
           }
-        throw item.map->Error(names[1], "one detector per list item (this one already names '" + names[0] + "')");
+        throw item.map->Error(
+            names[1], "one detector per list item (this one already names '" + names[0] + "')");
       }
       if (!names.empty()) kind = names[0];
-      if (kind.empty()) throw InputError(item.where, item.context + ": expected a detector name (known: " + known_list + ")");
+      if (kind.empty())
+        throw InputError(item.where,
+                         item.context + ": expected a detector name (known: " + known_list + ")");
     }
     const TouchDetectorKind* k = FindTouchDetector(kind);
     if (!k) {
       const std::string guess = DidYouMean(kind, known);
       const std::string where = item.map ? item.map->Where(kind) : item.where;
       throw InputError(where, item.context + ": unknown touch detector '" + kind + "' (" +
-                                  (guess.empty() ? "" : "did you mean '" + guess + "'? ") + "known: " + known_list + ")");
+                                  (guess.empty() ? "" : "did you mean '" + guess + "'? ") +
+                                  "known: " + known_list + ")");
     }
     label = item.map && item.map->Has("label") ? item.map->String("label") : kind;
-    const bool label_ok = !label.empty() && label.size() <= 64 &&
-                          std::all_of(label.begin(), label.end(), [](char c) { return std::islower(c) || std::isdigit(c) || c == '_'; });
+    const bool label_ok =
+        !label.empty() && label.size() <= 64 && std::all_of(label.begin(), label.end(), [](char c) {
+          return std::islower(c) || std::isdigit(c) || c == '_';
+        });
     if (!label_ok)
       throw InputError(item.map && item.map->Has("label") ? item.map->Where("label") : item.where,
-                       item.context + ": label '" + label + "' must be 1-64 of a-z, 0-9, _ (it prefixes metric names)");
+                       item.context + ": label '" + label +
+                           "' must be 1-64 of a-z, 0-9, _ (it prefixes metric names)");
     for (const auto& d : t->detectors)
       if (d.label == label)
-        throw InputError(item.where, item.context + ": a second detector labelled '" + label + "' (give one a `label:`)");
+        throw InputError(item.where, item.context + ": a second detector labelled '" + label +
+                                         "' (give one a `label:`)");
     ctx.label = label;
     std::optional<YamlMap> options;
     if (item.map) {
       options = item.map->OptionalMapIfMap(kind);
-      if (!options) throw item.map->Error(kind, "expected a map of the detector's options ({} for its defaults)");
+      if (!options)
+        throw item.map->Error(kind,
+                              "expected a map of the detector's options ({} for its defaults)");
       item.map->ReportUnused();
     }
     try {
@@ -740,23 +815,27 @@ PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world, const std::string& 
   PoiClickTrials t;
   t.plate_object_id = int(m.IntIn("plate_object_id", t.plate_object_id, 1, kMaxUserObjectId));
   bool found = false;
-  for (const auto& o : world.objects) found |= o.id == t.plate_object_id && o.type == ShapeType::kBox;
+  for (const auto& o : world.objects)
+    found |= o.id == t.plate_object_id && o.type == ShapeType::kBox;
   if (!found) throw m.Error("plate_object_id", "no box in world.objects has this id");
-  t.plate_rotation_deg = ParseDistribution(m, "plate_rotation_deg", t.plate_rotation_deg, -360, 360);
+  t.plate_rotation_deg =
+      ParseDistribution(m, "plate_rotation_deg", t.plate_rotation_deg, -360, 360);
   t.menu_cols = int(m.IntIn("menu_cols", t.menu_cols, 1, 20));
   t.menu_rows = int(m.IntIn("menu_rows", t.menu_rows, 1, 20));
   t.touch_trials = int(m.IntIn("touch_trials", t.touch_trials, 0, 1000000));
   t.hover_trials = int(m.IntIn("hover_trials", t.hover_trials, 0, 1000000));
   t.near_miss_trials = int(m.IntIn("near_miss_trials", t.near_miss_trials, 0, 1000000));
   t.drag_trials = int(m.IntIn("drag_trials", t.drag_trials, 0, 1000000));
-  if (t.total_trials() == 0) throw m.Error("touch_trials", "a poi_click scenario needs at least one trial");
+  if (t.total_trials() == 0)
+    throw m.Error("touch_trials", "a poi_click scenario needs at least one trial");
   t.hand_scale = ParseDistribution(m, "hand_scale", t.hand_scale, 0.3, 2.5);
   t.approach_s = ParseDistribution(m, "approach_s", t.approach_s, 0.05, 10);
   t.dwell_s = ParseDistribution(m, "dwell_s", t.dwell_s, 0, 10);
   t.pitch_deg = ParseDistribution(m, "pitch_deg", t.pitch_deg, 0, 90);
   t.target_offset_mm = ParseDistribution(m, "target_offset_mm", t.target_offset_mm, -100, 100);
   t.hover_height_m = ParseDistribution(m, "hover_height_m", t.hover_height_m, 0.005, 1);
-  t.near_miss_height_m = ParseDistribution(m, "near_miss_height_m", t.near_miss_height_m, 0.002, 0.2);
+  t.near_miss_height_m =
+      ParseDistribution(m, "near_miss_height_m", t.near_miss_height_m, 0.002, 0.2);
   t.drag_s = ParseDistribution(m, "drag_s", t.drag_s, 0.05, 10);
   t.approach_angle_deg = ParseDistribution(m, "approach_angle_deg", t.approach_angle_deg, 0, 80);
   t.depth_roi_plate = m.Choice("depth_roi", "plate", {"plate", "full"}) == "plate";
@@ -768,7 +847,8 @@ PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world, const std::string& 
       t.calibration_dlt = LoadDlt(path.string());
     } catch (const std::exception&) {
       throw m.Error("calibration_dlt", "cannot read " + path.string() +
-                                           " (expected the dlt.yaml a calib_dlt run writes: FileStorage YAML with camera_to_projector_dlt)");
+                                           " (expected the dlt.yaml a calib_dlt run writes: "
+                                           "FileStorage YAML with camera_to_projector_dlt)");
     }
     const std::string bad = t.calibration_dlt->Validate();
     if (!bad.empty()) throw m.Error("calibration_dlt", path.string() + ": " + bad);
@@ -783,11 +863,14 @@ PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world, const std::string& 
       const auto& names = HandJointNames();
       for (const auto& name : mesh->joint_names)
         if (std::find(names.begin(), names.end(), name) == names.end())
-          throw m.Error("hand_gltf", "joint '" + name + "' of " + path.string() + " is not a hand joint (expected the names procamsim make-hand writes)");
+          throw m.Error("hand_gltf",
+                        "joint '" + name + "' of " + path.string() +
+                            " is not a hand joint (expected the names procamsim make-hand writes)");
       for (const auto& name : names) {
         const auto n = std::count(mesh->joint_names.begin(), mesh->joint_names.end(), name);
         if (n != 1)
-          throw m.Error("hand_gltf", path.string() + ": joint '" + name + "' " + (n ? "appears twice" : "is missing") +
+          throw m.Error("hand_gltf", path.string() + ": joint '" + name + "' " +
+                                         (n ? "appears twice" : "is missing") +
                                          " (a hand needs each of the 21 joints once)");
       }
       t.hand_gltf = mesh;
@@ -797,7 +880,10 @@ PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world, const std::string& 
   }
   {
     const std::string sp = m.Choice("start_pose", "point", {"point", "flat", "pinch", "fist"});
-    t.start_pose = sp == "flat" ? HandPose::kFlat : sp == "pinch" ? HandPose::kPinch : sp == "fist" ? HandPose::kFist : HandPose::kPoint;
+    t.start_pose = sp == "flat"    ? HandPose::kFlat
+                   : sp == "pinch" ? HandPose::kPinch
+                   : sp == "fist"  ? HandPose::kFist
+                                   : HandPose::kPoint;
   }
   t.targets_in_turn = m.Choice("targets", "random", {"random", "in_turn"}) == "in_turn";
   t.contact_threshold_mm = m.DoubleIn("contact_threshold_mm", t.contact_threshold_mm, 0, 100, true);
@@ -808,12 +894,15 @@ PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world, const std::string& 
     throw m.Error("extra_min_pixels", "at most 32 extra Tf values");
   if (m.Has("extra_min_pixels"))
     for (double v : m.Doubles("extra_min_pixels")) {
-      if (v < 1 || v > 1e6 || v != std::floor(v)) throw m.Error("extra_min_pixels", "expected whole pixel counts in [1, 1000000]");
+      if (v < 1 || v > 1e6 || v != std::floor(v))
+        throw m.Error("extra_min_pixels", "expected whole pixel counts in [1, 1000000]");
       t.extra_min_pixels.push_back(int(v));
     }
-  CheckDistinctTags(m, "extra_min_pixels", std::vector<double>(t.extra_min_pixels.begin(), t.extra_min_pixels.end()), "");
+  CheckDistinctTags(m, "extra_min_pixels",
+                    std::vector<double>(t.extra_min_pixels.begin(), t.extra_min_pixels.end()), "");
   if (!t.extra_min_pixels.empty() && t.detectors[0].kind != "poi")
-    throw m.Error("extra_min_pixels", "applies to the poi detector, and the first detector is '" + t.detectors[0].kind + "'");
+    throw m.Error("extra_min_pixels", "applies to the poi detector, and the first detector is '" +
+                                          t.detectors[0].kind + "'");
   Finish(m, t.touch.Validate());
   return t;
 }
@@ -821,13 +910,18 @@ PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world, const std::string& 
 
 namespace {
 
-// One JSON object per line: {"detector", "trial", "frame", "timestamp_s", "kind": "down"|"up", "button", "menu_px"};
-// each detector's events follow a {"detector", "kind": "begin"} line (its log, even if empty).
-void WriteEventLog(const std::string& path, const std::map<std::string, std::vector<LoggedEvent>>& events,
+// One JSON object per line: {"detector", "trial", "frame", "timestamp_s", "kind": "down"|"up",
+// "button", "menu_px"}; each detector's events follow a {"detector", "kind": "begin"} line (its
+// log, even if empty).
+void WriteEventLog(const std::string& path,
+                   const std::map<std::string, std::vector<LoggedEvent>>& events,
                    const std::string& scenario, uint64_t seed) {
   std::ofstream f(path);
   for (const auto& [label, list] : events) {
-    f << nlohmann::json({{"detector", label}, {"kind", "begin"}, {"scenario", scenario}, {"seed", seed}}).dump() << "\n";
+    f << nlohmann::json(
+             {{"detector", label}, {"kind", "begin"}, {"scenario", scenario}, {"seed", seed}})
+             .dump()
+      << "\n";
     for (const LoggedEvent& e : list) {
       nlohmann::json j = {{"detector", label},
                           {"trial", e.trial},
@@ -844,12 +938,14 @@ void WriteEventLog(const std::string& path, const std::map<std::string, std::vec
 }
 
 // The inverse; a line without "detector" is the scenario's first detector's ("").
-std::map<std::string, std::vector<LoggedEvent>> ReadEventLog(const std::string& file, const std::string& scenario,
+std::map<std::string, std::vector<LoggedEvent>> ReadEventLog(const std::string& file,
+                                                             const std::string& scenario,
                                                              uint64_t seed) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::exists(file, ec)) throw InputError(file, "no such file (expected an events .jsonl)");
-  if (!fs::is_regular_file(file, ec)) throw InputError(file, "not a regular file (expected an events .jsonl)");
+  if (!fs::is_regular_file(file, ec))
+    throw InputError(file, "not a regular file (expected an events .jsonl)");
   if (fs::file_size(file, ec) > (256u << 20)) throw InputError(file, "larger than 256 MiB");
   std::ifstream in(file);
   if (!in) throw InputError(file, "cannot read");
@@ -858,18 +954,21 @@ std::map<std::string, std::vector<LoggedEvent>> ReadEventLog(const std::string& 
   for (int n = 1; std::getline(in, line); ++n) {
     const std::string at = file + ":" + std::to_string(n);
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    if (line.size() > 4096) throw InputError(at, "a line longer than 4096 bytes (an event is one short JSON object)");
+    if (line.size() > 4096)
+      throw InputError(at, "a line longer than 4096 bytes (an event is one short JSON object)");
     const nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
-    if (j.is_discarded() || !j.is_object()) throw InputError(at, "expected one JSON object per line");
-    auto integer = [&](const char* key, bool required, int64_t lo, int64_t hi, int64_t fallback) -> int64_t {
+    if (j.is_discarded() || !j.is_object())
+      throw InputError(at, "expected one JSON object per line");
+    auto integer = [&](const char* key, bool required, int64_t lo, int64_t hi,
+                       int64_t fallback) -> int64_t {
       if (!j.contains(key)) {
         if (required) throw InputError(at, std::string("missing \"") + key + "\"");
         return fallback;
       }
       const auto& v = j[key];
       if (!v.is_number_integer() || v.get<int64_t>() < lo || v.get<int64_t>() > hi)
-        throw InputError(at, std::string("\"") + key + "\" must be a whole number in [" + std::to_string(lo) + ", " +
-                                 std::to_string(hi) + "]");
+        throw InputError(at, std::string("\"") + key + "\" must be a whole number in [" +
+                                 std::to_string(lo) + ", " + std::to_string(hi) + "]");
       return v.get<int64_t>();
     };
     std::string label;
@@ -881,24 +980,33 @@ std::map<std::string, std::vector<LoggedEvent>> ReadEventLog(const std::string& 
     if (j.contains("kind") && j["kind"] == "begin") {
       for (const auto& [key, value] : j.items())
         if (key != "detector" && key != "kind" && key != "scenario" && key != "seed")
-          throw InputError(at, "a \"begin\" line has \"detector\", \"kind\" and optionally \"scenario\", \"seed\"; not \"" + key + "\"");
+          throw InputError(at,
+                           "a \"begin\" line has \"detector\", \"kind\" and optionally "
+                           "\"scenario\", \"seed\"; not \"" +
+                               key + "\"");
       if (label.empty()) throw InputError(at, "a \"begin\" line needs its \"detector\"");
       if (j.contains("seed")) {
-        if (!j["seed"].is_number_unsigned()) throw InputError(at, "\"seed\" must be the run's seed, a whole number >= 0");
+        if (!j["seed"].is_number_unsigned())
+          throw InputError(at, "\"seed\" must be the run's seed, a whole number >= 0");
         if (j["seed"].get<uint64_t>() != seed)
-          throw InputError(at, "these events come from a run with seed " + std::to_string(j["seed"].get<uint64_t>()) +
-                                   "; this scenario scores seed " + std::to_string(seed) + " (score --seed " +
-                                   std::to_string(j["seed"].get<uint64_t>()) + ")");
+          throw InputError(at, "these events come from a run with seed " +
+                                   std::to_string(j["seed"].get<uint64_t>()) +
+                                   "; this scenario scores seed " + std::to_string(seed) +
+                                   " (score --seed " + std::to_string(j["seed"].get<uint64_t>()) +
+                                   ")");
       }
       if (j.contains("scenario") && (!j["scenario"].is_string() || j["scenario"] != scenario))
-        throw InputError(at, "these events come from scenario " + j["scenario"].dump() + ", not '" + scenario + "'");
+        throw InputError(at, "these events come from scenario " + j["scenario"].dump() + ", not '" +
+                                 scenario + "'");
       out[label];  // this detector's log, even if no event follows
       continue;
     }
     for (const auto& [key, value] : j.items())
-      if (key != "detector" && key != "trial" && key != "frame" && key != "timestamp_s" && key != "kind" &&
-          key != "button" && key != "menu_px")
-        throw InputError(at, "unknown field \"" + key + "\" (fields: detector, trial, frame, timestamp_s, kind, button, menu_px)");
+      if (key != "detector" && key != "trial" && key != "frame" && key != "timestamp_s" &&
+          key != "kind" && key != "button" && key != "menu_px")
+        throw InputError(
+            at, "unknown field \"" + key +
+                    "\" (fields: detector, trial, frame, timestamp_s, kind, button, menu_px)");
     LoggedEvent e;
     e.line = n;
     e.trial = int(integer("trial", true, 0, 100000000, 0));
@@ -926,7 +1034,8 @@ std::map<std::string, std::vector<LoggedEvent>> ReadEventLog(const std::string& 
     if (list.size() >= 10000000) throw InputError(at, "more than 10^7 events");
     list.push_back(e);
   }
-  if (out.empty()) throw InputError(file, "no events and no detector's \"begin\" line: nothing to score");
+  if (out.empty())
+    throw InputError(file, "no events and no detector's \"begin\" line: nothing to score");
   return out;
 }
 
@@ -935,14 +1044,19 @@ std::map<std::string, std::vector<LoggedEvent>> ReadEventLog(const std::string& 
 ExperimentKind PoiClickExperiment() {
   ExperimentKind k;
   k.name = "poi_click";
-  k.summary = "a pointing hand taps projected buttons; a touch detector on depth frames, scored against contact truth";
+  k.summary =
+      "a pointing hand taps projected buttons; a touch detector on depth frames, scored against "
+      "contact truth";
   k.needs = {"depth_camera", "projector"};
-  k.parse = [](YamlMap& m, Scenario& sc) -> std::any { return ParsePoiClick(m, sc.world, ScenarioDir(sc), &sc.inputs); };
+  k.parse = [](YamlMap& m, Scenario& sc) -> std::any {
+    return ParsePoiClick(m, sc.world, ScenarioDir(sc), &sc.inputs);
+  };
   k.run = [](const Scenario& sc, ThreadPool& pool, bool progress, RunStats* stats) {
     const PoiClickRunner runner(sc);
     auto events = std::make_shared<std::map<std::string, std::vector<LoggedEvent>>>();
     std::vector<std::pair<std::string, std::string>> logs;
-    const Metrics m = runner.Run(pool, progress, &stats->frames, events.get(), &stats->detector_ms_per_frame, &logs);
+    const Metrics m = runner.Run(pool, progress, &stats->frames, events.get(),
+                                 &stats->detector_ms_per_frame, &logs);
     stats->simulated_s = stats->frames / sc.depth_camera->sensor.fps;
     // Logs the detectors keep (an external program's stderr).
     for (auto& [name, text] : logs)
@@ -952,9 +1066,10 @@ ExperimentKind PoiClickExperiment() {
         if (!f) throw std::runtime_error("cannot write " + path);
       });
     // Every detector's events, the log `procamsim score` reads back.
-    stats->artifacts.emplace_back("events.jsonl", [events, name = sc.name, seed = sc.seed](const std::string& path) {
-      WriteEventLog(path, *events, name, seed);
-    });
+    stats->artifacts.emplace_back(
+        "events.jsonl", [events, name = sc.name, seed = sc.seed](const std::string& path) {
+          WriteEventLog(path, *events, name, seed);
+        });
     return m;
   };
   k.score = [](const Scenario& sc, ThreadPool& pool, const std::string& file) {
@@ -962,40 +1077,49 @@ ExperimentKind PoiClickExperiment() {
     return runner.Score(pool, ReadEventLog(file, sc.name, sc.seed));
   };
   // Trials' frames in order, each with its truth: hand mask, 3D landmarks, contact.
-  k.render = [](const Scenario& sc, int max_frames, ThreadPool& pool, const OutputDir& out, bool progress) {
+  k.render = [](const Scenario& sc, int max_frames, ThreadPool& pool, const OutputDir& out,
+                bool progress) {
     const PoiClickRunner runner(sc);
     Progress bar(sc.name + " render", max_frames < 0 ? 0 : max_frames, progress && max_frames >= 0);
     int i = 0;
-    auto vec = [](const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
+    auto vec = [](const Eigen::Vector3d& v) {
+      return nlohmann::json::array({v.x(), v.y(), v.z()});
+    };
     // The set-up frames first: what a detector builds its background from.
     const auto setup = [&](const TouchSetupFrames& s, const TouchSetup& app) {
       WriteJson(out.Path("app.json"), AppDescription(app, int(s.surface.size())));
       WriteImage(out.Path("setup_empty.png"), s.empty.depth_mm);
-      WriteJson(out.Path("setup_empty.json"), DepthSidecar(sc.depth_camera->sensor, sc.depth_camera->WorldFromSensor(), 0, -1));
+      WriteJson(out.Path("setup_empty.json"),
+                DepthSidecar(sc.depth_camera->sensor, sc.depth_camera->WorldFromSensor(), 0, -1));
       for (size_t j = 0; j < s.surface.size(); ++j) {
         WriteImage(out.Path(FrameStem("setup_surface", int(j)) + ".png"), s.surface[j].depth_mm);
         WriteJson(out.Path(FrameStem("setup_surface", int(j)) + ".json"),
                   DepthSidecar(sc.depth_camera->sensor, sc.depth_camera->WorldFromSensor(), 0, -1));
       }
     };
-    return runner.Render(max_frames, pool, [&](const PoiFrameTruth& f) {
-      const DepthCapture& c = *f.capture;
-      WriteDepthFrame(out, i, sc.depth_camera->sensor, sc.depth_camera->WorldFromSensor(), c, f.timestamp_s, i);
-      const cv::Mat1b mask = c.gt_ids == f.hand_id;
-      WriteImage(out.Path(FrameStem("hand_mask", i) + ".png"), mask);
-      nlohmann::json t;
-      t["trial"] = f.trial, t["trial_frame"] = f.frame, t["trial_kind"] = f.kind, t["timestamp_s"] = f.timestamp_s;
-      t["hand_id"] = f.hand_id;
-      t["landmarks_world_m"] = nlohmann::json::array();
-      for (const auto& l : f.landmarks_world) t["landmarks_world_m"].push_back(vec(l));
-      t["index_pad_world_m"] = vec(f.index_pad_world);
-      t["in_contact"] = f.in_contact;
-      t["target_world_m"] = vec(f.target_world);
-      t["target_button"] = f.target_button;
-      WriteJson(out.Path(FrameStem("truth", i) + ".json"), t);
-      ++i;
-      bar.Step();
-    }, setup);
+    return runner.Render(
+        max_frames, pool,
+        [&](const PoiFrameTruth& f) {
+          const DepthCapture& c = *f.capture;
+          WriteDepthFrame(out, i, sc.depth_camera->sensor, sc.depth_camera->WorldFromSensor(), c,
+                          f.timestamp_s, i);
+          const cv::Mat1b mask = c.gt_ids == f.hand_id;
+          WriteImage(out.Path(FrameStem("hand_mask", i) + ".png"), mask);
+          nlohmann::json t;
+          t["trial"] = f.trial, t["trial_frame"] = f.frame, t["trial_kind"] = f.kind,
+          t["timestamp_s"] = f.timestamp_s;
+          t["hand_id"] = f.hand_id;
+          t["landmarks_world_m"] = nlohmann::json::array();
+          for (const auto& l : f.landmarks_world) t["landmarks_world_m"].push_back(vec(l));
+          t["index_pad_world_m"] = vec(f.index_pad_world);
+          t["in_contact"] = f.in_contact;
+          t["target_world_m"] = vec(f.target_world);
+          t["target_button"] = f.target_button;
+          WriteJson(out.Path(FrameStem("truth", i) + ".json"), t);
+          ++i;
+          bar.Step();
+        },
+        setup);
   };
   return k;
 }

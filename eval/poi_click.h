@@ -57,13 +57,17 @@ struct PoiClickTrials {
   Distribution target_offset_mm{Distribution::kNormal, 0, 8};
   Distribution hover_height_m{Distribution::kUniform, 0.03, 0.15};
   Distribution near_miss_height_m{Distribution::kUniform, 0.010, 0.025};
-  Distribution drag_s{Distribution::kUniform, 0.5, 1.0};  // drag trials: slide time between two buttons
-  Distribution approach_angle_deg = Distribution::Fixed(0);  // touch / near miss / drag: from vertical, the hand coming from behind the finger
+  Distribution drag_s{Distribution::kUniform, 0.5,
+                      1.0};  // drag trials: slide time between two buttons
+  Distribution approach_angle_deg = Distribution::Fixed(
+      0);  // touch / near miss / drag: from vertical, the hand coming from behind the finger
   double contact_threshold_mm = 1.0;
   std::vector<int> extra_min_pixels;  // also score these Tf values (click_tpr_tf<N>)
-  bool depth_roi_plate = true;        // output only the pixels the pipeline reads (its plate ROI); else whole frames
+  bool depth_roi_plate =
+      true;  // output only the pixels the pipeline reads (its plate ROI); else whole frames
   bool targets_in_turn = false;
-  HandPose start_pose = HandPose::kPoint;  // the pose the hand forms "point" from during the approach
+  HandPose start_pose =
+      HandPose::kPoint;  // the pose the hand forms "point" from during the approach
   // The camera -> projector mapping the pipeline uses: the sim's true one, or
   // a DLT file written by a calib_dlt run (calibration_dlt: path).
   std::optional<Dlt11> calibration_dlt;
@@ -71,8 +75,10 @@ struct PoiClickTrials {
   // The hand's surface: the parametric capsules, or a skinned glTF whose
   // joints carry the hand joint names (hand_gltf: path, e.g. from
   // `procamsim make-hand`), posed by linear blend skinning to the same joints.
-  std::shared_ptr<const SkinnedMesh> hand_gltf;       // touch trial i aims at button i mod buttons (else a seeded random button)
-  PoiTouchOptions touch;  // the top-level POI keys: the app's plate finder and the poi detector's defaults
+  std::shared_ptr<const SkinnedMesh>
+      hand_gltf;  // touch trial i aims at button i mod buttons (else a seeded random button)
+  PoiTouchOptions
+      touch;  // the top-level POI keys: the app's plate finder and the poi detector's defaults
   // The detectors under test (`detectors:`; default [poi]), all on the same
   // frames. The first's metrics are unprefixed, the others' are "<label>.<metric>".
   struct Detector {
@@ -89,11 +95,11 @@ struct PoiFrameTruth {
   const DepthCapture* capture = nullptr;
   int hand_id = 0;
   std::array<Eigen::Vector3d, 21> landmarks_world;
-  Eigen::Vector3d index_pad_world;     // the skin point of the index tip that touches
-  bool in_contact = false;             // finger within contact_threshold_mm of the plate
-  Eigen::Vector3d target_world;        // where the trial's finger lands (or passes over)
-  int target_button = -1;              // touch trials: the button whose light falls on the contact point
-  std::string kind;                    // touch | hover | near_miss
+  Eigen::Vector3d index_pad_world;  // the skin point of the index tip that touches
+  bool in_contact = false;          // finger within contact_threshold_mm of the plate
+  Eigen::Vector3d target_world;     // where the trial's finger lands (or passes over)
+  int target_button = -1;  // touch trials: the button whose light falls on the contact point
+  std::string kind;        // touch | hover | near_miss
 };
 
 // One detector's event, at the trial frame that completed it.
@@ -116,13 +122,15 @@ class PoiClickRunner {
   // Scores event logs by detector label (from `run`'s events.jsonl or any
   // tool's) with the code Run uses: the same metrics for the same events.
   // Labels not in the scenario are refused; detectors with no log are skipped.
-  Metrics Score(ThreadPool& pool, const std::map<std::string, std::vector<LoggedEvent>>& events) const;
+  Metrics Score(ThreadPool& pool,
+                const std::map<std::string, std::vector<LoggedEvent>>& events) const;
   // Renders the trials' frames in order, from the first trial, until
   // `max_frames` (< 0: all); calls `fn` for each. Returns the frame count.
   // `setup` (if given) first receives the set-up frames (empty table, then the
   // surface) and what the detectors are told about the app.
-  int Render(int max_frames, ThreadPool& pool, const std::function<void(const PoiFrameTruth&)>& fn,
-             const std::function<void(const TouchSetupFrames&, const TouchSetup&)>& setup = {}) const;
+  int Render(
+      int max_frames, ThreadPool& pool, const std::function<void(const PoiFrameTruth&)>& fn,
+      const std::function<void(const TouchSetupFrames&, const TouchSetup&)>& setup = {}) const;
 
   struct Rig;
   struct Plan;

@@ -43,7 +43,8 @@ TEST(PoiClickTest, IdealDepthClicksEveryTouchAndNothingElse) {
   EXPECT_LT(m.at("position_error_mm_mean"), 10);
 }
 
-// With ideal depth every touch still lands, once, and nothing else clicks when the trials are varied by `vary`.
+// With ideal depth every touch still lands, once, and nothing else clicks when the trials are
+// varied by `vary`.
 void ExpectIdealTouchesClick(const std::function<void(PoiClickTrials&)>& vary) {
   Scenario sc = Small("ideal");
   vary(sc.Trials<PoiClickTrials>());
@@ -63,7 +64,8 @@ TEST(PoiClickTest, IdealDepthClicksWithAPoseChangingApproach) {
 
 // Approaching at 40 deg from vertical (from behind the finger).
 TEST(PoiClickTest, IdealDepthClicksTiltedApproaches) {
-  ExpectIdealTouchesClick([](PoiClickTrials& t) { t.approach_angle_deg = Distribution::Fixed(40); });
+  ExpectIdealTouchesClick(
+      [](PoiClickTrials& t) { t.approach_angle_deg = Distribution::Fixed(40); });
 }
 
 // Drags with the finger 40 deg down (its band strip in plain view): pressed
@@ -106,7 +108,6 @@ TEST(PoiClickTest, PlateRoiGivesTheMetricsOfWholeFrames) {
   EXPECT_EQ(roi, full);
   EXPECT_GT(roi.at("click_tpr"), 0);
   EXPECT_EQ(roi.count("drag_tracked_fraction"), 1u);
-
 }
 
 // A DLT fitted to exact correspondences of this rig drives the pipeline as
@@ -141,7 +142,8 @@ TEST(PoiClickTest, CalibrationDltDrivesThePipeline) {
   const Metrics calibrated = PoiClickRunner(sc).Run(pool, false, &frames);
   EXPECT_EQ(calibrated.at("click_tpr"), truth.at("click_tpr"));
   EXPECT_NEAR(calibrated.at("position_error_mm_mean"), truth.at("position_error_mm_mean"), 0.3);
-  // Shift the projector by 30 projector pixels: the system now draws and reads the menu in the wrong place.
+  // Shift the projector by 30 projector pixels: the system now draws and reads the menu in the
+  // wrong place.
   Dlt11 off = fit->dlt;
   off.P.row(0) += 30 * off.P.row(2);
   sc.Trials<PoiClickTrials>().calibration_dlt = off;

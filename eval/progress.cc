@@ -24,8 +24,8 @@ void Progress::Step(int n) {
   last_ = now;
   const double elapsed = std::chrono::duration<double>(now - start_).count();
   const double eta = done_ > 0 ? elapsed * (total_ - done_) / done_ : 0;
-  std::fprintf(stderr, "%s%s: %d/%d, %.1f s elapsed, ETA %.1f s%s", tty_ ? "\r\033[K" : "", label_.c_str(), done_,
-               total_, elapsed, eta, tty_ ? "" : "\n");
+  std::fprintf(stderr, "%s%s: %d/%d, %.1f s elapsed, ETA %.1f s%s", tty_ ? "\r\033[K" : "",
+               label_.c_str(), done_, total_, elapsed, eta, tty_ ? "" : "\n");
   std::fflush(stderr);
 }
 

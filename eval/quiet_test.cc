@@ -22,7 +22,8 @@ TEST(QuietTest, StderrIsSilencedOnlyInsideTheScope) {
 }
 
 TEST(QuietTest, ImreadReadsGoodFilesAndReturnsEmptyOnCorruptOnesSilently) {
-  const fs::path dir = fs::temp_directory_path() / ("procamsim_quiet_" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("procamsim_quiet_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   cv::Mat3b img(4, 6, cv::Vec3b(10, 20, 30));
   ASSERT_TRUE(cv::imwrite((dir / "ok.png").string(), img));

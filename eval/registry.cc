@@ -10,12 +10,8 @@ namespace procamsim {
 
 const std::vector<ExperimentKind>& Experiments() {
   static const std::vector<ExperimentKind> table = {
-      DepthAccuracyExperiment(),
-      ArucoHomographyExperiment(),
-      ArucoAmbientExperiment(),
-      PlatformPoseExperiment(),
-      CalibDltExperiment(),
-      CalibProcamExperiment(),
+      DepthAccuracyExperiment(), ArucoHomographyExperiment(), ArucoAmbientExperiment(),
+      PlatformPoseExperiment(),  CalibDltExperiment(),        CalibProcamExperiment(),
       PoiClickExperiment(),
   };
   return table;

@@ -50,7 +50,9 @@ struct ExperimentKind {
   std::function<std::any(YamlMap& trials, Scenario& scenario)> parse;
   std::function<Metrics(const Scenario&, ThreadPool&, bool progress, RunStats*)> run;
   // Writes the first `max_frames` frames (all if < 0) into `out`; returns how many.
-  std::function<int(const Scenario&, int max_frames, ThreadPool&, const OutputDir& out, bool progress)> render;
+  std::function<int(const Scenario&, int max_frames, ThreadPool&, const OutputDir& out,
+                    bool progress)>
+      render;
   // Scores an event log (`procamsim score`) with the code `run` scores with;
   // bad lines are InputErrors at file:line. Empty if the experiment has no events.
   std::function<Metrics(const Scenario&, ThreadPool&, const std::string& events_file)> score;

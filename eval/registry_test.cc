@@ -13,12 +13,14 @@ TEST(RegistryTest, EveryExperimentIsCompleteAndFoundByItsName) {
     EXPECT_TRUE(names.insert(e.name).second) << "twice: " << e.name;
     EXPECT_FALSE(e.summary.empty()) << e.name;
     EXPECT_FALSE(e.needs.empty()) << e.name;
-    for (const auto& s : e.needs) EXPECT_TRUE(s == "depth_camera" || s == "projector" || s == "rgb_camera") << s;
+    for (const auto& s : e.needs)
+      EXPECT_TRUE(s == "depth_camera" || s == "projector" || s == "rgb_camera") << s;
     EXPECT_TRUE(e.parse && e.run && e.render) << e.name;
     EXPECT_EQ(FindExperiment(e.name), &e);
   }
-  EXPECT_EQ(names, (std::set<std::string>{"depth_accuracy", "aruco_homography", "aruco_ambient", "platform_pose_update",
-                                          "calib_dlt", "calib_procam", "poi_click"}));
+  EXPECT_EQ(names, (std::set<std::string>{"depth_accuracy", "aruco_homography", "aruco_ambient",
+                                          "platform_pose_update", "calib_dlt", "calib_procam",
+                                          "poi_click"}));
   EXPECT_EQ(FindExperiment("poi_clik"), nullptr);
 }
 

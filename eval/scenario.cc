@@ -23,21 +23,25 @@ namespace procamsim {
 
 double Distribution::Sample(Rng& rng) const {
   switch (kind) {
-    case kFixed: return a;
-    case kUniform: return rng.Uniform(a, b);
-    case kNormal: return std::clamp(rng.Normal(a, b), lo, hi);
+    case kFixed:
+      return a;
+    case kUniform:
+      return rng.Uniform(a, b);
+    case kNormal:
+      return std::clamp(rng.Normal(a, b), lo, hi);
   }
   return a;
 }
 
 std::filesystem::path ResolvePath(const std::string& scenario_dir, const std::string& file) {
-  return std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : std::filesystem::path(scenario_dir) / file;
+  return std::filesystem::path(file).is_absolute() ? std::filesystem::path(file)
+                                                   : std::filesystem::path(scenario_dir) / file;
 }
-
 
 Eigen::Vector3d WorldVec3(YamlMap& m, const std::string& key, const Eigen::Vector3d& fallback) {
   const Eigen::Vector3d v = m.Vec3(key, fallback);
-  if (v.cwiseAbs().maxCoeff() > kMaxWorldM) throw m.Error(key, "expected coordinates within +-1000 m");
+  if (v.cwiseAbs().maxCoeff() > kMaxWorldM)
+    throw m.Error(key, "expected coordinates within +-1000 m");
   return v;
 }
 
@@ -45,7 +49,8 @@ Material ParseMaterial(YamlMap& m) {
   Material mat;
   mat.albedo = m.Vec3("albedo", mat.albedo);
   for (int i = 0; i < 3; ++i)
-    if (mat.albedo[i] < 0 || mat.albedo[i] > 1) throw m.Error("albedo", "expected three values in [0, 1]");
+    if (mat.albedo[i] < 0 || mat.albedo[i] > 1)
+      throw m.Error("albedo", "expected three values in [0, 1]");
   mat.ir_reflectivity = m.DoubleIn("ir_reflectivity", mat.ir_reflectivity, 0, 1);
   return mat;
 }
@@ -54,14 +59,16 @@ void Finish(YamlMap& m, const std::string& validation) {
   if (!validation.empty()) {
     // A message that starts with a key of the map ("near_mm must be ...") points at that key.
     for (const std::string& key : m.Keys())
-      if (validation.rfind(key + " ", 0) == 0) throw m.Error(key, validation.substr(key.size() + 1));
+      if (validation.rfind(key + " ", 0) == 0)
+        throw m.Error(key, validation.substr(key.size() + 1));
     throw InputError(m.WhereMap(), m.context() + ": " + validation);
   }
   m.ReportUnused();
 }
 
 // The same for a key whose values must lie in [lo, hi].
-Distribution ParseDistribution(YamlMap& parent, const std::string& key, Distribution fallback, double lo, double hi) {
+Distribution ParseDistribution(YamlMap& parent, const std::string& key, Distribution fallback,
+                               double lo, double hi) {
   Distribution d = ParseDistribution(parent, key, fallback);
   d.lo = lo, d.hi = hi;
   auto in = [&](double v) { return v >= lo && v <= hi; };
@@ -69,8 +76,10 @@ Distribution ParseDistribution(YamlMap& parent, const std::string& key, Distribu
   if (!in(d.a) || (d.kind == Distribution::kUniform && !in(d.b))) {
     char range[96];
     std::snprintf(range, sizeof range, "[%g, %g]", lo, hi);
-    throw parent.Error(key, std::string("expected values in ") + range +
-                                (d.kind == Distribution::kNormal ? " (the normal's mean; draws are clipped to it)" : ""));
+    throw parent.Error(
+        key, std::string("expected values in ") + range +
+                 (d.kind == Distribution::kNormal ? " (the normal's mean; draws are clipped to it)"
+                                                  : ""));
   }
   return d;
 }
@@ -81,14 +90,16 @@ Distribution ParseDistribution(YamlMap& parent, const std::string& key, Distribu
     Distribution d;
     if (sub->Has("uniform")) {
       const std::vector<double> r = sub->Doubles("uniform", 2);
-      if (r.size() != 2 || !(r[0] <= r[1])) throw sub->Error("uniform", "expected [low, high] with low <= high");
+      if (r.size() != 2 || !(r[0] <= r[1]))
+        throw sub->Error("uniform", "expected [low, high] with low <= high");
       d = {Distribution::kUniform, r[0], r[1]};
     } else if (auto n = sub->OptionalMap("normal")) {
       d = {Distribution::kNormal, n->Double("mean"), n->DoubleIn("std", 0, 0, 1e9)};
       if (!n->Has("std")) throw n->Error("std", "a normal needs its std (missing)");
       n->ReportUnused();
     } else {
-      throw parent.Error(key, "expected a number, {uniform: [low, high]} or {normal: {mean: m, std: s}}");
+      throw parent.Error(
+          key, "expected a number, {uniform: [low, high]} or {normal: {mean: m, std: s}}");
     }
     sub->ReportUnused();
     return d;
@@ -107,7 +118,8 @@ int ParseSurfaceId(YamlMap& m, const Scene& world) {
   throw m.Error("surface_object_id", "no object in world.objects has this id");
 }
 
-void CheckDistinctTags(YamlMap& m, const std::string& key, const std::vector<double>& values, const std::string& unit) {
+void CheckDistinctTags(YamlMap& m, const std::string& key, const std::vector<double>& values,
+                       const std::string& unit) {
   std::map<std::string, double> seen;
   for (double v : values) {
     const std::string tag = ValueTag(v, unit);
@@ -124,8 +136,8 @@ void CheckDistinctTags(YamlMap& m, const std::string& key, const std::vector<dou
 void ParseGrid(YamlMap& m, int* cols, int* rows) {
   if (!m.Has("grid")) return;
   const std::vector<double> g = m.Doubles("grid", 2);
-  if (g.size() != 2 || g[0] < 1 || g[1] < 1 || g[0] > 1000 || g[1] > 1000 || g[0] != std::floor(g[0]) ||
-      g[1] != std::floor(g[1]))
+  if (g.size() != 2 || g[0] < 1 || g[1] < 1 || g[0] > 1000 || g[1] > 1000 ||
+      g[0] != std::floor(g[0]) || g[1] != std::floor(g[1]))
     throw m.Error("grid", "expected [columns, rows], whole numbers in [1, 1000]");
   *cols = int(g[0]), *rows = int(g[1]);
 }
@@ -135,7 +147,8 @@ namespace {
 // An 8-bit PNG / JPEG texture, its size checked from the header before decoding.
 cv::Mat ReadTexture(YamlMap& m, const std::filesystem::path& path, size_t* texels_left) {
   constexpr int kMaxTextureSide = 8192;
-  const std::string what = "cannot read image " + path.string() + " (expected an 8-bit PNG or JPEG)";
+  const std::string what =
+      "cannot read image " + path.string() + " (expected an 8-bit PNG or JPEG)";
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw m.Error("texture", what);
   int w = 0, h = 0, comp = 0;
@@ -144,23 +157,28 @@ cv::Mat ReadTexture(YamlMap& m, const std::filesystem::path& path, size_t* texel
     throw m.Error("texture", path.string() + " is " + std::to_string(w) + "x" + std::to_string(h) +
                                  " pixels; textures are limited to 8192x8192");
   if (size_t(w) * size_t(h) > *texels_left)
-    throw m.Error("texture", "the world's textures would hold more than 8192 x 8192 texels together (~800 MB)");
+    throw m.Error(
+        "texture",
+        "the world's textures would hold more than 8192 x 8192 texels together (~800 MB)");
   *texels_left -= size_t(w) * size_t(h);
   const cv::Mat img = QuietImread(path.string());
   if (img.empty()) throw m.Error("texture", what);
   return img;
 }
 
-SceneObject ParseObject(YamlMap& m, const std::string& scenario_dir, std::vector<std::string>* inputs,
-                        size_t* texels_left) {
+SceneObject ParseObject(YamlMap& m, const std::string& scenario_dir,
+                        std::vector<std::string>* inputs, size_t* texels_left) {
   SceneObject o;
-  const std::string type = m.Choice("type", "", {"box", "plane", "cylinder", "disk", "sphere", "mesh"});
+  const std::string type =
+      m.Choice("type", "", {"box", "plane", "cylinder", "disk", "sphere", "mesh"});
   o.id = int(m.IntIn("id", 0, 1, kMaxUserObjectId));  // the ids above are the experiments' own
-  o.world_from_object.linear() = RotationFromEulerXyzDeg(m.Vec3("rotation_deg", Eigen::Vector3d::Zero()));
+  o.world_from_object.linear() =
+      RotationFromEulerXyzDeg(m.Vec3("rotation_deg", Eigen::Vector3d::Zero()));
   o.world_from_object.translation() = WorldVec3(m, "position_m", Eigen::Vector3d::Zero());
   o.material = ParseMaterial(m);
   if (m.Has("texture")) {
-    if (type != "plane" && type != "box") throw m.Error("texture", "only planes and boxes (their top face) take a texture");
+    if (type != "plane" && type != "box")
+      throw m.Error("texture", "only planes and boxes (their top face) take a texture");
     const std::string file = m.String("texture");
     const std::filesystem::path path = ResolvePath(scenario_dir, file);
     inputs->push_back(path.string());
@@ -191,7 +209,8 @@ SceneObject ParseObject(YamlMap& m, const std::string& scenario_dir, std::vector
     o.type = ShapeType::kPlane;
     const std::vector<double> s = m.Doubles("size_m", 2);
     if (s.size() != 2 || !(s[0] > 0 && s[1] > 0 && s[0] <= kMaxWorldM && s[1] <= kMaxWorldM))
-      throw m.Error("size_m", "expected two positive sizes [width, height] in metres, at most 1000");
+      throw m.Error("size_m",
+                    "expected two positive sizes [width, height] in metres, at most 1000");
     o.size_m = {s[0], s[1], 0};
   } else if (type == "cylinder" || type == "disk") {
     o.type = ShapeType::kCylinder;
@@ -235,11 +254,14 @@ CameraIntrinsics ParseIntrinsics(YamlMap& m, CameraIntrinsics k) {
   k.cy = m.DoubleIn("cy", (k.height - 1) / 2.0, -k.height, 2.0 * k.height);
   if (m.Has("distortion")) {
     const std::vector<double> d = m.Doubles("distortion", 5);
-    if (d.size() != 5) throw m.Error("distortion", "expected five coefficients [k1, k2, p1, p2, k3]");
+    if (d.size() != 5)
+      throw m.Error("distortion", "expected five coefficients [k1, k2, p1, p2, k3]");
     for (int i : {0, 1, 4})
-      if (std::abs(d[i]) > 100) throw m.Error("distortion", "radial coefficients k1, k2, k3 must be within +-100");
+      if (std::abs(d[i]) > 100)
+        throw m.Error("distortion", "radial coefficients k1, k2, k3 must be within +-100");
     for (int i : {2, 3})
-      if (std::abs(d[i]) > 1) throw m.Error("distortion", "tangential coefficients p1, p2 must be within +-1");
+      if (std::abs(d[i]) > 1)
+        throw m.Error("distortion", "tangential coefficients p1, p2 must be within +-1");
     k.distortion = {d[0], d[1], d[2], d[3], d[4]};
   }
   return k;
@@ -252,8 +274,10 @@ void CheckFrameMemory(YamlMap& m, const CameraIntrinsics& k, double bytes_per_pi
   const double need = double(k.width) * k.height * bytes_per_pixel;
   if (need > kBudgetBytes) {
     char msg[200];
-    std::snprintf(msg, sizeof msg, "%d x %d pixels need about %.1f GiB per frame, over the 4 GiB budget per sensor frame",
-                  k.width, k.height, need / (1ull << 30));
+    std::snprintf(
+        msg, sizeof msg,
+        "%d x %d pixels need about %.1f GiB per frame, over the 4 GiB budget per sensor frame",
+        k.width, k.height, need / (1ull << 30));
     throw m.Error(m.Has("width") ? "width" : "height", msg);
   }
 }
@@ -266,7 +290,9 @@ void ParsePlacement(YamlMap& m, SensorPlacement* p) {
   if (view.norm() < 1e-6) throw m.Error("look_at_m", "must differ from position_m");
   if (p->up_m.norm() < 1e-9) throw m.Error("up_m", "must be a non-zero vector");
   if (view.normalized().cross(p->up_m.normalized()).norm() < 1e-6)
-    throw m.Error("up_m", "is parallel to the viewing direction (look_at_m - position_m): the image's up is undefined");
+    throw m.Error("up_m",
+                  "is parallel to the viewing direction (look_at_m - position_m): the image's up "
+                  "is undefined");
 }
 
 DepthCameraSpec ParseDepthCamera(YamlMap& m) {
@@ -280,26 +306,33 @@ DepthCameraSpec ParseDepthCamera(YamlMap& m) {
   s.fps = m.DoubleIn("fps", s.fps, 0.1, 1000);
   if (s.model == "ideal") {
     // The ideal model reads none of the structured-light keys.
-    for (const char* key : {"noise", "lateral_noise", "baseline_m", "min_range_m", "max_range_m", "max_incidence_deg",
-                            "disparity_step_px", "min_ir_return", "lateral_correlation_px"})
+    for (const char* key :
+         {"noise", "lateral_noise", "baseline_m", "min_range_m", "max_range_m", "max_incidence_deg",
+          "disparity_step_px", "min_ir_return", "lateral_correlation_px"})
       if (m.Has(key))
-        throw m.Error(key, std::string(key == std::string("noise") || key == std::string("lateral_noise")
-                                           ? "the ideal model has no noise"
-                                           : "the ideal model has no structured-light options") +
-                               "; use model: kinect_v1");
+        throw m.Error(key,
+                      std::string(key == std::string("noise") || key == std::string("lateral_noise")
+                                      ? "the ideal model has no noise"
+                                      : "the ideal model has no structured-light options") +
+                          "; use model: kinect_v1");
   } else {
     const auto axial = m.Choice("noise", "nguyen2012", {"none", "nguyen2012", "khoshelham2012"});
-    s.axial_noise = axial == "none" ? AxialNoise::kNone : axial == "nguyen2012" ? AxialNoise::kNguyen2012 : AxialNoise::kKhoshelham2012;
-    s.lateral_noise = m.Choice("lateral_noise", "nguyen2012", {"none", "nguyen2012"}) == "none" ? LateralNoise::kNone
-                                                                                                : LateralNoise::kNguyen2012;
+    s.axial_noise = axial == "none"         ? AxialNoise::kNone
+                    : axial == "nguyen2012" ? AxialNoise::kNguyen2012
+                                            : AxialNoise::kKhoshelham2012;
+    s.lateral_noise = m.Choice("lateral_noise", "nguyen2012", {"none", "nguyen2012"}) == "none"
+                          ? LateralNoise::kNone
+                          : LateralNoise::kNguyen2012;
     s.emitter_in_camera_m = {m.DoubleIn("baseline_m", s.emitter_in_camera_m.x(), 0, 1, true), 0, 0};
     s.min_range_m = m.DoubleIn("min_range_m", s.min_range_m, 0, 100);
     s.max_range_m = m.DoubleIn("max_range_m", s.max_range_m, 0, 100, true);
-    if (s.max_range_m <= s.min_range_m) throw m.Error("max_range_m", "must be greater than min_range_m");
+    if (s.max_range_m <= s.min_range_m)
+      throw m.Error("max_range_m", "must be greater than min_range_m");
     s.max_incidence_deg = m.DoubleIn("max_incidence_deg", s.max_incidence_deg, 0, 90, true);
     s.disparity_step_px = m.DoubleIn("disparity_step_px", s.disparity_step_px, 0, 1, true);
     s.min_ir_return = m.DoubleIn("min_ir_return", s.min_ir_return, 0, 1, false, true);
-    s.lateral_correlation_px = int(m.IntIn("lateral_correlation_px", s.lateral_correlation_px, 1, 256));
+    s.lateral_correlation_px =
+        int(m.IntIn("lateral_correlation_px", s.lateral_correlation_px, 1, 256));
   }
   ParsePlacement(m, &spec);
   Finish(m, s.Validate());
@@ -330,7 +363,8 @@ RgbCameraSpec ParseRgbCamera(YamlMap& m) {
   o.exposure_s = m.DoubleIn("exposure_s", o.exposure_s, 0, 1, true);
   o.ae_percentile = m.DoubleIn("ae_percentile", o.ae_percentile, 0, 1, true);
   o.ae_target = m.DoubleIn("ae_target", o.ae_target, 0, 1, true);
-  o.sensitivity_e_per_nit_s = m.DoubleIn("sensitivity_e_per_nit_s", o.sensitivity_e_per_nit_s, 0, 1e9, true);
+  o.sensitivity_e_per_nit_s =
+      m.DoubleIn("sensitivity_e_per_nit_s", o.sensitivity_e_per_nit_s, 0, 1e9, true);
   o.gain = m.DoubleIn("gain", o.gain, 0, 1e4, true);
   o.full_well_e = m.DoubleIn("full_well_e", o.full_well_e, 10, 1e9);
   o.read_noise_e = m.DoubleIn("read_noise_e", o.read_noise_e, 0, 1e6);
@@ -359,17 +393,21 @@ Scenario LoadScenario(const std::string& path) {
   if (!kind) {
     std::vector<std::string> known;
     std::string list;
-    for (const auto& e : Experiments()) known.push_back(e.name), list += (list.empty() ? "" : ", ") + e.name;
+    for (const auto& e : Experiments())
+      known.push_back(e.name), list += (list.empty() ? "" : ", ") + e.name;
     const std::string hint = DidYouMean(sc.experiment, known);
-    throw InputError(root.Where("experiment"), "unknown experiment '" + sc.experiment + "' (" +
-                                                   (hint.empty() ? "" : "did you mean '" + hint + "'? ") + "known: " + list + ")");
+    throw InputError(root.Where("experiment"),
+                     "unknown experiment '" + sc.experiment + "' (" +
+                         (hint.empty() ? "" : "did you mean '" + hint + "'? ") + "known: " + list +
+                         ")");
   }
   sc.seed = uint64_t(root.IntIn("seed", 0, 0, INT64_MAX));
   const std::string dir = std::filesystem::path(path).parent_path().string();
 
   YamlMap world = root.Map("world");
   size_t texels_left = 8192ull * 8192;  // checked from each texture's header before it is decoded
-  for (YamlMap& om : world.MapList("objects")) sc.world.objects.push_back(ParseObject(om, dir, &sc.inputs, &texels_left));
+  for (YamlMap& om : world.MapList("objects"))
+    sc.world.objects.push_back(ParseObject(om, dir, &sc.inputs, &texels_left));
   world.ReportUnused();
   // What the world costs in memory, before the ray tracer builds it: objects and
   // triangles (Embree takes ~100 bytes each); texels were counted above.
@@ -379,10 +417,12 @@ Scenario LoadScenario(const std::string& path) {
       triangles += o.type == ShapeType::kMesh       ? o.mesh.size()
                    : o.type == ShapeType::kCylinder ? 4 * size_t(o.segments)
                                                     : 12;
-    if (sc.world.objects.size() > 10000) throw InputError(world.WhereMap(), "world: more than 10000 objects");
+    if (sc.world.objects.size() > 10000)
+      throw InputError(world.WhereMap(), "world: more than 10000 objects");
     if (triangles > 20000000)
-      throw InputError(world.WhereMap(), "world: " + std::to_string(triangles) +
-                                             " triangles, over the budget of 20000000 (~2 GB in the ray tracer)");
+      throw InputError(world.WhereMap(),
+                       "world: " + std::to_string(triangles) +
+                           " triangles, over the budget of 20000000 (~2 GB in the ray tracer)");
   }
   const std::string werr = sc.world.Validate();
   if (!werr.empty()) throw InputError(world.WhereMap(), "world: " + werr);
@@ -396,7 +436,8 @@ Scenario LoadScenario(const std::string& path) {
     const bool present = sensor == "depth_camera" ? sc.depth_camera.has_value()
                          : sensor == "projector"  ? sc.projector.has_value()
                                                   : sc.rgb_camera.has_value();
-    if (!present) throw InputError(rig.WhereMap(), "experiment " + sc.experiment + " needs rig." + sensor);
+    if (!present)
+      throw InputError(rig.WhereMap(), "experiment " + sc.experiment + " needs rig." + sensor);
   }
 
   YamlMap trials = root.Map("trials");

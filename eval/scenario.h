@@ -50,7 +50,8 @@ struct RgbCameraSpec : SensorPlacement {
 
 struct Scenario {
   std::string file;
-  std::vector<std::string> inputs;  // every file the scenario reads (itself first): outputs may not replace them
+  std::vector<std::string>
+      inputs;  // every file the scenario reads (itself first): outputs may not replace them
   std::string name;
   std::string description;
   std::string experiment;
@@ -63,9 +64,13 @@ struct Scenario {
   // registry entry); read with Trials<T>().
   std::any trials;
   template <class T>
-  const T& Trials() const { return std::any_cast<const T&>(trials); }
+  const T& Trials() const {
+    return std::any_cast<const T&>(trials);
+  }
   template <class T>
-  T& Trials() { return std::any_cast<T&>(trials); }
+  T& Trials() {
+    return std::any_cast<T&>(trials);
+  }
 };
 
 // Parses and validates; throws InputError naming file:line:column.

@@ -17,7 +17,9 @@ inline constexpr double kMaxWorldM = 1000;
 // A file named in a scenario: absolute, or relative to the scenario's directory.
 std::filesystem::path ResolvePath(const std::string& scenario_dir, const std::string& file);
 // The directory a scenario's relative file names are taken from.
-inline std::string ScenarioDir(const Scenario& sc) { return std::filesystem::path(sc.file).parent_path().string(); }
+inline std::string ScenarioDir(const Scenario& sc) {
+  return std::filesystem::path(sc.file).parent_path().string();
+}
 
 Eigen::Vector3d WorldVec3(YamlMap& m, const std::string& key, const Eigen::Vector3d& fallback);
 Material ParseMaterial(YamlMap& m);
@@ -27,14 +29,16 @@ void Finish(YamlMap& m, const std::string& validation);
 // A number, {uniform: [a, b]} or {normal: {mean: m, std: s}}; with [lo, hi]
 // the fixed value, the uniform bounds and the normal's mean must lie in it.
 Distribution ParseDistribution(YamlMap& parent, const std::string& key, Distribution fallback);
-Distribution ParseDistribution(YamlMap& parent, const std::string& key, Distribution fallback, double lo, double hi);
+Distribution ParseDistribution(YamlMap& parent, const std::string& key, Distribution fallback,
+                               double lo, double hi);
 
 std::string ParseAmbient(YamlMap& m, const std::string& key, const std::string& fallback);
 // `surface_object_id` (default 1), which must name an object of the world.
 int ParseSurfaceId(YamlMap& m, const Scene& world);
 // Values that name metrics (heights_m -> mean_abs_error_mm_at_0p90m): no two
 // may give the same name (one would silently overwrite the other).
-void CheckDistinctTags(YamlMap& m, const std::string& key, const std::vector<double>& values, const std::string& unit);
+void CheckDistinctTags(YamlMap& m, const std::string& key, const std::vector<double>& values,
+                       const std::string& unit);
 // `grid: [columns, rows]`, each in [1, 1000]; untouched if absent.
 void ParseGrid(YamlMap& m, int* cols, int* rows);
 

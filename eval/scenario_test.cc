@@ -42,7 +42,8 @@ class ScenarioTest : public ::testing::Test {
   void SetUp() override {
     dir_ = fs::temp_directory_path() / ("procamsim_scenario_test_" + std::to_string(::getpid()));
     fs::create_directories(dir_);
-    SaveGltfMesh(MakeBox(1, {0.1, 0.1, 0.1}, {0, 0, 0.05}).WorldTriangles(), (dir_ / "box.glb").string());
+    SaveGltfMesh(MakeBox(1, {0.1, 0.1, 0.1}, {0, 0, 0.05}).WorldTriangles(),
+                 (dir_ / "box.glb").string());
   }
   void TearDown() override { fs::remove_all(dir_); }
   std::string Write(std::string text) {
@@ -98,23 +99,35 @@ TEST_F(ScenarioTest, ParsesIntoTypedStructs) {
 TEST_F(ScenarioTest, BadInputIsOneLineWithFileLineColumn) {
   const std::string f = (dir_ / "s.yaml").string();
   std::string e = ErrorFor("frames_per_height", "frames_per_hieght");
-  EXPECT_EQ(e, f + ":" + last_ + ": error: unknown key 'frames_per_hieght' in trials (did you mean 'frames_per_height'?)");
+  EXPECT_EQ(
+      e,
+      f + ":" + last_ +
+          ": error: unknown key 'frames_per_hieght' in trials (did you mean 'frames_per_height'?)");
   EXPECT_EQ(last_, "15:3");
   e = ErrorFor("fx: 145", "fx: -145", 4);
-  EXPECT_EQ(e, f + ":" + last_ + ": error: 'fx' in rig.depth_camera: expected a value in [4, 1e+06], got -145");
+  EXPECT_EQ(e, f + ":" + last_ +
+                   ": error: 'fx' in rig.depth_camera: expected a value in [4, 1e+06], got -145");
   e = ErrorFor("width: 160", "width: 0", 7);
-  EXPECT_EQ(e, f + ":" + last_ + ": error: 'width' in rig.depth_camera: expected an integer in [1, 16384], got 0");
+  EXPECT_EQ(e,
+            f + ":" + last_ +
+                ": error: 'width' in rig.depth_camera: expected an integer in [1, 16384], got 0");
   e = ErrorFor("seed: 3", "seed: three", 6);
   EXPECT_EQ(e, f + ":4:7: error: 'seed': expected an integer, got 'three'");
   e = ErrorFor("radius_m: 0.05", "radius_m: .nan", 10);
-  EXPECT_EQ(e, f + ":" + last_ + ": error: 'radius_m' in world.objects[1]: expected a finite number, got .nan");
-  EXPECT_NE(ErrorFor("MESH", "nothere.glb").find("'file' in world.objects[3]: cannot load mesh"), std::string::npos);
-  EXPECT_NE(ErrorFor("type: sphere", "type: sphear").find("did you mean 'sphere'"), std::string::npos);
-  EXPECT_NE(ErrorFor("model: kinect_v1", "model: kinect_v3").find("did you mean 'kinect_v1'"), std::string::npos);
-  EXPECT_NE(ErrorFor("experiment: depth_accuracy", "experiment: depth_acuracy").find("did you mean 'depth_accuracy'"),
+  EXPECT_EQ(e, f + ":" + last_ +
+                   ": error: 'radius_m' in world.objects[1]: expected a finite number, got .nan");
+  EXPECT_NE(ErrorFor("MESH", "nothere.glb").find("'file' in world.objects[3]: cannot load mesh"),
+            std::string::npos);
+  EXPECT_NE(ErrorFor("type: sphere", "type: sphear").find("did you mean 'sphere'"),
+            std::string::npos);
+  EXPECT_NE(ErrorFor("model: kinect_v1", "model: kinect_v3").find("did you mean 'kinect_v1'"),
+            std::string::npos);
+  EXPECT_NE(ErrorFor("experiment: depth_accuracy", "experiment: depth_acuracy")
+                .find("did you mean 'depth_accuracy'"),
             std::string::npos);
   EXPECT_NE(ErrorFor("id: 3,", "id: 2,").find("id used twice"), std::string::npos);
-  EXPECT_NE(ErrorFor("heights_m: [0.8, 1.0]", "heights_m: [0.8, -1.0]").find("(0, 100] metres"), std::string::npos);
+  EXPECT_NE(ErrorFor("heights_m: [0.8, 1.0]", "heights_m: [0.8, -1.0]").find("(0, 100] metres"),
+            std::string::npos);
   EXPECT_NE(ErrorFor("rig:", "rigg:").find("missing required key 'rig'"), std::string::npos);
 }
 
@@ -188,15 +201,22 @@ trials:
     }
     return std::string();
   };
-  EXPECT_NE(error("[office, sunlight]", "[office, sunlite]").find("did you mean 'sunlight'"), std::string::npos);
-  EXPECT_NE(error("{uniform: [0.3, 0.9]}", "{uniform: [0.9, 0.3]}").find("low <= high"), std::string::npos);
-  EXPECT_NE(error("{uniform: [0.3, 0.9]}", "{uniform: [0.3, 0.9], extra: 1}").find("unknown key 'extra'"),
+  EXPECT_NE(error("[office, sunlight]", "[office, sunlite]").find("did you mean 'sunlight'"),
             std::string::npos);
-  EXPECT_NE(error("samples_per_axis: 3", "samples_per_axis: 0").find("samples_per_axis"), std::string::npos);
-  EXPECT_NE(error("brightness_lm: 800", "brightness_lm: -1").find("brightness_lm"), std::string::npos);
-  EXPECT_NE(error("  projector: {position_m: [0, 0, 1.2], brightness_lm: 800, fx: 1400}\n", "").find("needs rig.projector"),
+  EXPECT_NE(error("{uniform: [0.3, 0.9]}", "{uniform: [0.9, 0.3]}").find("low <= high"),
             std::string::npos);
-  EXPECT_NE(error("max_frames: 4", "max_frames: 1").find("must be >= stable_frames"), std::string::npos);
+  EXPECT_NE(
+      error("{uniform: [0.3, 0.9]}", "{uniform: [0.3, 0.9], extra: 1}").find("unknown key 'extra'"),
+      std::string::npos);
+  EXPECT_NE(error("samples_per_axis: 3", "samples_per_axis: 0").find("samples_per_axis"),
+            std::string::npos);
+  EXPECT_NE(error("brightness_lm: 800", "brightness_lm: -1").find("brightness_lm"),
+            std::string::npos);
+  EXPECT_NE(error("  projector: {position_m: [0, 0, 1.2], brightness_lm: 800, fx: 1400}\n", "")
+                .find("needs rig.projector"),
+            std::string::npos);
+  EXPECT_NE(error("max_frames: 4", "max_frames: 1").find("must be >= stable_frames"),
+            std::string::npos);
 }
 
 TEST_F(ScenarioTest, TexturesLoadAsLinearReflectanceAndBadImagesAreErrors) {
@@ -204,10 +224,12 @@ TEST_F(ScenarioTest, TexturesLoadAsLinearReflectanceAndBadImagesAreErrors) {
   img(0, 0) = cv::Vec3b(0, 0, 188);  // BGR: red 188 -> linear 0.5
   ASSERT_TRUE(cv::imwrite((dir_ / "tex.png").string(), img));
   std::ofstream(dir_ / "bad.png") << "not a png";
-  auto load = [&](const std::string& texture, const std::string& type = "plane, size_m: [0.4, 0.3]") {
-    std::string text = "name: t\nexperiment: depth_accuracy\nworld:\n  objects:\n    - {type: " + type +
-                       ", id: 1, texture: " + texture +
-                       "}\nrig:\n  depth_camera: {model: ideal}\ntrials:\n  heights_m: [1]\n";
+  auto load = [&](const std::string& texture,
+                  const std::string& type = "plane, size_m: [0.4, 0.3]") {
+    std::string text =
+        "name: t\nexperiment: depth_accuracy\nworld:\n  objects:\n    - {type: " + type +
+        ", id: 1, texture: " + texture +
+        "}\nrig:\n  depth_camera: {model: ideal}\ntrials:\n  heights_m: [1]\n";
     return LoadScenario(Write(text));
   };
   const Scenario sc = load("tex.png");
@@ -221,7 +243,9 @@ TEST_F(ScenarioTest, TexturesLoadAsLinearReflectanceAndBadImagesAreErrors) {
       load(bad);
       FAIL() << bad;
     } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find("'texture' in world.objects[0]: cannot read image"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("'texture' in world.objects[0]: cannot read image"),
+                std::string::npos)
+          << e.what();
     }
   }
   EXPECT_THROW(load("tex.png", "sphere, radius_m: 0.1"), InputError);
@@ -250,8 +274,12 @@ TEST_F(ScenarioTest, PoiCalibrationFileIsResolvedAndChecked) {
     LoadScenario(path);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()).rfind(path + ":13:20: error: 'calibration_dlt' in trials: cannot read " +
-                                              (dir_ / "calib/dlt.yaml").string(), 0), 0u) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind(
+                  path + ":13:20: error: 'calibration_dlt' in trials: cannot read " +
+                      (dir_ / "calib/dlt.yaml").string(),
+                  0),
+              0u)
+        << e.what();
   }
   fs::create_directories(dir_ / "calib");
   Dlt11 d;
@@ -279,13 +307,18 @@ TEST_F(ScenarioTest, TrialDistributionsAreRangeChecked) {
     return "";
   };
   const std::string f = (dir_ / "s.yaml").string();
-  EXPECT_EQ(error("  hand_scale: 9"), f + ":11:15: error: 'hand_scale' in trials: expected values in [0.3, 2.5]");
-  EXPECT_NE(error("  pitch_deg: {uniform: [10, 120]}").find("'pitch_deg' in trials: expected values in [0, 90]"), std::string::npos);
-  EXPECT_NE(error("  approach_angle_deg: {normal: {mean: 85, std: 5}}").find("the normal's mean"), std::string::npos);
+  EXPECT_EQ(error("  hand_scale: 9"),
+            f + ":11:15: error: 'hand_scale' in trials: expected values in [0.3, 2.5]");
+  EXPECT_NE(error("  pitch_deg: {uniform: [10, 120]}")
+                .find("'pitch_deg' in trials: expected values in [0, 90]"),
+            std::string::npos);
+  EXPECT_NE(error("  approach_angle_deg: {normal: {mean: 85, std: 5}}").find("the normal's mean"),
+            std::string::npos);
   EXPECT_NE(error("  targets: inturn").find("did you mean 'in_turn'"), std::string::npos);
   EXPECT_EQ(error("  approach_angle_deg: {normal: {mean: 10, std: 50}}"), "");
   // Normal draws are clipped to the key's range.
-  const Scenario sc = LoadScenario(Write(head + "  approach_angle_deg: {normal: {mean: 10, std: 50}}\n"));
+  const Scenario sc =
+      LoadScenario(Write(head + "  approach_angle_deg: {normal: {mean: 10, std: 50}}\n"));
   const Distribution& d = sc.Trials<PoiClickTrials>().approach_angle_deg;
   Rng rng(1);
   for (int i = 0; i < 200; ++i) {

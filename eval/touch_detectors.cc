@@ -23,7 +23,9 @@ PoiTouchOptions ParsePoiTouchOptions(YamlMap& m, PoiTouchOptions o) {
 namespace {
 
 TouchDetectorKind PoiKind() {
-  return {"poi", "the POI pipeline (seed 000): height band above the detected plate, warped into the menu, opened, Tf pixels per button",
+  return {"poi",
+          "the POI pipeline (seed 000): height band above the detected plate, warped into the "
+          "menu, opened, Tf pixels per button",
           [](YamlMap* m, const DetectorContext& ctx) -> DetectorFactory {
             PoiTouchOptions o = ctx.poi_defaults;
             if (m) {
@@ -35,17 +37,21 @@ TouchDetectorKind PoiKind() {
 }
 
 TouchDetectorKind WilsonKind() {
-  return {"wilson2010", "Wilson, ITS 2010: per-pixel surface histogram, pixels between far and near thresholds, median, largest blob",
+  return {"wilson2010",
+          "Wilson, ITS 2010: per-pixel surface histogram, pixels between far and near thresholds, "
+          "median, largest blob",
           [](YamlMap* m, const DetectorContext&) -> DetectorFactory {
             WilsonTouchOptions o;
             if (m) {
-              o.background_frames = int(m->IntIn("background_frames", o.background_frames, -1000000, 1000000));
+              o.background_frames =
+                  int(m->IntIn("background_frames", o.background_frames, -1000000, 1000000));
               o.far_margin_mm = m->Double("far_margin_mm", o.far_margin_mm);
               o.near_mm = m->Double("near_mm", o.near_mm);
               o.smooth_px = int(m->IntIn("smooth_px", o.smooth_px, -1000, 1000));
               o.min_blob_px = int(m->IntIn("min_blob_px", o.min_blob_px, -1000000000, 1000000000));
               o.press_frames = int(m->IntIn("press_frames", o.press_frames, -1000000, 1000000));
-              o.release_frames = int(m->IntIn("release_frames", o.release_frames, -1000000, 1000000));
+              o.release_frames =
+                  int(m->IntIn("release_frames", o.release_frames, -1000000, 1000000));
               Finish(*m, o.Validate());
             }
             return [o] { return std::make_unique<WilsonTouchDetector>(o); };
@@ -53,20 +59,24 @@ TouchDetectorKind WilsonKind() {
 }
 
 TouchDetectorKind ExternalKind() {
-  return {"external", "any program speaking docs/protocol.md on stdin/stdout (depth frames in, button events out)",
-          [](YamlMap* m, const DetectorContext& ctx) -> DetectorFactory {
-            if (!m) throw std::invalid_argument("external needs its options: {external: {command: [program, args...]}}");
-            ExternalDetectorOptions o;
-            o.where = m->Where("command");
-            o.label = ctx.label;
-            o.command = m->Strings("command");
-            o.timeout_s = m->Double("timeout_s", o.timeout_s);
-            o.surface_frames = int(m->IntIn("surface_frames", o.surface_frames, -1000000, 1000000));
-            Finish(*m, o.Validate());
-            // Whether the program can run is checked when a run sets it up
-            // (score and render never start it).
-            return [o] { return std::make_unique<ExternalDetector>(o); };
-          }};
+  return {
+      "external",
+      "any program speaking docs/protocol.md on stdin/stdout (depth frames in, button events out)",
+      [](YamlMap* m, const DetectorContext& ctx) -> DetectorFactory {
+        if (!m)
+          throw std::invalid_argument(
+              "external needs its options: {external: {command: [program, args...]}}");
+        ExternalDetectorOptions o;
+        o.where = m->Where("command");
+        o.label = ctx.label;
+        o.command = m->Strings("command");
+        o.timeout_s = m->Double("timeout_s", o.timeout_s);
+        o.surface_frames = int(m->IntIn("surface_frames", o.surface_frames, -1000000, 1000000));
+        Finish(*m, o.Validate());
+        // Whether the program can run is checked when a run sets it up
+        // (score and render never start it).
+        return [o] { return std::make_unique<ExternalDetector>(o); };
+      }};
 }
 
 std::vector<TouchDetectorKind>& Table() {
@@ -89,8 +99,10 @@ const TouchDetectorKind* FindTouchDetector(const std::string& name) {
 }
 
 void RegisterTouchDetector(TouchDetectorKind kind) {
-  if (kind.name.empty() || !kind.parse) throw std::invalid_argument("RegisterTouchDetector: a detector needs a name and a parser");
-  if (FindTouchDetector(kind.name)) throw std::invalid_argument("RegisterTouchDetector: '" + kind.name + "' is already registered");
+  if (kind.name.empty() || !kind.parse)
+    throw std::invalid_argument("RegisterTouchDetector: a detector needs a name and a parser");
+  if (FindTouchDetector(kind.name))
+    throw std::invalid_argument("RegisterTouchDetector: '" + kind.name + "' is already registered");
   Table().push_back(std::move(kind));
 }
 

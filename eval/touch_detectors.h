@@ -30,10 +30,11 @@ class YamlMap;
 
 // What a detector's parser may use besides its own options.
 struct DetectorContext {
-  std::string scenario_dir;           // relative paths in options resolve against it
-  std::vector<std::string>* inputs;   // files the detector reads (the output dir may not hold them)
-  PoiTouchOptions poi_defaults;       // the scenario's top-level POI options (the poi detector's defaults)
-  std::string label;                  // the detector's label in this scenario (metric prefix)
+  std::string scenario_dir;          // relative paths in options resolve against it
+  std::vector<std::string>* inputs;  // files the detector reads (the output dir may not hold them)
+  PoiTouchOptions
+      poi_defaults;   // the scenario's top-level POI options (the poi detector's defaults)
+  std::string label;  // the detector's label in this scenario (metric prefix)
 };
 
 using DetectorFactory = std::function<std::unique_ptr<TouchDetector>()>;
@@ -48,7 +49,8 @@ struct TouchDetectorKind {
 // Built-in detectors, then registered ones, in order.
 const std::vector<TouchDetectorKind>& TouchDetectors();
 const TouchDetectorKind* FindTouchDetector(const std::string& name);
-// Adds a detector (before any scenario is parsed); std::invalid_argument if the name is taken or empty.
+// Adds a detector (before any scenario is parsed); std::invalid_argument if the name is taken or
+// empty.
 void RegisterTouchDetector(TouchDetectorKind kind);
 
 // The POI options keys (the top-level trials keys of poi_click, and the poi detector's map).

@@ -35,19 +35,25 @@ std::string DidYouMean(const std::string& word, const std::vector<std::string>& 
 }
 
 YamlMap::YamlMap(const YAML::Node& node, std::string file, std::string context)
-    : node_(node), file_(std::move(file)), context_(std::move(context)), asked_(std::make_shared<std::set<std::string>>()) {}
+    : node_(node),
+      file_(std::move(file)),
+      context_(std::move(context)),
+      asked_(std::make_shared<std::set<std::string>>()) {}
 
 namespace {
 
 std::string At(const std::string& path, const YAML::Mark& m) {
-  return m.line < 0 ? path : path + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
+  return m.line < 0 ? path
+                    : path + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
 }
 
 // Every map key a name, none twice; a bounded number of nodes (aliases can
 // make a small file a huge tree).
 void CheckTree(const YAML::Node& n, const std::string& path, size_t* budget, int depth = 0) {
-  if (*budget == 0) throw InputError(At(path, n.Mark()), "too many YAML nodes (more than 1000000; aliases?)");
-  if (depth > 200) throw InputError(At(path, n.Mark()), "nested more than 200 levels deep (a recursive alias?)");
+  if (*budget == 0)
+    throw InputError(At(path, n.Mark()), "too many YAML nodes (more than 1000000; aliases?)");
+  if (depth > 200)
+    throw InputError(At(path, n.Mark()), "nested more than 200 levels deep (a recursive alias?)");
   --*budget;
   if (n.IsSequence()) {
     for (const auto& e : n) CheckTree(e, path, budget, depth + 1);
@@ -55,14 +61,18 @@ void CheckTree(const YAML::Node& n, const std::string& path, size_t* budget, int
     std::map<std::string, YAML::Mark> seen;
     for (auto it = n.begin(); it != n.end(); ++it) {
       if (!it->first.IsScalar())
-        throw InputError(At(path, it->first.Mark()), "expected a key name, got a " +
-                                                         std::string(it->first.IsMap() ? "map" : it->first.IsSequence() ? "list" : "null") +
-                                                         " (complex keys are not supported)");
+        throw InputError(At(path, it->first.Mark()),
+                         "expected a key name, got a " +
+                             std::string(it->first.IsMap()        ? "map"
+                                         : it->first.IsSequence() ? "list"
+                                                                  : "null") +
+                             " (complex keys are not supported)");
       const std::string& key = it->first.Scalar();
       const auto [first, fresh] = seen.emplace(key, it->first.Mark());
       if (!fresh)
         throw InputError(At(path, it->first.Mark()),
-                         "duplicate key '" + key + "' (first given at line " + std::to_string(first->second.line + 1) + ")");
+                         "duplicate key '" + key + "' (first given at line " +
+                             std::to_string(first->second.line + 1) + ")");
       CheckTree(it->second, path, budget, depth + 1);
     }
   }
@@ -79,10 +89,19 @@ struct RootMark : YAML::EventHandler {
   void OnDocumentEnd() override {}
   void OnNull(const YAML::Mark& m, YAML::anchor_t) override { Node(m); }
   void OnAlias(const YAML::Mark& m, YAML::anchor_t) override { Node(m); }
-  void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t, const std::string&) override { Node(m); }
-  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override { Node(m); }
+  void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t,
+                const std::string&) override {
+    Node(m);
+  }
+  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {
+    Node(m);
+  }
   void OnSequenceEnd() override {}
-  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override { Node(m); }
+  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {
+    Node(m);
+  }
   void OnMapEnd() override {}
 };
 
@@ -92,7 +111,8 @@ YamlMap YamlMap::LoadFile(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path, "no such scenario file");
   constexpr uintmax_t kMaxBytes = 16u << 20;
-  if (std::filesystem::file_size(path, ec) > kMaxBytes) throw InputError(path, "file is larger than 16 MiB: not a scenario");
+  if (std::filesystem::file_size(path, ec) > kMaxBytes)
+    throw InputError(path, "file is larger than 16 MiB: not a scenario");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "cannot read");
   std::ostringstream text;
@@ -108,7 +128,8 @@ YamlMap YamlMap::LoadFile(const std::string& path) {
     YAML::Parser parser(again);
     RootMark first, second;
     if (parser.HandleNextDocument(first) && parser.HandleNextDocument(second))
-      throw InputError(At(path, second.mark), "a second YAML document: a scenario file holds one ('---' starts another)");
+      throw InputError(At(path, second.mark),
+                       "a second YAML document: a scenario file holds one ('---' starts another)");
   } catch (const YAML::ParserException& e) {
     throw InputError(At(path, e.mark), "YAML syntax error: " + e.msg);
   } catch (const YAML::Exception& e) {
@@ -161,22 +182,29 @@ double YamlMap::ToDouble(const std::string& key, const YAML::Node& n) const {
   try {
     v = n.as<double>();
   } catch (const YAML::Exception&) {
-    throw InputError(Where(n.Mark()), Describe(key) + ": expected a number, got '" + n.Scalar() + "'");
+    throw InputError(Where(n.Mark()),
+                     Describe(key) + ": expected a number, got '" + n.Scalar() + "'");
   }
-  if (!std::isfinite(v)) throw InputError(Where(n.Mark()), Describe(key) + ": expected a finite number, got " + n.Scalar());
+  if (!std::isfinite(v))
+    throw InputError(Where(n.Mark()),
+                     Describe(key) + ": expected a finite number, got " + n.Scalar());
   return v;
 }
 
 double YamlMap::Double(const std::string& key) { return ToDouble(key, Required(key)); }
 
-double YamlMap::Double(const std::string& key, double fallback) { return Has(key) ? Double(key) : fallback; }
+double YamlMap::Double(const std::string& key, double fallback) {
+  return Has(key) ? Double(key) : fallback;
+}
 
-double YamlMap::DoubleIn(const std::string& key, double fallback, double lo, double hi, bool open_lo, bool open_hi) {
+double YamlMap::DoubleIn(const std::string& key, double fallback, double lo, double hi,
+                         bool open_lo, bool open_hi) {
   const double v = Double(key, fallback);
   const bool ok = (open_lo ? v > lo : v >= lo) && (open_hi ? v < hi : v <= hi);
   if (!ok) {
     std::ostringstream m;
-    m << "expected a value in " << (open_lo ? "(" : "[") << lo << ", " << hi << (open_hi ? ")" : "]") << ", got " << v;
+    m << "expected a value in " << (open_lo ? "(" : "[") << lo << ", " << hi
+      << (open_hi ? ")" : "]") << ", got " << v;
     throw Error(key, m.str());
   }
   return v;
@@ -188,17 +216,20 @@ int64_t YamlMap::Int(const std::string& key) {
     if (!n.IsScalar()) throw YAML::Exception(n.Mark(), "");
     return n.as<int64_t>();
   } catch (const YAML::Exception&) {
-    throw Error(key, "expected an integer" + (n.IsScalar() ? ", got '" + n.Scalar() + "'" : std::string()));
+    throw Error(
+        key, "expected an integer" + (n.IsScalar() ? ", got '" + n.Scalar() + "'" : std::string()));
   }
 }
 
-int64_t YamlMap::Int(const std::string& key, int64_t fallback) { return Has(key) ? Int(key) : fallback; }
+int64_t YamlMap::Int(const std::string& key, int64_t fallback) {
+  return Has(key) ? Int(key) : fallback;
+}
 
 int64_t YamlMap::IntIn(const std::string& key, int64_t fallback, int64_t lo, int64_t hi) {
   const int64_t v = Int(key, fallback);
   if (v < lo || v > hi)
-    throw Error(key, "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
-                         std::to_string(v));
+    throw Error(key, "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                         "], got " + std::to_string(v));
   return v;
 }
 
@@ -223,8 +254,10 @@ std::string YamlMap::String(const std::string& key, const std::string& fallback)
   return Has(key) ? String(key) : fallback;
 }
 
-std::string YamlMap::Choice(const std::string& key, const std::string& fallback, const std::vector<std::string>& choices) {
-  const std::string v = fallback.empty() ? String(key) : String(key, fallback);  // no fallback: required
+std::string YamlMap::Choice(const std::string& key, const std::string& fallback,
+                            const std::vector<std::string>& choices) {
+  const std::string v =
+      fallback.empty() ? String(key) : String(key, fallback);  // no fallback: required
   if (std::find(choices.begin(), choices.end(), v) != choices.end()) return v;
   std::string list;
   for (const auto& c : choices) list += (list.empty() ? "" : ", ") + c;
@@ -237,8 +270,9 @@ std::vector<double> YamlMap::Doubles(const std::string& key, size_t min_count) {
   const YAML::Node n = Required(key);
   if (!n.IsSequence()) throw Error(key, "expected a list of numbers");
   if (n.size() < min_count)
-    throw Error(key, min_count == 1 ? std::string("expected a non-empty list of numbers")
-                                    : "expected at least " + std::to_string(min_count) + " numbers");
+    throw Error(key, min_count == 1
+                         ? std::string("expected a non-empty list of numbers")
+                         : "expected at least " + std::to_string(min_count) + " numbers");
   std::vector<double> out;
   for (const auto& e : n) out.push_back(ToDouble(key, e));
   return out;
@@ -292,7 +326,9 @@ std::vector<YamlMap> YamlMap::MapList(const std::string& key) {
   std::vector<YamlMap> out;
   const std::string base = context_.empty() ? key : context_ + "." + key;
   for (size_t i = 0; i < n.size(); ++i) {
-    if (!n[i].IsMap()) throw InputError(Where(n[i].Mark()), base + "[" + std::to_string(i) + "]: expected a map of keys");
+    if (!n[i].IsMap())
+      throw InputError(Where(n[i].Mark()),
+                       base + "[" + std::to_string(i) + "]: expected a map of keys");
     out.emplace_back(n[i], file_, base + "[" + std::to_string(i) + "]");
   }
   return out;
@@ -300,16 +336,20 @@ std::vector<YamlMap> YamlMap::MapList(const std::string& key) {
 
 std::vector<YamlItem> YamlMap::NamesOrMaps(const std::string& key) {
   const YAML::Node n = Required(key);
-  if (!n.IsSequence() || n.size() == 0) throw Error(key, "expected a non-empty list of names or maps");
+  if (!n.IsSequence() || n.size() == 0)
+    throw Error(key, "expected a non-empty list of names or maps");
   std::vector<YamlItem> out;
   const std::string base = context_.empty() ? key : context_ + "." + key;
   for (size_t i = 0; i < n.size(); ++i) {
     YamlItem item;
     item.where = Where(n[i].Mark());
     item.context = base + "[" + std::to_string(i) + "]";
-    if (n[i].IsScalar()) item.name = n[i].Scalar();
-    else if (n[i].IsMap()) item.map.emplace(n[i], file_, item.context);
-    else throw InputError(item.where, item.context + ": expected a name or a map");
+    if (n[i].IsScalar())
+      item.name = n[i].Scalar();
+    else if (n[i].IsMap())
+      item.map.emplace(n[i], file_, item.context);
+    else
+      throw InputError(item.where, item.context + ": expected a name or a map");
     out.push_back(std::move(item));
   }
   return out;
@@ -330,10 +370,10 @@ void YamlMap::ReportUnused() const {
     std::string list;
     for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
     throw InputError(Where(it->first.Mark()), "unknown key " + Describe(key) +
-                                                  (!hint.empty()            ? " (did you mean '" + hint + "'?)"
-                                                   : known.empty()          ? ""
-                                                   : known.size() <= 16     ? " (known: " + list + ")"
-                                                                            : ""));
+                                                  (!hint.empty() ? " (did you mean '" + hint + "'?)"
+                                                   : known.empty()      ? ""
+                                                   : known.size() <= 16 ? " (known: " + list + ")"
+                                                                        : ""));
   }
 }
 

@@ -33,15 +33,16 @@ class YamlMap {
   static YamlMap LoadFile(const std::string& path);
 
   bool Has(const std::string& key);  // marks the key as known
-  std::string Where(const std::string& key) const;  // file:line:col of the key's value (or of the map)
+  std::string Where(
+      const std::string& key) const;  // file:line:col of the key's value (or of the map)
   std::string WhereMap() const;
   InputError Error(const std::string& key, const std::string& message) const;
 
   double Double(const std::string& key);
   double Double(const std::string& key, double fallback);
   // A finite number in [lo, hi] (inclusive unless open_lo/open_hi).
-  double DoubleIn(const std::string& key, double fallback, double lo, double hi, bool open_lo = false,
-                  bool open_hi = false);
+  double DoubleIn(const std::string& key, double fallback, double lo, double hi,
+                  bool open_lo = false, bool open_hi = false);
   int64_t Int(const std::string& key);
   int64_t Int(const std::string& key, int64_t fallback);
   int64_t IntIn(const std::string& key, int64_t fallback, int64_t lo, int64_t hi);
@@ -49,7 +50,8 @@ class YamlMap {
   std::string String(const std::string& key);
   std::string String(const std::string& key, const std::string& fallback);
   // One of `choices`, with a did-you-mean on a miss.
-  std::string Choice(const std::string& key, const std::string& fallback, const std::vector<std::string>& choices);
+  std::string Choice(const std::string& key, const std::string& fallback,
+                     const std::vector<std::string>& choices);
   std::vector<double> Doubles(const std::string& key, size_t min_count = 1);
   std::vector<std::string> Strings(const std::string& key, size_t min_count = 1);
   Eigen::Vector3d Vec3(const std::string& key);

@@ -51,7 +51,8 @@ TEST(YamlReaderTest, UnknownKeyNamesLineColumnAndSuggestion) {
 TEST(YamlReaderTest, WrongTypesAndRanges) {
   {
     YamlMap m = Parse("x: abc\n");
-    EXPECT_EQ(ErrorOf([&] { m.Double("x"); }), "f.yaml:1:4: error: 'x': expected a number, got 'abc'");
+    EXPECT_EQ(ErrorOf([&] { m.Double("x"); }),
+              "f.yaml:1:4: error: 'x': expected a number, got 'abc'");
   }
   {
     YamlMap m = Parse("x: .nan\n");
@@ -68,11 +69,14 @@ TEST(YamlReaderTest, WrongTypesAndRanges) {
   }
   {
     YamlMap m = Parse("v: [1, 2]\n");
-    EXPECT_NE(ErrorOf([&] { m.Vec3("v"); }).find("expected a list of 3 numbers"), std::string::npos);
+    EXPECT_NE(ErrorOf([&] { m.Vec3("v"); }).find("expected a list of 3 numbers"),
+              std::string::npos);
   }
   {
     YamlMap m = Parse("model: kinect_v2\n");
-    EXPECT_NE(ErrorOf([&] { m.Choice("model", "", {"kinect_v1", "ideal"}); }).find("did you mean 'kinect_v1'"),
+    EXPECT_NE(ErrorOf([&] {
+                m.Choice("model", "", {"kinect_v1", "ideal"});
+              }).find("did you mean 'kinect_v1'"),
               std::string::npos);
   }
   {
@@ -95,7 +99,8 @@ namespace procamsim {
 namespace {
 
 std::string LoadError(const std::string& text) {
-  const std::string path = ::testing::TempDir() + "/yaml_reader_test_" + std::to_string(::getpid()) + ".yaml";
+  const std::string path =
+      ::testing::TempDir() + "/yaml_reader_test_" + std::to_string(::getpid()) + ".yaml";
   { std::ofstream(path) << text; }
   const std::string e = ErrorOf([&] { YamlMap::LoadFile(path); });
   std::remove(path.c_str());
@@ -103,11 +108,17 @@ std::string LoadError(const std::string& text) {
 }
 
 TEST(YamlReaderTest, FilesWithComplexOrDuplicateKeysOrSeveralDocumentsAreRefused) {
-  EXPECT_EQ(LoadError("[1, 2]: 3\n"), ":1:1: error: expected a key name, got a list (complex keys are not supported)");
-  EXPECT_EQ(LoadError("a:\n  b:\n    {x: 1}: 2\n"), ":3:5: error: expected a key name, got a map (complex keys are not supported)");
-  EXPECT_EQ(LoadError("a: 1\nb: 2\na: 3\n"), ":3:1: error: duplicate key 'a' (first given at line 1)");
-  EXPECT_EQ(LoadError("a: {x: 1, x: 2}\n"), ":1:11: error: duplicate key 'x' (first given at line 1)");
-  EXPECT_EQ(LoadError("a: 1\n---\nb: 2\n"), ":3:1: error: a second YAML document: a scenario file holds one ('---' starts another)");
+  EXPECT_EQ(LoadError("[1, 2]: 3\n"),
+            ":1:1: error: expected a key name, got a list (complex keys are not supported)");
+  EXPECT_EQ(LoadError("a:\n  b:\n    {x: 1}: 2\n"),
+            ":3:5: error: expected a key name, got a map (complex keys are not supported)");
+  EXPECT_EQ(LoadError("a: 1\nb: 2\na: 3\n"),
+            ":3:1: error: duplicate key 'a' (first given at line 1)");
+  EXPECT_EQ(LoadError("a: {x: 1, x: 2}\n"),
+            ":1:11: error: duplicate key 'x' (first given at line 1)");
+  EXPECT_EQ(
+      LoadError("a: 1\n---\nb: 2\n"),
+      ":3:1: error: a second YAML document: a scenario file holds one ('---' starts another)");
   EXPECT_EQ(LoadError(""), ":1:1: error: expected a YAML map at the top level");
   std::string bomb = "a0: &a0 [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\n";
   for (int i = 1; i < 7; ++i) {
@@ -124,9 +135,12 @@ TEST(YamlReaderTest, FilesWithComplexOrDuplicateKeysOrSeveralDocumentsAreRefused
 // whose root is a ',' (yaml-cpp 0.7 made empty documents without consuming
 // it until memory ran out: 2.8 GB for these 27 bytes).
 TEST(YamlReaderTest, FlowEntryAtTheTopLevelIsRefused) {
-  EXPECT_EQ(LoadError("!nasuAlightklicpio, ^icik_c"), ":1:1: error: expected a YAML map at the top level");
+  EXPECT_EQ(LoadError("!nasuAlightklicpio, ^icik_c"),
+            ":1:1: error: expected a YAML map at the top level");
   EXPECT_EQ(LoadError(","), ":1:1: error: expected a YAML map at the top level");
-  EXPECT_EQ(LoadError("a: 1\n---\n,"), ":3:1: error: a second YAML document: a scenario file holds one ('---' starts another)");
+  EXPECT_EQ(
+      LoadError("a: 1\n---\n,"),
+      ":3:1: error: a second YAML document: a scenario file holds one ('---' starts another)");
 }
 
 }  // namespace

@@ -34,9 +34,12 @@ inline size_t LimitBytes() {
 inline void OnMalloc(const volatile void*, size_t size) {
   static std::atomic<unsigned> calls{0};
   static std::atomic<bool> fired{false};
-  if (size < (1u << 20) && (calls.fetch_add(1, std::memory_order_relaxed) & 1023)) return;  // check every 1024th
+  if (size < (1u << 20) && (calls.fetch_add(1, std::memory_order_relaxed) & 1023))
+    return;  // check every 1024th
   if (__sanitizer_get_current_allocated_bytes() <= LimitBytes() || fired.exchange(true)) return;
-  std::fprintf(stderr, "==procamsim-fuzz== live heap over %zu MB (PROCAMSIM_FUZZ_HEAP_MB) at this allocation of %zu bytes:\n",
+  std::fprintf(stderr,
+               "==procamsim-fuzz== live heap over %zu MB (PROCAMSIM_FUZZ_HEAP_MB) at this "
+               "allocation of %zu bytes:\n",
                LimitBytes() >> 20, size);
   __sanitizer_print_stack_trace();
   std::abort();

@@ -16,11 +16,12 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
   const fs::path src = PROCAMSIM_SOURCE_DIR;
   const fs::path data = procamsim::fuzz::ScratchDir() / "data";
   fs::create_directories(data);
-  for (const auto& [name, target] : {std::pair{"poi_rig_dlt.yaml", src / "scenarios/data/poi_rig_dlt.yaml"},
-                                     std::pair{"poi_rig_dlt_coplanar.yaml", src / "scenarios/data/poi_rig_dlt_coplanar.yaml"},
-                                     std::pair{"mesh.gltf", src / "fuzz/data/mesh.gltf"},
-                                     std::pair{"hand.glb", src / "fuzz/data/hand.glb"},
-                                     std::pair{"texture.png", src / "fuzz/data/texture.png"}})
+  for (const auto& [name, target] :
+       {std::pair{"poi_rig_dlt.yaml", src / "scenarios/data/poi_rig_dlt.yaml"},
+        std::pair{"poi_rig_dlt_coplanar.yaml", src / "scenarios/data/poi_rig_dlt_coplanar.yaml"},
+        std::pair{"mesh.gltf", src / "fuzz/data/mesh.gltf"},
+        std::pair{"hand.glb", src / "fuzz/data/hand.glb"},
+        std::pair{"texture.png", src / "fuzz/data/texture.png"}})
     fs::create_symlink(target, data / name);
   return 0;
 }

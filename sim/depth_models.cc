@@ -22,7 +22,8 @@ constexpr int kSynthRows = 8;  // rows per parallel block of a frame
 // that is far below what the published models resolve.
 inline float FastAcos(float x) {
   const float ax = std::min(1.f, std::abs(x));
-  const float r = std::sqrt(1.f - ax) * (1.5707288f + ax * (-0.2121144f + ax * (0.0742610f - 0.0187293f * ax)));
+  const float r =
+      std::sqrt(1.f - ax) * (1.5707288f + ax * (-0.2121144f + ax * (0.0742610f - 0.0187293f * ax)));
   return x >= 0 ? r : float(M_PI) - r;
 }
 
@@ -39,9 +40,12 @@ inline uint16_t MmOfDisparityIndex(int i, float fb, float step) {
 
 const char* AxialName(AxialNoise a) {
   switch (a) {
-    case AxialNoise::kNone: return "none";
-    case AxialNoise::kNguyen2012: return "nguyen2012";
-    case AxialNoise::kKhoshelham2012: return "khoshelham2012";
+    case AxialNoise::kNone:
+      return "none";
+    case AxialNoise::kNguyen2012:
+      return "nguyen2012";
+    case AxialNoise::kKhoshelham2012:
+      return "khoshelham2012";
   }
   return "none";
 }
@@ -54,11 +58,12 @@ class IdealModel final : public DepthModel {
   bool UsesEmitter() const override { return false; }
   double AxialSigmaM(double, double) const override { return 0; }
   double DepthStepM(double) const override { return 1e-3; }
-  void ComputeReturns(const HitBuffer&, const std::vector<float>&, DepthReturns*, ThreadPool&) const override {}
+  void ComputeReturns(const HitBuffer&, const std::vector<float>&, DepthReturns*,
+                      ThreadPool&) const override {}
   void ComputeReturns(const HitBuffer&, const std::vector<float>&, const std::vector<uint32_t>&,
                       DepthReturns*) const override {}
-  void Synthesize(const HitBuffer& hits, const DepthReturns&, uint64_t, ThreadPool& pool, const PixelRect& roi,
-                  DepthCapture* cap) const override {
+  void Synthesize(const HitBuffer& hits, const DepthReturns&, uint64_t, ThreadPool& pool,
+                  const PixelRect& roi, DepthCapture* cap) const override {
     const int W = hits.width, H = hits.height;
     pool.ParallelFor((H + kSynthRows - 1) / kSynthRows, [&](int block) {
       for (int v = block * kSynthRows; v < std::min(H, (block + 1) * kSynthRows); ++v) {
@@ -67,12 +72,15 @@ class IdealModel final : public DepthModel {
         uint16_t* out = cap->frame.depth_mm.ptr<uint16_t>(v);
         for (int u = 0; u < W; ++u) {
           const float mm = hits.planar_z_m[row + u] * 1000.f + 0.5f;
-          out[u] = roi.Contains(u, v) && hits.object_id[row + u] && mm < 65535.5f ? uint16_t(mm) : 0;
+          out[u] =
+              roi.Contains(u, v) && hits.object_id[row + u] && mm < 65535.5f ? uint16_t(mm) : 0;
         }
       }
     });
   }
-  SidecarFields Sidecar() const override { return {{"noise", std::string("none")}, {"lateral_noise", std::string("none")}}; }
+  SidecarFields Sidecar() const override {
+    return {{"noise", std::string("none")}, {"lateral_noise", std::string("none")}};
+  }
 };
 
 // `kinect_v1`: see the header of sim/depth_sensor.h for the model, step by step.
@@ -89,7 +97,8 @@ class KinectV1Model final : public DepthModel {
     rc_.noisy = o.axial_noise != AxialNoise::kNone;
     rc_.nguyen = o.axial_noise == AxialNoise::kNguyen2012;
     // Axial sigma = a0 + a1 (z - z0)^2 (+ Nguyen's angle term beyond 60 deg).
-    rc_.a0 = rc_.nguyen ? float(N::a0) : 0.f, rc_.a1 = rc_.nguyen ? float(N::a1) : float(kKhoshelhamK);
+    rc_.a0 = rc_.nguyen ? float(N::a0) : 0.f,
+    rc_.a1 = rc_.nguyen ? float(N::a1) : float(kKhoshelhamK);
     rc_.z0 = rc_.nguyen ? float(N::z0) : 0.f;
     // Depth quantization step at z is z^2 * step / fb; its variance is step_z^2 / 12.
     rc_.q2 = rc_.step * rc_.step / (rc_.fb * rc_.fb * 12.f);
@@ -104,9 +113,12 @@ class KinectV1Model final : public DepthModel {
   bool UsesEmitter() const override { return true; }
   double AxialSigmaM(double z, double theta) const override {
     switch (o_.axial_noise) {
-      case AxialNoise::kNone: return 0;
-      case AxialNoise::kNguyen2012: return NguyenAxialSigmaM(z, theta);
-      case AxialNoise::kKhoshelham2012: return KhoshelhamAxialSigmaM(z);
+      case AxialNoise::kNone:
+        return 0;
+      case AxialNoise::kNguyen2012:
+        return NguyenAxialSigmaM(z, theta);
+      case AxialNoise::kKhoshelham2012:
+        return KhoshelhamAxialSigmaM(z);
     }
     return 0;
   }
@@ -119,21 +131,23 @@ class KinectV1Model final : public DepthModel {
     const int W = hits.width, H = hits.height;
     constexpr int kRows = 16;
     pool.ParallelFor((H + kRows - 1) / kRows, [&](int block) {
-      const size_t a = size_t(block) * kRows * W, b = std::min(size_t(H), size_t(block + 1) * kRows) * W;
+      const size_t a = size_t(block) * kRows * W,
+                   b = std::min(size_t(H), size_t(block + 1) * kRows) * W;
       for (size_t p = a; p < b; ++p) ReturnAt(hits, ir, p, out);
     });
   }
-  void ComputeReturns(const HitBuffer& hits, const std::vector<float>& ir, const std::vector<uint32_t>& pixels,
-                      DepthReturns* out) const override {
+  void ComputeReturns(const HitBuffer& hits, const std::vector<float>& ir,
+                      const std::vector<uint32_t>& pixels, DepthReturns* out) const override {
     for (uint32_t p : pixels) ReturnAt(hits, ir, p, out);
   }
 
-  void Synthesize(const HitBuffer& hits, const DepthReturns& r, uint64_t noise_key, ThreadPool& pool,
-                  const PixelRect& roi, DepthCapture* cap) const override;
+  void Synthesize(const HitBuffer& hits, const DepthReturns& r, uint64_t noise_key,
+                  ThreadPool& pool, const PixelRect& roi, DepthCapture* cap) const override;
 
   SidecarFields Sidecar() const override {
     return {{"noise", std::string(AxialName(o_.axial_noise))},
-            {"lateral_noise", std::string(o_.lateral_noise == LateralNoise::kNone ? "none" : "nguyen2012")},
+            {"lateral_noise",
+             std::string(o_.lateral_noise == LateralNoise::kNone ? "none" : "nguyen2012")},
             {"emitter_in_camera_m", o_.emitter_in_camera_m},
             {"min_range_m", o_.min_range_m},
             {"max_range_m", o_.max_range_m},
@@ -146,13 +160,14 @@ class KinectV1Model final : public DepthModel {
  private:
   // The clean return at pixel p: validity, disparity and its injected noise
   // sigma at the hit there, and the sigma of the pixel's own lateral offset.
-  inline void ReturnAt(const HitBuffer& hits, const std::vector<float>& ir, size_t p, DepthReturns* r) const {
+  inline void ReturnAt(const HitBuffer& hits, const std::vector<float>& ir, size_t p,
+                       DepthReturns* r) const {
     const ReturnConstants& k = rc_;
     const float c = hits.cos_incidence[p];
     if (k.lateral && hits.object_id[p]) {
       const float theta = FastAcos(c);
-      r->lateral_px[p] = float(NguyenConstants::l0) +
-                         float(NguyenConstants::l1) * theta / std::max(1e-3f, float(M_PI / 2) - theta);
+      r->lateral_px[p] = float(NguyenConstants::l0) + float(NguyenConstants::l1) * theta /
+                                                          std::max(1e-3f, float(M_PI / 2) - theta);
     } else {
       r->lateral_px[p] = 0.f;
     }
@@ -176,14 +191,16 @@ class KinectV1Model final : public DepthModel {
   DepthSensorOptions o_;
   // Per-pixel constants of the return model, derived once from the options.
   struct ReturnConstants {
-    float fb = 0, step = 0, zmin = 0, zmax = 0, cos_max = 0, min_ir = 0, a0 = 0, a1 = 0, z0 = 0, q2 = 0;
+    float fb = 0, step = 0, zmin = 0, zmax = 0, cos_max = 0, min_ir = 0, a0 = 0, a1 = 0, z0 = 0,
+          q2 = 0;
     bool lateral = false, noisy = false, nguyen = false;
   } rc_;
   std::vector<uint16_t> mm_of_disparity_;  // output millimetres by quantized disparity index
 };
 
-void KinectV1Model::Synthesize(const HitBuffer& hits, const DepthReturns& r, uint64_t noise_key, ThreadPool& pool,
-                               const PixelRect& roi, DepthCapture* out_capture) const {
+void KinectV1Model::Synthesize(const HitBuffer& hits, const DepthReturns& r, uint64_t noise_key,
+                               ThreadPool& pool, const PixelRect& roi,
+                               DepthCapture* out_capture) const {
   const int W = o_.intrinsics.width, H = o_.intrinsics.height;
   DepthCapture& cap = *out_capture;
   const bool lateral = o_.lateral_noise == LateralNoise::kNguyen2012;
@@ -201,7 +218,8 @@ void KinectV1Model::Synthesize(const HitBuffer& hits, const DepthReturns& r, uin
     node_u.resize(size_t(nodes_x) * nodes_y), node_v.resize(node_u.size());
     for (size_t i = 0; i < node_u.size(); ++i) {
       float unused;
-      ThreeNormalsFromBits(BitsAt(noise_key ^ 0x6c617465726c6eULL, i), &node_u[i], &node_v[i], &unused);
+      ThreeNormalsFromBits(BitsAt(noise_key ^ 0x6c617465726c6eULL, i), &node_u[i], &node_v[i],
+                           &unused);
     }
     const float inv_b = 1.f / float(B);
     for (int u = 0; u < W; ++u) col_node[u] = int(u * inv_b), col_frac[u] = u * inv_b - col_node[u];
@@ -227,11 +245,16 @@ void KinectV1Model::Synthesize(const HitBuffer& hits, const DepthReturns& r, uin
         if (sl > 0) {
           const int ix = col_node[u];
           const float fx = col_frac[u];
-          const float w00 = (1 - fx) * (1 - fy), w10 = fx * (1 - fy), w01 = (1 - fx) * fy, w11 = fx * fy;
+          const float w00 = (1 - fx) * (1 - fy), w10 = fx * (1 - fy), w01 = (1 - fx) * fy,
+                      w11 = fx * fy;
           const size_t n00 = size_t(iy) * nodes_x + ix, n01 = n00 + nodes_x;
           const float norm = 1.f / std::sqrt(w00 * w00 + w10 * w10 + w01 * w01 + w11 * w11);
-          const float field_u = (w00 * node_u[n00] + w10 * node_u[n00 + 1] + w01 * node_u[n01] + w11 * node_u[n01 + 1]) * norm;
-          const float field_v = (w00 * node_v[n00] + w10 * node_v[n00 + 1] + w01 * node_v[n01] + w11 * node_v[n01 + 1]) * norm;
+          const float field_u = (w00 * node_u[n00] + w10 * node_u[n00 + 1] + w01 * node_u[n01] +
+                                 w11 * node_u[n01 + 1]) *
+                                norm;
+          const float field_v = (w00 * node_v[n00] + w10 * node_v[n00 + 1] + w01 * node_v[n01] +
+                                 w11 * node_v[n01 + 1]) *
+                                norm;
           const int su = u + RoundToInt(sl * field_u);
           const int sv = v + RoundToInt(sl * field_v);
           if (su >= 0 && su < W && sv >= 0 && sv < H) s = size_t(sv) * W + su;
@@ -245,7 +268,8 @@ void KinectV1Model::Synthesize(const HitBuffer& hits, const DepthReturns& r, uin
         const float k = r.sigma_px[s];
         if (k != 0.f) d += k * NormalAt(noise_key, p);
         const int i = RoundToInt(d * inv_step);
-        out[u] = i >= 0 && i < n_lut ? mm_of_disparity_[i] : MmOfDisparityIndex(i, rc_.fb, rc_.step);
+        out[u] =
+            i >= 0 && i < n_lut ? mm_of_disparity_[i] : MmOfDisparityIndex(i, rc_.fb, rc_.step);
       }
     }
   });
@@ -253,16 +277,24 @@ void KinectV1Model::Synthesize(const HitBuffer& hits, const DepthReturns& r, uin
 
 template <class M>
 std::unique_ptr<DepthModel> Make(const DepthSensorOptions& o) {
-  if constexpr (std::is_constructible_v<M, const DepthSensorOptions&>) return std::make_unique<M>(o);
-  else return std::make_unique<M>();
+  if constexpr (std::is_constructible_v<M, const DepthSensorOptions&>)
+    return std::make_unique<M>(o);
+  else
+    return std::make_unique<M>();
 }
 
 }  // namespace
 
 const std::vector<DepthModelInfo>& DepthModels() {
   static const std::vector<DepthModelInfo> models = {
-      {"kinect_v1", "structured-light Kinect v1: emitter shadow, range and incidence limits, published axial and lateral noise, 1/8 px disparity steps", Make<KinectV1Model>},
-      {"ideal", "exact planar depth of the first hit in whole millimetres (no noise, no shadow, no range limits)", Make<IdealModel>},
+      {"kinect_v1",
+       "structured-light Kinect v1: emitter shadow, range and incidence limits, published axial "
+       "and lateral noise, 1/8 px disparity steps",
+       Make<KinectV1Model>},
+      {"ideal",
+       "exact planar depth of the first hit in whole millimetres (no noise, no shadow, no range "
+       "limits)",
+       Make<IdealModel>},
   };
   return models;
 }

@@ -44,14 +44,14 @@ class DepthModel {
   virtual double DepthStepM(double z_m) const = 0;
   // The clean returns of every pixel of `hits`, or of the listed pixels only
   // (`out` already sized). `ir_reflectivity` is indexed like HitBuffer::object_index.
-  virtual void ComputeReturns(const HitBuffer& hits, const std::vector<float>& ir_reflectivity, DepthReturns* out,
-                              ThreadPool& pool) const = 0;
+  virtual void ComputeReturns(const HitBuffer& hits, const std::vector<float>& ir_reflectivity,
+                              DepthReturns* out, ThreadPool& pool) const = 0;
   virtual void ComputeReturns(const HitBuffer& hits, const std::vector<float>& ir_reflectivity,
                               const std::vector<uint32_t>& pixels, DepthReturns* out) const = 0;
   // The frame's depth_mm (allocated H x W by the caller) from the returns;
   // pixels outside `roi` are 0. Must also fill the truth rows (CopyTruthRow).
-  virtual void Synthesize(const HitBuffer& hits, const DepthReturns& returns, uint64_t noise_key, ThreadPool& pool,
-                          const PixelRect& roi, DepthCapture* out) const = 0;
+  virtual void Synthesize(const HitBuffer& hits, const DepthReturns& returns, uint64_t noise_key,
+                          ThreadPool& pool, const PixelRect& roi, DepthCapture* out) const = 0;
   // The model's own fields of the sidecar's "sensor" object (besides model and fps).
   virtual SidecarFields Sidecar() const = 0;
 };

@@ -36,16 +36,21 @@ std::string DepthSensorOptions::Validate() const {
   const DepthModelInfo* info = FindDepthModel(model);
   if (!info) {
     std::string known;
-    for (const DepthModelInfo& m : DepthModels()) known += std::string(known.empty() ? "" : ", ") + m.name;
+    for (const DepthModelInfo& m : DepthModels())
+      known += std::string(known.empty() ? "" : ", ") + m.name;
     return "unknown depth model '" + model + "' (known: " + known + ")";
   }
-  if (model == "kinect_v1" && !(baseline_m() > 1e-4)) return "kinect_v1 needs an emitter baseline > 0.1 mm";
+  if (model == "kinect_v1" && !(baseline_m() > 1e-4))
+    return "kinect_v1 needs an emitter baseline > 0.1 mm";
   if (!(min_range_m >= 0 && max_range_m > min_range_m && std::isfinite(max_range_m)))
     return "range must satisfy 0 <= min_range_m < max_range_m";
-  if (!(max_incidence_deg > 0 && max_incidence_deg <= 90)) return "max_incidence_deg must be in (0, 90]";
-  if (!(disparity_step_px > 0 && disparity_step_px <= 1)) return "disparity_step_px must be in (0, 1]";
+  if (!(max_incidence_deg > 0 && max_incidence_deg <= 90))
+    return "max_incidence_deg must be in (0, 90]";
+  if (!(disparity_step_px > 0 && disparity_step_px <= 1))
+    return "disparity_step_px must be in (0, 1]";
   if (!(min_ir_return >= 0 && min_ir_return < 1)) return "min_ir_return must be in [0, 1)";
-  if (lateral_correlation_px < 1 || lateral_correlation_px > 256) return "lateral_correlation_px must be in 1..256";
+  if (lateral_correlation_px < 1 || lateral_correlation_px > 256)
+    return "lateral_correlation_px must be in 1..256";
   return "";
 }
 
@@ -61,12 +66,14 @@ DepthSensor::DepthSensor(const DepthSensorOptions& options)
   model_ = FindDepthModel(options.model)->make(options);
 }
 
-double DepthSensor::AxialSigmaM(double z, double theta) const { return model_->AxialSigmaM(z, theta); }
+double DepthSensor::AxialSigmaM(double z, double theta) const {
+  return model_->AxialSigmaM(z, theta);
+}
 
 double DepthSensor::DepthStepM(double z) const { return model_->DepthStepM(z); }
 
-void DepthSensor::CastOnly(const RayTracer& tracer, const Rigid3& world_from_camera, ThreadPool& pool,
-                           HitBuffer* hits, CastMode mode) const {
+void DepthSensor::CastOnly(const RayTracer& tracer, const Rigid3& world_from_camera,
+                           ThreadPool& pool, HitBuffer* hits, CastMode mode) const {
   if (model_->UsesEmitter()) {
     const Eigen::Vector3d emitter_in_world = world_from_camera * options_.emitter_in_camera_m;
     tracer.CastCamera(rays_, world_from_camera, &emitter_in_world, pool, hits, mode);
@@ -75,8 +82,8 @@ void DepthSensor::CastOnly(const RayTracer& tracer, const Rigid3& world_from_cam
   }
 }
 
-void DepthSensor::ComputeReturns(const HitBuffer& hits, const std::vector<float>& ir, DepthReturns* out,
-                                 ThreadPool& pool) const {
+void DepthSensor::ComputeReturns(const HitBuffer& hits, const std::vector<float>& ir,
+                                 DepthReturns* out, ThreadPool& pool) const {
   out->Resize(hits.width, hits.height);
   model_->ComputeReturns(hits, ir, out, pool);
 }
@@ -93,8 +100,9 @@ void AppendIr(const Scene& scene, std::vector<float>* ir) {
 }
 }  // namespace
 
-DepthCapture DepthSensor::Capture(const RayTracer& tracer, const Rigid3& world_from_camera, uint64_t noise_key,
-                                  double timestamp_s, ThreadPool& pool, CastMode mode) const {
+DepthCapture DepthSensor::Capture(const RayTracer& tracer, const Rigid3& world_from_camera,
+                                  uint64_t noise_key, double timestamp_s, ThreadPool& pool,
+                                  CastMode mode) const {
   // Reused across frames: fresh 5 MB buffers cost page faults on every frame.
   thread_local HitBuffer hits;
   thread_local DepthReturns returns;
@@ -119,9 +127,10 @@ DepthBackground DepthSensor::Background(const RayTracer& statics, const Rigid3& 
   return bg;
 }
 
-const DepthCapture& DepthSensor::CaptureOver(const DepthBackground& bg, const RayTracer& moving, uint64_t noise_key,
-                                      double timestamp_s, ThreadPool& pool, DepthWorkspace* ws,
-                                      const PixelRect& roi) const {
+const DepthCapture& DepthSensor::CaptureOver(const DepthBackground& bg, const RayTracer& moving,
+                                             uint64_t noise_key, double timestamp_s,
+                                             ThreadPool& pool, DepthWorkspace* ws,
+                                             const PixelRect& roi) const {
   if (ws->background != &bg) {
     ws->background = &bg;
     ws->hits = bg.hits;
@@ -139,22 +148,25 @@ const DepthCapture& DepthSensor::CaptureOver(const DepthBackground& bg, const Ra
   AppendIr(moving.scene(), &ws->ir);
   const bool emitter_shadow = model_->UsesEmitter();
   const Eigen::Vector3d emitter = bg.world_from_camera * options_.emitter_in_camera_m;
-  moving.CastCameraOver(*bg.statics, bg.hits, bg.far_z_m, rays_, bg.world_from_camera, emitter_shadow ? &emitter : nullptr,
-                        uint16_t(bg.ir.size()), pool, &ws->hits, &ws->changed, roi.Grown(kRoiCastMargin));
+  moving.CastCameraOver(*bg.statics, bg.hits, bg.far_z_m, rays_, bg.world_from_camera,
+                        emitter_shadow ? &emitter : nullptr, uint16_t(bg.ir.size()), pool,
+                        &ws->hits, &ws->changed, roi.Grown(kRoiCastMargin));
   ComputeReturns(ws->hits, ws->ir, ws->changed, &ws->returns);
   Synthesize(ws->hits, ws->returns, noise_key, timestamp_s, pool, roi, &ws->capture);
   return ws->capture;
 }
 
-DepthCapture DepthSensor::Synthesize(const HitBuffer& hits, const DepthReturns& r, uint64_t noise_key,
-                                     double timestamp_s, ThreadPool& pool, const PixelRect& roi) const {
+DepthCapture DepthSensor::Synthesize(const HitBuffer& hits, const DepthReturns& r,
+                                     uint64_t noise_key, double timestamp_s, ThreadPool& pool,
+                                     const PixelRect& roi) const {
   DepthCapture cap;
   Synthesize(hits, r, noise_key, timestamp_s, pool, roi, &cap);
   return cap;
 }
 
-void DepthSensor::Synthesize(const HitBuffer& hits, const DepthReturns& r, uint64_t noise_key, double timestamp_s,
-                             ThreadPool& pool, const PixelRect& roi, DepthCapture* out_capture) const {
+void DepthSensor::Synthesize(const HitBuffer& hits, const DepthReturns& r, uint64_t noise_key,
+                             double timestamp_s, ThreadPool& pool, const PixelRect& roi,
+                             DepthCapture* out_capture) const {
   const DepthSensorOptions& o = options_;
   const int W = o.intrinsics.width, H = o.intrinsics.height;
   DepthCapture& cap = *out_capture;

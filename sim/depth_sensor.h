@@ -62,7 +62,8 @@ struct DepthSensorOptions {
   double max_incidence_deg = 80;
   double disparity_step_px = 1.0 / 8;
   double min_ir_return = 0.02;
-  int lateral_correlation_px = 3;  // node spacing of the lateral offset field (1: independent per pixel)
+  int lateral_correlation_px =
+      3;  // node spacing of the lateral offset field (1: independent per pixel)
 
   std::string Validate() const;  // empty if valid
   bool Check() const { return Validate().empty(); }
@@ -89,16 +90,18 @@ double KhoshelhamAxialSigmaM(double z_m);
 // scene's returns can be computed once and reused for every frame.
 struct DepthReturns {
   int width = 0, height = 0;
-  std::vector<float> disparity_px;  // fx * b / z of a decodable return, 0 where the pixel returns nothing
-  std::vector<float> sigma_px;      // disparity noise to inject (px)
-  std::vector<float> lateral_px;    // lateral sigma of the pixel's own offset (px), 0 where nothing was hit
+  std::vector<float>
+      disparity_px;  // fx * b / z of a decodable return, 0 where the pixel returns nothing
+  std::vector<float> sigma_px;  // disparity noise to inject (px)
+  std::vector<float>
+      lateral_px;  // lateral sigma of the pixel's own offset (px), 0 where nothing was hit
   void Resize(int w, int h);
 };
 
 struct DepthCapture {
-  DepthFrame frame;          // what the sensor outputs
-  cv::Mat1f gt_planar_z_m;   // exact planar z of the first hit, 0 where nothing was hit
-  cv::Mat1w gt_ids;          // object id per pixel, 0 where nothing was hit
+  DepthFrame frame;         // what the sensor outputs
+  cv::Mat1f gt_planar_z_m;  // exact planar z of the first hit, 0 where nothing was hit
+  cv::Mat1w gt_ids;         // object id per pixel, 0 where nothing was hit
 };
 
 // A scene's fixed part as the sensor sees it from a fixed pose: cast once,
@@ -108,7 +111,7 @@ struct DepthBackground {
   const RayTracer* statics = nullptr;
   Rigid3 world_from_camera = Rigid3::Identity();
   HitBuffer hits;
-  float far_z_m = 0;      // the farthest hit's planar z
+  float far_z_m = 0;  // the farthest hit's planar z
   DepthReturns returns;
   std::vector<float> ir;  // ir_reflectivity by object index
 };
@@ -134,23 +137,25 @@ class DepthSensor {
   // Depth quantization step (metres) at depth z.
   double DepthStepM(double z_m) const;
 
-  DepthCapture Capture(const RayTracer& tracer, const Rigid3& world_from_camera, uint64_t noise_key, double timestamp_s,
-                       ThreadPool& pool, CastMode mode = CastMode::kPackets16) const;
+  DepthCapture Capture(const RayTracer& tracer, const Rigid3& world_from_camera, uint64_t noise_key,
+                       double timestamp_s, ThreadPool& pool,
+                       CastMode mode = CastMode::kPackets16) const;
 
   // Capture in two stages: the clean returns of a cast (all pixels, or just
   // `pixels`), then the noisy frame made from them. Capture() is exactly
   // CastOnly + ComputeReturns + Synthesize; `ir_reflectivity` is indexed like
   // HitBuffer::object_index.
-  void ComputeReturns(const HitBuffer& hits, const std::vector<float>& ir_reflectivity, DepthReturns* out,
-                      ThreadPool& pool) const;
+  void ComputeReturns(const HitBuffer& hits, const std::vector<float>& ir_reflectivity,
+                      DepthReturns* out, ThreadPool& pool) const;
   void ComputeReturns(const HitBuffer& hits, const std::vector<float>& ir_reflectivity,
                       const std::vector<uint32_t>& pixels, DepthReturns* out) const;
   // Pixels outside `roi` come out invalid (0); truth images are whole.
-  DepthCapture Synthesize(const HitBuffer& hits, const DepthReturns& returns, uint64_t noise_key, double timestamp_s,
-                          ThreadPool& pool, const PixelRect& roi = {}) const;
+  DepthCapture Synthesize(const HitBuffer& hits, const DepthReturns& returns, uint64_t noise_key,
+                          double timestamp_s, ThreadPool& pool, const PixelRect& roi = {}) const;
   // The same into `out`, reusing its buffers.
-  void Synthesize(const HitBuffer& hits, const DepthReturns& returns, uint64_t noise_key, double timestamp_s,
-                  ThreadPool& pool, const PixelRect& roi, DepthCapture* out) const;
+  void Synthesize(const HitBuffer& hits, const DepthReturns& returns, uint64_t noise_key,
+                  double timestamp_s, ThreadPool& pool, const PixelRect& roi,
+                  DepthCapture* out) const;
 
   // Frames of a fixed scene plus a moving one, cheaper than Capture of the
   // union: only the pixels the moving scene can touch are re-cast. The
@@ -165,15 +170,16 @@ class DepthSensor {
   // stays <= 5 px below 89.4 deg incidence); past it the offset pixel keeps
   // the fixed scene's return. Truth images (gt_*) are exact only inside the margin.
   static constexpr int kRoiCastMargin = 40;
-  DepthBackground Background(const RayTracer& statics, const Rigid3& world_from_camera, ThreadPool& pool) const;
+  DepthBackground Background(const RayTracer& statics, const Rigid3& world_from_camera,
+                             ThreadPool& pool) const;
   // The result lives in `workspace` until its next use.
-  const DepthCapture& CaptureOver(const DepthBackground& background, const RayTracer& moving, uint64_t noise_key,
-                                  double timestamp_s, ThreadPool& pool, DepthWorkspace* workspace,
-                                  const PixelRect& roi = {}) const;
+  const DepthCapture& CaptureOver(const DepthBackground& background, const RayTracer& moving,
+                                  uint64_t noise_key, double timestamp_s, ThreadPool& pool,
+                                  DepthWorkspace* workspace, const PixelRect& roi = {}) const;
 
   // The bare cast a frame needs (primary + emitter visibility), for benchmarks.
-  void CastOnly(const RayTracer& tracer, const Rigid3& world_from_camera, ThreadPool& pool, HitBuffer* hits,
-                CastMode mode = CastMode::kPackets16) const;
+  void CastOnly(const RayTracer& tracer, const Rigid3& world_from_camera, ThreadPool& pool,
+                HitBuffer* hits, CastMode mode = CastMode::kPackets16) const;
 
  private:
   DepthSensorOptions options_;

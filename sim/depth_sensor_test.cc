@@ -56,7 +56,8 @@ TEST(DepthSensorTest, NoiseOffEqualsAnalyticPlaneToTheQuantizationStep) {
   ThreadPool pool(2);
   const DepthSensor sensor(Kinect(AxialNoise::kNone, LateralNoise::kNone));
   for (double d : {0.7, 1.0, 2.0, 3.0}) {
-    const DepthCapture c = sensor.Capture(tracer, WorldFromCameraLookAt({0, 0, d}, {0, 0, 0}), 1, 0, pool);
+    const DepthCapture c =
+        sensor.Capture(tracer, WorldFromCameraLookAt({0, 0, d}, {0, 0, 0}), 1, 0, pool);
     const ErrorStats e = Errors(c);
     EXPECT_EQ(e.valid_fraction, 1.0) << d;
     // Half a disparity step plus half a millimetre of output rounding.
@@ -70,7 +71,9 @@ TEST(DepthSensorTest, NoiseOffEqualsAnalyticPlaneToTheQuantizationStep) {
     o.model = "ideal";
     return o;
   }();
-  const DepthCapture c = DepthSensor(ideal_opts).Capture(tracer, WorldFromCameraLookAt({0, 0, 1.2345}, {0, 0, 0}), 1, 0, pool);
+  const DepthCapture c =
+      DepthSensor(ideal_opts)
+          .Capture(tracer, WorldFromCameraLookAt({0, 0, 1.2345}, {0, 0, 0}), 1, 0, pool);
   EXPECT_LE(Errors(c).max_abs_mm, 0.5 + 1e-3);
 }
 
@@ -80,12 +83,13 @@ TEST(DepthSensorTest, FrontalPlaneStdMatchesThePublishedModelsWithinTenPercent) 
   for (AxialNoise model : {AxialNoise::kNguyen2012, AxialNoise::kKhoshelham2012}) {
     const DepthSensor sensor(Kinect(model, LateralNoise::kNguyen2012));
     for (double d : {1.0, 2.0, 3.0}) {
-      const DepthCapture c =
-          sensor.Capture(tracer, WorldFromCameraLookAt({0, 0, d}, {0, 0, 0}), StreamKey(3, int(d), "t"), 0, pool);
+      const DepthCapture c = sensor.Capture(tracer, WorldFromCameraLookAt({0, 0, d}, {0, 0, 0}),
+                                            StreamKey(3, int(d), "t"), 0, pool);
       const ErrorStats e = Errors(c);
       const double model_mm = 1000 * sensor.AxialSigmaM(d, 0);
-      EXPECT_NEAR(e.std_mm / model_mm, 1.0, 0.10) << "model " << int(model) << " at " << d << " m: " << e.std_mm
-                                                   << " mm vs " << model_mm << " mm";
+      EXPECT_NEAR(e.std_mm / model_mm, 1.0, 0.10)
+          << "model " << int(model) << " at " << d << " m: " << e.std_mm << " mm vs " << model_mm
+          << " mm";
       EXPECT_LT(std::abs(e.mean_mm), 0.1 * model_mm) << d;
       EXPECT_GT(e.valid_fraction, 0.999) << d;
     }
@@ -104,17 +108,21 @@ TEST(DepthSensorTest, ShadowBandBesideABoxHasTheWidthGeometryPredicts) {
   const RayTracer tracer(s);
   ThreadPool pool(2);
   const DepthSensor sensor(Kinect(AxialNoise::kNone, LateralNoise::kNone));
-  const DepthCapture c = sensor.Capture(tracer, WorldFromCameraLookAt({0, 0, H}, {0, 0, 0}), 1, 0, pool);
+  const DepthCapture c =
+      sensor.Capture(tracer, WorldFromCameraLookAt({0, 0, H}, {0, 0, 0}), 1, 0, pool);
   const auto& k = sensor.options().intrinsics;
   const double predicted_px = k.fx * b * h / (H - h);
-  const double lo_px = k.cx + k.fx * (x0 - b * h / H) / (1 - h / H), hi_px = k.cx + k.fx * x0 / (1 - h / H);
+  const double lo_px = k.cx + k.fx * (x0 - b * h / H) / (1 - h / H),
+               hi_px = k.cx + k.fx * x0 / (1 - h / H);
   for (int v : {200, 240, 280}) {
     int invalid_left = 0, invalid_right = 0;
     double first = 1e9, last = -1e9;
     for (int u = 0; u < k.width; ++u) {
       if (c.gt_ids(v, u) != 1 || c.frame.depth_mm(v, u)) continue;
-      if (u < k.cx) ++invalid_left, first = std::min(first, double(u)), last = std::max(last, double(u));
-      else ++invalid_right;
+      if (u < k.cx)
+        ++invalid_left, first = std::min(first, double(u)), last = std::max(last, double(u));
+      else
+        ++invalid_right;
     }
     EXPECT_NEAR(invalid_left, predicted_px, 1.0) << "row " << v;
     EXPECT_EQ(invalid_right, 0) << "row " << v;  // no shadow on the emitter's side
@@ -122,28 +130,40 @@ TEST(DepthSensorTest, ShadowBandBesideABoxHasTheWidthGeometryPredicts) {
     EXPECT_LE(last, std::ceil(hi_px));
   }
   // The box's top is valid and 0.9 m away (to a quantization step).
-  EXPECT_NEAR(c.frame.depth_mm(240, int(k.cx + k.fx * (x0 + 0.1) / (H - h))), 900, 1000 * sensor.DepthStepM(0.9));
+  EXPECT_NEAR(c.frame.depth_mm(240, int(k.cx + k.fx * (x0 + 0.1) / (H - h))), 900,
+              1000 * sensor.DepthStepM(0.9));
 }
 
 TEST(DepthSensorTest, RangeAndGrazingIncidenceInvalidate) {
   const RayTracer tracer(Wall());
   ThreadPool pool(1);
   const DepthSensor sensor(Kinect(AxialNoise::kNone, LateralNoise::kNone));
-  EXPECT_EQ(Errors(sensor.Capture(tracer, WorldFromCameraLookAt({0, 0, 0.45}, {0, 0, 0}), 1, 0, pool)).valid_fraction, 0);
-  EXPECT_EQ(Errors(sensor.Capture(tracer, WorldFromCameraLookAt({0, 0, 4.2}, {0, 0, 0}), 1, 0, pool)).valid_fraction, 0);
+  EXPECT_EQ(
+      Errors(sensor.Capture(tracer, WorldFromCameraLookAt({0, 0, 0.45}, {0, 0, 0}), 1, 0, pool))
+          .valid_fraction,
+      0);
+  EXPECT_EQ(
+      Errors(sensor.Capture(tracer, WorldFromCameraLookAt({0, 0, 4.2}, {0, 0, 0}), 1, 0, pool))
+          .valid_fraction,
+      0);
   // Looking at the wall at 85 deg from its normal: all beyond the 80 deg cut-off
   // except where the field of view brings rays closer to the normal.
   const Eigen::Vector3d eye(0, 0, 1);
-  const Eigen::Vector3d target = eye + Eigen::Vector3d(std::sin(85 * M_PI / 180), 0, -std::cos(85 * M_PI / 180));
-  const DepthCapture c = sensor.Capture(tracer, WorldFromCameraLookAt(eye, target, {0, 0, 1}), 1, 0, pool);
+  const Eigen::Vector3d target =
+      eye + Eigen::Vector3d(std::sin(85 * M_PI / 180), 0, -std::cos(85 * M_PI / 180));
+  const DepthCapture c =
+      sensor.Capture(tracer, WorldFromCameraLookAt(eye, target, {0, 0, 1}), 1, 0, pool);
   int hit = 0, valid = 0;
   for (int v = 0; v < c.gt_ids.rows; ++v)
     for (int u = 0; u < c.gt_ids.cols; ++u)
       if (c.gt_ids(v, u)) {
         ++hit;
         const double z = c.gt_planar_z_m(v, u);
-        const Eigen::Vector3d ray = sensor.options().intrinsics.Unproject({double(u), double(v)}).normalized();
-        const Eigen::Vector3d n_cam = WorldFromCameraLookAt(eye, target, {0, 0, 1}).linear().transpose() * Eigen::Vector3d::UnitZ();
+        const Eigen::Vector3d ray =
+            sensor.options().intrinsics.Unproject({double(u), double(v)}).normalized();
+        const Eigen::Vector3d n_cam =
+            WorldFromCameraLookAt(eye, target, {0, 0, 1}).linear().transpose() *
+            Eigen::Vector3d::UnitZ();
         const double inc = std::acos(std::abs(ray.dot(n_cam))) * 180 / M_PI;
         if (c.frame.depth_mm(v, u)) {
           ++valid;
@@ -177,7 +197,8 @@ Scene HandOver(const Eigen::Vector3d& at) {
   pose.translation() = at;
   Material skin;
   skin.ir_reflectivity = 0.6;
-  s.objects.push_back(HandObject(9, ho, PoseHand(ho, HandJoints::Of(HandPose::kPoint)), pose, skin));
+  s.objects.push_back(
+      HandObject(9, ho, PoseHand(ho, HandJoints::Of(HandPose::kPoint)), pose, skin));
   return s;
 }
 
@@ -191,7 +212,8 @@ TEST(DepthSensorTest, CaptureOverEqualsCaptureOfTheUnion) {
   DepthWorkspace ws1, ws2;
   const DepthCapture bare = sensor.Capture(statics, pose, StreamKey(5, 0, "d"), 0, two);
   // Two frames in a row through the same workspace: the second must not see the first's hand.
-  for (const Eigen::Vector3d& at : {Eigen::Vector3d(-0.1, -0.15, 0.25), Eigen::Vector3d(0.12, 0.05, 0.15)}) {
+  for (const Eigen::Vector3d& at :
+       {Eigen::Vector3d(-0.1, -0.15, 0.25), Eigen::Vector3d(0.12, 0.05, 0.15)}) {
     const Scene hand = HandOver(at);
     Scene all = table;
     all.objects.push_back(hand.objects[0]);
@@ -215,7 +237,8 @@ TEST(DepthSensorTest, CaptureOverEqualsCaptureOfTheUnion) {
     EXPECT_GT(hand_px, 3000);
     EXPECT_LE(cv::countNonZero(got.gt_ids != want.gt_ids), 2);
     // The hand's emitter shadow on the table: valid without the hand, invalid with it.
-    const int shadow = cv::countNonZero((want.gt_ids != 9) & (want.frame.depth_mm == 0) & (bare.frame.depth_mm != 0));
+    const int shadow = cv::countNonZero((want.gt_ids != 9) & (want.frame.depth_mm == 0) &
+                                        (bare.frame.depth_mm != 0));
     EXPECT_GT(shadow, 300);
     EXPECT_LE(cv::countNonZero(got.frame.depth_mm != want.frame.depth_mm), 20);
   }
@@ -251,7 +274,8 @@ TEST(DepthSensorTest, EveryModelInTheTableIsFoundByNameAndNamesItself) {
   EXPECT_EQ(FindDepthModel("kinect_v3"), nullptr);
   DepthSensorOptions o;
   o.model = "kinect_v3";
-  EXPECT_NE(o.Validate().find("unknown depth model 'kinect_v3'"), std::string::npos) << o.Validate();
+  EXPECT_NE(o.Validate().find("unknown depth model 'kinect_v3'"), std::string::npos)
+      << o.Validate();
   // A bad option passed from C++ throws, naming the field.
   o = DepthSensorOptions();
   o.max_incidence_deg = 120;
@@ -272,7 +296,8 @@ TEST(DepthSensorTest, IdealModelIsThePlanarDepthInWholeMillimetres) {
   o.model = "ideal";
   const DepthSensor sensor(o);
   EXPECT_FALSE(sensor.model().UsesEmitter());
-  const DepthCapture c = sensor.Capture(tracer, WorldFromCameraLookAt({0, 0, 1.2345}, {0, 0, 0}), 1, 0, pool);
+  const DepthCapture c =
+      sensor.Capture(tracer, WorldFromCameraLookAt({0, 0, 1.2345}, {0, 0, 0}), 1, 0, pool);
   int bad = 0;
   for (int v = 0; v < c.gt_ids.rows; ++v)
     for (int u = 0; u < c.gt_ids.cols; ++u)

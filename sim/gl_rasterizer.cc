@@ -8,9 +8,11 @@
 
 namespace procamsim {
 
-cv::Mat1f RasterizePlanarDepth(const Scene& scene, const CameraIntrinsics& k, const Rigid3& world_from_camera,
-                               double n, double f, int sphere_segments) {
-  if (!k.distortion.IsZero()) throw std::invalid_argument("RasterizePlanarDepth: distortion is not supported");
+cv::Mat1f RasterizePlanarDepth(const Scene& scene, const CameraIntrinsics& k,
+                               const Rigid3& world_from_camera, double n, double f,
+                               int sphere_segments) {
+  if (!k.distortion.IsZero())
+    throw std::invalid_argument("RasterizePlanarDepth: distortion is not supported");
   const int W = k.width, H = k.height;
   OSMesaContext ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 0, 0, nullptr);
   if (!ctx) throw std::runtime_error("OSMesaCreateContextExt failed");

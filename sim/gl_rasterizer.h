@@ -13,7 +13,8 @@ namespace procamsim {
 
 // Planar z in metres per pixel, 0 where nothing was drawn. Spheres are
 // tessellated with `sphere_segments` around (chord error r*(1-cos(pi/n))).
-cv::Mat1f RasterizePlanarDepth(const Scene& scene, const CameraIntrinsics& intrinsics, const Rigid3& world_from_camera,
-                               double near_m = 0.05, double far_m = 20.0, int sphere_segments = 512);
+cv::Mat1f RasterizePlanarDepth(const Scene& scene, const CameraIntrinsics& intrinsics,
+                               const Rigid3& world_from_camera, double near_m = 0.05,
+                               double far_m = 20.0, int sphere_segments = 512);
 
 }  // namespace procamsim

@@ -50,7 +50,8 @@ TEST(GlRasterizerTest, AgreesWithEmbreeAwayFromSilhouettes) {
 TEST(GlRasterizerTest, RejectsDistortion) {
   CameraIntrinsics k;
   k.distortion.k1 = 0.1;
-  EXPECT_THROW(RasterizePlanarDepth(TableWithClutter(), k, Rigid3::Identity()), std::invalid_argument);
+  EXPECT_THROW(RasterizePlanarDepth(TableWithClutter(), k, Rigid3::Identity()),
+               std::invalid_argument);
 }
 
 }  // namespace

@@ -19,45 +19,53 @@ Eigen::Matrix4d NodeMatrix(const tinygltf::Node& n) {
     return m;
   }
   Eigen::Affine3d a = Eigen::Affine3d::Identity();
-  if (n.translation.size() == 3) a.translate(Eigen::Vector3d(n.translation[0], n.translation[1], n.translation[2]));
+  if (n.translation.size() == 3)
+    a.translate(Eigen::Vector3d(n.translation[0], n.translation[1], n.translation[2]));
   if (n.rotation.size() == 4)
-    a.rotate(Eigen::Quaterniond(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]).normalized());
+    a.rotate(Eigen::Quaterniond(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2])
+                 .normalized());
   if (n.scale.size() == 3) a.scale(Eigen::Vector3d(n.scale[0], n.scale[1], n.scale[2]));
   return a.matrix();
 }
 
 // The accessor `index` names (for `what`: "POSITION", "indices", ...).
-const tinygltf::Accessor& AccessorAt(const tinygltf::Model& model, int index, const std::string& what,
-                                     const std::string& path) {
+const tinygltf::Accessor& AccessorAt(const tinygltf::Model& model, int index,
+                                     const std::string& what, const std::string& path) {
   if (index < 0 || index >= int(model.accessors.size()))
-    throw AssetError(path + ": " + what + " refers to accessor " + std::to_string(index) + ", which does not exist (" +
-                     std::to_string(model.accessors.size()) + " accessors)");
+    throw AssetError(path + ": " + what + " refers to accessor " + std::to_string(index) +
+                     ", which does not exist (" + std::to_string(model.accessors.size()) +
+                     " accessors)");
   return model.accessors[index];
 }
 
-const unsigned char* AccessorData(const tinygltf::Model& model, const tinygltf::Accessor& acc, size_t elem_size,
-                                  size_t* stride, const std::string& path) {
+const unsigned char* AccessorData(const tinygltf::Model& model, const tinygltf::Accessor& acc,
+                                  size_t elem_size, size_t* stride, const std::string& path) {
   if (acc.sparse.isSparse) throw AssetError(path + ": sparse accessors are not supported");
   if (acc.bufferView < 0 || acc.bufferView >= int(model.bufferViews.size()))
     throw AssetError(path + ": accessor without a valid bufferView");
   const auto& view = model.bufferViews[acc.bufferView];
-  if (view.buffer < 0 || view.buffer >= int(model.buffers.size())) throw AssetError(path + ": bufferView without a buffer");
+  if (view.buffer < 0 || view.buffer >= int(model.buffers.size()))
+    throw AssetError(path + ": bufferView without a buffer");
   const auto& buf = model.buffers[view.buffer];
   *stride = view.byteStride ? view.byteStride : elem_size;
   const size_t begin = view.byteOffset + acc.byteOffset;
   const size_t need = acc.count ? begin + (acc.count - 1) * *stride + elem_size : begin;
-  if (need > buf.data.size() || acc.byteOffset + (acc.count ? (acc.count - 1) * *stride + elem_size : 0) > view.byteLength)
+  if (need > buf.data.size() ||
+      acc.byteOffset + (acc.count ? (acc.count - 1) * *stride + elem_size : 0) > view.byteLength)
     throw AssetError(path + ": accessor runs past the end of its buffer (corrupt file?)");
   return buf.data.data() + begin;
 }
 
-bool IsBinary(const std::string& path) { return path.size() >= 4 && path.compare(path.size() - 4, 4, ".glb") == 0; }
+bool IsBinary(const std::string& path) {
+  return path.size() >= 4 && path.compare(path.size() - 4, 4, ".glb") == 0;
+}
 
 constexpr uintmax_t kMaxGltfBytes = 256u << 20;
 
 // Every file tinygltf reads (the asset, its external buffers) is a regular
 // file of at most 256 MiB: no FIFO, device or sparse giant.
-bool ReadBoundedFile(std::vector<unsigned char>* out, std::string* err, const std::string& path, void*) {
+bool ReadBoundedFile(std::vector<unsigned char>* out, std::string* err, const std::string& path,
+                     void*) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) {
     if (err) *err += path + " is not a regular file";
@@ -92,9 +100,12 @@ int JsonDepth(const unsigned char* p, size_t n) {
   for (size_t i = 0; i < n; ++i) {
     const char c = char(p[i]);
     if (in_string) {
-      if (escaped) escaped = false;
-      else if (c == '\\') escaped = true;
-      else if (c == '"') in_string = false;
+      if (escaped)
+        escaped = false;
+      else if (c == '\\')
+        escaped = true;
+      else if (c == '"')
+        in_string = false;
     } else if (c == '"') {
       in_string = true;
     } else if (c == '[' || c == '{') {
@@ -119,24 +130,29 @@ tinygltf::Model ReadModel(const std::string& path) {
     std::memcpy(&len, bytes.data() + 12, 4);
     json_begin = 20, json_size = std::min<size_t>(len, bytes.size() - 20);
   }
-  if (JsonDepth(bytes.data() + json_begin, json_size) > 64) throw AssetError(path + ": JSON nested more than 64 levels deep");
+  if (JsonDepth(bytes.data() + json_begin, json_size) > 64)
+    throw AssetError(path + ": JSON nested more than 64 levels deep");
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
-  loader.SetFsCallbacks({&RegularFileExists, &tinygltf::ExpandFilePath, &ReadBoundedFile, &tinygltf::WriteWholeFile, nullptr});
+  loader.SetFsCallbacks({&RegularFileExists, &tinygltf::ExpandFilePath, &ReadBoundedFile,
+                         &tinygltf::WriteWholeFile, nullptr});
   // Images are never decoded: procamsim uses no glTF texture, and stb_image
   // allocates what a PNG header claims (a 3 MB .gltf of four 12000x12000
   // zero PNGs took 2.9 GB).
-  loader.SetImageLoader([](tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int,
-                           void*) { return true; },
+  loader.SetImageLoader([](tinygltf::Image*, const int, std::string*, std::string*, int, int,
+                           const unsigned char*, int, void*) { return true; },
                         nullptr);
   const std::string base_dir = std::filesystem::absolute(path).parent_path().string();
-  const bool ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(), unsigned(bytes.size()), base_dir)
-                         : loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes.data()),
+  const bool ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(),
+                                                       unsigned(bytes.size()), base_dir)
+                         : loader.LoadASCIIFromString(&model, &err, &warn,
+                                                      reinterpret_cast<const char*>(bytes.data()),
                                                       unsigned(bytes.size()), base_dir);
   if (!ok) {
     std::string msg = err.empty() ? "cannot read glTF" : err;
     while (!msg.empty() && (msg.back() == '\n' || msg.back() == '\r')) msg.pop_back();
-    for (auto& c : msg) if (c == '\n') c = ' ';
+    for (auto& c : msg)
+      if (c == '\n') c = ' ';
     throw AssetError(path + ": " + msg);
   }
   return model;
@@ -150,9 +166,10 @@ void WriteModel(tinygltf::Model& model, const std::string& path, bool binary) {
     throw AssetError(path + ": cannot write glTF");
 }
 
-// Triangle indices of a primitive (or 0..n-1 without an index accessor), checked against n vertices.
-std::vector<int> PrimitiveIndices(const tinygltf::Model& model, const tinygltf::Primitive& prim, size_t n,
-                                  const std::string& path) {
+// Triangle indices of a primitive (or 0..n-1 without an index accessor), checked against n
+// vertices.
+std::vector<int> PrimitiveIndices(const tinygltf::Model& model, const tinygltf::Primitive& prim,
+                                  size_t n, const std::string& path) {
   std::vector<int> idx;
   if (prim.indices >= 0) {
     const auto& iacc = AccessorAt(model, prim.indices, "indices", path);
@@ -182,7 +199,8 @@ int AddView(tinygltf::Model& model, const void* bytes, size_t n, int target) {
   while (data.size() % 4) data.push_back(0);
   tinygltf::BufferView view;
   view.buffer = 0, view.byteOffset = data.size(), view.byteLength = n, view.target = target;
-  data.insert(data.end(), static_cast<const unsigned char*>(bytes), static_cast<const unsigned char*>(bytes) + n);
+  data.insert(data.end(), static_cast<const unsigned char*>(bytes),
+              static_cast<const unsigned char*>(bytes) + n);
   model.bufferViews.push_back(view);
   return int(model.bufferViews.size()) - 1;
 }
@@ -193,7 +211,8 @@ int AddView(tinygltf::Model& model, const void* bytes, size_t n, int target) {
 std::vector<double> GltfRotation(const Eigen::Matrix3d& r) {
   const Eigen::Quaterniond q = Eigen::Quaterniond(r).normalized();
   std::vector<double> xyzw;
-  for (double c : {q.x(), q.y(), q.z(), q.w()}) xyzw.push_back(double(std::clamp(float(c), -1.f, 1.f)));
+  for (double c : {q.x(), q.y(), q.z(), q.w()})
+    xyzw.push_back(double(std::clamp(float(c), -1.f, 1.f)));
   return xyzw;
 }
 
@@ -213,12 +232,15 @@ TriangleMesh LoadGltfMesh(const std::string& path) {
   // triangles they make (40 nodes with two shared children each expand to 2^40).
   size_t instances = 0;
   constexpr size_t kMaxInstances = 100000, kMaxTriangles = 20000000;
-  std::function<void(int, const Eigen::Matrix4d&, int)> visit = [&](int node_index, const Eigen::Matrix4d& parent,
-                                                                     int depth) {
+  std::function<void(int, const Eigen::Matrix4d&, int)> visit = [&](int node_index,
+                                                                    const Eigen::Matrix4d& parent,
+                                                                    int depth) {
     if (node_index < 0 || node_index >= int(model.nodes.size()) || depth > 64)
       throw AssetError(path + ": bad node reference");
     if (++instances > kMaxInstances)
-      throw AssetError(path + ": the node hierarchy expands to more than 100000 node instances (shared children?)");
+      throw AssetError(
+          path +
+          ": the node hierarchy expands to more than 100000 node instances (shared children?)");
     const auto& node = model.nodes[node_index];
     const Eigen::Matrix4d world = parent * NodeMatrix(node);
     if (node.mesh >= 0) {
@@ -240,9 +262,11 @@ TriangleMesh LoadGltfMesh(const std::string& path) {
           m.vertices.emplace_back(float(v.x()), float(v.y()), float(v.z()));
         }
         const std::vector<int> idx = PrimitiveIndices(model, prim, pacc.count, path);
-        for (size_t i = 0; i + 2 < idx.size(); i += 3) m.triangles.emplace_back(idx[i], idx[i + 1], idx[i + 2]);
+        for (size_t i = 0; i + 2 < idx.size(); i += 3)
+          m.triangles.emplace_back(idx[i], idx[i + 1], idx[i + 2]);
         out.Append(m);
-        if (out.triangles.size() > kMaxTriangles) throw AssetError(path + ": more than 20000000 triangles");
+        if (out.triangles.size() > kMaxTriangles)
+          throw AssetError(path + ": more than 20000000 triangles");
       }
     }
     for (int c : node.children) visit(c, world, depth + 1);
@@ -258,7 +282,8 @@ TriangleMesh LoadGltfMesh(const std::string& path) {
   return out;
 }
 
-void SaveGltfMesh(const TriangleMesh& mesh, const std::string& path, const Eigen::Vector3d& t, double scale) {
+void SaveGltfMesh(const TriangleMesh& mesh, const std::string& path, const Eigen::Vector3d& t,
+                  double scale) {
   tinygltf::Model model;
   tinygltf::Buffer buffer;
   const size_t vbytes = mesh.vertices.size() * 12, ibytes = mesh.triangles.size() * 12;
@@ -270,18 +295,24 @@ void SaveGltfMesh(const TriangleMesh& mesh, const std::string& path, const Eigen
     hi = hi.cwiseMax(mesh.vertices[i]);
   }
   for (size_t i = 0; i < mesh.triangles.size(); ++i) {
-    const uint32_t tri[3] = {uint32_t(mesh.triangles[i][0]), uint32_t(mesh.triangles[i][1]), uint32_t(mesh.triangles[i][2])};
+    const uint32_t tri[3] = {uint32_t(mesh.triangles[i][0]), uint32_t(mesh.triangles[i][1]),
+                             uint32_t(mesh.triangles[i][2])};
     std::memcpy(buffer.data.data() + vbytes + 12 * i, tri, 12);
   }
   model.buffers.push_back(buffer);
   tinygltf::BufferView vv, iv;
-  vv.buffer = 0, vv.byteOffset = 0, vv.byteLength = vbytes, vv.target = TINYGLTF_TARGET_ARRAY_BUFFER;
-  iv.buffer = 0, iv.byteOffset = vbytes, iv.byteLength = ibytes, iv.target = TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER;
+  vv.buffer = 0, vv.byteOffset = 0, vv.byteLength = vbytes,
+  vv.target = TINYGLTF_TARGET_ARRAY_BUFFER;
+  iv.buffer = 0, iv.byteOffset = vbytes, iv.byteLength = ibytes,
+  iv.target = TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER;
   model.bufferViews = {vv, iv};
   tinygltf::Accessor va, ia;
-  va.bufferView = 0, va.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT, va.count = mesh.vertices.size();
-  va.type = TINYGLTF_TYPE_VEC3, va.minValues = {lo.x(), lo.y(), lo.z()}, va.maxValues = {hi.x(), hi.y(), hi.z()};
-  ia.bufferView = 1, ia.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, ia.count = mesh.triangles.size() * 3;
+  va.bufferView = 0, va.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT,
+  va.count = mesh.vertices.size();
+  va.type = TINYGLTF_TYPE_VEC3, va.minValues = {lo.x(), lo.y(), lo.z()},
+  va.maxValues = {hi.x(), hi.y(), hi.z()};
+  ia.bufferView = 1, ia.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT,
+  ia.count = mesh.triangles.size() * 3;
   ia.type = TINYGLTF_TYPE_SCALAR;
   model.accessors = {va, ia};
   tinygltf::Primitive prim;
@@ -309,7 +340,8 @@ SkinnedMesh LoadSkinnedGltf(const std::string& path) {
   std::vector<int> parent_of(model.nodes.size(), -1);
   for (size_t n = 0; n < model.nodes.size(); ++n)
     for (int c : model.nodes[n].children) {
-      if (c < 0 || c >= int(model.nodes.size()) || parent_of[c] >= 0) throw AssetError(path + ": bad node hierarchy");
+      if (c < 0 || c >= int(model.nodes.size()) || parent_of[c] >= 0)
+        throw AssetError(path + ": bad node hierarchy");
       parent_of[c] = int(n);
     }
   int skinned = -1;
@@ -328,7 +360,8 @@ SkinnedMesh LoadSkinnedGltf(const std::string& path) {
   std::vector<int> node_to_joint(model.nodes.size(), -1);
   for (size_t j = 0; j < nj; ++j) {
     const int n = skin.joints[j];
-    if (n < 0 || n >= int(model.nodes.size()) || node_to_joint[n] >= 0) throw AssetError(path + ": bad skin joint");
+    if (n < 0 || n >= int(model.nodes.size()) || node_to_joint[n] >= 0)
+      throw AssetError(path + ": bad skin joint");
     node_to_joint[n] = int(j);
   }
   std::vector<int> depth(nj, 0);
@@ -345,14 +378,16 @@ SkinnedMesh LoadSkinnedGltf(const std::string& path) {
     while (a >= 0 && node_to_joint[a] < 0) a = parent_of[a];
     parents_first = parents_first && (a < 0 || node_to_joint[a] < int(j));
   }
-  if (!parents_first) std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return depth[a] < depth[b]; });
+  if (!parents_first)
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return depth[a] < depth[b]; });
   std::vector<int> new_index(nj);
   for (size_t k = 0; k < nj; ++k) new_index[order[k]] = int(k);
   // Inverse bind matrices (identity if absent).
   std::vector<Eigen::Matrix4d> ibm(nj, Eigen::Matrix4d::Identity());
   if (skin.inverseBindMatrices >= 0) {
     const auto& acc = AccessorAt(model, skin.inverseBindMatrices, "inverseBindMatrices", path);
-    if (acc.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT || acc.type != TINYGLTF_TYPE_MAT4 || acc.count < nj)
+    if (acc.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT || acc.type != TINYGLTF_TYPE_MAT4 ||
+        acc.count < nj)
       throw AssetError(path + ": inverseBindMatrices must be float MAT4, one per joint");
     size_t stride;
     const unsigned char* p = AccessorData(model, acc, 64, &stride, path);
@@ -365,10 +400,12 @@ SkinnedMesh LoadSkinnedGltf(const std::string& path) {
   for (int j : order) {
     const int n = skin.joints[j];
     out.joint_names.push_back(model.nodes[n].name);
-    // Parent: the nearest ancestor that is a joint; the local pose composes the non-joint nodes between.
+    // Parent: the nearest ancestor that is a joint; the local pose composes the non-joint nodes
+    // between.
     Eigen::Matrix4d local = NodeMatrix(model.nodes[n]);
     int a = parent_of[n];
-    while (a >= 0 && node_to_joint[a] < 0) local = NodeMatrix(model.nodes[a]) * local, a = parent_of[a];
+    while (a >= 0 && node_to_joint[a] < 0)
+      local = NodeMatrix(model.nodes[a]) * local, a = parent_of[a];
     out.parent.push_back(a >= 0 ? new_index[node_to_joint[a]] : -1);
     out.bind_local.emplace_back(Eigen::Isometry3d(local));
     out.inverse_bind.emplace_back(Eigen::Isometry3d(ibm[j]));
@@ -377,7 +414,8 @@ SkinnedMesh LoadSkinnedGltf(const std::string& path) {
     if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != -1) continue;
     auto attr = [&](const char* name) {
       auto it = prim.attributes.find(name);
-      if (it == prim.attributes.end()) throw AssetError(path + ": skinned primitive without " + name);
+      if (it == prim.attributes.end())
+        throw AssetError(path + ": skinned primitive without " + name);
       return &AccessorAt(model, it->second, name, path);
     };
     const auto* pacc = attr("POSITION");
@@ -385,8 +423,8 @@ SkinnedMesh LoadSkinnedGltf(const std::string& path) {
     const auto* wacc = attr("WEIGHTS_0");
     if (pacc->componentType != TINYGLTF_COMPONENT_TYPE_FLOAT || pacc->type != TINYGLTF_TYPE_VEC3)
       throw AssetError(path + ": POSITION must be float VEC3");
-    if (jacc->type != TINYGLTF_TYPE_VEC4 || wacc->type != TINYGLTF_TYPE_VEC4 || jacc->count != pacc->count ||
-        wacc->count != pacc->count)
+    if (jacc->type != TINYGLTF_TYPE_VEC4 || wacc->type != TINYGLTF_TYPE_VEC4 ||
+        jacc->count != pacc->count || wacc->count != pacc->count)
       throw AssetError(path + ": JOINTS_0 / WEIGHTS_0 must be VEC4, one per vertex");
     const size_t jes = jacc->componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE    ? 1
                        : jacc->componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 2
@@ -411,13 +449,16 @@ SkinnedMesh LoadSkinnedGltf(const std::string& path) {
       for (int k = 0; k < 4; ++k) {
         uint32_t ji = 0;
         std::memcpy(&ji, jd + i * js + k * jes, jes);
-        if (wes == 4) std::memcpy(&wv[k], wd + i * ws + 4 * k, 4);
+        if (wes == 4)
+          std::memcpy(&wv[k], wd + i * ws + 4 * k, 4);
         else {
           uint32_t q = 0;
           std::memcpy(&q, wd + i * ws + k * wes, wes);
           wv[k] = float(q) / (wes == 2 ? 65535.f : 255.f);
         }
-        if (wv[k] > 0 && ji >= nj) throw AssetError(path + ": a vertex weight names a joint past the skin's (corrupt file?)");
+        if (wv[k] > 0 && ji >= nj)
+          throw AssetError(path +
+                           ": a vertex weight names a joint past the skin's (corrupt file?)");
         jv[k] = wv[k] > 0 ? uint16_t(new_index[ji]) : 0;
         sum += wv[k];
       }
@@ -436,7 +477,9 @@ SkinnedMesh LoadSkinnedGltf(const std::string& path) {
   return out;
 }
 
-void SaveSkinnedGltf(const SkinnedMesh& mesh, const std::string& path) { SaveSkinnedGltf(mesh, path, IsBinary(path)); }
+void SaveSkinnedGltf(const SkinnedMesh& mesh, const std::string& path) {
+  SaveSkinnedGltf(mesh, path, IsBinary(path));
+}
 
 void SaveSkinnedGltf(const SkinnedMesh& mesh, const std::string& path, bool binary) {
   const std::string err = mesh.Validate();
@@ -454,17 +497,22 @@ void SaveSkinnedGltf(const SkinnedMesh& mesh, const std::string& path, bool bina
   const int jv = AddView(model, joints.data(), nv * 8, TINYGLTF_TARGET_ARRAY_BUFFER);
   const int wv = AddView(model, weights.data(), nv * 16, TINYGLTF_TARGET_ARRAY_BUFFER);
   std::vector<uint32_t> idx;
-  for (const auto& t : mesh.bind.triangles) idx.insert(idx.end(), {uint32_t(t[0]), uint32_t(t[1]), uint32_t(t[2])});
+  for (const auto& t : mesh.bind.triangles)
+    idx.insert(idx.end(), {uint32_t(t[0]), uint32_t(t[1]), uint32_t(t[2])});
   const int iv = AddView(model, idx.data(), idx.size() * 4, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
   std::vector<float> ibm(16 * nj);
   for (size_t j = 0; j < nj; ++j)
-    for (int i = 0; i < 16; ++i) ibm[16 * j + i] = float(mesh.inverse_bind[j].matrix()(i % 4, i / 4));
+    for (int i = 0; i < 16; ++i)
+      ibm[16 * j + i] = float(mesh.inverse_bind[j].matrix()(i % 4, i / 4));
   const int bv = AddView(model, ibm.data(), ibm.size() * 4, 0);
   const int pa = AddAccessor(model, pv, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3, nv);
-  model.accessors[pa].minValues = {lo.x(), lo.y(), lo.z()}, model.accessors[pa].maxValues = {hi.x(), hi.y(), hi.z()};
-  const int ja = AddAccessor(model, jv, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC4, nv);
+  model.accessors[pa].minValues = {lo.x(), lo.y(), lo.z()},
+  model.accessors[pa].maxValues = {hi.x(), hi.y(), hi.z()};
+  const int ja =
+      AddAccessor(model, jv, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC4, nv);
   const int wa = AddAccessor(model, wv, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC4, nv);
-  const int ia = AddAccessor(model, iv, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, idx.size());
+  const int ia = AddAccessor(model, iv, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR,
+                             idx.size());
   const int ba = AddAccessor(model, bv, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_MAT4, nj);
   tinygltf::Primitive prim;
   prim.attributes = {{"POSITION", pa}, {"JOINTS_0", ja}, {"WEIGHTS_0", wa}};
@@ -490,8 +538,10 @@ void SaveSkinnedGltf(const SkinnedMesh& mesh, const std::string& path, bool bina
     n.translation = {t.x(), t.y(), t.z()};
     model.nodes.push_back(n);
     skin.joints.push_back(int(j) + 1);
-    if (mesh.parent[j] < 0) scene.nodes.push_back(int(j) + 1);
-    else model.nodes[mesh.parent[j] + 1].children.push_back(int(j) + 1);
+    if (mesh.parent[j] < 0)
+      scene.nodes.push_back(int(j) + 1);
+    else
+      model.nodes[mesh.parent[j] + 1].children.push_back(int(j) + 1);
   }
   skin.skeleton = -1;
   model.skins.push_back(skin);

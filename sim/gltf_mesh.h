@@ -21,7 +21,8 @@ TriangleMesh LoadGltfMesh(const std::string& path);
 // Writes `mesh` as a single-node glTF (binary if the path ends in .glb), with
 // `node_translation` / `node_scale` stored as the node's TRS.
 void SaveGltfMesh(const TriangleMesh& mesh, const std::string& path,
-                  const Eigen::Vector3d& node_translation = Eigen::Vector3d::Zero(), double node_scale = 1.0);
+                  const Eigen::Vector3d& node_translation = Eigen::Vector3d::Zero(),
+                  double node_scale = 1.0);
 
 // The first skinned mesh node of the default scene (POSITION, JOINTS_0 as
 // unsigned byte/short, WEIGHTS_0 as float or normalized byte/short, indices).

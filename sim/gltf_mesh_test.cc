@@ -93,14 +93,17 @@ TEST(GltfMeshTest, MissingAndCorruptFilesThrowNamingTheFile) {
 // std::out_of_range (accessors.at) instead of AssetError.
 TEST(GltfMeshTest, MissingAccessorIsAssetError) {
   const std::string path = TempPath("missing_accessor.gltf");
-  std::ofstream(path) << R"({"asset":{"version":""},"nodes":[{"mesh":0,"":[]}],"meshes":[{"primitives":[{"attributes":{"POSITION":5}}]}]})";
+  std::ofstream(path)
+      << R"({"asset":{"version":""},"nodes":[{"mesh":0,"":[]}],"meshes":[{"primitives":[{"attributes":{"POSITION":5}}]}]})";
   try {
     LoadGltfMesh(path);
     FAIL();
   } catch (const AssetError& e) {
-    EXPECT_EQ(std::string(e.what()), path + ": POSITION refers to accessor 5, which does not exist (0 accessors)");
+    EXPECT_EQ(std::string(e.what()),
+              path + ": POSITION refers to accessor 5, which does not exist (0 accessors)");
   }
-  // The same for a skinned mesh's JOINTS_0 and inverseBindMatrices (tinygltf itself refuses bad indices).
+  // The same for a skinned mesh's JOINTS_0 and inverseBindMatrices (tinygltf itself refuses bad
+  // indices).
   const std::string skinned = TempPath("missing_accessor_skinned.gltf");
   HandOptions hand;
   hand.capsule_segments = 6;
@@ -117,7 +120,9 @@ TEST(GltfMeshTest, MissingAccessorIsAssetError) {
       LoadSkinnedGltf(path);
       ADD_FAILURE() << key;
     } catch (const AssetError& e) {
-      EXPECT_NE(std::string(e.what()).find(std::string(key) + " refers to accessor 99"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(std::string(key) + " refers to accessor 99"),
+                std::string::npos)
+          << e.what();
     }
   }
   std::filesystem::remove(path);

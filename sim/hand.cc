@@ -12,7 +12,8 @@ namespace procamsim {
 
 std::string HandOptions::Validate() const {
   if (!(scale > 0.2 && scale < 3)) return "hand scale must be in (0.2, 3)";
-  if (!(finger_width_scale > 0.3 && finger_width_scale < 3)) return "finger_width_scale must be in (0.3, 3)";
+  if (!(finger_width_scale > 0.3 && finger_width_scale < 3))
+    return "finger_width_scale must be in (0.3, 3)";
   if (capsule_segments < 6 || capsule_segments > 256) return "capsule_segments must be in [6, 256]";
   return "";
 }
@@ -22,19 +23,32 @@ HandJoints HandJoints::Of(HandPose pose) {
   const double d = M_PI / 180;
   switch (pose) {
     case HandPose::kFlat:
-      j.flex = {{{0.1, 0.05, 0.05}, {0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}}};
+      j.flex = {
+          {{0.1, 0.05, 0.05}, {0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}}};
       j.spread = {0.6, 0.12, 0.0, -0.12, -0.25};
       break;
     case HandPose::kPoint:  // index straight, the others curled
-      j.flex = {{{0.6, 0.5, 0.4}, {0.05, 0.05, 0.05}, {80 * d, 95 * d, 60 * d}, {85 * d, 95 * d, 60 * d}, {90 * d, 95 * d, 60 * d}}};
+      j.flex = {{{0.6, 0.5, 0.4},
+                 {0.05, 0.05, 0.05},
+                 {80 * d, 95 * d, 60 * d},
+                 {85 * d, 95 * d, 60 * d},
+                 {90 * d, 95 * d, 60 * d}}};
       j.spread = {0.3, 0.0, 0.0, 0.0, 0.0};
       break;
     case HandPose::kPinch:  // thumb and index tips meet
-      j.flex = {{{0.9, 0.6, 0.5}, {35 * d, 50 * d, 35 * d}, {20 * d, 30 * d, 20 * d}, {20 * d, 30 * d, 20 * d}, {20 * d, 30 * d, 20 * d}}};
+      j.flex = {{{0.9, 0.6, 0.5},
+                 {35 * d, 50 * d, 35 * d},
+                 {20 * d, 30 * d, 20 * d},
+                 {20 * d, 30 * d, 20 * d},
+                 {20 * d, 30 * d, 20 * d}}};
       j.spread = {0.4, 0.0, 0.0, -0.05, -0.1};
       break;
     case HandPose::kFist:
-      j.flex = {{{0.9, 0.8, 0.7}, {85 * d, 100 * d, 65 * d}, {85 * d, 100 * d, 65 * d}, {85 * d, 100 * d, 65 * d}, {85 * d, 100 * d, 65 * d}}};
+      j.flex = {{{0.9, 0.8, 0.7},
+                 {85 * d, 100 * d, 65 * d},
+                 {85 * d, 100 * d, 65 * d},
+                 {85 * d, 100 * d, 65 * d},
+                 {85 * d, 100 * d, 65 * d}}};
       j.spread = {0.2, 0.0, 0.0, 0.0, 0.0};
       break;
   }
@@ -74,10 +88,10 @@ HandModel PoseHand(const HandOptions& o, const HandJoints& j) {
   };
   const Finger fingers[5] = {
       {{0.025, 0.030, -0.010}, {0.045, 0.035, 0.030}, 0.0105},  // thumb: CMC->MCP, MCP->IP, IP->TIP
-      {{0.023, 0.095, 0.0}, {0.045, 0.026, 0.022}, 0.0090},    // index
-      {{0.003, 0.098, 0.0}, {0.050, 0.030, 0.024}, 0.0092},    // middle
-      {{-0.016, 0.093, 0.0}, {0.046, 0.028, 0.023}, 0.0087},   // ring
-      {{-0.033, 0.083, 0.0}, {0.036, 0.021, 0.020}, 0.0078},   // pinky
+      {{0.023, 0.095, 0.0}, {0.045, 0.026, 0.022}, 0.0090},     // index
+      {{0.003, 0.098, 0.0}, {0.050, 0.030, 0.024}, 0.0092},     // middle
+      {{-0.016, 0.093, 0.0}, {0.046, 0.028, 0.023}, 0.0087},    // ring
+      {{-0.033, 0.083, 0.0}, {0.036, 0.021, 0.020}, 0.0078},    // pinky
   };
   const double s = o.scale, side = o.right ? 1.0 : -1.0;
   HandModel m;
@@ -90,17 +104,19 @@ HandModel PoseHand(const HandOptions& o, const HandJoints& j) {
     Eigen::Vector3d p(side * F.base.x() * s, F.base.y() * s, F.base.z() * s);
     m.landmarks_in_hand[first] = p;
     m.radius_m[first] = F.radius * s * o.finger_width_scale;
-    // Direction: along +y, spread about z (thumb also points outwards), flexion bends towards -z (palm).
-    // Spread turns a finger towards the thumb side (+x for a right hand); the
-    // thumb also starts turned out and rolled towards the palm.
+    // Direction: along +y, spread about z (thumb also points outwards), flexion bends towards -z
+    // (palm). Spread turns a finger towards the thumb side (+x for a right hand); the thumb also
+    // starts turned out and rolled towards the palm.
     const double spread = f == 0 ? 0.8 + j.spread[0] : j.spread[f];
-    Eigen::Matrix3d R = Eigen::AngleAxisd(-side * spread, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    Eigen::Matrix3d R =
+        Eigen::AngleAxisd(-side * spread, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     if (f == 0) R = R * Eigen::AngleAxisd(-side * 0.6, Eigen::Vector3d::UnitY()).toRotationMatrix();
     for (int k = 0; k < 3; ++k) {
       // Finger flexion bends towards the palm (-z); the thumb's sweeps across
       // the palm towards the fingers (about its own z) and a little palmward.
       if (f == 0)
-        R = R * Eigen::AngleAxisd(side * j.flex[0][k], Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+        R = R *
+            Eigen::AngleAxisd(side * j.flex[0][k], Eigen::Vector3d::UnitZ()).toRotationMatrix() *
             Eigen::AngleAxisd(-0.5 * j.flex[0][k], Eigen::Vector3d::UnitX()).toRotationMatrix();
       else
         R = R * Eigen::AngleAxisd(-j.flex[f][k], Eigen::Vector3d::UnitX()).toRotationMatrix();
@@ -128,9 +144,10 @@ HandModel PoseHand(const HandOptions& o, const HandJoints& j) {
 
 const std::array<std::string, 21>& HandJointNames() {
   static const std::array<std::string, 21> names = {
-      "wrist",     "thumb_cmc",  "thumb_mcp",  "thumb_ip",   "thumb_tip", "index_mcp", "index_pip",
-      "index_dip", "index_tip",  "middle_mcp", "middle_pip", "middle_dip", "middle_tip", "ring_mcp",
-      "ring_pip",  "ring_dip",   "ring_tip",   "pinky_mcp",  "pinky_pip", "pinky_dip", "pinky_tip"};
+      "wrist",      "thumb_cmc", "thumb_mcp", "thumb_ip",   "thumb_tip",  "index_mcp",
+      "index_pip",  "index_dip", "index_tip", "middle_mcp", "middle_pip", "middle_dip",
+      "middle_tip", "ring_mcp",  "ring_pip",  "ring_dip",   "ring_tip",   "pinky_mcp",
+      "pinky_pip",  "pinky_dip", "pinky_tip"};
   return names;
 }
 
@@ -142,7 +159,8 @@ Rigid3 HandJointPose(const HandModel& m, int i) {
 }
 
 namespace {
-// The joint whose motion carries landmark i (its parent in the chain; the wrist for the MCPs / CMC).
+// The joint whose motion carries landmark i (its parent in the chain; the wrist for the MCPs /
+// CMC).
 int Driver(int i) { return i == 0 || (i - 1) % 4 == 0 ? 0 : i - 1; }
 int ParentJoint(int i) { return i == 0 ? -1 : Driver(i); }
 }  // namespace
@@ -158,7 +176,8 @@ SkinnedMesh MakeSkinnedHand(const HandOptions& o) {
     sk.bind_local.push_back(i == 0 ? g[i] : Eigen::Isometry3d(g[ParentJoint(i)].inverse() * g[i]));
     sk.inverse_bind.push_back(g[i].inverse());
   }
-  auto add = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b, double ra, double rb, auto weight_of) {
+  auto add = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b, double ra, double rb,
+                 auto weight_of) {
     const TriangleMesh m = CapsuleMesh(a, b, ra, rb, o.capsule_segments);
     const int base = int(sk.bind.vertices.size());
     const Eigen::Vector3d axis = b - a;
@@ -169,7 +188,8 @@ SkinnedMesh MakeSkinnedHand(const HandOptions& o) {
       sk.joints.push_back({uint16_t(j0), uint16_t(j1), 0, 0});
       sk.weights.push_back({float(w0), float(1 - w0), 0.f, 0.f});
     }
-    for (const auto& tri : m.triangles) sk.bind.triangles.emplace_back(tri + Eigen::Vector3i::Constant(base));
+    for (const auto& tri : m.triangles)
+      sk.bind.triangles.emplace_back(tri + Eigen::Vector3i::Constant(base));
   };
   for (const auto& [a, b] : rest.bones) {
     const Eigen::Vector3d& la = rest.landmarks_in_hand[a];
@@ -199,13 +219,15 @@ std::vector<Eigen::Isometry3d> HandSkeletonPoses(const SkinnedMesh& mesh, const 
   for (const auto& name : mesh.joint_names) {
     const auto& names = HandJointNames();
     const auto it = std::find(names.begin(), names.end(), name);
-    if (it == names.end()) throw std::invalid_argument("skinned mesh joint '" + name + "' is not a hand joint");
+    if (it == names.end())
+      throw std::invalid_argument("skinned mesh joint '" + name + "' is not a hand joint");
     poses.push_back(HandJointPose(model, int(it - names.begin())));
   }
   return poses;
 }
 
-TriangleMesh CapsuleMesh(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double ra, double rb, int n) {
+TriangleMesh CapsuleMesh(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double ra, double rb,
+                         int n) {
   // A cylinder from a to b with hemispherical caps (a tapered capsule): rings
   // of n vertices, n/2 rings per cap.
   TriangleMesh m;
@@ -247,16 +269,17 @@ TriangleMesh CapsuleMesh(const Eigen::Vector3d& a, const Eigen::Vector3d& b, dou
   return m;
 }
 
-SceneObject HandObject(int id, const HandOptions& o, const HandModel& h, const Rigid3& world_from_hand,
-                       const Material& material) {
+SceneObject HandObject(int id, const HandOptions& o, const HandModel& h,
+                       const Rigid3& world_from_hand, const Material& material) {
   SceneObject obj;
   obj.id = id;
   obj.type = ShapeType::kMesh;
   obj.material = material;
   for (const auto& [i, j] : h.bones)
-    obj.mesh.Append(CapsuleMesh(h.landmarks_in_hand[i], h.landmarks_in_hand[j], h.radius_m[i], h.radius_m[j],
-                                o.capsule_segments));
-  obj.mesh.Append(CapsuleMesh(h.landmarks_in_hand[0], h.elbow_in_hand, h.radius_m[0], 0.03 * o.scale, o.capsule_segments));
+    obj.mesh.Append(CapsuleMesh(h.landmarks_in_hand[i], h.landmarks_in_hand[j], h.radius_m[i],
+                                h.radius_m[j], o.capsule_segments));
+  obj.mesh.Append(CapsuleMesh(h.landmarks_in_hand[0], h.elbow_in_hand, h.radius_m[0],
+                              0.03 * o.scale, o.capsule_segments));
   obj.world_from_object = world_from_hand;
   return obj;
 }

@@ -46,22 +46,22 @@ struct HandJoints {
 
 struct HandModel {
   std::array<Eigen::Vector3d, 21> landmarks_in_hand;  // joint centres
-  Eigen::Vector3d index_pad_in_hand;                  // the skin point of the index tip that touches
-  std::array<double, 21> radius_m{};                  // capsule radius at each landmark
+  Eigen::Vector3d index_pad_in_hand;  // the skin point of the index tip that touches
+  std::array<double, 21> radius_m{};  // capsule radius at each landmark
   // Orientation of each joint's frame (the bone leaving it points along its +y;
   // tips take their last bone's; the wrist is the hand frame): with the
   // landmark it is the joint's pose, which the skinned hand's skeleton follows.
   std::array<Eigen::Matrix3d, 21> joint_rotation_in_hand;
   // Capsules (pairs of landmark indices) the mesh is made of, forearm included.
   std::vector<std::pair<int, int>> bones;
-  Eigen::Vector3d elbow_in_hand;                      // forearm's far end
+  Eigen::Vector3d elbow_in_hand;  // forearm's far end
 };
 
 HandModel PoseHand(const HandOptions& options, const HandJoints& joints);
 
 // The hand as a triangle mesh in world coordinates (object type kMesh).
-SceneObject HandObject(int id, const HandOptions& options, const HandModel& model, const Rigid3& world_from_hand,
-                       const Material& material);
+SceneObject HandObject(int id, const HandOptions& options, const HandModel& model,
+                       const Rigid3& world_from_hand, const Material& material);
 
 // The joints' names in landmark order ("wrist", "thumb_cmc", ..., "pinky_tip").
 const std::array<std::string, 21>& HandJointNames();
@@ -82,6 +82,7 @@ SkinnedMesh MakeSkinnedHand(const HandOptions& options);
 std::vector<Eigen::Isometry3d> HandSkeletonPoses(const SkinnedMesh& mesh, const HandModel& model);
 
 // A capsule between two points (tessellated): used for fingers and forearm.
-TriangleMesh CapsuleMesh(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double ra, double rb, int segments);
+TriangleMesh CapsuleMesh(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double ra, double rb,
+                         int segments);
 
 }  // namespace procamsim

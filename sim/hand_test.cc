@@ -30,7 +30,8 @@ TEST(HandTest, FlatHandHasAnatomicalLengthsAndScales) {
   HandOptions child;
   child.scale = 0.7;
   const HandModel small = PoseHand(child, HandJoints::Of(HandPose::kFlat));
-  for (int i = 0; i < 21; ++i) EXPECT_NEAR(small.landmarks_in_hand[i].norm(), 0.7 * adult.landmarks_in_hand[i].norm(), 1e-9);
+  for (int i = 0; i < 21; ++i)
+    EXPECT_NEAR(small.landmarks_in_hand[i].norm(), 0.7 * adult.landmarks_in_hand[i].norm(), 1e-9);
   EXPECT_NEAR(small.radius_m[8], 0.7 * adult.radius_m[8], 1e-12);
 }
 
@@ -67,7 +68,8 @@ TEST(HandTest, MeshSurfaceSitsOnTheCapsules) {
   RayTracer::Hit hit;
   ASSERT_TRUE(tracer.Intersect(tip + Eigen::Vector3d(0, 0, 1), -Eigen::Vector3d::UnitZ(), &hit));
   EXPECT_EQ(hit.object_id, 5);
-  EXPECT_NEAR(1 - hit.distance_m, h.radius_m[8], 3e-4);  // tessellation of 24 around: < 0.1 mm chord error
+  EXPECT_NEAR(1 - hit.distance_m, h.radius_m[8],
+              3e-4);  // tessellation of 24 around: < 0.1 mm chord error
   // The pad point is the lowest point of the tip, a radius below its centre.
   EXPECT_NEAR((h.landmarks_in_hand[8] - h.index_pad_in_hand).norm(), h.radius_m[8], 1e-12);
   EXPECT_LT(h.index_pad_in_hand.z(), h.landmarks_in_hand[8].z());
@@ -84,7 +86,8 @@ TEST(HandTest, TimelineWeightsBlendPoses) {
   const HandJoints want = HandJoints::Blend({{HandPose::kPoint, 0.5}, {HandPose::kFist, 0.5}});
   for (int f = 0; f < 5; ++f)
     for (int k = 0; k < 3; ++k) EXPECT_NEAR(mid.flex[f][k], want.flex[f][k], 1e-12);
-  EXPECT_NEAR(HandJoints::FromWeights(t.WeightsAt(0)).flex[2][0], HandJoints::Of(HandPose::kPoint).flex[2][0], 1e-12);
+  EXPECT_NEAR(HandJoints::FromWeights(t.WeightsAt(0)).flex[2][0],
+              HandJoints::Of(HandPose::kPoint).flex[2][0], 1e-12);
 }
 
 // make-hand's asset survives glTF: same skeleton, same bind mesh, and the
@@ -94,7 +97,9 @@ TEST(HandTest, SkinnedHandRoundTripsThroughGltf) {
   o.capsule_segments = 12;
   const SkinnedMesh made = MakeSkinnedHand(o);
   ASSERT_EQ(made.Validate(), "");
-  const std::string path = (std::filesystem::temp_directory_path() / ("procamsim_hand_" + std::to_string(::getpid()) + ".glb")).string();
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("procamsim_hand_" + std::to_string(::getpid()) + ".glb"))
+                               .string();
   SaveSkinnedGltf(made, path);
   const SkinnedMesh loaded = LoadSkinnedGltf(path);
   std::filesystem::remove(path);
@@ -105,10 +110,12 @@ TEST(HandTest, SkinnedHandRoundTripsThroughGltf) {
   EXPECT_EQ(loaded.bind.triangles.size(), made.bind.triangles.size());
   const auto bind = loaded.BindPoses();
   const HandModel flat = PoseHand(o, HandJoints::Of(HandPose::kFlat));
-  for (int j = 0; j < 21; ++j) EXPECT_LT((bind[j].matrix() - HandJointPose(flat, j).matrix()).norm(), 1e-6) << j;
+  for (int j = 0; j < 21; ++j)
+    EXPECT_LT((bind[j].matrix() - HandJointPose(flat, j).matrix()).norm(), 1e-6) << j;
   const TriangleMesh posed = loaded.Pose(bind);
   double worst = 0;
-  for (size_t i = 0; i < posed.vertices.size(); ++i) worst = std::max(worst, double((posed.vertices[i] - made.bind.vertices[i]).norm()));
+  for (size_t i = 0; i < posed.vertices.size(); ++i)
+    worst = std::max(worst, double((posed.vertices[i] - made.bind.vertices[i]).norm()));
   EXPECT_LT(worst, 1e-5);
   // A file without a skin is refused by name.
   SaveGltfMesh(made.bind, path);
@@ -125,7 +132,9 @@ TEST(HandTest, SkinnedHandRoundTripsThroughGltf) {
 // depth camera: fingertip depths agree within 2 mm and the silhouettes match.
 TEST(HandTest, SkinnedHandMatchesTheCapsuleHandAtTheFingertips) {
   HandOptions o;
-  const std::string path = (std::filesystem::temp_directory_path() / ("procamsim_hand2_" + std::to_string(::getpid()) + ".glb")).string();
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("procamsim_hand2_" + std::to_string(::getpid()) + ".glb"))
+                               .string();
   SaveSkinnedGltf(MakeSkinnedHand(o), path);
   const SkinnedMesh skinned = LoadSkinnedGltf(path);
   std::filesystem::remove(path);
@@ -141,8 +150,10 @@ TEST(HandTest, SkinnedHandMatchesTheCapsuleHandAtTheFingertips) {
   world_from_hand.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   world_from_hand.translation() = Eigen::Vector3d(0, 0, 0.08);
   const std::vector<std::pair<const char*, HandJoints>> poses = {
-      {"flat", HandJoints::Of(HandPose::kFlat)},   {"point", HandJoints::Of(HandPose::kPoint)},
-      {"pinch", HandJoints::Of(HandPose::kPinch)}, {"fist", HandJoints::Of(HandPose::kFist)},
+      {"flat", HandJoints::Of(HandPose::kFlat)},
+      {"point", HandJoints::Of(HandPose::kPoint)},
+      {"pinch", HandJoints::Of(HandPose::kPinch)},
+      {"fist", HandJoints::Of(HandPose::kFist)},
       {"point+fist", HandJoints::Blend({{HandPose::kPoint, 0.5}, {HandPose::kFist, 0.5}})}};
   for (const auto& [name, joints] : poses) {
     const HandModel model = PoseHand(o, joints);
@@ -154,26 +165,29 @@ TEST(HandTest, SkinnedHandMatchesTheCapsuleHandAtTheFingertips) {
     s.mesh = skinned.Pose(HandSkeletonPoses(skinned, model));
     s.world_from_object = world_from_hand;
     b.objects.push_back(s);
-    const DepthCapture ca = sensor.Capture(RayTracer(a), cam, 1, 0, pool), cb = sensor.Capture(RayTracer(b), cam, 1, 0, pool);
+    const DepthCapture ca = sensor.Capture(RayTracer(a), cam, 1, 0, pool),
+                       cb = sensor.Capture(RayTracer(b), cam, 1, 0, pool);
     const int inter = cv::countNonZero((ca.gt_ids == 7) & (cb.gt_ids == 7));
     const int uni = cv::countNonZero((ca.gt_ids == 7) | (cb.gt_ids == 7));
     EXPECT_GT(double(inter) / uni, 0.97) << name;
     int tips = 0;
     double worst = 0;
     for (int tip : {4, 8, 12, 16, 20}) {
-      const Eigen::Vector2d px = so.intrinsics.Project(camera_from_world * (world_from_hand * model.landmarks_in_hand[tip]));
+      const Eigen::Vector2d px = so.intrinsics.Project(
+          camera_from_world * (world_from_hand * model.landmarks_in_hand[tip]));
       const int u = int(std::lround(px.x())), v = int(std::lround(px.y()));
       ASSERT_TRUE(u >= 0 && v >= 0 && u < so.intrinsics.width && v < so.intrinsics.height);
       ASSERT_EQ(ca.gt_ids(v, u), 7) << name << " tip " << tip;
       ASSERT_EQ(cb.gt_ids(v, u), 7) << name << " tip " << tip;
       const double d = 1000 * std::abs(ca.gt_planar_z_m(v, u) - cb.gt_planar_z_m(v, u));
       EXPECT_LE(d, 2.0) << name << " tip " << tip;
-      EXPECT_LE(std::abs(int(ca.frame.depth_mm(v, u)) - int(cb.frame.depth_mm(v, u))), 2) << name << " tip " << tip;
+      EXPECT_LE(std::abs(int(ca.frame.depth_mm(v, u)) - int(cb.frame.depth_mm(v, u))), 2)
+          << name << " tip " << tip;
       worst = std::max(worst, d);
       ++tips;
     }
-    std::printf("%-10s silhouette IoU %.4f, fingertip depth difference max %.3f mm over %d tips\n", name,
-                double(inter) / uni, worst, tips);
+    std::printf("%-10s silhouette IoU %.4f, fingertip depth difference max %.3f mm over %d tips\n",
+                name, double(inter) / uni, worst, tips);
   }
 }
 

@@ -15,7 +15,8 @@ Timeline::Timeline(std::vector<Keyframe> keys) : keys_(std::move(keys)) {
   for (const auto& k : keys_)
     if (k.weights.size() != keys_.front().weights.size())
       throw std::invalid_argument("every keyframe of a timeline needs the same number of weights");
-  std::stable_sort(keys_.begin(), keys_.end(), [](const Keyframe& a, const Keyframe& b) { return a.t_s < b.t_s; });
+  std::stable_sort(keys_.begin(), keys_.end(),
+                   [](const Keyframe& a, const Keyframe& b) { return a.t_s < b.t_s; });
 }
 
 void Timeline::Segment(double t, const Keyframe** a, const Keyframe** b, double* s) const {
@@ -27,7 +28,8 @@ void Timeline::Segment(double t, const Keyframe** a, const Keyframe** b, double*
     *a = *b = &keys_.back(), *s = 0;
     return;
   }
-  const auto it = std::upper_bound(keys_.begin(), keys_.end(), t, [](double x, const Keyframe& k) { return x < k.t_s; });
+  const auto it = std::upper_bound(keys_.begin(), keys_.end(), t,
+                                   [](double x, const Keyframe& k) { return x < k.t_s; });
   *b = &*it;
   *a = &*(it - 1);
   const double span = (*b)->t_s - (*a)->t_s;
@@ -45,7 +47,8 @@ Eigen::Quaterniond Timeline::OrientationAt(double t) const {
   const Keyframe *a, *b;
   double s;
   Segment(t, &a, &b, &s);
-  return a == b ? a->orientation.normalized() : a->orientation.normalized().slerp(s, b->orientation.normalized());
+  return a == b ? a->orientation.normalized()
+                : a->orientation.normalized().slerp(s, b->orientation.normalized());
 }
 
 std::vector<double> Timeline::WeightsAt(double t) const {

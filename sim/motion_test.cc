@@ -16,7 +16,8 @@ TEST(MotionTest, MinJerkProfile) {
 }
 
 TEST(MotionTest, TimelinePassesThroughKeyframesAndFindsContact) {
-  const Timeline t({{0.0, {0, 0, 0.1}}, {0.4, {0, 0, 0.0}}, {0.6, {0, 0, 0.0}}, {1.0, {0, 0, 0.1}}});
+  const Timeline t(
+      {{0.0, {0, 0, 0.1}}, {0.4, {0, 0, 0.0}}, {0.6, {0, 0, 0.0}}, {1.0, {0, 0, 0.1}}});
   EXPECT_NEAR(t.PositionAt(-1).z(), 0.1, 1e-12);
   EXPECT_NEAR(t.PositionAt(0.2).z(), 0.05, 1e-12);
   EXPECT_NEAR(t.PositionAt(0.5).z(), 0.0, 1e-12);
@@ -42,7 +43,10 @@ TEST(MotionTest, OrientationAndWeightsFollowTheSameProfile) {
   EXPECT_NEAR(t.WeightsAt(0.5)[1], MinJerk(0.25), 1e-12);
   EXPECT_NEAR(t.WeightsAt(0.5)[0] + t.WeightsAt(0.5)[1], 1, 1e-12);
   EXPECT_EQ(t.WeightsAt(5), b.weights);
-  EXPECT_NEAR((t.PoseAt(1).linear() * Eigen::Vector3d::UnitX() - Eigen::Vector3d(1, 1, 0).normalized()).norm(), 0, 1e-9);
+  EXPECT_NEAR(
+      (t.PoseAt(1).linear() * Eigen::Vector3d::UnitX() - Eigen::Vector3d(1, 1, 0).normalized())
+          .norm(),
+      0, 1e-9);
   // Keys must agree on the number of weights.
   Keyframe c;
   c.t_s = 3;

@@ -19,7 +19,8 @@ Projector::Projector(const ProjectorOptions& options, const Rigid3& world_from_p
     : options_(options),
       world_from_projector_(world_from_projector),
       projector_from_world_(world_from_projector.inverse()),
-      flux_per_pixel_lm_(options.brightness_lm / (double(options.intrinsics.width) * options.intrinsics.height)) {
+      flux_per_pixel_lm_(options.brightness_lm /
+                         (double(options.intrinsics.width) * options.intrinsics.height)) {
   R_pw_ = projector_from_world_.linear().cast<float>();
   t_pw_ = projector_from_world_.translation().cast<float>();
   centre_f_ = world_from_projector_.translation().cast<float>();
@@ -46,7 +47,8 @@ void Projector::Submit(const cv::Mat3b& image, double t_submit_s) {
       linear(v, u) = cv::Vec3f(lut[px[2]], lut[px[1]], lut[px[0]]);
     }
   const double t = VsyncAtOrAfter(t_submit_s);
-  while (!shown_.empty() && shown_.back().first >= t) shown_.pop_back();  // replaced before it was shown
+  while (!shown_.empty() && shown_.back().first >= t)
+    shown_.pop_back();  // replaced before it was shown
   shown_.emplace_back(t, linear);
 }
 
@@ -61,15 +63,19 @@ bool Projector::ProjectToPixel(const Eigen::Vector3d& p_world, Eigen::Vector2d* 
   if (p.z() <= 1e-9) return false;
   *pixel = options_.intrinsics.Project(p);
   const auto& k = options_.intrinsics;
-  return pixel->x() >= -0.5 && pixel->x() <= k.width - 0.5 && pixel->y() >= -0.5 && pixel->y() <= k.height - 0.5;
+  return pixel->x() >= -0.5 && pixel->x() <= k.width - 0.5 && pixel->y() >= -0.5 &&
+         pixel->y() <= k.height - 0.5;
 }
 
 Eigen::Vector3f SampleBilinear(const cv::Mat3f& img, const Eigen::Vector2d& px) {
   const double x = px.x(), y = px.y();
-  if (!(x >= -0.5 && y >= -0.5 && x <= img.cols - 0.5 && y <= img.rows - 0.5)) return Eigen::Vector3f::Zero();
+  if (!(x >= -0.5 && y >= -0.5 && x <= img.cols - 0.5 && y <= img.rows - 0.5))
+    return Eigen::Vector3f::Zero();
   // Within half a pixel of the border the edge pixel's value extends outwards.
-  const double xc = std::clamp(x, 0.0, double(img.cols - 1)), yc = std::clamp(y, 0.0, double(img.rows - 1));
-  const int x0 = std::min(int(xc), std::max(0, img.cols - 2)), y0 = std::min(int(yc), std::max(0, img.rows - 2));
+  const double xc = std::clamp(x, 0.0, double(img.cols - 1)),
+               yc = std::clamp(y, 0.0, double(img.rows - 1));
+  const int x0 = std::min(int(xc), std::max(0, img.cols - 2)),
+            y0 = std::min(int(yc), std::max(0, img.rows - 2));
   const int x1 = std::min(x0 + 1, img.cols - 1), y1 = std::min(y0 + 1, img.rows - 1);
   const float fx = float(xc - x0), fy = float(yc - y0);
   const cv::Vec3f a = img(y0, x0) * (1 - fx) + img(y0, x1) * fx;
@@ -95,7 +101,8 @@ Eigen::Vector3f Projector::Irradiance(const cv::Mat3f& linear, const Eigen::Vect
   return SampleBilinear(linear, pixel) * e_white;
 }
 
-void Projector::PixelRay(const Eigen::Vector2d& pixel, Eigen::Vector3d* origin, Eigen::Vector3d* direction) const {
+void Projector::PixelRay(const Eigen::Vector2d& pixel, Eigen::Vector3d* origin,
+                         Eigen::Vector3d* direction) const {
   *origin = centre_in_world();
   *direction = (world_from_projector_.linear() * options_.intrinsics.Unproject(pixel)).normalized();
 }

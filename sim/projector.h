@@ -65,7 +65,8 @@ class Projector {
                              const Eigen::Vector3f& normal_in_world) const;
 
   // The world ray (origin, unit direction) through a projector pixel.
-  void PixelRay(const Eigen::Vector2d& pixel, Eigen::Vector3d* origin, Eigen::Vector3d* direction) const;
+  void PixelRay(const Eigen::Vector2d& pixel, Eigen::Vector3d* origin,
+                Eigen::Vector3d* direction) const;
   // Where the ray through pixel q meets the horizontal world plane z = z_m.
   Eigen::Vector3d RayAtWorldZ(const Eigen::Vector2d& q, double z_m) const;
 

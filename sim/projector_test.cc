@@ -15,7 +15,8 @@ TEST(ProjectorTest, FrontalScreenIsUniformAndCatchesAllTheFlux) {
   const cv::Mat3f& img = proj.LinearImageAt(0);
   const auto& k = o.intrinsics;
   const double expect = o.brightness_lm / (k.width * k.height) * k.fx * k.fy / (1.5 * 1.5);
-  for (const Eigen::Vector2d px : {Eigen::Vector2d(511.5, 383.5), Eigen::Vector2d(3, 4), Eigen::Vector2d(1000, 700)}) {
+  for (const Eigen::Vector2d px :
+       {Eigen::Vector2d(511.5, 383.5), Eigen::Vector2d(3, 4), Eigen::Vector2d(1000, 700)}) {
     Eigen::Vector3d o3, d;
     proj.PixelRay(px, &o3, &d);
     const Eigen::Vector3d p = o3 + d * (-o3.z() / d.z());
@@ -30,7 +31,8 @@ TEST(ProjectorTest, FrontalScreenIsUniformAndCatchesAllTheFlux) {
   double flux = 0;
   for (double a = -1.5; a < 1.5; a += step)
     for (double b = -1.5; b < 1.5; b += step)
-      flux += proj.Irradiance(img, (a * ax + b * ay).cast<float>(), n.cast<float>()).x() * step * step;
+      flux +=
+          proj.Irradiance(img, (a * ax + b * ay).cast<float>(), n.cast<float>()).x() * step * step;
   EXPECT_NEAR(flux / o.brightness_lm, 1.0, 0.005);
 }
 
@@ -44,9 +46,9 @@ TEST(ProjectorTest, ImagesChangeAtVsyncAndDecodeGamma) {
   EXPECT_DOUBLE_EQ(proj.VsyncAtOrAfter(0.010), 1.0 / 60);
   EXPECT_FLOAT_EQ(proj.LinearImageAt(0.012)(10, 20)[0], 0.01f);  // still black (black level)
   const cv::Vec3f px = proj.LinearImageAt(0.017)(10, 20);
-  EXPECT_NEAR(px[0], 1.0, 1e-6);                                      // R
+  EXPECT_NEAR(px[0], 1.0, 1e-6);                                       // R
   EXPECT_NEAR(px[1], 0.01 + 0.99 * std::pow(128 / 255.0, 2.2), 1e-6);  // G
-  EXPECT_NEAR(px[2], 0.01, 1e-6);                                     // B
+  EXPECT_NEAR(px[2], 0.01, 1e-6);                                      // B
   // A later submission before the next vsync replaces the pending one.
   proj.Submit(cv::Mat3b(768, 1024, cv::Vec3b(255, 255, 255)), 0.020);
   proj.Submit(cv::Mat3b(768, 1024, cv::Vec3b(0, 0, 0)), 0.030);

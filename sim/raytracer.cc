@@ -35,9 +35,15 @@ void HitBuffer::Resize(int w, int h, bool with_visibility, bool with_normals) {
   cos_incidence.resize(n);
   object_index.resize(n);
   object_id.resize(n);
-  if (with_visibility) visible.resize(n); else visible.clear();
+  if (with_visibility)
+    visible.resize(n);
+  else
+    visible.clear();
   for (auto* c : {&nx, &ny, &nz})
-    if (with_normals) c->resize(n); else c->clear();
+    if (with_normals)
+      c->resize(n);
+    else
+      c->clear();
 }
 
 void HitBuffer::CopyPixel(const HitBuffer& f, size_t p) {
@@ -54,10 +60,10 @@ struct RayTracer::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;  // rigid tracers: in the scene's own frame
   bool rigid = false;
-  Rigid3 pose = Rigid3::Identity();  // rigid tracers: world_from_frame
+  Rigid3 pose = Rigid3::Identity();                          // rigid tracers: world_from_frame
   Eigen::Matrix3f normal_rot = Eigen::Matrix3f::Identity();  // rigid tracers: hit normals to world
-  std::vector<uint16_t> geom_to_object;  // geomID -> index in Scene::objects
-  std::vector<uint16_t> object_ids;      // Scene::objects[i].id
+  std::vector<uint16_t> geom_to_object;                      // geomID -> index in Scene::objects
+  std::vector<uint16_t> object_ids;                          // Scene::objects[i].id
 };
 
 namespace {
@@ -81,7 +87,8 @@ struct ThreadDevice {
 RTCDevice DeviceForThisThread() {
   thread_local ThreadDevice d;
   if (!d.device) {
-    d.device = rtcNewDevice("threads=1");  // BVH build single-threaded: deterministic and cheap for our scenes
+    d.device = rtcNewDevice(
+        "threads=1");  // BVH build single-threaded: deterministic and cheap for our scenes
     if (!d.device) throw std::runtime_error("cannot create Embree device");
     rtcSetDeviceErrorFunction(d.device, ErrorFunction, nullptr);
   }
@@ -104,7 +111,9 @@ RTCScene NewScene(RTCDevice device) {
 // it (rigid motions keep distances, so hit distances are unchanged); hit
 // normals are rotated back. (Embree instances would do the same, but packet
 // occlusion rays through an instance never returned here with Embree 3.13.5.)
-RayTracer::RayTracer(const Scene& scene_in_frame, RigidTag) : RayTracer(scene_in_frame) { impl_->rigid = true; }
+RayTracer::RayTracer(const Scene& scene_in_frame, RigidTag) : RayTracer(scene_in_frame) {
+  impl_->rigid = true;
+}
 
 void RayTracer::SetPose(const Rigid3& world_from_frame) {
   if (!impl_->rigid) throw std::logic_error("RayTracer::SetPose needs a rigid tracer");
@@ -122,18 +131,20 @@ RayTracer::RayTracer(const Scene& scene) : scene_(scene), impl_(std::make_unique
     RTCGeometry g;
     if (o.type == ShapeType::kSphere) {
       g = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_SPHERE_POINT);
-      float* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, 16, 1));
+      float* v = static_cast<float*>(
+          rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, 16, 1));
       const Eigen::Vector3d c = o.world_from_object.translation();
       v[0] = float(c.x()), v[1] = float(c.y()), v[2] = float(c.z()), v[3] = float(o.radius_m);
     } else {
       const TriangleMesh m = o.WorldTriangles();
       g = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
-      float* v = static_cast<float*>(
-          rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 12, m.vertices.size()));
+      float* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+          g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 12, m.vertices.size()));
       for (size_t i = 0; i < m.vertices.size(); ++i)
-        v[3 * i] = m.vertices[i].x(), v[3 * i + 1] = m.vertices[i].y(), v[3 * i + 2] = m.vertices[i].z();
-      unsigned* idx = static_cast<unsigned*>(
-          rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, m.triangles.size()));
+        v[3 * i] = m.vertices[i].x(), v[3 * i + 1] = m.vertices[i].y(),
+              v[3 * i + 2] = m.vertices[i].z();
+      unsigned* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+          g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, m.triangles.size()));
       for (size_t i = 0; i < m.triangles.size(); ++i)
         for (int j = 0; j < 3; ++j) idx[3 * i + j] = unsigned(m.triangles[i][j]);
     }
@@ -177,8 +188,8 @@ inline void RotateNormal(const Eigen::Matrix3f* r, float* x, float* y, float* z)
 }
 
 // d_world is the unit ray direction in world, dz_cam its camera-frame z.
-inline void StoreHit(const CastContext& c, size_t p, float t, float dwx, float dwy, float dwz, float dz_cam, float ngx,
-                     float ngy, float ngz, unsigned geom) {
+inline void StoreHit(const CastContext& c, size_t p, float t, float dwx, float dwy, float dwz,
+                     float dz_cam, float ngx, float ngy, float ngz, unsigned geom) {
   HitBuffer& o = *c.out;
   const float nn2 = ngx * ngx + ngy * ngy + ngz * ngz;
   o.distance_m[p] = t;
@@ -189,7 +200,8 @@ inline void StoreHit(const CastContext& c, size_t p, float t, float dwx, float d
   if (!o.nx.empty()) {
     const float s = cosine > 0 ? -inv_n : inv_n;  // face the ray
     float nx = ngx * s, ny = ngy * s, nz = ngz * s;
-    RotateNormal(c.normal_rot, &nx, &ny, &nz);  // (the ray and the normal shared the tracer's frame)
+    RotateNormal(c.normal_rot, &nx, &ny,
+                 &nz);  // (the ray and the normal shared the tracer's frame)
     o.nx[p] = nx, o.ny[p] = ny, o.nz[p] = nz;
   }
   const uint16_t oi = (*c.geom_to_object)[geom];
@@ -209,7 +221,8 @@ inline void StoreMiss(const CastContext& c, size_t p) {
 }
 
 // Lane i of a 16-wide ray: from `o` along (dx, dy, dz) up to `tfar`.
-inline void SetLane(RTCRay16& r, int i, const Eigen::Vector3f& o, float dx, float dy, float dz, float tfar) {
+inline void SetLane(RTCRay16& r, int i, const Eigen::Vector3f& o, float dx, float dy, float dz,
+                    float tfar) {
   r.org_x[i] = o.x(), r.org_y[i] = o.y(), r.org_z[i] = o.z();
   r.dir_x[i] = dx, r.dir_y[i] = dy, r.dir_z[i] = dz;
   r.tnear[i] = 0.f;
@@ -219,7 +232,8 @@ inline void SetLane(RTCRay16& r, int i, const Eigen::Vector3f& o, float dx, floa
   r.id[i] = unsigned(i);
   r.flags[i] = 0;
 }
-inline void SetLane(RTCRayHit16& rh, int i, const Eigen::Vector3f& o, float dx, float dy, float dz, float tfar) {
+inline void SetLane(RTCRayHit16& rh, int i, const Eigen::Vector3f& o, float dx, float dy, float dz,
+                    float tfar) {
   SetLane(rh.ray, i, o, dx, dy, dz, tfar);
   rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
   rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
@@ -238,7 +252,8 @@ void CastBlock16(const CastContext& c, int x0, int y0) {
     pix[i] = valid[i] ? size_t(v) * W + u : 0;
     const float x = c.rays->dx[pix[i]], y = c.rays->dy[pix[i]], z = c.rays->dz[pix[i]];
     dz_cam[i] = z;
-    SetLane(rh, i, c.origin, c.R(0, 0) * x + c.R(0, 1) * y + c.R(0, 2) * z, c.R(1, 0) * x + c.R(1, 1) * y + c.R(1, 2) * z,
+    SetLane(rh, i, c.origin, c.R(0, 0) * x + c.R(0, 1) * y + c.R(0, 2) * z,
+            c.R(1, 0) * x + c.R(1, 1) * y + c.R(1, 2) * z,
             c.R(2, 0) * x + c.R(2, 1) * y + c.R(2, 2) * z, std::numeric_limits<float>::infinity());
   }
   RTCIntersectContext ctx;
@@ -250,8 +265,8 @@ void CastBlock16(const CastContext& c, int x0, int y0) {
   if (!c.vis_point) {
     for (int i = 0; i < 16; ++i)
       if (valid[i] && rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID)
-        StoreHit(c, pix[i], rh.ray.tfar[i], rh.ray.dir_x[i], rh.ray.dir_y[i], rh.ray.dir_z[i], dz_cam[i],
-                 rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i], rh.hit.geomID[i]);
+        StoreHit(c, pix[i], rh.ray.tfar[i], rh.ray.dir_x[i], rh.ray.dir_y[i], rh.ray.dir_z[i],
+                 dz_cam[i], rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i], rh.hit.geomID[i]);
     return;
   }
   alignas(64) int svalid[16];
@@ -261,17 +276,19 @@ void CastBlock16(const CastContext& c, int x0, int y0) {
     const bool hit = valid[i] && rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
     svalid[i] = hit ? -1 : 0;
     if (hit)
-      StoreHit(c, pix[i], rh.ray.tfar[i], rh.ray.dir_x[i], rh.ray.dir_y[i], rh.ray.dir_z[i], dz_cam[i], rh.hit.Ng_x[i],
-               rh.hit.Ng_y[i], rh.hit.Ng_z[i], rh.hit.geomID[i]);
+      StoreHit(c, pix[i], rh.ray.tfar[i], rh.ray.dir_x[i], rh.ray.dir_y[i], rh.ray.dir_z[i],
+               dz_cam[i], rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i], rh.hit.geomID[i]);
     const float t = rh.ray.tfar[i];
-    const Eigen::Vector3f p = c.origin + t * Eigen::Vector3f(rh.ray.dir_x[i], rh.ray.dir_y[i], rh.ray.dir_z[i]);
+    const Eigen::Vector3f p =
+        c.origin + t * Eigen::Vector3f(rh.ray.dir_x[i], rh.ray.dir_y[i], rh.ray.dir_z[i]);
     const Eigen::Vector3f d = hit ? Eigen::Vector3f(p - e) : Eigen::Vector3f(0, 0, 1);
     const float len = d.norm();
     SetLane(sr, i, e, d.x(), d.y(), d.z(), hit ? std::max(0.f, 1.f - kShadowEpsilonM / len) : 0.f);
   }
   rtcOccluded16(svalid, c.scene, &ctx, &sr);
   for (int i = 0; i < 16; ++i)
-    if (svalid[i]) c.out->visible[pix[i]] = sr.tfar[i] >= 0.f ? 1 : 0;  // occluded rays get tfar = -inf
+    if (svalid[i])
+      c.out->visible[pix[i]] = sr.tfar[i] >= 0.f ? 1 : 0;  // occluded rays get tfar = -inf
 }
 
 // A single ray from `o` along `d`, unbounded, nothing hit yet.
@@ -298,7 +315,8 @@ void CastPixelSingle(const CastContext& c, int x, int y) {
   rtcInitIntersectContext(&ctx);
   rtcIntersect1(c.scene, &ctx, &rh);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return StoreMiss(c, p);
-  StoreHit(c, p, rh.ray.tfar, d.x(), d.y(), d.z(), c.rays->dz[p], rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z, rh.hit.geomID);
+  StoreHit(c, p, rh.ray.tfar, d.x(), d.y(), d.z(), c.rays->dz[p], rh.hit.Ng_x, rh.hit.Ng_y,
+           rh.hit.Ng_z, rh.hit.geomID);
   if (!c.vis_point) return;
   const Eigen::Vector3f e = c.vis_point->cast<float>();
   const Eigen::Vector3f hitp = c.origin + rh.ray.tfar * d;
@@ -311,10 +329,12 @@ void CastPixelSingle(const CastContext& c, int x, int y) {
 
 }  // namespace
 
-bool RayTracer::Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, Hit* hit) const {
+bool RayTracer::Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+                          Hit* hit) const {
   const Eigen::Vector3d d = direction.normalized();
   const Rigid3 frame_from_world = impl_->pose.inverse();  // identity unless rigid
-  RTCRayHit rh = SingleRay((frame_from_world * origin).cast<float>(), (frame_from_world.linear() * d).cast<float>());
+  RTCRayHit rh = SingleRay((frame_from_world * origin).cast<float>(),
+                           (frame_from_world.linear() * d).cast<float>());
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   rtcIntersect1(impl_->scene, &ctx, &rh);
@@ -329,8 +349,8 @@ bool RayTracer::Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& 
 }
 
 void RayTracer::CastCamera(const CameraRays& rays, const Rigid3& world_from_camera,
-                           const Eigen::Vector3d* visibility_point_in_world, ThreadPool& pool, HitBuffer* out,
-                           CastMode mode, bool with_normals) const {
+                           const Eigen::Vector3d* visibility_point_in_world, ThreadPool& pool,
+                           HitBuffer* out, CastMode mode, bool with_normals) const {
   out->Resize(rays.width, rays.height, visibility_point_in_world != nullptr, with_normals);
   // Rigid tracers cast in their own frame (distances and cosines are the same there).
   const Rigid3 frame_from_world = impl_->pose.inverse();
@@ -397,9 +417,10 @@ float RayTracer::BaseFarZ(const HitBuffer& base) {
   return zfar;
 }
 
-void RayTracer::CastCameraOver(const RayTracer& statics, const HitBuffer& base, float zfar, const CameraRays& rays,
-                               const Rigid3& world_from_camera, const Eigen::Vector3d* vis, uint16_t index_offset,
-                               ThreadPool& pool, HitBuffer* out, std::vector<uint32_t>* changed,
+void RayTracer::CastCameraOver(const RayTracer& statics, const HitBuffer& base, float zfar,
+                               const CameraRays& rays, const Rigid3& world_from_camera,
+                               const Eigen::Vector3d* vis, uint16_t index_offset, ThreadPool& pool,
+                               HitBuffer* out, std::vector<uint32_t>* changed,
                                const PixelRect& region) const {
   // The scene's box (rigid tracers: its own frame's box, placed by the pose: tighter).
   RTCBounds b;
@@ -412,8 +433,9 @@ void RayTracer::CastCameraOver(const RayTracer& statics, const HitBuffer& base, 
   std::array<Eigen::Vector3d, 8> corners;
   double zmin = INFINITY;
   for (int i = 0; i < 8; ++i) {
-    corners[i] = camera_from_world * world_from_box * Eigen::Vector3d(i & 1 ? b.upper_x : b.lower_x, i & 2 ? b.upper_y : b.lower_y,
-                                                     i & 4 ? b.upper_z : b.lower_z);
+    corners[i] = camera_from_world * world_from_box *
+                 Eigen::Vector3d(i & 1 ? b.upper_x : b.lower_x, i & 2 ? b.upper_y : b.lower_y,
+                                 i & 4 ? b.upper_z : b.lower_z);
     primary.Add(corners[i]);
     zmin = std::min(zmin, corners[i].z());
   }
@@ -431,7 +453,8 @@ void RayTracer::CastCameraOver(const RayTracer& statics, const HitBuffer& base, 
           shadow.all = true;
           break;
         }
-        for (double zp : {zmin, double(zfar)}) shadow.Add(e + (c - e) * ((zp - e.z()) / (c.z() - e.z())));
+        for (double zp : {zmin, double(zfar)})
+          shadow.Add(e + (c - e) * ((zp - e.z()) / (c.z() - e.z())));
       }
     }
   }
@@ -442,7 +465,8 @@ void RayTracer::CastCameraOver(const RayTracer& statics, const HitBuffer& base, 
   const Rigid3 frame_from_world = impl_->pose.inverse();
   const Eigen::Matrix3f F = frame_from_world.linear().cast<float>();
   const Eigen::Matrix3f Rm = F * R;
-  const Eigen::Vector3f origin_m = (frame_from_world * world_from_camera.translation()).cast<float>();
+  const Eigen::Vector3f origin_m =
+      (frame_from_world * world_from_camera.translation()).cast<float>();
   const Eigen::Vector3f ef_m = F * ef + frame_from_world.translation().cast<float>();
   const Eigen::Matrix3f* normal_rot = impl_->rigid ? &impl_->normal_rot : nullptr;
   const int W = rays.width;
@@ -474,7 +498,8 @@ void RayTracer::CastCameraOver(const RayTracer& statics, const HitBuffer& base, 
         const size_t p = pix[i];
         const float cx = rays.dx[p], cy = rays.dy[p], cz = rays.dz[p];
         prim[i] = inside && primary.Contains(cx, cy, cz);
-        shad[i] = inside && any_shadow && base.object_id[p] && base.visible[p] && shadow.Contains(cx, cy, cz);
+        shad[i] = inside && any_shadow && base.object_id[p] && base.visible[p] &&
+                  shadow.Contains(cx, cy, cz);
         any_primary |= prim[i];
         any_lane |= prim[i] || shad[i];
       }
@@ -483,7 +508,8 @@ void RayTracer::CastCameraOver(const RayTracer& statics, const HitBuffer& base, 
         const size_t p = pix[i];
         const float cx = rays.dx[p], cy = rays.dy[p], cz = rays.dz[p];
         valid[i] = prim[i] ? -1 : 0;
-        SetLane(rh, i, origin_m, Rm(0, 0) * cx + Rm(0, 1) * cy + Rm(0, 2) * cz, Rm(1, 0) * cx + Rm(1, 1) * cy + Rm(1, 2) * cz,
+        SetLane(rh, i, origin_m, Rm(0, 0) * cx + Rm(0, 1) * cy + Rm(0, 2) * cz,
+                Rm(1, 0) * cx + Rm(1, 1) * cy + Rm(1, 2) * cz,
                 Rm(2, 0) * cx + Rm(2, 1) * cy + Rm(2, 2) * cz,
                 base.object_id[p] ? base.distance_m[p] : std::numeric_limits<float>::infinity());
       }
@@ -521,17 +547,21 @@ void RayTracer::CastCameraOver(const RayTracer& statics, const HitBuffer& base, 
         const Eigen::Vector3f hp = origin + t * Eigen::Vector3f(dx, dy, dz);
         world_dir[i] = cast ? Eigen::Vector3f(hp - ef) : Eigen::Vector3f(0, 0, 1);
         const Eigen::Vector3f sd = F * world_dir[i];
-        SetLane(sr, i, ef_m, sd.x(), sd.y(), sd.z(), cast ? std::max(0.f, 1.f - kShadowEpsilonM / world_dir[i].norm()) : 0.f);
+        SetLane(sr, i, ef_m, sd.x(), sd.y(), sd.z(),
+                cast ? std::max(0.f, 1.f - kShadowEpsilonM / world_dir[i].norm()) : 0.f);
       }
       bool any_second = false;
       if (any_shadow_ray) {
         rtcOccluded16(svalid, mine, &ctx, &sr);
         for (int i = 0; i < 16; ++i) {
-          svalid2[i] = mine_hit[i] && sr.tfar[i] >= 0.f ? -1 : 0;  // own hit, not self-shadowed: check the fixed scene
+          svalid2[i] = mine_hit[i] && sr.tfar[i] >= 0.f
+                           ? -1
+                           : 0;  // own hit, not self-shadowed: check the fixed scene
           any_second |= svalid2[i] != 0;
           if (svalid2[i]) {
             sr.org_x[i] = ef.x(), sr.org_y[i] = ef.y(), sr.org_z[i] = ef.z();
-            sr.dir_x[i] = world_dir[i].x(), sr.dir_y[i] = world_dir[i].y(), sr.dir_z[i] = world_dir[i].z();
+            sr.dir_x[i] = world_dir[i].x(), sr.dir_y[i] = world_dir[i].y(),
+            sr.dir_z[i] = world_dir[i].z();
           }
         }
         if (any_second) rtcOccluded16(svalid2, theirs, &ctx, &sr);

@@ -28,13 +28,13 @@ struct CameraRays {
 
 struct HitBuffer {
   int width = 0, height = 0;
-  std::vector<float> distance_m;     // along the unit ray; 0 where nothing was hit
-  std::vector<float> planar_z_m;     // camera-frame z of the hit; 0 where nothing was hit
-  std::vector<float> cos_incidence;  // |cos| of the angle between ray and surface normal
-  std::vector<uint16_t> object_id;   // 0 where nothing was hit
+  std::vector<float> distance_m;       // along the unit ray; 0 where nothing was hit
+  std::vector<float> planar_z_m;       // camera-frame z of the hit; 0 where nothing was hit
+  std::vector<float> cos_incidence;    // |cos| of the angle between ray and surface normal
+  std::vector<uint16_t> object_id;     // 0 where nothing was hit
   std::vector<uint16_t> object_index;  // index into Scene::objects (valid where object_id != 0)
-  std::vector<uint8_t> visible;      // 1 if the visibility point sees the hit (when requested)
-  std::vector<float> nx, ny, nz;     // unit world normal facing the ray (when requested; 0 on miss)
+  std::vector<uint8_t> visible;        // 1 if the visibility point sees the hit (when requested)
+  std::vector<float> nx, ny, nz;  // unit world normal facing the ray (when requested; 0 on miss)
   void Resize(int w, int h, bool with_visibility, bool with_normals = false);
   bool has_normals() const { return !nx.empty(); }
   // Sets pixel p to `from`'s (same size and fields).
@@ -68,8 +68,9 @@ class RayTracer {
   // Casts one ray per pixel from the camera at `world_from_camera`. If
   // `visibility_point_in_world` is given, also casts a shadow ray from that
   // point (e.g. a structured-light emitter or a projector) to each hit.
-  void CastCamera(const CameraRays& rays, const Rigid3& world_from_camera, const Eigen::Vector3d* visibility_point_in_world,
-                  ThreadPool& pool, HitBuffer* out, CastMode mode = CastMode::kPackets16,
+  void CastCamera(const CameraRays& rays, const Rigid3& world_from_camera,
+                  const Eigen::Vector3d* visibility_point_in_world, ThreadPool& pool,
+                  HitBuffer* out, CastMode mode = CastMode::kPackets16,
                   bool with_normals = false) const;
 
   // The same cast for the union of `statics` and this tracer's scene, given
@@ -86,9 +87,10 @@ class RayTracer {
   // region's corner, so a hit can differ from CastCamera of the union in the
   // last float bits.
   static float BaseFarZ(const HitBuffer& base);
-  void CastCameraOver(const RayTracer& statics, const HitBuffer& base, float base_far_z_m, const CameraRays& rays,
-                      const Rigid3& world_from_camera, const Eigen::Vector3d* visibility_point_in_world,
-                      uint16_t index_offset, ThreadPool& pool, HitBuffer* out, std::vector<uint32_t>* changed,
+  void CastCameraOver(const RayTracer& statics, const HitBuffer& base, float base_far_z_m,
+                      const CameraRays& rays, const Rigid3& world_from_camera,
+                      const Eigen::Vector3d* visibility_point_in_world, uint16_t index_offset,
+                      ThreadPool& pool, HitBuffer* out, std::vector<uint32_t>* changed,
                       const PixelRect& region = {}) const;
 
   // One ray (unit direction); false if it hits nothing. For sparse queries

@@ -18,7 +18,8 @@ TEST(RayTracerTest, TopDownOnPlaneGivesExactPlanarDepth) {
   const CameraRays rays = CameraRays::For(k);
   ThreadPool pool(2);
   HitBuffer hits;
-  tracer.CastCamera(rays, WorldFromCameraLookAt({0.1, -0.2, 1.3}, {0.1, -0.2, 0}), nullptr, pool, &hits);
+  tracer.CastCamera(rays, WorldFromCameraLookAt({0.1, -0.2, 1.3}, {0.1, -0.2, 0}), nullptr, pool,
+                    &hits);
   double worst = 0;
   for (size_t p = 0; p < hits.planar_z_m.size(); ++p) {
     ASSERT_EQ(hits.object_id[p], 7);
@@ -84,7 +85,8 @@ TEST(RayTracerTest, PacketsSingleRaysAndThreadCountsAgree) {
   for (size_t p = 0; p < a.planar_z_m.size(); ++p) {
     id_diff += a.object_id[p] != c.object_id[p];
     vis_diff += a.visible[p] != c.visible[p];
-    if (a.object_id[p] == c.object_id[p]) z_diff = std::max(z_diff, double(std::abs(a.planar_z_m[p] - c.planar_z_m[p])));
+    if (a.object_id[p] == c.object_id[p])
+      z_diff = std::max(z_diff, double(std::abs(a.planar_z_m[p] - c.planar_z_m[p])));
   }
   EXPECT_EQ(id_diff, 0);
   EXPECT_EQ(vis_diff, 0);
@@ -100,7 +102,8 @@ TEST(RayTracerTest, VisibilityPointSeesOpenTableAndNotUnderObjects) {
   const CameraRays rays = CameraRays::For(k);
   ThreadPool pool(2);
   HitBuffer hits;
-  // Camera beside the light; the occluder's shadow on the table is at x = -0.2 * 1/(1-0.5)... seen obliquely.
+  // Camera beside the light; the occluder's shadow on the table is at x = -0.2 * 1/(1-0.5)... seen
+  // obliquely.
   const Rigid3 pose = WorldFromCameraLookAt({0.3, 0, 1}, {0.3, 0, 0});
   const Eigen::Vector3d light(0, 0, 1);
   tracer.CastCamera(rays, pose, &light, pool, &hits);
@@ -143,7 +146,8 @@ TEST(RayTracerTest, RigidTracerMatchesOneBuiltInPlace) {
     if (a.object_id[p] && a.object_id[p] == b.object_id[p]) {
       vis_diff += a.visible[p] != b.visible[p];
       z_diff = std::max(z_diff, double(std::abs(a.planar_z_m[p] - b.planar_z_m[p])));
-      n_diff = std::max(n_diff, double(std::abs(a.nx[p] - b.nx[p]) + std::abs(a.ny[p] - b.ny[p]) + std::abs(a.nz[p] - b.nz[p])));
+      n_diff = std::max(n_diff, double(std::abs(a.nx[p] - b.nx[p]) + std::abs(a.ny[p] - b.ny[p]) +
+                                       std::abs(a.nz[p] - b.nz[p])));
     }
   }
   EXPECT_GT(hits, 5000);
@@ -152,7 +156,8 @@ TEST(RayTracerTest, RigidTracerMatchesOneBuiltInPlace) {
   EXPECT_LT(z_diff, 1e-5);
   EXPECT_LT(n_diff, 1e-4);
   RayTracer::Hit h1, h2;
-  const Eigen::Vector3d o(0.1, -0.3, 1.1), d = (pose * Eigen::Vector3d(0.15, -0.1, 0.06) - o).normalized();
+  const Eigen::Vector3d o(0.1, -0.3, 1.1),
+      d = (pose * Eigen::Vector3d(0.15, -0.1, 0.06) - o).normalized();
   ASSERT_TRUE(rigid.Intersect(o, d, &h1));
   ASSERT_TRUE(fixed.Intersect(o, d, &h2));
   EXPECT_EQ(h1.object_id, h2.object_id);

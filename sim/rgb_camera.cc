@@ -11,9 +11,13 @@ namespace procamsim {
 namespace {
 const std::vector<std::pair<std::string, double>>& AmbientTable() {
   // Typical illuminance on a work surface.
-  static const std::vector<std::pair<std::string, double>> t = {
-      {"dark", 0},          {"dim", 100},          {"office", 400},       {"bright", 2000},
-      {"window_daylight", 5000}, {"overcast_daylight", 10000}, {"sunlight", 50000}};
+  static const std::vector<std::pair<std::string, double>> t = {{"dark", 0},
+                                                                {"dim", 100},
+                                                                {"office", 400},
+                                                                {"bright", 2000},
+                                                                {"window_daylight", 5000},
+                                                                {"overcast_daylight", 10000},
+                                                                {"sunlight", 50000}};
   return t;
 }
 }  // namespace
@@ -53,7 +57,8 @@ RgbCamera::RgbCamera(const RgbCameraOptions& options)
   const int n = options.samples_per_axis;
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i)
-      sample_rays_.push_back(CameraRays::For(options.intrinsics, (i + 0.5) / n - 0.5, (j + 0.5) / n - 0.5));
+      sample_rays_.push_back(
+          CameraRays::For(options.intrinsics, (i + 0.5) / n - 0.5, (j + 0.5) / n - 0.5));
 }
 
 void RgbCamera::CastOnly(const RayTracer& tracer, const Rigid3& pose, const Projector* projector,
@@ -61,7 +66,8 @@ void RgbCamera::CastOnly(const RayTracer& tracer, const Rigid3& pose, const Proj
   thread_local HitBuffer scratch;
   const Eigen::Vector3d c = projector ? projector->centre_in_world() : Eigen::Vector3d::Zero();
   for (const CameraRays& rays : sample_rays_)
-    tracer.CastCamera(rays, pose, projector ? &c : nullptr, pool, &scratch, CastMode::kPackets16, true);
+    tracer.CastCamera(rays, pose, projector ? &c : nullptr, pool, &scratch, CastMode::kPackets16,
+                      true);
 }
 
 namespace {
@@ -82,15 +88,16 @@ const std::vector<uint8_t>& SrgbTable() {
 }
 }  // namespace
 
-RgbCapture RgbCamera::Capture(const RayTracer& tracer, const Rigid3& world_from_camera, const Projector* projector,
-                              double timestamp_s, double ambient_lux, uint64_t noise_key, ThreadPool& pool,
-                              bool with_truth) const {
+RgbCapture RgbCamera::Capture(const RayTracer& tracer, const Rigid3& world_from_camera,
+                              const Projector* projector, double timestamp_s, double ambient_lux,
+                              uint64_t noise_key, ThreadPool& pool, bool with_truth) const {
   const RgbCameraOptions& o = options_;
   const int W = o.intrinsics.width, H = o.intrinsics.height;
   const size_t N = size_t(W) * H;
   const Scene& scene = tracer.scene();
   const cv::Mat3f* shown = projector ? &projector->LinearImageAt(timestamp_s) : nullptr;
-  const Eigen::Vector3d proj_centre = projector ? projector->centre_in_world() : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d proj_centre =
+      projector ? projector->centre_in_world() : Eigen::Vector3d::Zero();
   const Eigen::Matrix3d R = world_from_camera.linear();
   const Eigen::Vector3d C = world_from_camera.translation();
   const Eigen::Matrix3f Rf = R.cast<float>();
@@ -102,8 +109,8 @@ RgbCapture RgbCamera::Capture(const RayTracer& tracer, const Rigid3& world_from_
   HitBuffer& hits = scratch;
   const float inv_samples = 1.f / float(sample_rays_.size());
   for (const CameraRays& rays : sample_rays_) {
-    tracer.CastCamera(rays, world_from_camera, projector ? &proj_centre : nullptr, pool, &hits, CastMode::kPackets16,
-                      true);
+    tracer.CastCamera(rays, world_from_camera, projector ? &proj_centre : nullptr, pool, &hits,
+                      CastMode::kPackets16, true);
     pool.ParallelFor(H, [&](int v) {
       for (int u = 0; u < W; ++u) {
         const size_t p = size_t(v) * W + u;
@@ -113,9 +120,10 @@ RgbCapture RgbCamera::Capture(const RayTracer& tracer, const Rigid3& world_from_
         const Eigen::Vector3f point = Cf + hits.distance_m[p] * d;
         Eigen::Vector3f e = Eigen::Vector3f::Constant(float(ambient_lux));
         if (projector && hits.visible[p])
-          e += projector->Irradiance(*shown, point, Eigen::Vector3f(hits.nx[p], hits.ny[p], hits.nz[p]));
-        const Eigen::Vector3f albedo =
-            obj.material.texture ? obj.AlbedoAt(point.cast<double>()) : obj.material.albedo.cast<float>();
+          e += projector->Irradiance(*shown, point,
+                                     Eigen::Vector3f(hits.nx[p], hits.ny[p], hits.nz[p]));
+        const Eigen::Vector3f albedo = obj.material.texture ? obj.AlbedoAt(point.cast<double>())
+                                                            : obj.material.albedo.cast<float>();
         radiance[p] += albedo.cwiseProduct(e) * float(inv_samples / M_PI);
       }
     });
@@ -130,7 +138,8 @@ RgbCapture RgbCamera::Capture(const RayTracer& tracer, const Rigid3& world_from_
     const size_t nth = std::min(N - 1, size_t(o.ae_percentile * double(N - 1)));
     std::nth_element(peak.begin(), peak.begin() + nth, peak.end());
     const double level = std::max(1e-6, double(peak[nth]));
-    cap.exposure_s = std::clamp(o.ae_target * o.full_well_e / (o.gain * level * k), 1e-6, 1.0 / o.fps);
+    cap.exposure_s =
+        std::clamp(o.ae_target * o.full_well_e / (o.gain * level * k), 1e-6, 1.0 / o.fps);
   } else {
     cap.exposure_s = o.exposure_s;
   }
@@ -158,8 +167,8 @@ RgbCapture RgbCamera::Capture(const RayTracer& tracer, const Rigid3& world_from_
   });
 
   if (with_truth) {
-    tracer.CastCamera(centre_rays_, world_from_camera, projector ? &proj_centre : nullptr, pool, &hits,
-                      CastMode::kPackets16, true);
+    tracer.CastCamera(centre_rays_, world_from_camera, projector ? &proj_centre : nullptr, pool,
+                      &hits, CastMode::kPackets16, true);
     cap.gt_ids.create(H, W);
     cap.gt_projector_uv.create(H, W);
     const float nan = std::numeric_limits<float>::quiet_NaN();
@@ -170,10 +179,12 @@ RgbCapture RgbCamera::Capture(const RayTracer& tracer, const Rigid3& world_from_
         cv::Vec2f uv(nan, nan);
         Eigen::Vector2d px;
         if (projector && hits.object_id[p] && hits.visible[p]) {
-          const Eigen::Vector3d d = R * Eigen::Vector3d(centre_rays_.dx[p], centre_rays_.dy[p], centre_rays_.dz[p]);
+          const Eigen::Vector3d d =
+              R * Eigen::Vector3d(centre_rays_.dx[p], centre_rays_.dy[p], centre_rays_.dz[p]);
           const Eigen::Vector3d point = C + double(hits.distance_m[p]) * d;
           const Eigen::Vector3d n(hits.nx[p], hits.ny[p], hits.nz[p]);
-          if (projector->ProjectToPixel(point, &px) && n.dot(proj_centre - point) > 0) uv = cv::Vec2f(float(px.x()), float(px.y()));
+          if (projector->ProjectToPixel(point, &px) && n.dot(proj_centre - point) > 0)
+            uv = cv::Vec2f(float(px.x()), float(px.y()));
         }
         cap.gt_projector_uv(v, u) = uv;
       }

@@ -46,12 +46,12 @@ struct RgbCameraOptions {
 };
 
 struct RgbCapture {
-  cv::Mat3b image;             // sRGB, BGR channel order (OpenCV's)
+  cv::Mat3b image;  // sRGB, BGR channel order (OpenCV's)
   double exposure_s = 0;
   double timestamp_s = 0;
   // Truth at pixel centres (only when requested):
-  cv::Mat2f gt_projector_uv;   // projector pixel lighting each camera pixel, NaN where none
-  cv::Mat1w gt_ids;            // object id, 0 where nothing was hit
+  cv::Mat2f gt_projector_uv;  // projector pixel lighting each camera pixel, NaN where none
+  cv::Mat1w gt_ids;           // object id, 0 where nothing was hit
 };
 
 class RgbCamera {
@@ -60,14 +60,14 @@ class RgbCamera {
   const RgbCameraOptions& options() const { return options_; }
 
   // `projector` may be null (ambient light only). `noise_key` seeds shot and read noise.
-  RgbCapture Capture(const RayTracer& tracer, const Rigid3& world_from_camera, const Projector* projector,
-                     double timestamp_s, double ambient_lux, uint64_t noise_key, ThreadPool& pool,
-                     bool with_truth = false) const;
+  RgbCapture Capture(const RayTracer& tracer, const Rigid3& world_from_camera,
+                     const Projector* projector, double timestamp_s, double ambient_lux,
+                     uint64_t noise_key, ThreadPool& pool, bool with_truth = false) const;
 
   // The rays alone (every sub-pixel sample, with projector visibility and
   // normals, no shading), for benchmarks.
-  void CastOnly(const RayTracer& tracer, const Rigid3& world_from_camera, const Projector* projector,
-                ThreadPool& pool) const;
+  void CastOnly(const RayTracer& tracer, const Rigid3& world_from_camera,
+                const Projector* projector, ThreadPool& pool) const;
 
  private:
   RgbCameraOptions options_;

@@ -12,7 +12,9 @@
 namespace procamsim {
 namespace {
 
-double SrgbDecode(double v) { return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4); }
+double SrgbDecode(double v) {
+  return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
+}
 
 RgbCameraOptions Exact() {
   RgbCameraOptions o;
@@ -52,8 +54,10 @@ double MeasuredIrradiance(double projector_height, double tilt_deg) {
 
 TEST(RgbCameraTest, WhitePlaneShowsInverseSquareAndCosineLaws) {
   ProjectorOptions po;
-  const double e1 = po.brightness_lm / (1024.0 * 768) * po.intrinsics.fx * po.intrinsics.fy;  // lux at 1 m, frontal
-  const double near = MeasuredIrradiance(1.0, 0), far = MeasuredIrradiance(2.0, 0), tilted = MeasuredIrradiance(1.0, 60);
+  const double e1 = po.brightness_lm / (1024.0 * 768) * po.intrinsics.fx *
+                    po.intrinsics.fy;  // lux at 1 m, frontal
+  const double near = MeasuredIrradiance(1.0, 0), far = MeasuredIrradiance(2.0, 0),
+               tilted = MeasuredIrradiance(1.0, 60);
   // 8-bit sRGB steps are ~0.5% of the value here.
   EXPECT_NEAR(near / e1, 1.0, 0.01);
   EXPECT_NEAR(far / (e1 / 4), 1.0, 0.01);
@@ -85,7 +89,8 @@ TEST(RgbCameraTest, ProjectedCheckerboardMapsThroughTheTrueHomography) {
   cv::cvtColor(c.image, gray, cv::COLOR_BGR2GRAY);
   std::vector<cv::Point2f> corners;
   // The sector-based detector, which fits each corner rather than following the gradient.
-  ASSERT_TRUE(cv::findChessboardCornersSB(gray, cv::Size(cols - 1, rows - 1), corners, cv::CALIB_CB_ACCURACY));
+  ASSERT_TRUE(cv::findChessboardCornersSB(gray, cv::Size(cols - 1, rows - 1), corners,
+                                          cv::CALIB_CB_ACCURACY));
   // Truth: projector corner pixel -> ray -> table z = 0 -> camera pixel.
   double sum2 = 0, worst = 0;
   std::vector<Eigen::Vector2d> truth;
@@ -102,7 +107,8 @@ TEST(RgbCameraTest, ProjectedCheckerboardMapsThroughTheTrueHomography) {
     double best = 1e9;
     Eigen::Vector2d best_d;
     for (const auto& t : truth)
-      if ((t - Eigen::Vector2d(q.x, q.y)).norm() < best) best = (t - Eigen::Vector2d(q.x, q.y)).norm(), best_d = Eigen::Vector2d(q.x, q.y) - t;
+      if ((t - Eigen::Vector2d(q.x, q.y)).norm() < best)
+        best = (t - Eigen::Vector2d(q.x, q.y)).norm(), best_d = Eigen::Vector2d(q.x, q.y) - t;
     bias += best_d / corners.size();
     sum2 += best * best;
     worst = std::max(worst, best);
@@ -110,7 +116,8 @@ TEST(RgbCameraTest, ProjectedCheckerboardMapsThroughTheTrueHomography) {
   const double rms = std::sqrt(sum2 / corners.size());
   EXPECT_EQ(corners.size(), 48u);
   EXPECT_LT(rms, 0.05) << "worst " << worst;
-  std::printf("checkerboard corners: rms %.4f px, worst %.4f px, mean offset (%.4f, %.4f) px\n", rms, worst, bias.x(), bias.y());
+  std::printf("checkerboard corners: rms %.4f px, worst %.4f px, mean offset (%.4f, %.4f) px\n",
+              rms, worst, bias.x(), bias.y());
 }
 
 TEST(RgbCameraTest, PrintedTextureLandsWhereTheGeometrySaysWithinAFewHundredthsOfAPixel) {
@@ -140,14 +147,16 @@ TEST(RgbCameraTest, PrintedTextureLandsWhereTheGeometrySaysWithinAFewHundredthsO
   cv::Mat gray;
   cv::cvtColor(c.image, gray, cv::COLOR_BGR2GRAY);
   std::vector<cv::Point2f> corners;
-  ASSERT_TRUE(cv::findChessboardCornersSB(gray, cv::Size(cols - 1, rows - 1), corners, cv::CALIB_CB_ACCURACY));
+  ASSERT_TRUE(cv::findChessboardCornersSB(gray, cv::Size(cols - 1, rows - 1), corners,
+                                          cv::CALIB_CB_ACCURACY));
   double sum2 = 0;
   for (const auto& q : corners) {
     double best = 1e9;
     for (int j = 1; j < rows; ++j)
       for (int i = 1; i < cols; ++i) {
         const Eigen::Vector3d p_obj(-0.18 + 0.04 * i, 0.14 - 0.04 * j, 0);
-        const Eigen::Vector2d t = o.intrinsics.Project(pose.inverse() * (board.world_from_object * p_obj));
+        const Eigen::Vector2d t =
+            o.intrinsics.Project(pose.inverse() * (board.world_from_object * p_obj));
         best = std::min(best, (t - Eigen::Vector2d(q.x, q.y)).norm());
       }
     sum2 += best * best;
@@ -161,7 +170,8 @@ TEST(RgbCameraTest, PrintedTextureLandsWhereTheGeometrySaysWithinAFewHundredthsO
 TEST(RgbCameraTest, ShadowOfAnOccluderAndTruthUv) {
   Scene s;
   s.objects.push_back(MakeBox(1, {2, 2, 0.02}, {0, 0, -0.01}));
-  s.objects.push_back(MakeBox(2, {0.05, 0.05, 0.01}, {0, 0, 0.5}));  // floats between projector and table
+  s.objects.push_back(
+      MakeBox(2, {0.05, 0.05, 0.01}, {0, 0, 0.5}));  // floats between projector and table
   const RayTracer tracer(s);
   Projector proj(ProjectorOptions(), WorldFromCameraLookAt({0, 0, 1.0}, {0, 0, 0}));
   proj.Submit(cv::Mat3b(768, 1024, cv::Vec3b(255, 255, 255)), 0);
@@ -169,16 +179,20 @@ TEST(RgbCameraTest, ShadowOfAnOccluderAndTruthUv) {
   o.auto_exposure = true;
   const RgbCamera cam(o);
   ThreadPool pool(2);
-  const Rigid3 pose = WorldFromCameraLookAt({0.3, 0, 1.0}, {0.3, 0, 0});  // sees past the occluder's shadow
+  const Rigid3 pose =
+      WorldFromCameraLookAt({0.3, 0, 1.0}, {0.3, 0, 0});  // sees past the occluder's shadow
   const RgbCapture c = cam.Capture(tracer, pose, &proj, 0.0, 50.0, 1, pool, true);
   const Eigen::Vector2d in_shadow = o.intrinsics.Project(pose.inverse() * Eigen::Vector3d(0, 0, 0));
   const Eigen::Vector2d lit = o.intrinsics.Project(pose.inverse() * Eigen::Vector3d(0.3, 0.1, 0));
-  const cv::Vec3b a = c.image(int(in_shadow.y()), int(in_shadow.x())), b = c.image(int(lit.y()), int(lit.x()));
+  const cv::Vec3b a = c.image(int(in_shadow.y()), int(in_shadow.x())),
+                  b = c.image(int(lit.y()), int(lit.x()));
   EXPECT_LT(a[1] * 3, b[1]);
   EXPECT_TRUE(std::isnan(c.gt_projector_uv(int(in_shadow.y()), int(in_shadow.x()))[0]));
   const cv::Vec2f uv = c.gt_projector_uv(int(lit.y()), int(lit.x()));
   Eigen::Vector2d expect;
-  ASSERT_TRUE(proj.ProjectToPixel(pose * (o.intrinsics.Unproject({double(int(lit.x())), double(int(lit.y()))}) * 1.0), &expect));
+  ASSERT_TRUE(proj.ProjectToPixel(
+      pose * (o.intrinsics.Unproject({double(int(lit.x())), double(int(lit.y()))}) * 1.0),
+      &expect));
   EXPECT_NEAR(uv[0], expect.x(), 0.01);
   EXPECT_NEAR(uv[1], expect.y(), 0.01);
 }

@@ -9,11 +9,16 @@ namespace procamsim {
 
 const char* ShapeTypeName(ShapeType t) {
   switch (t) {
-    case ShapeType::kBox: return "box";
-    case ShapeType::kPlane: return "plane";
-    case ShapeType::kCylinder: return "cylinder";
-    case ShapeType::kSphere: return "sphere";
-    case ShapeType::kMesh: return "mesh";
+    case ShapeType::kBox:
+      return "box";
+    case ShapeType::kPlane:
+      return "plane";
+    case ShapeType::kCylinder:
+      return "cylinder";
+    case ShapeType::kSphere:
+      return "sphere";
+    case ShapeType::kMesh:
+      return "mesh";
   }
   return "?";
 }
@@ -34,7 +39,8 @@ TriangleMesh BoxMesh(const Eigen::Vector3d& size) {
   TriangleMesh m;
   const Eigen::Vector3d h = size / 2;
   for (int i = 0; i < 8; ++i)
-    m.vertices.emplace_back(float(i & 1 ? h.x() : -h.x()), float(i & 2 ? h.y() : -h.y()), float(i & 4 ? h.z() : -h.z()));
+    m.vertices.emplace_back(float(i & 1 ? h.x() : -h.x()), float(i & 2 ? h.y() : -h.y()),
+                            float(i & 4 ? h.z() : -h.z()));
   // Outward-facing (counter-clockwise seen from outside).
   const int f[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
                         {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
@@ -79,14 +85,15 @@ TriangleMesh SphereMesh(double r, int n_around) {
     const double th = M_PI * j / n_along;
     for (int i = 0; i < n_around; ++i) {
       const double ph = 2 * M_PI * i / n_around;
-      m.vertices.emplace_back(float(r * std::sin(th) * std::cos(ph)), float(r * std::sin(th) * std::sin(ph)),
-                              float(r * std::cos(th)));
+      m.vertices.emplace_back(float(r * std::sin(th) * std::cos(ph)),
+                              float(r * std::sin(th) * std::sin(ph)), float(r * std::cos(th)));
     }
   }
   for (int j = 0; j < n_along; ++j)
     for (int i = 0; i < n_around; ++i) {
       const int i1 = (i + 1) % n_around;
-      const int a = j * n_around + i, b = j * n_around + i1, c = (j + 1) * n_around + i, d = (j + 1) * n_around + i1;
+      const int a = j * n_around + i, b = j * n_around + i1, c = (j + 1) * n_around + i,
+                d = (j + 1) * n_around + i1;
       m.triangles.emplace_back(a, c, b);
       m.triangles.emplace_back(b, c, d);
     }
@@ -98,11 +105,21 @@ TriangleMesh SphereMesh(double r, int n_around) {
 TriangleMesh SceneObject::WorldTriangles() const {
   TriangleMesh m;
   switch (type) {
-    case ShapeType::kBox: m = BoxMesh(size_m); break;
-    case ShapeType::kPlane: m = PlaneMesh(size_m); break;
-    case ShapeType::kCylinder: m = CylinderMesh(radius_m, height_m, segments); break;
-    case ShapeType::kSphere: m = SphereMesh(radius_m, segments); break;
-    case ShapeType::kMesh: m = mesh; break;
+    case ShapeType::kBox:
+      m = BoxMesh(size_m);
+      break;
+    case ShapeType::kPlane:
+      m = PlaneMesh(size_m);
+      break;
+    case ShapeType::kCylinder:
+      m = CylinderMesh(radius_m, height_m, segments);
+      break;
+    case ShapeType::kSphere:
+      m = SphereMesh(radius_m, segments);
+      break;
+    case ShapeType::kMesh:
+      m = mesh;
+      break;
   }
   m.Transform(world_from_object);
   return m;
@@ -115,12 +132,16 @@ Eigen::Vector3f SceneObject::AlbedoAt(const Eigen::Vector3d& p_world) const {
   if (type == ShapeType::kBox && std::abs(p.z() - size_m.z() / 2) > 1e-4) return plain;
   const cv::Mat3f& t = *material.texture;
   // Pixel centres at integers: the texture's [-0.5, cols - 0.5] spans the full width.
-  const double u = (p.x() / size_m.x() + 0.5) * t.cols - 0.5, v = (0.5 - p.y() / size_m.y()) * t.rows - 0.5;
-  const double uc = std::clamp(u, 0.0, double(t.cols - 1)), vc = std::clamp(v, 0.0, double(t.rows - 1));
-  const int u0 = std::min(int(uc), std::max(0, t.cols - 2)), v0 = std::min(int(vc), std::max(0, t.rows - 2));
+  const double u = (p.x() / size_m.x() + 0.5) * t.cols - 0.5,
+               v = (0.5 - p.y() / size_m.y()) * t.rows - 0.5;
+  const double uc = std::clamp(u, 0.0, double(t.cols - 1)),
+               vc = std::clamp(v, 0.0, double(t.rows - 1));
+  const int u0 = std::min(int(uc), std::max(0, t.cols - 2)),
+            v0 = std::min(int(vc), std::max(0, t.rows - 2));
   const int u1 = std::min(u0 + 1, t.cols - 1), v1 = std::min(v0 + 1, t.rows - 1);
   const float fu = float(uc - u0), fv = float(vc - v0);
-  const cv::Vec3f c = (t(v0, u0) * (1 - fu) + t(v0, u1) * fu) * (1 - fv) + (t(v1, u0) * (1 - fu) + t(v1, u1) * fu) * fv;
+  const cv::Vec3f c = (t(v0, u0) * (1 - fu) + t(v0, u1) * fu) * (1 - fv) +
+                      (t(v1, u0) * (1 - fu) + t(v1, u1) * fu) * fv;
   return {c[0], c[1], c[2]};
 }
 
@@ -135,17 +156,20 @@ std::string Scene::Validate() const {
     if (!(a.minCoeff() >= 0 && a.maxCoeff() <= 1)) return what + ": albedo must be in [0, 1]";
     if (!(o.material.ir_reflectivity >= 0 && o.material.ir_reflectivity <= 1))
       return what + ": ir_reflectivity must be in [0, 1]";
-    if (o.material.texture && (o.material.texture->empty() || (o.type != ShapeType::kPlane && o.type != ShapeType::kBox)))
+    if (o.material.texture &&
+        (o.material.texture->empty() || (o.type != ShapeType::kPlane && o.type != ShapeType::kBox)))
       return what + ": a texture needs a non-empty image on a plane or a box";
     switch (o.type) {
       case ShapeType::kBox:
-        if (!(o.size_m.minCoeff() > 0) || !o.size_m.allFinite()) return what + ": size_m must be positive";
+        if (!(o.size_m.minCoeff() > 0) || !o.size_m.allFinite())
+          return what + ": size_m must be positive";
         break;
       case ShapeType::kPlane:
         if (!(o.size_m.x() > 0 && o.size_m.y() > 0)) return what + ": size_m must be positive";
         break;
       case ShapeType::kCylinder:
-        if (!(o.radius_m > 0 && o.height_m > 0)) return what + ": radius_m and height_m must be positive";
+        if (!(o.radius_m > 0 && o.height_m > 0))
+          return what + ": radius_m and height_m must be positive";
         if (o.segments < 8) return what + ": segments must be >= 8";
         break;
       case ShapeType::kSphere:

@@ -21,7 +21,7 @@ inline constexpr int kCalibBlockId = 60000, kCalibDiskId = 60001, kHandObjectId 
 
 struct Material {
   Eigen::Vector3d albedo{0.8, 0.8, 0.8};  // linear RGB reflectance, 0..1
-  double ir_reflectivity = 0.8;            // near-IR reflectance seen by the depth camera, 0..1
+  double ir_reflectivity = 0.8;           // near-IR reflectance seen by the depth camera, 0..1
   // A printed pattern (linear RGB reflectance, 0..1) on a plane, or on a box's
   // +z face, stretched over its full extent: column 0 at -x, row 0 at +y, so
   // it reads upright seen from above with +y up. Elsewhere `albedo` applies.

@@ -48,10 +48,10 @@ TEST(SceneTest, TextureAppliesToTheTopFaceOnly) {
   auto tex = std::make_shared<cv::Mat3f>(2, 2, cv::Vec3f(0, 0, 0));
   (*tex)(0, 1) = cv::Vec3f(1, 1, 1);  // top-right quadrant (+x, +y) white
   b.material.texture = tex;
-  EXPECT_NEAR(b.AlbedoAt({1.15, 2.08, 0.1}).x(), 1.0, 1e-5);   // +x, +y on top
-  EXPECT_NEAR(b.AlbedoAt({0.85, 1.92, 0.1}).x(), 0.0, 1e-5);   // -x, -y on top
-  EXPECT_NEAR(b.AlbedoAt({1.0, 2.0, 0.1}).x(), 0.25, 1e-5);    // the centre blends all four
-  EXPECT_NEAR(b.AlbedoAt({1.2, 2.0, 0.05}).x(), 0.8, 1e-5);    // a side face keeps the plain albedo
+  EXPECT_NEAR(b.AlbedoAt({1.15, 2.08, 0.1}).x(), 1.0, 1e-5);  // +x, +y on top
+  EXPECT_NEAR(b.AlbedoAt({0.85, 1.92, 0.1}).x(), 0.0, 1e-5);  // -x, -y on top
+  EXPECT_NEAR(b.AlbedoAt({1.0, 2.0, 0.1}).x(), 0.25, 1e-5);   // the centre blends all four
+  EXPECT_NEAR(b.AlbedoAt({1.2, 2.0, 0.05}).x(), 0.8, 1e-5);   // a side face keeps the plain albedo
   Scene s;
   s.objects.push_back(b);
   EXPECT_EQ(s.Validate(), "");

@@ -7,13 +7,15 @@ namespace procamsim {
 std::vector<Eigen::Isometry3d> SkinnedMesh::BindPoses() const {
   std::vector<Eigen::Isometry3d> g(bind_local.size());
   // Parents come first in a valid skeleton (Validate), so one pass composes.
-  for (size_t j = 0; j < g.size(); ++j) g[j] = parent[j] < 0 ? bind_local[j] : g[parent[j]] * bind_local[j];
+  for (size_t j = 0; j < g.size(); ++j)
+    g[j] = parent[j] < 0 ? bind_local[j] : g[parent[j]] * bind_local[j];
   return g;
 }
 
 TriangleMesh SkinnedMesh::Pose(const std::vector<Eigen::Isometry3d>& joint_poses) const {
   std::vector<Eigen::Matrix<float, 3, 4>> skin(joint_poses.size());
-  for (size_t j = 0; j < skin.size(); ++j) skin[j] = (joint_poses[j] * inverse_bind[j]).matrix().topRows<3>().cast<float>();
+  for (size_t j = 0; j < skin.size(); ++j)
+    skin[j] = (joint_poses[j] * inverse_bind[j]).matrix().topRows<3>().cast<float>();
   TriangleMesh out;
   out.triangles = bind.triangles;
   out.vertices.resize(bind.vertices.size());
@@ -78,7 +80,8 @@ void NormalizeInfluences(std::array<uint16_t, 4>& joints, std::array<float, 4>& 
 }
 
 void SkinnedMesh::NormalizeInfluences() {
-  for (size_t i = 0; i < joints.size() && i < weights.size(); ++i) procamsim::NormalizeInfluences(joints[i], weights[i]);
+  for (size_t i = 0; i < joints.size() && i < weights.size(); ++i)
+    procamsim::NormalizeInfluences(joints[i], weights[i]);
 }
 
 int SkinnedMesh::JointIndex(const std::string& name) const {
@@ -90,7 +93,8 @@ int SkinnedMesh::JointIndex(const std::string& name) const {
 std::string SkinnedMesh::Validate() const {
   const size_t n = joint_names.size();
   if (n == 0) return "no joints";
-  if (parent.size() != n || bind_local.size() != n || inverse_bind.size() != n) return "joint arrays differ in size";
+  if (parent.size() != n || bind_local.size() != n || inverse_bind.size() != n)
+    return "joint arrays differ in size";
   for (size_t j = 0; j < n; ++j)
     if (parent[j] >= int(j)) return "joint " + joint_names[j] + " comes before its parent";
   if (joints.size() != bind.vertices.size() || weights.size() != bind.vertices.size())
@@ -98,8 +102,10 @@ std::string SkinnedMesh::Validate() const {
   for (size_t i = 0; i < joints.size(); ++i) {
     float sum = 0;
     for (int k = 0; k < 4; ++k) {
-      if (weights[i][k] < 0 || !std::isfinite(weights[i][k])) return "negative or non-finite weight";
-      if (weights[i][k] > 0 && joints[i][k] >= n) return "vertex weight on a joint index past the skin's joints";
+      if (weights[i][k] < 0 || !std::isfinite(weights[i][k]))
+        return "negative or non-finite weight";
+      if (weights[i][k] > 0 && joints[i][k] >= n)
+        return "vertex weight on a joint index past the skin's joints";
       sum += weights[i][k];
     }
     if (std::abs(sum - 1.f) > 1e-3f) return "vertex weights do not sum to 1";

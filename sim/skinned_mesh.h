@@ -16,7 +16,7 @@
 namespace procamsim {
 
 struct SkinnedMesh {
-  TriangleMesh bind;  // vertices in the bind pose
+  TriangleMesh bind;                            // vertices in the bind pose
   std::vector<std::array<uint16_t, 4>> joints;  // per vertex: skin joint indices
   std::vector<std::array<float, 4>> weights;    // per vertex: weights (sum 1)
   // The skeleton, one entry per skin joint: name, parent (skin joint index, -1
@@ -32,7 +32,7 @@ struct SkinnedMesh {
   // The mesh with joint j at `joint_poses[j]` (root frame).
   TriangleMesh Pose(const std::vector<Eigen::Isometry3d>& joint_poses) const;
   int JointIndex(const std::string& name) const;  // -1 if absent
-  std::string Validate() const;  // empty if consistent
+  std::string Validate() const;                   // empty if consistent
   // Every vertex's influences in canonical glTF form (NormalizeInfluences).
   void NormalizeInfluences();
 };

@@ -32,7 +32,9 @@ SkinnedMesh TwoBones() {
 }
 
 std::string TempPath(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("procamsim_skin_" + std::to_string(::getpid()) + "_" + name)).string();
+  return (std::filesystem::temp_directory_path() /
+          ("procamsim_skin_" + std::to_string(::getpid()) + "_" + name))
+      .string();
 }
 
 // The float32 sum of a vertex's weights added in slot order, as the Khronos
@@ -46,7 +48,8 @@ float Float32Sum(const std::array<float, 4>& w) {
 // What glTF (and the Khronos validator) asks of one vertex's influences: no
 // joint twice with non-zero weight, joint 0 where the weight is 0, no
 // negative weight, and the float32 sum 1 (within 1e-6 here).
-void ExpectGltfInfluences(const std::array<uint16_t, 4>& j, const std::array<float, 4>& w, const std::string& what) {
+void ExpectGltfInfluences(const std::array<uint16_t, 4>& j, const std::array<float, 4>& w,
+                          const std::string& what) {
   std::set<uint16_t> used;
   for (int k = 0; k < 4; ++k) {
     EXPECT_GE(w[k], 0.f) << what;
@@ -67,7 +70,8 @@ void ExpectFileInfluencesAreGltf(const std::string& path) {
   tinygltf::TinyGLTF io;
   std::string err, warn;
   const bool binary = path.size() > 4 && path.substr(path.size() - 4) == ".glb";
-  ASSERT_TRUE(binary ? io.LoadBinaryFromFile(&model, &err, &warn, path) : io.LoadASCIIFromFile(&model, &err, &warn, path))
+  ASSERT_TRUE(binary ? io.LoadBinaryFromFile(&model, &err, &warn, path)
+                     : io.LoadASCIIFromFile(&model, &err, &warn, path))
       << err;
   ASSERT_EQ(model.meshes.size(), 1u);
   const auto& prim = model.meshes[0].primitives.at(0);
@@ -126,7 +130,8 @@ TEST(SkinnedMeshTest, NormalizeInfluencesMergesDuplicatesAndSumsToOneInFloat) {
   NormalizeInfluences(j, w);
   EXPECT_EQ(j, (std::array<uint16_t, 4>{3, 5, 0, 0}));
   EXPECT_EQ(w, (std::array<float, 4>{0.5f, 0.5f, 0, 0}));
-  j = {0, 2, 0, 0}, w = {0, 1, 0, 0};  // the zero weight's slot goes, the influence moves to the front
+  j = {0, 2, 0, 0},
+  w = {0, 1, 0, 0};  // the zero weight's slot goes, the influence moves to the front
   NormalizeInfluences(j, w);
   EXPECT_EQ(j, (std::array<uint16_t, 4>{2, 0, 0, 0}));
   EXPECT_EQ(w, (std::array<float, 4>{1, 0, 0, 0}));
@@ -197,8 +202,9 @@ TEST(SkinnedMeshTest, ValidateNamesTheProblem) {
 
 TEST(SkinnedMeshTest, GltfRoundTripAndPosedAgreement) {
   const SkinnedMesh m = TwoBones();
-  const std::string path =
-      (std::filesystem::temp_directory_path() / ("procamsim_skin_" + std::to_string(::getpid()) + ".gltf")).string();
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("procamsim_skin_" + std::to_string(::getpid()) + ".gltf"))
+                               .string();
   SaveSkinnedGltf(m, path);
   const SkinnedMesh r = LoadSkinnedGltf(path);
   std::filesystem::remove(path);
@@ -207,7 +213,8 @@ TEST(SkinnedMeshTest, GltfRoundTripAndPosedAgreement) {
   std::vector<Eigen::Isometry3d> pose = r.BindPoses();
   pose[1] = pose[1] * Eigen::AngleAxisd(-0.7, Eigen::Vector3d::UnitX());
   const TriangleMesh a = r.Pose(pose), b = m.Pose(pose);
-  for (size_t i = 0; i < a.vertices.size(); ++i) EXPECT_LT((a.vertices[i] - b.vertices[i]).norm(), 1e-6);
+  for (size_t i = 0; i < a.vertices.size(); ++i)
+    EXPECT_LT((a.vertices[i] - b.vertices[i]).norm(), 1e-6);
   EXPECT_THROW(LoadSkinnedGltf(path), AssetError);  // gone
 }
 
@@ -216,7 +223,10 @@ TEST(SkinnedMeshTest, GltfRoundTripAndPosedAgreement) {
 TEST(SkinnedMeshTest, GltfWriterStoresInfluencesInGltfForm) {
   SkinnedMesh m = TwoBones();
   m.joints = {{0, 0, 1, 0}, {1, 0, 1, 0}, {0, 1, 0, 0}, {1, 1, 1, 1}};
-  m.weights = {{0.6f, 0.4f, 0, 0}, {0.1f, 0.3f, 0.6001f, 0}, {0.7f, 0.3f, 0, 0}, {0.25f, 0.25f, 0.25f, 0.25f}};
+  m.weights = {{0.6f, 0.4f, 0, 0},
+               {0.1f, 0.3f, 0.6001f, 0},
+               {0.7f, 0.3f, 0, 0},
+               {0.25f, 0.25f, 0.25f, 0.25f}};
   ASSERT_EQ(m.Validate(), "");
   for (const std::string ext : {".glb", ".gltf"}) {
     const std::string path = TempPath("messy" + ext);
@@ -250,18 +260,21 @@ TEST(SkinnedMeshTest, SkinnedHandFilesHaveGltfInfluences) {
     double scale, width;
     int segments;
   };
-  for (const Case& c : {Case{true, 1, 1, 24}, Case{false, 1, 1, 24}, Case{true, 0.7, 1, 24}, Case{true, 1, 1.5, 24},
-                        Case{true, 1, 1, 6}, Case{false, 0.7, 1.5, 64}}) {
+  for (const Case& c : {Case{true, 1, 1, 24}, Case{false, 1, 1, 24}, Case{true, 0.7, 1, 24},
+                        Case{true, 1, 1.5, 24}, Case{true, 1, 1, 6}, Case{false, 0.7, 1.5, 64}}) {
     HandOptions o;
-    o.right = c.right, o.scale = c.scale, o.finger_width_scale = c.width, o.capsule_segments = c.segments;
+    o.right = c.right, o.scale = c.scale, o.finger_width_scale = c.width,
+    o.capsule_segments = c.segments;
     const SkinnedMesh made = MakeSkinnedHand(o);
     ASSERT_EQ(made.Validate(), "");
-    for (size_t i = 0; i < made.joints.size(); ++i) ExpectGltfInfluences(made.joints[i], made.weights[i], "made");
+    for (size_t i = 0; i < made.joints.size(); ++i)
+      ExpectGltfInfluences(made.joints[i], made.weights[i], "made");
     for (const std::string ext : {".glb", ".gltf"}) {
       const std::string path = TempPath("hand" + ext);
       SaveSkinnedGltf(made, path);
-      SCOPED_TRACE(std::string(c.right ? "right" : "left") + " scale " + std::to_string(c.scale) + " width " +
-                   std::to_string(c.width) + " segments " + std::to_string(c.segments) + " " + ext);
+      SCOPED_TRACE(std::string(c.right ? "right" : "left") + " scale " + std::to_string(c.scale) +
+                   " width " + std::to_string(c.width) + " segments " + std::to_string(c.segments) +
+                   " " + ext);
       ExpectFileInfluencesAreGltf(path);
       const SkinnedMesh r = LoadSkinnedGltf(path);
       std::filesystem::remove(path);

@@ -17,7 +17,8 @@ std::string ArucoPatternOptions::Validate() const {
   if (marker_px < 16) return "marker_px must be >= 16";
   if (margin_px < 0 || 2 * (margin_px + marker_px) > std::min(width, height) + marker_px)
     return "markers and margins do not fit the image";
-  if (dictionary < 0 || dictionary > cv::aruco::DICT_ARUCO_ORIGINAL) return "unknown ArUco dictionary";
+  if (dictionary < 0 || dictionary > cv::aruco::DICT_ARUCO_ORIGINAL)
+    return "unknown ArUco dictionary";
   return "";
 }
 
@@ -34,13 +35,15 @@ ArucoPattern MakeArucoCalibrationPattern(const ArucoPatternOptions& o) {
   ArucoPattern pat;
   pat.image = cv::Mat3b(o.height, o.width, cv::Vec3b(255, 255, 255));
   const int m = o.marker_px, g = o.margin_px;
-  const cv::Point tl[4] = {{g, g}, {o.width - g - m, g}, {o.width - g - m, o.height - g - m}, {g, o.height - g - m}};
+  const cv::Point tl[4] = {
+      {g, g}, {o.width - g - m, g}, {o.width - g - m, o.height - g - m}, {g, o.height - g - m}};
   for (int id = 0; id < 4; ++id) {
     cv::Mat marker, bgr;
     cv::aruco::drawMarker(dict, id, m, marker, 1);
     cv::cvtColor(marker, bgr, cv::COLOR_GRAY2BGR);
     bgr.copyTo(pat.image(cv::Rect(tl[id].x, tl[id].y, m, m)));
-    // Pixel centres are integers, so a marker covering [x, x + m) has its centre at x + (m - 1) / 2.
+    // Pixel centres are integers, so a marker covering [x, x + m) has its centre at x + (m - 1)
+    // / 2.
     pat.centres[id] = cv::Point2f(tl[id].x + (m - 1) / 2.f, tl[id].y + (m - 1) / 2.f);
   }
   return pat;
@@ -48,8 +51,10 @@ ArucoPattern MakeArucoCalibrationPattern(const ArucoPatternOptions& o) {
 
 std::map<int, cv::Point2f> DetectMarkerCentres(const cv::Mat& image, int dictionary) {
   cv::Mat gray;
-  if (image.channels() == 3) cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
-  else gray = image;
+  if (image.channels() == 3)
+    cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
+  else
+    gray = image;
   const auto dict = cv::aruco::getPredefinedDictionary(dictionary);
   auto params = cv::aruco::DetectorParameters::create();
   params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
@@ -61,8 +66,10 @@ std::map<int, cv::Point2f> DetectMarkerCentres(const cv::Mat& image, int diction
     if (ids[i] < 0 || ids[i] > 3 || centres.count(ids[i])) continue;
     // The centre is where the diagonals cross: the mean of the corners is not
     // the projected centre under perspective (it was 0.6 px off in the tests).
-    const cv::Vec3d l1 = cv::Vec3d(corners[i][0].x, corners[i][0].y, 1).cross(cv::Vec3d(corners[i][2].x, corners[i][2].y, 1));
-    const cv::Vec3d l2 = cv::Vec3d(corners[i][1].x, corners[i][1].y, 1).cross(cv::Vec3d(corners[i][3].x, corners[i][3].y, 1));
+    const cv::Vec3d l1 = cv::Vec3d(corners[i][0].x, corners[i][0].y, 1)
+                             .cross(cv::Vec3d(corners[i][2].x, corners[i][2].y, 1));
+    const cv::Vec3d l2 = cv::Vec3d(corners[i][1].x, corners[i][1].y, 1)
+                             .cross(cv::Vec3d(corners[i][3].x, corners[i][3].y, 1));
     const cv::Vec3d c = l1.cross(l2);
     if (std::abs(c[2]) < 1e-12) continue;
     centres[ids[i]] = cv::Point2f(float(c[0] / c[2]), float(c[1] / c[2]));
@@ -71,7 +78,8 @@ std::map<int, cv::Point2f> DetectMarkerCentres(const cv::Mat& image, int diction
 }
 
 std::optional<cv::Matx33d> FitCameraToProjector(const std::map<int, cv::Point2f>& cam,
-                                                const std::array<cv::Point2f, 4>& proj, double threshold) {
+                                                const std::array<cv::Point2f, 4>& proj,
+                                                double threshold) {
   std::vector<cv::Point2f> src, dst;
   for (const auto& [id, c] : cam) src.push_back(c), dst.push_back(proj[id]);
   if (src.size() < 4) return std::nullopt;
@@ -85,8 +93,8 @@ cv::Point2d ApplyHomography(const cv::Matx33d& H, const cv::Point2d& p) {
   return {q[0] / q[2], q[1] / q[2]};
 }
 
-ArucoHomographyCalibrator::ArucoHomographyCalibrator(const ArucoCalibrationOptions& options, const ArucoPattern& pattern,
-                                                     int dictionary)
+ArucoHomographyCalibrator::ArucoHomographyCalibrator(const ArucoCalibrationOptions& options,
+                                                     const ArucoPattern& pattern, int dictionary)
     : options_(options), pattern_(pattern), dictionary_(dictionary) {
   RequireValid(options, "ArucoCalibrationOptions");
 }
@@ -96,7 +104,8 @@ bool ArucoHomographyCalibrator::AddFrame(const cv::Mat& image) {
   const auto centres = DetectMarkerCentres(image, dictionary_);
   bool stable = centres.size() == 4 && last_.size() == 4;
   if (stable)
-    for (const auto& [id, c] : centres) stable &= cv::norm(c - last_.at(id)) <= options_.stable_tolerance_px;
+    for (const auto& [id, c] : centres)
+      stable &= cv::norm(c - last_.at(id)) <= options_.stable_tolerance_px;
   stable_ = centres.size() == 4 ? (stable ? stable_ + 1 : 1) : 0;
   last_ = centres;
   if (stable_ >= options_.stable_frames) {
@@ -108,8 +117,8 @@ bool ArucoHomographyCalibrator::AddFrame(const cv::Mat& image) {
   return accepted_;
 }
 
-cv::Matx33d TranslationalPoseUpdate(const cv::Matx33d& H_old, double dyaw, double dpitch, int W, int Himg,
-                                    double fov_v, double sign) {
+cv::Matx33d TranslationalPoseUpdate(const cv::Matx33d& H_old, double dyaw, double dpitch, int W,
+                                    int Himg, double fov_v, double sign) {
   const double t = 2 * std::tan(fov_v / 2);
   const double dx = sign * W * std::tan(dyaw) / t, dy = sign * Himg * std::tan(dpitch) / t;
   const cv::Matx33d T(1, 0, dx, 0, 1, dy, 0, 0, 1);

@@ -25,25 +25,27 @@ struct ArucoPatternOptions {
 };
 
 struct ArucoPattern {
-  cv::Mat3b image;                      // white background, markers 0..3 at TL, TR, BR, BL
+  cv::Mat3b image;                     // white background, markers 0..3 at TL, TR, BR, BL
   std::array<cv::Point2f, 4> centres;  // marker centres in projector pixels, by id
 };
 
 ArucoPattern MakeArucoCalibrationPattern(const ArucoPatternOptions& options);
 
-// Centres (crossing of the diagonals of the four refined corners) of the markers with ids 0..3 found in `image`.
+// Centres (crossing of the diagonals of the four refined corners) of the markers with ids 0..3
+// found in `image`.
 std::map<int, cv::Point2f> DetectMarkerCentres(const cv::Mat& image, int dictionary);
 
 struct ArucoCalibrationOptions {
   double ransac_threshold_px = 5.0;
-  int stable_frames = 5;          // consecutive frames with all four markers
+  int stable_frames = 5;             // consecutive frames with all four markers
   double stable_tolerance_px = 1.0;  // max centre motion between those frames
   std::string Validate() const;
 };
 
 class ArucoHomographyCalibrator {
  public:
-  ArucoHomographyCalibrator(const ArucoCalibrationOptions& options, const ArucoPattern& pattern, int dictionary);
+  ArucoHomographyCalibrator(const ArucoCalibrationOptions& options, const ArucoPattern& pattern,
+                            int dictionary);
   // Feeds one camera frame; returns true once the homography is accepted.
   bool AddFrame(const cv::Mat& image);
   bool accepted() const { return accepted_; }
@@ -73,8 +75,9 @@ cv::Point2d ApplyHomography(const cv::Matx33d& H, const cv::Point2d& p);
 // becomes an image-plane shift dx = W tan(dyaw) / (2 tan(fov_v / 2)),
 // dy = H tan(dpitch) / (2 tan(fov_v / 2)), applied as H_new = T(dx, dy) H_old.
 // `sign` picks the direction convention (the paper leaves it open).
-cv::Matx33d TranslationalPoseUpdate(const cv::Matx33d& H_old, double dyaw_rad, double dpitch_rad, int image_width,
-                                    int image_height, double fov_v_rad, double sign = 1.0);
+cv::Matx33d TranslationalPoseUpdate(const cv::Matx33d& H_old, double dyaw_rad, double dpitch_rad,
+                                    int image_width, int image_height, double fov_v_rad,
+                                    double sign = 1.0);
 
 // OpenCV FileStorage YAML with key "camera_to_projector".
 void SaveHomography(const std::string& path, const cv::Matx33d& H);

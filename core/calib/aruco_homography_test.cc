@@ -13,8 +13,8 @@ namespace {
 // A camera image of the projector pattern through a known projector -> camera homography.
 cv::Mat3b Observe(const ArucoPattern& pat, const cv::Matx33d& projector_to_camera) {
   cv::Mat3b img;
-  cv::warpPerspective(pat.image, img, cv::Mat(projector_to_camera), cv::Size(640, 480), cv::INTER_LINEAR,
-                      cv::BORDER_CONSTANT, cv::Scalar(90, 90, 90));
+  cv::warpPerspective(pat.image, img, cv::Mat(projector_to_camera), cv::Size(640, 480),
+                      cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(90, 90, 90));
   return img;
 }
 
@@ -50,7 +50,8 @@ TEST(ArucoHomographyTest, RecoversTheHomographyWithinAFractionOfAPixel) {
       const double e = cv::norm(ApplyHomography(cal.camera_to_projector(), p) - q);
       sum2 += e * e, worst = std::max(worst, e);
     }
-  std::printf("warped-image 48-point check: rms %.3f px, max %.3f px\n", std::sqrt(sum2 / 48), worst);
+  std::printf("warped-image 48-point check: rms %.3f px, max %.3f px\n", std::sqrt(sum2 / 48),
+              worst);
   EXPECT_LT(std::sqrt(sum2 / 48), 0.5);  // measured 0.367
   EXPECT_LT(worst, 0.8);                 // measured 0.555
 }
@@ -88,7 +89,8 @@ TEST(ArucoHomographyTest, TranslationalUpdateMatchesThePapersFormula) {
 }
 
 TEST(ArucoHomographyTest, SaveLoadRoundTripAndBadFiles) {
-  const std::string path = (std::filesystem::temp_directory_path() / "procamsim_h_test.yaml").string();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "procamsim_h_test.yaml").string();
   SaveHomography(path, TruePtoC());
   const cv::Matx33d back = LoadHomography(path);
   EXPECT_EQ(cv::norm(back - TruePtoC()), 0);

@@ -12,7 +12,8 @@ namespace procamsim {
 std::string DiskDetectorOptions::Validate() const {
   if (!(min_rise_mm > 0)) return "min_rise_mm must be positive";
   if (open_iterations < 0) return "open_iterations must be >= 0";
-  if (!(min_area_px >= 5 && max_area_px > min_area_px)) return "need 5 <= min_area_px < max_area_px";
+  if (!(min_area_px >= 5 && max_area_px > min_area_px))
+    return "need 5 <= min_area_px < max_area_px";
   if (!(min_axis_ratio >= 0 && min_axis_ratio < 1)) return "min_axis_ratio must be in [0, 1)";
   return "";
 }
@@ -24,24 +25,29 @@ double Median(std::vector<double> v) {
 }
 }  // namespace
 
-std::optional<DiskDetection> DetectDisk(const cv::Mat1f& before, const cv::Mat1f& after, const CameraIntrinsics& k,
-                                        const Plane& reference, const DiskDetectorOptions& o) {
+std::optional<DiskDetection> DetectDisk(const cv::Mat1f& before, const cv::Mat1f& after,
+                                        const CameraIntrinsics& k, const Plane& reference,
+                                        const DiskDetectorOptions& o) {
   RequireValid(o, "DiskDetectorOptions");
   cv::Mat1b mask(after.size(), uchar(0));
   for (int v = 0; v < mask.rows; ++v)
     for (int u = 0; u < mask.cols; ++u)
-      if (before(v, u) > 0 && after(v, u) > 0 && before(v, u) - after(v, u) > o.min_rise_mm) mask(v, u) = 255;
+      if (before(v, u) > 0 && after(v, u) > 0 && before(v, u) - after(v, u) > o.min_rise_mm)
+        mask(v, u) = 255;
   if (o.open_iterations > 0)
-    cv::morphologyEx(mask, mask, cv::MORPH_OPEN, cv::Mat::ones(3, 3, CV_8U), cv::Point(-1, -1), o.open_iterations);
+    cv::morphologyEx(mask, mask, cv::MORPH_OPEN, cv::Mat::ones(3, 3, CV_8U), cv::Point(-1, -1),
+                     o.open_iterations);
   std::vector<std::vector<cv::Point>> contours;
   cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
   int best = -1;
   double best_area = 0;
   for (size_t i = 0; i < contours.size(); ++i) {
     const double a = cv::contourArea(contours[i]);
-    if (a < o.min_area_px || a > o.max_area_px || a <= best_area || contours[i].size() < 5) continue;
+    if (a < o.min_area_px || a > o.max_area_px || a <= best_area || contours[i].size() < 5)
+      continue;
     const cv::RotatedRect e = cv::fitEllipse(contours[i]);
-    const double ratio = std::min(e.size.width, e.size.height) / std::max(1e-9f, std::max(e.size.width, e.size.height));
+    const double ratio = std::min(e.size.width, e.size.height) /
+                         std::max(1e-9f, std::max(e.size.width, e.size.height));
     if (ratio >= o.min_axis_ratio) best = int(i), best_area = a;
   }
   if (best < 0) return std::nullopt;

@@ -17,8 +17,8 @@
 namespace procamsim {
 
 struct DiskDetectorOptions {
-  double min_rise_mm = 2.5;   // above the background
-  int open_iterations = 1;    // 3x3 morphological opening passes
+  double min_rise_mm = 2.5;  // above the background
+  int open_iterations = 1;   // 3x3 morphological opening passes
   double min_area_px = 15;
   double max_area_px = 20000;
   // Minor / major axis of a candidate's fitted ellipse (1 for a disk seen
@@ -29,10 +29,10 @@ struct DiskDetectorOptions {
 };
 
 struct DiskDetection {
-  cv::Point2d centre_px;     // ellipse centre
-  cv::Size2d axes_px;        // full axes of the fitted ellipse
-  double height_mm = 0;      // median height of the disk's pixels above the reference plane
-  double depth_mm = 0;       // median planar depth of the disk's pixels
+  cv::Point2d centre_px;  // ellipse centre
+  cv::Size2d axes_px;     // full axes of the fitted ellipse
+  double height_mm = 0;   // median height of the disk's pixels above the reference plane
+  double depth_mm = 0;    // median planar depth of the disk's pixels
   int pixels = 0;
   Eigen::Vector3d PointInCamera(const CameraIntrinsics& k) const {
     return BackProject(k, centre_px.x, centre_px.y, depth_mm * 1e-3);

@@ -53,7 +53,11 @@ namespace {
 TEST(DiskDetectorTestOptions, BadOptionsThrowNamingTheField) {
   DiskDetectorOptions o;
   o.min_rise_mm = 0;
-  ExpectThrowsNaming([&] { DetectDisk(cv::Mat1f(4, 4, 1.f), cv::Mat1f(4, 4, 1.f), CameraIntrinsics(), Plane(), o); }, "min_rise_mm");
+  ExpectThrowsNaming(
+      [&] {
+        DetectDisk(cv::Mat1f(4, 4, 1.f), cv::Mat1f(4, 4, 1.f), CameraIntrinsics(), Plane(), o);
+      },
+      "min_rise_mm");
 }
 
 }  // namespace

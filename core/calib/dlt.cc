@@ -30,7 +30,8 @@ namespace {
 
 // Hartley: centroid to the origin, mean distance sqrt(dim).
 template <int D>
-Eigen::Matrix<double, D + 1, D + 1> Normalizer(const std::vector<Eigen::Matrix<double, D, 1>>& pts, bool enabled) {
+Eigen::Matrix<double, D + 1, D + 1> Normalizer(const std::vector<Eigen::Matrix<double, D, 1>>& pts,
+                                               bool enabled) {
   Eigen::Matrix<double, D + 1, D + 1> T = Eigen::Matrix<double, D + 1, D + 1>::Identity();
   if (!enabled) return T;
   Eigen::Matrix<double, D, 1> c = Eigen::Matrix<double, D, 1>::Zero();
@@ -61,8 +62,8 @@ struct ReprojectionError {
 
 }  // namespace
 
-std::optional<DltFit> FitDlt11(const std::vector<Eigen::Vector3d>& X, const std::vector<Eigen::Vector2d>& q,
-                               const DltOptions& o) {
+std::optional<DltFit> FitDlt11(const std::vector<Eigen::Vector3d>& X,
+                               const std::vector<Eigen::Vector2d>& q, const DltOptions& o) {
   RequireValid(o, "DltOptions");
   const size_t n = X.size();
   if (n < 6 || q.size() != n) return std::nullopt;
@@ -99,7 +100,8 @@ std::optional<DltFit> FitDlt11(const std::vector<Eigen::Vector3d>& X, const std:
       for (int c = 0; c < 4; ++c) params[4 * r + c] = fit.dlt.P(r, c);
     ceres::Problem problem;
     for (size_t i = 0; i < n; ++i)
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ReprojectionError, 2, 12>(new ReprojectionError{X[i], q[i]}),
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ReprojectionError, 2, 12>(
+                                   new ReprojectionError{X[i], q[i]}),
                                new ceres::HuberLoss(o.huber_px), params);
     // Fix the largest entry of the last row: the scale gauge.
     int fixed = 8;
@@ -140,7 +142,8 @@ std::string Dlt11::Validate() const {
   if (!P.allFinite()) return "the DLT has non-finite coefficients";
   const Eigen::JacobiSVD<Eigen::Matrix<double, 3, 4>> svd(P);
   const Eigen::Vector3d s = svd.singularValues();
-  if (!(s(0) > 0) || !(s(2) > 1e-12 * s(0))) return "the DLT is degenerate (rank < 3: all zeros, or rows dependent)";
+  if (!(s(0) > 0) || !(s(2) > 1e-12 * s(0)))
+    return "the DLT is degenerate (rank < 3: all zeros, or rows dependent)";
   return "";
 }
 

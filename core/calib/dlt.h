@@ -18,9 +18,10 @@ namespace procamsim {
 
 struct DltOptions {
   bool hartley_normalize = true;
-  bool refine = false;         // Ceres refinement of the geometric error
-  double huber_px = 2.0;       // robust loss scale for the refinement
-  double coplanar_ratio = 1e-4;  // smallest / largest spread of the points below which they count as coplanar
+  bool refine = false;    // Ceres refinement of the geometric error
+  double huber_px = 2.0;  // robust loss scale for the refinement
+  double coplanar_ratio =
+      1e-4;  // smallest / largest spread of the points below which they count as coplanar
   // Rank threshold of the (complete orthogonal) QR, relative to its largest pivot:
   // directions the points do not span (the height, for coplanar points) get
   // zero coefficients instead of ones fitted to noise.
@@ -44,7 +45,8 @@ struct DltFit {
 
 // nullopt with fewer than 6 points or a singular system.
 std::optional<DltFit> FitDlt11(const std::vector<Eigen::Vector3d>& camera_points,
-                               const std::vector<Eigen::Vector2d>& projector_points, const DltOptions& options);
+                               const std::vector<Eigen::Vector2d>& projector_points,
+                               const DltOptions& options);
 
 // OpenCV FileStorage YAML with key "camera_to_projector_dlt" (3x4).
 void SaveDlt(const std::string& path, const Dlt11& dlt);

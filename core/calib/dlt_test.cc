@@ -28,14 +28,17 @@ struct TrueProjector {
     T.translation() = Eigen::Vector3d(0.12, -0.03, 0.02);
     return T;
   }();
-  Eigen::Vector2d operator()(const Eigen::Vector3d& x) const { return k.Project(projector_from_camera * x); }
+  Eigen::Vector2d operator()(const Eigen::Vector3d& x) const {
+    return k.Project(projector_from_camera * x);
+  }
 };
 
 std::vector<Eigen::Vector3d> Points(int n, double z_spread, uint64_t seed) {
   Rng rng(StreamKey(seed, 0, "dlt"));
   std::vector<Eigen::Vector3d> out;
   for (int i = 0; i < n; ++i)
-    out.emplace_back(rng.Uniform(-0.3, 0.3), rng.Uniform(-0.2, 0.2), 1.0 - rng.Uniform(0, z_spread));
+    out.emplace_back(rng.Uniform(-0.3, 0.3), rng.Uniform(-0.2, 0.2),
+                     1.0 - rng.Uniform(0, z_spread));
   return out;
 }
 
@@ -57,7 +60,8 @@ TEST(DltTest, NormalizationAndRefinementHelpUnderNoise) {
   const auto X = Points(40, 0.15, 3);
   Rng rng(StreamKey(4, 0, "noise"));
   std::vector<Eigen::Vector2d> q;
-  for (const auto& x : X) q.push_back(proj(x) + Eigen::Vector2d(rng.Normal(0, 0.5), rng.Normal(0, 0.5)));
+  for (const auto& x : X)
+    q.push_back(proj(x) + Eigen::Vector2d(rng.Normal(0, 0.5), rng.Normal(0, 0.5)));
   q[7] += Eigen::Vector2d(40, -25);  // one gross outlier
   auto held_out_rms = [&](const Dlt11& d) {
     double s = 0;
@@ -89,7 +93,8 @@ TEST(DltTest, CoplanarPointsAreFlagged) {
 TEST(DltTest, SaveLoadRoundTrip) {
   Dlt11 d;
   d.P << 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12;
-  const std::string path = (std::filesystem::temp_directory_path() / "procamsim_dlt_test.yaml").string();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "procamsim_dlt_test.yaml").string();
   SaveDlt(path, d);
   EXPECT_EQ(LoadDlt(path).P, d.P);
   std::filesystem::remove(path);

@@ -18,7 +18,8 @@ namespace procamsim {
 std::vector<cv::Point3f> CircleGrid::Points() const {
   std::vector<cv::Point3f> p;
   for (int j = 0; j < rows; ++j)
-    for (int i = 0; i < cols; ++i) p.emplace_back(float(x0 + i * spacing), float(y0 - j * spacing), 0.f);
+    for (int i = 0; i < cols; ++i)
+      p.emplace_back(float(x0 + i * spacing), float(y0 - j * spacing), 0.f);
   return p;
 }
 
@@ -57,12 +58,16 @@ cv::Mat3b DotPattern::Image() const {
   return img;
 }
 
-bool DetectProcamView(const cv::Mat& image, const CircleGrid& printed, const DotPattern& projected, ProcamView* view) {
+bool DetectProcamView(const cv::Mat& image, const CircleGrid& printed, const DotPattern& projected,
+                      ProcamView* view) {
   cv::Mat gray;
-  if (image.channels() == 3) cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
-  else gray = image;
+  if (image.channels() == 3)
+    cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
+  else
+    gray = image;
   // Printed circles are dark blobs; projected dots are bright ones (dark once inverted).
-  if (!cv::findCirclesGrid(gray, cv::Size(printed.cols, printed.rows), view->printed_px, cv::CALIB_CB_SYMMETRIC_GRID))
+  if (!cv::findCirclesGrid(gray, cv::Size(printed.cols, printed.rows), view->printed_px,
+                           cv::CALIB_CB_SYMMETRIC_GRID))
     return false;
   cv::Mat inverted = 255 - gray;
   return cv::findCirclesGrid(inverted, cv::Size(projected.cols, projected.rows), view->projected_px,
@@ -74,9 +79,11 @@ std::string ProcamCalibrationOptions::Validate() const {
   return "";
 }
 
-std::optional<ProcamCalibration> CalibrateProcam(const std::vector<ProcamView>& views, const CircleGrid& printed,
+std::optional<ProcamCalibration> CalibrateProcam(const std::vector<ProcamView>& views,
+                                                 const CircleGrid& printed,
                                                  const DotPattern& projected, cv::Size camera_size,
-                                                 cv::Size projector_size, const ProcamCalibrationOptions& o) {
+                                                 cv::Size projector_size,
+                                                 const ProcamCalibrationOptions& o) {
   RequireValid(o, "ProcamCalibrationOptions");
   if (int(views.size()) < o.min_views) return std::nullopt;
   const std::vector<cv::Point3f> board = printed.Points();
@@ -92,7 +99,8 @@ std::optional<ProcamCalibration> CalibrateProcam(const std::vector<ProcamView>& 
   c.camera_rms_px = cv::calibrateCamera(obj_cam, img_cam, camera_size, K, D, rvecs, tvecs, flags);
   c.K_camera = cv::Matx33d(K);
   c.D_camera = cv::Vec<double, 5>(D.ptr<double>());
-  for (size_t i = 0; i < views.size(); ++i) c.board_rvecs.emplace_back(rvecs[i]), c.board_tvecs.emplace_back(tvecs[i]);
+  for (size_t i = 0; i < views.size(); ++i)
+    c.board_rvecs.emplace_back(rvecs[i]), c.board_tvecs.emplace_back(tvecs[i]);
 
   // Projected dots onto the board plane through the (undistorted) board-camera homography.
   std::vector<std::vector<cv::Point3f>> obj_proj;
@@ -115,12 +123,13 @@ std::optional<ProcamCalibration> CalibrateProcam(const std::vector<ProcamView>& 
   }
   cv::Mat Kp, Dp;
   std::vector<cv::Mat> prv, ptv;
-  c.projector_rms_px = cv::calibrateCamera(obj_proj, img_proj, projector_size, Kp, Dp, prv, ptv, flags);
+  c.projector_rms_px =
+      cv::calibrateCamera(obj_proj, img_proj, projector_size, Kp, Dp, prv, ptv, flags);
   c.K_projector = cv::Matx33d(Kp);
   c.D_projector = cv::Vec<double, 5>(Dp.ptr<double>());
   cv::Mat R, T, E, F;
-  c.stereo_rms_px = cv::stereoCalibrate(obj_proj, img_cam_dots, img_proj, K, D, Kp, Dp, camera_size, R, T, E, F,
-                                        cv::CALIB_FIX_INTRINSIC | cv::CALIB_USE_LU);
+  c.stereo_rms_px = cv::stereoCalibrate(obj_proj, img_cam_dots, img_proj, K, D, Kp, Dp, camera_size,
+                                        R, T, E, F, cv::CALIB_FIX_INTRINSIC | cv::CALIB_USE_LU);
   c.R = cv::Matx33d(R);
   c.T = cv::Vec3d(T);
   return c;
@@ -213,8 +222,10 @@ cv::Vec2d ProjectWithParams(const double* proj, const double* stereo, const cv::
 
 }  // namespace
 
-std::optional<ProcamBundleResult> BundleAdjustProcam(const std::vector<ProcamView>& views, const CircleGrid& printed,
-                                                     const DotPattern& projected, const ProcamCalibrationOptions& o,
+std::optional<ProcamBundleResult> BundleAdjustProcam(const std::vector<ProcamView>& views,
+                                                     const CircleGrid& printed,
+                                                     const DotPattern& projected,
+                                                     const ProcamCalibrationOptions& o,
                                                      ProcamCalibration* c) {
   if (views.size() != c->board_rvecs.size()) return std::nullopt;
   const std::vector<cv::Point3f> board = printed.Points();
@@ -239,7 +250,8 @@ std::optional<ProcamBundleResult> BundleAdjustProcam(const std::vector<ProcamVie
   for (const auto& p : board) board_xy.emplace_back(p.x, p.y);
   for (size_t v = 0; v < views.size(); ++v) {
     if (views[v].projected_px.size() != nd) return std::nullopt;
-    for (int i = 0; i < 3; ++i) pose(v)[i] = c->board_rvecs[v][i], pose(v)[3 + i] = c->board_tvecs[v][i];
+    for (int i = 0; i < 3; ++i)
+      pose(v)[i] = c->board_rvecs[v][i], pose(v)[3 + i] = c->board_tvecs[v][i];
     // Start each dot where the board homography puts it.
     std::vector<cv::Point2f> printed_u, projected_u, on_board;
     cv::undistortPoints(views[v].printed_px, printed_u, K, D, cv::noArray(), K);
@@ -251,13 +263,15 @@ std::optional<ProcamBundleResult> BundleAdjustProcam(const std::vector<ProcamVie
   }
   for (size_t v = 0; v < views.size(); ++v) {
     for (size_t i = 0; i < board.size(); ++i)
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PrintedResidual, 2, 9, 6>(new PrintedResidual{
-                                   board[i].x, board[i].y, views[v].printed_px[i].x, views[v].printed_px[i].y}),
-                               nullptr, cam, pose(v));
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<PrintedResidual, 2, 9, 6>(new PrintedResidual{
+              board[i].x, board[i].y, views[v].printed_px[i].x, views[v].printed_px[i].y}),
+          nullptr, cam, pose(v));
     for (size_t j = 0; j < pattern.size(); ++j) {
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DotCameraResidual, 2, 9, 6, 2>(
-                                   new DotCameraResidual{views[v].projected_px[j].x, views[v].projected_px[j].y}),
-                               nullptr, cam, pose(v), dot(v, j));
+      problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<DotCameraResidual, 2, 9, 6, 2>(
+              new DotCameraResidual{views[v].projected_px[j].x, views[v].projected_px[j].y}),
+          nullptr, cam, pose(v), dot(v, j));
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DotProjectorResidual, 2, 9, 6, 6, 2>(
                                    new DotProjectorResidual{pattern[j].x, pattern[j].y}),
                                nullptr, proj, stereo, pose(v), dot(v, j));
@@ -296,13 +310,15 @@ std::optional<ProcamBundleResult> BundleAdjustProcam(const std::vector<ProcamVie
       double rr[2];
       DotProjectorResidual{pattern[j].x, pattern[j].y}(proj, stereo, pose(v), dot(v, j), rr);
       sp += rr[0] * rr[0] + rr[1] * rr[1], ++np;
-      DotCameraResidual{views[v].projected_px[j].x, views[v].projected_px[j].y}(cam, pose(v), dot(v, j), rr);
+      DotCameraResidual{views[v].projected_px[j].x, views[v].projected_px[j].y}(cam, pose(v),
+                                                                                dot(v, j), rr);
       sc += rr[0] * rr[0] + rr[1] * rr[1], ++nc;
     }
   for (size_t v = 0; v < views.size(); ++v)
     for (size_t i = 0; i < board.size(); ++i) {
       double rr[2];
-      PrintedResidual{board[i].x, board[i].y, views[v].printed_px[i].x, views[v].printed_px[i].y}(cam, pose(v), rr);
+      PrintedResidual{board[i].x, board[i].y, views[v].printed_px[i].x, views[v].printed_px[i].y}(
+          cam, pose(v), rr);
       sc += rr[0] * rr[0] + rr[1] * rr[1], ++nc;
     }
   r.camera_rms_px = std::sqrt(sc / nc);
@@ -316,7 +332,8 @@ std::optional<ProcamBundleResult> BundleAdjustProcam(const std::vector<ProcamVie
   // threads of their own, with a summation order that is not fixed.
   co.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
   ceres::Covariance cov(co);
-  const std::vector<std::pair<const double*, const double*>> blocks = {{proj, proj}, {proj, stereo}, {stereo, stereo}};
+  const std::vector<std::pair<const double*, const double*>> blocks = {
+      {proj, proj}, {proj, stereo}, {stereo, stereo}};
   if (cov.Compute(blocks, &problem)) {
     const int dof = n_res - problem.NumParameters() + (o.fix_k3 ? 2 : 0);
     const double sigma2 = dof > 0 ? 2 * summary.final_cost / dof : 0;
@@ -349,12 +366,14 @@ cv::Vec2d ProjectorPixelStd(const ProcamCalibration& c, const cv::Mat& C, const 
     std::copy(params, params + 15, plus);
     std::copy(params, params + 15, minus);
     plus[k] += h, minus[k] -= h;
-    const cv::Vec2d a = ProjectWithParams(plus, plus + 9, x), b = ProjectWithParams(minus, minus + 9, x);
+    const cv::Vec2d a = ProjectWithParams(plus, plus + 9, x),
+                    b = ProjectWithParams(minus, minus + 9, x);
     J.at<double>(0, k) = (a[0] - b[0]) / (2 * h);
     J.at<double>(1, k) = (a[1] - b[1]) / (2 * h);
   }
   const cv::Mat S = J * C * J.t();
-  return {std::sqrt(std::max(0.0, S.at<double>(0, 0))), std::sqrt(std::max(0.0, S.at<double>(1, 1)))};
+  return {std::sqrt(std::max(0.0, S.at<double>(0, 0))),
+          std::sqrt(std::max(0.0, S.at<double>(1, 1)))};
 }
 
 cv::Point2d ProjectToProjector(const ProcamCalibration& c, const cv::Vec3d& x) {
@@ -367,15 +386,16 @@ cv::Point2d ProjectToProjector(const ProcamCalibration& c, const cv::Vec3d& x) {
 }
 
 void SaveProcamCalibration(const std::string& path, const ProcamCalibration& c) {
-  SaveMatricesYaml(path, {{"camera_matrix", cv::Mat(c.K_camera)},
-                          {"camera_distortion", cv::Mat(c.D_camera)},
-                          {"projector_matrix", cv::Mat(c.K_projector)},
-                          {"projector_distortion", cv::Mat(c.D_projector)},
-                          {"R", cv::Mat(c.R)},
-                          {"T", cv::Mat(c.T)},
-                          {"camera_rms_px", cv::Mat(1, 1, CV_64F, cv::Scalar(c.camera_rms_px))},
-                          {"projector_rms_px", cv::Mat(1, 1, CV_64F, cv::Scalar(c.projector_rms_px))},
-                          {"stereo_rms_px", cv::Mat(1, 1, CV_64F, cv::Scalar(c.stereo_rms_px))}});
+  SaveMatricesYaml(path,
+                   {{"camera_matrix", cv::Mat(c.K_camera)},
+                    {"camera_distortion", cv::Mat(c.D_camera)},
+                    {"projector_matrix", cv::Mat(c.K_projector)},
+                    {"projector_distortion", cv::Mat(c.D_projector)},
+                    {"R", cv::Mat(c.R)},
+                    {"T", cv::Mat(c.T)},
+                    {"camera_rms_px", cv::Mat(1, 1, CV_64F, cv::Scalar(c.camera_rms_px))},
+                    {"projector_rms_px", cv::Mat(1, 1, CV_64F, cv::Scalar(c.projector_rms_px))},
+                    {"stereo_rms_px", cv::Mat(1, 1, CV_64F, cv::Scalar(c.stereo_rms_px))}});
 }
 
 }  // namespace procamsim

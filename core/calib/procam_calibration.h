@@ -44,7 +44,8 @@ struct ProcamView {
 };
 
 // Both grids in one camera image (BGR or gray); false if either is not found whole.
-bool DetectProcamView(const cv::Mat& image, const CircleGrid& printed, const DotPattern& projected, ProcamView* view);
+bool DetectProcamView(const cv::Mat& image, const CircleGrid& printed, const DotPattern& projected,
+                      ProcamView* view);
 
 struct ProcamCalibration {
   cv::Matx33d K_camera, K_projector;
@@ -61,9 +62,11 @@ struct ProcamCalibrationOptions {
   std::string Validate() const;
 };
 
-std::optional<ProcamCalibration> CalibrateProcam(const std::vector<ProcamView>& views, const CircleGrid& printed,
+std::optional<ProcamCalibration> CalibrateProcam(const std::vector<ProcamView>& views,
+                                                 const CircleGrid& printed,
                                                  const DotPattern& projected, cv::Size camera_size,
-                                                 cv::Size projector_size, const ProcamCalibrationOptions& options);
+                                                 cv::Size projector_size,
+                                                 const ProcamCalibrationOptions& options);
 
 // Ceres joint bundle adjustment of everything: both devices' intrinsics and
 // distortion (k3 held at zero with fix_k3), the stereo extrinsics, every board
@@ -80,17 +83,21 @@ struct ProcamBundleResult {
   // [angle-axis (3), translation (3)] of projector_from_camera.
   cv::Mat covariance;
 };
-std::optional<ProcamBundleResult> BundleAdjustProcam(const std::vector<ProcamView>& views, const CircleGrid& printed,
-                                                     const DotPattern& projected, const ProcamCalibrationOptions& options,
+std::optional<ProcamBundleResult> BundleAdjustProcam(const std::vector<ProcamView>& views,
+                                                     const CircleGrid& printed,
+                                                     const DotPattern& projected,
+                                                     const ProcamCalibrationOptions& options,
                                                      ProcamCalibration* c);
 
 // Standard deviation (px, per axis) of where a camera-frame point lands in the
 // projector, propagated from the bundle's covariance.
-cv::Vec2d ProjectorPixelStd(const ProcamCalibration& c, const cv::Mat& covariance, const cv::Vec3d& point_in_camera);
+cv::Vec2d ProjectorPixelStd(const ProcamCalibration& c, const cv::Mat& covariance,
+                            const cv::Vec3d& point_in_camera);
 
 // Where a camera-frame point lands in the projector, by the calibration.
 cv::Point2d ProjectToProjector(const ProcamCalibration& c, const cv::Vec3d& point_in_camera);
 
-void SaveProcamCalibration(const std::string& path, const ProcamCalibration& c);  // OpenCV FileStorage YAML
+void SaveProcamCalibration(const std::string& path,
+                           const ProcamCalibration& c);  // OpenCV FileStorage YAML
 
 }  // namespace procamsim

@@ -49,9 +49,10 @@ TEST(ProcamCalibrationTest, RecoversBothDevicesFromExactViews) {
   for (int v = 0; v < 12; ++v) {
     // Board facing the rig, 0.8-1.0 m away, tilted up to 35 deg.
     Rigid3 camera_from_board = Rigid3::Identity();
-    camera_from_board.linear() =
-        RotationFromEulerXyzDeg({180 + rng.Uniform(-35, 35), rng.Uniform(-35, 35), rng.Uniform(-10, 10)});
-    camera_from_board.translation() = Eigen::Vector3d(rng.Uniform(-0.05, 0.05), rng.Uniform(-0.05, 0.05), rng.Uniform(0.8, 1.0));
+    camera_from_board.linear() = RotationFromEulerXyzDeg(
+        {180 + rng.Uniform(-35, 35), rng.Uniform(-35, 35), rng.Uniform(-10, 10)});
+    camera_from_board.translation() =
+        Eigen::Vector3d(rng.Uniform(-0.05, 0.05), rng.Uniform(-0.05, 0.05), rng.Uniform(0.8, 1.0));
     ProcamView view;
     for (const auto& p : printed.Points()) {
       const Eigen::Vector2d px = t.cam.Project(camera_from_board * Eigen::Vector3d(p.x, p.y, p.z));
@@ -83,7 +84,8 @@ TEST(ProcamCalibrationTest, RecoversBothDevicesFromExactViews) {
   const cv::Point2d e = ProjectToProjector(*c, {x.x(), x.y(), x.z()});
   EXPECT_NEAR(e.x, q.x(), 0.5);
   EXPECT_NEAR(e.y, q.y(), 0.5);
-  EXPECT_FALSE(CalibrateProcam({views.begin(), views.begin() + 2}, printed, dots, {640, 480}, {1024, 768}, {}));
+  EXPECT_FALSE(CalibrateProcam({views.begin(), views.begin() + 2}, printed, dots, {640, 480},
+                               {1024, 768}, {}));
 }
 
 TEST(ProcamCalibrationTest, DotPatternImageHasItsDotsWhereItSays) {
@@ -108,7 +110,8 @@ TEST(ProcamCalibrationTest, SavesOpenCvFileStorage) {
   c.D_camera = cv::Vec<double, 5>(-0.1, 0.05, 0, 0, 0);
   c.R = cv::Matx33d::eye();
   c.T = cv::Vec3d(-0.15, 0, 0);
-  const std::string path = (std::filesystem::temp_directory_path() / "procamsim_procam_test.yaml").string();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "procamsim_procam_test.yaml").string();
   SaveProcamCalibration(path, c);
   cv::FileStorage fs(path, cv::FileStorage::READ);
   ASSERT_TRUE(fs.isOpened());
@@ -129,7 +132,11 @@ namespace {
 TEST(ProcamCalibrationTestOptions, BadOptionsThrowNamingTheField) {
   ProcamCalibrationOptions o;
   o.min_views = 1;
-  ExpectThrowsNaming([&] { CalibrateProcam({}, CircleGrid(), DotPattern(), {640, 480}, {1024, 768}, o); }, "min_views");
+  ExpectThrowsNaming(
+      [&] {
+        CalibrateProcam({}, CircleGrid(), DotPattern(), {640, 480}, {1024, 768}, o);
+      },
+      "min_views");
 }
 
 }  // namespace

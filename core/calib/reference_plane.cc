@@ -29,12 +29,14 @@ Plane Oriented(Eigen::Vector3d n, double d) {
 }
 }  // namespace
 
-std::optional<Plane> FitReferencePlane(const DepthFrame& f, const ReferencePlaneOptions& o, int* inliers_out) {
+std::optional<Plane> FitReferencePlane(const DepthFrame& f, const ReferencePlaneOptions& o,
+                                       int* inliers_out) {
   RequireValid(o, "ReferencePlaneOptions");
   std::vector<Eigen::Vector3d> pts;
   for (int v = 0; v < f.depth_mm.rows; v += o.pixel_stride)
     for (int u = 0; u < f.depth_mm.cols; u += o.pixel_stride)
-      if (const uint16_t mm = f.depth_mm(v, u)) pts.push_back(BackProject(f.intrinsics, u, v, mm * 1e-3));
+      if (const uint16_t mm = f.depth_mm(v, u))
+        pts.push_back(BackProject(f.intrinsics, u, v, mm * 1e-3));
   if (pts.size() < 3) return std::nullopt;
   const double thr = o.inlier_threshold_mm * 1e-3;
   Rng rng(StreamKey(o.seed, 0, "reference_plane_ransac"));
@@ -70,7 +72,8 @@ std::optional<Plane> FitReferencePlane(const DepthFrame& f, const ReferencePlane
 cv::Mat1f NormalDotRays(const CameraIntrinsics& k, const Plane& plane) {
   cv::Mat1f t(k.height, k.width);
   for (int v = 0; v < k.height; ++v)
-    for (int u = 0; u < k.width; ++u) t(v, u) = float(plane.normal.dot(k.Unproject({double(u), double(v)})));
+    for (int u = 0; u < k.width; ++u)
+      t(v, u) = float(plane.normal.dot(k.Unproject({double(u), double(v)})));
   return t;
 }
 

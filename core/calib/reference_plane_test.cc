@@ -12,7 +12,8 @@ namespace procamsim {
 namespace {
 
 // A synthetic depth frame of the plane n.X = d with Gaussian noise and outliers.
-DepthFrame PlaneFrame(const Eigen::Vector3d& n, double d, double noise_mm, double outlier_fraction) {
+DepthFrame PlaneFrame(const Eigen::Vector3d& n, double d, double noise_mm,
+                      double outlier_fraction) {
   DepthFrame f;
   f.depth_mm.create(f.intrinsics.height, f.intrinsics.width);
   Rng rng(StreamKey(3, 0, "plane"));
@@ -69,7 +70,11 @@ namespace {
 TEST(ReferencePlaneTestOptions, BadOptionsThrowNamingTheField) {
   ReferencePlaneOptions o;
   o.pixel_stride = 0;
-  ExpectThrowsNaming([&] { FitReferencePlane(DepthFrame{cv::Mat1w(4, 4, uint16_t(1000)), 0, {}}, o); }, "pixel_stride");
+  ExpectThrowsNaming(
+      [&] {
+        FitReferencePlane(DepthFrame{cv::Mat1w(4, 4, uint16_t(1000)), 0, {}}, o);
+      },
+      "pixel_stride");
 }
 
 }  // namespace

@@ -33,8 +33,10 @@ Eigen::Vector2d BrownConrady::Undistort(const Eigen::Vector2d& xy_d) const {
     if (r.norm() < 1e-15) break;
     const double h = 1e-7;
     Eigen::Matrix2d J;
-    J.col(0) = (Distort(xy + Eigen::Vector2d(h, 0)) - Distort(xy - Eigen::Vector2d(h, 0))) / (2 * h);
-    J.col(1) = (Distort(xy + Eigen::Vector2d(0, h)) - Distort(xy - Eigen::Vector2d(0, h))) / (2 * h);
+    J.col(0) =
+        (Distort(xy + Eigen::Vector2d(h, 0)) - Distort(xy - Eigen::Vector2d(h, 0))) / (2 * h);
+    J.col(1) =
+        (Distort(xy + Eigen::Vector2d(0, h)) - Distort(xy - Eigen::Vector2d(0, h))) / (2 * h);
     xy -= J.partialPivLu().solve(r);
   }
   return xy;
@@ -43,12 +45,18 @@ Eigen::Vector2d BrownConrady::Undistort(const Eigen::Vector2d& xy_d) const {
 std::string CameraIntrinsics::Validate() const {
   std::ostringstream e;
   auto finite = [](double v) { return std::isfinite(v); };
-  if (width <= 0 || height <= 0) e << "resolution must be positive (got " << width << "x" << height << ")";
-  else if (!finite(fx) || !finite(fy) || fx <= 0 || fy <= 0) e << "focal length must be a positive finite number of pixels";
-  else if (!finite(cx) || !finite(cy)) e << "principal point must be finite";
+  if (width <= 0 || height <= 0)
+    e << "resolution must be positive (got " << width << "x" << height << ")";
+  else if (!finite(fx) || !finite(fy) || fx <= 0 || fy <= 0)
+    e << "focal length must be a positive finite number of pixels";
+  else if (!finite(cx) || !finite(cy))
+    e << "principal point must be finite";
   else {
     for (double k : distortion.AsArray())
-      if (!finite(k)) { e << "distortion coefficients must be finite"; break; }
+      if (!finite(k)) {
+        e << "distortion coefficients must be finite";
+        break;
+      }
   }
   return e.str();
 }
@@ -59,7 +67,8 @@ Eigen::Vector2d CameraIntrinsics::Project(const Eigen::Vector3d& p) const {
 }
 
 Eigen::Vector3d CameraIntrinsics::Unproject(const Eigen::Vector2d& px) const {
-  const Eigen::Vector2d xy = distortion.Undistort(Eigen::Vector2d((px.x() - cx) / fx, (px.y() - cy) / fy));
+  const Eigen::Vector2d xy =
+      distortion.Undistort(Eigen::Vector2d((px.x() - cx) / fx, (px.y() - cy) / fy));
   return {xy.x(), xy.y(), 1.0};
 }
 

@@ -15,8 +15,10 @@ CameraIntrinsics Distorted() {
 TEST(CameraTest, ProjectMatchesOpenCv) {
   const CameraIntrinsics k = Distorted();
   cv::Matx33d K(k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
-  std::vector<double> d = {k.distortion.k1, k.distortion.k2, k.distortion.p1, k.distortion.p2, k.distortion.k3};
-  std::vector<cv::Point3d> pts = {{0.1, -0.2, 1.0}, {-0.4, 0.3, 1.5}, {0.0, 0.0, 2.0}, {0.5, 0.35, 1.1}};
+  std::vector<double> d = {k.distortion.k1, k.distortion.k2, k.distortion.p1, k.distortion.p2,
+                           k.distortion.k3};
+  std::vector<cv::Point3d> pts = {
+      {0.1, -0.2, 1.0}, {-0.4, 0.3, 1.5}, {0.0, 0.0, 2.0}, {0.5, 0.35, 1.1}};
   std::vector<cv::Point2d> ref;
   cv::projectPoints(pts, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, d, ref);
   for (size_t i = 0; i < pts.size(); ++i) {

@@ -8,7 +8,8 @@ Rigid3 WorldFromCameraLookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& 
                              const Eigen::Vector3d& up_hint) {
   const Eigen::Vector3d z = (target - eye).normalized();
   Eigen::Vector3d up = up_hint.normalized();
-  if (std::abs(z.dot(up)) > 1 - 1e-9) up = std::abs(z.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  if (std::abs(z.dot(up)) > 1 - 1e-9)
+    up = std::abs(z.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
   const Eigen::Vector3d x = z.cross(up).normalized();
   const Eigen::Vector3d y = z.cross(x);
   Rigid3 world_from_camera = Rigid3::Identity();
@@ -21,7 +22,8 @@ Rigid3 WorldFromCameraLookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& 
 
 Eigen::Matrix3d RotationFromEulerXyzDeg(const Eigen::Vector3d& a) {
   const Eigen::Vector3d r = a * (M_PI / 180.0);
-  return (Eigen::AngleAxisd(r.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(r.y(), Eigen::Vector3d::UnitY()) *
+  return (Eigen::AngleAxisd(r.z(), Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(r.y(), Eigen::Vector3d::UnitY()) *
           Eigen::AngleAxisd(r.x(), Eigen::Vector3d::UnitX()))
       .toRotationMatrix();
 }

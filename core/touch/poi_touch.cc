@@ -12,7 +12,8 @@ namespace procamsim {
 
 std::string PoiTouchOptions::Validate() const {
   if (!(band_low_mm >= 0 && band_low_mm <= 1000)) return "band_low_mm must be in [0, 1000] mm";
-  if (!(band_high_mm > band_low_mm && band_high_mm <= 1000)) return "band_high_mm must be in (band_low_mm, 1000] mm";
+  if (!(band_high_mm > band_low_mm && band_high_mm <= 1000))
+    return "band_high_mm must be in (band_low_mm, 1000] mm";
   if (min_pixels < 1 || min_pixels > 1000000) return "min_pixels must be in 1..1000000";
   if (open_iterations < 0 || open_iterations > 20) return "open_iterations must be in 0..20";
   if (!(plate_min_height_mm > 0 && plate_max_height_mm > plate_min_height_mm))
@@ -28,7 +29,8 @@ MenuLayout MenuLayout::Grid(cv::Size size, int cols, int rows, int gap) {
   m.size = size;
   const int w = (size.width - (cols + 1) * gap) / cols, h = (size.height - (rows + 1) * gap) / rows;
   for (int j = 0; j < rows; ++j)
-    for (int i = 0; i < cols; ++i) m.buttons.emplace_back(gap + i * (w + gap), gap + j * (h + gap), w, h);
+    for (int i = 0; i < cols; ++i)
+      m.buttons.emplace_back(gap + i * (w + gap), gap + j * (h + gap), w, h);
   return m;
 }
 
@@ -38,8 +40,11 @@ int MenuLayout::ButtonAt(const cv::Point2f& p) const {
   return -1;
 }
 
-PoiTouchPipeline::PoiTouchPipeline(const PoiTouchOptions& options, const MenuLayout& menu, CameraToProjector calibration)
-    : options_(options), menu_(menu), calibration_(std::move(calibration)),
+PoiTouchPipeline::PoiTouchPipeline(const PoiTouchOptions& options, const MenuLayout& menu,
+                                   CameraToProjector calibration)
+    : options_(options),
+      menu_(menu),
+      calibration_(std::move(calibration)),
       debounce_(options.press_frames, options.release_frames) {
   RequireValid(options, "PoiTouchOptions");
 }
@@ -89,10 +94,13 @@ bool PoiTouchPipeline::DetectPlate(const DepthFrame& frame) {
     const cv::Point2d q = calibration_(pc[i], g.height_mm);
     g.corners_projector[i] = cv::Point2f(float(q.x), float(q.y));
   }
-  const cv::Point2f menu_corners[3] = {{0, 0}, {float(menu_.size.width), 0}, {float(menu_.size.width), float(menu_.size.height)}};
-  const cv::Point2f dst[3] = {g.corners_projector[0], g.corners_projector[1], g.corners_projector[2]};
+  const cv::Point2f menu_corners[3] = {
+      {0, 0}, {float(menu_.size.width), 0}, {float(menu_.size.width), float(menu_.size.height)}};
+  const cv::Point2f dst[3] = {g.corners_projector[0], g.corners_projector[1],
+                              g.corners_projector[2]};
   g.menu_to_projector = cv::Matx23d(cv::getAffineTransform(menu_corners, dst));
-  // The band image's warp: camera pixel -> projector (at the band's middle height) -> menu (inverse of M).
+  // The band image's warp: camera pixel -> projector (at the band's middle height) -> menu (inverse
+  // of M).
   const double band_h = g.height_mm + (options_.band_low_mm + options_.band_high_mm) / 2;
   std::vector<cv::Point2f> cam_pts, menu_pts;
   cv::Matx23d Minv;
@@ -107,11 +115,14 @@ bool PoiTouchPipeline::DetectPlate(const DepthFrame& frame) {
   g.menu_to_camera = g.camera_to_menu.inv();
   // Camera pixels outside the menu's quad warp outside the menu image: only the
   // quad's bounding box needs heights.
-  std::vector<cv::Point2f> menu_quad = {{0, 0}, {float(menu_.size.width), 0},
-                                        {float(menu_.size.width), float(menu_.size.height)}, {0, float(menu_.size.height)}};
+  std::vector<cv::Point2f> menu_quad = {{0, 0},
+                                        {float(menu_.size.width), 0},
+                                        {float(menu_.size.width), float(menu_.size.height)},
+                                        {0, float(menu_.size.height)}};
   std::vector<cv::Point2f> cam_quad;
   cv::perspectiveTransform(menu_quad, cam_quad, cv::Mat(g.menu_to_camera));
-  g.camera_roi = (cv::boundingRect(cam_quad) + cv::Size(4, 4) - cv::Point(2, 2)) & cv::Rect(0, 0, frame.depth_mm.cols, frame.depth_mm.rows);
+  g.camera_roi = (cv::boundingRect(cam_quad) + cv::Size(4, 4) - cv::Point(2, 2)) &
+                 cv::Rect(0, 0, frame.depth_mm.cols, frame.depth_mm.rows);
   plate_ = g;
   return true;
 }
@@ -122,10 +133,13 @@ std::vector<TouchEvent> PoiTouchPipeline::Process(const DepthFrame& frame) {
   if (reference_ && plate_) {
     const cv::Rect& r = plate_->camera_roi;
     const cv::Mat1f h = HeightMapMm(frame.depth_mm(r), n_dot_ray_(r), *reference_);
-    const cv::Mat1b band = (h > plate_->height_mm + options_.band_low_mm) & (h < plate_->height_mm + options_.band_high_mm);
+    const cv::Mat1b band = (h > plate_->height_mm + options_.band_low_mm) &
+                           (h < plate_->height_mm + options_.band_high_mm);
     // (A copy of a pipeline must not write into its original's mask.)
-    if (menu_mask_.size() != menu_.size || (menu_mask_.u && menu_mask_.u->refcount > 1)) menu_mask_ = cv::Mat1b(menu_.size, uchar(0));
-    else menu_mask_.setTo(0);
+    if (menu_mask_.size() != menu_.size || (menu_mask_.u && menu_mask_.u->refcount > 1))
+      menu_mask_ = cv::Mat1b(menu_.size, uchar(0));
+    else
+      menu_mask_.setTo(0);
     // Warp and open only the menu window the band's pixels can reach (the
     // rest stays 0 either way: an opening never grows a mask): the result is
     // the full-image one.
@@ -138,15 +152,20 @@ std::vector<TouchEvent> PoiTouchPipeline::Process(const DepthFrame& frame) {
       std::vector<cv::Point2f> men;
       cv::perspectiveTransform(cam, men, cv::Mat(plate_->camera_to_menu));
       const int m = 2 * std::max(0, options_.open_iterations) + 2;
-      const cv::Rect w = (cv::boundingRect(men) + cv::Size(2 * m, 2 * m) - cv::Point(m, m)) & cv::Rect(cv::Point(0, 0), menu_.size);
+      const cv::Rect w = (cv::boundingRect(men) + cv::Size(2 * m, 2 * m) - cv::Point(m, m)) &
+                         cv::Rect(cv::Point(0, 0), menu_.size);
       if (w.area() > 0) {
-        // Menu pixel (x, y) of the window samples camera pixel menu_to_camera (x + w.x, y + w.y), in band coordinates.
-        const cv::Matx33d shift_dst(1, 0, w.x, 0, 1, w.y, 0, 0, 1), shift_src(1, 0, -r.x, 0, 1, -r.y, 0, 0, 1);
+        // Menu pixel (x, y) of the window samples camera pixel menu_to_camera (x + w.x, y + w.y),
+        // in band coordinates.
+        const cv::Matx33d shift_dst(1, 0, w.x, 0, 1, w.y, 0, 0, 1),
+            shift_src(1, 0, -r.x, 0, 1, -r.y, 0, 0, 1);
         const cv::Matx33d map = shift_src * plate_->menu_to_camera * shift_dst;
         cv::Mat win = menu_mask_(w);
-        cv::warpPerspective(band, win, cv::Mat(map), w.size(), cv::INTER_NEAREST | cv::WARP_INVERSE_MAP);
+        cv::warpPerspective(band, win, cv::Mat(map), w.size(),
+                            cv::INTER_NEAREST | cv::WARP_INVERSE_MAP);
         if (options_.open_iterations > 0)
-          cv::morphologyEx(win, win, cv::MORPH_OPEN, cv::Mat::ones(3, 3, CV_8U), cv::Point(-1, -1), options_.open_iterations);
+          cv::morphologyEx(win, win, cv::MORPH_OPEN, cv::Mat::ones(3, 3, CV_8U), cv::Point(-1, -1),
+                           options_.open_iterations);
       }
     }
     for (size_t b = 0; b < menu_.buttons.size(); ++b) {
@@ -156,20 +175,29 @@ std::vector<TouchEvent> PoiTouchPipeline::Process(const DepthFrame& frame) {
     if (last_count_ < options_.min_pixels) last_candidate_ = -1;
   }
   // Debouncing; the click position is the band's centroid in the winning button.
-  debounce_.Step(last_candidate_, frame.timestamp_s, [&] {
-    const cv::Rect& b = menu_.buttons[last_candidate_];
-    const cv::Moments mo = cv::moments(menu_mask_(b), true);
-    return mo.m00 > 0 ? cv::Point2f(float(mo.m10 / mo.m00 + b.x), float(mo.m01 / mo.m00 + b.y)) : cv::Point2f();
-  }, &events);
+  debounce_.Step(
+      last_candidate_, frame.timestamp_s,
+      [&] {
+        const cv::Rect& b = menu_.buttons[last_candidate_];
+        const cv::Moments mo = cv::moments(menu_mask_(b), true);
+        return mo.m00 > 0 ? cv::Point2f(float(mo.m10 / mo.m00 + b.x), float(mo.m01 / mo.m00 + b.y))
+                          : cv::Point2f();
+      },
+      &events);
   return events;
 }
 
 cv::Mat3b PoiTouchPipeline::ProjectorImage(cv::Size projector_size) const {
   cv::Mat3b menu(menu_.size, cv::Vec3b(40, 40, 40));
   for (size_t b = 0; b < menu_.buttons.size(); ++b)
-    cv::rectangle(menu, menu_.buttons[b], int(b) == debounce_.pressed() ? cv::Scalar(60, 220, 60) : cv::Scalar(200, 200, 200), cv::FILLED);
+    cv::rectangle(
+        menu, menu_.buttons[b],
+        int(b) == debounce_.pressed() ? cv::Scalar(60, 220, 60) : cv::Scalar(200, 200, 200),
+        cv::FILLED);
   cv::Mat3b out(projector_size, cv::Vec3b(0, 0, 0));
-  if (plate_) cv::warpAffine(menu, out, cv::Mat(plate_->menu_to_projector), projector_size, cv::INTER_LINEAR, cv::BORDER_TRANSPARENT);
+  if (plate_)
+    cv::warpAffine(menu, out, cv::Mat(plate_->menu_to_projector), projector_size, cv::INTER_LINEAR,
+                   cv::BORDER_TRANSPARENT);
   return out;
 }
 

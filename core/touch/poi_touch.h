@@ -28,9 +28,9 @@
 namespace procamsim {
 
 struct PoiTouchOptions {
-  double band_low_mm = 5;     // T1
-  double band_high_mm = 20;   // T2
-  int min_pixels = 150;       // Tf (children: 70-100)
+  double band_low_mm = 5;    // T1
+  double band_high_mm = 20;  // T2
+  int min_pixels = 150;      // Tf (children: 70-100)
   int open_iterations = 2;
   double plate_min_height_mm = 8, plate_max_height_mm = 80;
   int plate_min_area_px = 1500;
@@ -41,18 +41,19 @@ struct PoiTouchOptions {
 };
 
 struct PlateGeometry {
-  cv::RotatedRect outline_camera;  // minimum-area rectangle, camera pixels
-  double height_mm = 0;            // above the reference plane
+  cv::RotatedRect outline_camera;                // minimum-area rectangle, camera pixels
+  double height_mm = 0;                          // above the reference plane
   std::array<cv::Point2f, 4> corners_projector;  // menu TL, TR, BR, BL landing points
-  cv::Matx23d menu_to_projector;   // M
-  cv::Matx33d camera_to_menu;      // the band image's warp (plate plane at the band's middle)
-  cv::Matx33d menu_to_camera;      // its inverse
-  cv::Rect camera_roi;             // camera pixels the menu covers (bounding box + 2 px): all Process reads
+  cv::Matx23d menu_to_projector;                 // M
+  cv::Matx33d camera_to_menu;  // the band image's warp (plate plane at the band's middle)
+  cv::Matx33d menu_to_camera;  // its inverse
+  cv::Rect camera_roi;  // camera pixels the menu covers (bounding box + 2 px): all Process reads
 };
 
 class PoiTouchPipeline {
  public:
-  PoiTouchPipeline(const PoiTouchOptions& options, const MenuLayout& menu, CameraToProjector calibration);
+  PoiTouchPipeline(const PoiTouchOptions& options, const MenuLayout& menu,
+                   CameraToProjector calibration);
 
   // 3.3: fit the reference plane on an empty-surface frame.
   bool SetReference(const DepthFrame& empty, const ReferencePlaneOptions& options = {});

@@ -33,17 +33,20 @@ struct Rig {
     cv::fillConvexPoly(f.depth_mm, poly, cv::Scalar(980));  // 20 mm plate
     return f;
   }
-  // A fingertip of radius r camera px, `above_mm` over the plate, at button b, plus a hand above it.
+  // A fingertip of radius r camera px, `above_mm` over the plate, at button b, plus a hand above
+  // it.
   DepthFrame WithFinger(const PoiTouchPipeline& p, int b, double above_mm, int r, double t) const {
     DepthFrame f = WithPlate(t);
     const cv::Rect& br = menu.buttons[b];
     const cv::Matx23d& M = p.plate()->menu_to_projector;
     const cv::Point2d m(br.x + br.width / 2.0, br.y + br.height / 2.0);
-    const cv::Point2d q(M(0, 0) * m.x + M(0, 1) * m.y + M(0, 2), M(1, 0) * m.x + M(1, 1) * m.y + M(1, 2));
+    const cv::Point2d q(M(0, 0) * m.x + M(0, 1) * m.y + M(0, 2),
+                        M(1, 0) * m.x + M(1, 1) * m.y + M(1, 2));
     const cv::Point2d cam = ProjToCam(q);
     cv::circle(f.depth_mm, cam, r, cv::Scalar(980 - above_mm), cv::FILLED);
     // The rest of the hand, 70 mm up, beside the fingertip: outside the band.
-    cv::circle(f.depth_mm, cam + cv::Point2d(0, 2.5 * r), int(1.5 * r), cv::Scalar(980 - 70), cv::FILLED);
+    cv::circle(f.depth_mm, cam + cv::Point2d(0, 2.5 * r), int(1.5 * r), cv::Scalar(980 - 70),
+               cv::FILLED);
     return f;
   }
 };
@@ -94,8 +97,10 @@ TEST(PoiTouchTest, HoverAndSmallFingersDoNotClickUnlessTfIsLowered) {
   PoiTouchPipeline p(rig.options, rig.menu, CamToProj);
   ASSERT_TRUE(p.SetReference(Flat()));
   ASSERT_TRUE(p.DetectPlate(rig.WithPlate()));
-  for (int k = 0; k < 5; ++k) EXPECT_TRUE(p.Process(rig.WithFinger(p, 2, 40, 9, k)).empty());  // hover 40 mm
-  for (int k = 0; k < 5; ++k) EXPECT_TRUE(p.Process(rig.WithFinger(p, 2, 12, 3, k)).empty());  // a small finger
+  for (int k = 0; k < 5; ++k)
+    EXPECT_TRUE(p.Process(rig.WithFinger(p, 2, 40, 9, k)).empty());  // hover 40 mm
+  for (int k = 0; k < 5; ++k)
+    EXPECT_TRUE(p.Process(rig.WithFinger(p, 2, 12, 3, k)).empty());  // a small finger
   const int small_count = p.last_count();
   EXPECT_GT(small_count, 0);
   EXPECT_LT(small_count, 150);
@@ -106,7 +111,8 @@ TEST(PoiTouchTest, HoverAndSmallFingersDoNotClickUnlessTfIsLowered) {
   ASSERT_TRUE(q.DetectPlate(rig.WithPlate()));
   int downs = 0;
   for (int k = 0; k < 5; ++k)
-    for (const auto& e : q.Process(rig.WithFinger(q, 2, 12, 3, k))) downs += e.kind == TouchEvent::kDown && e.button == 2;
+    for (const auto& e : q.Process(rig.WithFinger(q, 2, 12, 3, k)))
+      downs += e.kind == TouchEvent::kDown && e.button == 2;
   EXPECT_EQ(downs, 1);
 }
 
@@ -121,7 +127,8 @@ TEST(PoiTouchTest, ProjectorImageHighlightsThePressedButtonWhereItLands) {
   const cv::Rect& br = rig.menu.buttons[4];
   const cv::Matx23d& M = p.plate()->menu_to_projector;
   const cv::Point2d m(br.x + br.width / 2.0, br.y + br.height / 2.0);
-  const cv::Point q(int(M(0, 0) * m.x + M(0, 1) * m.y + M(0, 2)), int(M(1, 0) * m.x + M(1, 1) * m.y + M(1, 2)));
+  const cv::Point q(int(M(0, 0) * m.x + M(0, 1) * m.y + M(0, 2)),
+                    int(M(1, 0) * m.x + M(1, 1) * m.y + M(1, 2)));
   EXPECT_EQ(img(q), cv::Vec3b(60, 220, 60));
   PoiTouchOptions bad;
   bad.band_low_mm = 20, bad.band_high_mm = 5;
@@ -145,12 +152,14 @@ TEST(PoiTouchTest, WindowedMaskEqualsTheWholeImageProcedure) {
       cv::circle(f.depth_mm, {rng.uniform(150, 490), rng.uniform(100, 380)}, rng.uniform(3, 14),
                  cv::Scalar(980 - rng.uniform(6, 19)), cv::FILLED);
     if (i % 5 == 4)  // scattered single pixels in the band (noise)
-      for (int k = 0; k < 60; ++k) f.depth_mm(rng.uniform(0, 480), rng.uniform(0, 640)) = uint16_t(968);
+      for (int k = 0; k < 60; ++k)
+        f.depth_mm(rng.uniform(0, 480), rng.uniform(0, 640)) = uint16_t(968);
     p.Process(f);
     const cv::Mat1f h = HeightMapMm(f, *p.reference());
     const cv::Mat1b band = (h > p.plate()->height_mm + 5) & (h < p.plate()->height_mm + 20);
     cv::Mat1b want;
-    cv::warpPerspective(band, want, cv::Mat(p.plate()->camera_to_menu), rig.menu.size, cv::INTER_NEAREST);
+    cv::warpPerspective(band, want, cv::Mat(p.plate()->camera_to_menu), rig.menu.size,
+                        cv::INTER_NEAREST);
     cv::morphologyEx(want, want, cv::MORPH_OPEN, cv::Mat::ones(3, 3, CV_8U), cv::Point(-1, -1), 2);
     const int diff = cv::countNonZero(want != p.last_menu_mask());
     nonzero += cv::countNonZero(want);

@@ -4,8 +4,10 @@ namespace procamsim {
 
 void ButtonDebouncer::Step(int c, double timestamp_s, const std::function<cv::Point2f()>& menu_px,
                            std::vector<TouchEvent>* events) {
-  if (c >= 0 && c == streak_button_) ++streak_;
-  else streak_button_ = c, streak_ = c >= 0 ? 1 : 0;
+  if (c >= 0 && c == streak_button_)
+    ++streak_;
+  else
+    streak_button_ = c, streak_ = c >= 0 ? 1 : 0;
   if (pressed_ >= 0) {
     absent_ = c == pressed_ ? 0 : absent_ + 1;
     if (absent_ >= release_) {
@@ -19,9 +21,11 @@ void ButtonDebouncer::Step(int c, double timestamp_s, const std::function<cv::Po
   }
 }
 
-bool PoiTouchDetector::SetUp(const TouchSetup& setup, const TouchSetupFrames& frames, std::string* why) {
+bool PoiTouchDetector::SetUp(const TouchSetup& setup, const TouchSetupFrames& frames,
+                             std::string* why) {
   pipeline_.emplace(options_, setup.menu, setup.calibration);
-  if (!pipeline_->SetReference(frames.empty)) return *why = "no reference plane in the empty frame", false;
+  if (!pipeline_->SetReference(frames.empty))
+    return *why = "no reference plane in the empty frame", false;
   if (frames.surface.empty() || !pipeline_->DetectPlate(frames.surface[0]))
     return *why = "the POI plate was not found in the set-up frame", false;
   return true;

@@ -25,11 +25,11 @@ namespace procamsim {
 struct TouchSetup {
   CameraIntrinsics depth_intrinsics;
   double fps = 30;
-  MenuLayout menu;                 // the app's buttons, in menu pixels
-  cv::Matx23d menu_to_projector;   // where the app projects its menu (menu px -> projector px)
+  MenuLayout menu;                // the app's buttons, in menu pixels
+  cv::Matx23d menu_to_projector;  // where the app projects its menu (menu px -> projector px)
   cv::Size projector_size;
-  double plate_height_mm = 0;      // the menu surface's height above the table, as the app placed it
-  CameraToProjector calibration;   // camera pixel + height above the table (mm) -> projector pixel
+  double plate_height_mm = 0;     // the menu surface's height above the table, as the app placed it
+  CameraToProjector calibration;  // camera pixel + height above the table (mm) -> projector pixel
 };
 
 // Frames of the rig before the trials: the empty table, then the table with
@@ -57,7 +57,9 @@ class TouchDetector {
   // The button held pressed now (-1 none).
   virtual int pressed() const = 0;
   // The app's projector image the detector would show now, if it draws one.
-  virtual std::optional<cv::Mat3b> ProjectorImage(cv::Size projector_size) const { return std::nullopt; }
+  virtual std::optional<cv::Mat3b> ProjectorImage(cv::Size projector_size) const {
+    return std::nullopt;
+  }
   // Called on the set-up detector once after the last trial: ends whatever it
   // runs besides (helper processes) and returns logs to keep beside the run's
   // metrics, as (file name, contents).
@@ -72,10 +74,16 @@ class PoiTouchDetector final : public TouchDetector {
   explicit PoiTouchDetector(const PoiTouchOptions& options) : options_(options) {}
   bool SetUp(const TouchSetup& setup, const TouchSetupFrames& frames, std::string* why) override;
   cv::Rect InputRoi() const override;
-  std::unique_ptr<TouchDetector> Clone() const override { return std::make_unique<PoiTouchDetector>(*this); }
-  std::vector<TouchEvent> Process(const DepthFrame& frame) override { return pipeline_->Process(frame); }
+  std::unique_ptr<TouchDetector> Clone() const override {
+    return std::make_unique<PoiTouchDetector>(*this);
+  }
+  std::vector<TouchEvent> Process(const DepthFrame& frame) override {
+    return pipeline_->Process(frame);
+  }
   int pressed() const override { return pipeline_->pressed(); }
-  std::optional<cv::Mat3b> ProjectorImage(cv::Size size) const override { return pipeline_->ProjectorImage(size); }
+  std::optional<cv::Mat3b> ProjectorImage(cv::Size size) const override {
+    return pipeline_->ProjectorImage(size);
+  }
   const PoiTouchPipeline& pipeline() const { return *pipeline_; }
   const PoiTouchOptions& options() const { return options_; }
 

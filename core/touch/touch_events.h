@@ -10,14 +10,15 @@
 namespace procamsim {
 
 struct MenuLayout {
-  cv::Size size{600, 400};           // the in-memory menu image
-  std::vector<cv::Rect> buttons;     // in menu pixels
+  cv::Size size{600, 400};        // the in-memory menu image
+  std::vector<cv::Rect> buttons;  // in menu pixels
   static MenuLayout Grid(cv::Size size, int cols, int rows, int gap_px);
   int ButtonAt(const cv::Point2f& menu_px) const;  // -1 if none
 };
 
 // camera pixel + height above the reference plane (mm) -> projector pixel.
-using CameraToProjector = std::function<cv::Point2d(const cv::Point2d& camera_px, double height_mm)>;
+using CameraToProjector =
+    std::function<cv::Point2d(const cv::Point2d& camera_px, double height_mm)>;
 
 struct TouchEvent {
   enum Kind { kDown, kUp } kind = kDown;
@@ -32,7 +33,8 @@ struct TouchEvent {
 // frames in a row to go up.
 class ButtonDebouncer {
  public:
-  ButtonDebouncer(int press_frames, int release_frames) : press_(press_frames), release_(release_frames) {}
+  ButtonDebouncer(int press_frames, int release_frames)
+      : press_(press_frames), release_(release_frames) {}
   // `candidate` (-1 none) at `timestamp_s`; `menu_px` gives the touch's
   // position in menu pixels, asked only for a click-down.
   void Step(int candidate, double timestamp_s, const std::function<cv::Point2f()>& menu_px,

@@ -10,9 +10,11 @@
 namespace procamsim {
 
 std::string WilsonTouchOptions::Validate() const {
-  if (background_frames < 1 || background_frames > 1000) return "background_frames must be in 1..1000";
+  if (background_frames < 1 || background_frames > 1000)
+    return "background_frames must be in 1..1000";
   if (!(far_margin_mm >= 0 && far_margin_mm <= 100)) return "far_margin_mm must be in [0, 100]";
-  if (!(near_mm > far_margin_mm && near_mm <= 500)) return "near_mm must be in (far_margin_mm, 500]";
+  if (!(near_mm > far_margin_mm && near_mm <= 500))
+    return "near_mm must be in (far_margin_mm, 500]";
   if (smooth_px < 1 || smooth_px > 15 || smooth_px % 2 == 0) return "smooth_px must be odd, 1..15";
   if (min_blob_px < 1 || min_blob_px > 1000000) return "min_blob_px must be in 1..1000000";
   if (press_frames < 1 || press_frames > 100 || release_frames < 1 || release_frames > 100)
@@ -25,14 +27,16 @@ WilsonTouchDetector::WilsonTouchDetector(const WilsonTouchOptions& options)
   RequireValid(options, "WilsonTouchOptions");
 }
 
-bool WilsonTouchDetector::SetUp(const TouchSetup& setup, const TouchSetupFrames& frames, std::string* why) {
+bool WilsonTouchDetector::SetUp(const TouchSetup& setup, const TouchSetupFrames& frames,
+                                std::string* why) {
   setup_ = setup;
   cv::invertAffineTransform(setup.menu_to_projector, projector_to_menu_);
   table_ = FitReferencePlane(frames.empty, ReferencePlaneOptions());
   if (!table_) return *why = "no table plane in the empty frame", false;
   if (frames.surface.empty()) return *why = "no surface frames", false;
   const cv::Size size = frames.surface[0].depth_mm.size();
-  near_mm_ = cv::Mat1f(size, 0.f), far_mm_ = cv::Mat1f(size, 0.f), surface_height_mm_ = cv::Mat1f(size, 0.f);
+  near_mm_ = cv::Mat1f(size, 0.f), far_mm_ = cv::Mat1f(size, 0.f),
+  surface_height_mm_ = cv::Mat1f(size, 0.f);
   const int n = int(frames.surface.size());
   std::vector<uint16_t> seen;
   const CameraIntrinsics& k = frames.surface[0].intrinsics;
@@ -59,12 +63,14 @@ bool WilsonTouchDetector::SetUp(const TouchSetup& setup, const TouchSetupFrames&
 
 std::vector<TouchEvent> WilsonTouchDetector::Process(const DepthFrame& frame) {
   std::vector<TouchEvent> events;
-  if (touch_.u && touch_.u->refcount > 1) touch_ = cv::Mat1b(touch_.size(), uchar(0));  // a clone's own image
+  if (touch_.u && touch_.u->refcount > 1)
+    touch_ = cv::Mat1b(touch_.size(), uchar(0));  // a clone's own image
   for (int v = 0; v < touch_.rows; ++v) {
     const uint16_t* d = frame.depth_mm.ptr<uint16_t>(v);
     const float *lo = near_mm_.ptr<float>(v), *hi = far_mm_.ptr<float>(v);
     uchar* t = touch_.ptr<uchar>(v);
-    for (int u = 0; u < touch_.cols; ++u) t[u] = d[u] && hi[u] > 0 && d[u] > lo[u] && d[u] < hi[u] ? 255 : 0;
+    for (int u = 0; u < touch_.cols; ++u)
+      t[u] = d[u] && hi[u] > 0 && d[u] > lo[u] && d[u] < hi[u] ? 255 : 0;
   }
   if (options_.smooth_px > 1) cv::medianBlur(touch_, touch_, options_.smooth_px);
   cv::Mat labels, stats, centroids;
@@ -78,13 +84,16 @@ std::vector<TouchEvent> WilsonTouchDetector::Process(const DepthFrame& frame) {
   if (best > 0) {
     const cv::Point2f c(float(centroids.at<double>(best, 0)), float(centroids.at<double>(best, 1)));
     last_point_ = c;
-    const int u = std::clamp(int(std::lround(c.x)), 0, touch_.cols - 1), v = std::clamp(int(std::lround(c.y)), 0, touch_.rows - 1);
+    const int u = std::clamp(int(std::lround(c.x)), 0, touch_.cols - 1),
+              v = std::clamp(int(std::lround(c.y)), 0, touch_.rows - 1);
     const cv::Point2d q = setup_.calibration(c, surface_height_mm_(v, u));
     const cv::Matx23d& A = projector_to_menu_;
-    menu_px = cv::Point2f(float(A(0, 0) * q.x + A(0, 1) * q.y + A(0, 2)), float(A(1, 0) * q.x + A(1, 1) * q.y + A(1, 2)));
+    menu_px = cv::Point2f(float(A(0, 0) * q.x + A(0, 1) * q.y + A(0, 2)),
+                          float(A(1, 0) * q.x + A(1, 1) * q.y + A(1, 2)));
     candidate = setup_.menu.ButtonAt(menu_px);
   }
-  debounce_.Step(candidate, frame.timestamp_s, [&] { return menu_px; }, &events);
+  debounce_.Step(
+      candidate, frame.timestamp_s, [&] { return menu_px; }, &events);
   return events;
 }
 

@@ -28,21 +28,25 @@ namespace procamsim {
 struct WilsonTouchOptions {
   int background_frames = 30;  // surface frames in the per-pixel histogram (1 s at 30 fps)
   double far_margin_mm = 2;    // below the nearest surface depth seen: the far threshold
-  double near_mm = 20;         // above the surface: the near threshold (a touching fingertip's top: its ~15 mm thickness + posture)
-  int smooth_px = 3;           // median filter aperture on the touch image (1: none; odd)
-  int min_blob_px = 15;        // smallest connected component that is a touch
-  int press_frames = 2;        // as PoiTouchOptions
+  double near_mm = 20;   // above the surface: the near threshold (a touching fingertip's top: its
+                         // ~15 mm thickness + posture)
+  int smooth_px = 3;     // median filter aperture on the touch image (1: none; odd)
+  int min_blob_px = 15;  // smallest connected component that is a touch
+  int press_frames = 2;  // as PoiTouchOptions
   int release_frames = 2;
   std::string Validate() const;  // empty if valid
 };
 
 class WilsonTouchDetector final : public TouchDetector {
  public:
-  explicit WilsonTouchDetector(const WilsonTouchOptions& options);  // throws std::invalid_argument naming the field
+  explicit WilsonTouchDetector(
+      const WilsonTouchOptions& options);  // throws std::invalid_argument naming the field
 
   int SurfaceFramesWanted() const override { return options_.background_frames; }
   bool SetUp(const TouchSetup& setup, const TouchSetupFrames& frames, std::string* why) override;
-  std::unique_ptr<TouchDetector> Clone() const override { return std::make_unique<WilsonTouchDetector>(*this); }
+  std::unique_ptr<TouchDetector> Clone() const override {
+    return std::make_unique<WilsonTouchDetector>(*this);
+  }
   std::vector<TouchEvent> Process(const DepthFrame& frame) override;
   int pressed() const override { return debounce_.pressed(); }
 

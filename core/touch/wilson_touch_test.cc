@@ -19,7 +19,8 @@ struct Rig {
     setup.calibration = [](const cv::Point2d& px, double) { return px; };
   }
   // The table at 1000 mm with +-1 mm of seeded noise, plus a disc `above_mm` over it.
-  DepthFrame Frame(int seed, cv::Point centre = {-100, -100}, int radius = 0, double above_mm = 0) const {
+  DepthFrame Frame(int seed, cv::Point centre = {-100, -100}, int radius = 0,
+                   double above_mm = 0) const {
     DepthFrame f;
     f.intrinsics = k;
     f.depth_mm = cv::Mat1w(k.height, k.width);
@@ -50,10 +51,12 @@ TEST(WilsonTouchTest, AFingertipInTheBandClicksItsButtonAndAHoverDoesNot) {
     for (const auto& e : d.Process(f)) all.push_back(e);
   };
   auto hover = det.Clone();
-  for (int i = 0; i < 4; ++i) feed(*hover, rig.Frame(200 + i, tip, 7, 40));  // 40 mm up: above the near threshold
+  for (int i = 0; i < 4; ++i)
+    feed(*hover, rig.Frame(200 + i, tip, 7, 40));  // 40 mm up: above the near threshold
   EXPECT_TRUE(all.empty());
   auto small = det.Clone();
-  for (int i = 0; i < 4; ++i) feed(*small, rig.Frame(300 + i, tip, 1, 8));  // 5 pixels: below min_blob_px
+  for (int i = 0; i < 4; ++i)
+    feed(*small, rig.Frame(300 + i, tip, 1, 8));  // 5 pixels: below min_blob_px
   EXPECT_TRUE(all.empty());
   auto touch = det.Clone();
   feed(*touch, rig.Frame(400, tip, 7, 8));

@@ -14,7 +14,8 @@
 
 namespace procamsim {
 
-void SaveMatricesYaml(const std::string& path, const std::vector<std::pair<std::string, cv::Mat>>& entries) {
+void SaveMatricesYaml(const std::string& path,
+                      const std::vector<std::pair<std::string, cv::Mat>>& entries) {
   const std::string tmp = path + ".partial.yaml";
   {
     cv::FileStorage fs(tmp, cv::FileStorage::WRITE);
@@ -49,7 +50,8 @@ class MatrixReader {
 
   cv::Mat Read(const std::string& text) {
     if (text.compare(0, 5, "%YAML") != 0)
-      throw std::runtime_error(path_ + ": not an OpenCV FileStorage YAML file (expected '%YAML:1.0' first)");
+      throw std::runtime_error(
+          path_ + ": not an OpenCV FileStorage YAML file (expected '%YAML:1.0' first)");
     int line = 0, key_line = 0;
     bool in_key = false;
     for (size_t pos = 0; pos < text.size();) {
@@ -73,11 +75,13 @@ class MatrixReader {
       if (colon == std::string::npos) Fail(line, "expected 'name: value'");
       in_key = l.compare(0, colon, key_) == 0 && colon == key_.size();
       if (!in_key) continue;
-      if (key_line) Fail(line, "'" + key_ + "' given twice (first at line " + std::to_string(key_line) + ")");
+      if (key_line)
+        Fail(line, "'" + key_ + "' given twice (first at line " + std::to_string(key_line) + ")");
       key_line = line;
       std::string tag = l.substr(colon + 1);
       tag.erase(0, tag.find_first_not_of(" \t"));
-      if (tag != "!!opencv-matrix") Fail(line, "'" + key_ + "' is not a matrix (expected '!!opencv-matrix')");
+      if (tag != "!!opencv-matrix")
+        Fail(line, "'" + key_ + "' is not a matrix (expected '!!opencv-matrix')");
     }
     if (!key_line) throw std::runtime_error(path_ + ": no " + Shape() + " " + key_);
     return Parse(key_line);
@@ -113,12 +117,14 @@ class MatrixReader {
   cv::Mat Parse(int key_line) {
     size_t t = 0;
     auto next = [&](const char* what) -> const Token& {
-      if (t == tokens_.size()) Fail(tokens_.empty() ? key_line : tokens_.back().line, "'" + key_ + "': expected " + what);
+      if (t == tokens_.size())
+        Fail(tokens_.empty() ? key_line : tokens_.back().line, "'" + key_ + "': expected " + what);
       return tokens_[t++];
     };
     auto expect = [&](const char* punct) {
       const Token& k = next(punct);
-      if (k.text != punct) Fail(k.line, "'" + key_ + "': expected '" + punct + "', got '" + k.text + "'");
+      if (k.text != punct)
+        Fail(k.line, "'" + key_ + "': expected '" + punct + "', got '" + k.text + "'");
     };
     int rows = -1, cols = -1;
     std::string dt;
@@ -128,19 +134,22 @@ class MatrixReader {
     while (t < tokens_.size()) {
       const Token field = next("a field");
       expect(":");
-      if (!seen.insert(field.text).second) Fail(field.line, "'" + key_ + "': " + field.text + " given twice");
+      if (!seen.insert(field.text).second)
+        Fail(field.line, "'" + key_ + "': " + field.text + " given twice");
       if (field.text == "rows" || field.text == "cols") {
         const Token& v = next("a number");
         int n = -1;
         const auto [end, ec] = std::from_chars(v.text.data(), v.text.data() + v.text.size(), n);
         if (ec != std::errc() || end != v.text.data() + v.text.size() || n < 0)
-          Fail(v.line, "'" + key_ + "': " + field.text + " must be a whole number, got '" + v.text + "'");
+          Fail(v.line,
+               "'" + key_ + "': " + field.text + " must be a whole number, got '" + v.text + "'");
         (field.text == "rows" ? rows : cols) = n;
       } else if (field.text == "dt") {
         dt = next("an element type").text;
       } else if (field.text == "data") {
         if (rows != rows_ || cols != cols_)  // the shape before any data is kept
-          Fail(field.line, "'" + key_ + "' is " + std::to_string(rows) + "x" + std::to_string(cols) + ", expected " + Shape() +
+          Fail(field.line, "'" + key_ + "' is " + std::to_string(rows) + "x" +
+                               std::to_string(cols) + ", expected " + Shape() +
                                " (rows and cols first)");
         expect("[");
         have_data = true;
@@ -148,23 +157,27 @@ class MatrixReader {
           const Token& v = next("a number or ']'");
           if (v.text == "]") break;
           if (!first) {
-            if (v.text != ",") Fail(v.line, "'" + key_ + "': expected ',' or ']', got '" + v.text + "'");
+            if (v.text != ",")
+              Fail(v.line, "'" + key_ + "': expected ',' or ']', got '" + v.text + "'");
             const Token& w = next("a number");
             data.push_back(Number(w));
           } else {
             data.push_back(Number(v));
           }
-          if (data.size() > size_t(rows_) * cols_) Fail(v.line, "'" + key_ + "': more than " + std::to_string(rows_ * cols_) + " values");
+          if (data.size() > size_t(rows_) * cols_)
+            Fail(v.line, "'" + key_ + "': more than " + std::to_string(rows_ * cols_) + " values");
         }
       } else {
-        Fail(field.line, "'" + key_ + "': unexpected field '" + field.text + "' (expected rows, cols, dt, data)");
+        Fail(field.line, "'" + key_ + "': unexpected field '" + field.text +
+                             "' (expected rows, cols, dt, data)");
       }
     }
     if (rows != rows_ || cols != cols_ || !have_data)
       Fail(key_line, "'" + key_ + "': expected a " + Shape() + " matrix (rows, cols, dt, data)");
     if (dt != "d") Fail(key_line, "'" + key_ + "': element type '" + dt + "', expected d (double)");
     if (data.size() != size_t(rows_) * cols_)
-      Fail(key_line, "'" + key_ + "': " + std::to_string(data.size()) + " values, expected " + std::to_string(rows_ * cols_));
+      Fail(key_line, "'" + key_ + "': " + std::to_string(data.size()) + " values, expected " +
+                         std::to_string(rows_ * cols_));
     cv::Mat m(rows_, cols_, CV_64F);
     std::copy(data.begin(), data.end(), m.ptr<double>());
     return m;

@@ -10,9 +10,11 @@
 
 namespace procamsim {
 
-void SaveMatrixYaml(const std::string& path, const std::string& key, const cv::Mat& m);  // throws std::runtime_error
+void SaveMatrixYaml(const std::string& path, const std::string& key,
+                    const cv::Mat& m);  // throws std::runtime_error
 // Several named matrices (or scalars as 1x1) in one file.
-void SaveMatricesYaml(const std::string& path, const std::vector<std::pair<std::string, cv::Mat>>& entries);
+void SaveMatricesYaml(const std::string& path,
+                      const std::vector<std::pair<std::string, cv::Mat>>& entries);
 // The CV_64F matrix of the given shape stored under `key` in a FileStorage YAML
 // file as the above write it (at most 1 MiB; read by procamsim, not by
 // cv::FileStorage; XML and JSON are refused); throws std::runtime_error

@@ -28,7 +28,9 @@ uint64_t StreamKey(uint64_t seed, uint64_t index, std::string_view name);
 // Counter-based draws: the n-th number of stream `key` (SplitMix64 with the
 // key as its seed: one mix per draw).
 inline uint64_t BitsAt(uint64_t key, uint64_t n) { return Mix64(key + n * 0x9e3779b97f4a7c15ULL); }
-inline double UniformAt(uint64_t key, uint64_t n) { return double(BitsAt(key, n) >> 11) * 0x1.0p-53; }
+inline double UniformAt(uint64_t key, uint64_t n) {
+  return double(BitsAt(key, n) >> 11) * 0x1.0p-53;
+}
 
 namespace detail {
 constexpr int kNormalBinsLog2 = 14;
@@ -75,7 +77,8 @@ class Rng {
   // Exact Gaussian via the inverse CDF.
   double Normal() {
     double u;
-    do u = Uniform(); while (u <= 0.0);
+    do u = Uniform();
+    while (u <= 0.0);
     return InverseNormalCdf(u);
   }
   double Normal(double mean, double stddev) { return mean + stddev * Normal(); }

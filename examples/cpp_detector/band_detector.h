@@ -20,8 +20,11 @@ struct BandOptions {
 class BandDetector final : public procamsim::TouchDetector {
  public:
   explicit BandDetector(const BandOptions& o) : o_(o) {}
-  bool SetUp(const procamsim::TouchSetup& setup, const procamsim::TouchSetupFrames& frames, std::string* why) override;
-  std::unique_ptr<procamsim::TouchDetector> Clone() const override { return std::make_unique<BandDetector>(*this); }
+  bool SetUp(const procamsim::TouchSetup& setup, const procamsim::TouchSetupFrames& frames,
+             std::string* why) override;
+  std::unique_ptr<procamsim::TouchDetector> Clone() const override {
+    return std::make_unique<BandDetector>(*this);
+  }
   std::vector<procamsim::TouchEvent> Process(const procamsim::DepthFrame& frame) override;
   int pressed() const override { return debounce_.pressed(); }
 
