@@ -15,13 +15,13 @@ TEST(ExperimentTest, RenderWritesTheRequestedFramesOfEachKind) {
   struct Kind {
     std::string file, first;
     int files_per_frame;
-    int setup_files = 0;  // poi_click: setup_empty + setup_surface_0000, PNG + sidecar each
+    int setup_files = 0;  // poi_click: app.json, then setup_empty + setup_surface_0000, PNG + sidecar each
   };
   for (const Kind& k :
        std::vector<Kind>{{"scenarios/depth_accuracy_kinect_v1.yaml", "depth_0000.png", 4},
                          {"scenarios/aruco_homography_indoor.yaml", "color_0000.png", 4},
                          {"scenarios/calib_dlt_disks.yaml", "gt_ids_0000.png", 4},
-                         {"scenarios/poi_click_paper.yaml", "hand_mask_0000.png", 6, 4}}) {
+                         {"scenarios/poi_click_paper.yaml", "hand_mask_0000.png", 6, 5}}) {
     const Scenario sc = LoadScenario(k.file);
     const fs::path dir = fs::temp_directory_path() / ("procamsim_experiment_test_" + sc.name);
     OutputDir out(dir.string());
