@@ -3,10 +3,12 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 #include <variant>
 
 #include <signal.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -46,6 +48,40 @@ bool IsSameOrAncestor(const fs::path& a, const fs::path& b) {
 
 bool ProcessAlive(long pid) {
   return pid == ::getpid() ? false : ::kill(pid_t(pid), 0) == 0 || errno == EPERM;
+}
+
+// Whether the live process `pid` may be the one that made `sibling` (named
+// after its pid). Pids are reused (pid_max is 32768 here, and a test suite
+// wraps it): a thread id, a program other than procamsim, or a process that
+// started after the sibling was last written cannot own it. Where /proc cannot
+// tell, it may.
+bool MayOwn(long pid, const fs::path& sibling) {
+  if (!ProcessAlive(pid)) return false;
+  const std::string proc = "/proc/" + std::to_string(pid);
+  std::ifstream status(proc + "/status");
+  for (std::string line; std::getline(status, line);)
+    if (line.rfind("Tgid:", 0) == 0 && std::stol(line.substr(5)) != pid) return false;  // a thread of another process
+  struct stat self_exe, other_exe;
+  if (::stat("/proc/self/exe", &self_exe) == 0 && ::stat((proc + "/exe").c_str(), &other_exe) == 0 &&
+      (self_exe.st_dev != other_exe.st_dev || self_exe.st_ino != other_exe.st_ino))
+    return false;  // another program
+  // Its start (boot time + start ticks, field 22 of /proc/PID/stat) after the sibling's last change.
+  std::ifstream stat_file(proc + "/stat"), boot("/proc/stat");
+  std::string stat_line((std::istreambuf_iterator<char>(stat_file)), std::istreambuf_iterator<char>());
+  const size_t close = stat_line.rfind(')');
+  long long btime = -1;
+  for (std::string line; std::getline(boot, line);)
+    if (line.rfind("btime ", 0) == 0) btime = std::stoll(line.substr(6));
+  struct stat st;
+  if (close == std::string::npos || btime < 0 || ::lstat(sibling.c_str(), &st) != 0) return true;
+  std::istringstream fields(stat_line.substr(close + 2));
+  std::string field;
+  unsigned long long start_ticks = 0;
+  for (int i = 3; i <= 22 && fields >> field; ++i)
+    if (i == 22) start_ticks = std::stoull(field);
+  const double started = double(btime) + double(start_ticks) / double(::sysconf(_SC_CLK_TCK));
+  const double changed = double(st.st_mtim.tv_sec) + 1e-9 * double(st.st_mtim.tv_nsec);
+  return started <= changed + 1.5;  // btime has whole seconds
 }
 
 // ".<name>.<kind>-<pid>" -> pid, or -1.
@@ -142,7 +178,7 @@ void RecoverSiblings(const fs::path& target, const OutputFile::Recogniser* file_
     for (const std::string kind : {"partial", "old"}) {
       if (!directories && kind == "old") continue;
       const long pid = SiblingPid(entry, name, kind);
-      if (pid <= 0 || pid > pid_max || ProcessAlive(pid)) continue;
+      if (pid <= 0 || pid > pid_max || MayOwn(pid, e.path())) continue;
       const fs::file_status st = fs::symlink_status(e.path(), ec);
       bool ours;
       if (directories)

@@ -1,5 +1,8 @@
 #include "eval/output.h"
 
+#include <atomic>
+#include <thread>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <cmath>
@@ -326,6 +329,41 @@ TEST(OutputTest, SidecarStatesSemanticsScaleAndPose) {
   EXPECT_EQ(j["sensor_pose"]["position_m"][2], 1.0);
   EXPECT_EQ(j["sensor_pose"]["world_from_sensor"][2][2], -1.0);
   EXPECT_EQ(j["frame"], 15);
+}
+
+// A partial named after a live pid is left alone only if that process could
+// have made it: a procamsim (same program) that started before it was written.
+// A reused pid (here: one of this process's own thread ids) does not protect it.
+TEST_F(OutputRulesTest, APartialOfALiveOwnerIsKeptAndOfAReusedPidIsNot) {
+  const fs::path target = root_ / "out";
+  // A live process of this same program, started before the partial.
+  const pid_t child = fork();
+  if (child == 0) {
+    ::sleep(30);
+    _exit(0);
+  }
+  ::usleep(20000);
+  const fs::path live = root_ / (".out.partial-" + std::to_string(child));
+  fs::create_directories(live);
+  std::ofstream(live / kOutputMarker) << kOutputMarkerHeader << "\n";
+  // A thread's id is a pid-space number too, but never an owner.
+  std::atomic<long> tid{0};
+  std::atomic<bool> done{false};
+  std::thread t([&] {
+    tid = long(::gettid());
+    while (!done) ::usleep(1000);
+  });
+  while (!tid) ::usleep(1000);
+  const fs::path reused = root_ / (".out.partial-" + std::to_string(tid.load()));
+  fs::create_directories(reused);
+  std::ofstream(reused / kOutputMarker) << kOutputMarkerHeader << "\n";
+  RecoverOutput(target.string());
+  EXPECT_TRUE(fs::exists(live));
+  EXPECT_FALSE(fs::exists(reused));
+  done = true;
+  t.join();
+  ::kill(child, SIGKILL);
+  waitpid(child, nullptr, 0);
 }
 
 }  // namespace
