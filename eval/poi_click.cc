@@ -642,18 +642,21 @@ Metrics PoiClickRunner::Score(ThreadPool& pool,
   for (int trial = 0; trial < n_trials; ++trial) plans.push_back(PlanTrial(r, trial));
   std::vector<std::vector<std::vector<LoggedEvent>>> logs(r.slots.size());
   std::vector<const std::vector<std::vector<LoggedEvent>>*> views(r.slots.size(), nullptr);
+  std::vector<std::vector<double>> trial_times;
   for (size_t s = 0; s < r.slots.size(); ++s) {
     auto it = events.find(r.slots[s].label);
     if (it == events.end() && s == 0) it = events.find("");
     if (it == events.end()) continue;
     logs[s].resize(n_trials);
     const int n_buttons = int(r.menu.buttons.size());
+    if (trial_times.empty())
+      for (const Plan& pl : plans) trial_times.push_back(FrameTimes(r, pl));  // once, not per event
     for (LoggedEvent e : it->second) {
       const std::string at = "line " + std::to_string(e.line) + ": ";
       if (e.trial < 0 || e.trial >= n_trials)
         throw std::invalid_argument(at + "event for trial " + std::to_string(e.trial) +
                                     " of a scenario with " + std::to_string(n_trials) + " trials");
-      const std::vector<double> times = FrameTimes(r, plans[size_t(e.trial)]);
+      const std::vector<double>& times = trial_times[size_t(e.trial)];
       if (e.frame < 0 || e.frame >= int(times.size()))
         throw std::invalid_argument(at + "event for frame " + std::to_string(e.frame) +
                                     " of trial " + std::to_string(e.trial) + ", which has " +
@@ -783,7 +786,7 @@ void ParseDetectors(YamlMap& m, const std::string& scenario_dir, std::vector<std
     label = item.map && item.map->Has("label") ? item.map->String("label") : kind;
     const bool label_ok =
         !label.empty() && label.size() <= 64 && std::all_of(label.begin(), label.end(), [](char c) {
-          return std::islower(c) || std::isdigit(c) || c == '_';
+          return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_';  // ASCII only: no <cctype> on signed char
         });
     if (!label_ok)
       throw InputError(item.map && item.map->Has("label") ? item.map->Where("label") : item.where,
