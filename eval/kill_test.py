@@ -3,7 +3,9 @@
 
 A complete output exists first. Each round starts the command over it and kills
 it after a random delay (some rounds pause inside the commit step through the
-test hook PROCAMSIM_TEST_COMMIT_PAUSE_MS and are killed there). After each kill:
+test hook PROCAMSIM_TEST_COMMIT_PAUSE_MS and are killed there; two pause, through
+PROCAMSIM_TEST_REMOVE_PAUSE_MS, while the replaced result is being removed, and
+are killed there). After each kill:
 the previous result is never lost (the target is complete, or it is missing and
 a complete aside copy ".NAME.old-PID" is there for the next run to restore) and
 never half-written. Then the command runs again unkilled: its output must be
@@ -65,7 +67,7 @@ def main():
     rng = random.Random(int(sys.argv[3]) if len(sys.argv) > 3 else 12345)
     root = tempfile.mkdtemp(prefix="procamsim_kill_")
     failures = []
-    stats = {"killed_working": 0, "killed_in_commit": 0, "finished_before_kill": 0, "aside_left": 0}
+    stats = {"killed_working": 0, "killed_in_commit": 0, "killed_in_removal": 0, "finished_before_kill": 0, "aside_left": 0}
     try:
         with open(os.path.join(root, "s.yaml"), "w") as f:
             f.write(SCENARIO)
@@ -86,9 +88,13 @@ def main():
             kind = "run" if i % 2 == 0 else "render"
             args, target = cmds[kind]
             in_commit = i % 3 == 0
+            in_removal = i % 3 == 1 and i % 4 == 1  # while the previous result is removed
             env = dict(os.environ)
             if in_commit:
                 env["PROCAMSIM_TEST_COMMIT_PAUSE_MS"] = str(PAUSE_MS)
+                delay = duration[kind] + PAUSE_MS / 2000.0 + rng.uniform(-0.05, 0.1)
+            elif in_removal:
+                env["PROCAMSIM_TEST_REMOVE_PAUSE_MS"] = str(PAUSE_MS)
                 delay = duration[kind] + PAUSE_MS / 2000.0 + rng.uniform(-0.05, 0.1)
             else:
                 delay = rng.uniform(0, duration[kind] * 1.1)
@@ -97,11 +103,13 @@ def main():
             time.sleep(delay)
             if p.poll() is None:
                 p.send_signal(signal.SIGKILL)
-                stats["killed_in_commit" if in_commit else "killed_working"] += 1
+                stats["killed_in_commit" if in_commit else "killed_in_removal" if in_removal
+                      else "killed_working"] += 1
             else:
                 stats["finished_before_kill"] += 1
             p.wait()
-            where = "round %d (%s, kill after %.3f s%s)" % (i, kind, delay, ", in commit" if in_commit else "")
+            where = "round %d (%s, kill after %.3f s%s)" % (i, kind, delay, ", in commit" if in_commit else
+                                                             ", removing the previous result" if in_removal else "")
             # The previous result: complete at the target, or complete aside for the next run.
             snap = snapshot(os.path.join(root, target))
             if snap is None:
@@ -123,8 +131,9 @@ def main():
         shutil.rmtree(root, ignore_errors=True)
     for f in failures:
         print("FAIL " + f)
-    print("kill test: %d rounds; killed while working %d, inside the commit %d, finished before the kill %d; "
-          "target missing with the aside copy kept %d" % (rounds, stats["killed_working"], stats["killed_in_commit"],
+    print("kill test: %d rounds; killed while working %d, inside the commit %d, removing the previous result %d, "
+          "finished before the kill %d; target missing with the aside copy kept %d" % (rounds, stats["killed_working"], stats["killed_in_commit"],
+                                                        stats["killed_in_removal"],
                                                         stats["finished_before_kill"], stats["aside_left"]))
     print("%d passed, %d failed" % (rounds - len(set(f.split(":")[0] for f in failures)),
                                     len(set(f.split(":")[0] for f in failures))))

@@ -145,6 +145,30 @@ std::string Head(const fs::path& p) {
   return head;
 }
 
+// Test hooks for the kill test: sleep for the milliseconds in `variable`.
+void PauseForTests(const char* variable) {
+  if (const char* ms = std::getenv(variable))
+    std::this_thread::sleep_for(std::chrono::milliseconds(std::atoi(ms)));
+}
+// Inside a commit, between its renames.
+void CommitPauseForTests() { PauseForTests("PROCAMSIM_TEST_COMMIT_PAUSE_MS"); }
+
+// Removes a directory of procamsim's with its marker last, so that a run
+// killed while removing it leaves a directory that is still recognisably ours
+// (a marker and some of what it lists) for the next run to finish removing.
+void RemoveMarkedDir(const fs::path& dir) {
+  std::error_code ec;
+  std::vector<fs::path> entries;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.path().filename() != kOutputMarker) entries.push_back(e.path());
+  for (size_t i = 0; i < entries.size(); ++i) {
+    fs::remove_all(entries[i], ec);
+    if (i == 0) PauseForTests("PROCAMSIM_TEST_REMOVE_PAUSE_MS");
+  }
+  fs::remove(dir / kOutputMarker, ec);
+  fs::remove(dir, ec);
+}
+
 // "o/", "o/." and "./o" all name o.
 fs::path NormalTarget(const std::string& dir) {
   fs::path p = fs::path(dir).lexically_normal();
@@ -196,13 +220,12 @@ void RecoverSiblings(const fs::path& target, const OutputFile::Recogniser* file_
       stale.push_back(e.path());
     }
   }
-  for (const auto& p : stale) fs::remove_all(p, ec);
-}
-
-// Test hook for the kill test: sleeps inside a commit, between its renames.
-void CommitPauseForTests() {
-  if (const char* ms = std::getenv("PROCAMSIM_TEST_COMMIT_PAUSE_MS"))
-    std::this_thread::sleep_for(std::chrono::milliseconds(std::atoi(ms)));
+  for (const auto& p : stale) {
+    if (directories)
+      RemoveMarkedDir(p);
+    else
+      fs::remove(p, ec);
+  }
 }
 
 }  // namespace
@@ -292,7 +315,7 @@ OutputDir::OutputDir(const std::string& dir, const std::vector<std::string>& inp
                                  std::make_error_code(std::errc::io_error));
   } catch (const fs::filesystem_error& e) {
     const std::error_code code = e.code();
-    if (!tmp_.empty()) fs::remove_all(tmp_, ec);
+    if (!tmp_.empty()) RemoveMarkedDir(tmp_);
     for (auto it = created_parents_.rbegin(); it != created_parents_.rend(); ++it)
       fs::remove(*it, ec);
     throw InputError(dir, "cannot write here: " + code.message());
@@ -302,7 +325,7 @@ OutputDir::OutputDir(const std::string& dir, const std::vector<std::string>& inp
 OutputDir::~OutputDir() {
   if (committed_) return;
   std::error_code ec;
-  fs::remove_all(tmp_, ec);
+  RemoveMarkedDir(tmp_);
   for (auto it = created_parents_.rbegin(); it != created_parents_.rend(); ++it)
     fs::remove(*it, ec);  // only if empty
 }
@@ -334,7 +357,7 @@ void OutputDir::Commit() {
       throw InputError(dir_, "cannot replace: " + ec.message());
     }
     committed_ = true;
-    fs::remove_all(aside, ec);
+    RemoveMarkedDir(aside);
   } else {
     CommitPauseForTests();
     fs::rename(tmp_, dir_);
@@ -551,6 +574,9 @@ void WriteDepthFrame(const OutputDir& out, int i, const DepthSensorOptions& cam,
             DepthSidecar(cam, world_from_camera, timestamp_s, frame));
   WriteImage(out.Path(FrameStem("gt_depth", i) + ".exr"), c.gt_planar_z_m);
   WriteImage(out.Path(FrameStem("gt_ids", i) + ".png"), c.gt_ids);
+  if (!c.ir_dn.empty()) WriteImage(out.Path(FrameStem("ir", i) + ".png"), c.ir_dn);
+  if (!c.disparity_px.empty())
+    WriteImage(out.Path(FrameStem("disparity", i) + ".exr"), c.disparity_px);
 }
 
 void WriteColorFrame(const OutputDir& out, int i, const RgbCameraOptions& camera,
