@@ -304,18 +304,34 @@ DepthCameraSpec ParseDepthCamera(YamlMap& m) {
   s.intrinsics = ParseIntrinsics(m, s.intrinsics);
   CheckFrameMemory(m, s.intrinsics, 64);
   s.fps = m.DoubleIn("fps", s.fps, 0.1, 1000);
-  if (s.model == "ideal") {
-    // The ideal model reads none of the structured-light keys.
-    for (const char* key :
-         {"noise", "lateral_noise", "baseline_m", "min_range_m", "max_range_m", "max_incidence_deg",
-          "disparity_step_px", "min_ir_return", "lateral_correlation_px"})
-      if (m.Has(key))
-        throw m.Error(key,
-                      std::string(key == std::string("noise") || key == std::string("lateral_noise")
-                                      ? "the ideal model has no noise"
-                                      : "the ideal model has no structured-light options") +
-                          "; use model: kinect_v1");
+  // Which keys each model reads; the others are refused by name.
+  const bool ideal = s.model == "ideal", speckle = s.model == "kinect_v1_speckle";
+  auto refuse = [&](std::initializer_list<const char*> keys, const std::string& why) {
+    for (const char* key : keys)
+      if (m.Has(key)) throw m.Error(key, why);
+  };
+  if (ideal) {
+    refuse({"noise", "lateral_noise"}, "the ideal model has no noise; use model: kinect_v1");
+    refuse({"baseline_m", "min_range_m", "max_range_m", "max_incidence_deg", "disparity_step_px",
+            "min_ir_return", "lateral_correlation_px", "speckle"},
+           "the ideal model has no structured-light options; use model: kinect_v1");
+  } else if (speckle) {
+    refuse({"noise", "lateral_noise", "max_incidence_deg", "min_ir_return",
+            "lateral_correlation_px"},
+           "kinect_v1_speckle computes its noise, lateral error, incidence and IR limits from the "
+           "pattern and the matching; this option belongs to model: kinect_v1");
   } else {
+    refuse({"speckle"}, "speckle options belong to model: kinect_v1_speckle");
+  }
+  if (!ideal) {
+    s.emitter_in_camera_m = {m.DoubleIn("baseline_m", s.emitter_in_camera_m.x(), 0, 1, true), 0, 0};
+    s.min_range_m = m.DoubleIn("min_range_m", s.min_range_m, 0, 100);
+    s.max_range_m = m.DoubleIn("max_range_m", s.max_range_m, 0, 100, true);
+    if (s.max_range_m <= s.min_range_m)
+      throw m.Error("max_range_m", "must be greater than min_range_m");
+    s.disparity_step_px = m.DoubleIn("disparity_step_px", s.disparity_step_px, 0, 1, true);
+  }
+  if (!ideal && !speckle) {
     const auto axial = m.Choice("noise", "nguyen2012", {"none", "nguyen2012", "khoshelham2012"});
     s.axial_noise = axial == "none"         ? AxialNoise::kNone
                     : axial == "nguyen2012" ? AxialNoise::kNguyen2012
@@ -323,17 +339,36 @@ DepthCameraSpec ParseDepthCamera(YamlMap& m) {
     s.lateral_noise = m.Choice("lateral_noise", "nguyen2012", {"none", "nguyen2012"}) == "none"
                           ? LateralNoise::kNone
                           : LateralNoise::kNguyen2012;
-    s.emitter_in_camera_m = {m.DoubleIn("baseline_m", s.emitter_in_camera_m.x(), 0, 1, true), 0, 0};
-    s.min_range_m = m.DoubleIn("min_range_m", s.min_range_m, 0, 100);
-    s.max_range_m = m.DoubleIn("max_range_m", s.max_range_m, 0, 100, true);
-    if (s.max_range_m <= s.min_range_m)
-      throw m.Error("max_range_m", "must be greater than min_range_m");
     s.max_incidence_deg = m.DoubleIn("max_incidence_deg", s.max_incidence_deg, 0, 90, true);
-    s.disparity_step_px = m.DoubleIn("disparity_step_px", s.disparity_step_px, 0, 1, true);
     s.min_ir_return = m.DoubleIn("min_ir_return", s.min_ir_return, 0, 1, false, true);
     s.lateral_correlation_px =
         int(m.IntIn("lateral_correlation_px", s.lateral_correlation_px, 1, 256));
   }
+  if (speckle)
+    if (auto k = m.OptionalMap("speckle")) {
+      SpeckleOptions& o = s.speckle;
+      o.grid_cols = int(k->IntIn("grid_cols", o.grid_cols, 16, 8192));
+      o.grid_rows = int(k->IntIn("grid_rows", o.grid_rows, 16, 8192));
+      o.tiles_x = int(k->IntIn("tiles_x", o.tiles_x, 1, 64));
+      o.tiles_y = int(k->IntIn("tiles_y", o.tiles_y, 1, 64));
+      o.dot_fraction = k->DoubleIn("dot_fraction", o.dot_fraction, 0, 1, true);
+      o.dot_sigma_cells = k->DoubleIn("dot_sigma_cells", o.dot_sigma_cells, 0.01, 4, true);
+      o.center_dot_gain = k->DoubleIn("center_dot_gain", o.center_dot_gain, 0, 100);
+      o.tile_falloff = k->DoubleIn("tile_falloff", o.tile_falloff, 0, 1, false, true);
+      o.fov_deg = k->DoubleIn("fov_deg", o.fov_deg, 10, 170);
+      o.seed = int(k->IntIn("seed", o.seed, 0, 2147483647));
+      o.full_well_e = k->DoubleIn("full_well_e", o.full_well_e, 100, 1e7);
+      o.read_noise_e = k->DoubleIn("read_noise_e", o.read_noise_e, 0, 1e4);
+      o.signal_e_at_1m = k->DoubleIn("signal_e_at_1m", o.signal_e_at_1m, 0, 1e8, true);
+      o.ambient_e = k->DoubleIn("ambient_e", o.ambient_e, 0, 1e8);
+      o.blur_px = k->DoubleIn("blur_px", o.blur_px, 0, 10);
+      o.reference_distance_m = k->DoubleIn("reference_distance_m", o.reference_distance_m, 0.2, 20);
+      o.window_px = int(k->IntIn("window_px", o.window_px, 5, 31));
+      o.texture_threshold = int(k->IntIn("texture_threshold", o.texture_threshold, 0, 10000));
+      o.uniqueness_ratio = int(k->IntIn("uniqueness_ratio", o.uniqueness_ratio, 0, 100));
+      o.consistency_px = int(k->IntIn("consistency_px", o.consistency_px, -1, 64));
+      Finish(*k, o.Validate());
+    }
   ParsePlacement(m, &spec);
   Finish(m, s.Validate());
   return spec;

@@ -6,6 +6,7 @@ add_library(procamsim_sim
   raytracer.cc
   depth_sensor.cc
   depth_models.cc
+  speckle_model.cc
   projector.cc
   rgb_camera.cc
   hand.cc
@@ -19,6 +20,7 @@ procamsim_test(sim/scene_test scene_test.cc procamsim_sim)
 procamsim_test(sim/gltf_mesh_test gltf_mesh_test.cc procamsim_sim)
 procamsim_test(sim/raytracer_test raytracer_test.cc procamsim_sim)
 procamsim_test(sim/depth_sensor_test depth_sensor_test.cc procamsim_sim)
+procamsim_test(sim/speckle_model_test speckle_model_test.cc procamsim_sim)
 procamsim_test(sim/gl_rasterizer_test gl_rasterizer_test.cc procamsim_sim)
 procamsim_test(sim/projector_test projector_test.cc procamsim_sim)
 procamsim_test(sim/rgb_camera_test rgb_camera_test.cc procamsim_sim)

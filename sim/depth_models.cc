@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "core/util/random.h"
+#include "sim/speckle_model.h"
 
 namespace procamsim {
 
@@ -291,6 +292,10 @@ const std::vector<DepthModelInfo>& DepthModels() {
        "structured-light Kinect v1: emitter shadow, range and incidence limits, published axial "
        "and lateral noise, 1/8 px disparity steps",
        Make<KinectV1Model>},
+      {"kinect_v1_speckle",
+       "structured-light Kinect v1 simulated as it works: a projected dot pattern, the IR image "
+       "ray traced, block matching against a reference image (slower; see sim/speckle_model.h)",
+       Make<SpeckleModel>},
       {"ideal",
        "exact planar depth of the first hit in whole millimetres (no noise, no shadow, no range "
        "limits)",

@@ -54,6 +54,9 @@ class DepthModel {
                           ThreadPool& pool, const PixelRect& roi, DepthCapture* out) const = 0;
   // The model's own fields of the sidecar's "sensor" object (besides model and fps).
   virtual SidecarFields Sidecar() const = 0;
+  // How far outside a region of interest a pixel's return can still change an
+  // output pixel inside it (DepthSensor::CaptureOver re-casts that far).
+  virtual int RoiCastMargin() const { return DepthSensor::kRoiCastMargin; }
 };
 
 struct DepthModelInfo {

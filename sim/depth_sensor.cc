@@ -40,8 +40,15 @@ std::string DepthSensorOptions::Validate() const {
       known += std::string(known.empty() ? "" : ", ") + m.name;
     return "unknown depth model '" + model + "' (known: " + known + ")";
   }
-  if (model == "kinect_v1" && !(baseline_m() > 1e-4))
-    return "kinect_v1 needs an emitter baseline > 0.1 mm";
+  if (model != "ideal" && !(baseline_m() > 1e-4))
+    return model + " needs an emitter baseline > 0.1 mm";
+  if (model == "kinect_v1_speckle") {
+    if (emitter_in_camera_m.y() != 0 || emitter_in_camera_m.z() != 0)
+      return "kinect_v1_speckle needs its emitter on the camera's x axis (rows are the epipolar "
+             "lines its matcher searches)";
+    const std::string e = speckle.Validate();
+    if (!e.empty()) return e;
+  }
   if (!(min_range_m >= 0 && max_range_m > min_range_m && std::isfinite(max_range_m)))
     return "range must satisfy 0 <= min_range_m < max_range_m";
   if (!(max_incidence_deg > 0 && max_incidence_deg <= 90))
@@ -58,6 +65,47 @@ void DepthReturns::Resize(int w, int h) {
   width = w, height = h;
   const size_t n = size_t(w) * h;
   disparity_px.resize(n), sigma_px.resize(n), lateral_px.resize(n);
+  pattern_x.resize(n), pattern_y.resize(n), spot_e.resize(n), ambient_e.resize(n);
+}
+
+void DepthReturns::CopyPixel(const DepthReturns& from, size_t p) {
+  disparity_px[p] = from.disparity_px[p];
+  sigma_px[p] = from.sigma_px[p];
+  lateral_px[p] = from.lateral_px[p];
+  pattern_x[p] = from.pattern_x[p];
+  pattern_y[p] = from.pattern_y[p];
+  spot_e[p] = from.spot_e[p];
+  ambient_e[p] = from.ambient_e[p];
+}
+
+std::string SpeckleOptions::Validate() const {
+  if (grid_cols < 16 || grid_cols > 8192 || grid_rows < 16 || grid_rows > 8192)
+    return "speckle grid must be 16..8192 positions each way";
+  if (tiles_x < 1 || tiles_y < 1 || grid_cols % tiles_x || grid_rows % tiles_y)
+    return "speckle tiles must divide the grid";
+  if (!(dot_fraction > 0 && dot_fraction <= 1)) return "speckle dot_fraction must be in (0, 1]";
+  if (!(dot_sigma_cells > 0.01 && dot_sigma_cells <= 4))
+    return "speckle dot_sigma_cells must be in (0.01, 4]";
+  if (!(center_dot_gain >= 0 && center_dot_gain <= 100))
+    return "speckle center_dot_gain must be in [0, 100]";
+  if (!(tile_falloff >= 0 && tile_falloff < 1)) return "speckle tile_falloff must be in [0, 1)";
+  if (!(fov_deg >= 10 && fov_deg <= 170)) return "speckle fov_deg must be in [10, 170]";
+  if (!(full_well_e >= 100 && full_well_e <= 1e7)) return "speckle full_well_e must be in [100, 1e7]";
+  if (!(read_noise_e >= 0 && read_noise_e <= 1e4)) return "speckle read_noise_e must be in [0, 1e4]";
+  if (!(signal_e_at_1m > 0 && signal_e_at_1m <= 1e8))
+    return "speckle signal_e_at_1m must be in (0, 1e8]";
+  if (!(ambient_e >= 0 && ambient_e <= 1e8)) return "speckle ambient_e must be in [0, 1e8]";
+  if (!(blur_px >= 0 && blur_px <= 10)) return "speckle blur_px must be in [0, 10]";
+  if (!(reference_distance_m >= 0.2 && reference_distance_m <= 20))
+    return "speckle reference_distance_m must be in [0.2, 20]";
+  if (window_px < 5 || window_px > 31 || window_px % 2 == 0)
+    return "speckle window_px must be odd, 5..31";
+  if (texture_threshold < 0 || texture_threshold > 10000)
+    return "speckle texture_threshold must be in 0..10000";
+  if (uniqueness_ratio < 0 || uniqueness_ratio > 100)
+    return "speckle uniqueness_ratio must be in 0..100";
+  if (consistency_px < -1 || consistency_px > 64) return "speckle consistency_px must be in -1..64";
+  return "";
 }
 
 DepthSensor::DepthSensor(const DepthSensorOptions& options)
@@ -138,9 +186,7 @@ const DepthCapture& DepthSensor::CaptureOver(const DepthBackground& bg, const Ra
   } else {
     for (uint32_t p : ws->changed) {
       ws->hits.CopyPixel(bg.hits, p);
-      ws->returns.disparity_px[p] = bg.returns.disparity_px[p];
-      ws->returns.sigma_px[p] = bg.returns.sigma_px[p];
-      ws->returns.lateral_px[p] = bg.returns.lateral_px[p];
+      ws->returns.CopyPixel(bg.returns, p);
     }
   }
   ws->changed.clear();
@@ -150,7 +196,7 @@ const DepthCapture& DepthSensor::CaptureOver(const DepthBackground& bg, const Ra
   const Eigen::Vector3d emitter = bg.world_from_camera * options_.emitter_in_camera_m;
   moving.CastCameraOver(*bg.statics, bg.hits, bg.far_z_m, rays_, bg.world_from_camera,
                         emitter_shadow ? &emitter : nullptr, uint16_t(bg.ir.size()), pool,
-                        &ws->hits, &ws->changed, roi.Grown(kRoiCastMargin));
+                        &ws->hits, &ws->changed, roi.Grown(model_->RoiCastMargin()));
   ComputeReturns(ws->hits, ws->ir, ws->changed, &ws->returns);
   Synthesize(ws->hits, ws->returns, noise_key, timestamp_s, pool, roi, &ws->capture);
   return ws->capture;

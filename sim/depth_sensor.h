@@ -50,6 +50,40 @@ class DepthModel;
 enum class AxialNoise { kNone, kNguyen2012, kKhoshelham2012 };
 enum class LateralNoise { kNone, kNguyen2012 };
 
+// The structured-light model `kinect_v1_speckle` (sim/speckle_model.h): the
+// projected dot pattern, the IR camera's radiometry and the block matcher.
+struct SpeckleOptions {
+  // The pattern: dots on an orthogonal grid of grid_cols x grid_rows positions
+  // made of tiles_x x tiles_y tiles, one seeded random tile repeated, a
+  // fraction dot_fraction of its positions lit. Reichinger ("Kinect pattern
+  // uncovered", 2011) mapped the Kinect's: a 3x3 array of sub-patterns of
+  // about 211 x 165 spot positions, of different brightness (the central one
+  // brightest), each with one much brighter spot at its centre.
+  int grid_cols = 633, grid_rows = 495;
+  int tiles_x = 3, tiles_y = 3;
+  double dot_fraction = 0.11;     // lit spot positions per position
+  double dot_sigma_cells = 0.3;   // a spot's Gaussian radius, in grid cells
+  double center_dot_gain = 4;     // each tile's centre spot, relative to the others
+  double tile_falloff = 0.15;     // brightness lost per tile step away from the central tile
+  double fov_deg = 62;            // horizontal field of the pattern (vertical by the grid's aspect)
+  int seed = 1;                   // the pattern (one per device, fixed over time)
+  // The IR camera (Aptina MT9M001 in the Kinect v1: SNR 45 dB and dynamic
+  // range 68.2 dB in its datasheet, i.e. ~31,600 e- full well, ~12 e- read noise).
+  double full_well_e = 31600;
+  double read_noise_e = 12;
+  double signal_e_at_1m = 15800;  // a lit spot wholly in one pixel, albedo 1, frontal, at 1 m
+  double ambient_e = 300;         // near-IR floor on albedo 1 (sunlight: thousands)
+  double blur_px = 0.5;           // the IR lens's Gaussian blur (pixels)
+  // The matcher (OpenCV StereoBM against the reference image).
+  double reference_distance_m = 1.0;
+  int window_px = 9;              // correlation window (odd)
+  int texture_threshold = 10;     // invalid where the window's texture is weaker
+  int uniqueness_ratio = 15;      // percent: the best match must beat the second by this
+  int consistency_px = 1;         // left-right check tolerance; -1 turns it off
+
+  std::string Validate() const;  // empty if valid
+};
+
 struct DepthSensorOptions {
   std::string model = "kinect_v1";  // a name in DepthModels() (sim/depth_models.h)
   AxialNoise axial_noise = AxialNoise::kNguyen2012;
@@ -64,6 +98,7 @@ struct DepthSensorOptions {
   double min_ir_return = 0.02;
   int lateral_correlation_px =
       3;  // node spacing of the lateral offset field (1: independent per pixel)
+  SpeckleOptions speckle;  // kinect_v1_speckle only
 
   std::string Validate() const;  // empty if valid
   bool Check() const { return Validate().empty(); }
@@ -95,11 +130,19 @@ struct DepthReturns {
   std::vector<float> sigma_px;  // disparity noise to inject (px)
   std::vector<float>
       lateral_px;  // lateral sigma of the pixel's own offset (px), 0 where nothing was hit
+  // kinect_v1_speckle: where the hit lies in the emitter's dot grid (cells)
+  // and the spot energy it returns per unit pattern brightness (electrons,
+  // 0 where the emitter does not light it); ambient_e: its near-IR floor.
+  std::vector<float> pattern_x, pattern_y, spot_e, ambient_e;
   void Resize(int w, int h);
+  // Sets pixel p to `from`'s.
+  void CopyPixel(const DepthReturns& from, size_t p);
 };
 
 struct DepthCapture {
   DepthFrame frame;         // what the sensor outputs
+  cv::Mat1w ir_dn;          // kinect_v1_speckle: the IR image (10-bit counts); else empty
+  cv::Mat1f disparity_px;   // kinect_v1_speckle: matched shift vs the reference (NaN: none)
   cv::Mat1f gt_planar_z_m;  // exact planar z of the first hit, 0 where nothing was hit
   cv::Mat1w gt_ids;         // object id per pixel, 0 where nothing was hit
 };
@@ -163,7 +206,8 @@ class DepthSensor {
   // moving's) up to float rounding in the re-cast rays.
   //
   // With a region of interest `roi`, only its pixels are output (the rest
-  // are 0) and only pixels within kRoiCastMargin of it are re-cast, so a
+  // are 0) and only pixels within the model's RoiCastMargin() of it (kinect_v1:
+  // kRoiCastMargin) are re-cast, so a
   // consumer that reads nothing outside `roi` (the POI pipeline reads only
   // the plate) sees exactly the frame it would without one. The margin covers
   // the lateral offsets (a shift reaches a pixel at most ~8 sigma away; sigma

@@ -1,0 +1,110 @@
+#include "sim/speckle_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "sim/depth_sensor.h"
+#include "sim/test_scenes.h"
+
+namespace procamsim {
+namespace {
+
+// A 10 x 10 m wall facing the camera, which looks along world -z from z = d.
+Scene Wall() {
+  Scene s;
+  s.objects.push_back(MakeBox(1, {10, 10, 0.02}, {0, 0, -0.01}));
+  return s;
+}
+
+DepthSensorOptions Speckle() {
+  DepthSensorOptions o;
+  o.model = "kinect_v1_speckle";
+  return o;
+}
+
+struct Stats {
+  double mean_mm = 0, std_mm = 0, valid = 0, mad_sigma_mm = 0;
+};
+
+// Error statistics over the central half of the image.
+Stats Errors(const DepthCapture& c) {
+  double s = 0, s2 = 0;
+  int n = 0, total = 0;
+  std::vector<double> errs;
+  for (int v = 120; v < 360; ++v)
+    for (int u = 160; u < 480; ++u) {
+      ++total;
+      const uint16_t mm = c.frame.depth_mm(v, u);
+      if (!mm) continue;
+      const double e = mm - 1000.0 * c.gt_planar_z_m(v, u);
+      s += e, s2 += e * e, ++n;
+      errs.push_back(std::abs(e));
+    }
+  Stats r;
+  if (!errs.empty()) {
+    std::nth_element(errs.begin(), errs.begin() + errs.size() / 2, errs.end());
+    r.mad_sigma_mm = 1.4826 * errs[errs.size() / 2];
+  }
+  r.valid = double(n) / total;
+  if (n) r.mean_mm = s / n, r.std_mm = std::sqrt(std::max(0.0, s2 / n - r.mean_mm * r.mean_mm));
+  return r;
+}
+
+TEST(SpeckleModelTest, PatternFollowsItsOptions) {
+  const DepthSensorOptions o = Speckle();
+  const SpeckleModel m(o);
+  const SpeckleOptions& s = o.speckle;
+  ASSERT_EQ(m.pattern().size(), size_t(s.grid_cols) * s.grid_rows);
+  size_t lit = 0;
+  for (float b : m.pattern()) lit += b > 0;
+  EXPECT_NEAR(double(lit) / m.pattern().size(), s.dot_fraction, 0.01);
+  // The central tile's centre spot is the brightest; a corner tile is dimmer.
+  const int tw = s.grid_cols / 3, th = s.grid_rows / 3;
+  const float centre = m.pattern()[size_t(th + th / 2) * s.grid_cols + tw + tw / 2];
+  const float corner = m.pattern()[size_t(th / 2) * s.grid_cols + tw / 2];
+  EXPECT_FLOAT_EQ(centre, float(s.center_dot_gain));
+  EXPECT_NEAR(corner, s.center_dot_gain * std::pow(1 - s.tile_falloff, 2), 1e-5);
+  // Another seed, another pattern.
+  DepthSensorOptions o2 = o;
+  o2.speckle.seed = 2;
+  EXPECT_NE(SpeckleModel(o2).pattern(), m.pattern());
+}
+
+TEST(SpeckleModelTest, FrontalWallDepthIsOnTheDisparityLatticeAndNearTruth) {
+  const RayTracer tracer(Wall());
+  ThreadPool pool(2);
+  const DepthSensor sensor(Speckle());
+  const double fb = sensor.options().intrinsics.fx * sensor.options().baseline_m();
+  for (double d : {0.8, 1.0, 2.0, 3.0}) {
+    const DepthCapture c =
+        sensor.Capture(tracer, WorldFromCameraLookAt({0, 0, d}, {0, 0, 0}), 11, 0, pool);
+    const Stats e = Errors(c);
+    std::printf("wall %.1f m: valid %.4f mean %.3f mm std %.3f mm (MAD sigma %.3f)\n", d, e.valid,
+                e.mean_mm, e.std_mm, e.mad_sigma_mm);
+    EXPECT_GT(e.valid, 0.9) << d;
+    EXPECT_LT(std::abs(e.mean_mm), 1000 * sensor.DepthStepM(d)) << d;
+    EXPECT_LT(e.std_mm, 1000 * 3 * KhoshelhamAxialSigmaM(d)) << d;
+    int checked = 0;
+    for (int v = 0; v < 480; v += 7)
+      for (int u = 0; u < 640; u += 5) {
+        const float s = c.disparity_px(v, u);
+        const uint16_t mm = c.frame.depth_mm(v, u);
+        if (std::isnan(s)) {
+          EXPECT_EQ(mm, 0);
+          continue;
+        }
+        // Every shift is a whole number of 1/8 px steps, and the depth is its z.
+        EXPECT_NEAR(s * 8, std::round(s * 8), 1e-4);
+        const double z = 1 / (1 / sensor.options().speckle.reference_distance_m + s / fb);
+        EXPECT_EQ(mm, uint16_t(std::round(1000 * z)));
+        ++checked;
+      }
+    EXPECT_GT(checked, 5000);
+  }
+}
+
+}  // namespace
+}  // namespace procamsim
