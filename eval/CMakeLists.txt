@@ -5,6 +5,7 @@ add_library(procamsim_eval
   progress.cc
   metrics.cc
   depth_accuracy.cc
+  depth_validation.cc
   aruco_experiments.cc
   calib_dlt.cc
   calib_procam.cc

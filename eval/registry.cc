@@ -4,6 +4,7 @@
 #include "eval/calib_dlt.h"
 #include "eval/calib_procam.h"
 #include "eval/depth_accuracy.h"
+#include "eval/depth_validation.h"
 #include "eval/poi_click.h"
 
 namespace procamsim {
@@ -12,7 +13,7 @@ const std::vector<ExperimentKind>& Experiments() {
   static const std::vector<ExperimentKind> table = {
       DepthAccuracyExperiment(), ArucoHomographyExperiment(), ArucoAmbientExperiment(),
       PlatformPoseExperiment(),  CalibDltExperiment(),        CalibProcamExperiment(),
-      PoiClickExperiment(),
+      PoiClickExperiment(),      DepthValidationExperiment(),
   };
   return table;
 }

@@ -1,0 +1,285 @@
+#include "eval/depth_validation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+#include "core/util/random.h"
+#include "eval/input_error.h"
+#include "eval/progress.h"
+#include "eval/scenario_parse.h"
+#include "eval/yaml_reader.h"
+#include "sim/depth_sensor.h"
+#include "sim/test_scenes.h"
+
+namespace procamsim {
+
+namespace {
+
+constexpr double kBarTolMm = 15;  // a bar pixel is valid within this of the truth
+constexpr int kMaxLag = 40;       // autocorrelation lags searched (px)
+
+struct Frame {
+  int index = 0, world = 0, group = 0;  // world: 0.. walls, then bars, then edge
+  Rigid3 world_from_camera = Rigid3::Identity();
+};
+
+SceneObject Plane(int id, double size, double z) {
+  SceneObject o;
+  o.id = id;
+  o.type = ShapeType::kPlane;
+  o.size_m = {size, size, 0};
+  o.world_from_object.translation() = Eigen::Vector3d(0, 0, z);
+  return o;
+}
+
+// The central half of the image.
+bool Central(int u, int v, int W, int H) {
+  return u >= W / 4 && u < 3 * W / 4 && v >= H / 4 && v < 3 * H / 4;
+}
+
+class Runner {
+ public:
+  explicit Runner(const Scenario& sc)
+      : sc_(sc), t_(sc.Trials<DepthValidationTrials>()), sensor_(sc.depth_camera->sensor) {
+    int index = 0;
+    auto look = [](double d) { return WorldFromCameraLookAt({0, 0, d}, {0, 0, 0}, {0, 1, 0}); };
+    for (size_t d = 0; d < t_.wall_distances_m.size(); ++d) {
+      Scene wall;
+      wall.objects.push_back(Plane(1, 40, 0));
+      tracers_.push_back(std::make_unique<RayTracer>(wall));
+      for (int f = 0; f < t_.frames_per_distance; ++f)
+        frames_.push_back({index++, int(d), int(d), look(t_.wall_distances_m[d])});
+    }
+    bars_world_ = int(tracers_.size());
+    {  // The comb: bars (ids 2..) side by side, 80 mm apart, faces at z = 0.
+      Scene s;
+      s.objects.push_back(Plane(1, 40, -t_.background_gap_m));
+      const double pitch = 0.08, n = double(t_.bar_widths_mm.size());
+      for (size_t i = 0; i < t_.bar_widths_mm.size(); ++i)
+        s.objects.push_back(MakeBox(int(i) + 2, {t_.bar_widths_mm[i] / 1000, 0.6, 0.02},
+                                    {(double(i) - (n - 1) / 2) * pitch, 0, -0.01}));
+      tracers_.push_back(std::make_unique<RayTracer>(s));
+      for (int f = 0; f < t_.frames_per_bar; ++f)
+        frames_.push_back({index++, bars_world_, 0, look(t_.bar_distance_m)});
+    }
+    edge_world_ = int(tracers_.size());
+    {  // The edge: a board (id 2) over x < 0.
+      Scene s;
+      s.objects.push_back(Plane(1, 40, -t_.background_gap_m));
+      s.objects.push_back(MakeBox(2, {10, 10, 0.02}, {-5, 0, -0.01}));
+      tracers_.push_back(std::make_unique<RayTracer>(s));
+      for (int f = 0; f < t_.edge_frames; ++f)
+        frames_.push_back({index++, edge_world_, 0, look(t_.bar_distance_m)});
+    }
+  }
+
+  const std::vector<Frame>& frames() const { return frames_; }
+  const DepthSensor& sensor() const { return sensor_; }
+
+  DepthCapture Render(const Frame& f, ThreadPool& pool) const {
+    return sensor_.Capture(*tracers_[f.world], f.world_from_camera,
+                           StreamKey(sc_.seed, f.index, "depth_noise"),
+                           f.index / sc_.depth_camera->sensor.fps, pool);
+  }
+
+  Metrics Run(ThreadPool& pool, bool progress) const {
+    Metrics m;
+    Progress bar(sc_.name, int(frames_.size()), progress);
+    // Walls: error images per frame of each distance.
+    std::vector<std::vector<cv::Mat1f>> wall_errors(t_.wall_distances_m.size());
+    std::vector<double> bar_valid(t_.bar_widths_mm.size()), bar_seen(t_.bar_widths_mm.size());
+    double finger_abs = 0, finger_n = 0, edge_sum = 0, edge_rows = 0;
+    for (const Frame& f : frames_) {
+      const DepthCapture c = Render(f, pool);
+      const int W = c.gt_ids.cols, H = c.gt_ids.rows;
+      if (f.world < bars_world_) {
+        cv::Mat1f e(H, W, std::numeric_limits<float>::quiet_NaN());
+        for (int v = 0; v < H; ++v)
+          for (int u = 0; u < W; ++u)
+            if (c.gt_ids(v, u) && c.frame.depth_mm(v, u))
+              e(v, u) = float(c.frame.depth_mm(v, u) - 1000.0 * c.gt_planar_z_m(v, u));
+        wall_errors[f.group].push_back(e);
+      } else if (f.world == bars_world_) {
+        for (int v = H / 4; v < 3 * H / 4; ++v)
+          for (int u = 0; u < W; ++u) {
+            const int id = c.gt_ids(v, u);
+            if (id < 2) continue;
+            const size_t i = size_t(id - 2);
+            const uint16_t mm = c.frame.depth_mm(v, u);
+            const double err = mm - 1000.0 * c.gt_planar_z_m(v, u);
+            bar_seen[i] += 1;
+            if (mm && std::abs(err) <= kBarTolMm) bar_valid[i] += 1;
+            if (mm && std::abs(t_.bar_widths_mm[i] - t_.finger_width_mm) < 1e-9)
+              finger_abs += std::abs(err), finger_n += 1;
+          }
+      } else {
+        const double board_mm = 1000 * t_.bar_distance_m;
+        for (int v = H / 4; v < 3 * H / 4; ++v) {
+          int truth = -1, measured = -1;
+          for (int u = 0; u < W; ++u) {
+            if (c.gt_ids(v, u) == 2) truth = u;
+            const uint16_t mm = c.frame.depth_mm(v, u);
+            if (mm && std::abs(mm - board_mm) < kBarTolMm) measured = u;
+          }
+          if (truth < 0 || measured < 0) continue;
+          edge_sum += measured - truth, edge_rows += 1;
+        }
+      }
+      bar.Step();
+    }
+
+    for (size_t d = 0; d < wall_errors.size(); ++d) {
+      const std::string tag = LengthTag(t_.wall_distances_m[d]);
+      const auto& frames = wall_errors[d];
+      const int W = frames[0].cols, H = frames[0].rows;
+      double s = 0, s2 = 0, n = 0, total = 0;
+      for (const cv::Mat1f& e : frames)
+        for (int v = 0; v < H; ++v)
+          for (int u = 0; u < W; ++u) {
+            if (!Central(u, v, W, H)) continue;
+            total += 1;
+            const float x = e(v, u);
+            if (std::isnan(x)) continue;
+            s += x, s2 += double(x) * x, n += 1;
+          }
+      if (n < 2)
+        throw InputError(sc_.file, "metric 'noise_std_mm_at_" + tag +
+                                       "' cannot be computed: no valid depth on the wall at " +
+                                       tag + "; is it within the depth camera's range?");
+      const double mean = s / n, var = std::max(0.0, s2 / n - mean * mean);
+      m["bias_mm_at_" + tag] = mean;
+      m["noise_std_mm_at_" + tag] = std::sqrt(var);
+      m["valid_fraction_at_" + tag] = n / total;
+      // Autocorrelation of the error along rows (the error minus its mean).
+      std::vector<double> num(kMaxLag + 1), den(kMaxLag + 1);
+      for (const cv::Mat1f& e : frames)
+        for (int v = H / 4; v < 3 * H / 4; ++v)
+          for (int u = W / 4; u < 3 * W / 4; ++u) {
+            const float a = e(v, u);
+            if (std::isnan(a)) continue;
+            for (int k = 0; k <= kMaxLag && u + k < 3 * W / 4; ++k) {
+              const float b = e(v, u + k);
+              if (std::isnan(b)) continue;
+              num[k] += (a - mean) * (b - mean);
+              den[k] += 1;
+            }
+          }
+      double length = kMaxLag;
+      const double r0 = num[0] / den[0], target = std::exp(-1.0);
+      double prev = 1;
+      for (int k = 1; k <= kMaxLag; ++k) {
+        const double r = den[k] > 0 && r0 > 0 ? num[k] / den[k] / r0 : 0;
+        if (r <= target) {
+          length = (k - 1) + (prev - target) / (prev - r);
+          break;
+        }
+        prev = r;
+      }
+      m["error_correlation_px_at_" + tag] = r0 > 0 ? length : 0;
+      // Temporal: per-pixel variance over the frames, where every frame has depth.
+      double tv = 0, tn = 0;
+      if (frames.size() >= 2)
+        for (int v = H / 4; v < 3 * H / 4; ++v)
+          for (int u = W / 4; u < 3 * W / 4; ++u) {
+            double a = 0, a2 = 0;
+            bool all = true;
+            for (const cv::Mat1f& e : frames) {
+              const float x = e(v, u);
+              if (std::isnan(x)) {
+                all = false;
+                break;
+              }
+              a += x, a2 += double(x) * x;
+            }
+            if (!all) continue;
+            const double k = double(frames.size());
+            tv += std::max(0.0, (a2 - a * a / k) / (k - 1)), tn += 1;
+          }
+      m["temporal_over_spatial_std_at_" + tag] =
+          tn > 0 && var > 0 ? std::sqrt(tv / tn) / std::sqrt(var) : 0;
+    }
+
+    double min_width = 0;
+    for (size_t i = 0; i < t_.bar_widths_mm.size(); ++i) {
+      const double frac = bar_seen[i] > 0 ? bar_valid[i] / bar_seen[i] : 0;
+      m["thin_bar_valid_fraction_" + ValueTag(t_.bar_widths_mm[i], "mm")] = frac;
+      if (frac >= 0.5 && (min_width == 0 || t_.bar_widths_mm[i] < min_width))
+        min_width = t_.bar_widths_mm[i];
+    }
+    m["thin_bar_min_width_mm_at_" + LengthTag(t_.bar_distance_m)] = min_width;
+    if (finger_n > 0) m["thin_bar_depth_error_mm"] = finger_abs / finger_n;
+    if (edge_rows > 0) m["edge_fattening_px"] = edge_sum / edge_rows;
+    return m;
+  }
+
+ private:
+  const Scenario& sc_;
+  const DepthValidationTrials& t_;
+  DepthSensor sensor_;
+  std::vector<std::unique_ptr<RayTracer>> tracers_;
+  std::vector<Frame> frames_;
+  int bars_world_ = 0, edge_world_ = 0;
+};
+
+DepthValidationTrials Parse(YamlMap& m) {
+  DepthValidationTrials t;
+  if (m.Has("wall_distances_m")) {
+    t.wall_distances_m = m.Doubles("wall_distances_m");
+    for (double d : t.wall_distances_m)
+      if (!(d >= 0.3 && d <= 20)) throw m.Error("wall_distances_m", "distances must be in [0.3, 20] m");
+    CheckDistinctTags(m, "wall_distances_m", t.wall_distances_m, "m");
+  }
+  t.frames_per_distance = int(m.IntIn("frames_per_distance", t.frames_per_distance, 2, 1000));
+  if (m.Has("bar_widths_mm")) {
+    t.bar_widths_mm = m.Doubles("bar_widths_mm");
+    if (t.bar_widths_mm.size() > 12)
+      throw m.Error("bar_widths_mm", "at most 12 bars (they stand 80 mm apart in the view)");
+    for (double w : t.bar_widths_mm)
+      if (!(w >= 0.5 && w <= 60)) throw m.Error("bar_widths_mm", "widths must be in [0.5, 60] mm");
+    CheckDistinctTags(m, "bar_widths_mm", t.bar_widths_mm, "mm");
+  }
+  t.bar_distance_m = m.DoubleIn("bar_distance_m", t.bar_distance_m, 0.3, 10);
+  t.background_gap_m = m.DoubleIn("background_gap_m", t.background_gap_m, 0.05, 10);
+  t.finger_width_mm = m.DoubleIn("finger_width_mm", t.finger_width_mm, 0.5, 60);
+  t.frames_per_bar = int(m.IntIn("frames_per_bar", t.frames_per_bar, 1, 1000));
+  t.edge_frames = int(m.IntIn("edge_frames", t.edge_frames, 1, 1000));
+  m.ReportUnused();
+  return t;
+}
+
+}  // namespace
+
+ExperimentKind DepthValidationExperiment() {
+  ExperimentKind k;
+  k.name = "depth_validation";
+  k.summary =
+      "a depth model measured like a real sensor: wall noise, its correlation and persistence, "
+      "thin bars, edge fattening";
+  k.needs = {"depth_camera"};
+  k.parse = [](YamlMap& m, Scenario&) -> std::any { return Parse(m); };
+  k.run = [](const Scenario& sc, ThreadPool& pool, bool progress, RunStats* stats) {
+    const Runner runner(sc);
+    const Metrics m = runner.Run(pool, progress);
+    stats->frames = int(runner.frames().size());
+    stats->simulated_s = stats->frames / sc.depth_camera->sensor.fps;
+    return m;
+  };
+  k.render = [](const Scenario& sc, int max_frames, ThreadPool& pool, const OutputDir& out,
+                bool progress) {
+    const Runner runner(sc);
+    const int n = FrameCount(max_frames, runner.frames().size());
+    Progress bar(sc.name + " render", n, progress);
+    for (int i = 0; i < n; ++i) {
+      const Frame& f = runner.frames()[i];
+      const DepthCapture c = runner.Render(f, pool);
+      WriteDepthFrame(out, i, sc.depth_camera->sensor, f.world_from_camera, c,
+                      f.index / sc.depth_camera->sensor.fps, f.index);
+      bar.Step();
+    }
+    return n;
+  };
+  return k;
+}
+
+}  // namespace procamsim

@@ -1,0 +1,46 @@
+// experiment: depth_validation. A depth model measured the way published
+// sensor characterisations measure a real one, in worlds of its own (the
+// scenario's world is not used; its depth camera is):
+//   - frontal walls at each of `wall_distances_m`, `frames_per_distance`
+//     frames each from one pose (a static scene);
+//   - a comb of vertical bars `bar_widths_mm` wide, their faces
+//     `bar_distance_m` from the camera, `background_gap_m` in front of a wall;
+//   - a depth edge: a board over the left half of the view at bar_distance_m,
+//     the same wall behind (its edge casts no emitter shadow the camera sees).
+// Metrics (over the central half of the image; mm, px, fractions):
+//   noise_std_mm_at_<d>, bias_mm_at_<d>, valid_fraction_at_<d>   the walls
+//   error_correlation_px_at_<d>   lag (px, along rows) where the autocorrelation
+//                                 of the depth error falls to 1/e (interpolated)
+//   temporal_over_spatial_std_at_<d>  rms over pixels of the frame-to-frame std
+//                                 over the std of the error over all pixels
+//   thin_bar_valid_fraction_<w>mm  bar pixels measured within 15 mm of the truth
+//   thin_bar_min_width_mm_at_<b>   narrowest bar with at least half valid (0: none)
+//   thin_bar_depth_error_mm        mean |error| over the finger_width_mm bar's
+//                                 pixels that return any depth
+//   edge_fattening_px              how far the board's measured edge lies past
+//                                 its true edge, toward the wall (mean over rows)
+#pragma once
+
+#include <vector>
+
+#include "eval/metrics.h"
+#include "eval/registry.h"
+#include "eval/scenario.h"
+
+namespace procamsim {
+
+struct DepthValidationTrials {
+  std::vector<double> wall_distances_m{1, 2, 3};
+  int frames_per_distance = 5;
+  std::vector<double> bar_widths_mm{2, 4, 6, 8, 10, 12, 14, 16, 20, 25, 30};
+  double bar_distance_m = 1.0;
+  double background_gap_m = 0.5;
+  double finger_width_mm = 14;
+  int frames_per_bar = 3;
+  int edge_frames = 3;
+};
+
+// Registry entry (eval/registry.cc).
+ExperimentKind DepthValidationExperiment();
+
+}  // namespace procamsim
