@@ -16,8 +16,27 @@ constexpr int kRows = 8;            // rows per parallel block
 constexpr float kMaxDn = 1023.f;    // 10-bit output
 constexpr float kSameSurface = 0.02f;  // neighbours within 2% in z share a surface
 
-// The standard normal CDF.
-inline float Phi(float x) { return 0.5f * (1.f + std::erf(x * float(M_SQRT1_2))); }
+// The standard normal CDF, tabulated over [-6, 6] (linear interpolation:
+// error < 1e-6, far below the shot noise; std::erf per spot per pixel cost
+// most of the frame).
+struct PhiTable {
+  static constexpr int kN = 4096;
+  static constexpr float kLo = -6.f, kStep = 12.f / kN;
+  float v[kN + 2];
+  PhiTable() {
+    for (int i = 0; i <= kN + 1; ++i)
+      v[i] = float(0.5 * (1 + std::erf((kLo + i * double(kStep)) * M_SQRT1_2)));
+  }
+};
+const PhiTable kPhi;
+inline float Phi(float x) {
+  const float t = (x - PhiTable::kLo) * (1.f / PhiTable::kStep);
+  if (!(t > 0.f)) return 0.f;
+  if (t >= float(PhiTable::kN)) return 1.f;
+  const int i = int(t);
+  const float f = t - float(i);
+  return kPhi.v[i] + f * (kPhi.v[i + 1] - kPhi.v[i]);
+}
 
 // The 8-bit image the matcher sees: square-root companding of the 10-bit
 // counts (shot noise then has about the same size at every level, and a dim
