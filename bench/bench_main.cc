@@ -59,6 +59,34 @@ void BM_KinectV1Frame(benchmark::State& state) {
       benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
 
+// The structured-light model on the same table: IR render + block matching,
+// the whole 640x480 frame with its cast (Arg 0), or only the synthesis (IR
+// render + matching) of a 200x150 region of interest over a cast made once
+// (Arg 1: what poi_click pays per frame for the plate, besides the hand's
+// re-cast). Goal: >= 30 frames/s whole.
+void BM_KinectV1SpeckleFrame(benchmark::State& state) {
+  Fixture& f = Fixture::Get();
+  static const DepthSensor sensor = [] {
+    DepthSensorOptions o;
+    o.model = "kinect_v1_speckle";
+    return DepthSensor(o);
+  }();
+  static const DepthBackground bg = sensor.Background(f.tracer, f.pose, f.pool);
+  const PixelRect roi = state.range(0) ? PixelRect{220, 165, 420, 315} : PixelRect{};
+  DepthCapture c;
+  uint64_t i = 0;
+  for (auto _ : state) {
+    if (state.range(0)) {
+      sensor.Synthesize(bg.hits, bg.returns, StreamKey(1, i++, "bench"), 0, f.pool, roi, &c);
+    } else {
+      c = sensor.Capture(f.tracer, f.pose, StreamKey(1, i++, "bench"), 0, f.pool);
+    }
+    benchmark::DoNotOptimize(c.frame.depth_mm.data);
+  }
+  state.counters["fps"] =
+      benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+}
+
 // The same table as a fixed background and a rigid hand moving over it: the
 // per-frame path of poi_click (whole frames here, no region of interest).
 void BM_KinectV1HandOverBackground(benchmark::State& state) {
@@ -218,6 +246,7 @@ void BM_PoiTouchFrame(benchmark::State& state) {
 BENCHMARK(BM_RaycastSingleRay)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RaycastPrimary)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_KinectV1Frame)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_KinectV1SpeckleFrame)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_KinectV1HandOverBackground)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RaycastRgb)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RgbProjectorFrame)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -12,6 +12,7 @@
 #include "eval/calib_dlt.h"
 #include "eval/calib_procam.h"
 #include "eval/depth_accuracy.h"
+#include "eval/depth_validation.h"
 #include "eval/poi_click.h"
 #include "eval/scenario.h"
 
@@ -34,6 +35,9 @@ void Shrink(Scenario* sc) {
   if (auto* t = As<DepthAccuracyTrials>(sc)) {
     Keep(&t->heights_m, 1), Keep(&t->frontal_plane_distances_m, 1);
     t->frames_per_height = 1, t->frames_per_distance = 1;
+  } else if (auto* t = As<DepthValidationTrials>(sc)) {
+    Keep(&t->wall_distances_m, 1), Keep(&t->bar_widths_mm, 2);
+    t->frames_per_distance = 2, t->frames_per_bar = 1, t->edge_frames = 1;
   } else if (auto* t = As<ArucoHomographyTrials>(sc)) {
     Keep(&t->offplane_heights_mm, 1);
   } else if (auto* t = As<ArucoAmbientTrials>(sc)) {

@@ -131,6 +131,34 @@ TEST_F(ScenarioTest, BadInputIsOneLineWithFileLineColumn) {
   EXPECT_NE(ErrorFor("rig:", "rigg:").find("missing required key 'rig'"), std::string::npos);
 }
 
+TEST_F(ScenarioTest, SpeckleModelKeysAreItsOwn) {
+  const std::string cam = "model: kinect_v1, noise: khoshelham2012,";
+  // Its own options parse into SpeckleOptions.
+  {
+    std::string text = kGood;
+    text.replace(text.find(cam), cam.size(),
+                 "model: kinect_v1_speckle, speckle: {window_px: 11, ambient_e: 5000, seed: 4},");
+    const Scenario sc = LoadScenario(Write(text));
+    EXPECT_EQ(sc.depth_camera->sensor.model, "kinect_v1_speckle");
+    EXPECT_EQ(sc.depth_camera->sensor.speckle.window_px, 11);
+    EXPECT_EQ(sc.depth_camera->sensor.speckle.ambient_e, 5000);
+    EXPECT_EQ(sc.depth_camera->sensor.speckle.seed, 4);
+  }
+  // The fast model's noise keys are refused, naming the key.
+  std::string e = ErrorFor(cam, "model: kinect_v1_speckle, noise: khoshelham2012,", 33);
+  EXPECT_NE(e.find(last_), std::string::npos) << e;
+  EXPECT_NE(e.find("belongs to model: kinect_v1"), std::string::npos) << e;
+  // An even window, and speckle options on another model.
+  e = ErrorFor(cam, "model: kinect_v1_speckle, speckle: {window_px: 8},");
+  EXPECT_NE(e.find("window_px"), std::string::npos) << e;
+  EXPECT_NE(e.find("odd"), std::string::npos) << e;
+  e = ErrorFor(cam, "model: kinect_v1, speckle: {window_px: 9},", 27);
+  EXPECT_NE(e.find(last_), std::string::npos) << e;
+  EXPECT_NE(e.find("kinect_v1_speckle"), std::string::npos) << e;
+  e = ErrorFor(cam, "model: kinect_v1_speckle, speckle: {windows_px: 9},");
+  EXPECT_NE(e.find("windows_px"), std::string::npos) << e;
+}
+
 TEST_F(ScenarioTest, CorruptMeshAndBrokenYaml) {
   std::ofstream((dir_ / "box.glb").string()) << "glTF garbage";
   std::string text = kGood;

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <vector>
 
+#include <opencv2/core.hpp>
+
 #include <gtest/gtest.h>
 
 #include "sim/depth_sensor.h"
@@ -104,6 +106,82 @@ TEST(SpeckleModelTest, FrontalWallDepthIsOnTheDisparityLatticeAndNearTruth) {
       }
     EXPECT_GT(checked, 5000);
   }
+}
+
+TEST(SpeckleModelTest, FramesDoNotDependOnTheThreadCount) {
+  const RayTracer tracer(TableWithClutter());
+  const DepthSensor sensor(Speckle());
+  const Rigid3 pose = WorldFromCameraLookAt({0.1, 0, 1.1}, {0, 0, 0});
+  ThreadPool one(1), two(2);
+  const DepthCapture a = sensor.Capture(tracer, pose, 5, 0, one);
+  const DepthCapture b = sensor.Capture(tracer, pose, 5, 0, two);
+  EXPECT_EQ(cv::norm(a.frame.depth_mm, b.frame.depth_mm, cv::NORM_INF), 0);
+  EXPECT_EQ(cv::norm(a.ir_dn, b.ir_dn, cv::NORM_INF), 0);
+  // Another frame key: other shot noise, mostly the same depth (the pattern is fixed).
+  const DepthCapture c = sensor.Capture(tracer, pose, 6, 0, two);
+  EXPECT_GT(cv::norm(a.ir_dn, c.ir_dn, cv::NORM_L1), 0);
+  int same = 0, valid = 0;
+  for (int v = 0; v < 480; ++v)
+    for (int u = 0; u < 640; ++u)
+      if (a.frame.depth_mm(v, u)) ++valid, same += a.frame.depth_mm(v, u) == c.frame.depth_mm(v, u);
+  EXPECT_GT(double(same) / valid, 0.6);
+  EXPECT_LT(double(same) / valid, 1.0);
+}
+
+TEST(SpeckleModelTest, ARegionOfInterestGivesTheFullFramesPixelsInsideIt) {
+  const RayTracer tracer(TableWithClutter());
+  const DepthSensor sensor(Speckle());
+  ThreadPool pool(2);
+  HitBuffer hits;
+  DepthReturns returns;
+  sensor.CastOnly(tracer, WorldFromCameraLookAt({0, 0.05, 1.0}, {0, 0, 0}), pool, &hits);
+  std::vector<float> ir;
+  for (const auto& o : tracer.scene().objects) ir.push_back(float(o.material.ir_reflectivity));
+  sensor.ComputeReturns(hits, ir, &returns, pool);
+  const DepthCapture full = sensor.Synthesize(hits, returns, 9, 0, pool);
+  const PixelRect roi{250, 150, 420, 300};
+  const DepthCapture part = sensor.Synthesize(hits, returns, 9, 0, pool, roi);
+  int differ = 0, outside = 0, valid = 0;
+  for (int v = 0; v < 480; ++v)
+    for (int u = 0; u < 640; ++u) {
+      if (roi.Contains(u, v)) {
+        differ += full.frame.depth_mm(v, u) != part.frame.depth_mm(v, u);
+        valid += part.frame.depth_mm(v, u) != 0;
+      } else {
+        outside += part.frame.depth_mm(v, u) != 0;
+      }
+    }
+  EXPECT_EQ(differ, 0);
+  EXPECT_EQ(outside, 0);
+  EXPECT_GT(valid, 170 * 150 * 9 / 10);
+}
+
+TEST(SpeckleModelTest, TheEmittersShadowHasNoDepth) {
+  // A board at 1 m over x > 0, a wall 0.5 m behind it: the emitter (+x of
+  // the camera) cannot light the strip of wall just left of the board's edge,
+  // which the camera sees.
+  Scene s;
+  s.objects.push_back(MakeBox(1, {10, 10, 0.02}, {0, 0, -0.51}));
+  s.objects.push_back(MakeBox(2, {10, 10, 0.02}, {5, 0, -0.01}));
+  const RayTracer tracer(s);
+  const DepthSensor sensor(Speckle());
+  ThreadPool pool(2);
+  const Rigid3 pose = WorldFromCameraLookAt({0, 0, 1.0}, {0, 0, 0}, {0, 1, 0});
+  HitBuffer hits;
+  sensor.CastOnly(tracer, pose, pool, &hits);
+  const DepthCapture c = sensor.Capture(tracer, pose, 3, 0, pool);
+  int shadow = 0, shadow_valid = 0, lit_wall = 0, lit_wall_valid = 0;
+  for (int v = 120; v < 360; ++v)
+    for (int u = 0; u < 640; ++u) {
+      const size_t p = size_t(v) * 640 + u;
+      if (hits.object_id[p] != 1) continue;
+      if (!hits.visible[p]) ++shadow, shadow_valid += c.frame.depth_mm(v, u) != 0;
+      else if (u < 200) ++lit_wall, lit_wall_valid += c.frame.depth_mm(v, u) != 0;
+    }
+  // fb (1/1.0 - 1/1.5) = 14.5 px of shadow per row.
+  EXPECT_GT(shadow, 240 * 12);
+  EXPECT_LT(double(shadow_valid) / shadow, 0.2);
+  EXPECT_GT(double(lit_wall_valid) / lit_wall, 0.95);
 }
 
 }  // namespace
