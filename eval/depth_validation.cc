@@ -242,6 +242,9 @@ DepthValidationTrials Parse(YamlMap& m) {
   t.bar_distance_m = m.DoubleIn("bar_distance_m", t.bar_distance_m, 0.3, 10);
   t.background_gap_m = m.DoubleIn("background_gap_m", t.background_gap_m, 0.05, 10);
   t.finger_width_mm = m.DoubleIn("finger_width_mm", t.finger_width_mm, 0.5, 60);
+  if (std::none_of(t.bar_widths_mm.begin(), t.bar_widths_mm.end(),
+                   [&](double w) { return std::abs(w - t.finger_width_mm) < 1e-9; }))
+    throw m.Error("finger_width_mm", "must be one of bar_widths_mm");
   t.frames_per_bar = int(m.IntIn("frames_per_bar", t.frames_per_bar, 1, 1000));
   t.edge_frames = int(m.IntIn("edge_frames", t.edge_frames, 1, 1000));
   m.ReportUnused();

@@ -157,6 +157,22 @@ TEST_F(ScenarioTest, SpeckleModelKeysAreItsOwn) {
   EXPECT_NE(e.find("kinect_v1_speckle"), std::string::npos) << e;
   e = ErrorFor(cam, "model: kinect_v1_speckle, speckle: {windows_px: 9},");
   EXPECT_NE(e.find("windows_px"), std::string::npos) << e;
+  // Bounded work: an image smaller than the window, a search range too wide or too narrow.
+  {
+    std::string text = kGood;
+    text.replace(text.find(cam), cam.size(), "model: kinect_v1_speckle, speckle: {window_px: 31},");
+    text.replace(text.find("height: 120"), 11, "height: 40");
+    try {
+      LoadScenario(Write(text));
+      ADD_FAILURE() << "an image smaller than twice the window was accepted";
+    } catch (const InputError& err) {
+      EXPECT_NE(std::string(err.what()).find("twice window_px"), std::string::npos) << err.what();
+    }
+  }
+  e = ErrorFor(cam, "model: kinect_v1_speckle, baseline_m: 1, min_range_m: 0,");
+  EXPECT_NE(e.find("at most 256"), std::string::npos) << e;
+  e = ErrorFor(cam, "model: kinect_v1_speckle, baseline_m: 0.0002,");
+  EXPECT_NE(e.find("nothing to match"), std::string::npos) << e;
 }
 
 TEST_F(ScenarioTest, CorruptMeshAndBrokenYaml) {

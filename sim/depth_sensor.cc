@@ -48,6 +48,21 @@ std::string DepthSensorOptions::Validate() const {
              "lines its matcher searches)";
     const std::string e = speckle.Validate();
     if (!e.empty()) return e;
+    if (intrinsics.width < 2 * speckle.window_px || intrinsics.height < 2 * speckle.window_px)
+      return "kinect_v1_speckle needs an image at least twice window_px (" +
+             std::to_string(speckle.window_px) + ") each way";
+    const double z0 = speckle.reference_distance_m;
+    if (z0 < min_range_m || z0 > max_range_m)
+      return "speckle reference_distance_m must lie within min_range_m..max_range_m";
+    // The matcher searches every shift the range allows: bounded, and at least a pixel.
+    const double span = intrinsics.fx * baseline_m() *
+                        (1 / std::max(min_range_m, 0.05) - 1 / max_range_m);
+    if (span > 256)
+      return "kinect_v1_speckle: min_range_m..max_range_m spans " + std::to_string(int(span)) +
+             " px of disparity at this fx and baseline_m; at most 256 can be searched";
+    if (span < 2)
+      return "kinect_v1_speckle: min_range_m..max_range_m spans under 2 px of disparity at this "
+             "fx and baseline_m: nothing to match";
   }
   if (!(min_range_m >= 0 && max_range_m > min_range_m && std::isfinite(max_range_m)))
     return "range must satisfy 0 <= min_range_m < max_range_m";
