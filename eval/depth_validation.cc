@@ -64,13 +64,16 @@ class Runner {
         frames_.push_back({index++, bars_world_, 0, look(t_.bar_distance_m)});
     }
     edge_world_ = int(tracers_.size());
-    {  // The edge: a board (id 2) over x < 0.
+    // The edges: a board (id 2) over x < 0, background_gap_m then small_step_mm
+    // in front of the wall.
+    for (const double gap : {t_.background_gap_m, t_.small_step_mm / 1000}) {
       Scene s;
-      s.objects.push_back(Plane(1, 40, -t_.background_gap_m));
+      s.objects.push_back(Plane(1, 40, -gap));
       s.objects.push_back(MakeBox(2, {10, 10, 0.02}, {-5, 0, -0.01}));
       tracers_.push_back(std::make_unique<RayTracer>(s));
+      const int group = int(tracers_.size()) - 1 - edge_world_;
       for (int f = 0; f < t_.edge_frames; ++f)
-        frames_.push_back({index++, edge_world_, 0, look(t_.bar_distance_m)});
+        frames_.push_back({index++, int(tracers_.size()) - 1, group, look(t_.bar_distance_m)});
     }
   }
 
@@ -90,6 +93,7 @@ class Runner {
     std::vector<std::vector<cv::Mat1f>> wall_errors(t_.wall_distances_m.size());
     std::vector<double> bar_valid(t_.bar_widths_mm.size()), bar_seen(t_.bar_widths_mm.size());
     double finger_abs = 0, finger_n = 0, edge_sum = 0, edge_rows = 0;
+    double step_fat = 0, step_mixed = 0, step_rows = 0;
     for (const Frame& f : frames_) {
       const DepthCapture c = Render(f, pool);
       const int W = c.gt_ids.cols, H = c.gt_ids.rows;
@@ -113,7 +117,7 @@ class Runner {
             if (mm && std::abs(t_.bar_widths_mm[i] - t_.finger_width_mm) < 1e-9)
               finger_abs += std::abs(err), finger_n += 1;
           }
-      } else {
+      } else if (f.group == 0) {
         const double board_mm = 1000 * t_.bar_distance_m;
         for (int v = H / 4; v < 3 * H / 4; ++v) {
           int truth = -1, measured = -1;
@@ -124,6 +128,22 @@ class Runner {
           }
           if (truth < 0 || measured < 0) continue;
           edge_sum += measured - truth, edge_rows += 1;
+        }
+      } else {
+        // The small step: pixels between the two surfaces (more than a quarter
+        // of the step from each), and where the depth crosses the step's middle.
+        const double near_mm = 1000 * t_.bar_distance_m, gap = t_.small_step_mm;
+        for (int v = H / 4; v < 3 * H / 4; ++v) {
+          int truth = -1, measured = -1, mixed = 0;
+          for (int u = 0; u < W; ++u) {
+            if (c.gt_ids(v, u) == 2) truth = u;
+            const uint16_t mm = c.frame.depth_mm(v, u);
+            if (!mm) continue;
+            if (mm < near_mm + gap / 2) measured = u;
+            if (mm > near_mm + gap / 4 && mm < near_mm + 3 * gap / 4) ++mixed;
+          }
+          if (truth < 0 || measured < 0) continue;
+          step_fat += measured - truth, step_mixed += mixed, step_rows += 1;
         }
       }
       bar.Step();
@@ -210,6 +230,11 @@ class Runner {
     m["thin_bar_min_width_mm_at_" + LengthTag(t_.bar_distance_m)] = min_width;
     if (finger_n > 0) m["thin_bar_depth_error_mm"] = finger_abs / finger_n;
     if (edge_rows > 0) m["edge_fattening_px"] = edge_sum / edge_rows;
+    const std::string step = "step_" + ValueTag(t_.small_step_mm, "mm");
+    if (step_rows > 0) {
+      m[step + "_fattening_px"] = step_fat / step_rows;
+      m[step + "_mixed_px"] = step_mixed / step_rows;
+    }
     return m;
   }
 
@@ -247,6 +272,7 @@ DepthValidationTrials Parse(YamlMap& m) {
     throw m.Error("finger_width_mm", "must be one of bar_widths_mm");
   t.frames_per_bar = int(m.IntIn("frames_per_bar", t.frames_per_bar, 1, 1000));
   t.edge_frames = int(m.IntIn("edge_frames", t.edge_frames, 1, 1000));
+  t.small_step_mm = m.DoubleIn("small_step_mm", t.small_step_mm, 5, 1000);
   m.ReportUnused();
   return t;
 }

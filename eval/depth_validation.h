@@ -6,7 +6,9 @@
 //   - a comb of vertical bars `bar_widths_mm` wide, their faces
 //     `bar_distance_m` from the camera, `background_gap_m` in front of a wall;
 //   - a depth edge: a board over the left half of the view at bar_distance_m,
-//     the same wall behind (its edge casts no emitter shadow the camera sees).
+//     the same wall behind (its edge casts no emitter shadow the camera sees);
+//   - a small step: the same board only small_step_mm in front of a wall (a
+//     finger hovering over a surface: about a pixel of disparity at 1 m).
 // Metrics (over the central half of the image; mm, px, fractions):
 //   noise_std_mm_at_<d>, bias_mm_at_<d>, valid_fraction_at_<d>   the walls
 //   error_correlation_px_at_<d>   lag (px, along rows) where the autocorrelation
@@ -19,6 +21,10 @@
 //                                 pixels that return any depth
 //   edge_fattening_px              how far the board's measured edge lies past
 //                                 its true edge, toward the wall (mean over rows)
+//   step_<s>mm_fattening_px        the same at the small step (edge: where the
+//                                 depth crosses the step's middle)
+//   step_<s>mm_mixed_px            pixels per row whose depth lies between the
+//                                 two surfaces, over a quarter of the step from each
 #pragma once
 
 #include <vector>
@@ -38,6 +44,7 @@ struct DepthValidationTrials {
   double finger_width_mm = 14;
   int frames_per_bar = 3;
   int edge_frames = 3;
+  double small_step_mm = 30;
 };
 
 // Registry entry (eval/registry.cc).

@@ -1,6 +1,8 @@
 #include "eval/depth_validation.h"
 
+#include <any>
 #include <cmath>
+#include <cstdio>
 
 #include <gtest/gtest.h>
 
@@ -28,7 +30,7 @@ Metrics RunSmall(const Scenario& sc) {
   ThreadPool pool(2);
   RunStats stats;
   const Metrics m = DepthValidationExperiment().run(sc, pool, false, &stats);
-  EXPECT_EQ(stats.frames, 3 + 1 + 1);
+  EXPECT_EQ(stats.frames, 3 + 1 + 2);
   return m;
 }
 
@@ -45,6 +47,8 @@ TEST(DepthValidationTest, IdealDepthGivesTheAnalyticFigures) {
   EXPECT_EQ(m.at("thin_bar_min_width_mm_at_1m"), 2);
   EXPECT_LT(m.at("thin_bar_depth_error_mm"), 0.5);
   EXPECT_EQ(m.at("edge_fattening_px"), 0);
+  EXPECT_EQ(m.at("step_30mm_fattening_px"), 0);
+  EXPECT_EQ(m.at("step_30mm_mixed_px"), 0);
 }
 
 // The fast model's noise is fresh every frame and white; the speckle model's
@@ -58,6 +62,38 @@ TEST(DepthValidationTest, TheSpeckleModelsErrorIsFrozenAndTheFastModelsIsNot) {
   EXPECT_GT(speckle.at("error_correlation_px_at_1p50m"), fast.at("error_correlation_px_at_1p50m"));
   EXPECT_LT(speckle.at("thin_bar_valid_fraction_2mm"), fast.at("thin_bar_valid_fraction_2mm"));
   EXPECT_GT(speckle.at("thin_bar_valid_fraction_30mm"), 0.8);
+}
+
+// kinect_v1's noise_field matcher, with the defaults scripts/fit_fast_model
+// fitted, against the structured-light model it stands for: within 25% on the
+// figures the fit reaches (the README lists those it does not: the noise level,
+// which stays the published one, the correlation length's growth with
+// distance, and the near surface's fattening at a small step).
+TEST(DepthValidationTest, TheFittedFastModelAgreesWithTheSpeckleModel) {
+  Scenario speckle = Small("kinect_v1_speckle"), fast = Small("kinect_v1");
+  fast.depth_camera->sensor.noise_field = NoiseField::kMatcher;
+  for (Scenario* sc : {&speckle, &fast}) {
+    auto& t = std::any_cast<DepthValidationTrials&>(sc->trials);
+    t.wall_distances_m = {2, 3};
+    t.frames_per_distance = 5;
+    t.bar_widths_mm = {2, 8, 14, 20, 30};
+    t.frames_per_bar = 3;
+    t.edge_frames = 3;
+  }
+  ThreadPool pool(2);
+  RunStats stats;
+  const Metrics s = DepthValidationExperiment().run(speckle, pool, false, &stats);
+  const Metrics f = DepthValidationExperiment().run(fast, pool, false, &stats);
+  for (const char* key : {"temporal_over_spatial_std_at_2m", "temporal_over_spatial_std_at_3m",
+                          "step_30mm_mixed_px", "thin_bar_valid_fraction_8mm",
+                          "thin_bar_valid_fraction_14mm", "thin_bar_valid_fraction_20mm",
+                          "thin_bar_valid_fraction_30mm"}) {
+    std::printf("%-34s speckle %.6g fast %.6g\n", key, s.at(key), f.at(key));
+    EXPECT_NEAR(f.at(key) / s.at(key), 1, 0.25) << key;
+  }
+  std::printf("%-34s speckle %.6g fast %.6g\n", "edge_fattening_px", s.at("edge_fattening_px"),
+              f.at("edge_fattening_px"));
+  EXPECT_NEAR(f.at("edge_fattening_px"), s.at("edge_fattening_px"), 0.5);
 }
 
 }  // namespace

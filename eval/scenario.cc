@@ -313,11 +313,13 @@ DepthCameraSpec ParseDepthCamera(YamlMap& m) {
   if (ideal) {
     refuse({"noise", "lateral_noise"}, "the ideal model has no noise; use model: kinect_v1");
     refuse({"baseline_m", "min_range_m", "max_range_m", "max_incidence_deg", "disparity_step_px",
-            "min_ir_return", "lateral_correlation_px", "speckle"},
+            "min_ir_return", "lateral_correlation_px", "noise_field", "axial_correlation_px",
+            "temporal_persistence", "window_px", "window_mix_px", "thin_valid_floor", "speckle"},
            "the ideal model has no structured-light options; use model: kinect_v1");
   } else if (speckle) {
     refuse({"noise", "lateral_noise", "max_incidence_deg", "min_ir_return",
-            "lateral_correlation_px"},
+            "lateral_correlation_px", "noise_field", "axial_correlation_px",
+            "temporal_persistence", "window_px", "window_mix_px", "thin_valid_floor"},
            "kinect_v1_speckle computes its noise, lateral error, incidence and IR limits from the "
            "pattern and the matching; this option belongs to model: kinect_v1");
   } else {
@@ -343,6 +345,22 @@ DepthCameraSpec ParseDepthCamera(YamlMap& m) {
     s.min_ir_return = m.DoubleIn("min_ir_return", s.min_ir_return, 0, 1, false, true);
     s.lateral_correlation_px =
         int(m.IntIn("lateral_correlation_px", s.lateral_correlation_px, 1, 256));
+    s.noise_field =
+        m.Choice("noise_field", s.noise_field == NoiseField::kWhite ? "white" : "matcher",
+                 {"white", "matcher"}) == "white"
+            ? NoiseField::kWhite
+            : NoiseField::kMatcher;
+    const bool white = s.noise_field == NoiseField::kWhite;
+    if (white)
+      refuse({"axial_correlation_px", "temporal_persistence", "window_px", "window_mix_px",
+              "thin_valid_floor"},
+             "this option belongs to noise_field: matcher");
+    s.axial_correlation_px = int(m.IntIn("axial_correlation_px", s.axial_correlation_px, 1, 256));
+    s.temporal_persistence =
+        m.DoubleIn("temporal_persistence", s.temporal_persistence, 0, 1);
+    s.window_px = int(m.IntIn("window_px", s.window_px, 3, 31));
+    s.window_mix_px = m.DoubleIn("window_mix_px", s.window_mix_px, 0, 16);
+    s.thin_valid_floor = m.DoubleIn("thin_valid_floor", s.thin_valid_floor, 0, 1);
   }
   if (speckle)
     if (auto k = m.OptionalMap("speckle")) {

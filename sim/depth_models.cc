@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <memory>
+
+#include <opencv2/imgproc.hpp>
 
 #include "core/util/random.h"
 #include "sim/speckle_model.h"
@@ -38,6 +41,35 @@ inline uint16_t MmOfDisparityIndex(int i, float fb, float step) {
   const float mm = dq > 0 ? fb / dq * 1000.f + 0.5f : 0.f;
   return mm >= 1.f && mm < 65535.5f ? uint16_t(mm) : 0;
 }
+
+// A smooth unit-variance random field: independent normals at nodes B pixels
+// apart, drawn by counter from `key`, interpolated bilinearly and
+// renormalized (B = 1: independent per pixel).
+class NodeField {
+ public:
+  NodeField(int W, int H, int B, uint64_t key) : B_(B), nx_(W / B + 2) {
+    const int ny = H / B + 2;
+    nodes_.resize(size_t(nx_) * ny);
+    for (size_t i = 0; i < nodes_.size(); ++i) nodes_[i] = NormalAt(key, i);
+    const float inv_b = 1.f / float(B);
+    col_.resize(W), colf_.resize(W), row_.resize(H), rowf_.resize(H);
+    for (int u = 0; u < W; ++u) col_[u] = int(u * inv_b), colf_[u] = u * inv_b - col_[u];
+    for (int v = 0; v < H; ++v) row_[v] = int(v * inv_b), rowf_[v] = v * inv_b - row_[v];
+  }
+  float At(int u, int v) const {
+    if (B_ == 1) return nodes_[size_t(v) * nx_ + u];
+    const float fx = colf_[u], fy = rowf_[v];
+    const float w00 = (1 - fx) * (1 - fy), w10 = fx * (1 - fy), w01 = (1 - fx) * fy, w11 = fx * fy;
+    const size_t n00 = size_t(row_[v]) * nx_ + col_[u], n01 = n00 + nx_;
+    return (w00 * nodes_[n00] + w10 * nodes_[n00 + 1] + w01 * nodes_[n01] + w11 * nodes_[n01 + 1]) /
+           std::sqrt(w00 * w00 + w10 * w10 + w01 * w01 + w11 * w11);
+  }
+
+ private:
+  int B_, nx_;
+  std::vector<float> nodes_, colf_, rowf_;
+  std::vector<int> col_, row_;
+};
 
 const char* AxialName(AxialNoise a) {
   switch (a) {
@@ -108,6 +140,9 @@ class KinectV1Model final : public DepthModel {
     const int n = int(std::min(1e6, rc_.fb / 0.05 / rc_.step)) + 2;
     mm_of_disparity_.resize(n);
     for (int i = 0; i < n; ++i) mm_of_disparity_[i] = MmOfDisparityIndex(i, rc_.fb, rc_.step);
+    if (o.noise_field == NoiseField::kMatcher)
+      static_field_ = std::make_unique<NodeField>(o.intrinsics.width, o.intrinsics.height,
+                                                  o.axial_correlation_px, 0x737461746963ULL);
   }
 
   std::string_view name() const override { return "kinect_v1"; }
@@ -146,6 +181,19 @@ class KinectV1Model final : public DepthModel {
                   ThreadPool& pool, const PixelRect& roi, DepthCapture* cap) const override;
 
   SidecarFields Sidecar() const override {
+    SidecarFields f = Fields();
+    if (o_.noise_field == NoiseField::kMatcher) {
+      f.push_back({"axial_correlation_px", o_.axial_correlation_px});
+      f.push_back({"temporal_persistence", o_.temporal_persistence});
+      f.push_back({"window_px", o_.window_px});
+      f.push_back({"window_mix_px", o_.window_mix_px});
+      f.push_back({"thin_valid_floor", o_.thin_valid_floor});
+    }
+    return f;
+  }
+
+ private:
+  SidecarFields Fields() const {
     return {{"noise", std::string(AxialName(o_.axial_noise))},
             {"lateral_noise",
              std::string(o_.lateral_noise == LateralNoise::kNone ? "none" : "nguyen2012")},
@@ -155,10 +203,10 @@ class KinectV1Model final : public DepthModel {
             {"max_incidence_deg", o_.max_incidence_deg},
             {"disparity_step_px", o_.disparity_step_px},
             {"min_ir_return", o_.min_ir_return},
-            {"lateral_correlation_px", o_.lateral_correlation_px}};
+            {"lateral_correlation_px", o_.lateral_correlation_px},
+            {"noise_field", std::string(o_.noise_field == NoiseField::kWhite ? "white" : "matcher")}};
   }
 
- private:
   // The clean return at pixel p: validity, disparity and its injected noise
   // sigma at the hit there, and the sigma of the pixel's own lateral offset.
   inline void ReturnAt(const HitBuffer& hits, const std::vector<float>& ir, size_t p,
@@ -197,6 +245,10 @@ class KinectV1Model final : public DepthModel {
     bool lateral = false, noisy = false, nguyen = false;
   } rc_;
   std::vector<uint16_t> mm_of_disparity_;  // output millimetres by quantized disparity index
+  // noise_field matcher: the frozen share of the axial field (one per device,
+  // like the speckle pattern it stands for) and the frozen thin-structure draws.
+  std::unique_ptr<NodeField> static_field_;
+  static constexpr uint64_t kThinKey = 0x7468696e737570ULL;
 };
 
 void KinectV1Model::Synthesize(const HitBuffer& hits, const DepthReturns& r, uint64_t noise_key,
@@ -226,6 +278,35 @@ void KinectV1Model::Synthesize(const HitBuffer& hits, const DepthReturns& r, uin
     for (int u = 0; u < W; ++u) col_node[u] = int(u * inv_b), col_frac[u] = u * inv_b - col_node[u];
     for (int v = 0; v < H; ++v) row_node[v] = int(v * inv_b), row_frac[v] = v * inv_b - row_node[v];
   }
+
+  // noise_field matcher: the clean disparity's window statistics (valid
+  // pixels only) over the region a pixel's lateral offset can reach, and this
+  // frame's share of the axial field.
+  const bool matcher = o_.noise_field == NoiseField::kMatcher;
+  cv::Mat1f win_sum, win_cnt, win_max, win_min;
+  cv::Rect stats_rect;
+  std::unique_ptr<NodeField> frame_field;
+  const float persist = float(std::sqrt(o_.temporal_persistence)),
+              fresh = float(std::sqrt(1 - o_.temporal_persistence));
+  if (matcher) {
+    const PixelRect g = roi.Grown(DepthSensor::kRoiCastMargin + o_.window_px);
+    const int x0 = std::clamp(g.x0, 0, W), y0 = std::clamp(g.y0, 0, H);
+    stats_rect = cv::Rect(x0, y0, std::clamp(g.x1, x0, W) - x0, std::clamp(g.y1, y0, H) - y0);
+    const cv::Mat1f all(H, W, const_cast<float*>(r.disparity_px.data()));
+    const cv::Mat1f d = all(stats_rect);
+    const cv::Mat1f valid = cv::Mat1f(d > 0) / 255.f;
+    const cv::Size k(o_.window_px, o_.window_px);
+    cv::boxFilter(d, win_sum, CV_32F, k, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+    cv::boxFilter(valid, win_cnt, CV_32F, k, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+    const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, k);
+    cv::dilate(d, win_max, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, 0);
+    cv::Mat1f d_or_big = d.clone();
+    d_or_big.setTo(1e9f, d <= 0);
+    cv::erode(d_or_big, win_min, kernel, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, 1e9);
+    frame_field = std::make_unique<NodeField>(W, H, o_.axial_correlation_px,
+                                              noise_key ^ 0x617869616c66ULL);
+  }
+  const float mix = float(o_.window_mix_px), floor = float(o_.thin_valid_floor);
 
   pool.ParallelFor((H + kSynthRows - 1) / kSynthRows, [&](int block) {
     for (int v = block * kSynthRows; v < std::min(H, (block + 1) * kSynthRows); ++v) {
@@ -265,9 +346,28 @@ void KinectV1Model::Synthesize(const HitBuffer& hits, const DepthReturns& r, uin
           out[u] = 0;
           continue;
         }
-        // The pixel's own axial draw (the lateral offsets come from the node field).
         const float k = r.sigma_px[s];
-        if (k != 0.f) d += k * NormalAt(noise_key, p);
+        if (matcher) {
+          // The window effects at the source pixel, then the correlated, partly frozen field.
+          const int sx = int(s % size_t(W)) - stats_rect.x, sy = int(s / size_t(W)) - stats_rect.y;
+          if (sx >= 0 && sy >= 0 && sx < stats_rect.width && sy < stats_rect.height) {
+            const float mean = win_sum(sy, sx) / win_cnt(sy, sx);
+            const float spread = win_max(sy, sx) - win_min(sy, sx);
+            if (spread <= mix) {
+              d = mean;
+            } else {
+              const float own = 1.f - std::abs(d - mean) / spread;
+              if (float(UniformAt(kThinKey, s)) >= floor + (1.f - floor) * own) {
+                out[u] = 0;
+                continue;
+              }
+            }
+          }
+          if (k != 0.f) d += k * (persist * static_field_->At(u, v) + fresh * frame_field->At(u, v));
+        } else if (k != 0.f) {
+          // The pixel's own axial draw (the lateral offsets come from the node field).
+          d += k * NormalAt(noise_key, p);
+        }
         const int i = RoundToInt(d * inv_step);
         out[u] =
             i >= 0 && i < n_lut ? mm_of_disparity_[i] : MmOfDisparityIndex(i, rc_.fb, rc_.step);

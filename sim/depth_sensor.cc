@@ -73,6 +73,14 @@ std::string DepthSensorOptions::Validate() const {
   if (!(min_ir_return >= 0 && min_ir_return < 1)) return "min_ir_return must be in [0, 1)";
   if (lateral_correlation_px < 1 || lateral_correlation_px > 256)
     return "lateral_correlation_px must be in 1..256";
+  if (axial_correlation_px < 1 || axial_correlation_px > 256)
+    return "axial_correlation_px must be in 1..256";
+  if (!(temporal_persistence >= 0 && temporal_persistence <= 1))
+    return "temporal_persistence must be in [0, 1]";
+  if (window_px < 3 || window_px > 31 || window_px % 2 == 0) return "window_px must be odd, 3..31";
+  if (!(window_mix_px >= 0 && window_mix_px <= 16)) return "window_mix_px must be in [0, 16]";
+  if (!(thin_valid_floor >= 0 && thin_valid_floor <= 1))
+    return "thin_valid_floor must be in [0, 1]";
   return "";
 }
 

@@ -49,6 +49,12 @@ namespace procamsim {
 class DepthModel;
 enum class AxialNoise { kNone, kNguyen2012, kKhoshelham2012 };
 enum class LateralNoise { kNone, kNguyen2012 };
+// kinect_v1's axial noise: `white` (independent per pixel and frame), or
+// `matcher` (what kinect_v1_speckle's block matcher does, fitted to it: a
+// spatially correlated field partly frozen in time, and the window effects:
+// steps smaller than window_mix_px come out as the window's mean, thin
+// structures lose pixels with their share of the window).
+enum class NoiseField { kWhite, kMatcher };
 
 // The structured-light model `kinect_v1_speckle` (sim/speckle_model.h): the
 // projected dot pattern, the IR camera's radiometry and the block matcher.
@@ -98,6 +104,14 @@ struct DepthSensorOptions {
   double min_ir_return = 0.02;
   int lateral_correlation_px =
       3;  // node spacing of the lateral offset field (1: independent per pixel)
+  // kinect_v1, noise_field matcher (defaults fitted to kinect_v1_speckle by
+  // scripts/fit_fast_model; see the README):
+  NoiseField noise_field = NoiseField::kWhite;
+  int axial_correlation_px = 3;       // node spacing of the axial noise field
+  double temporal_persistence = 0.9;  // share of the axial variance frozen in time
+  int window_px = 9;                  // the matcher's window the window effects use
+  double window_mix_px = 1.5;         // disparity spread under which a window reports its mean
+  double thin_valid_floor = 0.2;      // chance a pixel with no share of its window stays valid
   SpeckleOptions speckle;  // kinect_v1_speckle only
 
   std::string Validate() const;  // empty if valid
