@@ -1,7 +1,8 @@
 // procamsim benchmarks (Google Benchmark). Goals are ratios measured in one run:
 //   BM_KinectV1Frame <= 1.25 x BM_RaycastPrimary, BM_RaycastPrimary >= 3x faster
 //   than BM_RaycastSingleRay, BM_KinectV1Frame >= 100 frames/s on 2 threads;
-//   BM_RgbProjectorFrame <= 1.5 x BM_RaycastRgb.
+//   BM_RgbProjectorFrame <= 1.5 x BM_RaycastRgb; BM_RaycastPrimary <= 1.5 x
+//   BM_RaycastEmbreeReference/1 (the same rays, plainest Embree setup).
 #include <benchmark/benchmark.h>
 
 #include "bench/bench_scenes.h"
@@ -16,6 +17,8 @@
 #include "sim/depth_sensor.h"
 #include "sim/hand.h"
 #include "sim/rgb_camera.h"
+
+#include <embree3/rtcore.h>
 
 namespace procamsim {
 namespace {
@@ -41,6 +44,96 @@ void CastLoop(benchmark::State& state, CastMode mode) {
     benchmark::DoNotOptimize(hits.planar_z_m.data());
   }
   state.counters["triangles"] = double(f.scene.TriangleCount());
+  state.counters["fps"] =
+      benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+// The same scene and rays through the plainest recommended Embree setup:
+// triangle meshes only, default build quality, no robust flag, 16-wide
+// coherent packets over 4x4 blocks of 8x8 tiles on the same 2 threads, and only
+// tfar/geomID kept. Arg 0: primary rays only; Arg 1: plus the emitter's
+// shadow rays (what BM_RaycastPrimary casts). The yardstick for the tracer.
+void BM_RaycastEmbreeReference(benchmark::State& state) {
+  Fixture& f = Fixture::Get();
+  static RTCDevice device = rtcNewDevice(nullptr);
+  static RTCScene scene = [&] {
+    RTCScene sc = rtcNewScene(device);
+    for (const SceneObject& o : f.scene.objects) {
+      const TriangleMesh m = o.WorldTriangles();
+      RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+      float* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+          g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 12, m.vertices.size()));
+      for (size_t i = 0; i < m.vertices.size(); ++i)
+        for (int k = 0; k < 3; ++k) v[3 * i + k] = m.vertices[i][k];
+      unsigned* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+          g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, m.triangles.size()));
+      for (size_t i = 0; i < m.triangles.size(); ++i)
+        for (int k = 0; k < 3; ++k) idx[3 * i + k] = unsigned(m.triangles[i][k]);
+      rtcCommitGeometry(g);
+      rtcAttachGeometry(sc, g);
+      rtcReleaseGeometry(g);
+    }
+    rtcCommitScene(sc);
+    return sc;
+  }();
+  const bool shadows = state.range(0) != 0;
+  const CameraIntrinsics& k = f.sensor.options().intrinsics;
+  static const CameraRays rays = CameraRays::For(k);
+  const Eigen::Matrix3f R = f.pose.linear().cast<float>();
+  const Eigen::Vector3f o = f.pose.translation().cast<float>();
+  const Eigen::Vector3f e = (f.pose * f.sensor.options().emitter_in_camera_m).cast<float>();
+  const int W = k.width, H = k.height, tiles_x = (W + 7) / 8, tiles_y = (H + 7) / 8;
+  std::vector<float> tfar(size_t(W) * H);
+  std::vector<unsigned> geom(size_t(W) * H);
+  std::vector<uint8_t> lit(size_t(W) * H);
+  for (auto _ : state) {
+    f.pool.ParallelFor(tiles_x * tiles_y, [&](int t) {
+      const int tx = (t % tiles_x) * 8, ty = (t / tiles_x) * 8;
+      for (int b = 0; b < 4; ++b) {
+        const int x0 = tx + (b & 1) * 4, y0 = ty + (b >> 1) * 4;
+        alignas(64) int valid[16];
+        alignas(64) RTCRayHit16 rh;
+        size_t pix[16];
+        for (int i = 0; i < 16; ++i) {
+          const int u = x0 + (i & 3), v = y0 + (i >> 2);
+          valid[i] = u < W && v < H ? -1 : 0;
+          pix[i] = valid[i] ? size_t(v) * W + u : 0;
+          const Eigen::Vector3f d =
+              R * Eigen::Vector3f(rays.dx[pix[i]], rays.dy[pix[i]], rays.dz[pix[i]]);
+          rh.ray.org_x[i] = o.x(), rh.ray.org_y[i] = o.y(), rh.ray.org_z[i] = o.z();
+          rh.ray.dir_x[i] = d.x(), rh.ray.dir_y[i] = d.y(), rh.ray.dir_z[i] = d.z();
+          rh.ray.tnear[i] = 0, rh.ray.tfar[i] = std::numeric_limits<float>::infinity();
+          rh.ray.time[i] = 0, rh.ray.mask[i] = ~0u, rh.ray.id[i] = unsigned(i), rh.ray.flags[i] = 0;
+          rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+          rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+        }
+        RTCIntersectContext ctx;
+        rtcInitIntersectContext(&ctx);
+        ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+        rtcIntersect16(valid, scene, &ctx, &rh);
+        for (int i = 0; i < 16; ++i)
+          if (valid[i]) tfar[pix[i]] = rh.ray.tfar[i], geom[pix[i]] = rh.hit.geomID[i];
+        if (!shadows) continue;
+        alignas(64) int svalid[16];
+        alignas(64) RTCRay16 sr;
+        for (int i = 0; i < 16; ++i) {
+          const bool hit = valid[i] && rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+          svalid[i] = hit ? -1 : 0;
+          const Eigen::Vector3f p =
+              o + rh.ray.tfar[i] * Eigen::Vector3f(rh.ray.dir_x[i], rh.ray.dir_y[i], rh.ray.dir_z[i]);
+          const Eigen::Vector3f d = hit ? Eigen::Vector3f(p - e) : Eigen::Vector3f(0, 0, 1);
+          sr.org_x[i] = e.x(), sr.org_y[i] = e.y(), sr.org_z[i] = e.z();
+          sr.dir_x[i] = d.x(), sr.dir_y[i] = d.y(), sr.dir_z[i] = d.z();
+          sr.tnear[i] = 0, sr.tfar[i] = hit ? 0.999f : 0.f;
+          sr.time[i] = 0, sr.mask[i] = ~0u, sr.id[i] = unsigned(i), sr.flags[i] = 0;
+        }
+        rtcOccluded16(svalid, scene, &ctx, &sr);
+        for (int i = 0; i < 16; ++i)
+          if (svalid[i]) lit[pix[i]] = sr.tfar[i] >= 0.f;
+      }
+    });
+    benchmark::DoNotOptimize(tfar.data());
+  }
   state.counters["fps"] =
       benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
@@ -245,6 +338,7 @@ void BM_PoiTouchFrame(benchmark::State& state) {
 
 BENCHMARK(BM_RaycastSingleRay)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RaycastPrimary)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RaycastEmbreeReference)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_KinectV1Frame)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_KinectV1SpeckleFrame)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_KinectV1HandOverBackground)->Unit(benchmark::kMillisecond)->UseRealTime();
