@@ -1,4 +1,5 @@
 #include "eval/depth_accuracy.h"
+#include "eval/depth_experiment.h"
 #include "eval/input_error.h"
 #include "eval/scenario_parse.h"
 #include "eval/yaml_reader.h"
@@ -164,27 +165,7 @@ ExperimentKind DepthAccuracyExperiment() {
       "wall";
   k.needs = {"depth_camera"};
   k.parse = [](YamlMap& m, Scenario& sc) -> std::any { return ParseDepthAccuracy(m, sc.world); };
-  k.run = [](const Scenario& sc, ThreadPool& pool, bool progress, RunStats* stats) {
-    const DepthAccuracyRunner runner(sc);
-    const Metrics m = runner.Run(pool, progress);
-    stats->frames = int(runner.frames().size());
-    stats->simulated_s = stats->frames / sc.depth_camera->sensor.fps;
-    return m;
-  };
-  k.render = [](const Scenario& sc, int max_frames, ThreadPool& pool, const OutputDir& out,
-                bool progress) {
-    const DepthAccuracyRunner runner(sc);
-    const int n = FrameCount(max_frames, runner.frames().size());
-    Progress bar(sc.name + " render", n, progress);
-    for (int i = 0; i < n; ++i) {
-      const DepthAccuracyFrame& f = runner.frames()[i];
-      const DepthCapture c = runner.Render(f, pool);
-      WriteDepthFrame(out, i, sc.depth_camera->sensor, f.world_from_camera, c, f.timestamp_s,
-                      f.index);
-      bar.Step();
-    }
-    return n;
-  };
+  SetDepthRunAndRender<DepthAccuracyRunner>(&k);
   return k;
 }
 

@@ -1,4 +1,5 @@
 #include "eval/depth_validation.h"
+#include "eval/depth_experiment.h"
 
 #include <algorithm>
 #include <cmath>
@@ -18,10 +19,12 @@ namespace {
 
 constexpr double kBarTolMm = 15;  // a bar pixel is valid within this of the truth
 constexpr int kMaxLag = 40;       // autocorrelation lags searched (px)
+constexpr int kStepReach = 40;    // the small step's figures count pixels this near its edge
 
 struct Frame {
   int index = 0, world = 0, group = 0;  // world: 0.. walls, then bars, then edge
   Rigid3 world_from_camera = Rigid3::Identity();
+  double timestamp_s = 0;
 };
 
 SceneObject Plane(int id, double size, double z) {
@@ -75,6 +78,7 @@ class Runner {
       for (int f = 0; f < t_.edge_frames; ++f)
         frames_.push_back({index++, int(tracers_.size()) - 1, group, look(t_.bar_distance_m)});
     }
+    for (Frame& f : frames_) f.timestamp_s = f.index / sc.depth_camera->sensor.fps;
   }
 
   const std::vector<Frame>& frames() const { return frames_; }
@@ -82,8 +86,7 @@ class Runner {
 
   DepthCapture Render(const Frame& f, ThreadPool& pool) const {
     return sensor_.Capture(*tracers_[f.world], f.world_from_camera,
-                           StreamKey(sc_.seed, f.index, "depth_noise"),
-                           f.index / sc_.depth_camera->sensor.fps, pool);
+                           StreamKey(sc_.seed, f.index, "depth_noise"), f.timestamp_s, pool);
   }
 
   Metrics Run(ThreadPool& pool, bool progress) const {
@@ -132,18 +135,22 @@ class Runner {
       } else {
         // The small step: pixels between the two surfaces (more than a quarter
         // of the step from each), and where the depth crosses the step's middle.
+        // Counted within kStepReach of the true edge, so that a rare outlier
+        // far out on the wall does not move the figure.
         const double near_mm = 1000 * t_.bar_distance_m, gap = t_.small_step_mm;
         for (int v = H / 4; v < 3 * H / 4; ++v) {
-          int truth = -1, measured = -1, mixed = 0;
-          for (int u = 0; u < W; ++u) {
+          int truth = -1;
+          for (int u = 0; u < W; ++u)
             if (c.gt_ids(v, u) == 2) truth = u;
+          if (truth < 0) continue;
+          int near_past = 0, mixed = 0;
+          for (int u = std::max(0, truth - kStepReach); u < std::min(W, truth + 1 + kStepReach); ++u) {
             const uint16_t mm = c.frame.depth_mm(v, u);
             if (!mm) continue;
-            if (mm < near_mm + gap / 2) measured = u;
+            if (u > truth && mm < near_mm + gap / 2) ++near_past;
             if (mm > near_mm + gap / 4 && mm < near_mm + 3 * gap / 4) ++mixed;
           }
-          if (truth < 0 || measured < 0) continue;
-          step_fat += measured - truth, step_mixed += mixed, step_rows += 1;
+          step_fat += near_past, step_mixed += mixed, step_rows += 1;
         }
       }
       bar.Step();
@@ -287,27 +294,7 @@ ExperimentKind DepthValidationExperiment() {
       "thin bars, edge fattening";
   k.needs = {"depth_camera"};
   k.parse = [](YamlMap& m, Scenario&) -> std::any { return Parse(m); };
-  k.run = [](const Scenario& sc, ThreadPool& pool, bool progress, RunStats* stats) {
-    const Runner runner(sc);
-    const Metrics m = runner.Run(pool, progress);
-    stats->frames = int(runner.frames().size());
-    stats->simulated_s = stats->frames / sc.depth_camera->sensor.fps;
-    return m;
-  };
-  k.render = [](const Scenario& sc, int max_frames, ThreadPool& pool, const OutputDir& out,
-                bool progress) {
-    const Runner runner(sc);
-    const int n = FrameCount(max_frames, runner.frames().size());
-    Progress bar(sc.name + " render", n, progress);
-    for (int i = 0; i < n; ++i) {
-      const Frame& f = runner.frames()[i];
-      const DepthCapture c = runner.Render(f, pool);
-      WriteDepthFrame(out, i, sc.depth_camera->sensor, f.world_from_camera, c,
-                      f.index / sc.depth_camera->sensor.fps, f.index);
-      bar.Step();
-    }
-    return n;
-  };
+  SetDepthRunAndRender<Runner>(&k);
   return k;
 }
 

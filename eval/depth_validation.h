@@ -21,10 +21,12 @@
 //                                 pixels that return any depth
 //   edge_fattening_px              how far the board's measured edge lies past
 //                                 its true edge, toward the wall (mean over rows)
-//   step_<s>mm_fattening_px        the same at the small step (edge: where the
-//                                 depth crosses the step's middle)
-//   step_<s>mm_mixed_px            pixels per row whose depth lies between the
-//                                 two surfaces, over a quarter of the step from each
+//   step_<s>mm_fattening_px        at the small step: pixels per row past the
+//                                 true edge (within 40 px) whose depth is nearer
+//                                 than the step's middle
+//   step_<s>mm_mixed_px            pixels per row (within 40 px of the edge) whose
+//                                 depth lies between the two surfaces, over a
+//                                 quarter of the step from each
 #pragma once
 
 #include <vector>

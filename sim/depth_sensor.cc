@@ -47,7 +47,7 @@ std::string DepthSensorOptions::Validate() const {
       return "kinect_v1_speckle needs its emitter on the camera's x axis (rows are the epipolar "
              "lines its matcher searches)";
     const std::string e = speckle.Validate();
-    if (!e.empty()) return e;
+    if (!e.empty()) return "speckle." + e;
     if (intrinsics.width < 2 * speckle.window_px || intrinsics.height < 2 * speckle.window_px)
       return "kinect_v1_speckle needs an image at least twice window_px (" +
              std::to_string(speckle.window_px) + ") each way";
@@ -103,31 +103,33 @@ void DepthReturns::CopyPixel(const DepthReturns& from, size_t p) {
 
 std::string SpeckleOptions::Validate() const {
   if (grid_cols < 16 || grid_cols > 8192 || grid_rows < 16 || grid_rows > 8192)
-    return "speckle grid must be 16..8192 positions each way";
+    return "grid_cols and grid_rows must be 16..8192";
   if (tiles_x < 1 || tiles_y < 1 || grid_cols % tiles_x || grid_rows % tiles_y)
-    return "speckle tiles must divide the grid";
-  if (!(dot_fraction > 0 && dot_fraction <= 1)) return "speckle dot_fraction must be in (0, 1]";
+    return "tiles_x and tiles_y must divide grid_cols and grid_rows (" + std::to_string(grid_cols) +
+           " x " + std::to_string(grid_rows) + " by " + std::to_string(tiles_x) + " x " +
+           std::to_string(tiles_y) + ")";
+  if (!(dot_fraction > 0 && dot_fraction <= 1)) return "dot_fraction must be in (0, 1]";
   if (!(dot_sigma_cells > 0.01 && dot_sigma_cells <= 4))
-    return "speckle dot_sigma_cells must be in (0.01, 4]";
+    return "dot_sigma_cells must be in (0.01, 4]";
   if (!(center_dot_gain >= 0 && center_dot_gain <= 100))
-    return "speckle center_dot_gain must be in [0, 100]";
-  if (!(tile_falloff >= 0 && tile_falloff < 1)) return "speckle tile_falloff must be in [0, 1)";
-  if (!(fov_deg >= 10 && fov_deg <= 170)) return "speckle fov_deg must be in [10, 170]";
-  if (!(full_well_e >= 100 && full_well_e <= 1e7)) return "speckle full_well_e must be in [100, 1e7]";
-  if (!(read_noise_e >= 0 && read_noise_e <= 1e4)) return "speckle read_noise_e must be in [0, 1e4]";
+    return "center_dot_gain must be in [0, 100]";
+  if (!(tile_falloff >= 0 && tile_falloff < 1)) return "tile_falloff must be in [0, 1)";
+  if (!(fov_deg >= 10 && fov_deg <= 170)) return "fov_deg must be in [10, 170]";
+  if (!(full_well_e >= 100 && full_well_e <= 1e7)) return "full_well_e must be in [100, 1e7]";
+  if (!(read_noise_e >= 0 && read_noise_e <= 1e4)) return "read_noise_e must be in [0, 1e4]";
   if (!(signal_e_at_1m > 0 && signal_e_at_1m <= 1e8))
-    return "speckle signal_e_at_1m must be in (0, 1e8]";
-  if (!(ambient_e >= 0 && ambient_e <= 1e8)) return "speckle ambient_e must be in [0, 1e8]";
-  if (!(blur_px >= 0 && blur_px <= 10)) return "speckle blur_px must be in [0, 10]";
+    return "signal_e_at_1m must be in (0, 1e8]";
+  if (!(ambient_e >= 0 && ambient_e <= 1e8)) return "ambient_e must be in [0, 1e8]";
+  if (!(blur_px >= 0 && blur_px <= 10)) return "blur_px must be in [0, 10]";
   if (!(reference_distance_m >= 0.2 && reference_distance_m <= 20))
-    return "speckle reference_distance_m must be in [0.2, 20]";
+    return "reference_distance_m must be in [0.2, 20]";
   if (window_px < 5 || window_px > 31 || window_px % 2 == 0)
-    return "speckle window_px must be odd, 5..31";
+    return "window_px must be odd, 5..31";
   if (texture_threshold < 0 || texture_threshold > 10000)
-    return "speckle texture_threshold must be in 0..10000";
+    return "texture_threshold must be in 0..10000";
   if (uniqueness_ratio < 0 || uniqueness_ratio > 100)
-    return "speckle uniqueness_ratio must be in 0..100";
-  if (consistency_px < -1 || consistency_px > 64) return "speckle consistency_px must be in -1..64";
+    return "uniqueness_ratio must be in 0..100";
+  if (consistency_px < -1 || consistency_px > 64) return "consistency_px must be in -1..64";
   return "";
 }
 

@@ -12,12 +12,6 @@
 namespace procamsim {
 namespace {
 
-// A 10 x 10 m wall facing the camera, which looks along world -z from z = d.
-Scene Wall() {
-  Scene s;
-  s.objects.push_back(MakeBox(1, {10, 10, 0.02}, {0, 0, -0.01}));
-  return s;
-}
 
 DepthSensorOptions Kinect(AxialNoise axial, LateralNoise lateral) {
   DepthSensorOptions o;
@@ -52,7 +46,7 @@ ErrorStats Errors(const DepthCapture& c) {
 }
 
 TEST(DepthSensorTest, NoiseOffEqualsAnalyticPlaneToTheQuantizationStep) {
-  const RayTracer tracer(Wall());
+  const RayTracer tracer(FrontalWall());
   ThreadPool pool(2);
   const DepthSensor sensor(Kinect(AxialNoise::kNone, LateralNoise::kNone));
   for (double d : {0.7, 1.0, 2.0, 3.0}) {
@@ -78,7 +72,7 @@ TEST(DepthSensorTest, NoiseOffEqualsAnalyticPlaneToTheQuantizationStep) {
 }
 
 TEST(DepthSensorTest, FrontalPlaneStdMatchesThePublishedModelsWithinTenPercent) {
-  const RayTracer tracer(Wall());
+  const RayTracer tracer(FrontalWall());
   ThreadPool pool(2);
   for (AxialNoise model : {AxialNoise::kNguyen2012, AxialNoise::kKhoshelham2012}) {
     const DepthSensor sensor(Kinect(model, LateralNoise::kNguyen2012));
@@ -135,7 +129,7 @@ TEST(DepthSensorTest, ShadowBandBesideABoxHasTheWidthGeometryPredicts) {
 }
 
 TEST(DepthSensorTest, RangeAndGrazingIncidenceInvalidate) {
-  const RayTracer tracer(Wall());
+  const RayTracer tracer(FrontalWall());
   ThreadPool pool(1);
   const DepthSensor sensor(Kinect(AxialNoise::kNone, LateralNoise::kNone));
   EXPECT_EQ(

@@ -14,12 +14,6 @@
 namespace procamsim {
 namespace {
 
-// A 10 x 10 m wall facing the camera, which looks along world -z from z = d.
-Scene Wall() {
-  Scene s;
-  s.objects.push_back(MakeBox(1, {10, 10, 0.02}, {0, 0, -0.01}));
-  return s;
-}
 
 DepthSensorOptions Speckle() {
   DepthSensorOptions o;
@@ -76,7 +70,7 @@ TEST(SpeckleModelTest, PatternFollowsItsOptions) {
 }
 
 TEST(SpeckleModelTest, FrontalWallDepthIsOnTheDisparityLatticeAndNearTruth) {
-  const RayTracer tracer(Wall());
+  const RayTracer tracer(FrontalWall());
   ThreadPool pool(2);
   const DepthSensor sensor(Speckle());
   const double fb = sensor.options().intrinsics.fx * sensor.options().baseline_m();

@@ -23,6 +23,13 @@ inline SceneObject MakeSphere(int id, double radius, const Eigen::Vector3d& cent
   return o;
 }
 
+// A 10 x 10 m wall, its face the plane z = 0, for a camera looking along -z.
+inline Scene FrontalWall() {
+  Scene s;
+  s.objects.push_back(MakeBox(1, {10, 10, 0.02}, {0, 0, -0.01}));
+  return s;
+}
+
 // A 1.2 x 0.8 m table (top at z = 0) with a few objects on it.
 inline Scene TableWithClutter() {
   Scene s;
