@@ -44,6 +44,14 @@ inline float Phi(float x) {
 inline uchar Companded(float dn) {
   return uchar(std::lround(255.f * std::sqrt(std::clamp(dn, 0.f, kMaxDn) / kMaxDn)));
 }
+// The same for every 10-bit count, tabulated (the per-pixel path).
+struct CompandTable {
+  uchar v[1024];
+  CompandTable() {
+    for (int i = 0; i < 1024; ++i) v[i] = Companded(float(i));
+  }
+};
+const CompandTable kCompand;
 
 // StereoBM's invalid marker in 1/16 px.
 inline bool Matched(int16_t d16, int min_shift) { return d16 >= min_shift * 16; }
@@ -85,7 +93,8 @@ SpeckleModel::SpeckleModel(const DepthSensorOptions& o)
 
   // The reference: a frontal plane at z_ref, albedo 1, lit everywhere.
   const int W = o.intrinsics.width, H = o.intrinsics.height, RW = W + 2 * pad_;
-  reference_e_.create(H, RW);
+  reference8_.create(H, RW);
+  const float to_dn = kMaxDn / float(s_.full_well_e);
   auto pattern_at = [&](double u, double v, double* x, double* y, double* d) {
     const Eigen::Vector3d ray = o.intrinsics.Unproject({u, v});
     const Eigen::Vector3d p = ray * (z0 / ray.z());
@@ -104,8 +113,9 @@ SpeckleModel::SpeckleModel(const DepthSensorOptions& o)
       const double cos_inc = z0 / d;
       const float fx = float(std::abs(x1 - x) + std::abs(x2 - x));
       const float fy = float(std::abs(y1 - y) + std::abs(y2 - y));
-      reference_e_(v, c) = float(s_.ambient_e + s_.signal_e_at_1m * cos_inc / (d * d) *
-                                                    SpotSum(float(x), float(y), fx, fy));
+      const float e = float(s_.ambient_e + s_.signal_e_at_1m * cos_inc / (d * d) *
+                                               SpotSum(float(x), float(y), fx, fy));
+      reference8_(v, c) = Companded(std::round(e * to_dn));
     }
 }
 
@@ -244,11 +254,11 @@ void SpeckleModel::Synthesize(const HitBuffer& hits, const DepthReturns& r, uint
       if (MH == 0) continue;
       uchar* l = left.ptr<uchar>(v - rt);
       uchar* rr = right.ptr<uchar>(v - rt);
-      const float* ref = reference_e_.ptr<float>(v);
+      const uchar* ref = reference8_.ptr<uchar>(v);
       for (int c = 0; c < MW; ++c) {
         const int u = ra - pad_ + c;
-        if (u >= ra && u < rb) l[c] = Companded(float(ir[u]));
-        rr[c] = Companded(std::round(ref[u + pad_] * to_dn));
+        if (u >= ra && u < rb) l[c] = kCompand.v[ir[u]];
+        rr[c] = ref[u + pad_];
       }
     }
   });

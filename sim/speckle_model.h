@@ -61,12 +61,6 @@ class SpeckleModel final : public DepthModel {
 
   // The pattern's brightness per grid position (row-major, grid_rows x grid_cols).
   const std::vector<float>& pattern() const { return pattern_; }
-  // The reference image (mean electrons), columns -pad() .. width + pad().
-  const cv::Mat1f& reference_e() const { return reference_e_; }
-  int pad() const { return pad_; }
-  // The search range in shifts (pixels): [min_shift, min_shift + num_shifts).
-  int min_shift() const { return min_shift_; }
-  int num_shifts() const { return num_shifts_; }
 
  private:
   // Mean electrons a pixel collects from the spots around pattern position
@@ -81,7 +75,7 @@ class SpeckleModel final : public DepthModel {
   double fb_ = 0;  // focal length x baseline (pixel metres)
   double fe_ = 0;  // the emitter's focal length (grid cells)
   std::vector<float> pattern_;
-  cv::Mat1f reference_e_;
+  cv::Mat1b reference8_;  // the reference as the matcher sees it, columns -pad_ .. width + pad_
   int pad_ = 0, min_shift_ = 0, num_shifts_ = 16;
 };
 
