@@ -551,12 +551,19 @@ void RayTracer::CastCameraOver(const RayTracer& statics, const HitBuffer& base, 
                 cast ? std::max(0.f, 1.f - kShadowEpsilonM / world_dir[i].norm()) : 0.f);
       }
       bool any_second = false;
+      // Whether each lane's shadow ray reaches the visibility point, read
+      // after each call for that call's active lanes only: Embree 3.13's AVX2
+      // rtcOccluded16 was seen here (AMD EPYC) to write tfar = -inf into
+      // lanes its valid mask left out (a rigid hand's frame-local shadow rays
+      // then "hit" the table in the second call and shadowed ~490 table
+      // pixels that nothing shadows).
+      bool lit[16] = {};
       if (any_shadow_ray) {
         rtcOccluded16(svalid, mine, &ctx, &sr);
+        for (int i = 0; i < 16; ++i) lit[i] = svalid[i] && sr.tfar[i] >= 0.f;
         for (int i = 0; i < 16; ++i) {
-          svalid2[i] = mine_hit[i] && sr.tfar[i] >= 0.f
-                           ? -1
-                           : 0;  // own hit, not self-shadowed: check the fixed scene
+          // own hit, not self-shadowed: check the fixed scene
+          svalid2[i] = mine_hit[i] && lit[i] ? -1 : 0;
           any_second |= svalid2[i] != 0;
           if (svalid2[i]) {
             sr.org_x[i] = ef.x(), sr.org_y[i] = ef.y(), sr.org_z[i] = ef.z();
@@ -564,14 +571,18 @@ void RayTracer::CastCameraOver(const RayTracer& statics, const HitBuffer& base, 
             sr.dir_z[i] = world_dir[i].z();
           }
         }
-        if (any_second) rtcOccluded16(svalid2, theirs, &ctx, &sr);
+        if (any_second) {
+          rtcOccluded16(svalid2, theirs, &ctx, &sr);
+          for (int i = 0; i < 16; ++i)
+            if (svalid2[i]) lit[i] = sr.tfar[i] >= 0.f;
+        }
       }
       for (int i = 0; i < 16; ++i) {
         const size_t p = pix[i];
         if (mine_hit[i]) {
-          if (vis) out->visible[p] = sr.tfar[i] >= 0.f ? 1 : 0;
+          if (vis) out->visible[p] = lit[i] ? 1 : 0;
           ch.push_back(uint32_t(p));
-        } else if (svalid[i] && sr.tfar[i] < 0.f) {
+        } else if (svalid[i] && !lit[i]) {
           out->visible[p] = 0;
           ch.push_back(uint32_t(p));
         }
