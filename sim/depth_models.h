@@ -57,6 +57,10 @@ class DepthModel {
   // How far outside a region of interest a pixel's return can still change an
   // output pixel inside it (DepthSensor::CaptureOver re-casts that far).
   virtual int RoiCastMargin() const { return DepthSensor::kRoiCastMargin; }
+  // How far (pixels, each way) a pixel's return depends on its neighbours'
+  // hits: ComputeReturns(pixels) is given every pixel within this reach of a
+  // pixel whose hit changed.
+  virtual int ReturnReach() const { return 0; }
 };
 
 struct DepthModelInfo {

@@ -89,6 +89,7 @@ void DepthReturns::Resize(int w, int h) {
   const size_t n = size_t(w) * h;
   disparity_px.resize(n), sigma_px.resize(n), lateral_px.resize(n);
   pattern_x.resize(n), pattern_y.resize(n), spot_e.resize(n), ambient_e.resize(n);
+  ir_mean_e.resize(n);
 }
 
 void DepthReturns::CopyPixel(const DepthReturns& from, size_t p) {
@@ -99,6 +100,7 @@ void DepthReturns::CopyPixel(const DepthReturns& from, size_t p) {
   pattern_y[p] = from.pattern_y[p];
   spot_e[p] = from.spot_e[p];
   ambient_e[p] = from.ambient_e[p];
+  ir_mean_e[p] = from.ir_mean_e[p];
 }
 
 std::string SpeckleOptions::Validate() const {
@@ -209,10 +211,8 @@ const DepthCapture& DepthSensor::CaptureOver(const DepthBackground& bg, const Ra
     ws->hits = bg.hits;
     ws->returns = bg.returns;
   } else {
-    for (uint32_t p : ws->changed) {
-      ws->hits.CopyPixel(bg.hits, p);
-      ws->returns.CopyPixel(bg.returns, p);
-    }
+    for (uint32_t p : ws->changed) ws->hits.CopyPixel(bg.hits, p);
+    for (uint32_t p : ws->dirty) ws->returns.CopyPixel(bg.returns, p);
   }
   ws->changed.clear();
   ws->ir = bg.ir;
@@ -222,7 +222,25 @@ const DepthCapture& DepthSensor::CaptureOver(const DepthBackground& bg, const Ra
   moving.CastCameraOver(*bg.statics, bg.hits, bg.far_z_m, rays_, bg.world_from_camera,
                         emitter_shadow ? &emitter : nullptr, uint16_t(bg.ir.size()), pool,
                         &ws->hits, &ws->changed, roi.Grown(model_->RoiCastMargin()));
-  ComputeReturns(ws->hits, ws->ir, ws->changed, &ws->returns);
+  // The returns to recompute: the changed pixels and those within the
+  // model's reach of one (the rest keep the background's).
+  const int reach = model_->ReturnReach();
+  if (reach == 0) {
+    ws->dirty = ws->changed;
+  } else {
+    const int W = options_.intrinsics.width, H = options_.intrinsics.height;
+    ws->dirty_mask.assign(size_t(W) * H, 0);
+    ws->dirty.clear();
+    for (uint32_t p : ws->changed) {
+      const int u = int(p % W), v = int(p / W);
+      for (int y = std::max(0, v - reach); y <= std::min(H - 1, v + reach); ++y)
+        for (int x = std::max(0, u - reach); x <= std::min(W - 1, u + reach); ++x) {
+          const size_t q = size_t(y) * W + x;
+          if (!ws->dirty_mask[q]) ws->dirty_mask[q] = 1, ws->dirty.push_back(uint32_t(q));
+        }
+    }
+  }
+  ComputeReturns(ws->hits, ws->ir, ws->dirty, &ws->returns);
   Synthesize(ws->hits, ws->returns, noise_key, timestamp_s, pool, roi, &ws->capture);
   return ws->capture;
 }

@@ -148,6 +148,10 @@ struct DepthReturns {
   // and the spot energy it returns per unit pattern brightness (electrons,
   // 0 where the emitter does not light it); ambient_e: its near-IR floor.
   std::vector<float> pattern_x, pattern_y, spot_e, ambient_e;
+  // kinect_v1_speckle: the pixel's mean IR signal before noise (electrons).
+  // It depends on the pixel's 4 neighbours too (its footprint in the pattern):
+  // the model's ReturnReach().
+  std::vector<float> ir_mean_e;
   void Resize(int w, int h);
   // Sets pixel p to `from`'s.
   void CopyPixel(const DepthReturns& from, size_t p);
@@ -179,6 +183,10 @@ struct DepthWorkspace {
   HitBuffer hits;
   DepthReturns returns;
   std::vector<uint32_t> changed;  // pixels that differ from the background's
+  // changed, widened by the model's ReturnReach(): the pixels whose returns
+  // were recomputed (and are restored from the background next frame)
+  std::vector<uint32_t> dirty;
+  std::vector<uint8_t> dirty_mask;
   std::vector<float> ir;
   DepthCapture capture;
 };

@@ -182,20 +182,6 @@ TEST(DepthSensorTest, DeterministicPerSeedAndThreadCountInvariant) {
   EXPECT_EQ(cv::countNonZero(a.gt_ids != c.gt_ids), 0);
 }
 
-// A pointing hand over the table, for the fixed + moving capture.
-Scene HandOver(const Eigen::Vector3d& at) {
-  Scene s;
-  HandOptions ho;
-  Rigid3 pose = Rigid3::Identity();
-  pose.linear() = Eigen::AngleAxisd(-0.8, Eigen::Vector3d::UnitX()).toRotationMatrix();
-  pose.translation() = at;
-  Material skin;
-  skin.ir_reflectivity = 0.6;
-  s.objects.push_back(
-      HandObject(9, ho, PoseHand(ho, HandJoints::Of(HandPose::kPoint)), pose, skin));
-  return s;
-}
-
 TEST(DepthSensorTest, CaptureOverEqualsCaptureOfTheUnion) {
   const Scene table = TableWithClutter();
   const RayTracer statics(table);

@@ -177,6 +177,40 @@ void SpeckleModel::ReturnAt(const HitBuffer& hits, const std::vector<float>& ir,
       hits.visible[p] ? float(s_.signal_e_at_1m) * albedo * hits.cos_incidence[p] / (d * d) : 0.f;
 }
 
+float SpeckleModel::MeanAt(const HitBuffer& hits, const DepthReturns& r, size_t p) const {
+  float e = r.ambient_e[p];
+  if (!(r.spot_e[p] > 0.f)) return e;
+  const int W = hits.width, H = hits.height, u = int(p % W), v = int(p / W);
+  // The pixel's footprint in the pattern, from its neighbours on the same surface.
+  auto extent = [&](size_t q0, size_t q1, bool ok0, bool ok1, float* dx, float* dy) {
+    const float z = hits.planar_z_m[p];
+    auto same = [&](size_t q) {
+      return hits.object_id[q] && r.spot_e[q] > 0.f &&
+             std::abs(hits.planar_z_m[q] - z) < kSameSurface * z;
+    };
+    size_t q = p;
+    if (ok1 && same(q1)) q = q1;
+    else if (ok0 && same(q0)) q = q0;
+    if (q == p) {  // isolated: the frontal footprint
+      *dx = *dy = 0.f;
+      return false;
+    }
+    *dx = std::abs(r.pattern_x[q] - r.pattern_x[p]);
+    *dy = std::abs(r.pattern_y[q] - r.pattern_y[p]);
+    return true;
+  };
+  float xu, yu, xv, yv;
+  const float frontal = float(fe_ / o_.intrinsics.fx);
+  const bool hu = extent(p - 1, p + 1, u > 0, u + 1 < W, &xu, &yu);
+  const bool hv = extent(p - W, p + W, v > 0, v + 1 < H, &xv, &yv);
+  const float fx = (hu ? xu : frontal) + (hv ? xv : 0.f);
+  const float fy = (hv ? yv : frontal) + (hu ? yu : 0.f);
+  return e + r.spot_e[p] * SpotSum(r.pattern_x[p], r.pattern_y[p], fx, fy);
+}
+
+// The mean IR image needs every pixel's return first (a pixel's footprint
+// comes from its neighbours'): two passes. It is computed with the returns,
+// not per frame, so a fixed background's costs nothing after its first frame.
 void SpeckleModel::ComputeReturns(const HitBuffer& hits, const std::vector<float>& ir,
                                   DepthReturns* out, ThreadPool& pool) const {
   const int W = hits.width, H = hits.height;
@@ -184,11 +218,17 @@ void SpeckleModel::ComputeReturns(const HitBuffer& hits, const std::vector<float
     const size_t a = size_t(block) * 16 * W, b = std::min(size_t(H), size_t(block + 1) * 16) * W;
     for (size_t p = a; p < b; ++p) ReturnAt(hits, ir, p, out);
   });
+  pool.ParallelFor((H + 15) / 16, [&](int block) {
+    const size_t a = size_t(block) * 16 * W, b = std::min(size_t(H), size_t(block + 1) * 16) * W;
+    for (size_t p = a; p < b; ++p) out->ir_mean_e[p] = MeanAt(hits, *out, p);
+  });
 }
 
+// `pixels` holds every pixel within ReturnReach() of a changed one.
 void SpeckleModel::ComputeReturns(const HitBuffer& hits, const std::vector<float>& ir,
                                   const std::vector<uint32_t>& pixels, DepthReturns* out) const {
   for (uint32_t p : pixels) ReturnAt(hits, ir, p, out);
+  for (uint32_t p : pixels) out->ir_mean_e[p] = MeanAt(hits, *out, p);
 }
 
 void SpeckleModel::Synthesize(const HitBuffer& hits, const DepthReturns& r, uint64_t noise_key,
@@ -217,34 +257,7 @@ void SpeckleModel::Synthesize(const HitBuffer& hits, const DepthReturns& r, uint
       if (v < rt || v >= rbm) continue;
       for (int u = ra; u < rb; ++u) {
         const size_t p = size_t(v) * W + u;
-        float e = r.ambient_e[p];
-        if (r.spot_e[p] > 0.f) {
-          // The pixel's footprint in the pattern, from its neighbours on the same surface.
-          auto extent = [&](size_t q0, size_t q1, bool ok0, bool ok1, float* dx, float* dy) {
-            const float z = hits.planar_z_m[p];
-            auto same = [&](size_t q) {
-              return hits.object_id[q] && r.spot_e[q] > 0.f &&
-                     std::abs(hits.planar_z_m[q] - z) < kSameSurface * z;
-            };
-            size_t q = p;
-            if (ok1 && same(q1)) q = q1;
-            else if (ok0 && same(q0)) q = q0;
-            if (q == p) {  // isolated: the frontal footprint
-              *dx = *dy = 0.f;
-              return false;
-            }
-            *dx = std::abs(r.pattern_x[q] - r.pattern_x[p]);
-            *dy = std::abs(r.pattern_y[q] - r.pattern_y[p]);
-            return true;
-          };
-          float xu, yu, xv, yv;
-          const float frontal = float(fe_ / o_.intrinsics.fx);
-          const bool hu = extent(p - 1, p + 1, u > 0, u + 1 < W, &xu, &yu);
-          const bool hv = extent(p - W, p + W, v > 0, v + 1 < H, &xv, &yv);
-          const float fx = (hu ? xu : frontal) + (hv ? xv : 0.f);
-          const float fy = (hv ? yv : frontal) + (hu ? yu : 0.f);
-          e += r.spot_e[p] * SpotSum(r.pattern_x[p], r.pattern_y[p], fx, fy);
-        }
+        float e = r.ir_mean_e[p];
         float n_shot, n_read, unused;
         ThreeNormalsFromBits(BitsAt(noise_key, p), &n_shot, &n_read, &unused);
         e += std::sqrt(e) * n_shot + read * n_read;

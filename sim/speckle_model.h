@@ -55,6 +55,8 @@ class SpeckleModel final : public DepthModel {
   // prefilter's reach, plus (through the left-right check) every pixel that
   // competes for the same reference column: the whole search range along x.
   int RoiCastMargin() const override { return MarginX(); }
+  // A pixel's footprint in the pattern comes from its 4 neighbours' returns.
+  int ReturnReach() const override { return 1; }
   int MarginX() const { return num_shifts_ + MarginY(); }
   int MarginY() const { return s_.window_px / 2 + kPrefilterSize / 2 + 1; }
   static constexpr int kPrefilterSize = 9;
@@ -68,6 +70,9 @@ class SpeckleModel final : public DepthModel {
   float SpotSum(float x, float y, float fx, float fy) const;
   void ReturnAt(const HitBuffer& hits, const std::vector<float>& ir, size_t p,
                 DepthReturns* r) const;
+  // Pixel p's mean IR signal before noise (electrons), from its own and its
+  // neighbours' returns.
+  float MeanAt(const HitBuffer& hits, const DepthReturns& r, size_t p) const;
 
   DepthSensorOptions o_;
   SpeckleOptions s_;

@@ -150,6 +150,32 @@ TEST(SpeckleModelTest, ARegionOfInterestGivesTheFullFramesPixelsInsideIt) {
   EXPECT_GT(valid, 170 * 150 * 9 / 10);
 }
 
+// The mean IR image is kept with the returns, so a fixed background's is
+// computed once: a hand moving over it, two frames in a row through one
+// workspace (the second must not keep the first's IR), gives the IR image
+// and the depth of the union's own capture, pixel for pixel.
+TEST(SpeckleModelTest, CaptureOverEqualsCaptureOfTheUnion) {
+  const Scene table = TableWithClutter();
+  const RayTracer statics(table);
+  const DepthSensor sensor(Speckle());
+  ThreadPool pool(2);
+  const Rigid3 pose = WorldFromCameraLookAt({0.02, -0.05, 1.0}, {0, 0, 0});
+  const DepthBackground bg = sensor.Background(statics, pose, pool);
+  DepthWorkspace ws;
+  for (const Eigen::Vector3d& at :
+       {Eigen::Vector3d(-0.1, -0.15, 0.25), Eigen::Vector3d(0.12, 0.05, 0.15)}) {
+    const Scene hand = HandOver(at);
+    Scene all = table;
+    all.objects.push_back(hand.objects[0]);
+    const RayTracer moving(hand), full(all);
+    const DepthCapture want = sensor.Capture(full, pose, 17, 0, pool);
+    const DepthCapture& got = sensor.CaptureOver(bg, moving, 17, 0, pool, &ws);
+    EXPECT_GT(cv::countNonZero(want.gt_ids == 9), 3000);
+    EXPECT_EQ(cv::countNonZero(got.ir_dn != want.ir_dn), 0);
+    EXPECT_EQ(cv::countNonZero(got.frame.depth_mm != want.frame.depth_mm), 0);
+  }
+}
+
 TEST(SpeckleModelTest, TheEmittersShadowHasNoDepth) {
   // A board at 1 m over x > 0, a wall 0.5 m behind it: the emitter (+x of
   // the camera) cannot light the strip of wall just left of the board's edge,

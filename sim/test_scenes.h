@@ -1,6 +1,7 @@
 // Small scenes shared by the sim tests and the benchmarks.
 #pragma once
 
+#include "sim/hand.h"
 #include "sim/scene.h"
 
 namespace procamsim {
@@ -43,6 +44,20 @@ inline Scene TableWithClutter() {
   cyl.world_from_object.translation() = Eigen::Vector3d(0.15, -0.1, 0.06);
   s.objects.push_back(cyl);
   s.objects.push_back(MakeSphere(4, 0.06, {0.1, 0.15, 0.06}));
+  return s;
+}
+
+// A pointing hand over the table, for the fixed + moving capture.
+inline Scene HandOver(const Eigen::Vector3d& at) {
+  Scene s;
+  HandOptions ho;
+  Rigid3 pose = Rigid3::Identity();
+  pose.linear() = Eigen::AngleAxisd(-0.8, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  pose.translation() = at;
+  Material skin;
+  skin.ir_reflectivity = 0.6;
+  s.objects.push_back(
+      HandObject(9, ho, PoseHand(ho, HandJoints::Of(HandPose::kPoint)), pose, skin));
   return s;
 }
 
