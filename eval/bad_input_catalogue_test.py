@@ -204,6 +204,7 @@ CASES = [
     ("hand_gltf not a hand", {"s.yaml": POI + "  hand_gltf: h.glb\n", "h.glb": b"glTF\x02\x00\x00\x00\x14\x00\x00\x00"}, None, "file", "hand_gltf"),
     ("poi with no trials", {"s.yaml": sub(POI, "touch_trials: 1", "touch_trials: 0")}, None, "file", "at least one trial"),
     ("poi near miss at the contact threshold", {"s.yaml": sub(POI, "  near_miss_trials: 0", "  near_miss_trials: 1\n  near_miss_height_m: 0.005\n  contact_threshold_mm: 5")}, None, "file", "a near miss must stay above the contact threshold"),
+    ("poi near miss on the plate", {"s.yaml": sub(POI, "  near_miss_trials: 0", "  near_miss_trials: 1\n  near_miss_height_m: {uniform: [0, 0.002]}")}, None, "file", "a near miss must stay above the contact threshold (contact_threshold_mm 1); its lowest height is 0 mm"),
     ("poi hover below the contact threshold", {"s.yaml": sub(POI, "  hover_trials: 0", "  hover_trials: 1\n  hover_height_m: 0.005\n  near_miss_height_m: 0.03\n  contact_threshold_mm: 20")}, None, "file", "a hover must stay above the contact threshold"),
     ("poi latency bound negative", {"s.yaml": POI + "  latency_bound_ms: -1\n"}, None, "file", "latency_bound_ms"),
     ("poi latency queue 0", {"s.yaml": POI + "  latency: {queue_frames: 0}\n"}, None, "file", "queue_frames"),

@@ -1454,8 +1454,9 @@ PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world, const std::string& 
   t.pitch_deg = ParseDistribution(m, "pitch_deg", t.pitch_deg, 0, 90);
   t.target_offset_mm = ParseDistribution(m, "target_offset_mm", t.target_offset_mm, -100, 100);
   t.hover_height_m = ParseDistribution(m, "hover_height_m", t.hover_height_m, 0.005, 1);
-  t.near_miss_height_m =
-      ParseDistribution(m, "near_miss_height_m", t.near_miss_height_m, 0.002, 0.2);
+  // Any height above the contact threshold (checked below): a near miss can
+  // pass a fraction of a millimetre over the plate.
+  t.near_miss_height_m = ParseDistribution(m, "near_miss_height_m", t.near_miss_height_m, 0, 0.2);
   t.drag_s = ParseDistribution(m, "drag_s", t.drag_s, 0.05, 10);
   t.approach_angle_deg = ParseDistribution(m, "approach_angle_deg", t.approach_angle_deg, 0, 80);
   t.depth_roi_plate = m.Choice("depth_roi", "plate", {"plate", "full"}) == "plate";
