@@ -192,12 +192,9 @@ TEST(DepthSensorTest, CaptureOverEqualsCaptureOfTheUnion) {
   DepthWorkspace ws1, ws2;
   const DepthCapture bare = sensor.Capture(statics, pose, StreamKey(5, 0, "d"), 0, two);
   // Two frames in a row through the same workspace: the second must not see the first's hand.
-  for (const Eigen::Vector3d& at :
-       {Eigen::Vector3d(-0.1, -0.15, 0.25), Eigen::Vector3d(0.12, 0.05, 0.15)}) {
+  for (const Eigen::Vector3d& at : HandPlaces()) {
     const Scene hand = HandOver(at);
-    Scene all = table;
-    all.objects.push_back(hand.objects[0]);
-    const RayTracer moving(hand), full(all);
+    const RayTracer moving(hand), full(WithObjectsOf(table, hand));
     const uint64_t key = StreamKey(5, 1, "d");
     const DepthCapture want = sensor.Capture(full, pose, key, 0, two);
     const DepthCapture got = sensor.CaptureOver(bg, moving, key, 0, two, &ws2);

@@ -162,12 +162,9 @@ TEST(SpeckleModelTest, CaptureOverEqualsCaptureOfTheUnion) {
   const Rigid3 pose = WorldFromCameraLookAt({0.02, -0.05, 1.0}, {0, 0, 0});
   const DepthBackground bg = sensor.Background(statics, pose, pool);
   DepthWorkspace ws;
-  for (const Eigen::Vector3d& at :
-       {Eigen::Vector3d(-0.1, -0.15, 0.25), Eigen::Vector3d(0.12, 0.05, 0.15)}) {
+  for (const Eigen::Vector3d& at : HandPlaces()) {
     const Scene hand = HandOver(at);
-    Scene all = table;
-    all.objects.push_back(hand.objects[0]);
-    const RayTracer moving(hand), full(all);
+    const RayTracer moving(hand), full(WithObjectsOf(table, hand));
     const DepthCapture want = sensor.Capture(full, pose, 17, 0, pool);
     const DepthCapture& got = sensor.CaptureOver(bg, moving, 17, 0, pool, &ws);
     EXPECT_GT(cv::countNonZero(want.gt_ids == 9), 3000);

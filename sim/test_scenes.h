@@ -1,6 +1,8 @@
 // Small scenes shared by the sim tests and the benchmarks.
 #pragma once
 
+#include <vector>
+
 #include "sim/hand.h"
 #include "sim/scene.h"
 
@@ -58,6 +60,17 @@ inline Scene HandOver(const Eigen::Vector3d& at) {
   skin.ir_reflectivity = 0.6;
   s.objects.push_back(
       HandObject(9, ho, PoseHand(ho, HandJoints::Of(HandPose::kPoint)), pose, skin));
+  return s;
+}
+
+// The two places the fixed + moving capture tests put HandOver's hand, and
+// the union of a scene with that hand.
+inline const std::vector<Eigen::Vector3d>& HandPlaces() {
+  static const std::vector<Eigen::Vector3d> at{{-0.1, -0.15, 0.25}, {0.12, 0.05, 0.15}};
+  return at;
+}
+inline Scene WithObjectsOf(Scene s, const Scene& more) {
+  s.objects.insert(s.objects.end(), more.objects.begin(), more.objects.end());
   return s;
 }
 
