@@ -52,16 +52,35 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 enable_testing()
 include(GoogleTest)
 
+# A test binary beside its code: tests/<name with / as _>.
+function(procamsim_test_binary name src)
+  string(REPLACE "/" "_" target ${name})
+  add_executable(${target} ${src})
+  target_link_libraries(${target} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+endfunction()
+
 # procamsim_test(<dir/name> <source> <libs...>): registers e.g. "geometry/camera_test".
 function(procamsim_test name src)
   if(PROCAMSIM_FUZZ)
     return()
   endif()
+  procamsim_test_binary(${name} ${src} ${ARGN})
   string(REPLACE "/" "_" target ${name})
-  add_executable(${target} ${src})
-  target_link_libraries(${target} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
-  set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   add_test(NAME ${name} COMMAND ${target} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+endfunction()
+
+# A long test binary as two ctest entries, so that ctest -j2 can run its
+# halves side by side: name/1 runs the tests `first` (a gtest filter) names,
+# name/2 all the others (a test added later lands there, never nowhere).
+function(procamsim_test_in_two name src first)
+  if(PROCAMSIM_FUZZ)
+    return()
+  endif()
+  procamsim_test_binary(${name} ${src} ${ARGN})
+  string(REPLACE "/" "_" target ${name})
+  add_test(NAME ${name}/1 COMMAND ${target} --gtest_filter=${first} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  add_test(NAME ${name}/2 COMMAND ${target} --gtest_filter=-${first} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 endfunction()
 
 add_subdirectory(core)

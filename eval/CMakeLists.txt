@@ -33,7 +33,11 @@ procamsim_test(eval/progress_test progress_test.cc procamsim_eval)
 procamsim_test(eval/experiment_test experiment_test.cc procamsim_eval)
 procamsim_test(eval/metrics_test metrics_test.cc procamsim_eval)
 procamsim_test(eval/aruco_experiments_test aruco_experiments_test.cc procamsim_eval)
-procamsim_test(eval/poi_click_test poi_click_test.cc procamsim_eval)
+# In two halves of about the same time (~90 s each here, ~460 s under the
+# sanitizers, where it was the longest single test).
+procamsim_test_in_two(eval/poi_click_test poi_click_test.cc
+  "PoiClickTest.KinectRun*:PoiClickTest.Calibration*:PoiClickTest.Skinned*:PoiClickTest.HalfClick*:PoiClickTest.OffsetCorrection*"
+  procamsim_eval)
 # Not under the sanitizers (400 s there): its code paths (the chain, the
 # observer's CaptureOver, reacting users) run under them in determinism_test's
 # poi_latency run and in poi_click_test; its agreements are checked here.
