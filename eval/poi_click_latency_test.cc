@@ -62,7 +62,6 @@ TEST(PoiClickLatencyTest, LatencyToThePhotonAddsUpItsStages) {
 // latency to the photon touch by touch within one of its frames.
 TEST(PoiClickLatencyTest, TheObserverAgreesWithTheExactPhotonWithinOneOfItsFrames) {
   Scenario sc = LoadScenario("scenarios/poi_latency.yaml");
-  ShortenHoldsWhenSanitized(sc);
   sc.depth_camera->sensor.model = "ideal";
   sc.depth_camera->sensor.axial_noise = AxialNoise::kNone;
   sc.depth_camera->sensor.lateral_noise = LateralNoise::kNone;

@@ -212,7 +212,8 @@ const DepthCapture& DepthSensor::CaptureOver(const DepthBackground& bg, const Ra
     ws->returns = bg.returns;
   } else {
     for (uint32_t p : ws->changed) ws->hits.CopyPixel(bg.hits, p);
-    for (uint32_t p : ws->dirty) ws->returns.CopyPixel(bg.returns, p);
+    for (uint32_t p : model_->ReturnReach() ? ws->dirty : ws->changed)
+      ws->returns.CopyPixel(bg.returns, p);
   }
   ws->changed.clear();
   ws->ir = bg.ir;
@@ -222,12 +223,9 @@ const DepthCapture& DepthSensor::CaptureOver(const DepthBackground& bg, const Ra
   moving.CastCameraOver(*bg.statics, bg.hits, bg.far_z_m, rays_, bg.world_from_camera,
                         emitter_shadow ? &emitter : nullptr, uint16_t(bg.ir.size()), pool,
                         &ws->hits, &ws->changed, roi.Grown(model_->RoiCastMargin()));
-  // The returns to recompute: the changed pixels and those within the
-  // model's reach of one (the rest keep the background's).
-  const int reach = model_->ReturnReach();
-  if (reach == 0) {
-    ws->dirty = ws->changed;
-  } else {
+  // The returns to recompute: the changed pixels and, for a model whose
+  // returns reach, those within its reach of one (the rest keep the background's).
+  if (const int reach = model_->ReturnReach(); reach > 0) {
     const int W = options_.intrinsics.width, H = options_.intrinsics.height;
     ws->dirty_mask.assign(size_t(W) * H, 0);
     ws->dirty.clear();
@@ -240,7 +238,7 @@ const DepthCapture& DepthSensor::CaptureOver(const DepthBackground& bg, const Ra
         }
     }
   }
-  ComputeReturns(ws->hits, ws->ir, ws->dirty, &ws->returns);
+  ComputeReturns(ws->hits, ws->ir, model_->ReturnReach() ? ws->dirty : ws->changed, &ws->returns);
   Synthesize(ws->hits, ws->returns, noise_key, timestamp_s, pool, roi, &ws->capture);
   return ws->capture;
 }

@@ -183,8 +183,8 @@ struct DepthWorkspace {
   HitBuffer hits;
   DepthReturns returns;
   std::vector<uint32_t> changed;  // pixels that differ from the background's
-  // changed, widened by the model's ReturnReach(): the pixels whose returns
-  // were recomputed (and are restored from the background next frame)
+  // changed, widened by the model's ReturnReach() when it is > 0: the pixels
+  // whose returns were recomputed (restored from the background next frame)
   std::vector<uint32_t> dirty;
   std::vector<uint8_t> dirty_mask;
   std::vector<float> ir;
