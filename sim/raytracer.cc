@@ -181,10 +181,20 @@ struct CastContext {
   const Eigen::Matrix3f* normal_rot;  // rigid tracers: hit normals come in the tracer's frame
 };
 
+// out = M * (x, y, z), written out per coefficient: the per-lane loops call
+// this for every ray, and an Eigen 3x3 product there is an out-of-line call
+// under the sanitizers (it was 34% of a sanitized poi_click run).
+inline void Rotate(const Eigen::Matrix3f& M, float x, float y, float z, float out[3]) {
+  out[0] = M(0, 0) * x + M(0, 1) * y + M(0, 2) * z;
+  out[1] = M(1, 0) * x + M(1, 1) * y + M(1, 2) * z;
+  out[2] = M(2, 0) * x + M(2, 1) * y + M(2, 2) * z;
+}
+
 inline void RotateNormal(const Eigen::Matrix3f* r, float* x, float* y, float* z) {
   if (!r) return;
-  const Eigen::Vector3f n = *r * Eigen::Vector3f(*x, *y, *z);
-  *x = n.x(), *y = n.y(), *z = n.z();
+  float n[3];
+  Rotate(*r, *x, *y, *z, n);
+  *x = n[0], *y = n[1], *z = n[2];
 }
 
 // d_world is the unit ray direction in world, dz_cam its camera-frame z.
@@ -252,9 +262,9 @@ void CastBlock16(const CastContext& c, int x0, int y0) {
     pix[i] = valid[i] ? size_t(v) * W + u : 0;
     const float x = c.rays->dx[pix[i]], y = c.rays->dy[pix[i]], z = c.rays->dz[pix[i]];
     dz_cam[i] = z;
-    SetLane(rh, i, c.origin, c.R(0, 0) * x + c.R(0, 1) * y + c.R(0, 2) * z,
-            c.R(1, 0) * x + c.R(1, 1) * y + c.R(1, 2) * z,
-            c.R(2, 0) * x + c.R(2, 1) * y + c.R(2, 2) * z, std::numeric_limits<float>::infinity());
+    float d[3];
+    Rotate(c.R, x, y, z, d);
+    SetLane(rh, i, c.origin, d[0], d[1], d[2], std::numeric_limits<float>::infinity());
   }
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
@@ -508,19 +518,18 @@ void RayTracer::CastCameraOver(const RayTracer& statics, const HitBuffer& base, 
         const size_t p = pix[i];
         const float cx = rays.dx[p], cy = rays.dy[p], cz = rays.dz[p];
         valid[i] = prim[i] ? -1 : 0;
-        SetLane(rh, i, origin_m, Rm(0, 0) * cx + Rm(0, 1) * cy + Rm(0, 2) * cz,
-                Rm(1, 0) * cx + Rm(1, 1) * cy + Rm(1, 2) * cz,
-                Rm(2, 0) * cx + Rm(2, 1) * cy + Rm(2, 2) * cz,
+        float dm[3];
+        Rotate(Rm, cx, cy, cz, dm);
+        SetLane(rh, i, origin_m, dm[0], dm[1], dm[2],
                 base.object_id[p] ? base.distance_m[p] : std::numeric_limits<float>::infinity());
       }
       if (any_primary) rtcIntersect16(valid, mine, &ctx, &rh);
-      Eigen::Vector3f world_dir[16];  // shadow rays towards the fixed scene go out in the world
+      float world_dir[16][3];  // shadow rays towards the fixed scene go out in the world
       for (int i = 0; i < 16; ++i) {
         const size_t p = pix[i];
-        const float cx = rays.dx[p], cy = rays.dy[p], cz = rays.dz[p];
-        const float dx = R(0, 0) * cx + R(0, 1) * cy + R(0, 2) * cz;
-        const float dy = R(1, 0) * cx + R(1, 1) * cy + R(1, 2) * cz;
-        const float dz = R(2, 0) * cx + R(2, 1) * cy + R(2, 2) * cz;
+        float d[3];
+        Rotate(R, rays.dx[p], rays.dy[p], rays.dz[p], d);
+        const float dx = d[0], dy = d[1], dz = d[2];
         mine_hit[i] = prim[i] && rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
         float t = base.distance_m[p];
         if (mine_hit[i]) {
@@ -544,11 +553,19 @@ void RayTracer::CastCameraOver(const RayTracer& statics, const HitBuffer& base, 
         const bool cast = vis && (mine_hit[i] || shad[i]);
         svalid[i] = cast ? -1 : 0;
         any_shadow_ray |= cast;
-        const Eigen::Vector3f hp = origin + t * Eigen::Vector3f(dx, dy, dz);
-        world_dir[i] = cast ? Eigen::Vector3f(hp - ef) : Eigen::Vector3f(0, 0, 1);
-        const Eigen::Vector3f sd = F * world_dir[i];
-        SetLane(sr, i, ef_m, sd.x(), sd.y(), sd.z(),
-                cast ? std::max(0.f, 1.f - kShadowEpsilonM / world_dir[i].norm()) : 0.f);
+        float* w = world_dir[i];
+        if (cast) {
+          w[0] = (origin.x() + t * dx) - ef.x();
+          w[1] = (origin.y() + t * dy) - ef.y();
+          w[2] = (origin.z() + t * dz) - ef.z();
+        } else {
+          w[0] = 0.f, w[1] = 0.f, w[2] = 1.f;
+        }
+        float sd[3];
+        Rotate(F, w[0], w[1], w[2], sd);
+        const float len = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+        SetLane(sr, i, ef_m, sd[0], sd[1], sd[2],
+                cast ? std::max(0.f, 1.f - kShadowEpsilonM / len) : 0.f);
       }
       bool any_second = false;
       // Whether each lane's shadow ray reaches the visibility point, read
@@ -567,8 +584,8 @@ void RayTracer::CastCameraOver(const RayTracer& statics, const HitBuffer& base, 
           any_second |= svalid2[i] != 0;
           if (svalid2[i]) {
             sr.org_x[i] = ef.x(), sr.org_y[i] = ef.y(), sr.org_z[i] = ef.z();
-            sr.dir_x[i] = world_dir[i].x(), sr.dir_y[i] = world_dir[i].y(),
-            sr.dir_z[i] = world_dir[i].z();
+            sr.dir_x[i] = world_dir[i][0], sr.dir_y[i] = world_dir[i][1],
+            sr.dir_z[i] = world_dir[i][2];
           }
         }
         if (any_second) {
