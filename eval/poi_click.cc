@@ -16,6 +16,7 @@
 #include <cmath>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 
 #include <opencv2/imgproc.hpp>
@@ -291,7 +292,7 @@ std::unique_ptr<PoiClickRunner::Rig> PoiClickRunner::BuildRig(ThreadPool& pool,
   cv::Rect u;
   r.touch_setup = setup;
   for (auto& slot : r.slots) {
-    if (!set_up_detectors) {  // scoring an event log, rendering: no detector runs
+    if (!set_up_detectors) {  // scoring an event log, rendering users who do not react
       slot.set_up = true;
       continue;
     }
@@ -722,6 +723,26 @@ void SeeFeedback(const PoiClickRunner::Rig& r, const ChainFrame& frame, const To
   pl->React(r.proj->ShownFrom(frame.ready_s) + r.proj->RowDelayS(ButtonTopRow(r, down.button)));
 }
 
+// A detector's app takes `f` unless its latency chain drops it (the app still
+// busy): the detector runs, its wall time goes to *seconds, and a reacting
+// `user` (the first detector's) sees each click-down's highlight. The events
+// (none for a dropped frame) go to `log`.
+void TakeFrame(const PoiClickRunner::Rig& r, const PoiClickTrials& t, int trial,
+               const TrialFrame& f, TouchDetector& det, LatencyChain& chain,
+               PoiClickRunner::Plan* user, double* seconds, std::vector<LoggedEvent>* log) {
+  if (!chain.Takes(f.index)) return;
+  const auto start = std::chrono::steady_clock::now();
+  const std::vector<TouchEvent> out = det.Process(f.capture->frame);
+  const double took =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  *seconds += took;
+  chain.Done(f.index, t.latency.measured_processing ? took : -1);
+  for (const TouchEvent& e : out) {
+    if (log) log->push_back({trial, f.index, e});
+    if (user && e.kind == TouchEvent::kDown) SeeFeedback(r, chain.frames().back(), e, user);
+  }
+}
+
 // What the latency observer saw of one touch.
 struct Observation {
   bool exact = false;  // the highlight was shown (latency to the photon is defined)
@@ -1102,18 +1123,9 @@ Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
         r, plans[trial], trial, sc_, t_, inline_pool, &ws, r.roi, [&](const TrialFrame& f) {
           ++frames[trial];
           for (size_t s = 0; s < n_slots; ++s) {
-            if (!dets[s] || !chain[s].Takes(f.index)) continue;  // dropped while the app was busy
-            const auto start = std::chrono::steady_clock::now();
-            const std::vector<TouchEvent> out = dets[s]->Process(f.capture->frame);
-            const double took =
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-            seconds[trial][s] += took;
-            chain[s].Done(f.index, t_.latency.measured_processing ? took : -1);
-            for (const TouchEvent& e : out) {
-              logs[s][trial].push_back({trial, f.index, e});
-              if (s == 0 && e.kind == TouchEvent::kDown)
-                SeeFeedback(r, chain[s].frames().back(), e, &plans[trial]);
-            }
+            if (!dets[s]) continue;
+            TakeFrame(r, t_, trial, f, *dets[s], chain[s], s == 0 ? &plans[trial] : nullptr,
+                      &seconds[trial][s], &logs[s][trial]);
             if (s == 0 && filming) draw_app(f.index);
           }
           return true;
@@ -1317,7 +1329,9 @@ Metrics PoiClickRunner::Score(ThreadPool& pool,
 int PoiClickRunner::Render(
     int max_frames, ThreadPool& pool, const std::function<void(const PoiFrameTruth&)>& fn,
     const std::function<void(const TouchSetupFrames&, const TouchSetup&)>& setup) const {
-  const std::unique_ptr<Rig> rig = BuildRig(pool, false);
+  // Reacting users react to the first detector's highlights: it runs here as
+  // in `run` (through its latency chain), so the trials go as they went there.
+  const std::unique_ptr<Rig> rig = BuildRig(pool, t_.user.reacts);
   if (!rig->plate_found)
     throw std::runtime_error(sc_.name + ": the POI plate was not found in the set-up frame");
   const Rig& r = *rig;
@@ -1326,8 +1340,16 @@ int PoiClickRunner::Render(
   DepthWorkspace ws;
   int n = 0;
   for (int trial = 0; trial < n_trials && (max_frames < 0 || n < max_frames); ++trial) {
-    const Plan pl = PlanTrial(r, trial);
+    Plan pl = PlanTrial(r, trial);
+    std::unique_ptr<TouchDetector> det;
+    std::optional<LatencyChain> chain;
+    if (pl.reacts && r.slots[0].set_up) {
+      det = r.slots[0].detector->Clone(), det->BeginTrial(trial);
+      chain.emplace(t_.latency, r.sensor->options().fps, ChainKey(sc_, trial));
+    }
+    double seconds = 0;
     ForEachFrame(r, pl, trial, sc_, t_, pool, &ws, PixelRect(), [&](const TrialFrame& tf) {
+      if (det) TakeFrame(r, t_, trial, tf, *det, *chain, &pl, &seconds, nullptr);
       PoiFrameTruth f;
       f.trial = trial, f.frame = tf.index, f.timestamp_s = tf.t, f.capture = tf.capture,
       f.hand_id = kHandId;

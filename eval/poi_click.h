@@ -184,7 +184,9 @@ class PoiClickRunner {
   // Renders the trials' frames in order, from the first trial, until
   // `max_frames` (< 0: all); calls `fn` for each. Returns the frame count.
   // `setup` (if given) first receives the set-up frames (empty table, then the
-  // surface) and what the detectors are told about the app.
+  // surface) and what the detectors are told about the app. With reacting
+  // users the first detector runs on the frames (through its latency chain)
+  // as in Run, so each trial lasts as long and moves as it did there.
   int Render(
       int max_frames, ThreadPool& pool, const std::function<void(const PoiFrameTruth&)>& fn,
       const std::function<void(const TouchSetupFrames&, const TouchSetup&)>& setup = {}) const;

@@ -276,3 +276,36 @@ TEST(PoiClickTest, WilsonBaselineOnIdealDepth) {
 
 }  // namespace
 }  // namespace procamsim
+
+namespace procamsim {
+namespace {
+
+// `render` shows reacting users as `run` ran them: the first detector runs on
+// the frames, so a clicked touch ends a reaction time after its highlight
+// (not after the longest dwell of every attempt, as a user who never sees
+// one), and each trial has as many frames as in `run`, which adds the set-up
+// frames (the difference users who do not react give).
+TEST(PoiClickTest, RenderShowsUsersWhoReactAsTheRunWent) {
+  Scenario sc = Small("ideal");
+  auto& t = sc.Trials<PoiClickTrials>();
+  t.touch_trials = 2, t.hover_trials = 0, t.near_miss_trials = 0, t.drag_trials = 0;
+  ThreadPool pool(2);
+  const auto frames_of = [&](bool reacts, int* run_frames) {
+    sc.Trials<PoiClickTrials>().user.reacts = reacts;
+    PoiClickRunner(sc).Run(pool, false, run_frames);
+    int contact = 0;
+    const int n = PoiClickRunner(sc).Render(-1, pool, [&](const PoiFrameTruth& f) {
+      contact += f.in_contact;
+    });
+    EXPECT_GT(contact, 0);
+    return n;
+  };
+  int run_reacting = 0, run_holding = 0;
+  const int reacting = frames_of(true, &run_reacting);
+  const int holding = frames_of(false, &run_holding);
+  std::printf("render frames: reacting users %d, users who hold %d\n", reacting, holding);
+  EXPECT_EQ(run_reacting - reacting, run_holding - holding);  // the set-up frames
+}
+
+}  // namespace
+}  // namespace procamsim
