@@ -175,6 +175,11 @@ sys.exit(5)
 }
 
 
+# Faults `render` must report as `run` does: its reacting users (the default)
+# react to the first detector, so render runs it too.
+RENDER_TOO = {"never_reads", "exits_early", "bad_exit_at_end"}
+
+
 def faults(binary, tmp):
     def attempt(name, command, phrase, frame, timeout_s=1):
         d = os.path.join(tmp, name)
@@ -182,14 +187,15 @@ def faults(binary, tmp):
         s = os.path.join(d, "s.yaml")
         with open(s, "w") as f:
             f.write(scenario(f"[{{external: {{command: {command}, timeout_s: {timeout_s}}}}}]", touch=1, hover=0, near=0, drag=0))
-        out = os.path.join(d, "out")
-        r = run(binary, ["run", s, "--out", out, "--no-progress"], d)
-        lines = [l for l in r.stderr.splitlines() if l.strip()]
-        ok = r.returncode == 2 and len(lines) == 1 and phrase in lines[0] and not os.path.exists(out)
-        if frame:
-            ok = ok and "frame 0 of trial 0" in lines[0]
-        check(ok, "%s: exit %d, stderr %r, output %s" % (name, r.returncode, r.stderr[-400:], os.path.exists(out)))
-        print("%-15s exit %d: %s" % (name, r.returncode, lines[-1] if lines else ""))
+        for verb in ["run", "render"] if name in RENDER_TOO else ["run"]:
+            out = os.path.join(d, verb + "_out")
+            r = run(binary, [verb, s, "--out", out, "--no-progress"], d)
+            lines = [l for l in r.stderr.splitlines() if l.strip()]
+            ok = r.returncode == 2 and len(lines) == 1 and phrase in lines[0] and not os.path.exists(out)
+            if frame:
+                ok = ok and "frame 0 of trial 0" in lines[0]
+            check(ok, "%s %s: exit %d, stderr %r, output %s" % (verb, name, r.returncode, r.stderr[-400:], os.path.exists(out)))
+            print("%-6s %-15s exit %d: %s" % (verb, name, r.returncode, lines[-1] if lines else ""))
 
     # A program that never reads its input: a timeout, not a hang.
     never = os.path.join(tmp, "never_reads.py")

@@ -203,7 +203,7 @@ PoiClickRunner::PoiClickRunner(const Scenario& sc) : sc_(sc), t_(sc.Trials<PoiCl
 PoiClickRunner::~PoiClickRunner() = default;
 
 std::unique_ptr<PoiClickRunner::Rig> PoiClickRunner::BuildRig(ThreadPool& pool,
-                                                              bool set_up_detectors) const {
+                                                              size_t set_up_slots) const {
   auto rig = std::make_unique<Rig>();
   Rig& r = *rig;
   r.world = sc_.world;
@@ -291,8 +291,9 @@ std::unique_ptr<PoiClickRunner::Rig> PoiClickRunner::BuildRig(ThreadPool& pool,
   bool whole_frame = !t_.depth_roi_plate;
   cv::Rect u;
   r.touch_setup = setup;
-  for (auto& slot : r.slots) {
-    if (!set_up_detectors) {  // scoring an event log, rendering users who do not react
+  for (size_t i = 0; i < r.slots.size(); ++i) {
+    auto& slot = r.slots[i];
+    if (i >= set_up_slots) {  // not run here (scoring an event log, rendering)
       slot.set_up = true;
       continue;
     }
@@ -1181,7 +1182,7 @@ Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
 
 Metrics PoiClickRunner::Score(ThreadPool& pool,
                               const std::map<std::string, std::vector<LoggedEvent>>& events) const {
-  const std::unique_ptr<Rig> rig = BuildRig(pool, false);
+  const std::unique_ptr<Rig> rig = BuildRig(pool, 0);
   if (!rig->plate_found) return {{"plate_found", 0}};
   const Rig& r = *rig;
   const int n_trials = t_.total_trials();
@@ -1331,7 +1332,7 @@ int PoiClickRunner::Render(
     const std::function<void(const TouchSetupFrames&, const TouchSetup&)>& setup) const {
   // Reacting users react to the first detector's highlights: it runs here as
   // in `run` (through its latency chain), so the trials go as they went there.
-  const std::unique_ptr<Rig> rig = BuildRig(pool, t_.user.reacts);
+  const std::unique_ptr<Rig> rig = BuildRig(pool, t_.user.reacts ? 1 : 0);
   if (!rig->plate_found)
     throw std::runtime_error(sc_.name + ": the POI plate was not found in the set-up frame");
   const Rig& r = *rig;
@@ -1365,6 +1366,9 @@ int PoiClickRunner::Render(
       return max_frames < 0 || n < max_frames;
     });
   }
+  // The first detector ends as in Run: an external program that exits badly
+  // (or not at all) fails the render.
+  if (t_.user.reacts) r.slots[0].detector->Finish();
   return n;
 }
 

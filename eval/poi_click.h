@@ -55,6 +55,7 @@
 #include "sim/skinned_mesh.h"
 
 #include <array>
+#include <cstdint>
 #include <map>
 #include <functional>
 #include <memory>
@@ -195,8 +196,10 @@ class PoiClickRunner {
   struct Plan;
 
  private:
-  // `set_up_detectors` false: the rig and the app only (score, render).
-  std::unique_ptr<Rig> BuildRig(ThreadPool& pool, bool set_up_detectors = true) const;
+  // Sets up the first `set_up_slots` detectors (run: all; render with
+  // reacting users: the first, whose highlights they react to; score and
+  // render otherwise: none, the rig and the app only).
+  std::unique_ptr<Rig> BuildRig(ThreadPool& pool, size_t set_up_slots = SIZE_MAX) const;
   Plan PlanTrial(const Rig& rig, int trial) const;
   void BuildObserver(Rig& rig, ThreadPool& pool) const;
 
