@@ -725,7 +725,7 @@ void SeeFeedback(const PoiClickRunner::Rig& r, const ChainFrame& frame, const To
 }
 
 // A detector's app takes `f` unless its latency chain drops it (the app still
-// busy): the detector runs, its wall time goes to *seconds, and a reacting
+// busy): the detector runs, its wall time goes to *seconds (if given), and a reacting
 // `user` (the first detector's) sees each click-down's highlight. The events
 // (none for a dropped frame) go to `log`.
 void TakeFrame(const PoiClickRunner::Rig& r, const PoiClickTrials& t, int trial,
@@ -736,7 +736,7 @@ void TakeFrame(const PoiClickRunner::Rig& r, const PoiClickTrials& t, int trial,
   const std::vector<TouchEvent> out = det.Process(f.capture->frame);
   const double took =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  *seconds += took;
+  if (seconds) *seconds += took;
   chain.Done(f.index, t.latency.measured_processing ? took : -1);
   for (const TouchEvent& e : out) {
     if (log) log->push_back({trial, f.index, e});
@@ -1344,13 +1344,12 @@ int PoiClickRunner::Render(
     Plan pl = PlanTrial(r, trial);
     std::unique_ptr<TouchDetector> det;
     std::optional<LatencyChain> chain;
-    if (pl.reacts && r.slots[0].set_up) {
+    if (pl.reacts) {  // (slot 0 is set up: BuildRig fails the rig otherwise)
       det = r.slots[0].detector->Clone(), det->BeginTrial(trial);
       chain.emplace(t_.latency, r.sensor->options().fps, ChainKey(sc_, trial));
     }
-    double seconds = 0;
     ForEachFrame(r, pl, trial, sc_, t_, pool, &ws, PixelRect(), [&](const TrialFrame& tf) {
-      if (det) TakeFrame(r, t_, trial, tf, *det, *chain, &pl, &seconds, nullptr);
+      if (det) TakeFrame(r, t_, trial, tf, *det, *chain, &pl, nullptr, nullptr);
       PoiFrameTruth f;
       f.trial = trial, f.frame = tf.index, f.timestamp_s = tf.t, f.capture = tf.capture,
       f.hand_id = kHandId;

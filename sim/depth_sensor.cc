@@ -202,6 +202,15 @@ DepthBackground DepthSensor::Background(const RayTracer& statics, const Rigid3& 
   return bg;
 }
 
+namespace {
+// The pixels whose returns CaptureOver recomputes (and restores from the
+// background on the next frame): the changed ones, widened by the model's
+// reach when it has one.
+const std::vector<uint32_t>& RecomputedPixels(const DepthModel& model, const DepthWorkspace& ws) {
+  return model.ReturnReach() > 0 ? ws.dirty : ws.changed;
+}
+}  // namespace
+
 const DepthCapture& DepthSensor::CaptureOver(const DepthBackground& bg, const RayTracer& moving,
                                              uint64_t noise_key, double timestamp_s,
                                              ThreadPool& pool, DepthWorkspace* ws,
@@ -212,8 +221,7 @@ const DepthCapture& DepthSensor::CaptureOver(const DepthBackground& bg, const Ra
     ws->returns = bg.returns;
   } else {
     for (uint32_t p : ws->changed) ws->hits.CopyPixel(bg.hits, p);
-    for (uint32_t p : model_->ReturnReach() ? ws->dirty : ws->changed)
-      ws->returns.CopyPixel(bg.returns, p);
+    for (uint32_t p : RecomputedPixels(*model_, *ws)) ws->returns.CopyPixel(bg.returns, p);
   }
   ws->changed.clear();
   ws->ir = bg.ir;
@@ -227,7 +235,7 @@ const DepthCapture& DepthSensor::CaptureOver(const DepthBackground& bg, const Ra
   // returns reach, those within its reach of one (the rest keep the background's).
   if (const int reach = model_->ReturnReach(); reach > 0) {
     const int W = options_.intrinsics.width, H = options_.intrinsics.height;
-    ws->dirty_mask.assign(size_t(W) * H, 0);
+    ws->dirty_mask.resize(size_t(W) * H, 0);  // all zero between frames
     ws->dirty.clear();
     for (uint32_t p : ws->changed) {
       const int u = int(p % W), v = int(p / W);
@@ -237,8 +245,9 @@ const DepthCapture& DepthSensor::CaptureOver(const DepthBackground& bg, const Ra
           if (!ws->dirty_mask[q]) ws->dirty_mask[q] = 1, ws->dirty.push_back(uint32_t(q));
         }
     }
+    for (uint32_t q : ws->dirty) ws->dirty_mask[q] = 0;
   }
-  ComputeReturns(ws->hits, ws->ir, model_->ReturnReach() ? ws->dirty : ws->changed, &ws->returns);
+  ComputeReturns(ws->hits, ws->ir, RecomputedPixels(*model_, *ws), &ws->returns);
   Synthesize(ws->hits, ws->returns, noise_key, timestamp_s, pool, roi, &ws->capture);
   return ws->capture;
 }

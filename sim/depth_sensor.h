@@ -186,7 +186,7 @@ struct DepthWorkspace {
   // changed, widened by the model's ReturnReach() when it is > 0: the pixels
   // whose returns were recomputed (restored from the background next frame)
   std::vector<uint32_t> dirty;
-  std::vector<uint8_t> dirty_mask;
+  std::vector<uint8_t> dirty_mask;  // marks dirty while it is built; all zero between frames
   std::vector<float> ir;
   DepthCapture capture;
 };

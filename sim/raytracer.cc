@@ -554,18 +554,19 @@ void RayTracer::CastCameraOver(const RayTracer& statics, const HitBuffer& base, 
         svalid[i] = cast ? -1 : 0;
         any_shadow_ray |= cast;
         float* w = world_dir[i];
+        float tfar = 0.f;
         if (cast) {
           w[0] = (origin.x() + t * dx) - ef.x();
           w[1] = (origin.y() + t * dy) - ef.y();
           w[2] = (origin.z() + t * dz) - ef.z();
+          tfar = std::max(0.f, 1.f - kShadowEpsilonM /
+                                         std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]));
         } else {
           w[0] = 0.f, w[1] = 0.f, w[2] = 1.f;
         }
         float sd[3];
         Rotate(F, w[0], w[1], w[2], sd);
-        const float len = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
-        SetLane(sr, i, ef_m, sd[0], sd[1], sd[2],
-                cast ? std::max(0.f, 1.f - kShadowEpsilonM / len) : 0.f);
+        SetLane(sr, i, ef_m, sd[0], sd[1], sd[2], tfar);
       }
       bool any_second = false;
       // Whether each lane's shadow ray reaches the visibility point, read
