@@ -10,6 +10,7 @@
 #include "core/calib/dlt.h"
 #include "core/calib/procam_calibration.h"
 #include "core/touch/poi_touch.h"
+#include "core/hand/pinch_click.h"
 #include <opencv2/imgproc.hpp>
 #include "eval/calib_procam.h"
 #include "eval/external_detector.h"
@@ -336,6 +337,22 @@ void BM_PoiTouchFrame(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(p.Process(touch));
 }
 
+// Seed 003's pinch pipeline on one frame's landmarks: the homography, the EMA, the pinch ratio
+// and its state lock, and the feedback drawn into the app's 1024 x 768 image. Goal <= 0.1 ms.
+void BM_PinchFrame(benchmark::State& state) {
+  PinchClicker c({}, cv::Matx33d(1.6, 0.02, 12, -0.01, 1.6, 8, 1e-5, 2e-5, 1));
+  cv::Mat3b image(768, 1024, cv::Vec3b(40, 40, 40));
+  HandLandmarks h;
+  for (size_t i = 0; i < 21; ++i) h.px[i] = cv::Point2f(300 + 3.0f * i, 240 - 2.0f * i);
+  h.score = 0.9;
+  int k = 0;
+  for (auto _ : state) {
+    h.px[4] = h.px[8] + cv::Point2f((k++ % 20) < 10 ? 4.0f : 40.0f, 0);  // pinch and release
+    benchmark::DoNotOptimize(c.Step({h}));
+    c.DrawFeedback(image);
+  }
+}
+
 BENCHMARK(BM_RaycastSingleRay)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RaycastPrimary)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RaycastEmbreeReference)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -347,6 +364,7 @@ BENCHMARK(BM_RgbProjectorFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_DltSolve60)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ProcamBundleAdjust)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ProcamOpenCvStages)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PinchFrame)->Unit(benchmark::kMicrosecond);
 // One 640x480 depth frame through the out-of-process protocol and back
 // (bench/null_detector.py answers no events): procamsim's write, the pipe, a
 // Python reader and its one-line answer. Goal: <= 1 ms, 1/33 of the frame period.

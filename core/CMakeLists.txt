@@ -10,7 +10,8 @@ add_library(procamsim_core
   calib/procam_calibration.cc
   touch/poi_touch.cc
   touch/touch_detector.cc
-  touch/wilson_touch.cc)
+  touch/wilson_touch.cc
+  hand/pinch_click.cc)
 target_include_directories(procamsim_core PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}> $<INSTALL_INTERFACE:include/procamsim>)
 target_link_libraries(procamsim_core PUBLIC Eigen3::Eigen ${OpenCV_LIBS} Ceres::ceres)
 target_include_directories(procamsim_core SYSTEM PUBLIC $<BUILD_INTERFACE:${OpenCV_INCLUDE_DIRS}>)
@@ -26,3 +27,4 @@ procamsim_test(util/matrix_io_test util/matrix_io_test.cc procamsim_core)
 procamsim_test(calib/procam_calibration_test calib/procam_calibration_test.cc procamsim_core)
 procamsim_test(touch/poi_touch_test touch/poi_touch_test.cc procamsim_core)
 procamsim_test(touch/wilson_touch_test touch/wilson_touch_test.cc procamsim_core)
+procamsim_test(hand/pinch_click_test hand/pinch_click_test.cc procamsim_core)

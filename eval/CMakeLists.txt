@@ -13,6 +13,8 @@ add_library(procamsim_eval
   protocol_child.cc
   external_landmarks.cc
   hand_realism.cc
+  landmark_model.cc
+  pinch_click.cc
   touch_detectors.cc
   latency_chain.cc
   poi_click.cc
@@ -86,3 +88,5 @@ if(NOT PROCAMSIM_SANITIZE)  # the example links the installed (here: sanitized) 
   add_test(NAME examples/cpp_detector COMMAND ${CMAKE_SOURCE_DIR}/scripts/cpp_detector_test ${CMAKE_BINARY_DIR}
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 endif()
+procamsim_test(eval/landmark_model_test landmark_model_test.cc procamsim_eval)
+procamsim_test(eval/pinch_click_test pinch_click_test.cc procamsim_eval)

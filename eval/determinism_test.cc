@@ -14,6 +14,7 @@
 #include "eval/depth_accuracy.h"
 #include "eval/depth_validation.h"
 #include "eval/hand_realism.h"
+#include "eval/pinch_click.h"
 #include "eval/poi_click.h"
 #include "eval/poi_test_scenarios.h"
 #include "eval/scenario.h"
@@ -63,6 +64,16 @@ void Shrink(Scenario* sc) {
   } else if (auto* t = As<HandRealismTrials>(sc)) {  // the real MediaPipe: 2 frames a run
     Keep(&t->poses, 1), Keep(&t->views, 2), Keep(&t->yaw_deg, 1);
     t->repeats = 1;
+  } else if (auto* t = As<PinchClickTrials>(sc)) {  // with MediaPipe: one trial's ~40 frames
+    const bool slow = t->external();
+    t->pinch_trials = std::min(t->pinch_trials, slow ? 1 : 3);
+    t->hover_trials = std::min(t->hover_trials, slow ? 0 : 3);
+    t->still_trials = std::min(t->still_trials, slow && t->pinch_trials ? 0 : 1);
+    t->still_s = std::min(t->still_s, 2.0);
+    if (slow) {  // the one pinch shortened to ~20 frames
+      t->lead_s = Distribution::Fixed(0.15), t->hold_s = Distribution::Fixed(0.1);
+      t->close_s = Distribution::Fixed(0.12), t->tail_s = 0.1;
+    }
   } else {
     ADD_FAILURE() << sc->file << ": no smallest variant for experiment " << sc->experiment;
   }

@@ -6,6 +6,7 @@
 #include "eval/depth_accuracy.h"
 #include "eval/depth_validation.h"
 #include "eval/hand_realism.h"
+#include "eval/pinch_click.h"
 #include "eval/poi_click.h"
 
 namespace procamsim {
@@ -15,6 +16,7 @@ const std::vector<ExperimentKind>& Experiments() {
       DepthAccuracyExperiment(), ArucoHomographyExperiment(), ArucoAmbientExperiment(),
       PlatformPoseExperiment(),  CalibDltExperiment(),        CalibProcamExperiment(),
       PoiClickExperiment(),      DepthValidationExperiment(), HandRealismExperiment(),
+      PinchClickExperiment(),
   };
   return table;
 }

@@ -1,0 +1,17 @@
+name: pinch_click_paper
+description: "Seed 003's pinch test: 50 pinch clicks and 50 hover passes, the landmark model fitted to MediaPipe (ECE 445, 3.2)"
+experiment: pinch_click
+seed: 3001
+world:
+  objects:
+    - {type: box, id: 1, size_m: [1.6, 1.2, 0.03], position_m: [0, 0, -0.015], albedo: [0.8, 0.8, 0.78]}
+rig:
+  projector: {position_m: [0, 0, 1.2], look_at_m: [0, 0, 0], brightness_lm: 1000}
+  rgb_camera: {position_m: [0.15, -0.25, 1.1], look_at_m: [0, 0, 0], fx: 600}
+trials:
+  detector: {model: data/landmark_model_mediapipe.json}
+  pinch_trials: 50
+  hover_trials: 50
+  # The app: a USB camera at 30 fps, MediaPipe on the PC (the paper: "30 fps"; the processing
+  # time is a guess consistent with it, not a measurement), an OpenCV render.
+  latency: {sensor_ms: 33.3, transfer_ms: {uniform: [3, 8]}, processing_ms: {normal: {mean: 20, std: 5}}, render_ms: {uniform: [1, 3]}}

@@ -1,0 +1,18 @@
+name: pinch_latency_mediapipe
+description: "pinch_latency with the real MediaPipe Hands (10 pinches; slow, not in the golden suite)"
+experiment: pinch_click
+seed: 3004
+world:
+  objects:
+    - {type: box, id: 1, size_m: [1.6, 1.2, 0.03], position_m: [0, 0, -0.015], albedo: [0.8, 0.8, 0.78]}
+rig:
+  projector: {position_m: [0, 0, 1.2], look_at_m: [0, 0, 0], brightness_lm: 1000}
+  rgb_camera: {position_m: [0.15, -0.25, 1.1], look_at_m: [0, 0, 0], fx: 600}
+trials:
+  detector: {command: [detectors/mediapipe_hands/mediapipe_hands.js]}
+  pinch_trials: 10
+  hover_trials: 0
+  observer: {fps: 120, exposure_s: 0.004}
+  # The app: a USB camera at 30 fps, MediaPipe on the PC (the paper: "30 fps"; the processing
+  # time is a guess consistent with it, not a measurement), an OpenCV render.
+  latency: {sensor_ms: 33.3, transfer_ms: {uniform: [3, 8]}, processing_ms: {normal: {mean: 20, std: 5}}, render_ms: {uniform: [1, 3]}}
