@@ -14,6 +14,9 @@ trials:
   hover_trials: 0
   still_trials: 1
   still_s: 30
+  # The threshold calibrated on MediaPipe's own landmarks in the fit run (scripts/fit_landmark_model:
+  # the middle of the thresholds with the highest TPR + TNR there), as seed 003 calibrated its own.
+  pinch: {pinch_threshold: 0.73}
   # The app: a USB camera at 30 fps, MediaPipe on the PC (the paper: "30 fps"; the processing
   # time is a guess consistent with it, not a measurement), an OpenCV render.
   latency: {sensor_ms: 33.3, transfer_ms: {uniform: [3, 8]}, processing_ms: {normal: {mean: 20, std: 5}}, render_ms: {uniform: [1, 3]}}

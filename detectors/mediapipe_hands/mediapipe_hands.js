@@ -15,8 +15,8 @@
 'use strict';
 
 const fs = require('fs');
+const http = require('http');
 const path = require('path');
-const {pathToFileURL} = require('url');
 
 function die(msg) {
   process.stderr.write('mediapipe_hands: ' + msg + '\n');
@@ -102,6 +102,33 @@ const readBytes = (n) => new Promise((resolve, reject) => {
 });
 const send = (m) => process.stdout.write(JSON.stringify(m) + '\n');
 
+// The page, MediaPipe's files and the current frame come from one local HTTP server (loopback
+// only, an ephemeral port): the frame reaches the page as raw bytes, not as a base64 string
+// through DevTools (which cost 65-95 ms a 640x480 frame here), and one origin needs no CORS.
+let frame = null;
+const types = {'.html': 'text/html', '.js': 'text/javascript', '.wasm': 'application/wasm',
+               '.json': 'application/json'};
+function serveFile(res, root, rel) {
+  const file = path.resolve(root, '.' + path.posix.normalize('/' + rel));
+  if (!file.startsWith(path.resolve(root) + path.sep)) return res.writeHead(403).end();
+  fs.readFile(file, (err, data) => {
+    if (err) return res.writeHead(404).end();
+    res.writeHead(200, {'Content-Type': types[path.extname(file)] || 'application/octet-stream'});
+    res.end(data);
+  });
+}
+const server = http.createServer((req, res) => {
+  const url = new URL(req.url, 'http://localhost');
+  if (url.pathname === '/frame') {
+    if (!frame) return res.writeHead(404).end();
+    res.writeHead(200, {'Content-Type': 'application/octet-stream', 'Cache-Control': 'no-store'});
+    return res.end(frame);
+  }
+  if (url.pathname === '/page.html') return serveFile(res, __dirname, 'page.html');
+  if (url.pathname.startsWith('/mp/')) return serveFile(res, mpDir, url.pathname.slice(4));
+  res.writeHead(404).end();
+});
+
 (async () => {
   let browser;
   try {
@@ -119,14 +146,16 @@ const send = (m) => process.stdout.write(JSON.stringify(m) + '\n');
       headless: 'new',
       pipe: true,  // DevTools over a pipe, not a websocket: faster for the frames
       args: ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
-             '--allow-file-access-from-files', '--disable-background-networking',
+             '--disable-background-networking',
              '--disable-component-update', '--no-first-run', '--disable-sync'],
     });
     const page = await browser.newPage();
     page.on('console', (m) => process.stderr.write('page: ' + m.text() + '\n'));
     page.on('pageerror', (e) => process.stderr.write('page error: ' + e.message + '\n'));
-    const url = pathToFileURL(path.join(__dirname, 'page.html')).href + '?' +
-        new URLSearchParams({mp: pathToFileURL(mpDir).href + '/', complexity: opts.complexity,
+    await new Promise((ok, fail) => server.once('error', fail).listen(0, '127.0.0.1', ok));
+    const origin = 'http://127.0.0.1:' + server.address().port;
+    const url = origin + '/page.html?' +
+        new URLSearchParams({mp: origin + '/mp/', complexity: opts.complexity,
                              max_hands: opts.maxHands, static: opts.static ? 1 : 0});
     await page.goto(url);
     await page.evaluate(() => window.ready);
@@ -140,9 +169,9 @@ const send = (m) => process.stdout.write(JSON.stringify(m) + '\n');
       const m = JSON.parse(line);
       if (m.type !== 'frame') throw new Error('expected a frame, got ' + line.slice(0, 120));
       if (m.bytes !== width * height * 3) throw new Error('a frame has width x height x 3 bytes');
-      const bgr = await readBytes(m.bytes);
-      const r = await page.evaluate((b64, w, h) => window.detect(b64, w, h),
-                                    bgr.toString('base64'), width, height);
+      frame = await readBytes(m.bytes);
+      const r = await page.evaluate((i, w, h) => window.detect('/frame?i=' + i, w, h), m.index,
+                                    width, height);
       // MediaPipe labels hands as if the image were mirrored (a selfie camera); procamsim's
       // frames are not, so its "Left" is a right hand.
       send({type: 'hands', index: m.index, inference_ms: r.ms,
@@ -156,5 +185,6 @@ const send = (m) => process.stdout.write(JSON.stringify(m) + '\n');
     process.exitCode = 1;
   } finally {
     if (browser) await browser.close().catch(() => {});
+    server.close();
   }
 })();
