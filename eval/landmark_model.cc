@@ -1,5 +1,6 @@
 #include "eval/landmark_model.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <stdexcept>
@@ -15,6 +16,8 @@ std::string LandmarkModelParams::Validate() const {
   if (!(fps > 0 && fps <= 1000)) return "fps must be in (0, 1000]";
   if (!(p_hit_to_miss >= 0 && p_hit_to_miss <= 1)) return "p_hit_to_miss must be in [0, 1]";
   if (!(p_miss_to_hit > 0 && p_miss_to_hit <= 1)) return "p_miss_to_hit must be in (0, 1]";
+  if (!(p_hit_to_miss_pinch >= 0 && p_hit_to_miss_pinch <= 1)) return "p_hit_to_miss_pinch must be in [0, 1]";
+  if (!(p_miss_to_hit_pinch > 0 && p_miss_to_hit_pinch <= 1)) return "p_miss_to_hit_pinch must be in (0, 1]";
   if (!(common_rho >= 0 && common_rho < 1)) return "common_rho must be in [0, 1)";
   if (!(landmark_rho >= 0 && landmark_rho < 1)) return "landmark_rho must be in [0, 1)";
   if (!(score >= 0 && score <= 1)) return "score must be in [0, 1]";
@@ -30,6 +33,8 @@ std::string LandmarkModelParams::Validate() const {
       return "bias_open / bias_pinch must be within 5 palm widths";
     if (!ok(landmark_std[size_t(i)], 5) || landmark_std[size_t(i)].minCoeff() < 0)
       return "landmark_std must be in [0, 5] palm widths";
+    if (!ok(landmark_std_pinch[size_t(i)], 5) || landmark_std_pinch[size_t(i)].minCoeff() < 0)
+      return "landmark_std_pinch must be in [0, 5] palm widths";
   }
   return "";
 }
@@ -74,9 +79,12 @@ LandmarkModelParams LoadLandmarkModel(const std::string& path) {
   p.fps = Number(j, "fps", path);
   p.p_hit_to_miss = Number(j, "p_hit_to_miss", path);
   p.p_miss_to_hit = Number(j, "p_miss_to_hit", path);
+  p.p_hit_to_miss_pinch = j.contains("p_hit_to_miss_pinch") ? Number(j, "p_hit_to_miss_pinch", path) : p.p_hit_to_miss;
+  p.p_miss_to_hit_pinch = j.contains("p_miss_to_hit_pinch") ? Number(j, "p_miss_to_hit_pinch", path) : p.p_miss_to_hit;
   p.bias_open = Pairs21(j, "bias_open", path);
   p.bias_pinch = Pairs21(j, "bias_pinch", path);
   p.landmark_std = Pairs21(j, "landmark_std", path);
+  p.landmark_std_pinch = j.contains("landmark_std_pinch") ? Pairs21(j, "landmark_std_pinch", path) : p.landmark_std;
   if (!j.contains("common_std")) throw std::runtime_error(path + ": 'common_std' is missing");
   p.common_std = Pair(j["common_std"], path + ": common_std");
   p.common_rho = Number(j, "common_rho", path);
@@ -96,27 +104,30 @@ LandmarkModel::LandmarkModel(const LandmarkModelParams& params, double fps, uint
   // Per-frame figures of the fit's frame rate, carried to this camera's.
   const double k = p_.fps / fps;
   rho_still_ = std::pow(p_.still_rho, k);
-  hit_stay_ = std::pow(1 - p_.p_hit_to_miss, k);
-  miss_stay_ = std::pow(1 - p_.p_miss_to_hit, k);
+  k_ = k;
 }
 
-void LandmarkModel::Advance(int to, double motion) {
+void LandmarkModel::Advance(int to, double motion, double w) {
   const auto gauss = [&](int f, int n) { return double(NormalAt(key_, uint64_t(f) * 64 + uint64_t(n))); };
   const auto u = [&](int f) { return UniformAt(key_ ^ 0x6d697373ULL, uint64_t(f)); };
   const bool first = frame_ < 0;
   if (first) {  // frame 0: every process in its stationary state
     const int f = frame_ = 0;
-    const double miss_rate = p_.p_hit_to_miss / (p_.p_hit_to_miss + p_.p_miss_to_hit);
+    const double hm = (1 - w) * p_.p_hit_to_miss + w * p_.p_hit_to_miss_pinch;
+    const double mh = (1 - w) * p_.p_miss_to_hit + w * p_.p_miss_to_hit_pinch;
+    const double miss_rate = hm / (hm + mh);
     found_ = u(f) >= miss_rate;
     for (int a = 0; a < 2; ++a) common_[a] = p_.common_std[a] * gauss(f, a);
     for (int a = 0; a < 2; ++a) still_[a] = p_.still_std[a] * gauss(f, 44 + a);
     for (int i = 0; i < 21; ++i)
-      for (int a = 0; a < 2; ++a) own_[size_t(i)][a] = p_.landmark_std[size_t(i)][a] * gauss(f, 2 + 2 * i + a);
+      for (int a = 0; a < 2; ++a) own_[size_t(i)][a] = gauss(f, 2 + 2 * i + a);  // unit: scaled at use
   }
+  const double hit_stay = std::pow(1 - ((1 - w) * p_.p_hit_to_miss + w * p_.p_hit_to_miss_pinch), k_);
+  const double miss_stay = std::pow(1 - ((1 - w) * p_.p_miss_to_hit + w * p_.p_miss_to_hit_pinch), k_);
   // Misses and jitter frame by frame; the pose error once, by the motion since the last frame.
   while (frame_ < to) {
     const int f = ++frame_;
-    found_ = found_ ? u(f) < hit_stay_ : u(f) >= miss_stay_;
+    found_ = found_ ? u(f) < hit_stay : u(f) >= miss_stay;
     const double is = std::sqrt(1 - rho_still_ * rho_still_);
     for (int a = 0; a < 2; ++a) still_[a] = rho_still_ * still_[a] + is * p_.still_std[a] * gauss(f, 44 + a);
   }
@@ -127,7 +138,7 @@ void LandmarkModel::Advance(int to, double motion) {
   for (int a = 0; a < 2; ++a) common_[a] = rc * common_[a] + ic * p_.common_std[a] * gauss(to, a);
   for (int i = 0; i < 21; ++i)
     for (int a = 0; a < 2; ++a)
-      own_[size_t(i)][a] = rl * own_[size_t(i)][a] + il * p_.landmark_std[size_t(i)][a] * gauss(to, 2 + 2 * i + a);
+      own_[size_t(i)][a] = rl * own_[size_t(i)][a] + il * gauss(to, 2 + 2 * i + a);
 }
 
 std::optional<HandLandmarks> LandmarkModel::Detect(const std::array<Eigen::Vector2d, 21>& truth, double w,
@@ -141,7 +152,7 @@ std::optional<HandLandmarks> LandmarkModel::Detect(const std::array<Eigen::Vecto
     motion /= 21 * s;
   }
   last_truth_ = truth;
-  Advance(frame, motion);
+  Advance(frame, motion, std::clamp(w, 0.0, 1.0));
   if (!found_) return std::nullopt;
   Eigen::Vector2d uax = truth[9] - truth[0];
   if (!(s > 0) || !(uax.norm() > 0)) return std::nullopt;
@@ -153,7 +164,8 @@ std::optional<HandLandmarks> LandmarkModel::Detect(const std::array<Eigen::Vecto
   h.right = right;
   h.score = p_.score;
   for (size_t i = 0; i < 21; ++i) {
-    const Eigen::Vector2d e = (1 - w) * p_.bias_open[i] + w * p_.bias_pinch[i] + common_ + still_ + own_[i];
+    const Eigen::Vector2d e = (1 - w) * p_.bias_open[i] + w * p_.bias_pinch[i] + common_ + still_ +
+                              ((1 - w) * p_.landmark_std[i] + w * p_.landmark_std_pinch[i]).cwiseProduct(own_[i]);
     const Eigen::Vector2d q = truth[i] + s * (e.x() * uax + e.y() * vax);
     h.px[i] = cv::Point2f(float(q.x()), float(q.y()));
   }

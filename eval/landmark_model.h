@@ -4,6 +4,9 @@
 // renders (scripts/fit_landmark_model fits it; README: the fit and its residuals):
 //   - misses: a two-state Markov chain per camera frame (found -> lost with
 //     p_hit_to_miss, lost -> found with p_miss_to_hit), so misses come in runs;
+//     its probabilities, like each landmark's own pose error, are the open
+//     hand's blended towards the pinch's (*_pinch) by the pinch weight w
+//     (MediaPipe loses a pinching hand seen from above far more often);
 //   - bias: per landmark, in the hand's image frame (u from the wrist to the
 //     middle finger's MCP, v across the palm towards the index MCP), in palm
 //     widths (|p5 - p17|, the pinch's own normaliser), linear in the pinch
@@ -44,10 +47,11 @@ inline std::array<Eigen::Vector2d, 21> Zeros21() {
 struct LandmarkModelParams {
   double fps = 30;  // camera frame rate the fit was made at (rho is per frame of it)
   double p_hit_to_miss = 0, p_miss_to_hit = 1;
+  double p_hit_to_miss_pinch = 0, p_miss_to_hit_pinch = 1;
   std::array<Eigen::Vector2d, 21> bias_open = Zeros21(), bias_pinch = Zeros21();
   Eigen::Vector2d common_std = Eigen::Vector2d::Zero();
   double common_rho = 0;
-  std::array<Eigen::Vector2d, 21> landmark_std = Zeros21();
+  std::array<Eigen::Vector2d, 21> landmark_std = Zeros21(), landmark_std_pinch = Zeros21();
   double landmark_rho = 0;
   double motion_per_frame = 0.05;  // palm widths: the fit's mean, at which the rhos hold
   Eigen::Vector2d still_std = Eigen::Vector2d::Zero();
@@ -56,7 +60,8 @@ struct LandmarkModelParams {
   std::string Validate() const;
 };
 
-// The JSON scripts/fit_landmark_model writes; throws std::runtime_error naming the file and field.
+// The JSON scripts/fit_landmark_model writes (the *_pinch fields default to the open hand's);
+// throws std::runtime_error naming the file and field.
 LandmarkModelParams LoadLandmarkModel(const std::string& path);
 
 class LandmarkModel {
@@ -68,9 +73,9 @@ class LandmarkModel {
                                       int frame, bool right = true);
 
  private:
-  void Advance(int to_frame, double motion);
+  void Advance(int to_frame, double motion, double w);
   LandmarkModelParams p_;
-  double rho_still_, miss_stay_, hit_stay_;
+  double rho_still_, k_;
   uint64_t key_;
   int frame_ = -1;
   bool found_ = true;

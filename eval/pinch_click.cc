@@ -350,10 +350,11 @@ TrialResult RunTrial(const Scenario& sc, const PinchClickTrials& t, const Rig& r
     }
     f.step = clicker.Step(f.hands);
     chain.Done(k, processing_s);
-    if (tracker.external() || t.observer) {
+    if (tracker.external()) {  // the next frames see the app's image (the observer replays it)
       cv::Mat3b img = r.ui.clone();
       clicker.DrawFeedback(img);
       proj.Submit(img, chain.frames().back().ready_s);
+      proj.ForgetBefore(time - 0.1);
     }
     if (csv) CsvRow(*csv, trial, pl, f, truth);
     out.frames.push_back(std::move(f));
@@ -421,7 +422,13 @@ Observation Observe(const Scenario& sc, const PinchClickTrials& t, const Rig& r,
       images.push_back(img);
     }
   }
+  // Only the images the observer can see: from the last one ready well before the pinch on.
+  const double from_s = tr.plan.t_pinch - 0.2;
+  size_t first_image = 0;
   for (size_t i = 0; i < tr.frames.size(); ++i)
+    if (const ChainFrame* c = FindFrame(tr.chain, tr.frames[i].frame); c && c->ready_s < from_s) first_image = i;
+  proj.ShowStill(images[first_image]);
+  for (size_t i = first_image + 1; i < tr.frames.size(); ++i)
     if (const ChainFrame* c = FindFrame(tr.chain, tr.frames[i].frame)) proj.Submit(images[i], c->ready_s);
   const cv::Mat3b& lit_img = images[press];
   const cv::Mat3b& unlit_img = press > 0 ? images[press - 1] : r.ui;

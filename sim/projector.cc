@@ -70,6 +70,15 @@ void Projector::ShowStillLinear(const cv::Mat3f& linear) {
   shown_.emplace_back(-INFINITY, linear);
 }
 
+void Projector::ForgetBefore(double t_s) {
+  // The first image still needed is the last one that became visible at or before t (minus the
+  // longest scan-out delay, for rows that change later).
+  const double t = t_s - RowDelayS(options_.intrinsics.height);
+  size_t keep = 0;
+  while (keep + 1 < shown_.size() && shown_[keep + 1].first <= t) ++keep;
+  shown_.erase(shown_.begin(), shown_.begin() + std::ptrdiff_t(keep));
+}
+
 double Projector::RowDelayS(double row) const {
   if (options_.scanout == ProjectorOptions::Scanout::kGlobal) return 0;
   return std::clamp(row, 0.0, double(options_.intrinsics.height)) / options_.intrinsics.height /

@@ -68,6 +68,9 @@ class Projector {
   // before any capture). Replaces everything submitted.
   void ShowStill(const cv::Mat3b& image);
   void ShowStillLinear(const cv::Mat3f& linear);
+  // Forgets the images replaced before t (what is on the surface from t on is unchanged): a
+  // long run's history stays bounded.
+  void ForgetBefore(double t_s);
   double VsyncAtOrAfter(double t_s) const;
   // When an image ready at t starts to reach the surface (its first row).
   double ShownFrom(double t_ready_s) const {

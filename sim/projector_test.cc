@@ -106,3 +106,23 @@ TEST(ProjectorTest, BilinearSampling) {
 
 }  // namespace
 }  // namespace procamsim
+
+namespace procamsim {
+namespace {
+
+// Forgetting the history before t changes nothing from t on.
+TEST(ProjectorTest, ForgetBeforeKeepsWhatIsShownFromThenOn) {
+  ProjectorOptions o;
+  o.intrinsics.width = 8, o.intrinsics.height = 6;
+  o.scanout = ProjectorOptions::Scanout::kProgressive;
+  Projector p(o, Rigid3::Identity());
+  for (int i = 0; i < 10; ++i) p.Submit(cv::Mat3b(6, 8, cv::Vec3b(uchar(20 * i), 0, 0)), 0.05 * i);
+  Projector q = p;
+  q.ForgetBefore(0.26);
+  for (double t = 0.26; t < 0.8; t += 0.003)
+    for (double row : {0.0, 5.0}) EXPECT_EQ(p.LinearImageAt(t, row)(0, 0), q.LinearImageAt(t, row)(0, 0)) << t;
+  EXPECT_LT(q.SpansOver(-1, 1).size(), p.SpansOver(-1, 1).size());  // it did forget
+}
+
+}  // namespace
+}  // namespace procamsim
