@@ -10,6 +10,7 @@
 #include "core/util/options.h"
 #include "eval/external_detector.h"
 #include "eval/input_error.h"
+#include "eval/yaml_reader.h"
 
 namespace procamsim {
 
@@ -138,6 +139,22 @@ std::string ExternalLandmarkDetector::Finish() {
   const std::string problem = child_->Close(10);
   child_.reset();
   return problem.empty() ? "" : "hand-landmark detector '" + Joined(options_.command) + "' " + problem;
+}
+
+void CheckLandmarkCommand(const std::vector<std::string>& command, const std::string& where) {
+  if (const std::string c = ValidateCommand(command); !c.empty()) throw InputError(where, c);
+  std::string why;
+  if (ResolveProgram(command[0], &why).empty())
+    throw InputError(where, "hand-landmark detector: " + why +
+                                " (a relative path is taken from procamsim's working directory)");
+}
+
+std::string ParseLabel(YamlMap& m, const std::string& key, const std::string& fallback) {
+  const std::string label = m.String(key, fallback);
+  if (label.empty() || label.size() > 64 ||
+      label.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") != std::string::npos)
+    throw m.Error(key, "a label is 1 to 64 lower-case letters, digits and '_'");
+  return label;
 }
 
 }  // namespace procamsim

@@ -23,6 +23,14 @@ struct ExternalLandmarkOptions {
   std::string Validate() const;  // empty if valid
 };
 
+class YamlMap;
+
+// A scenario's hand-landmark detector `command`: argv within ValidateCommand's limits and its
+// program found (a relative path from procamsim's working directory); InputErrors at `where`.
+void CheckLandmarkCommand(const std::vector<std::string>& command, const std::string& where);
+// A metric-prefix label (1 to 64 lower-case letters, digits and '_'); an InputError at the key.
+std::string ParseLabel(YamlMap& m, const std::string& key, const std::string& fallback);
+
 class ExternalLandmarkDetector final : public HandLandmarkDetector {
  public:
   // Starts the program and waits for its "ready" to frames of width x height.

@@ -259,15 +259,8 @@ HandRealismTrials ParseHandRealism(YamlMap& m, Scenario& sc) {
     t.ready_timeout_s = d->DoubleIn("ready_timeout_s", t.ready_timeout_s, 0, 3600, true);
     d->ReportUnused();
   }
-  std::string why;
-  if (const std::string c = ValidateCommand(t.command); !c.empty()) throw InputError(t.where, c);
-  if (ResolveProgram(t.command[0], &why).empty())
-    throw InputError(t.where, "hand-landmark detector: " + why +
-                                  " (a relative path is taken from procamsim's working directory)");
-  t.label = m.String("label", t.label);
-  if (t.label.empty() || t.label.size() > 64 ||
-      t.label.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") != std::string::npos)
-    throw m.Error("label", "a label is 1 to 64 lower-case letters, digits and '_'");
+  CheckLandmarkCommand(t.command, t.where);
+  t.label = ParseLabel(m, "label", t.label);
   if (m.Has("poses")) {
     t.poses.clear();
     for (const auto& s : m.Strings("poses")) {

@@ -688,7 +688,8 @@ Metrics RunPinchClick(const Scenario& sc, ThreadPool& pool, bool progress, RunSt
     roc << th << "," << (t.pinch_trials ? double(a) / t.pinch_trials : NAN) << ","
         << (t.hover_trials ? double(b) / t.hover_trials : NAN) << "\n";
   }
-  stats->artifacts.emplace_back("pinch_threshold_roc.csv", [text = roc.str()](const std::string& p) { WriteText(p, text); });
+  if (t.pinch_trials + t.hover_trials)
+    stats->artifacts.emplace_back("pinch_threshold_roc.csv", [text = roc.str()](const std::string& p) { WriteText(p, text); });
   // Frames the tracker saw (rendered for an external one) and the calibration's.
   int taken = 0;
   for (const TrialResult& tr : results) taken += int(tr.frames.size());
@@ -781,17 +782,10 @@ PinchClickTrials ParsePinchClick(YamlMap& m, Scenario& sc) {
     } else {
       t.where = d.Where("command");
       t.command = d.Strings("command");
-      if (const std::string c = ValidateCommand(t.command); !c.empty()) throw InputError(t.where, c);
-      std::string why;
-      if (ResolveProgram(t.command[0], &why).empty())
-        throw InputError(t.where, "hand-landmark detector: " + why +
-                                      " (a relative path is taken from procamsim's working directory)");
+      CheckLandmarkCommand(t.command, t.where);
       t.timeout_s = d.DoubleIn("timeout_s", t.timeout_s, 0, 3600, true);
       t.ready_timeout_s = d.DoubleIn("ready_timeout_s", t.ready_timeout_s, 0, 3600, true);
-      t.label = d.String("label", t.label);
-      if (t.label.empty() || t.label.size() > 64 ||
-          t.label.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") != std::string::npos)
-        throw d.Error("label", "a label is 1 to 64 lower-case letters, digits and '_'");
+      t.label = ParseLabel(d, "label", t.label);
     }
     d.ReportUnused();
   }
@@ -847,8 +841,10 @@ PinchClickTrials ParsePinchClick(YamlMap& m, Scenario& sc) {
   const CameraIntrinsics& k = sc.rgb_camera->options.intrinsics;
   if (t.external() && (k.width > 8192 || k.height > 8192))
     throw InputError(m.WhereMap(), "pinch_click sends frames of at most 8192 x 8192 pixels to its detector");
-  // Bounded before anything is allocated: frames per trial times trials.
-  const double longest = std::max({t.still_trials ? t.still_s + 1 : 0.0, 10.0 + 5 * 2 + 10 + 10 + 10});
+  // Bounded before anything is allocated: frames per trial times trials. A pinch lasts at most
+  // lead + 2 close + hold + tail (10 + 2 x 5 + 10 + 10 s at the keys' limits), a hover lead + move +
+  // tail (30 s), a still trial still_s + 0.65 s.
+  const double longest = std::max({t.still_trials ? t.still_s + 1 : 0.0, 40.0});
   if (double(t.total()) * longest * sc.rgb_camera->options.fps > 5e8)
     throw InputError(m.WhereMap(), "pinch_click: too many frames (trials x duration x fps over 5e8)");
   m.ReportUnused();

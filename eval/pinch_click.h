@@ -34,7 +34,7 @@
 // _max_abs; with still trials: jitter_std_px_x_raw / _y_raw / _x_ema / _y_ema
 // (projector pixels, over the hold after its first second) and
 // ema_added_delay_ms (the smoothed cursor's half-way crossing of the final
-// move minus the raw one's). Files: pinch_threshold_roc.csv (every trial's
+// move minus the raw one's). Files: pinch_threshold_roc.csv (with pinch or hover trials: every trial's
 // tracked hands replayed through the clicker at other thresholds) and, with
 // an external tracker, landmarks_by_frame.csv (truth and tracker, per frame:
 // what scripts/fit_landmark_model fits the model to).
