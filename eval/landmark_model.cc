@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <set>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
@@ -63,6 +65,10 @@ std::array<Eigen::Vector2d, 21> Pairs21(const nlohmann::json& j, const char* key
 }  // namespace
 
 LandmarkModelParams LoadLandmarkModel(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw std::runtime_error(path + (std::filesystem::exists(path, ec) ? ": not a regular file (a landmark model is a JSON file)"
+                                                                       : ": cannot read the landmark model (no such file)"));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path + ": cannot read the landmark model");
   in.seekg(0, std::ios::end);
@@ -75,6 +81,13 @@ LandmarkModelParams LoadLandmarkModel(const std::string& path) {
     throw std::runtime_error(path + ": not JSON (" + e.what() + ")");
   }
   if (!j.is_object()) throw std::runtime_error(path + ": expected a JSON object");
+  static const std::set<std::string> known = {
+      "fps", "p_hit_to_miss", "p_miss_to_hit", "p_hit_to_miss_pinch", "p_miss_to_hit_pinch", "bias_open",
+      "bias_pinch", "common_std", "common_rho", "landmark_std", "landmark_std_pinch", "landmark_rho",
+      "motion_per_frame", "still_std", "still_rho", "score",
+      "fitted_by", "source", "frames", "frames_found"};  // the last four: the fit's notes
+  for (const auto& [key, value] : j.items())
+    if (!known.count(key)) throw std::runtime_error(path + ": unknown field '" + key + "'");
   LandmarkModelParams p;
   p.fps = Number(j, "fps", path);
   p.p_hit_to_miss = Number(j, "p_hit_to_miss", path);

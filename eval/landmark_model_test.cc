@@ -178,11 +178,15 @@ TEST(LandmarkModel, LoadsTheFitsJsonAndNamesWhatIsWrong) {
   expect_error(write("bad.json", "{nope"), "not JSON");
   std::string no_rho = good;
   no_rho.replace(no_rho.find("\"common_rho\": 0.7"), 17, "\"common_roh\": 0.7");
-  expect_error(write("typo.json", no_rho), "common_rho");
+  expect_error(write("typo.json", no_rho), "unknown field 'common_roh'");
   std::string big = good;
   big.replace(big.find("\"common_rho\": 0.7"), 17, "\"common_rho\": 1.5");
   expect_error(write("range.json", big), "common_rho");
   expect_error((dir / "missing.json").string(), "cannot read");
+  expect_error(dir.string(), "not a regular file");
+  std::string typo = good;
+  typo.replace(typo.find("\"landmark_rho\""), 14, "\"landmark_roh\"");
+  expect_error(write("unknown.json", typo), "unknown field 'landmark_roh'");
   std::filesystem::remove_all(dir);
 }
 

@@ -439,11 +439,11 @@ Observation Observe(const Scenario& sc, const PinchClickTrials& t, const Rig& r,
   const Eigen::Vector3d pc = r.camera_from_world * on_table;
   if (pc.z() <= 0) return out;
   const Eigen::Vector2d c = full.intrinsics.Project(pc);
-  const int half = 24;
-  const int x0 = std::clamp(int(c.x()) - half, 0, full.intrinsics.width),
-            y0 = std::clamp(int(c.y()) - half, 0, full.intrinsics.height);
-  const int x1 = std::clamp(int(c.x()) + half, 0, full.intrinsics.width),
-            y1 = std::clamp(int(c.y()) + half, 0, full.intrinsics.height);
+  if (!std::isfinite(c.x()) || !std::isfinite(c.y())) return out;
+  const double half = 24;
+  const auto at = [](double v, int hi) { return int(std::clamp(v, 0.0, double(hi))); };
+  const int x0 = at(c.x() - half, full.intrinsics.width), y0 = at(c.y() - half, full.intrinsics.height);
+  const int x1 = at(c.x() + half, full.intrinsics.width), y1 = at(c.y() + half, full.intrinsics.height);
   if (x1 - x0 < 8 || y1 - y0 < 8) return out;
   RgbCameraOptions crop = full;
   crop.intrinsics.width = x1 - x0, crop.intrinsics.height = y1 - y0;
@@ -832,21 +832,35 @@ PinchClickTrials ParsePinchClick(YamlMap& m, Scenario& sc) {
   if (auto o = m.OptionalMap("observer")) {
     t.observer = true;
     t.observer_fps = o->DoubleIn("fps", t.observer_fps, 1, 2000);
-    t.observer_exposure_s = o->DoubleIn("exposure_s", t.observer_exposure_s, 0, 1.0 / t.observer_fps, true);
+    t.observer_exposure_s = o->DoubleIn("exposure_s", t.observer_exposure_s, 1e-5, 1.0 / t.observer_fps);
     o->ReportUnused();
   }
   t.calibration_frames = int(m.IntIn("calibration_frames", t.calibration_frames, 5, 1000));
   if (!sc.rgb_camera) throw InputError(m.WhereMap(), "pinch_click needs rig.rgb_camera");
   if (!sc.projector) throw InputError(m.WhereMap(), "pinch_click needs rig.projector");
+  {  // The four ArUco markers must fit the projector's image.
+    ArucoPatternOptions po;
+    po.width = sc.projector->options.intrinsics.width;
+    po.height = sc.projector->options.intrinsics.height;
+    if (const std::string why = po.Validate(); !why.empty())
+      throw InputError(m.WhereMap(), "pinch_click projects the ArUco calibration pattern on rig.projector (" +
+                                         std::to_string(po.width) + " x " + std::to_string(po.height) + "): " + why);
+  }
   const CameraIntrinsics& k = sc.rgb_camera->options.intrinsics;
   if (t.external() && (k.width > 8192 || k.height > 8192))
     throw InputError(m.WhereMap(), "pinch_click sends frames of at most 8192 x 8192 pixels to its detector");
-  // Bounded before anything is allocated: frames per trial times trials. A pinch lasts at most
-  // lead + 2 close + hold + tail (10 + 2 x 5 + 10 + 10 s at the keys' limits), a hover lead + move +
-  // tail (30 s), a still trial still_s + 0.65 s.
-  const double longest = std::max({t.still_trials ? t.still_s + 1 : 0.0, 40.0});
-  if (double(t.total()) * longest * sc.rgb_camera->options.fps > 5e8)
-    throw InputError(m.WhereMap(), "pinch_click: too many frames (trials x duration x fps over 5e8)");
+  // Bounded before anything is allocated: a run keeps every frame the app took (~330 bytes each,
+  // for the scoring and the ROC replay), so the frames the trials can last are at most 1e7.
+  const auto top = [](const Distribution& d) {
+    return d.kind == Distribution::kFixed ? d.a : d.kind == Distribution::kUniform ? d.b : std::min(d.hi, d.a + 6 * d.b);
+  };
+  const double pinch_s = top(t.lead_s) + 2 * top(t.close_s) + top(t.hold_s) + t.tail_s;
+  const double hover_s = top(t.lead_s) + top(t.hover_move_s) + t.tail_s;
+  const double frames = (t.pinch_trials * pinch_s + t.hover_trials * hover_s + t.still_trials * (t.still_s + 0.65)) *
+                        sc.rgb_camera->options.fps;
+  if (!(frames <= 1e7))
+    throw InputError(m.WhereMap(), "pinch_click: the trials can last up to " + std::to_string(int64_t(std::min(frames, 9e18))) +
+                                       " camera frames; at most 10000000 (fewer trials, shorter phases or a lower fps)");
   m.ReportUnused();
   return t;
 }

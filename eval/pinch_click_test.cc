@@ -138,6 +138,21 @@ TEST(PinchClickTest, SameMetricsWhateverTheThreadCount) {
   EXPECT_EQ(RunPinch(ModelJson(0.01, 0.02, 0.02, 0.5), trials, 1), RunPinch(ModelJson(0.01, 0.02, 0.02, 0.5), trials, 2));
 }
 
+// A projector too small for the four ArUco markers is the scenario's error, not an internal one.
+TEST(PinchClickTest, ProjectorTooSmallForTheMarkersIsAnInputError) {
+  fs::create_directories(kDir);
+  std::ofstream(kDir / "model.json") << ModelJson(0, 0);
+  std::string text = ScenarioText("  pinch_trials: 1\n");
+  text.replace(text.find("brightness_lm: 1000}"), 20, "brightness_lm: 1000, width: 16, height: 16}");
+  std::ofstream(kDir / "small.yaml") << text;
+  try {
+    LoadScenario((kDir / "small.yaml").string());
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("ArUco"), std::string::npos) << e.what();
+  }
+}
+
 TEST(PinchClickTest, BadInputNamesTheKey) {
   EXPECT_NE(ErrorFor(ModelJson(0, 0), "  pinch_trials: -1\n").find("pinch_trials"), std::string::npos);
   EXPECT_NE(ErrorFor(ModelJson(0, 0), "  pinch: {pinch_treshold: 0.3}\n").find("pinch_treshold"), std::string::npos);
@@ -145,6 +160,9 @@ TEST(PinchClickTest, BadInputNamesTheKey) {
   EXPECT_NE(ErrorFor(ModelJson(0, 0), "  pinch_trials: 0\n  hover_trials: 0\n").find("at least one trial"),
             std::string::npos);
   EXPECT_NE(ErrorFor(ModelJson(0, 0), "  user: {hover_relax: 2}\n").find("hover_relax"), std::string::npos);
+  EXPECT_NE(ErrorFor(ModelJson(0, 0), "  observer: {exposure_s: 1e-50}\n").find("exposure_s"), std::string::npos);
+  EXPECT_NE(ErrorFor(ModelJson(0, 0), "  pinch_trials: 100000\n  hover_trials: 100000\n").find("at most 10000000"),
+            std::string::npos);
 }
 
 }  // namespace
