@@ -69,7 +69,7 @@ void Shrink(Scenario* sc) {
     t->pinch_trials = std::min(t->pinch_trials, slow ? 1 : 3);
     t->hover_trials = std::min(t->hover_trials, slow ? 0 : 3);
     t->still_trials = std::min(t->still_trials, slow && t->pinch_trials ? 0 : 1);
-    t->still_s = std::min(t->still_s, 2.0);
+    t->still_s = std::min(t->still_s, slow ? 0.5 : 2.0);  // below the parser's 2 s: ~35 frames
     if (slow) {  // the one pinch shortened to ~20 frames
       t->lead_s = Distribution::Fixed(0.15), t->hold_s = Distribution::Fixed(0.1);
       t->close_s = Distribution::Fixed(0.12), t->tail_s = 0.1;
