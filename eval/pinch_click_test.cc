@@ -133,9 +133,15 @@ TEST(PinchClickTest, ObserverAgreesWithTheExactLatency) {
   EXPECT_GT(m.at("latency_ms_mean"), 50);
 }
 
+// Sanitized builds run it once (the agreement is checked by the normal build; see
+// PROCAMSIM_SANITIZED in CMakeLists.txt).
 TEST(PinchClickTest, SameMetricsWhateverTheThreadCount) {
   const std::string trials = "  pinch_trials: 3\n  hover_trials: 3\n";
-  EXPECT_EQ(RunPinch(ModelJson(0.01, 0.02, 0.02, 0.5), trials, 1), RunPinch(ModelJson(0.01, 0.02, 0.02, 0.5), trials, 2));
+  const Metrics two = RunPinch(ModelJson(0.01, 0.02, 0.02, 0.5), trials, 2);
+#ifndef PROCAMSIM_SANITIZED
+  EXPECT_EQ(RunPinch(ModelJson(0.01, 0.02, 0.02, 0.5), trials, 1), two);
+#endif
+  EXPECT_GT(two.at("detection_rate"), 0.8);
 }
 
 // A projector too small for the four ArUco markers is the scenario's error, not an internal one.
