@@ -1,5 +1,6 @@
 #include "eval/metrics.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -25,6 +26,11 @@ std::string ValueTag(double v, const std::string& unit) {
     else if (*c == '-')
       *c = 'm';
   return buf + unit;
+}
+
+double Quantile(std::vector<double> x, double q) {
+  std::sort(x.begin(), x.end());
+  return x[std::min(x.size() - 1, size_t(std::max(1.0, std::ceil(q * x.size()))) - 1)];
 }
 
 }  // namespace procamsim

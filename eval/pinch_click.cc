@@ -252,7 +252,7 @@ std::vector<double> Presses(const Rig& r, const PinchClickTrials& t, const std::
 // Whether a pinch trial clicked: exactly one press, from the start of the closing motion to the
 // parting (or the end of the opening) plus the bound.
 bool PinchClicked(const Plan& pl, const std::vector<double>& presses, double bound_s) {
-  if (presses.size() != 1) return false;
+  if (presses.size() != 1 || std::isnan(pl.t_pinch)) return false;  // no pinch instant: the pads never met
   const double to = (std::isnan(pl.t_part) ? pl.lead + 2 * pl.close + pl.hold : pl.t_part) + bound_s;
   return presses[0] >= pl.lead && presses[0] <= to;
 }
@@ -329,24 +329,27 @@ TrialResult RunTrial(const Scenario& sc, const PinchClickTrials& t, const Rig& r
     const HandModel m = ModelAt(pl, time);
     const Rigid3 wfh = WorldFromHand(pl, time);
     const auto truth = TruthPx(r, m, wfh);
+    // The tracker's call, timed when the chain takes measured processing times (else modelled: -1).
     double processing_s = -1;
+    const auto timed = [&](const auto& call) {
+      const auto t0 = std::chrono::steady_clock::now();
+      call();
+      if (t.latency.measured_processing)
+        processing_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    };
     if (ExternalLandmarkDetector* ext = tracker.external()) {
       const auto hand = HandTracer(pl, m, skin, wfh);
       const RgbCapture c = r.camera->CaptureOver(
           *background, *hand, &proj, time, AmbientLux(t.ambient),
           StreamKey(sc.seed, (uint64_t(trial) << 20) + uint64_t(k), "pinch_rgb_noise"), pool, &ws);
-      const auto t0 = std::chrono::steady_clock::now();
-      f.hands = ext->Detect(c.image);
-      if (t.latency.measured_processing)
-        processing_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      timed([&] { f.hands = ext->Detect(c.image); });
       *round_trip_ms += ext->last_round_trip_ms();
       *inference_ms += ext->last_inference_ms();
       ++*external_frames;
     } else {
-      const auto t0 = std::chrono::steady_clock::now();
-      if (auto h = model.Detect(truth, pl.PinchWeight(time), k)) f.hands.push_back(*h);
-      if (t.latency.measured_processing)
-        processing_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      timed([&] {
+        if (auto h = model.Detect(truth, pl.PinchWeight(time), k)) f.hands.push_back(*h);
+      });
     }
     f.step = clicker.Step(f.hands);
     chain.Done(k, processing_s);
@@ -516,11 +519,6 @@ double Std(const std::vector<double>& x) {
   for (double v : x) s += (v - m) * (v - m);
   return std::sqrt(s / (x.size() - 1));
 }
-double Quantile(std::vector<double> x, double q) {
-  std::sort(x.begin(), x.end());
-  const size_t i = size_t(std::ceil(q * x.size()));
-  return x[std::min(x.size() - 1, i == 0 ? 0 : i - 1)];
-}
 
 // Where the component of p (along `dir`, from `from`) first reaches half of `step`.
 double HalfCrossing(const std::vector<std::pair<double, Eigen::Vector2d>>& track, const Eigen::Vector2d& from,
@@ -590,7 +588,7 @@ Metrics RunPinchClick(const Scenario& sc, ThreadPool& pool, bool progress, RunSt
     for (size_t k : press_idx) presses.push_back(tr.frames[k].t);
     if (pl.kind == Kind::kPinch) {
       extra += presses.size() > 1;
-      if (!PinchClicked(pl, presses, bound) || std::isnan(pl.t_pinch)) continue;
+      if (!PinchClicked(pl, presses, bound)) continue;
       ++tp;
       double st[kNumStages], ev = 0;
       if (!PhotonStages(sc, tr, press_idx[0], st, &ev)) continue;
@@ -681,7 +679,7 @@ Metrics RunPinchClick(const Scenario& sc, ThreadPool& pool, bool progress, RunSt
       const TrialResult& tr = results[size_t(i)];
       const std::vector<double> p = Presses(r, t, tr.frames, th);
       if (tr.plan.kind == Kind::kPinch)
-        a += PinchClicked(tr.plan, p, bound) && !std::isnan(tr.plan.t_pinch);
+        a += PinchClicked(tr.plan, p, bound);
       else
         b += p.empty();
     }

@@ -77,8 +77,7 @@ TEST(PinchClickTest, IdealTrackerClicksEveryPinchOnce) {
   EXPECT_EQ(m.at("extra_press_rate"), 0.0);
   EXPECT_EQ(m.at("detection_rate"), 1.0);
   EXPECT_LT(m.at("homography_error_px_rms"), 1.0);
-  EXPECT_LT(m.at("pinch_tpr_ci_low"), 1.0);  // 8 of 8: Wilson's lower bound 0.676
-  EXPECT_NEAR(m.at("pinch_tpr_ci_low"), 0.6756, 1e-3);
+  EXPECT_NEAR(m.at("pinch_tpr_ci_low"), 0.6756, 1e-3);  // 8 of 8: Wilson's lower bound
   double sum = 0;
   for (const char* s : {"detection", "sensor", "transfer", "queue", "processing", "render", "vsync_wait",
                         "projector_lag", "scanout"})

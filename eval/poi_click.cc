@@ -45,13 +45,6 @@ cv::Point2d Apply(const cv::Matx23d& M, const cv::Point2d& p) {
   return {M(0, 0) * p.x + M(0, 1) * p.y + M(0, 2), M(1, 0) * p.x + M(1, 1) * p.y + M(1, 2)};
 }
 
-// The sorted sample's value at quantile q (the smallest value with at least q of the sample at or
-// below it).
-double Quantile(std::vector<double> x, double q) {
-  std::sort(x.begin(), x.end());
-  return x[std::min(x.size() - 1, size_t(std::max(1.0, std::ceil(q * x.size()))) - 1)];
-}
-
 }  // namespace
 
 // Everything fixed for a scenario: the world with the plate turned, the
