@@ -30,7 +30,7 @@ cv::Matx33d TrueHomography(const ArucoRunner& runner, const Scenario& sc) {
   const Projector proj(sc.projector->options, sc.projector->WorldFromSensor());
   const Rigid3 camera_from_world = sc.rgb_camera->WorldFromSensor().inverse();
   std::vector<cv::Point2f> cam, pro;
-  for (const Eigen::Vector2d q : {Eigen::Vector2d(100, 100), Eigen::Vector2d(900, 120),
+  for (const Eigen::Vector2d& q : {Eigen::Vector2d(100, 100), Eigen::Vector2d(900, 120),
                                   Eigen::Vector2d(880, 650), Eigen::Vector2d(120, 700)}) {
     Eigen::Vector3d o, d;
     proj.PixelRay(q, &o, &d);

@@ -2,6 +2,8 @@
 // from run to run: every shipped scenario, cut to its smallest variant (fewest
 // trials / frames that still run its whole pipeline), run three times.
 #include <algorithm>
+#include <chrono>
+#include <cstdio>
 #include <filesystem>
 
 #include <gtest/gtest.h>
@@ -94,25 +96,42 @@ constexpr bool kCompareRuns = false;  // see PROCAMSIM_SANITIZED in CMakeLists.t
 constexpr bool kCompareRuns = true;
 #endif
 
-TEST(DeterminismTest, EveryShippedScenarioGivesByteIdenticalMetricsAcrossRunsAndThreadCounts) {
-  int scenarios = 0;
-  std::vector<fs::path> files;
+std::vector<std::string> ShippedScenarios() {
+  std::vector<std::string> files;
   for (const auto& e : fs::directory_iterator("scenarios"))
-    if (e.path().extension() == ".yaml") files.push_back(e.path());
+    if (e.path().extension() == ".yaml") files.push_back(e.path().stem().string());
   std::sort(files.begin(), files.end());
-  for (const auto& f : files) {
-    Scenario sc = LoadScenario(f.string());
-    Shrink(&sc);
-    const std::string b = MetricsBytes(sc, 2);
-    EXPECT_GT(b.size(), 2u) << f;
-    if (kCompareRuns) {
-      EXPECT_EQ(MetricsBytes(sc, 1), b) << f << ": 1 vs 2 threads";
-      EXPECT_EQ(MetricsBytes(sc, 2), b) << f << ": two runs with 2 threads";
-    }
-    ++scenarios;
+  return files;
+}
+
+// One test per shipped scenario (so that ctest -j2 can spread them; the slow
+// ones, with the real MediaPipe, get their own entries in CMakeLists.txt).
+// Two runs: one with 1 thread, one with 2. Equal bytes show that neither the
+// thread count nor the run (a fresh process state, other heap addresses)
+// changes a metric; a third run with 2 threads, as before, found nothing the
+// pair did not and cost a third of the test's time.
+class DeterminismTest : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(DeterminismTest, GivesByteIdenticalMetricsAcrossRunsAndThreadCounts) {
+  const std::string f = "scenarios/" + GetParam() + ".yaml";
+  Scenario sc = LoadScenario(f);
+  Shrink(&sc);
+  const auto start = std::chrono::steady_clock::now();
+  const std::string b = MetricsBytes(sc, 2);
+  EXPECT_GT(b.size(), 2u) << f;
+  std::printf("%s: %.1f s with 2 threads\n", f.c_str(),
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  if (kCompareRuns) {
+    EXPECT_EQ(MetricsBytes(sc, 1), b) << f << ": 1 vs 2 threads";
   }
-  EXPECT_EQ(scenarios, int(files.size()));
-  EXPECT_GE(scenarios, 11);
+}
+
+INSTANTIATE_TEST_SUITE_P(Shipped, DeterminismTest, ::testing::ValuesIn(ShippedScenarios()),
+                         [](const ::testing::TestParamInfo<std::string>& i) { return i.param; });
+
+TEST(DeterminismCatalogue, EveryShippedScenarioHasATest) {
+  // ShippedScenarios() read the directory at start; a scenario file is a test.
+  EXPECT_GE(ShippedScenarios().size(), 11u);
 }
 
 }  // namespace

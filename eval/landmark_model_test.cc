@@ -125,8 +125,9 @@ TEST(LandmarkModel, SkippedFramesDoNotChangeTheOthers) {
   b = some.Detect(truth, 0, 2);
   b = some.Detect(truth, 0, 7);
   ASSERT_EQ(a.has_value(), b.has_value());
-  if (a)
+  if (a) {
     for (size_t i = 0; i < 21; ++i) EXPECT_EQ(a->px[i], b->px[i]);
+  }
   EXPECT_THROW(some.Detect(truth, 0, 7), std::logic_error);
 }
 

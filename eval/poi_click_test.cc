@@ -22,7 +22,7 @@ TEST(PoiClickTest, IdealDepthClicksEveryTouchAndNothingElse) {
   ThreadPool pool(2);
   int frames = 0;
   const Metrics m = PoiClickRunner(sc).Run(pool, false, &frames);
-  EXPECT_GT(frames, 8 * 20);
+  EXPECT_GT(frames, (kSmallTouches + kSmallHovers + kSmallNearMisses) * 20);
   EXPECT_EQ(m.at("plate_found"), 1);
   EXPECT_EQ(m.at("click_tpr"), 1.0);
   EXPECT_EQ(m.at("click_tnr"), 1.0);
@@ -90,7 +90,7 @@ TEST(PoiClickTest, IdealDepthClicksTiltedApproaches) {
     EXPECT_GE(d.frame, first_contact[trial] - 1) << "trial " << trial;
     early += d.frame < first_contact[trial];
   }
-  EXPECT_EQ(touches, 4);
+  EXPECT_EQ(touches, kSmallTouches);
   EXPECT_NEAR(m.at("click_tpr"), 1.0 - double(early) / touches, 1e-12);
   std::printf("tilted approaches: %d touches, %d clicked one frame before contact\n", touches,
               early);

@@ -20,6 +20,15 @@ inline void ShortenHoldsWhenSanitized(Scenario& sc) {
 #endif
 }
 
+// Small()'s trials: 4 touches, 2 hovers, 2 near misses; half under the
+// sanitizers, where poi_click_test's two halves were CI's longest jobs
+// (1208 s and more), and every code path still runs.
+#ifdef PROCAMSIM_SANITIZED
+constexpr int kSmallTouches = 2, kSmallHovers = 1, kSmallNearMisses = 1;
+#else
+constexpr int kSmallTouches = 4, kSmallHovers = 2, kSmallNearMisses = 2;
+#endif
+
 inline Scenario Small(const std::string& model) {
   Scenario sc = LoadScenario("scenarios/poi_click_paper.yaml");
   ShortenHoldsWhenSanitized(sc);
@@ -29,7 +38,8 @@ inline Scenario Small(const std::string& model) {
     sc.depth_camera->sensor.lateral_noise = LateralNoise::kNone;
   }
   auto& t = sc.Trials<PoiClickTrials>();
-  t.touch_trials = 4, t.hover_trials = 2, t.near_miss_trials = 2;
+  t.touch_trials = kSmallTouches, t.hover_trials = kSmallHovers,
+  t.near_miss_trials = kSmallNearMisses;
   return sc;
 }
 

@@ -14,6 +14,13 @@ add_library(procamsim_sim
   gl_rasterizer.cc)
 target_link_libraries(procamsim_sim PUBLIC procamsim_core embree TinyGLTF::TinyGLTF PkgConfig::OSMESA Threads::Threads)
 target_include_directories(procamsim_sim PRIVATE /usr/include/stb)
+if(PROCAMSIM_SANITIZE)
+  # The per-pixel loops every rendered frame runs, at -O2 in the sanitized
+  # build too (still instrumented): at its -O1 they made the sanitized
+  # poi_click_test the longest job of CI. The later -O2 wins over -O1.
+  set_source_files_properties(raytracer.cc depth_sensor.cc depth_models.cc rgb_camera.cc
+                              speckle_model.cc PROPERTIES COMPILE_OPTIONS "-O2")
+endif()
 
 procamsim_test(sim/thread_pool_test thread_pool_test.cc procamsim_sim)
 procamsim_test(sim/scene_test scene_test.cc procamsim_sim)

@@ -23,6 +23,22 @@ CameraRays CameraRays::For(const CameraIntrinsics& k, double offset_u, double of
       const size_t i = size_t(v) * k.width + u;
       r.dx[i] = float(d.x()), r.dy[i] = float(d.y()), r.dz[i] = float(d.z());
     }
+  constexpr int T = CameraRays::kTile;
+  r.tiles_x = (k.width + T - 1) / T, r.tiles_y = (k.height + T - 1) / T;
+  const size_t tiles = size_t(r.tiles_x) * r.tiles_y;
+  r.tile_x0.assign(tiles, INFINITY), r.tile_x1.assign(tiles, -INFINITY);
+  r.tile_y0.assign(tiles, INFINITY), r.tile_y1.assign(tiles, -INFINITY);
+  for (int v = 0; v < k.height; ++v)
+    for (int u = 0; u < k.width; ++u) {
+      const size_t i = size_t(v) * k.width + u, t = size_t(v / T) * r.tiles_x + u / T;
+      if (!(r.dz[i] > 0)) {
+        r.tile_x0[t] = r.tile_y0[t] = -INFINITY, r.tile_x1[t] = r.tile_y1[t] = INFINITY;
+        continue;
+      }
+      const float x = r.dx[i] / r.dz[i], y = r.dy[i] / r.dz[i];
+      r.tile_x0[t] = std::min(r.tile_x0[t], x), r.tile_x1[t] = std::max(r.tile_x1[t], x);
+      r.tile_y0[t] = std::min(r.tile_y0[t], y), r.tile_y1[t] = std::max(r.tile_y1[t], y);
+    }
   return r;
 }
 
@@ -64,6 +80,9 @@ struct RayTracer::Impl {
   Eigen::Matrix3f normal_rot = Eigen::Matrix3f::Identity();  // rigid tracers: hit normals to world
   std::vector<uint16_t> geom_to_object;                      // geomID -> index in Scene::objects
   std::vector<uint16_t> object_ids;                          // Scene::objects[i].id
+  // Boxes (lower xyz, upper xyz; in the scene's frame) that together hold
+  // every primitive: what CastCameraOver casts towards (PartBoxes).
+  std::vector<std::array<float, 6>> parts;
 };
 
 namespace {
@@ -121,10 +140,52 @@ void RayTracer::SetPose(const Rigid3& world_from_frame) {
   impl_->normal_rot = world_from_frame.linear().cast<float>();
 }
 
+namespace {
+
+using Box6 = std::array<float, 6>;  // lower xyz, upper xyz
+
+Box6 EmptyBox() { return {INFINITY, INFINITY, INFINITY, -INFINITY, -INFINITY, -INFINITY}; }
+
+void Grow(Box6* b, const Box6& o) {
+  for (int a = 0; a < 3; ++a)
+    (*b)[a] = std::min((*b)[a], o[a]), (*b)[3 + a] = std::max((*b)[3 + a], o[3 + a]);
+}
+
+// Splits the primitives' boxes [b, e) at the median of their centres along
+// the longest axis of the centres' bounds, `depth` times over; appends the
+// leaves' boxes to `out`.
+void SplitParts(std::vector<Box6>& prims, size_t b, size_t e, int depth, std::vector<Box6>* out) {
+  constexpr size_t kMinLeaf = 64;
+  if (depth == 0 || e - b < 2 * kMinLeaf) {
+    Box6 box = EmptyBox();
+    for (size_t i = b; i < e; ++i) Grow(&box, prims[i]);
+    out->push_back(box);
+    return;
+  }
+  const auto centre = [](const Box6& p, int a) { return p[a] + p[3 + a]; };
+  float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (size_t i = b; i < e; ++i)
+    for (int a = 0; a < 3; ++a)
+      lo[a] = std::min(lo[a], centre(prims[i], a)), hi[a] = std::max(hi[a], centre(prims[i], a));
+  int axis = 0;
+  for (int a = 1; a < 3; ++a)
+    if (hi[a] - lo[a] > hi[axis] - lo[axis]) axis = a;
+  const size_t m = b + (e - b) / 2;
+  std::nth_element(prims.begin() + std::ptrdiff_t(b), prims.begin() + std::ptrdiff_t(m),
+                   prims.begin() + std::ptrdiff_t(e), [&](const Box6& x, const Box6& y) {
+                     return centre(x, axis) < centre(y, axis);
+                   });
+  SplitParts(prims, b, m, depth - 1, out);
+  SplitParts(prims, m, e, depth - 1, out);
+}
+
+}  // namespace
+
 RayTracer::RayTracer(const Scene& scene) : scene_(scene), impl_(std::make_unique<Impl>()) {
   impl_->device = DeviceForThisThread();
   rtcRetainDevice(impl_->device);
   impl_->scene = NewScene(impl_->device);
+  std::vector<Box6> prims;  // every primitive's box, for the part boxes
   for (size_t oi = 0; oi < scene_.objects.size(); ++oi) {
     const SceneObject& o = scene_.objects[oi];
     impl_->object_ids.push_back(uint16_t(o.id));
@@ -135,6 +196,7 @@ RayTracer::RayTracer(const Scene& scene) : scene_(scene), impl_(std::make_unique
           rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4, 16, 1));
       const Eigen::Vector3d c = o.world_from_object.translation();
       v[0] = float(c.x()), v[1] = float(c.y()), v[2] = float(c.z()), v[3] = float(o.radius_m);
+      prims.push_back({v[0] - v[3], v[1] - v[3], v[2] - v[3], v[0] + v[3], v[1] + v[3], v[2] + v[3]});
     } else {
       const TriangleMesh m = o.WorldTriangles();
       g = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
@@ -145,8 +207,15 @@ RayTracer::RayTracer(const Scene& scene) : scene_(scene), impl_(std::make_unique
               v[3 * i + 2] = m.vertices[i].z();
       unsigned* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
           g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 12, m.triangles.size()));
-      for (size_t i = 0; i < m.triangles.size(); ++i)
-        for (int j = 0; j < 3; ++j) idx[3 * i + j] = unsigned(m.triangles[i][j]);
+      for (size_t i = 0; i < m.triangles.size(); ++i) {
+        Box6 tri = EmptyBox();
+        for (int j = 0; j < 3; ++j) {
+          idx[3 * i + j] = unsigned(m.triangles[i][j]);
+          const float* p = v + 3 * size_t(m.triangles[i][j]);
+          Grow(&tri, {p[0], p[1], p[2], p[0], p[1], p[2]});
+        }
+        prims.push_back(tri);
+      }
     }
     rtcCommitGeometry(g);
     const unsigned id = rtcAttachGeometry(impl_->scene, g);
@@ -155,6 +224,10 @@ RayTracer::RayTracer(const Scene& scene) : scene_(scene), impl_(std::make_unique
     impl_->geom_to_object[id] = uint16_t(oi);
   }
   rtcCommitScene(impl_->scene);
+  // Eight boxes: in poi_click_test's trials the hand's single box (forearm
+  // and all) sent 26k rays a frame where the hand covers 6.6k pixels; eight
+  // send 17k (that test's ideal-depth trials: 39.9 s before, 27.0 s after).
+  if (!prims.empty()) SplitParts(prims, 0, prims.size(), 3, &impl_->parts);
 }
 
 RayTracer::~RayTracer() {
@@ -414,9 +487,19 @@ struct NormalizedBox {
   // Is the camera ray (dx, dy, dz), dz > 0, inside (with a margin for rounding)?
   bool Contains(float dx, float dy, float dz) const {
     if (all) return true;
-    constexpr float m = 1e-4f;
-    return dx >= (x0 - m) * dz && dx <= (x1 + m) * dz && dy >= (y0 - m) * dz && dy <= (y1 + m) * dz;
+    return dx >= (x0 - kMargin) * dz && dx <= (x1 + kMargin) * dz && dy >= (y0 - kMargin) * dz &&
+           dy <= (y1 + kMargin) * dz;
   }
+  // Can a ray of CameraRays' tile t be inside? (The tile's bounds are of
+  // x/z and y/z; a further 1e-5 covers the rounding of those quotients
+  // against Contains' products.)
+  bool MayContainTile(const CameraRays& r, size_t t) const {
+    if (all) return true;
+    constexpr float m = kMargin + 1e-5f;
+    return r.tile_x1[t] >= x0 - m && r.tile_x0[t] <= x1 + m && r.tile_y1[t] >= y0 - m &&
+           r.tile_y0[t] <= y1 + m;
+  }
+  static constexpr float kMargin = 1e-4f;
 };
 
 }  // namespace
@@ -432,42 +515,49 @@ void RayTracer::CastCameraOver(const RayTracer& statics, const HitBuffer& base, 
                                const Eigen::Vector3d* vis, uint16_t index_offset, ThreadPool& pool,
                                HitBuffer* out, std::vector<uint32_t>* changed,
                                const PixelRect& region) const {
-  // The scene's box (rigid tracers: its own frame's box, placed by the pose: tighter).
-  RTCBounds b;
-  rtcGetSceneBounds(impl_->scene, &b);
-  if (!(b.lower_x <= b.upper_x)) return;  // nothing in this scene
+  if (impl_->parts.empty()) return;  // nothing in this scene
   const Rigid3& world_from_box = impl_->pose;
   const Rigid3 camera_from_world = world_from_camera.inverse();
-  // Rays that can hit this scene: inside the image of its bounding box.
-  NormalizedBox primary, shadow;
-  std::array<Eigen::Vector3d, 8> corners;
-  double zmin = INFINITY;
-  for (int i = 0; i < 8; ++i) {
-    corners[i] = camera_from_world * world_from_box *
-                 Eigen::Vector3d(i & 1 ? b.upper_x : b.lower_x, i & 2 ? b.upper_y : b.lower_y,
-                                 i & 4 ? b.upper_z : b.lower_z);
-    primary.Add(corners[i]);
-    zmin = std::min(zmin, corners[i].z());
-  }
-  // Static hits whose shadow ray can cross the box: inside the cone from the
-  // visibility point E through the box, between the box's nearest depth and
-  // the farthest static hit (the cone cut by those two planes is convex, with
-  // the corner rays' crossings as vertices).
-  bool any_shadow = false;
-  if (vis) {
+  // Rays that can hit this scene: inside the image of one of its part boxes
+  // (rigid tracers: boxes in its own frame, placed by the pose: tighter).
+  // Static hits whose shadow ray can cross a part box: inside the cone from
+  // the visibility point E through the box, between the box's nearest depth
+  // and the farthest static hit (the cone cut by those two planes is convex,
+  // with the corner rays' crossings as vertices).
+  const int parts = int(impl_->parts.size());  // at most 8: a bit each in the tile masks
+  std::vector<NormalizedBox> primary(static_cast<size_t>(parts)), shadow(primary.size());
+  std::vector<char> has_shadow(primary.size(), 0);
+  for (int k = 0; k < parts; ++k) {
+    const Box6& b = impl_->parts[size_t(k)];
+    std::array<Eigen::Vector3d, 8> corners;
+    double zmin = INFINITY;
+    for (int i = 0; i < 8; ++i) {
+      corners[i] = camera_from_world * world_from_box *
+                   Eigen::Vector3d(i & 1 ? b[3] : b[0], i & 2 ? b[4] : b[1], i & 4 ? b[5] : b[2]);
+      primary[size_t(k)].Add(corners[i]);
+      zmin = std::min(zmin, corners[i].z());
+    }
+    if (!vis || !(zfar > zmin)) continue;
     const Eigen::Vector3d e = camera_from_world * *vis;
-    if (zfar > zmin) {
-      any_shadow = true;
-      for (const auto& c : corners) {
-        if (!(c.z() - e.z() > 1e-6)) {
-          shadow.all = true;
-          break;
-        }
-        for (double zp : {zmin, double(zfar)})
-          shadow.Add(e + (c - e) * ((zp - e.z()) / (c.z() - e.z())));
+    has_shadow[size_t(k)] = 1;
+    for (const auto& c : corners) {
+      if (!(c.z() - e.z() > 1e-6)) {
+        shadow[size_t(k)].all = true;
+        break;
       }
+      for (double zp : {zmin, double(zfar)})
+        shadow[size_t(k)].Add(e + (c - e) * ((zp - e.z()) / (c.z() - e.z())));
     }
   }
+  // Per tile of `rays`: which part boxes' primary (low byte) and shadow
+  // (high byte) regions it can meet.
+  std::vector<uint16_t> tile_parts(rays.tile_x0.size(), 0);
+  for (size_t t = 0; t < tile_parts.size(); ++t)
+    for (int k = 0; k < parts; ++k) {
+      if (primary[size_t(k)].MayContainTile(rays, t)) tile_parts[t] |= uint16_t(1u << k);
+      if (has_shadow[size_t(k)] && shadow[size_t(k)].MayContainTile(rays, t))
+        tile_parts[t] |= uint16_t(1u << (8 + k));
+    }
   const Eigen::Matrix3f R = world_from_camera.linear().cast<float>();
   const Eigen::Vector3f origin = world_from_camera.translation().cast<float>();
   const Eigen::Vector3f ef = vis ? Eigen::Vector3f(vis->cast<float>()) : Eigen::Vector3f::Zero();
@@ -488,6 +578,7 @@ void RayTracer::CastCameraOver(const RayTracer& statics, const HitBuffer& base, 
   const int strips = (v1 - v0 + 3) / 4;
   std::vector<std::vector<uint32_t>> block_changed(strips);
   RTCScene mine = impl_->scene, theirs = statics.impl_->scene;
+  constexpr int T = CameraRays::kTile;
   pool.ParallelFor(strips, [&](int strip) {
     std::vector<uint32_t>& ch = block_changed[strip];
     RTCIntersectContext ctx;
@@ -501,15 +592,27 @@ void RayTracer::CastCameraOver(const RayTracer& statics, const HitBuffer& base, 
       size_t pix[16];
       bool prim[16], shad[16], mine_hit[16];
       bool any_primary = false, any_shadow_ray = false, any_lane = false;
+      // The part boxes the block's tiles (up to 2 x 2) can meet; none: skip
+      // it without reading its rays.
+      uint32_t block_parts = 0;
+      for (int tv = vb / T; tv <= std::min(vb + 3, v1 - 1) / T; ++tv)
+        for (int tu = ub / T; tu <= std::min(ub + 3, u1 - 1) / T; ++tu)
+          block_parts |= tile_parts[size_t(tv) * rays.tiles_x + tu];
+      if (!block_parts) continue;
+      const uint32_t prim_parts = block_parts & 0xffu, shad_parts = block_parts >> 8;
       for (int i = 0; i < 16; ++i) {
         const int u = ub + (i & 3), v = vb + (i >> 2);
         const bool inside = u < u1 && v < v1;
         pix[i] = inside ? size_t(v) * W + u : 0;
         const size_t p = pix[i];
         const float cx = rays.dx[p], cy = rays.dy[p], cz = rays.dz[p];
-        prim[i] = inside && primary.Contains(cx, cy, cz);
-        shad[i] = inside && any_shadow && base.object_id[p] && base.visible[p] &&
-                  shadow.Contains(cx, cy, cz);
+        prim[i] = false, shad[i] = false;
+        if (!inside) continue;
+        for (uint32_t m = prim_parts; m && !prim[i]; m &= m - 1)
+          prim[i] = primary[size_t(__builtin_ctz(m))].Contains(cx, cy, cz);
+        if (shad_parts && base.object_id[p] && base.visible[p])
+          for (uint32_t m = shad_parts; m && !shad[i]; m &= m - 1)
+            shad[i] = shadow[size_t(__builtin_ctz(m))].Contains(cx, cy, cz);
         any_primary |= prim[i];
         any_lane |= prim[i] || shad[i];
       }

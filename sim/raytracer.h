@@ -22,6 +22,13 @@ namespace procamsim {
 struct CameraRays {
   int width = 0, height = 0;
   std::vector<float> dx, dy, dz;
+  // Per kTile x kTile pixel tile (row-major, tiles_x by tiles_y): the bounds of
+  // dx/dz and dy/dz over its rays, so that a cast over a small moving object
+  // (CastCameraOver) skips the tiles it cannot reach without reading their
+  // rays. A tile with a ray at or behind the camera plane has infinite bounds.
+  static constexpr int kTile = 8;
+  int tiles_x = 0, tiles_y = 0;
+  std::vector<float> tile_x0, tile_x1, tile_y0, tile_y1;
   // Rays through (u + offset_u, v + offset_v): sub-pixel samples for anti-aliasing.
   static CameraRays For(const CameraIntrinsics& k, double offset_u = 0, double offset_v = 0);
 };
