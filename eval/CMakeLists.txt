@@ -38,11 +38,25 @@ procamsim_test(eval/progress_test progress_test.cc procamsim_eval)
 procamsim_test(eval/experiment_test experiment_test.cc procamsim_eval)
 procamsim_test(eval/metrics_test metrics_test.cc procamsim_eval)
 procamsim_test(eval/aruco_experiments_test aruco_experiments_test.cc procamsim_eval)
-# In two halves of about the same time (~90 s each here, ~460 s under the
-# sanitizers, where it was the longest single test).
-procamsim_test_in_two(eval/poi_click_test poi_click_test.cc
-  "PoiClickTest.KinectRun*:PoiClickTest.Calibration*:PoiClickTest.Skinned*:PoiClickTest.HalfClick*:PoiClickTest.OffsetCorrection*"
-  procamsim_eval)
+if(PROCAMSIM_SANITIZE)
+  # Under the sanitizers, the tests that reach a code path no other one here
+  # does: ideal depth, a pose changing every frame, drags, render, kinect_v1
+  # with the Wilson baseline and the event log's scoring, the skinned glTF
+  # hand, near misses' curves. Left to the normal build: tilted approaches,
+  # the thread and ROI agreements, the DLT, Wilson on ideal depth (the same
+  # paths, other numbers; the DLT runs sanitized in determinism_test's
+  # poi_click_calibrated). All of it took 841.55 s and 1152.01 s in two
+  # halves here, the longest jobs of CI, which then ran past its 5400 s.
+  procamsim_test_binary(eval/poi_click_test poi_click_test.cc procamsim_eval)
+  add_test(NAME eval/poi_click_test COMMAND eval_poi_click_test
+           "--gtest_filter=PoiClickTest.IdealDepthClicksEveryTouch*:PoiClickTest.IdealDepthClicksWithAPose*:PoiClickTest.IdealDepthTracksDrags:PoiClickTest.RenderShows*:PoiClickTest.ScoringRuns*:PoiClickTest.Skinned*:PoiClickTest.NearMisses*:PoiClickTest.HalfClick*:PoiClickTest.OffsetCorrection*"
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+else()
+  # In two halves of about the same time (192.38 s and 188.07 s here).
+  procamsim_test_in_two(eval/poi_click_test poi_click_test.cc
+    "PoiClickTest.KinectRun*:PoiClickTest.Calibration*:PoiClickTest.Skinned*:PoiClickTest.HalfClick*:PoiClickTest.OffsetCorrection*"
+    procamsim_eval)
+endif()
 # Not under the sanitizers (400 s there): its code paths (the chain, the
 # observer's CaptureOver, reacting users) run under them in determinism_test's
 # poi_latency run and in poi_click_test; its agreements are checked here.
