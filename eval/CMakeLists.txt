@@ -73,7 +73,17 @@ procamsim_test(eval/output_test output_test.cc procamsim_eval)
 procamsim_test(eval/cli_test cli_test.cc procamsim_eval)
 procamsim_test(eval/quiet_test quiet_test.cc procamsim_eval)
 # One test per shipped scenario, in two ctest entries: the POI scenarios, and the others.
-procamsim_test_in_two(eval/determinism_test determinism_test.cc "*/poi_*" procamsim_eval)
+if(PROCAMSIM_SANITIZE)
+  # Under the sanitizers only the POI scenarios (159.23 s here): the others
+  # took 1124.87 s sanitized, and each of their experiments runs sanitized in
+  # its own test (aruco_experiments, calib_procam, calib_dlt, depth_accuracy,
+  # depth_validation, pinch_click, hand_realism, external_landmarks).
+  procamsim_test_binary(eval/determinism_test determinism_test.cc procamsim_eval)
+  add_test(NAME eval/determinism_test/1 COMMAND eval_determinism_test "--gtest_filter=*/poi_*"
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+else()
+  procamsim_test_in_two(eval/determinism_test determinism_test.cc "*/poi_*" procamsim_eval)
+endif()
 procamsim_test(eval/registry_test registry_test.cc procamsim_eval)
 procamsim_test(eval/protocol_child_test protocol_child_test.cc procamsim_eval)
 procamsim_test(eval/external_landmarks_test external_landmarks_test.cc procamsim_eval)
