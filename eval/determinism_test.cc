@@ -1,6 +1,6 @@
 // Same scenario + seed -> byte-identical metrics, whatever the thread count and
 // from run to run: every shipped scenario, cut to its smallest variant (fewest
-// trials / frames that still run its whole pipeline), run three times.
+// trials / frames that still run its whole pipeline), run with 1 thread and with 2.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -104,8 +104,8 @@ std::vector<std::string> ShippedScenarios() {
   return files;
 }
 
-// One test per shipped scenario (so that ctest -j2 can spread them; the slow
-// ones, with the real MediaPipe, get their own entries in CMakeLists.txt).
+// One test per shipped scenario (so that ctest -j2 can spread them: the POI
+// scenarios and the others are two entries in CMakeLists.txt).
 // Two runs: one with 1 thread, one with 2. Equal bytes show that neither the
 // thread count nor the run (a fresh process state, other heap addresses)
 // changes a metric; a third run with 2 threads, as before, found nothing the
@@ -129,8 +129,9 @@ TEST_P(DeterminismTest, GivesByteIdenticalMetricsAcrossRunsAndThreadCounts) {
 INSTANTIATE_TEST_SUITE_P(Shipped, DeterminismTest, ::testing::ValuesIn(ShippedScenarios()),
                          [](const ::testing::TestParamInfo<std::string>& i) { return i.param; });
 
-TEST(DeterminismCatalogue, EveryShippedScenarioHasATest) {
-  // ShippedScenarios() read the directory at start; a scenario file is a test.
+// Run from anywhere but the source tree, scenarios/ is not found and no
+// scenario test exists: this one fails then.
+TEST(DeterminismCatalogue, FindsTheShippedScenarios) {
   EXPECT_GE(ShippedScenarios().size(), 11u);
 }
 

@@ -81,7 +81,7 @@ struct RayTracer::Impl {
   std::vector<uint16_t> geom_to_object;                      // geomID -> index in Scene::objects
   std::vector<uint16_t> object_ids;                          // Scene::objects[i].id
   // Boxes (lower xyz, upper xyz; in the scene's frame) that together hold
-  // every primitive: what CastCameraOver casts towards (PartBoxes).
+  // every primitive: what CastCameraOver casts towards (SplitParts).
   std::vector<std::array<float, 6>> parts;
 };
 
