@@ -54,10 +54,9 @@ if(PROCAMSIM_SANITIZE)
            "--gtest_filter=PoiClickTest.IdealDepthClicksEveryTouch*:PoiClickTest.IdealDepthClicksWithAPose*:PoiClickTest.IdealDepthTracksDrags:PoiClickTest.RenderShows*:PoiClickTest.ScoringRuns*:PoiClickTest.Skinned*:PoiClickTest.NearMisses*:PoiClickTest.HalfClick*:PoiClickTest.OffsetCorrection*"
            WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 else()
-  # In two halves of about the same time (192.38 s and 188.07 s here).
-  procamsim_test_in_two(eval/poi_click_test poi_click_test.cc
-    "PoiClickTest.KinectRun*:PoiClickTest.Calibration*:PoiClickTest.Skinned*:PoiClickTest.HalfClick*:PoiClickTest.OffsetCorrection*"
-    procamsim_eval)
+  # 71.5 s here since Small() stopped running poi_click_paper's 50 drags
+  # (395 s in two halves before).
+  procamsim_test(eval/poi_click_test poi_click_test.cc procamsim_eval)
 endif()
 # Not under the sanitizers (400 s there): its code paths (the chain, the
 # observer's CaptureOver, reacting users) run under them in determinism_test's
@@ -103,9 +102,12 @@ add_test(NAME gltf/make_hand_validator
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME eval/bad_input_catalogue
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_catalogue_test.py $<TARGET_FILE:procamsim>)
-# (10 kills instead of 20 under the sanitizers: each run there is ~8x slower.)
+# (4 kills instead of 20 under the sanitizers, where each run is ~8x slower
+# and 10 took 254 s: a killed process reports nothing, and rounds 0-3 still
+# kill `run` inside the commit and while working, `render` while the replaced
+# result is removed and inside the commit, and rerun each over what was left.)
 if(PROCAMSIM_SANITIZE)
-  set(PROCAMSIM_KILLS 10)
+  set(PROCAMSIM_KILLS 4)
 else()
   set(PROCAMSIM_KILLS 20)
 endif()

@@ -47,13 +47,22 @@ TEST(CalibDltTest, IdealDepthGivesASubPixelVolumeFitAndTheCoplanarWarning) {
   EXPECT_GT(m.at("true_rms_px_at_100mm_coplanar"), 5 * m.at("true_rms_px_at_100mm_multiheight"));
 }
 
+// (Under the sanitizers, which see no data race, the 1-thread run is left to
+// the normal build: the pair took 136 s there.)
+#ifdef PROCAMSIM_SANITIZED
+constexpr bool kCompareRuns = false;
+#else
+constexpr bool kCompareRuns = true;
+#endif
+
 TEST(CalibDltTest, KinectNoiseCostsAccuracyAndResultsAreThreadInvariant) {
   const Scenario sc = Small("kinect_v1");
   ThreadPool one(1), two(2);
   int f1 = 0, f2 = 0;
-  const Metrics a = CalibDltRunner(sc).Run(one, false, &f1),
-                b = CalibDltRunner(sc).Run(two, false, &f2);
-  EXPECT_EQ(a, b);
+  const Metrics a = CalibDltRunner(sc).Run(two, false, &f2);
+  if (kCompareRuns) {
+    EXPECT_EQ(CalibDltRunner(sc).Run(one, false, &f1), a);
+  }
   EXPECT_GT(a.at("detected_fraction"), 0.9);
   EXPECT_LT(a.at("true_rms_px_volume_metric"), 5.0);
 }

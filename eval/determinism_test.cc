@@ -1,6 +1,7 @@
 // Same scenario + seed -> byte-identical metrics, whatever the thread count and
 // from run to run: every shipped scenario, cut to its smallest variant (fewest
-// trials / frames that still run its whole pipeline), run with 1 thread and with 2.
+// trials / frames that still run its whole pipeline), run with 1 thread and with 2
+// (the real MediaPipe's pinch scenarios: one of them; see ComparesRuns).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -56,8 +57,10 @@ void Shrink(Scenario* sc) {
     t->repetitions = 1;
     t->frames_per_capture = 1;
   } else if (auto* t = As<CalibProcamTrials>(sc)) {
-    t->volume_points = 50;  // all its calibrations: the covariance differed run to run only with
-                            // several in parallel
+    // Three calibrations, the fewest the uncertainty ratio needs: the
+    // covariance differed run to run only with several in parallel.
+    t->views = std::min(t->views, 10), t->repetitions = std::min(t->repetitions, 3);
+    t->volume_points = 50;
   } else if (auto* t = As<PoiClickTrials>(sc)) {
     t->touch_trials = std::min(t->touch_trials, 2), t->hover_trials = std::min(t->hover_trials, 1);
     t->near_miss_trials = std::min(t->near_miss_trials, 1),
@@ -112,6 +115,14 @@ std::vector<std::string> ShippedScenarios() {
 // pair did not and cost a third of the test's time.
 class DeterminismTest : public ::testing::TestWithParam<std::string> {};
 
+// The real MediaPipe's pinch scenarios (one chromium start and model load,
+// ~18 s, per run) share the bridge and the experiment: one of them, the one
+// with the observer camera, is run twice; the others once.
+bool ComparesRuns(const Scenario& sc, const std::string& name) {
+  const auto* t = std::any_cast<PinchClickTrials>(&sc.trials);
+  return kCompareRuns && (!t || !t->external() || name == "pinch_latency_mediapipe");
+}
+
 TEST_P(DeterminismTest, GivesByteIdenticalMetricsAcrossRunsAndThreadCounts) {
   const std::string f = "scenarios/" + GetParam() + ".yaml";
   Scenario sc = LoadScenario(f);
@@ -121,7 +132,7 @@ TEST_P(DeterminismTest, GivesByteIdenticalMetricsAcrossRunsAndThreadCounts) {
   EXPECT_GT(b.size(), 2u) << f;
   std::printf("%s: %.1f s with 2 threads\n", f.c_str(),
               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-  if (kCompareRuns) {
+  if (ComparesRuns(sc, GetParam())) {
     EXPECT_EQ(MetricsBytes(sc, 1), b) << f << ": 1 vs 2 threads";
   }
 }
@@ -132,7 +143,10 @@ INSTANTIATE_TEST_SUITE_P(Shipped, DeterminismTest, ::testing::ValuesIn(ShippedSc
 // Run from anywhere but the source tree, scenarios/ is not found and no
 // scenario test exists: this one fails then.
 TEST(DeterminismCatalogue, FindsTheShippedScenarios) {
-  EXPECT_GE(ShippedScenarios().size(), 11u);
+  const std::vector<std::string> all = ShippedScenarios();
+  EXPECT_GE(all.size(), 11u);
+  // ComparesRuns' one MediaPipe pair.
+  EXPECT_EQ(std::count(all.begin(), all.end(), "pinch_latency_mediapipe"), 1);
 }
 
 }  // namespace

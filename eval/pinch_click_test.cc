@@ -17,6 +17,14 @@ namespace fs = std::filesystem;
 
 const fs::path kDir = fs::temp_directory_path() / ("procamsim_pinch_" + std::to_string(::getpid()));
 
+// kDir is removed when the tests end (it was left in /tmp, one per run).
+class RemoveDir : public ::testing::Environment {
+ public:
+  void TearDown() override { fs::remove_all(kDir); }
+};
+[[maybe_unused]] ::testing::Environment* const kRemoveDir =
+    ::testing::AddGlobalTestEnvironment(new RemoveDir);
+
 // A model JSON: every landmark's own pose error `own` (palm widths, rho 0: fresh every frame
 // the hand moves), a still hand's white whole-hand jitter `still`, misses p_hit_to_miss /
 // p_miss_to_hit.

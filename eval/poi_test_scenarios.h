@@ -20,13 +20,14 @@ inline void ShortenHoldsWhenSanitized(Scenario& sc) {
 #endif
 }
 
-// Small()'s trials: 4 touches, 2 hovers, 2 near misses; half under the
-// sanitizers, where poi_click_test's two halves were CI's longest jobs
-// (1208 s and more), and every code path still runs.
+// Small()'s trials: 4 touches, 2 hovers, 2 near misses, 1 drag; half under
+// the sanitizers, where poi_click_test's two halves were CI's longest jobs
+// (1208 s and more), and every code path still runs. (Until session 14 the
+// drags were left at poi_click_paper's 50, most of every Small() run's frames.)
 #ifdef PROCAMSIM_SANITIZED
-constexpr int kSmallTouches = 2, kSmallHovers = 1, kSmallNearMisses = 1;
+constexpr int kSmallTouches = 2, kSmallHovers = 1, kSmallNearMisses = 1, kSmallDrags = 1;
 #else
-constexpr int kSmallTouches = 4, kSmallHovers = 2, kSmallNearMisses = 2;
+constexpr int kSmallTouches = 4, kSmallHovers = 2, kSmallNearMisses = 2, kSmallDrags = 1;
 #endif
 
 inline Scenario Small(const std::string& model) {
@@ -39,7 +40,7 @@ inline Scenario Small(const std::string& model) {
   }
   auto& t = sc.Trials<PoiClickTrials>();
   t.touch_trials = kSmallTouches, t.hover_trials = kSmallHovers,
-  t.near_miss_trials = kSmallNearMisses;
+  t.near_miss_trials = kSmallNearMisses, t.drag_trials = kSmallDrags;
   return sc;
 }
 
