@@ -19,6 +19,17 @@ if(PROCAMSIM_SANITIZE)
   add_compile_definitions(PROCAMSIM_SANITIZED=1)
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# LLVM's linker (Debian's lld, installed by scripts/setup) when the compiler
+# takes it: linking a sanitized test took 4.20 s with GNU ld and 0.97 s with
+# lld here, a normal one 0.96 s and 0.16 s (about 50 test binaries a build).
+option(PROCAMSIM_LLD "link with lld (-fuse-ld=lld) when the compiler accepts it" ON)
+if(PROCAMSIM_LLD)
+  include(CheckLinkerFlag)
+  check_linker_flag(CXX -fuse-ld=lld PROCAMSIM_HAVE_LLD)
+  if(PROCAMSIM_HAVE_LLD)
+    add_link_options(-fuse-ld=lld)
+  endif()
+endif()
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   add_compile_options(-Wno-restrict)  # gcc 12 -Wrestrict false positives in std::string
 endif()
