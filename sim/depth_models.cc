@@ -12,10 +12,15 @@
 
 namespace procamsim {
 
-void CopyTruthRow(const HitBuffer& hits, int v, DepthCapture* cap) {
-  const size_t W = size_t(hits.width), row = size_t(v) * W;
-  std::memcpy(cap->gt_planar_z_m.ptr<float>(v), &hits.planar_z_m[row], W * sizeof(float));
-  std::memcpy(cap->gt_ids.ptr<uint16_t>(v), &hits.object_id[row], W * sizeof(uint16_t));
+void CopyTruth(const HitBuffer& hits, DepthCapture* cap) {
+  const size_t n = size_t(hits.width) * hits.height;
+  std::memcpy(cap->gt_planar_z_m.ptr<float>(), hits.planar_z_m.data(), n * sizeof(float));
+  std::memcpy(cap->gt_ids.ptr<uint16_t>(), hits.object_id.data(), n * sizeof(uint16_t));
+}
+
+void CopyTruthPixel(const HitBuffer& hits, size_t p, DepthCapture* cap) {
+  cap->gt_planar_z_m.ptr<float>()[p] = hits.planar_z_m[p];
+  cap->gt_ids.ptr<uint16_t>()[p] = hits.object_id[p];
 }
 
 namespace {
@@ -101,12 +106,15 @@ class IdealModel final : public DepthModel {
     pool.ParallelFor((H + kSynthRows - 1) / kSynthRows, [&](int block) {
       for (int v = block * kSynthRows; v < std::min(H, (block + 1) * kSynthRows); ++v) {
         const size_t row = size_t(v) * W;
-        CopyTruthRow(hits, v, cap);
         uint16_t* out = cap->frame.depth_mm.ptr<uint16_t>(v);
-        for (int u = 0; u < W; ++u) {
+        const int u0 = std::clamp(roi.x0, 0, W), u1 = std::clamp(roi.x1, u0, W);
+        const bool row_in = v >= roi.y0 && v < roi.y1;
+        std::fill(out, out + (row_in ? u0 : W), uint16_t(0));
+        if (!row_in) continue;
+        std::fill(out + u1, out + W, uint16_t(0));
+        for (int u = u0; u < u1; ++u) {
           const float mm = hits.planar_z_m[row + u] * 1000.f + 0.5f;
-          out[u] =
-              roi.Contains(u, v) && hits.object_id[row + u] && mm < 65535.5f ? uint16_t(mm) : 0;
+          out[u] = hits.object_id[row + u] && mm < 65535.5f ? uint16_t(mm) : 0;
         }
       }
     });
@@ -269,14 +277,21 @@ void KinectV1Model::Synthesize(const HitBuffer& hits, const DepthReturns& r, uin
   std::vector<float> col_frac(W), row_frac(H);
   if (lateral) {
     node_u.resize(size_t(nodes_x) * nodes_y), node_v.resize(node_u.size());
-    for (size_t i = 0; i < node_u.size(); ++i) {
-      float unused;
-      ThreeNormalsFromBits(BitsAt(noise_key ^ 0x6c617465726c6eULL, i), &node_u[i], &node_v[i],
-                           &unused);
-    }
     const float inv_b = 1.f / float(B);
     for (int u = 0; u < W; ++u) col_node[u] = int(u * inv_b), col_frac[u] = u * inv_b - col_node[u];
     for (int v = 0; v < H; ++v) row_node[v] = int(v * inv_b), row_frac[v] = v * inv_b - row_node[v];
+    // Only the nodes the region's pixels interpolate (each node's draw is
+    // its own, by index, so the others' are not needed).
+    const int u0 = std::clamp(roi.x0, 0, W), u1 = std::clamp(roi.x1, u0, W);
+    const int v0 = std::clamp(roi.y0, 0, H), v1 = std::clamp(roi.y1, v0, H);
+    if (u0 < u1 && v0 < v1)
+      for (int iy = row_node[v0]; iy <= row_node[v1 - 1] + 1; ++iy)
+        for (int ix = col_node[u0]; ix <= col_node[u1 - 1] + 1; ++ix) {
+          const size_t i = size_t(iy) * nodes_x + ix;
+          float unused;
+          ThreeNormalsFromBits(BitsAt(noise_key ^ 0x6c617465726c6eULL, i), &node_u[i],
+                               &node_v[i], &unused);
+        }
   }
 
   // noise_field matcher: the clean disparity's window statistics (valid
@@ -311,7 +326,6 @@ void KinectV1Model::Synthesize(const HitBuffer& hits, const DepthReturns& r, uin
   pool.ParallelFor((H + kSynthRows - 1) / kSynthRows, [&](int block) {
     for (int v = block * kSynthRows; v < std::min(H, (block + 1) * kSynthRows); ++v) {
       const size_t row = size_t(v) * W;
-      CopyTruthRow(hits, v, &cap);
       uint16_t* out = cap.frame.depth_mm.ptr<uint16_t>(v);
       const int iy = row_node[v];
       const float fy = row_frac[v];

@@ -49,7 +49,7 @@ class DepthModel {
   virtual void ComputeReturns(const HitBuffer& hits, const std::vector<float>& ir_reflectivity,
                               const std::vector<uint32_t>& pixels, DepthReturns* out) const = 0;
   // The frame's depth_mm (allocated H x W by the caller) from the returns;
-  // pixels outside `roi` are 0. Must also fill the truth rows (CopyTruthRow).
+  // pixels outside `roi` are 0. (DepthSensor fills the truth images.)
   virtual void Synthesize(const HitBuffer& hits, const DepthReturns& returns, uint64_t noise_key,
                           ThreadPool& pool, const PixelRect& roi, DepthCapture* out) const = 0;
   // The model's own fields of the sidecar's "sensor" object (besides model and fps).
@@ -74,7 +74,9 @@ const std::vector<DepthModelInfo>& DepthModels();
 // nullptr if there is no model of that name.
 const DepthModelInfo* FindDepthModel(std::string_view name);
 
-// Copies row v of the hits' truth (planar z, ids) into the capture.
-void CopyTruthRow(const HitBuffer& hits, int v, DepthCapture* out);
+// Copies the hits' truth (planar z, ids) into the capture's gt_* images
+// (allocated): all of it, or pixel p.
+void CopyTruth(const HitBuffer& hits, DepthCapture* out);
+void CopyTruthPixel(const HitBuffer& hits, size_t p, DepthCapture* out);
 
 }  // namespace procamsim

@@ -215,12 +215,18 @@ const DepthCapture& DepthSensor::CaptureOver(const DepthBackground& bg, const Ra
                                              uint64_t noise_key, double timestamp_s,
                                              ThreadPool& pool, DepthWorkspace* ws,
                                              const PixelRect& roi) const {
+  DepthCapture& cap = ws->capture;
   if (ws->background != &bg) {
     ws->background = &bg;
     ws->hits = bg.hits;
     ws->returns = bg.returns;
+    ws->truth_of = nullptr;
   } else {
-    for (uint32_t p : ws->changed) ws->hits.CopyPixel(bg.hits, p);
+    const bool truth = ws->truth_of == &bg;
+    for (uint32_t p : ws->changed) {
+      ws->hits.CopyPixel(bg.hits, p);
+      if (truth) CopyTruthPixel(bg.hits, p, &cap);
+    }
     for (uint32_t p : RecomputedPixels(*model_, *ws)) ws->returns.CopyPixel(bg.returns, p);
   }
   ws->changed.clear();
@@ -248,8 +254,24 @@ const DepthCapture& DepthSensor::CaptureOver(const DepthBackground& bg, const Ra
     for (uint32_t q : ws->dirty) ws->dirty_mask[q] = 0;
   }
   ComputeReturns(ws->hits, ws->ir, RecomputedPixels(*model_, *ws), &ws->returns);
-  Synthesize(ws->hits, ws->returns, noise_key, timestamp_s, pool, roi, &ws->capture);
-  return ws->capture;
+  PrepareCapture(timestamp_s, &cap);
+  if (ws->truth_of == &bg) {
+    for (uint32_t p : ws->changed) CopyTruthPixel(ws->hits, p, &cap);
+  } else {
+    CopyTruth(ws->hits, &cap);
+    ws->truth_of = &bg;
+  }
+  model_->Synthesize(ws->hits, ws->returns, noise_key, pool, roi, &cap);
+  return cap;
+}
+
+void DepthSensor::PrepareCapture(double timestamp_s, DepthCapture* cap) const {
+  const int W = options_.intrinsics.width, H = options_.intrinsics.height;
+  cap->frame.intrinsics = options_.intrinsics;
+  cap->frame.timestamp_s = timestamp_s;
+  cap->frame.depth_mm.create(H, W);
+  cap->gt_planar_z_m.create(H, W);
+  cap->gt_ids.create(H, W);
 }
 
 DepthCapture DepthSensor::Synthesize(const HitBuffer& hits, const DepthReturns& r,
@@ -263,15 +285,9 @@ DepthCapture DepthSensor::Synthesize(const HitBuffer& hits, const DepthReturns& 
 void DepthSensor::Synthesize(const HitBuffer& hits, const DepthReturns& r, uint64_t noise_key,
                              double timestamp_s, ThreadPool& pool, const PixelRect& roi,
                              DepthCapture* out_capture) const {
-  const DepthSensorOptions& o = options_;
-  const int W = o.intrinsics.width, H = o.intrinsics.height;
-  DepthCapture& cap = *out_capture;
-  cap.frame.intrinsics = o.intrinsics;
-  cap.frame.timestamp_s = timestamp_s;
-  cap.frame.depth_mm.create(H, W);
-  cap.gt_planar_z_m.create(H, W);
-  cap.gt_ids.create(H, W);
-  model_->Synthesize(hits, r, noise_key, pool, roi, &cap);
+  PrepareCapture(timestamp_s, out_capture);
+  CopyTruth(hits, out_capture);
+  model_->Synthesize(hits, r, noise_key, pool, roi, out_capture);
 }
 
 }  // namespace procamsim

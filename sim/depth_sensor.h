@@ -189,6 +189,10 @@ struct DepthWorkspace {
   std::vector<uint8_t> dirty_mask;  // marks dirty while it is built; all zero between frames
   std::vector<float> ir;
   DepthCapture capture;
+  // The background whose truth `capture`'s gt_* images hold, up to the
+  // `changed` pixels (kept pixel by pixel: a whole-frame copy per frame was
+  // ~5% of a POI frame).
+  const DepthBackground* truth_of = nullptr;
 };
 
 class DepthSensor {
@@ -248,6 +252,9 @@ class DepthSensor {
                 HitBuffer* hits, CastMode mode = CastMode::kPackets16) const;
 
  private:
+  // Sizes the capture's images (contents left as they are) and stamps it.
+  void PrepareCapture(double timestamp_s, DepthCapture* cap) const;
+
   DepthSensorOptions options_;
   std::shared_ptr<const DepthModel> model_;
   CameraRays rays_;

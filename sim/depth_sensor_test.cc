@@ -200,6 +200,13 @@ TEST(DepthSensorTest, CaptureOverEqualsCaptureOfTheUnion) {
     const DepthCapture got = sensor.CaptureOver(bg, moving, key, 0, two, &ws2);
     const DepthCapture got1 = sensor.CaptureOver(bg, moving, key, 0, one, &ws1);
     EXPECT_EQ(cv::countNonZero(got.frame.depth_mm != got1.frame.depth_mm), 0);
+    // The reused workspaces keep their truth pixel by pixel (the previous
+    // frame's hand restored): the same images as a fresh workspace's copy.
+    DepthWorkspace fresh;
+    const DepthCapture& first = sensor.CaptureOver(bg, moving, key, 0, two, &fresh);
+    EXPECT_EQ(cv::countNonZero(first.gt_ids != got.gt_ids), 0);
+    EXPECT_EQ(cv::countNonZero(first.gt_planar_z_m != got.gt_planar_z_m), 0);
+    EXPECT_EQ(cv::countNonZero(first.gt_planar_z_m != got1.gt_planar_z_m), 0);
     // The same hand as a rigid tracer moved into place (built once, as per trial).
     Scene local = hand;
     const Rigid3 world_from_hand = local.objects[0].world_from_object;

@@ -251,7 +251,6 @@ void SpeckleModel::Synthesize(const HitBuffer& hits, const DepthReturns& r, uint
 
   pool.ParallelFor((H + kRows - 1) / kRows, [&](int block) {
     for (int v = block * kRows; v < std::min(H, (block + 1) * kRows); ++v) {
-      CopyTruthRow(hits, v, cap);
       uint16_t* ir = cap->ir_dn.ptr<uint16_t>(v);
       std::fill(ir, ir + W, uint16_t(0));
       if (v < rt || v >= rbm) continue;
