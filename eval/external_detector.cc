@@ -62,11 +62,8 @@ struct ExternalDetector::Shared {
   int menu_buttons = 0;
   std::mutex mu;
   std::vector<std::unique_ptr<ProtocolChild>> idle;
-  std::vector<std::string> stderr_paths;
-  ~Shared() {
-    idle.clear();
-    for (const auto& p : stderr_paths) std::remove(p.c_str());
-  }
+  std::vector<std::unique_ptr<StderrFile>> stderr_files;
+  ~Shared() { idle.clear(); }
 
   // A process that has had the hello and the set-up frames and answered ready.
   std::unique_ptr<ProtocolChild> Acquire() {
@@ -78,10 +75,11 @@ struct ExternalDetector::Shared {
         return p;
       }
     }
-    const std::string path = NewStderrFile();
+    auto file = std::make_unique<StderrFile>();
+    const std::string path = file->path();
     {
       std::lock_guard<std::mutex> lock(mu);
-      stderr_paths.push_back(path);
+      stderr_files.push_back(std::move(file));
     }
     auto p = std::make_unique<ProtocolChild>(options.command, options.where, path);
     const double t = options.timeout_s;
@@ -301,20 +299,20 @@ std::vector<std::pair<std::string, std::string>> ExternalDetector::Finish() {
     if (problem.empty() && !p.empty()) problem = p;
   }
   std::string all;
-  for (size_t i = 0; i < s.stderr_paths.size(); ++i) {
-    std::ifstream f(s.stderr_paths[i], std::ios::binary);
+  for (size_t i = 0; i < s.stderr_files.size(); ++i) {
+    std::ifstream f(s.stderr_files[i]->path(), std::ios::binary);
     std::stringstream ss;
     ss << f.rdbuf();
     std::string text = ss.str();
     if (text.size() > (16u << 20))
       text = text.substr(0, 16u << 20) + "\n[procamsim: cut at 16 MiB]\n";
-    all += "== process " + std::to_string(i + 1) + " of " + std::to_string(s.stderr_paths.size()) +
+    all += "== process " + std::to_string(i + 1) + " of " + std::to_string(s.stderr_files.size()) +
            " ==\n" + text;
   }
   if (!problem.empty())
     throw InputError(s.options.where,
                      "external detector '" + Joined(s.options.command) + "': " + problem +
-                         StderrTail(s.stderr_paths.empty() ? "" : s.stderr_paths.back()));
+                         StderrTail(s.stderr_files.empty() ? "" : s.stderr_files.back()->path()));
   return {{s.options.label + ".stderr", all}};
 }
 

@@ -31,9 +31,8 @@ ExternalLandmarkDetector::ExternalLandmarkDetector(const ExternalLandmarkOptions
     throw InputError(options_.where, "hand-landmark detector: " + why);
   if (width <= 0 || height <= 0 || width > 8192 || height > 8192)
     throw std::invalid_argument("ExternalLandmarkDetector: frame size out of 1..8192");
-  stderr_path_ = NewStderrFile();
   try {
-    child_ = std::make_unique<ProtocolChild>(options_.command, options_.where, stderr_path_);
+    child_ = std::make_unique<ProtocolChild>(options_.command, options_.where, stderr_file_.path());
     child_->SetContext("at set-up: ");
     child_->SetTimeoutOption("ready_timeout_s");
     child_->WriteLine({{"type", "hello"},
@@ -46,17 +45,13 @@ ExternalLandmarkDetector::ExternalLandmarkDetector(const ExternalLandmarkOptions
     if (ready.size() != 1)
       child_->Fail("a \"ready\" message has only \"type\": " + Printable(ready.dump()));
     child_->SetTimeoutOption("timeout_s");
-  } catch (...) {  // no destructor runs: end the program and remove its stderr file here
+  } catch (...) {  // no destructor runs: end the program here (members end their files)
     child_.reset();
-    std::remove(stderr_path_.c_str());
     throw;
   }
 }
 
-ExternalLandmarkDetector::~ExternalLandmarkDetector() {
-  child_.reset();
-  if (!stderr_path_.empty()) std::remove(stderr_path_.c_str());
-}
+ExternalLandmarkDetector::~ExternalLandmarkDetector() { child_.reset(); }
 
 std::vector<HandLandmarks> ExternalLandmarkDetector::Detect(const cv::Mat3b& bgr) {
   if (!child_) throw std::logic_error("ExternalLandmarkDetector::Detect after Finish");
@@ -123,7 +118,7 @@ std::vector<HandLandmarks> ExternalLandmarkDetector::Detect(const cv::Mat3b& bgr
 }
 
 std::string ExternalLandmarkDetector::StderrText() const {
-  std::ifstream f(stderr_path_, std::ios::binary);
+  std::ifstream f(stderr_file_.path(), std::ios::binary);
   if (!f) return "";
   f.seekg(0, std::ios::end);
   const std::streamoff size = f.tellg();

@@ -49,7 +49,7 @@ class ExternalLandmarkDetector final : public HandLandmarkDetector {
  private:
   ExternalLandmarkOptions options_;
   int width_, height_;
-  std::string stderr_path_;
+  StderrFile stderr_file_;
   std::unique_ptr<ProtocolChild> child_;
   int index_ = 0;
   double round_trip_ms_ = 0, inference_ms_ = 0;

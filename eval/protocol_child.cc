@@ -69,13 +69,22 @@ std::string ValidateCommand(const std::vector<std::string>& command) {
   return "";
 }
 
-std::string NewStderrFile() {
+StderrFile::StderrFile() {
   std::string path =
       (std::filesystem::temp_directory_path() / "procamsim-external-XXXXXX").string();
-  const int fd = ::mkstemp(path.data());
-  if (fd < 0) throw std::runtime_error("cannot create a temporary file for the detector's stderr");
-  ::close(fd);
-  return path;
+  fd_ = ::mkostemp(path.data(), O_CLOEXEC);  // not inherited by the programs started
+  if (fd_ < 0) throw std::runtime_error("cannot create a temporary file for the detector's stderr");
+  const std::string by_fd = "/proc/self/fd/" + std::to_string(fd_);
+  if (::access(by_fd.c_str(), R_OK | W_OK) == 0 && ::unlink(path.c_str()) == 0) {
+    path_ = by_fd;
+  } else {
+    path_ = named_ = path;
+  }
+}
+
+StderrFile::~StderrFile() {
+  ::close(fd_);
+  if (!named_.empty()) ::unlink(named_.c_str());
 }
 
 ProtocolChild::ProtocolChild(std::vector<std::string> command, std::string where,

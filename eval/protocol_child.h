@@ -65,8 +65,22 @@ std::string Joined(const std::vector<std::string>& argv);
 std::string Printable(std::string s);
 // "; its stderr ends: '...'" with the last non-empty line the program wrote, or "".
 std::string StderrTail(const std::string& path);
-// A new empty temporary file for a program's stderr (procamsim-external-XXXXXX); throws
-// std::runtime_error if none can be made.
-std::string NewStderrFile();
+// A new empty temporary file for a program's stderr (procamsim-external-XXXXXX), there as
+// long as this object is. It is unlinked at once and reached through path()
+// (/proc/self/fd/N), so that a procamsim killed or interrupted leaves nothing in the
+// temporary directory (without /proc: the named file, removed by the destructor). The
+// constructor throws std::runtime_error if no file can be made.
+class StderrFile {
+ public:
+  StderrFile();
+  ~StderrFile();
+  StderrFile(const StderrFile&) = delete;
+  StderrFile& operator=(const StderrFile&) = delete;
+  const std::string& path() const { return path_; }
+
+ private:
+  int fd_ = -1;
+  std::string path_, named_;  // named_: the file to remove, when it could not be unlinked early
+};
 
 }  // namespace procamsim

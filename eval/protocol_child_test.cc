@@ -23,7 +23,10 @@ std::string Thrown(const std::function<void()>& f) {
 // A round trip through /bin/cat (echoes its input), the timeout message naming the option in
 // force, and the exit report.
 TEST(ProtocolChildTest, RoundTripTimeoutAndExit) {
-  const std::string err = NewStderrFile();
+  const StderrFile file;
+  const std::string err = file.path();
+  // Unlinked at once: nothing named procamsim-external-* is left if procamsim is killed.
+  EXPECT_EQ(err.rfind("/proc/self/fd/", 0), 0u) << err;
   {
     ProtocolChild cat({"/bin/cat"}, "s.yaml:2:3", err);
     cat.WriteLine({{"type", "ready"}, {"n", 7}}, 5);
@@ -51,7 +54,6 @@ TEST(ProtocolChildTest, RoundTripTimeoutAndExit) {
     EXPECT_NE(e.find("exited with status 3"), std::string::npos) << e;
     EXPECT_NE(e.find("its stderr ends: 'broken'"), std::string::npos) << e;
   }
-  std::filesystem::remove(err);
 }
 
 TEST(ProtocolChildTest, ValidateCommandAndPrintable) {
