@@ -236,12 +236,15 @@ void BM_RaycastRgb(benchmark::State& state) {
       benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
 
+// Arg 1: the default sensor (Bayer, vignetting, fixed pattern, 10-bit raw); 0: the ideal one.
 void BM_RgbProjectorFrame(benchmark::State& state) {
   RgbFixture& f = RgbFixture::Get();
+  static const RgbCamera ideal(RgbCameraOptions().Ideal());
+  const RgbCamera& camera = state.range(0) ? f.camera : ideal;
   uint64_t i = 0;
   for (auto _ : state) {
-    RgbCapture c = f.camera.Capture(f.tracer, f.pose, &f.projector, 0.0, 400.0,
-                                    StreamKey(2, i++, "bench"), f.pool);
+    RgbCapture c = camera.Capture(f.tracer, f.pose, &f.projector, 0.0, 400.0,
+                                  StreamKey(2, i++, "bench"), f.pool);
     benchmark::DoNotOptimize(c.image.data);
   }
   state.counters["fps"] =
@@ -360,7 +363,7 @@ BENCHMARK(BM_KinectV1Frame)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_KinectV1SpeckleFrame)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_KinectV1HandOverBackground)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RaycastRgb)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_RgbProjectorFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RgbProjectorFrame)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_DltSolve60)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ProcamBundleAdjust)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ProcamOpenCvStages)->Unit(benchmark::kMillisecond);

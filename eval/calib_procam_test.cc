@@ -1,5 +1,7 @@
 #include "eval/calib_procam.h"
 
+#include <cstdio>
+
 #include <gtest/gtest.h>
 
 namespace procamsim {
@@ -13,11 +15,24 @@ TEST(CalibProcamTest, RenderedBoardViewsCalibrateBothDevices) {
   t.repetitions = 1;
   ThreadPool one(1), two(2);
   int n1 = 0, n2 = 0;
+  const Metrics real = CalibProcamRunner(sc).Run(two, false, &n2);  // the default sensor
+  // The same rig with an ideal camera sensor (no Bayer mosaic, vignetting,
+  // fixed pattern or raw ADC): the bounds below were set on it.
+  sc.rgb_camera->options = sc.rgb_camera->options.Ideal();
   const CalibProcamRunner runner(sc);
   const Metrics a = runner.Run(one, false, &n1), b = runner.Run(two, false, &n2);
   EXPECT_EQ(a, b);
   EXPECT_EQ(n1, 8);
   EXPECT_GE(a.at("views_used"), 7);
+  // The sensor's effects show in the fit's residual and in the true error.
+  std::printf(
+      "camera reprojection rms %.5f px (ideal sensor %.5f), true rms over the volume %.4f px "
+      "(%.4f)\n",
+      real.at("camera_reproj_rms_px"), a.at("camera_reproj_rms_px"), real.at("true_rms_px_volume"),
+      a.at("true_rms_px_volume"));
+  EXPECT_GT(real.at("camera_reproj_rms_px"), 1.2 * a.at("camera_reproj_rms_px"));
+  EXPECT_LT(real.at("camera_reproj_rms_px"), 0.2);
+  EXPECT_GE(real.at("views_used"), 7);
   // The fits look excellent on their own points ...
   EXPECT_LT(a.at("camera_reproj_rms_px"), 0.2);
   EXPECT_LT(a.at("stereo_reproj_rms_px"), 0.3);

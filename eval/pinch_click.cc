@@ -451,6 +451,7 @@ Observation Observe(const Scenario& sc, const PinchClickTrials& t, const Rig& r,
   RgbCameraOptions crop = full;
   crop.intrinsics.width = x1 - x0, crop.intrinsics.height = y1 - y0;
   crop.intrinsics.cx -= x0, crop.intrinsics.cy -= y0;
+  crop.sensor_x0 += x0, crop.sensor_y0 += y0;  // the full sensor's Bayer phase and fixed pattern
   crop.fps = t.observer_fps;
   crop.auto_exposure = false;
   crop.exposure_s = t.observer_exposure_s;

@@ -365,6 +365,7 @@ void PoiClickRunner::BuildObserver(Rig& r, ThreadPool& pool) const {
   RgbCameraOptions crop = full;
   crop.intrinsics.width = cx1 - cx0, crop.intrinsics.height = cy1 - cy0;
   crop.intrinsics.cx -= cx0, crop.intrinsics.cy -= cy0;
+  crop.sensor_x0 += cx0, crop.sensor_y0 += cy0;  // the full sensor's Bayer phase and fixed pattern
   obs->camera = std::make_unique<RgbCamera>(crop);
   obs->background = obs->camera->Background(*r.world_tracer, obs->world_from_camera, r.proj.get(), pool);
   obs->ambient_lux = AmbientLux(t_.observer_ambient);

@@ -430,6 +430,15 @@ RgbCameraSpec ParseRgbCamera(YamlMap& m) {
   o.ambient_model = m.Choice("ambient_model", "overhead", {"overhead", "uniform"}) == "uniform"
                         ? AmbientModel::kUniform
                         : AmbientModel::kOverhead;
+  o.vignetting = m.DoubleIn("vignetting", o.vignetting, 0, 1);
+  o.bayer = m.Bool("bayer", o.bayer);
+  o.demosaic = m.Choice("demosaic", "bilinear", {"bilinear", "edge_aware"}) == "edge_aware"
+                   ? Demosaic::kEdgeAware
+                   : Demosaic::kBilinear;
+  o.prnu = m.DoubleIn("prnu", o.prnu, 0, 0.5);
+  o.dsnu_e = m.DoubleIn("dsnu_e", o.dsnu_e, 0, 1e4);
+  o.adc_bits = int(m.IntIn("adc_bits", o.adc_bits, 0, 16));
+  o.sensor_seed = int(m.IntIn("sensor_seed", o.sensor_seed, 0, 2147483647));
   ParsePlacement(m, &spec);
   Finish(m, o.Validate());
   return spec;

@@ -258,6 +258,37 @@ trials:
             std::string::npos);
   EXPECT_NE(error("ambient_model: uniform", "ambient_model: overhed").find("did you mean 'overhead'"),
             std::string::npos);
+  // The sensor's keys: parsed, defaults on, and checked.
+  EXPECT_EQ(sc.rgb_camera->options.vignetting, 1);
+  EXPECT_TRUE(sc.rgb_camera->options.bayer);
+  EXPECT_EQ(sc.rgb_camera->options.adc_bits, 10);
+  {
+    std::string t2 = text;
+    const std::string from = "ambient_model: uniform";
+    t2.replace(t2.find(from), from.size(),
+               from +
+                   ", vignetting: 0.5, bayer: false, demosaic: edge_aware, prnu: 0.03, dsnu_e: 5, "
+                   "adc_bits: 12, sensor_seed: 9");
+    const RgbCameraOptions o = LoadScenario(Write(t2)).rgb_camera->options;
+    EXPECT_EQ(o.vignetting, 0.5);
+    EXPECT_FALSE(o.bayer);
+    EXPECT_EQ(o.demosaic, Demosaic::kEdgeAware);
+    EXPECT_EQ(o.prnu, 0.03);
+    EXPECT_EQ(o.dsnu_e, 5);
+    EXPECT_EQ(o.adc_bits, 12);
+    EXPECT_EQ(o.sensor_seed, 9);
+  }
+  EXPECT_NE(error("ambient_model: uniform", "ambient_model: uniform, adc_bits: 0")
+                .find("bayer needs a raw ADC"),
+            std::string::npos);
+  EXPECT_NE(
+      error("ambient_model: uniform", "ambient_model: uniform, vignetting: 1.5").find("vignetting"),
+      std::string::npos);
+  EXPECT_NE(
+      error("ambient_model: uniform", "ambient_model: uniform, demosaic: vng").find("demosaic"),
+      std::string::npos);
+  EXPECT_NE(error("ambient_model: uniform", "ambient_model: uniform, adc_bits: 4").find("adc_bits"),
+            std::string::npos);
   EXPECT_NE(error("brightness_lm: 800", "brightness_lm: -1").find("brightness_lm"),
             std::string::npos);
   EXPECT_NE(error("  projector: {position_m: [0, 0, 1.2], brightness_lm: 800, fx: 1400}\n", "")

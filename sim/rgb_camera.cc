@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <opencv2/imgproc.hpp>
+
 #include "core/util/random.h"
 
 namespace procamsim {
@@ -51,7 +53,21 @@ std::string RgbCameraOptions::Validate() const {
   if (!(full_well_e >= 10)) return "full_well_e must be >= 10";
   if (!(read_noise_e >= 0)) return "read_noise_e must be >= 0";
   if (samples_per_axis < 1 || samples_per_axis > 8) return "samples_per_axis must be in 1..8";
+  if (!(vignetting >= 0 && vignetting <= 1)) return "vignetting must be in [0, 1]";
+  if (!(prnu >= 0 && prnu <= 0.5)) return "prnu must be in [0, 0.5]";
+  if (!(dsnu_e >= 0 && dsnu_e <= 1e4)) return "dsnu_e must be in [0, 1e4]";
+  if (adc_bits != 0 && (adc_bits < 8 || adc_bits > 16)) return "adc_bits must be 0 or in 8..16";
+  if (bayer && adc_bits == 0)
+    return "bayer needs a raw ADC (adc_bits 8..16): OpenCV demosaics codes";
+  if (sensor_x0 < 0 || sensor_y0 < 0 || sensor_x0 > 65536 || sensor_y0 > 65536)
+    return "sensor_x0 and sensor_y0 must be in 0..65536";
   return "";
+}
+
+RgbCameraOptions RgbCameraOptions::Ideal() const {
+  RgbCameraOptions o = *this;
+  o.vignetting = 0, o.bayer = false, o.prnu = 0, o.dsnu_e = 0, o.adc_bits = 0;
+  return o;
 }
 
 RgbCamera::RgbCamera(const RgbCameraOptions& options)
@@ -61,6 +77,27 @@ RgbCamera::RgbCamera(const RgbCameraOptions& options)
     for (int i = 0; i < n; ++i)
       sample_rays_.push_back(
           CameraRays::For(options.intrinsics, (i + 0.5) / n - 0.5, (j + 0.5) / n - 0.5));
+  if (!options.SensorEffects()) return;
+  // The fixed pattern is drawn per sensor pixel (the crop's offset added), so a
+  // crop sees the full frame's; the vignetting follows each pixel's chief ray
+  // (centre_rays_ are unit: dz = cos of its angle to the axis, distortion included).
+  const int W = options.intrinsics.width, H = options.intrinsics.height;
+  const size_t N = size_t(W) * H;
+  vignette_.resize(N), pixel_gain_.resize(N), dark_e_.resize(N);
+  const uint64_t key = StreamKey(uint64_t(options.sensor_seed), 0, "rgb_fixed_pattern");
+  const float s = float(options.vignetting);
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      const size_t p = size_t(v) * W + u;
+      const float c = std::max(0.f, centre_rays_.dz[p]);
+      vignette_[p] = (1 - s) + s * (c * c) * (c * c);
+      const uint64_t site =
+          uint64_t(v + options.sensor_y0) * 65536 + uint64_t(u + options.sensor_x0);
+      float a, b, unused;
+      ThreeNormalsFromBits(BitsAt(key, site), &a, &b, &unused);
+      pixel_gain_[p] = std::max(0.f, 1 + float(options.prnu) * a);
+      dark_e_[p] = float(options.dsnu_e) * b;
+    }
 }
 
 void RgbCamera::CastOnly(const RayTracer& tracer, const Rigid3& pose, const Projector* projector,
@@ -138,9 +175,10 @@ void RgbCamera::Develop(const std::vector<Eigen::Vector3f>& radiance, uint64_t n
   const size_t N = size_t(W) * H;
   RgbCapture& cap = *out;
   const double k = o.sensitivity_e_per_nit_s;
+  const bool sensor = o.SensorEffects();
   if (o.auto_exposure) {
     std::vector<float> peak(N);
-    for (size_t p = 0; p < N; ++p) peak[p] = radiance[p].maxCoeff();
+    for (size_t p = 0; p < N; ++p) peak[p] = radiance[p].maxCoeff() * (sensor ? vignette_[p] : 1.f);
     const size_t nth = std::min(N - 1, size_t(o.ae_percentile * double(N - 1)));
     std::nth_element(peak.begin(), peak.begin() + nth, peak.end());
     const double level = std::max(1e-6, double(peak[nth]));
@@ -148,6 +186,10 @@ void RgbCamera::Develop(const std::vector<Eigen::Vector3f>& radiance, uint64_t n
         std::clamp(o.ae_target * o.full_well_e / (o.gain * level * k), 1e-6, 1.0 / o.fps);
   } else {
     cap.exposure_s = o.exposure_s;
+  }
+  if (sensor) {
+    DevelopSensor(radiance, noise_key, pool, &cap);
+    return;
   }
   const float e_scale = float(k * cap.exposure_s);
   const float to_unit = float(o.gain / o.full_well_e);
@@ -170,6 +212,74 @@ void RgbCamera::Develop(const std::vector<Eigen::Vector3f>& radiance, uint64_t n
         row[u][2 - c] = srgb[int(x * kSrgbSteps + 0.5f)];
       }
     }
+  });
+}
+
+void RgbCamera::DevelopSensor(const std::vector<Eigen::Vector3f>& radiance, uint64_t noise_key,
+                              ThreadPool& pool, RgbCapture* out) const {
+  const RgbCameraOptions& o = options_;
+  const int W = o.intrinsics.width, H = o.intrinsics.height;
+  const float e_scale = float(o.sensitivity_e_per_nit_s * out->exposure_s);
+  const float full = float(o.full_well_e), read = float(o.read_noise_e);
+  // Electrons to raw codes: full scale at full_well / gain, as the ideal path's unit scale.
+  const int bits = o.adc_bits;
+  const float max_code = bits ? float((1 << bits) - 1) : 1.f;
+  const float to_code = float(o.gain / o.full_well_e) * max_code;
+  // The photosite's channel on an RGGB array (R at even sensor x and y; channel 0 is red).
+  auto channel = [&](int u, int v) {
+    const int a = (u + o.sensor_x0) & 1, b = (v + o.sensor_y0) & 1;
+    return a == 0 && b == 0 ? 0 : a == 1 && b == 1 ? 2 : 1;
+  };
+  auto electrons = [&](size_t p, int c, float n_shot, float n_read) {
+    float e = radiance[p][c] * vignette_[p] * e_scale * pixel_gain_[p] + dark_e_[p];
+    if (o.noise) e += std::sqrt(std::max(e, 0.f)) * n_shot + read * n_read;
+    e = std::clamp(e, 0.f, full);
+    return bits ? std::min(max_code, std::round(e * to_code)) : e * to_code;
+  };
+  // The linear image in [0, 1], three channels (BGR), before the sRGB encoding.
+  cv::Mat3f linear(H, W);
+  if (o.bayer) {
+    cv::Mat1w raw(H, W);
+    pool.ParallelFor(H, [&](int v) {
+      uint16_t* row = raw.ptr<uint16_t>(v);
+      for (int u = 0; u < W; ++u) {
+        const size_t p = size_t(v) * W + u;
+        float n_shot = 0, n_read = 0, unused;
+        if (o.noise) ThreeNormalsFromBits(BitsAt(noise_key, p), &n_shot, &n_read, &unused);
+        row[u] = uint16_t(electrons(p, channel(u, v), n_shot, n_read));
+      }
+    });
+    // OpenCV names a Bayer layout by its second row: RGGB at (0, 0) is its "BG".
+    static const int kCode[2][2][2] = {{{cv::COLOR_BayerBG2BGR, cv::COLOR_BayerGB2BGR},
+                                        {cv::COLOR_BayerGR2BGR, cv::COLOR_BayerRG2BGR}},
+                                       {{cv::COLOR_BayerBG2BGR_EA, cv::COLOR_BayerGB2BGR_EA},
+                                        {cv::COLOR_BayerGR2BGR_EA, cv::COLOR_BayerRG2BGR_EA}}};
+    cv::Mat bgr16;
+    cv::demosaicing(raw, bgr16,
+                    kCode[o.demosaic == Demosaic::kEdgeAware][o.sensor_y0 & 1][o.sensor_x0 & 1]);
+    bgr16.convertTo(linear, CV_32FC3, 1.0 / max_code);
+  } else {
+    pool.ParallelFor(H, [&](int v) {
+      cv::Vec3f* row = linear.ptr<cv::Vec3f>(v);
+      for (int u = 0; u < W; ++u) {
+        const size_t p = size_t(v) * W + u;
+        float n[6] = {0, 0, 0, 0, 0, 0};
+        if (o.noise) {
+          ThreeNormalsFromBits(BitsAt(noise_key, 2 * p), &n[0], &n[1], &n[2]);
+          ThreeNormalsFromBits(BitsAt(noise_key, 2 * p + 1), &n[3], &n[4], &n[5]);
+        }
+        for (int c = 0; c < 3; ++c) row[u][2 - c] = electrons(p, c, n[c], n[3 + c]) / max_code;
+      }
+    });
+  }
+  out->image.create(H, W);
+  const uint8_t* srgb = SrgbTable().data();
+  pool.ParallelFor(H, [&](int v) {
+    const cv::Vec3f* in = linear.ptr<cv::Vec3f>(v);
+    cv::Vec3b* row = out->image.ptr<cv::Vec3b>(v);
+    for (int u = 0; u < W; ++u)
+      for (int c = 0; c < 3; ++c)
+        row[u][c] = srgb[int(std::clamp(in[u][c], 0.f, 1.f) * kSrgbSteps + 0.5f)];
   });
 }
 

@@ -18,6 +18,17 @@
 // [t - e/2, t + e/2] (images that change during it mix by time, row by row as
 // the projector scans out); with auto exposure it is the image on the surface
 // at the timestamp.
+//
+// The sensor itself (on by default; `Ideal()` turns it into the three-channel,
+// flat, uniform sensor this camera was before): the lens's natural vignetting
+// (the cosine-fourth law: irradiance on the sensor falls as cos^4 of the chief
+// ray's angle), an RGGB colour filter array (each photosite collects one
+// channel), a fixed pattern per device (pixel gain non-uniformity, PRNU, and
+// dark signal non-uniformity, DSNU, as EMVA 1288 defines them), shot and read
+// noise per photosite, a raw ADC of adc_bits, and an ISP that demosaics the raw
+// codes with OpenCV (cv::demosaicing: bilinear or edge-aware) before the sRGB
+// encoding. `sensor_x0/y0` place a cropped image on the full sensor, so a crop
+// keeps the Bayer phase and the fixed pattern of the full frame.
 #pragma once
 
 #include <string>
@@ -35,6 +46,7 @@ double AmbientLux(const std::string& name);  // throws std::invalid_argument on 
 const std::vector<std::string>& AmbientNames();
 
 enum class AmbientModel { kOverhead, kUniform };
+enum class Demosaic { kBilinear, kEdgeAware };
 
 struct RgbCameraOptions {
   CameraIntrinsics intrinsics = [] {
@@ -54,6 +66,22 @@ struct RgbCameraOptions {
   bool noise = true;
   int samples_per_axis = 2;
   AmbientModel ambient_model = AmbientModel::kOverhead;
+  // The sensor (see the top of this file). The PRNU and DSNU defaults are
+  // guesses for a small CMOS sensor, not a device's measurement.
+  double vignetting = 1;  // share of the cos^4 falloff: 0 none, 1 the natural law
+  bool bayer = true;      // RGGB colour filter array, demosaiced
+  Demosaic demosaic = Demosaic::kBilinear;
+  double prnu = 0.01;   // pixel gain non-uniformity (relative std), fixed per device
+  double dsnu_e = 2;    // dark signal non-uniformity (std, electrons), fixed per device
+  int adc_bits = 10;    // raw ADC depth; 0: none (the only quantization is the 8-bit sRGB)
+  int sensor_seed = 1;  // the device (its fixed pattern)
+  int sensor_x0 = 0, sensor_y0 = 0;  // the image's top-left pixel on the sensor (crops)
+  // True if any of the above departs from an ideal flat three-channel sensor.
+  bool SensorEffects() const {
+    return vignetting > 0 || bayer || prnu > 0 || dsnu_e > 0 || adc_bits > 0;
+  }
+  // These options with the sensor effects off.
+  RgbCameraOptions Ideal() const;
   std::string Validate() const;
 };
 
@@ -114,9 +142,15 @@ class RgbCamera {
   // Exposure, noise and the 8-bit encoding of a radiance image.
   void Develop(const std::vector<Eigen::Vector3f>& radiance, uint64_t noise_key, ThreadPool& pool,
                RgbCapture* cap) const;
+  // The same through the sensor's effects (SensorEffects()), at exposure cap->exposure_s.
+  void DevelopSensor(const std::vector<Eigen::Vector3f>& radiance, uint64_t noise_key,
+                     ThreadPool& pool, RgbCapture* cap) const;
   RgbCameraOptions options_;
   std::vector<CameraRays> sample_rays_;  // one set per sub-pixel sample
   CameraRays centre_rays_;
+  // Per pixel, when SensorEffects(): the vignetting factor, the gain (1 + PRNU draw)
+  // and the dark offset (electrons).
+  std::vector<float> vignette_, pixel_gain_, dark_e_;
 };
 
 }  // namespace procamsim

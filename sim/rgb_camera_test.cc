@@ -17,7 +17,7 @@ double SrgbDecode(double v) {
 }
 
 RgbCameraOptions Exact() {
-  RgbCameraOptions o;
+  RgbCameraOptions o = RgbCameraOptions().Ideal();
   o.noise = false;
   o.auto_exposure = false;
   o.exposure_s = 1e-3;
@@ -225,8 +225,8 @@ TEST(RgbCameraTest, CaptureOverAFixedSceneMatchesTheUnion) {
   Rigid3 pose = Rigid3::Identity();
   pose.translation() = Eigen::Vector3d(0.03, -0.02, 0.12);
   pose.linear() = RotationFromEulerXyzDeg({0, 0, 30});
+  const Rigid3 pose0 = pose;
   RayTracer hand(moving, RayTracer::RigidTag{});
-  hand.SetPose(pose);
   Scene both = table;
   both.objects.push_back(moving.objects[0]);
   both.objects.back().world_from_object = pose * moving.objects[0].world_from_object;
@@ -235,32 +235,38 @@ TEST(RgbCameraTest, CaptureOverAFixedSceneMatchesTheUnion) {
   po.black_level = 0;
   Projector proj(po, WorldFromCameraLookAt({0.1, 0, 1.0}, {0, 0, 0}));
   proj.ShowStill(cv::Mat3b(768, 1024, cv::Vec3b(255, 255, 255)));
-  RgbCameraOptions o = Exact();
-  o.intrinsics.width = 160, o.intrinsics.height = 120, o.intrinsics.cx = 79.5,
-  o.intrinsics.cy = 59.5, o.intrinsics.fx = o.intrinsics.fy = 150;
-  const RgbCamera cam(o);
-  ThreadPool pool(2);
-  const Rigid3 cam_pose = WorldFromCameraLookAt({-0.1, 0, 0.8}, {0, 0, 0});
-  const RgbCapture truth = cam.Capture(all, cam_pose, &proj, 0.0, 100.0, 1, pool);
-  const RgbBackground bg = cam.Background(fixed, cam_pose, &proj, pool);
-  RgbWorkspace ws;
-  RgbCapture over = cam.CaptureOver(bg, hand, &proj, 0.0, 100.0, 1, pool, &ws);
-  cv::Mat diff;
-  cv::absdiff(truth.image, over.image, diff);
-  double worst;
-  cv::minMaxLoc(diff.reshape(1), nullptr, &worst);
-  EXPECT_LE(worst, 1);  // re-cast packets may differ in the last float bits
-  // The box moved away: the workspace restores the table where it was.
-  pose.translation() = Eigen::Vector3d(5, 5, 5);
-  hand.SetPose(pose);
-  over = cam.CaptureOver(bg, hand, &proj, 0.0, 100.0, 1, pool, &ws);
-  const RgbCapture bare = cam.Capture(fixed, cam_pose, &proj, 0.0, 100.0, 1, pool);
-  cv::absdiff(bare.image, over.image, diff);
-  cv::minMaxLoc(diff.reshape(1), nullptr, &worst);
-  EXPECT_EQ(worst, 0);
-  // Something changed where the box was: its image and shadow.
-  cv::absdiff(truth.image, bare.image, diff);
-  EXPECT_GT(cv::countNonZero(diff.reshape(1) > 10), 100);
+  for (const bool sensor : {false, true}) {
+    hand.SetPose(pose0);
+    SCOPED_TRACE(sensor ? "the default sensor (Bayer, vignetting, fixed pattern, 10-bit ADC)"
+                        : "ideal");
+    RgbCameraOptions o = sensor ? RgbCameraOptions() : Exact();
+    o.intrinsics.width = 160, o.intrinsics.height = 120, o.intrinsics.cx = 79.5,
+    o.intrinsics.cy = 59.5, o.intrinsics.fx = o.intrinsics.fy = 150;
+    const RgbCamera cam(o);
+    ThreadPool pool(2);
+    const Rigid3 cam_pose = WorldFromCameraLookAt({-0.1, 0, 0.8}, {0, 0, 0});
+    const RgbCapture truth = cam.Capture(all, cam_pose, &proj, 0.0, 100.0, 1, pool);
+    const RgbBackground bg = cam.Background(fixed, cam_pose, &proj, pool);
+    RgbWorkspace ws;
+    RgbCapture over = cam.CaptureOver(bg, hand, &proj, 0.0, 100.0, 1, pool, &ws);
+    cv::Mat diff;
+    cv::absdiff(truth.image, over.image, diff);
+    double worst;
+    cv::minMaxLoc(diff.reshape(1), nullptr, &worst);
+    EXPECT_LE(worst, 1) << cv::countNonZero(diff.reshape(1) > 1)
+                        << " values differ";  // re-cast packets may differ in the last float bits
+    // The box moved away: the workspace restores the table where it was.
+    pose.translation() = Eigen::Vector3d(5, 5, 5);
+    hand.SetPose(pose);
+    over = cam.CaptureOver(bg, hand, &proj, 0.0, 100.0, 1, pool, &ws);
+    const RgbCapture bare = cam.Capture(fixed, cam_pose, &proj, 0.0, 100.0, 1, pool);
+    cv::absdiff(bare.image, over.image, diff);
+    cv::minMaxLoc(diff.reshape(1), nullptr, &worst);
+    EXPECT_EQ(worst, 0);
+    // Something changed where the box was: its image and shadow.
+    cv::absdiff(truth.image, bare.image, diff);
+    EXPECT_GT(cv::countNonZero(diff.reshape(1) > 10), 100);
+  }
 }
 
 // With a fixed exposure the camera integrates the projector's images: an
@@ -287,6 +293,124 @@ TEST(RgbCameraTest, AFixedExposureIntegratesAProjectorChange) {
   EXPECT_EQ(level(0.05), 0);
   EXPECT_GT(on, 0.1);
   EXPECT_NEAR(half / on, 0.5, 0.02);  // 8-bit encoding
+}
+
+// A frontal plane of one colour under uniform light: every pixel's radiance is
+// the same, so what the image shows is the sensor's own doing.
+struct FlatField {
+  Scene scene;
+  FlatField(const Eigen::Vector3d& albedo) {
+    SceneObject plane;
+    plane.id = 1;
+    plane.type = ShapeType::kPlane;
+    plane.size_m = {4, 4, 0};
+    plane.material.albedo = albedo;
+    scene.objects.push_back(plane);
+  }
+  RgbCapture Shot(const RgbCameraOptions& o, uint64_t key = 1) const {
+    const RayTracer tracer(scene);
+    const RgbCamera cam(o);
+    ThreadPool pool(2);
+    return cam.Capture(tracer, WorldFromCameraLookAt({0, 0, 1}, {0, 0, 0}), nullptr, 0.0, 400.0,
+                       key, pool);
+  }
+};
+
+RgbCameraOptions FlatOptions() {
+  RgbCameraOptions o = Exact();
+  o.ambient_model = AmbientModel::kUniform;
+  o.samples_per_axis = 1;
+  o.exposure_s = 2e-3;  // mid-scale: 400 lux on albedo 0.6 gives ~0.37 of full scale
+  return o;
+}
+
+// Bayer round trip: the mosaic demosaiced gives back the flat colour, red as
+// red (a swapped layout would swap R and B), for both of OpenCV's demosaicers
+// and for a crop of every Bayer phase.
+TEST(RgbCameraTest, BayerRoundTripKeepsAFlatColour) {
+  const FlatField flat({0.6, 0.3, 0.1});
+  RgbCameraOptions three = FlatOptions();
+  three.adc_bits = 12;
+  const cv::Vec3b want = flat.Shot(three).image(240, 320);
+  EXPECT_GT(want[2], want[1]);
+  EXPECT_GT(want[1], want[0]);
+  for (const Demosaic d : {Demosaic::kBilinear, Demosaic::kEdgeAware})
+    for (int phase = 0; phase < 4; ++phase) {
+      RgbCameraOptions o = three;
+      o.bayer = true;
+      o.demosaic = d;
+      o.sensor_x0 = phase & 1, o.sensor_y0 = phase >> 1;
+      const cv::Mat3b img = flat.Shot(o).image;
+      int worst = 0;
+      for (int v = 4; v < img.rows - 4; ++v)
+        for (int u = 4; u < img.cols - 4; ++u)
+          for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(img(v, u)[c] - want[c]));
+      EXPECT_LE(worst, 1) << "demosaic " << int(d) << " phase " << phase;
+    }
+}
+
+// Vignetting: the cosine-fourth law, from the chief ray's angle at the pixel.
+TEST(RgbCameraTest, VignettingFollowsTheCosineFourthLaw) {
+  const FlatField flat({0.6, 0.6, 0.6});
+  RgbCameraOptions o = FlatOptions();
+  o.exposure_s = 4e-3;  // the centre at ~0.74 of full scale, the corners at ~0.4
+  o.vignetting = 1;
+  const cv::Mat3b img = flat.Shot(o).image;
+  const cv::Mat3b flat_img = flat.Shot(FlatOptions()).image;  // no vignetting, at 2 ms
+  const double centre = SrgbDecode(img(240, 320)[1] / 255.0);
+  for (const auto& [u, v] :
+       std::vector<std::pair<int, int>>{{0, 0}, {639, 479}, {320, 0}, {0, 240}, {500, 100}}) {
+    const double x = (u - o.intrinsics.cx) / o.intrinsics.fx,
+                 y = (v - o.intrinsics.cy) / o.intrinsics.fy;
+    const double c2 = 1 / (1 + x * x + y * y), cos4 = c2 * c2;
+    const double c0 = 1 / (1 + std::pow((320 - o.intrinsics.cx) / o.intrinsics.fx, 2) +
+                           std::pow((240 - o.intrinsics.cy) / o.intrinsics.fy, 2));
+    const double ratio = SrgbDecode(img(v, u)[1] / 255.0) / centre;
+    EXPECT_NEAR(ratio, cos4 / (c0 * c0), 0.015) << u << "," << v;
+  }
+  EXPECT_EQ(flat_img(0, 0), flat_img(240, 320));  // and none without it
+}
+
+// The fixed pattern: PRNU's spread on a flat field is the option's, the same
+// in every frame (noise off: frames with other noise keys are identical), and a
+// crop placed on the sensor sees the full frame's pattern.
+TEST(RgbCameraTest, FixedPatternNoiseIsTheDevicesAndCropsKeepIt) {
+  const FlatField flat({0.6, 0.6, 0.6});
+  RgbCameraOptions o = FlatOptions();
+  o.exposure_s = 4e-3;
+  o.prnu = 0.02;
+  o.adc_bits = 16;
+  const cv::Mat3b a = flat.Shot(o, 1).image, b = flat.Shot(o, 2).image;
+  EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0);
+  double sum = 0, sum2 = 0;
+  int n = 0;
+  for (int v = 200; v < 280; ++v)
+    for (int u = 260; u < 380; ++u) {
+      const double x = SrgbDecode(a(v, u)[1] / 255.0);
+      sum += x, sum2 += x * x, ++n;
+    }
+  const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
+  std::printf("PRNU 0.02: flat-field relative std %.5f over %d pixels\n", sd / mean, n);
+  EXPECT_NEAR(sd / mean, 0.02, 0.002);  // the 8-bit encoding adds ~0.004 in quadrature
+  o.prnu = 0;
+  const cv::Mat3b none = flat.Shot(o).image;
+  EXPECT_EQ(none(250, 300), none(251, 301));
+  // A crop (the full defaults: Bayer, vignetting, PRNU, DSNU), noise off.
+  RgbCameraOptions full = RgbCameraOptions();
+  full.noise = false, full.auto_exposure = false, full.exposure_s = 4e-3;
+  full.ambient_model = AmbientModel::kUniform, full.samples_per_axis = 1;
+  RgbCameraOptions crop = full;
+  const int x0 = 101, y0 = 57;  // odd: another Bayer phase
+  crop.intrinsics.width = 200, crop.intrinsics.height = 150;
+  crop.intrinsics.cx -= x0, crop.intrinsics.cy -= y0;
+  crop.sensor_x0 = x0, crop.sensor_y0 = y0;
+  const cv::Mat3b whole = flat.Shot(full).image, part = flat.Shot(crop).image;
+  int worst = 0;
+  for (int v = 2; v < part.rows - 2; ++v)  // demosaicing reads 1-2 px around
+    for (int u = 2; u < part.cols - 2; ++u)
+      for (int c = 0; c < 3; ++c)
+        worst = std::max(worst, std::abs(part(v, u)[c] - whole(v + y0, u + x0)[c]));
+  EXPECT_EQ(worst, 0);
 }
 
 }  // namespace
