@@ -236,7 +236,8 @@ void BM_RaycastRgb(benchmark::State& state) {
       benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
 }
 
-// Arg 1: the default sensor (Bayer, vignetting, fixed pattern, 10-bit raw); 0: the ideal one.
+// Arg 1: the default camera (thin lens, Bayer, vignetting, fixed pattern, 10-bit raw); 0: the
+// pinhole with the ideal sensor.
 void BM_RgbProjectorFrame(benchmark::State& state) {
   RgbFixture& f = RgbFixture::Get();
   static const RgbCamera ideal(RgbCameraOptions().Ideal());

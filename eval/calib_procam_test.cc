@@ -15,9 +15,9 @@ TEST(CalibProcamTest, RenderedBoardViewsCalibrateBothDevices) {
   t.repetitions = 1;
   ThreadPool one(1), two(2);
   int n1 = 0, n2 = 0;
-  const Metrics real = CalibProcamRunner(sc).Run(two, false, &n2);  // the default sensor
-  // The same rig with an ideal camera sensor (no Bayer mosaic, vignetting,
-  // fixed pattern or raw ADC): the bounds below were set on it.
+  const Metrics real = CalibProcamRunner(sc).Run(two, false, &n2);  // the default camera
+  // The same rig with the camera of before (a pinhole; no Bayer mosaic,
+  // vignetting, fixed pattern or raw ADC): the bounds below were set on it.
   sc.rgb_camera->options = sc.rgb_camera->options.Ideal();
   const CalibProcamRunner runner(sc);
   const Metrics a = runner.Run(one, false, &n1), b = runner.Run(two, false, &n2);
@@ -26,7 +26,8 @@ TEST(CalibProcamTest, RenderedBoardViewsCalibrateBothDevices) {
   EXPECT_GE(a.at("views_used"), 7);
   // The sensor's effects show in the fit's residual and in the true error.
   std::printf(
-      "camera reprojection rms %.5f px (ideal sensor %.5f), true rms over the volume %.4f px "
+      "camera reprojection rms %.5f px (the camera of before %.5f), true rms over the volume %.4f "
+      "px "
       "(%.4f)\n",
       real.at("camera_reproj_rms_px"), a.at("camera_reproj_rms_px"), real.at("true_rms_px_volume"),
       a.at("true_rms_px_volume"));

@@ -587,6 +587,8 @@ nlohmann::json ColorSidecar(const RgbCameraOptions& c, const Rigid3& world_from_
         {"full_well_e", c.full_well_e},
         {"read_noise_e", c.read_noise_e},
         {"samples_per_pixel", c.samples_per_axis * c.samples_per_axis},
+        {"aperture_mm", c.aperture_mm},
+        {"focus_m", c.focus_m},
         {"vignetting_cos4_share", c.vignetting},
         {"bayer", bayer},
         {"prnu", c.prnu},

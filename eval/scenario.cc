@@ -430,6 +430,8 @@ RgbCameraSpec ParseRgbCamera(YamlMap& m) {
   o.ambient_model = m.Choice("ambient_model", "overhead", {"overhead", "uniform"}) == "uniform"
                         ? AmbientModel::kUniform
                         : AmbientModel::kOverhead;
+  o.aperture_mm = m.DoubleIn("aperture_mm", o.aperture_mm, 0, 200);
+  o.focus_m = m.DoubleIn("focus_m", o.focus_m, 0.01, 1e4);
   o.vignetting = m.DoubleIn("vignetting", o.vignetting, 0, 1);
   o.bayer = m.Bool("bayer", o.bayer);
   o.demosaic = m.Choice("demosaic", "bilinear", {"bilinear", "edge_aware"}) == "edge_aware"

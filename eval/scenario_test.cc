@@ -267,9 +267,12 @@ trials:
     const std::string from = "ambient_model: uniform";
     t2.replace(t2.find(from), from.size(),
                from +
-                   ", vignetting: 0.5, bayer: false, demosaic: edge_aware, prnu: 0.03, dsnu_e: 5, "
+                   ", aperture_mm: 4, focus_m: 0.8, vignetting: 0.5, bayer: false, "
+                   "demosaic: edge_aware, prnu: 0.03, dsnu_e: 5, "
                    "adc_bits: 12, sensor_seed: 9");
     const RgbCameraOptions o = LoadScenario(Write(t2)).rgb_camera->options;
+    EXPECT_EQ(o.aperture_mm, 4);
+    EXPECT_EQ(o.focus_m, 0.8);
     EXPECT_EQ(o.vignetting, 0.5);
     EXPECT_FALSE(o.bayer);
     EXPECT_EQ(o.demosaic, Demosaic::kEdgeAware);
@@ -280,6 +283,8 @@ trials:
   }
   EXPECT_NE(error("ambient_model: uniform", "ambient_model: uniform, adc_bits: 0")
                 .find("bayer needs a raw ADC"),
+            std::string::npos);
+  EXPECT_NE(error("ambient_model: uniform", "ambient_model: uniform, focus_m: 0").find("focus_m"),
             std::string::npos);
   EXPECT_NE(
       error("ambient_model: uniform", "ambient_model: uniform, vignetting: 1.5").find("vignetting"),

@@ -23,14 +23,40 @@ CameraRays CameraRays::For(const CameraIntrinsics& k, double offset_u, double of
       const size_t i = size_t(v) * k.width + u;
       r.dx[i] = float(d.x()), r.dy[i] = float(d.y()), r.dz[i] = float(d.z());
     }
+  r.ComputeTileBounds();
+  return r;
+}
+
+CameraRays CameraRays::ThroughLens(const CameraIntrinsics& k, double offset_u, double offset_v,
+                                   const Eigen::Vector2d& lens_m, double focus_m) {
+  if (lens_m.isZero()) return For(k, offset_u, offset_v);
+  CameraRays r;
+  r.width = k.width, r.height = k.height;
+  const size_t n = size_t(k.width) * k.height;
+  r.dx.resize(n), r.dy.resize(n), r.dz.resize(n);
+  const Eigen::Vector3d lens(lens_m.x(), lens_m.y(), 0);
+  for (int v = 0; v < k.height; ++v)
+    for (int u = 0; u < k.width; ++u) {
+      Eigen::Vector3d d = k.Unproject({u + offset_u, v + offset_v}).normalized();
+      // The pinhole ray's point on the plane in focus, seen from the lens point.
+      if (d.z() > 1e-9) d = (d * (focus_m / d.z()) - lens).normalized();
+      const size_t i = size_t(v) * k.width + u;
+      r.dx[i] = float(d.x()), r.dy[i] = float(d.y()), r.dz[i] = float(d.z());
+    }
+  r.ComputeTileBounds();
+  return r;
+}
+
+void CameraRays::ComputeTileBounds() {
+  CameraRays& r = *this;
   constexpr int T = CameraRays::kTile;
-  r.tiles_x = (k.width + T - 1) / T, r.tiles_y = (k.height + T - 1) / T;
+  r.tiles_x = (r.width + T - 1) / T, r.tiles_y = (r.height + T - 1) / T;
   const size_t tiles = size_t(r.tiles_x) * r.tiles_y;
   r.tile_x0.assign(tiles, INFINITY), r.tile_x1.assign(tiles, -INFINITY);
   r.tile_y0.assign(tiles, INFINITY), r.tile_y1.assign(tiles, -INFINITY);
-  for (int v = 0; v < k.height; ++v)
-    for (int u = 0; u < k.width; ++u) {
-      const size_t i = size_t(v) * k.width + u, t = size_t(v / T) * r.tiles_x + u / T;
+  for (int v = 0; v < r.height; ++v)
+    for (int u = 0; u < r.width; ++u) {
+      const size_t i = size_t(v) * r.width + u, t = size_t(v / T) * r.tiles_x + u / T;
       if (!(r.dz[i] > 0)) {
         r.tile_x0[t] = r.tile_y0[t] = -INFINITY, r.tile_x1[t] = r.tile_y1[t] = INFINITY;
         continue;
@@ -39,7 +65,6 @@ CameraRays CameraRays::For(const CameraIntrinsics& k, double offset_u, double of
       r.tile_x0[t] = std::min(r.tile_x0[t], x), r.tile_x1[t] = std::max(r.tile_x1[t], x);
       r.tile_y0[t] = std::min(r.tile_y0[t], y), r.tile_y1[t] = std::max(r.tile_y1[t], y);
     }
-  return r;
 }
 
 void HitBuffer::Resize(int w, int h, bool with_visibility, bool with_normals) {

@@ -31,6 +31,13 @@ struct CameraRays {
   std::vector<float> tile_x0, tile_x1, tile_y0, tile_y1;
   // Rays through (u + offset_u, v + offset_v): sub-pixel samples for anti-aliasing.
   static CameraRays For(const CameraIntrinsics& k, double offset_u = 0, double offset_v = 0);
+  // A thin lens's rays from the lens point (lens_m.x, lens_m.y, 0) of the camera
+  // frame (cast them from the camera's pose moved there): each passes where the
+  // pinhole ray through (u + offset_u, v + offset_v) meets the plane in focus,
+  // planar z = focus_m. A zero lens point gives For's rays exactly.
+  static CameraRays ThroughLens(const CameraIntrinsics& k, double offset_u, double offset_v,
+                                const Eigen::Vector2d& lens_m, double focus_m);
+  void ComputeTileBounds();  // the tile_* bounds from dx, dy, dz
 };
 
 struct HitBuffer {

@@ -165,5 +165,28 @@ TEST(RayTracerTest, RigidTracerMatchesOneBuiltInPlace) {
   EXPECT_LT((h1.normal_world - h2.normal_world).norm(), 1e-4);
 }
 
+// A thin lens's rays leave their lens point and meet the pinhole ray of the
+// same pixel on the plane in focus; a zero lens point gives the pinhole's rays.
+TEST(RayTracerTest, ThroughLensRaysMeetThePinholeRayOnThePlaneInFocus) {
+  CameraIntrinsics k;
+  k.width = 64, k.height = 48, k.fx = k.fy = 60, k.cx = 31.5, k.cy = 23.5;
+  const CameraRays pin = CameraRays::For(k, 0.25, -0.25);
+  const CameraRays same = CameraRays::ThroughLens(k, 0.25, -0.25, {0, 0}, 1.3);
+  EXPECT_EQ(pin.dx, same.dx);
+  EXPECT_EQ(pin.tile_x0, same.tile_x0);
+  const Eigen::Vector3d lens(0.004, -0.003, 0);
+  const CameraRays thin = CameraRays::ThroughLens(k, 0.25, -0.25, lens.head<2>(), 1.3);
+  double worst = 0;
+  for (size_t i = 0; i < pin.dx.size(); ++i) {
+    const Eigen::Vector3d p(pin.dx[i], pin.dy[i], pin.dz[i]), d(thin.dx[i], thin.dy[i], thin.dz[i]);
+    EXPECT_NEAR(d.norm(), 1, 1e-6);
+    const Eigen::Vector3d on_focus_pin = p * (1.3 / p.z()),
+                          on_focus_thin = lens + d * (1.3 / d.z());
+    worst = std::max(worst, (on_focus_pin - on_focus_thin).norm());
+  }
+  EXPECT_LT(worst, 1e-6);                // float directions: ~0.1 um at 1.3 m
+  EXPECT_NE(pin.tile_x0, thin.tile_x0);  // bounds follow the new rays
+}
+
 }  // namespace
 }  // namespace procamsim

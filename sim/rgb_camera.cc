@@ -53,6 +53,8 @@ std::string RgbCameraOptions::Validate() const {
   if (!(full_well_e >= 10)) return "full_well_e must be >= 10";
   if (!(read_noise_e >= 0)) return "read_noise_e must be >= 0";
   if (samples_per_axis < 1 || samples_per_axis > 8) return "samples_per_axis must be in 1..8";
+  if (!(aperture_mm >= 0 && aperture_mm <= 200)) return "aperture_mm must be in [0, 200]";
+  if (!(focus_m >= 0.01 && focus_m <= 1e4)) return "focus_m must be in [0.01, 1e4]";
   if (!(vignetting >= 0 && vignetting <= 1)) return "vignetting must be in [0, 1]";
   if (!(prnu >= 0 && prnu <= 0.5)) return "prnu must be in [0, 0.5]";
   if (!(dsnu_e >= 0 && dsnu_e <= 1e4)) return "dsnu_e must be in [0, 1e4]";
@@ -66,6 +68,7 @@ std::string RgbCameraOptions::Validate() const {
 
 RgbCameraOptions RgbCameraOptions::Ideal() const {
   RgbCameraOptions o = *this;
+  o.aperture_mm = 0;
   o.vignetting = 0, o.bayer = false, o.prnu = 0, o.dsnu_e = 0, o.adc_bits = 0;
   return o;
 }
@@ -73,10 +76,48 @@ RgbCameraOptions RgbCameraOptions::Ideal() const {
 RgbCamera::RgbCamera(const RgbCameraOptions& options)
     : options_(options), centre_rays_(CameraRays::For(options.intrinsics)) {
   const int n = options.samples_per_axis;
+  // The aperture's n x n strata, mapped to the disk (Shirley's concentric
+  // map), paired with the sub-pixel strata by a fixed permutation: of 256
+  // seeded shuffles, the one whose lens coordinates correlate least with the
+  // sub-pixel ones (a correlation would widen or narrow the blur along an
+  // edge; for n = 2 none is free of it, as no two orthogonal Latin squares of
+  // order 2 exist).
+  const size_t m = size_t(n) * n;
+  auto disk = [&](int st) {
+    const double a = 2 * ((st % n) + 0.5) / n - 1, b = 2 * ((st / n) + 0.5) / n - 1;
+    double r = 0, phi = 0;  // the disk's centre for the centre stratum (n odd)
+    if (a == 0 && b == 0) {
+    } else if (std::abs(a) > std::abs(b)) {
+      r = a, phi = M_PI / 4 * (b / a);
+    } else {
+      r = b, phi = M_PI / 2 - M_PI / 4 * (a / b);
+    }
+    return Eigen::Vector2d(r * std::cos(phi), r * std::sin(phi));
+  };
+  auto sub = [&](size_t k) {
+    return Eigen::Vector2d((int(k % n) + 0.5) / n - 0.5, (int(k / n) + 0.5) / n - 0.5);
+  };
+  std::vector<int> lens_stratum(m), trial(m);
+  double best = INFINITY;
+  for (uint64_t t = 0; t < 256 && best > 1e-12; ++t) {
+    for (size_t i = 0; i < m; ++i) trial[i] = int(i);
+    Rng shuffle(StreamKey(0x6c656e73ULL, t, "lens_pairing"));
+    for (size_t i = m; i > 1; --i) std::swap(trial[i - 1], trial[size_t(shuffle.Bits() % i)]);
+    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+    for (size_t k = 0; k < m; ++k) cov += sub(k) * disk(trial[k]).transpose();
+    const double score = cov.squaredNorm();
+    if (score < best) best = score, lens_stratum = trial;
+  }
+  const double radius = options.aperture_mm / 2000;
   for (int j = 0; j < n; ++j)
-    for (int i = 0; i < n; ++i)
-      sample_rays_.push_back(
-          CameraRays::For(options.intrinsics, (i + 0.5) / n - 0.5, (j + 0.5) / n - 0.5));
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector2d lens =
+          radius > 0 ? Eigen::Vector2d(radius * disk(lens_stratum[size_t(j) * n + i]))
+                     : Eigen::Vector2d::Zero();
+      sample_lens_m_.push_back(lens);
+      sample_rays_.push_back(CameraRays::ThroughLens(options.intrinsics, (i + 0.5) / n - 0.5,
+                                                     (j + 0.5) / n - 0.5, lens, options.focus_m));
+    }
   if (!options.SensorEffects()) return;
   // The fixed pattern is drawn per sensor pixel (the crop's offset added), so a
   // crop sees the full frame's; the vignetting follows each pixel's chief ray
@@ -100,13 +141,21 @@ RgbCamera::RgbCamera(const RgbCameraOptions& options)
     }
 }
 
+Rigid3 RgbCamera::SamplePose(size_t s, const Rigid3& world_from_camera) const {
+  const Eigen::Vector2d& l = sample_lens_m_[s];
+  if (l.isZero()) return world_from_camera;
+  Rigid3 pose = world_from_camera;
+  pose.translation() += world_from_camera.linear() * Eigen::Vector3d(l.x(), l.y(), 0);
+  return pose;
+}
+
 void RgbCamera::CastOnly(const RayTracer& tracer, const Rigid3& pose, const Projector* projector,
                          ThreadPool& pool) const {
   thread_local HitBuffer scratch;
   const Eigen::Vector3d c = projector ? projector->centre_in_world() : Eigen::Vector3d::Zero();
-  for (const CameraRays& rays : sample_rays_)
-    tracer.CastCamera(rays, pose, projector ? &c : nullptr, pool, &scratch, CastMode::kPackets16,
-                      true);
+  for (size_t s = 0; s < sample_rays_.size(); ++s)
+    tracer.CastCamera(sample_rays_[s], SamplePose(s, pose), projector ? &c : nullptr, pool,
+                      &scratch, CastMode::kPackets16, true);
 }
 
 namespace {
@@ -290,10 +339,10 @@ RgbBackground RgbCamera::Background(const RayTracer& statics, const Rigid3& worl
   bg.world_from_camera = world_from_camera;
   bg.with_projector = projector != nullptr;
   const Eigen::Vector3d c = projector ? projector->centre_in_world() : Eigen::Vector3d::Zero();
-  for (const CameraRays& rays : sample_rays_) {
+  for (size_t s = 0; s < sample_rays_.size(); ++s) {
     bg.hits.emplace_back();
-    statics.CastCamera(rays, world_from_camera, projector ? &c : nullptr, pool, &bg.hits.back(),
-                       CastMode::kPackets16, true);
+    statics.CastCamera(sample_rays_[s], SamplePose(s, world_from_camera), projector ? &c : nullptr,
+                       pool, &bg.hits.back(), CastMode::kPackets16, true);
     bg.far_z_m.push_back(RayTracer::BaseFarZ(bg.hits.back()));
   }
   return bg;
@@ -321,11 +370,12 @@ RgbCapture RgbCamera::CaptureOver(const RgbBackground& bg, const RayTracer& movi
                                         Eigen::Vector3f::Zero());
   for (size_t s = 0; s < n; ++s) {
     ws->changed[s].clear();
-    moving.CastCameraOver(*bg.statics, bg.hits[s], bg.far_z_m[s], sample_rays_[s],
-                          bg.world_from_camera, projector ? &c : nullptr,
-                          uint16_t(statics.objects.size()), pool, &ws->hits[s], &ws->changed[s]);
-    Shade(sample_rays_[s], ws->hits[s], statics, &moving.scene(), bg.world_from_camera, projector,
-          timestamp_s, ambient_lux, pool, &radiance);
+    const Rigid3 pose = SamplePose(s, bg.world_from_camera);
+    moving.CastCameraOver(*bg.statics, bg.hits[s], bg.far_z_m[s], sample_rays_[s], pose,
+                          projector ? &c : nullptr, uint16_t(statics.objects.size()), pool,
+                          &ws->hits[s], &ws->changed[s]);
+    Shade(sample_rays_[s], ws->hits[s], statics, &moving.scene(), pose, projector, timestamp_s,
+          ambient_lux, pool, &radiance);
   }
   RgbCapture cap;
   cap.timestamp_s = timestamp_s;
@@ -348,11 +398,12 @@ RgbCapture RgbCamera::Capture(const RayTracer& tracer, const Rigid3& world_from_
   std::vector<Eigen::Vector3f> radiance(N, Eigen::Vector3f::Zero());
   thread_local HitBuffer scratch;
   HitBuffer& hits = scratch;
-  for (const CameraRays& rays : sample_rays_) {
-    tracer.CastCamera(rays, world_from_camera, projector ? &proj_centre : nullptr, pool, &hits,
+  for (size_t s = 0; s < sample_rays_.size(); ++s) {
+    const Rigid3 pose = SamplePose(s, world_from_camera);
+    tracer.CastCamera(sample_rays_[s], pose, projector ? &proj_centre : nullptr, pool, &hits,
                       CastMode::kPackets16, true);
-    Shade(rays, hits, tracer.scene(), nullptr, world_from_camera, projector, timestamp_s,
-          ambient_lux, pool, &radiance);
+    Shade(sample_rays_[s], hits, tracer.scene(), nullptr, pose, projector, timestamp_s, ambient_lux,
+          pool, &radiance);
   }
   RgbCapture cap;
   cap.timestamp_s = timestamp_s;

@@ -19,14 +19,13 @@
 // the projector scans out); with auto exposure it is the image on the surface
 // at the timestamp.
 //
-// The sensor itself (on by default; `Ideal()` turns it into the three-channel,
-// flat, uniform sensor this camera was before): the lens's natural vignetting
-// (the cosine-fourth law: irradiance on the sensor falls as cos^4 of the chief
-// ray's angle), an RGGB colour filter array (each photosite collects one
-// channel), a fixed pattern per device (pixel gain non-uniformity, PRNU, and
-// dark signal non-uniformity, DSNU, as EMVA 1288 defines them), shot and read
-// noise per photosite, a raw ADC of adc_bits, and an ISP that demosaics the raw
-// codes with OpenCV (cv::demosaicing: bilinear or edge-aware) before the sRGB
+// The sensor itself (on by default; `Ideal()` turns it, and the lens, into the
+// pinhole and the three-channel, flat, uniform sensor this camera was before): the lens's natural
+// vignetting (the cosine-fourth law: irradiance on the sensor falls as cos^4 of the chief ray's
+// angle), an RGGB colour filter array (each photosite collects one channel), a fixed pattern per
+// device (pixel gain non-uniformity, PRNU, and dark signal non-uniformity, DSNU, as EMVA 1288
+// defines them), shot and read noise per photosite, a raw ADC of adc_bits, and an ISP that
+// demosaics the raw codes with OpenCV (cv::demosaicing: bilinear or edge-aware) before the sRGB
 // encoding. `sensor_x0/y0` place a cropped image on the full sensor, so a crop
 // keeps the Bayer phase and the fixed pattern of the full frame.
 #pragma once
@@ -66,6 +65,13 @@ struct RgbCameraOptions {
   bool noise = true;
   int samples_per_axis = 2;
   AmbientModel ambient_model = AmbientModel::kOverhead;
+  // The lens: a thin lens of entrance pupil aperture_mm (0: a pinhole) focused
+  // at planar distance focus_m; each sub-pixel sample also takes its own point
+  // of the aperture, so out-of-focus surfaces blur by the thin lens's circle of
+  // confusion, fx * aperture * |1/z - 1/focus| pixels. Default: a 3.6 mm f/2
+  // webcam lens (1.8 mm) focused at 1 m (a guess of a typical device).
+  double aperture_mm = 1.8;
+  double focus_m = 1.0;
   // The sensor (see the top of this file). The PRNU and DSNU defaults are
   // guesses for a small CMOS sensor, not a device's measurement.
   double vignetting = 1;  // share of the cos^4 falloff: 0 none, 1 the natural law
@@ -80,7 +86,7 @@ struct RgbCameraOptions {
   bool SensorEffects() const {
     return vignetting > 0 || bayer || prnu > 0 || dsnu_e > 0 || adc_bits > 0;
   }
-  // These options with the sensor effects off.
+  // These options with a pinhole lens and the sensor effects off: the camera of before.
   RgbCameraOptions Ideal() const;
   std::string Validate() const;
 };
@@ -146,7 +152,10 @@ class RgbCamera {
   void DevelopSensor(const std::vector<Eigen::Vector3f>& radiance, uint64_t noise_key,
                      ThreadPool& pool, RgbCapture* cap) const;
   RgbCameraOptions options_;
+  // Sample s's pose: the camera's, moved to its lens point.
+  Rigid3 SamplePose(size_t s, const Rigid3& world_from_camera) const;
   std::vector<CameraRays> sample_rays_;  // one set per sub-pixel sample
+  std::vector<Eigen::Vector2d> sample_lens_m_;  // each sample's point of the aperture
   CameraRays centre_rays_;
   // Per pixel, when SensorEffects(): the vignetting factor, the gain (1 + PRNU draw)
   // and the dark offset (electrons).

@@ -17,7 +17,7 @@ double SrgbDecode(double v) {
 }
 
 RgbCameraOptions Exact() {
-  RgbCameraOptions o = RgbCameraOptions().Ideal();
+  RgbCameraOptions o = RgbCameraOptions().Ideal();  // a pinhole, the ideal sensor
   o.noise = false;
   o.auto_exposure = false;
   o.exposure_s = 1e-3;
@@ -411,6 +411,58 @@ TEST(RgbCameraTest, FixedPatternNoiseIsTheDevicesAndCropsKeepIt) {
       for (int c = 0; c < 3; ++c)
         worst = std::max(worst, std::abs(part(v, u)[c] - whole(v + y0, u + x0)[c]));
   EXPECT_EQ(worst, 0);
+}
+
+// Depth of field: a frontal black | white edge at three depths, the lens
+// focused at 1 m. The edge's spread (the std of the image's derivative across
+// it) is the thin lens's circle of confusion b = fx D |1/z - 1/focus| as a
+// disk (variance b^2 / 16) and the pixel's box twice (1/12 each: the pixel's
+// own area and the difference of neighbours).
+TEST(RgbCameraTest, DefocusBlurIsTheThinLensCircleOfConfusion) {
+  RgbCameraOptions o = FlatOptions();
+  o.samples_per_axis = 8;  // 64 points of the aperture
+  o.aperture_mm = 10;
+  o.focus_m = 1.0;
+  o.exposure_s = 4e-3;
+  for (const double z : {1.0, 0.6, 1.5}) {
+    Scene scene;
+    for (const int side : {-1, 1}) {
+      SceneObject half;
+      half.id = side < 0 ? 1 : 2;
+      half.type = ShapeType::kPlane;
+      half.size_m = {2, 4, 0};
+      half.material.albedo = Eigen::Vector3d::Constant(side < 0 ? 0.05 : 0.9);
+      half.world_from_object.translation() = Eigen::Vector3d(side * 1.0, 0, 0);
+      scene.objects.push_back(half);
+    }
+    const RayTracer tracer(scene);
+    const RgbCamera cam(o);
+    ThreadPool pool(2);
+    const RgbCapture c = cam.Capture(tracer, WorldFromCameraLookAt({0, 0, z}, {0, 0, 0}), nullptr,
+                                     0.0, 400.0, 1, pool);
+    double sum = 0, sum_u = 0, sum_uu = 0;
+    for (int v = 200; v < 280; ++v)
+      for (int u = 280; u < 360; ++u) {
+        const double g =
+            SrgbDecode(c.image(v, u + 1)[1] / 255.0) - SrgbDecode(c.image(v, u)[1] / 255.0);
+        const double x = u + 0.5;
+        sum += g, sum_u += g * x, sum_uu += g * x * x;
+      }
+    const double mean = sum_u / sum, spread = std::sqrt(std::max(0.0, sum_uu / sum - mean * mean));
+    const double b = o.intrinsics.fx * o.aperture_mm / 1000 * std::abs(1 / z - 1 / o.focus_m);
+    const double want = std::sqrt(b * b / 16 + 1.0 / 6);
+    std::printf("z %.1f m: circle of confusion %.3f px, edge spread %.4f px (thin lens %.4f)\n", z,
+                b, spread, want);
+    if (b > 0) {
+      EXPECT_NEAR(spread, want, 0.1 * want) << z;
+    } else {  // in focus: the edge on a pixel boundary stays a one-pixel step
+      EXPECT_LT(sum_uu / sum - mean * mean, 0.01) << z;
+    }
+    // The blur moves no edge (up to the 8-bit ramp's rounding and the 64 lens
+    // points' discreteness: 0.058 px measured at 1.5 m).
+    std::printf("  edge at %.4f px (cx %.1f)\n", mean, o.intrinsics.cx);
+    EXPECT_NEAR(mean, o.intrinsics.cx, 0.1) << z;
+  }
 }
 
 }  // namespace
