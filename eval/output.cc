@@ -603,6 +603,8 @@ nlohmann::json ColorSidecar(const RgbCameraOptions& c, const Rigid3& world_from_
         {"gamma", p.gamma},
         {"refresh_hz", p.refresh_hz},
         {"input_lag_ms", p.input_lag_ms},
+        {"aperture_mm", p.aperture_mm},
+        {"focus_m", p.focus_m},
         {"scanout", p.scanout == ProjectorOptions::Scanout::kGlobal ? "global" : "progressive"}}}};
 }
 

@@ -405,7 +405,12 @@ ProjectorSpec ParseProjector(YamlMap& m) {
   o.scanout = m.Choice("scanout", "global", {"global", "progressive"}) == "global"
                   ? ProjectorOptions::Scanout::kGlobal
                   : ProjectorOptions::Scanout::kProgressive;
+  o.aperture_mm = m.DoubleIn("aperture_mm", o.aperture_mm, 0, 500);
+  const bool focus_given = m.Has("focus_m");
+  o.focus_m = m.DoubleIn("focus_m", o.focus_m, 0, 1e4);
   ParsePlacement(m, &spec);
+  // Focused on the point it looks at, as one sets up a projector, unless told.
+  if (!focus_given) o.focus_m = (spec.look_at_m - spec.position_m).norm();
   Finish(m, o.Validate());
   return spec;
 }

@@ -258,6 +258,11 @@ trials:
             std::string::npos);
   EXPECT_NE(error("ambient_model: uniform", "ambient_model: overhed").find("did you mean 'overhead'"),
             std::string::npos);
+  // The projector's lens: focused on the point it looks at unless told.
+  EXPECT_EQ(sc.projector->options.aperture_mm, 10);
+  EXPECT_NEAR(sc.projector->options.focus_m, 1.2, 1e-12);
+  EXPECT_NE(error("brightness_lm: 800", "brightness_lm: 800, focus_m: 0.001").find("focus_m"),
+            std::string::npos);
   // The sensor's keys: parsed, defaults on, and checked.
   EXPECT_EQ(sc.rgb_camera->options.vignetting, 1);
   EXPECT_TRUE(sc.rgb_camera->options.bayer);

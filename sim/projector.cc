@@ -13,6 +13,9 @@ std::string ProjectorOptions::Validate() const {
   if (!(gamma > 0 && gamma < 10)) return "gamma must be in (0, 10)";
   if (!(refresh_hz > 0 && refresh_hz < 1000)) return "refresh_hz must be in (0, 1000)";
   if (!(input_lag_ms >= 0 && input_lag_ms <= 1000)) return "input_lag_ms must be in [0, 1000]";
+  if (!(aperture_mm >= 0 && aperture_mm <= 500)) return "aperture_mm must be in [0, 500]";
+  if (!(focus_m == 0 || (focus_m >= 0.01 && focus_m <= 1e4)))
+    return "focus_m must be 0 (in focus everywhere) or in [0.01, 1e4]";
   return "";
 }
 
@@ -134,11 +137,16 @@ Eigen::Vector3f SampleBilinear(const cv::Mat3f& img, const Eigen::Vector2d& px) 
 }
 
 bool Projector::WhiteAt(const Eigen::Vector3f& p_world, const Eigen::Vector3f& n_world,
-                        Eigen::Vector2d* pixel, float* e_white) const {
+                        const Eigen::Vector2f& aperture, Eigen::Vector2d* pixel,
+                        float* e_white) const {
   const Eigen::Vector3f p = R_pw_ * p_world + t_pw_;
   if (p.z() <= 1e-6f) return false;
   const CameraIntrinsics& k = options_.intrinsics;
   Eigen::Vector2d xy(p.x() / p.z(), p.y() / p.z());
+  // Through aperture point a: where the line a -> p meets the plane in focus,
+  // seen from the lens's centre (the pinhole's point plus a (1/focus - 1/z)).
+  if (!aperture.isZero())
+    xy += (aperture * (float(1 / options_.focus_m) - 1 / p.z())).cast<double>();
   if (!k.distortion.IsZero()) xy = k.distortion.Distort(xy);
   *pixel = Eigen::Vector2d(k.fx * xy.x() + k.cx, k.fy * xy.y() + k.cy);
   const Eigen::Vector3f to_proj = centre_f_ - p_world;
@@ -150,20 +158,32 @@ bool Projector::WhiteAt(const Eigen::Vector3f& p_world, const Eigen::Vector3f& n
   return true;
 }
 
+Eigen::Vector2f Projector::ApertureSample(int index, int count) const {
+  if (!(options_.aperture_mm > 0 && options_.focus_m > 0) || count <= 1)
+    return Eigen::Vector2f::Zero();
+  // Vogel's golden-angle spiral: point i at radius R sqrt((i + 0.5) / count),
+  // turned 137.5 degrees from the last: even over the disk for any count.
+  const double r = std::sqrt((index + 0.5) / count) * options_.aperture_mm / 2000;
+  const double phi = index * M_PI * (3 - std::sqrt(5.0));
+  return Eigen::Vector2f(float(r * std::cos(phi)), float(r * std::sin(phi)));
+}
+
 Eigen::Vector3f Projector::Irradiance(const cv::Mat3f& linear, const Eigen::Vector3f& p_world,
-                                      const Eigen::Vector3f& n_world) const {
+                                      const Eigen::Vector3f& n_world,
+                                      const Eigen::Vector2f& aperture) const {
   Eigen::Vector2d pixel;
   float e_white;
-  if (!WhiteAt(p_world, n_world, &pixel, &e_white)) return Eigen::Vector3f::Zero();
+  if (!WhiteAt(p_world, n_world, aperture, &pixel, &e_white)) return Eigen::Vector3f::Zero();
   return SampleBilinear(linear, pixel) * e_white;
 }
 
 Eigen::Vector3f Projector::IrradianceOver(const std::vector<Span>& spans, double t0, double t1,
                                           const Eigen::Vector3f& p_world,
-                                          const Eigen::Vector3f& n_world) const {
+                                          const Eigen::Vector3f& n_world,
+                                          const Eigen::Vector2f& aperture) const {
   Eigen::Vector2d pixel;
   float e_white;
-  if (!WhiteAt(p_world, n_world, &pixel, &e_white)) return Eigen::Vector3f::Zero();
+  if (!WhiteAt(p_world, n_world, aperture, &pixel, &e_white)) return Eigen::Vector3f::Zero();
   // This row sees each span shifted by its scan-out delay; weight by overlap.
   const double shift = RowDelayS(pixel.y()), len = t1 - t0;
   Eigen::Vector3f sum = Eigen::Vector3f::Zero();

@@ -20,6 +20,15 @@
 // changes a further v / height frame periods later; `global` (DLP: the frame
 // is buffered and shown at once) changes every row together. Colour-sequential
 // DLP sub-frames are not modelled: a camera sees the frame's mean colour.
+//
+// Defocus: a thin lens of entrance pupil aperture_mm focused at planar
+// distance focus_m (0: in focus everywhere, a pinhole). Light leaving the
+// lens at aperture point a towards a surface point X came from the pixel
+// where the line a -> X meets the plane in focus, so X receives the image
+// averaged over a disk of fx * aperture * |1/z - 1/focus| pixels. Irradiance
+// takes one aperture point per call (ApertureSample: stratified over the
+// disk); the camera's sub-pixel samples each take one, so a camera pixel
+// averages them. The shadow ray still goes to the lens's centre.
 #pragma once
 
 #include <string>
@@ -46,6 +55,11 @@ struct ProjectorOptions {
   double refresh_hz = 60;
   double input_lag_ms = 21;
   enum class Scanout { kGlobal, kProgressive } scanout = Scanout::kGlobal;
+  // The lens. Default: 10 mm, a guess from a typical home projector's lens
+  // (f 17-20 mm at f/1.6-1.7); focus_m 0 is in focus everywhere (scenarios
+  // focus it on the point it looks at unless they set focus_m).
+  double aperture_mm = 10;
+  double focus_m = 0;
   std::string Validate() const;
 };
 
@@ -96,13 +110,20 @@ class Projector {
   // Irradiance (lux, per RGB channel) at a world point with unit normal n,
   // given that the point sees the projector. Zero outside the image.
   // Single precision: it runs once per camera sample.
+  // `aperture` is a point of the lens in its own frame (metres; ApertureSample),
+  // zero for the lens's centre.
   Eigen::Vector3f Irradiance(const cv::Mat3f& linear, const Eigen::Vector3f& point_in_world,
-                             const Eigen::Vector3f& normal_in_world) const;
+                             const Eigen::Vector3f& normal_in_world,
+                             const Eigen::Vector2f& aperture = Eigen::Vector2f::Zero()) const;
+  // Point `index` of `count` stratified points of the aperture (zero when out
+  // of focus is off: no aperture or focus_m 0).
+  Eigen::Vector2f ApertureSample(int index, int count) const;
   // The mean irradiance over the exposure [t0, t1] (t1 > t0) from `spans`
   // (SpansOver(t0 - max row delay, t1)), each pixel's row shifted by its scan-out delay.
   Eigen::Vector3f IrradianceOver(const std::vector<Span>& spans, double t0_s, double t1_s,
                                  const Eigen::Vector3f& point_in_world,
-                                 const Eigen::Vector3f& normal_in_world) const;
+                                 const Eigen::Vector3f& normal_in_world,
+                                 const Eigen::Vector2f& aperture = Eigen::Vector2f::Zero()) const;
 
   // The world ray (origin, unit direction) through a projector pixel.
   void PixelRay(const Eigen::Vector2d& pixel, Eigen::Vector3d* origin,
@@ -120,7 +141,7 @@ class Projector {
   float white_lux_at_1m_;  // flux_per_pixel * fx * fy
   // White irradiance at a point and the projector pixel it falls in; false if unlit.
   bool WhiteAt(const Eigen::Vector3f& p_world, const Eigen::Vector3f& n_world,
-               Eigen::Vector2d* pixel, float* e_white) const;
+               const Eigen::Vector2f& aperture, Eigen::Vector2d* pixel, float* e_white) const;
   cv::Mat3f black_;
   std::vector<std::pair<double, cv::Mat3f>> shown_;  // (visible from, linear image), in time order
 };

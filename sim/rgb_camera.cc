@@ -176,8 +176,8 @@ const std::vector<uint8_t>& SrgbTable() {
 }
 }  // namespace
 
-void RgbCamera::Shade(const CameraRays& rays, const HitBuffer& hits, const Scene& statics,
-                      const Scene* moving, const Rigid3& world_from_camera,
+void RgbCamera::Shade(size_t sample, const CameraRays& rays, const HitBuffer& hits,
+                      const Scene& statics, const Scene* moving, const Rigid3& world_from_camera,
                       const Projector* projector, double timestamp_s, double ambient_lux,
                       ThreadPool& pool, std::vector<Eigen::Vector3f>* radiance) const {
   const RgbCameraOptions& o = options_;
@@ -194,6 +194,9 @@ void RgbCamera::Shade(const CameraRays& rays, const HitBuffer& hits, const Scene
   const size_t n_static = statics.objects.size();
   const float inv_samples = 1.f / float(sample_rays_.size());
   const bool overhead = o.ambient_model == AmbientModel::kOverhead;
+  const Eigen::Vector2f aperture =
+      projector ? projector->ApertureSample(int(sample), int(sample_rays_.size()))
+                : Eigen::Vector2f::Zero();
   pool.ParallelFor(H, [&](int v) {
     for (int u = 0; u < W; ++u) {
       const size_t p = size_t(v) * W + u;
@@ -207,8 +210,8 @@ void RgbCamera::Shade(const CameraRays& rays, const HitBuffer& hits, const Scene
       Eigen::Vector3f e =
           Eigen::Vector3f::Constant(float(ambient_lux) * (overhead ? 0.5f * (1 + n.z()) : 1.f));
       if (projector && hits.visible[p]) {
-        e += integrate ? projector->IrradianceOver(spans, t0, t1, point, n)
-                       : projector->Irradiance(*shown, point, n);
+        e += integrate ? projector->IrradianceOver(spans, t0, t1, point, n, aperture)
+                       : projector->Irradiance(*shown, point, n, aperture);
       }
       const Eigen::Vector3f albedo = obj.material.texture ? obj.AlbedoAt(point.cast<double>())
                                                           : obj.material.albedo.cast<float>();
@@ -374,7 +377,7 @@ RgbCapture RgbCamera::CaptureOver(const RgbBackground& bg, const RayTracer& movi
     moving.CastCameraOver(*bg.statics, bg.hits[s], bg.far_z_m[s], sample_rays_[s], pose,
                           projector ? &c : nullptr, uint16_t(statics.objects.size()), pool,
                           &ws->hits[s], &ws->changed[s]);
-    Shade(sample_rays_[s], ws->hits[s], statics, &moving.scene(), pose, projector, timestamp_s,
+    Shade(s, sample_rays_[s], ws->hits[s], statics, &moving.scene(), pose, projector, timestamp_s,
           ambient_lux, pool, &radiance);
   }
   RgbCapture cap;
@@ -402,8 +405,8 @@ RgbCapture RgbCamera::Capture(const RayTracer& tracer, const Rigid3& world_from_
     const Rigid3 pose = SamplePose(s, world_from_camera);
     tracer.CastCamera(sample_rays_[s], pose, projector ? &proj_centre : nullptr, pool, &hits,
                       CastMode::kPackets16, true);
-    Shade(sample_rays_[s], hits, tracer.scene(), nullptr, pose, projector, timestamp_s, ambient_lux,
-          pool, &radiance);
+    Shade(s, sample_rays_[s], hits, tracer.scene(), nullptr, pose, projector, timestamp_s,
+          ambient_lux, pool, &radiance);
   }
   RgbCapture cap;
   cap.timestamp_s = timestamp_s;

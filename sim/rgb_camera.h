@@ -141,7 +141,8 @@ class RgbCamera {
 
  private:
   // Adds one sample's shaded radiance; objects at index >= statics' count are `moving`'s.
-  void Shade(const CameraRays& rays, const HitBuffer& hits, const Scene& statics,
+  // Sample `sample` (its projector aperture point among the samples').
+  void Shade(size_t sample, const CameraRays& rays, const HitBuffer& hits, const Scene& statics,
              const Scene* moving, const Rigid3& world_from_camera, const Projector* projector,
              double timestamp_s, double ambient_lux, ThreadPool& pool,
              std::vector<Eigen::Vector3f>* radiance) const;

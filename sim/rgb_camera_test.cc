@@ -465,5 +465,63 @@ TEST(RgbCameraTest, DefocusBlurIsTheThinLensCircleOfConfusion) {
   }
 }
 
+// The projector's defocus: a black | white edge projected on a frontal plane
+// at three distances, the lens focused at 1 m, seen by a pinhole camera at the
+// projector's centre with the projector's focal length (one camera pixel is one
+// projector pixel on any frontal plane). The spread's variance beyond the
+// in-focus one is the thin lens's disk, b^2 / 16, b = fx D |1/z - 1/focus|.
+TEST(RgbCameraTest, ProjectorDefocusIsTheThinLensCircleOfConfusion) {
+  ProjectorOptions po;
+  po.black_level = 0;
+  po.aperture_mm = 10;
+  po.focus_m = 1.0;
+  cv::Mat3b edge(768, 1024, cv::Vec3b(0, 0, 0));
+  edge(cv::Rect(512, 0, 512, 768)).setTo(cv::Vec3b(255, 255, 255));
+  RgbCameraOptions o = FlatOptions();
+  o.samples_per_axis = 8;  // 64 points of the projector's aperture
+  o.intrinsics.fx = o.intrinsics.fy = po.intrinsics.fx;
+  o.ambient_model = AmbientModel::kUniform;
+  double focus_var = 0;
+  for (const double z : {1.0, 0.8, 1.25}) {
+    Scene scene;
+    SceneObject plane;
+    plane.id = 1;
+    plane.type = ShapeType::kPlane;
+    plane.size_m = {4, 4, 0};
+    plane.material.albedo = {0.8, 0.8, 0.8};
+    scene.objects.push_back(plane);
+    const RayTracer tracer(scene);
+    const Rigid3 pose = WorldFromCameraLookAt({0, 0, z}, {0, 0, 0});
+    Projector proj(po, pose);
+    proj.ShowStill(edge);
+    RgbCameraOptions oz = o;
+    oz.exposure_s = 2e-3 * z * z;  // the projector's light falls as 1/z^2
+    const RgbCamera cam(oz);
+    ThreadPool pool(2);
+    const RgbCapture c = cam.Capture(tracer, pose, &proj, 0.0, 0.0, 1, pool);
+    double sum = 0, sum_u = 0, sum_uu = 0;
+    for (int v = 200; v < 280; ++v)
+      for (int u = 290; u < 350; ++u) {
+        const double g =
+            SrgbDecode(c.image(v, u + 1)[1] / 255.0) - SrgbDecode(c.image(v, u)[1] / 255.0);
+        const double x = u + 0.5;
+        sum += g, sum_u += g * x, sum_uu += g * x * x;
+      }
+    const double mean = sum_u / sum, var = sum_uu / sum - mean * mean;
+    const double b = po.intrinsics.fx * po.aperture_mm / 1000 * std::abs(1 / z - 1 / po.focus_m);
+    std::printf(
+        "projector at %.2f m: circle of confusion %.3f px, edge variance %.4f px^2, "
+        "edge at %.3f\n",
+        z, b, var, mean);
+    if (b == 0) {
+      focus_var = var;
+      EXPECT_LT(var, 0.5);
+    } else {
+      EXPECT_NEAR(var - focus_var, b * b / 16, 0.15 * b * b / 16) << z;
+    }
+    EXPECT_NEAR(mean, o.intrinsics.cx, 0.15) << z;
+  }
+}
+
 }  // namespace
 }  // namespace procamsim
