@@ -180,6 +180,12 @@ Metrics CalibProcamRunner::Run(ThreadPool& pool, bool progress, int* frames_rend
   Metrics m;
   m["calibrated_fraction"] = double(calibrated) / t_.repetitions;
   for (const auto& [k, v] : sum) m[k] = calibrated ? v / calibrated : NAN;
+  // No repetition calibrated: its metrics have no data, and say so (NaN fails
+  // the run with the metric's name) instead of vanishing from metrics.json.
+  if (!calibrated)
+    for (const char* k : {"camera_reproj_rms_px", "projector_reproj_rms_px", "stereo_reproj_rms_px",
+                          "true_rms_px_volume", "views_used"})
+      m[k] = NAN;
   if (probe_est.size() >= 3 && pred_n) {
     // Empirical spread of each probe's estimate across the repetitions.
     double emp2 = 0;

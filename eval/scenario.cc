@@ -410,7 +410,13 @@ ProjectorSpec ParseProjector(YamlMap& m) {
   o.focus_m = m.DoubleIn("focus_m", o.focus_m, 0, 1e4);
   ParsePlacement(m, &spec);
   // Focused on the point it looks at, as one sets up a projector, unless told.
-  if (!focus_given) o.focus_m = (spec.look_at_m - spec.position_m).norm();
+  if (!focus_given) {
+    o.focus_m = (spec.look_at_m - spec.position_m).norm();
+    if (!(o.focus_m >= 0.01 && o.focus_m <= 1e4))
+      throw m.Error("look_at_m", "the projector is focused on look_at_m by default, " +
+                                     std::to_string(o.focus_m) +
+                                     " m away, outside [0.01, 1e4] m: set focus_m");
+  }
   Finish(m, o.Validate());
   return spec;
 }
@@ -446,6 +452,10 @@ RgbCameraSpec ParseRgbCamera(YamlMap& m) {
   o.dsnu_e = m.DoubleIn("dsnu_e", o.dsnu_e, 0, 1e4);
   o.adc_bits = int(m.IntIn("adc_bits", o.adc_bits, 0, 16));
   o.sensor_seed = int(m.IntIn("sensor_seed", o.sensor_seed, 0, 2147483647));
+  if (o.bayer && o.adc_bits == 0)  // named where the user wrote it
+    throw m.Error(
+        m.Has("adc_bits") ? "adc_bits" : "bayer",
+        "bayer needs a raw ADC (adc_bits 8..16): OpenCV demosaics codes; or set bayer: false");
   ParsePlacement(m, &spec);
   Finish(m, o.Validate());
   return spec;

@@ -204,7 +204,9 @@ double YamlMap::DoubleIn(const std::string& key, double fallback, double lo, dou
   if (!ok) {
     std::ostringstream m;
     m << "expected a value in " << (open_lo ? "(" : "[") << lo << ", " << hi
-      << (open_hi ? ")" : "]") << ", got " << v;
+      << (open_hi ? ")" : "]") << ", got ";
+    m.precision(17);  // the value as given: 200.0001 is not "200"
+    m << v;
     throw Error(key, m.str());
   }
   return v;

@@ -27,6 +27,17 @@ namespace {
 
 constexpr int kSynthRows = 8;  // rows per parallel block of a frame
 
+// Row v of a W-wide depth image: zero outside the region's columns [u0, u1),
+// and everywhere if the row is outside the region (then false).
+bool ZeroOutsideRoi(uint16_t* out, int W, int v, const PixelRect& roi, int* u0, int* u1) {
+  *u0 = std::clamp(roi.x0, 0, W), *u1 = std::clamp(roi.x1, *u0, W);
+  const bool row_in = v >= roi.y0 && v < roi.y1;
+  std::fill(out, out + (row_in ? *u0 : W), uint16_t(0));
+  if (!row_in) return false;
+  std::fill(out + *u1, out + W, uint16_t(0));
+  return true;
+}
+
 // acos to ~7e-5 rad (Abramowitz & Stegun 4.4.45) for the noise sigmas, where
 // that is far below what the published models resolve.
 inline float FastAcos(float x) {
@@ -107,11 +118,8 @@ class IdealModel final : public DepthModel {
       for (int v = block * kSynthRows; v < std::min(H, (block + 1) * kSynthRows); ++v) {
         const size_t row = size_t(v) * W;
         uint16_t* out = cap->frame.depth_mm.ptr<uint16_t>(v);
-        const int u0 = std::clamp(roi.x0, 0, W), u1 = std::clamp(roi.x1, u0, W);
-        const bool row_in = v >= roi.y0 && v < roi.y1;
-        std::fill(out, out + (row_in ? u0 : W), uint16_t(0));
-        if (!row_in) continue;
-        std::fill(out + u1, out + W, uint16_t(0));
+        int u0, u1;
+        if (!ZeroOutsideRoi(out, W, v, roi, &u0, &u1)) continue;
         for (int u = u0; u < u1; ++u) {
           const float mm = hits.planar_z_m[row + u] * 1000.f + 0.5f;
           out[u] = hits.object_id[row + u] && mm < 65535.5f ? uint16_t(mm) : 0;
@@ -329,11 +337,8 @@ void KinectV1Model::Synthesize(const HitBuffer& hits, const DepthReturns& r, uin
       uint16_t* out = cap.frame.depth_mm.ptr<uint16_t>(v);
       const int iy = row_node[v];
       const float fy = row_frac[v];
-      const int u0 = std::clamp(roi.x0, 0, W), u1 = std::clamp(roi.x1, u0, W);
-      const bool row_in = v >= roi.y0 && v < roi.y1;
-      std::fill(out, out + (row_in ? u0 : W), uint16_t(0));
-      if (!row_in) continue;
-      std::fill(out + u1, out + W, uint16_t(0));
+      int u0, u1;
+      if (!ZeroOutsideRoi(out, W, v, roi, &u0, &u1)) continue;
       for (int u = u0; u < u1; ++u) {
         const size_t p = row + u;
         size_t s = p;

@@ -28,7 +28,8 @@
 // averaged over a disk of fx * aperture * |1/z - 1/focus| pixels. Irradiance
 // takes one aperture point per call (ApertureSample: stratified over the
 // disk); the camera's sub-pixel samples each take one, so a camera pixel
-// averages them. The shadow ray still goes to the lens's centre.
+// averages them (one sample, samples_per_axis 1: the lens's centre, no blur).
+// The shadow ray still goes to the lens's centre.
 #pragma once
 
 #include <string>

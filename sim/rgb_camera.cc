@@ -61,6 +61,8 @@ std::string RgbCameraOptions::Validate() const {
   if (adc_bits != 0 && (adc_bits < 8 || adc_bits > 16)) return "adc_bits must be 0 or in 8..16";
   if (bayer && adc_bits == 0)
     return "bayer needs a raw ADC (adc_bits 8..16): OpenCV demosaics codes";
+  if (bayer && (intrinsics.width < 3 || intrinsics.height < 3))
+    return "bayer needs an image of at least 3x3 pixels (OpenCV's demosaicing)";
   if (sensor_x0 < 0 || sensor_y0 < 0 || sensor_x0 > 65536 || sensor_y0 > 65536)
     return "sensor_x0 and sensor_y0 must be in 0..65536";
   return "";
@@ -162,6 +164,12 @@ namespace {
 // 8-bit sRGB code of a linear value in [0, 1], tabulated at 2^16 steps (finer
 // than the encoding's steepest step near black).
 constexpr int kSrgbSteps = 1 << 16;
+// Pixel p's shot (n[0..2]) and read (n[3..5]) noise draws, one per channel.
+void SixNormalsAt(uint64_t noise_key, size_t p, float n[6]) {
+  ThreeNormalsFromBits(BitsAt(noise_key, 2 * p), &n[0], &n[1], &n[2]);
+  ThreeNormalsFromBits(BitsAt(noise_key, 2 * p + 1), &n[3], &n[4], &n[5]);
+}
+
 const std::vector<uint8_t>& SrgbTable() {
   static const std::vector<uint8_t> t = [] {
     std::vector<uint8_t> lut(kSrgbSteps + 1);
@@ -253,10 +261,7 @@ void RgbCamera::Develop(const std::vector<Eigen::Vector3f>& radiance, uint64_t n
     for (int u = 0; u < W; ++u) {
       const size_t p = size_t(v) * W + u;
       float n[6] = {0, 0, 0, 0, 0, 0};
-      if (o.noise) {
-        ThreeNormalsFromBits(BitsAt(noise_key, 2 * p), &n[0], &n[1], &n[2]);
-        ThreeNormalsFromBits(BitsAt(noise_key, 2 * p + 1), &n[3], &n[4], &n[5]);
-      }
+      if (o.noise) SixNormalsAt(noise_key, p, n);
       for (int c = 0; c < 3; ++c) {
         const float e = radiance[p][c] * e_scale;
         const float noisy = o.noise ? e + std::sqrt(e) * n[c] + read * n[3 + c] : e;
@@ -316,10 +321,7 @@ void RgbCamera::DevelopSensor(const std::vector<Eigen::Vector3f>& radiance, uint
       for (int u = 0; u < W; ++u) {
         const size_t p = size_t(v) * W + u;
         float n[6] = {0, 0, 0, 0, 0, 0};
-        if (o.noise) {
-          ThreeNormalsFromBits(BitsAt(noise_key, 2 * p), &n[0], &n[1], &n[2]);
-          ThreeNormalsFromBits(BitsAt(noise_key, 2 * p + 1), &n[3], &n[4], &n[5]);
-        }
+        if (o.noise) SixNormalsAt(noise_key, p, n);
         for (int c = 0; c < 3; ++c) row[u][2 - c] = electrons(p, c, n[c], n[3 + c]) / max_code;
       }
     });

@@ -70,6 +70,7 @@ struct RgbCameraOptions {
   // of the aperture, so out-of-focus surfaces blur by the thin lens's circle of
   // confusion, fx * aperture * |1/z - 1/focus| pixels. Default: a 3.6 mm f/2
   // webcam lens (1.8 mm) focused at 1 m (a guess of a typical device).
+  // With samples_per_axis 1 the one sample is the aperture's centre: no blur.
   double aperture_mm = 1.8;
   double focus_m = 1.0;
   // The sensor (see the top of this file). The PRNU and DSNU defaults are

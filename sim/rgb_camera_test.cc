@@ -316,6 +316,21 @@ struct FlatField {
   }
 };
 
+// The mean and variance of the position of a vertical edge between columns
+// u0 and u1 (rows 200..279): the moments of the linear image's difference
+// between neighbours, each at the boundary between its two pixels.
+std::pair<double, double> EdgeMoments(const cv::Mat3b& image, int u0, int u1) {
+  double sum = 0, sum_u = 0, sum_uu = 0;
+  for (int v = 200; v < 280; ++v)
+    for (int u = u0; u < u1; ++u) {
+      const double g = SrgbDecode(image(v, u + 1)[1] / 255.0) - SrgbDecode(image(v, u)[1] / 255.0);
+      const double x = u + 0.5;
+      sum += g, sum_u += g * x, sum_uu += g * x * x;
+    }
+  const double mean = sum_u / sum;
+  return {mean, sum_uu / sum - mean * mean};
+}
+
 RgbCameraOptions FlatOptions() {
   RgbCameraOptions o = Exact();
   o.ambient_model = AmbientModel::kUniform;
@@ -440,15 +455,8 @@ TEST(RgbCameraTest, DefocusBlurIsTheThinLensCircleOfConfusion) {
     ThreadPool pool(2);
     const RgbCapture c = cam.Capture(tracer, WorldFromCameraLookAt({0, 0, z}, {0, 0, 0}), nullptr,
                                      0.0, 400.0, 1, pool);
-    double sum = 0, sum_u = 0, sum_uu = 0;
-    for (int v = 200; v < 280; ++v)
-      for (int u = 280; u < 360; ++u) {
-        const double g =
-            SrgbDecode(c.image(v, u + 1)[1] / 255.0) - SrgbDecode(c.image(v, u)[1] / 255.0);
-        const double x = u + 0.5;
-        sum += g, sum_u += g * x, sum_uu += g * x * x;
-      }
-    const double mean = sum_u / sum, spread = std::sqrt(std::max(0.0, sum_uu / sum - mean * mean));
+    const auto [mean, var] = EdgeMoments(c.image, 280, 360);
+    const double spread = std::sqrt(std::max(0.0, var));
     const double b = o.intrinsics.fx * o.aperture_mm / 1000 * std::abs(1 / z - 1 / o.focus_m);
     const double want = std::sqrt(b * b / 16 + 1.0 / 6);
     std::printf("z %.1f m: circle of confusion %.3f px, edge spread %.4f px (thin lens %.4f)\n", z,
@@ -456,7 +464,7 @@ TEST(RgbCameraTest, DefocusBlurIsTheThinLensCircleOfConfusion) {
     if (b > 0) {
       EXPECT_NEAR(spread, want, 0.1 * want) << z;
     } else {  // in focus: the edge on a pixel boundary stays a one-pixel step
-      EXPECT_LT(sum_uu / sum - mean * mean, 0.01) << z;
+      EXPECT_LT(var, 0.01) << z;
     }
     // The blur moves no edge (up to the 8-bit ramp's rounding and the 64 lens
     // points' discreteness: 0.058 px measured at 1.5 m).
@@ -499,15 +507,7 @@ TEST(RgbCameraTest, ProjectorDefocusIsTheThinLensCircleOfConfusion) {
     const RgbCamera cam(oz);
     ThreadPool pool(2);
     const RgbCapture c = cam.Capture(tracer, pose, &proj, 0.0, 0.0, 1, pool);
-    double sum = 0, sum_u = 0, sum_uu = 0;
-    for (int v = 200; v < 280; ++v)
-      for (int u = 290; u < 350; ++u) {
-        const double g =
-            SrgbDecode(c.image(v, u + 1)[1] / 255.0) - SrgbDecode(c.image(v, u)[1] / 255.0);
-        const double x = u + 0.5;
-        sum += g, sum_u += g * x, sum_uu += g * x * x;
-      }
-    const double mean = sum_u / sum, var = sum_uu / sum - mean * mean;
+    const auto [mean, var] = EdgeMoments(c.image, 290, 350);
     const double b = po.intrinsics.fx * po.aperture_mm / 1000 * std::abs(1 / z - 1 / po.focus_m);
     std::printf(
         "projector at %.2f m: circle of confusion %.3f px, edge variance %.4f px^2, "
