@@ -173,12 +173,11 @@ Metrics CalibGrayCodeRunner::Run(ThreadPool& pool, bool progress, int* frames_re
         for (const auto& p : v.camera_px) pts.push_back({p.x, p.y});
         j["views"].push_back(pts);
       }
-      const auto d = kc.distortion.AsArray();
       j["truth"] = {{"fx", kc.fx},
                     {"fy", kc.fy},
                     {"cx", kc.cx},
                     {"cy", kc.cy},
-                    {"distortion", {d[0], d[1], d[2], d[3], d[4]}}};
+                    {"distortion", kc.distortion.OpenCvCoefficients()}};
       if (cal) {
         const cv::Matx33d& K = cal->K_camera;
         const auto& D = cal->D_camera;

@@ -155,7 +155,7 @@ nlohmann::json AppDescription(const TouchSetup& setup, int surface_frames) {
             {"fy", k.fy},
             {"cx", k.cx},
             {"cy", k.cy},
-            {"distortion", k.distortion.AsArray()},
+            {"distortion", k.distortion.OpenCvCoefficients()},
             {"format", "uint16le"},
             {"unit", "mm"},
             {"semantics", "planar_z"},

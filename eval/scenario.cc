@@ -241,7 +241,7 @@ SceneObject ParseObject(YamlMap& m, const std::string& scenario_dir,
   return o;
 }
 
-// width, height, fx, fy, cx, cy, distortion: defaults from `k`. The field of
+// width, height, fx, fy, cx, cy, distortion, thin_prism: defaults from `k`. The field of
 // view stays below ~175 deg, the principal point within an image's size of the
 // image, the lens within what real lenses (and the undistortion) handle.
 CameraIntrinsics ParseIntrinsics(YamlMap& m, CameraIntrinsics k) {
@@ -263,6 +263,15 @@ CameraIntrinsics ParseIntrinsics(YamlMap& m, CameraIntrinsics k) {
       if (std::abs(d[i]) > 1)
         throw m.Error("distortion", "tangential coefficients p1, p2 must be within +-1");
     k.distortion = {d[0], d[1], d[2], d[3], d[4]};
+  }
+  // OpenCV's thin-prism terms, which the usual five-coefficient calibration lacks.
+  if (m.Has("thin_prism")) {
+    const std::vector<double> s = m.Doubles("thin_prism", 4);
+    if (s.size() != 4) throw m.Error("thin_prism", "expected four coefficients [s1, s2, s3, s4]");
+    for (double v : s)
+      if (std::abs(v) > 1)
+        throw m.Error("thin_prism", "thin-prism coefficients s1..s4 must be within +-1");
+    k.distortion.s1 = s[0], k.distortion.s2 = s[1], k.distortion.s3 = s[2], k.distortion.s4 = s[3];
   }
   return k;
 }

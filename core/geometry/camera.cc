@@ -11,8 +11,13 @@ Eigen::Vector2d BrownConrady::Distort(const Eigen::Vector2d& xy) const {
   const double x = xy.x(), y = xy.y();
   const double r2 = x * x + y * y;
   const double radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
-  return {x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x),
-          y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y};
+  return {x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x) + r2 * (s1 + r2 * s2),
+          y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y + r2 * (s3 + r2 * s4)};
+}
+
+std::vector<double> BrownConrady::OpenCvCoefficients() const {
+  if (!HasThinPrism()) return {k1, k2, p1, p2, k3};
+  return {k1, k2, p1, p2, k3, 0, 0, 0, s1, s2, s3, s4};
 }
 
 Eigen::Vector2d BrownConrady::Undistort(const Eigen::Vector2d& xy_d) const {
@@ -24,8 +29,8 @@ Eigen::Vector2d BrownConrady::Undistort(const Eigen::Vector2d& xy_d) const {
     const double x = xy.x(), y = xy.y();
     const double r2 = x * x + y * y;
     const double radial = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
-    const double dx = 2 * p1 * x * y + p2 * (r2 + 2 * x * x);
-    const double dy = p1 * (r2 + 2 * y * y) + 2 * p2 * x * y;
+    const double dx = 2 * p1 * x * y + p2 * (r2 + 2 * x * x) + r2 * (s1 + r2 * s2);
+    const double dy = p1 * (r2 + 2 * y * y) + 2 * p2 * x * y + r2 * (s3 + r2 * s4);
     xy = {(xy_d.x() - dx) / radial, (xy_d.y() - dy) / radial};
   }
   for (int i = 0; i < 5; ++i) {
@@ -52,7 +57,7 @@ std::string CameraIntrinsics::Validate() const {
   else if (!finite(cx) || !finite(cy))
     e << "principal point must be finite";
   else {
-    for (double k : distortion.AsArray())
+    for (double k : distortion.OpenCvCoefficients())
       if (!finite(k)) {
         e << "distortion coefficients must be finite";
         break;

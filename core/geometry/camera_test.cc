@@ -12,11 +12,17 @@ CameraIntrinsics Distorted() {
   return k;
 }
 
-TEST(CameraTest, ProjectMatchesOpenCv) {
-  const CameraIntrinsics k = Distorted();
+// The same lens with thin-prism terms (a few tenths of a pixel at the corners).
+CameraIntrinsics Prism() {
+  CameraIntrinsics k = Distorted();
+  k.distortion.s1 = 0.0015, k.distortion.s2 = -0.0008;
+  k.distortion.s3 = -0.001, k.distortion.s4 = 0.0005;
+  return k;
+}
+
+void ExpectProjectMatchesOpenCv(const CameraIntrinsics& k) {
   cv::Matx33d K(k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
-  std::vector<double> d = {k.distortion.k1, k.distortion.k2, k.distortion.p1, k.distortion.p2,
-                           k.distortion.k3};
+  const std::vector<double> d = k.distortion.OpenCvCoefficients();
   std::vector<cv::Point3d> pts = {
       {0.1, -0.2, 1.0}, {-0.4, 0.3, 1.5}, {0.0, 0.0, 2.0}, {0.5, 0.35, 1.1}};
   std::vector<cv::Point2d> ref;
@@ -28,8 +34,27 @@ TEST(CameraTest, ProjectMatchesOpenCv) {
   }
 }
 
-TEST(CameraTest, UnprojectInvertsProjectAcrossTheImage) {
+TEST(CameraTest, ProjectMatchesOpenCv) {
   const CameraIntrinsics k = Distorted();
+  EXPECT_EQ(k.distortion.OpenCvCoefficients().size(), 5u);
+  ExpectProjectMatchesOpenCv(k);
+}
+
+TEST(CameraTest, ThinPrismMatchesOpenCvsTwelveCoefficientModel) {
+  const CameraIntrinsics k = Prism();
+  ASSERT_EQ(k.distortion.OpenCvCoefficients().size(), 12u);
+  ExpectProjectMatchesOpenCv(k);
+  // The prism moves the corner pixel's ray by what s1 r^2 + s2 r^4 predicts.
+  CameraIntrinsics plain = Distorted();
+  const Eigen::Vector3d p(0.5, 0.35, 1.0);
+  const double r2 = 0.5 * 0.5 + 0.35 * 0.35;
+  const Eigen::Vector2d moved = k.Project(p) - plain.Project(p);
+  EXPECT_NEAR(moved.x(), k.fx * r2 * (0.0015 - 0.0008 * r2), 1e-9);
+  EXPECT_NEAR(moved.y(), k.fy * r2 * (-0.001 + 0.0005 * r2), 1e-9);
+  EXPECT_GT(moved.norm(), 0.2);
+}
+
+void ExpectUnprojectInvertsProject(const CameraIntrinsics& k) {
   double worst = 0;
   for (int v = 0; v < k.height; v += 16)
     for (int u = 0; u < k.width; u += 16) {
@@ -38,6 +63,11 @@ TEST(CameraTest, UnprojectInvertsProjectAcrossTheImage) {
       worst = std::max(worst, (back - Eigen::Vector2d(u, v)).norm());
     }
   EXPECT_LT(worst, 1e-8);
+}
+
+TEST(CameraTest, UnprojectInvertsProjectAcrossTheImage) {
+  ExpectUnprojectInvertsProject(Distorted());
+  ExpectUnprojectInvertsProject(Prism());
 }
 
 TEST(CameraTest, ValidationRejectsBadValues) {
