@@ -198,6 +198,7 @@ Metrics CalibDltRunner::RunOnce(uint64_t seed, ThreadPool& pool, Progress* bar,
     const std::string suffix = metric ? "_metric" : "";
     const auto fit_multi = Fit(multi, metric, t_.dlt), fit_flat = Fit(flat, metric, t_.dlt);
     m["reproj_rms_px" + suffix] = fit_multi ? fit_multi->reproj_rms_px : NAN;
+    m["reproj_rms_px_dof" + suffix] = fit_multi ? fit_multi->reproj_rms_px_dof : NAN;
     m["true_rms_px_volume" + suffix] = Rms(fit_multi, vol, metric);
     // A subset larger than the disks detected has no metric (the key is left
     // out; regress reports it missing).

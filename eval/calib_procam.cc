@@ -208,6 +208,9 @@ Metrics CalibProcamRunner::Run(ThreadPool& pool, bool progress, int* frames_rend
     m["camera_reproj_rms_px"] = ba->camera_rms_px;
     m["projector_reproj_rms_px"] = ba->projector_rms_px;
     m["stereo_reproj_rms_px"] = ba->rms_after_px;
+    m["camera_reproj_rms_px_dof"] = ba->camera_rms_px_dof;
+    m["projector_reproj_rms_px_dof"] = ba->projector_rms_px_dof;
+    m["stereo_reproj_rms_px_dof"] = ba->rms_after_px_dof;
     truth.Score(*cal, &m);
     for (const auto& [k, v] : m) sum[k] += v;
     probe_est.emplace_back();

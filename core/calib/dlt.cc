@@ -1,5 +1,7 @@
 #include "core/calib/dlt.h"
 
+#include "core/calib/dof_rms.h"
+
 #include "core/util/matrix_io.h"
 
 #include <cmath>
@@ -121,6 +123,7 @@ std::optional<DltFit> FitDlt11(const std::vector<Eigen::Vector3d>& X,
   double sum2 = 0;
   for (size_t i = 0; i < n; ++i) sum2 += (fit.dlt.Apply(X[i]) - q[i]).squaredNorm();
   fit.reproj_rms_px = std::sqrt(sum2 / double(n));
+  fit.reproj_rms_px_dof = DofCorrectedRms(fit.reproj_rms_px, int(n), 11);
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (const auto& x : X) mean += x;
   mean /= double(n);

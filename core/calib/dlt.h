@@ -39,6 +39,8 @@ struct Dlt11 {
 struct DltFit {
   Dlt11 dlt;
   double reproj_rms_px = 0;  // on the points it was fitted to
+  double reproj_rms_px_dof =
+      0;                     // the same corrected for the 11 fitted parameters (DofCorrectedRms)
   bool coplanar = false;     // the warning the paper gives
   double planarity = 0;      // smallest / largest eigenvalue of the points' scatter
 };

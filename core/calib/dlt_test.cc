@@ -55,6 +55,31 @@ TEST(DltTest, ExactOnNoiselessNonCoplanarPoints) {
   for (const auto& x : Points(50, 0.3, 2)) EXPECT_LT((fit->dlt.Apply(x) - proj(x)).norm(), 1e-5);
 }
 
+// Pixel noise of 0.5 px per axis on 12 points: the residual shrinks by the 11
+// parameters fitted, the corrected RMS comes back to the noise's sqrt(2) * 0.5
+// (averaged over 200 draws; one draw's estimate varies by ~20%).
+TEST(DltTest, DofCorrectedRmsRecoversThePixelNoise) {
+  const TrueProjector proj;
+  double raw2 = 0, dof2 = 0;
+  const int draws = 200;
+  for (int d = 0; d < draws; ++d) {
+    const auto X = Points(12, 0.15, 100 + d);
+    Rng rng(StreamKey(100 + d, 0, "pixel_noise"));
+    std::vector<Eigen::Vector2d> q;
+    for (const auto& x : X)
+      q.push_back(proj(x) + Eigen::Vector2d(rng.Normal(0, 0.5), rng.Normal(0, 0.5)));
+    DltOptions o;
+    o.refine = true, o.huber_px = 1e3;  // geometric least squares: the correction's premise
+    const auto fit = FitDlt11(X, q, o);
+    ASSERT_TRUE(fit);
+    raw2 += fit->reproj_rms_px * fit->reproj_rms_px;
+    dof2 += fit->reproj_rms_px_dof * fit->reproj_rms_px_dof;
+  }
+  const double sigma = 0.5 * std::sqrt(2.0);
+  EXPECT_NEAR(std::sqrt(dof2 / draws), sigma, 0.05 * sigma);
+  EXPECT_NEAR(std::sqrt(raw2 / draws), sigma * std::sqrt(1 - 11.0 / 24), 0.05 * sigma);
+}
+
 TEST(DltTest, NormalizationAndRefinementHelpUnderNoise) {
   const TrueProjector proj;
   const auto X = Points(40, 0.15, 3);

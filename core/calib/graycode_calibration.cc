@@ -164,9 +164,4 @@ std::optional<ProcamCalibration> CalibrateProcamGrayCode(const std::vector<GrayC
   return c;
 }
 
-double DofCorrectedRms(double rms_px, int points, int parameters) {
-  const double dof = points - parameters / 2.0;
-  return dof > 0 ? rms_px * std::sqrt(points / dof) : NAN;
-}
-
 }  // namespace procamsim

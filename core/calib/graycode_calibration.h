@@ -14,6 +14,8 @@
 // both intrinsics fixed (cv::stereoCalibrate).
 #pragma once
 
+#include "core/calib/dof_rms.h"
+
 #include <optional>
 #include <vector>
 
@@ -73,11 +75,5 @@ std::optional<ProcamCalibration> CalibrateProcamGrayCode(const std::vector<GrayC
                                                          int* camera_points = nullptr,
                                                          int* projector_points = nullptr,
                                                          int* projector_views = nullptr);
-
-// A per-point reprojection RMS (OpenCV's: sqrt(sum |e|^2 / n)) corrected for
-// the degrees of freedom the fit used: sqrt(sum |e|^2 / (n - parameters / 2)),
-// the estimate of the measurement noise that does not shrink with the
-// number of fitted parameters. NaN when parameters >= 2 n.
-double DofCorrectedRms(double rms_px, int points, int parameters);
 
 }  // namespace procamsim

@@ -144,9 +144,7 @@ TEST(GrayCodeTest, CalibratesARigFromItsCorners) {
                                        GrayCodeOptions()));
 }
 
-TEST(GrayCodeTest, DofCorrection) {
-  EXPECT_DOUBLE_EQ(DofCorrectedRms(1.0, 100, 100), std::sqrt(2.0));
-  EXPECT_TRUE(std::isnan(DofCorrectedRms(1.0, 10, 20)));
+TEST(GrayCodeTest, OptionsNameTheField) {
   GrayCodeOptions o;
   o.window_half_px = 0;
   EXPECT_NE(o.Validate().find("window_half_px"), std::string::npos);

@@ -9,6 +9,8 @@
 
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include "core/util/options.h"
@@ -261,20 +263,27 @@ std::optional<ProcamBundleResult> BundleAdjustProcam(const std::vector<ProcamVie
     cv::perspectiveTransform(projected_u, on_board, H_cb.inv());
     for (size_t j = 0; j < nd; ++j) dot(v, j)[0] = on_board[j].x, dot(v, j)[1] = on_board[j].y;
   }
+  // Each residual block and whether it is the projector's (for the leverages below).
+  std::vector<ceres::ResidualBlockId> blocks_in_order;
+  std::vector<bool> is_projector;
   for (size_t v = 0; v < views.size(); ++v) {
     for (size_t i = 0; i < board.size(); ++i)
-      problem.AddResidualBlock(
+      blocks_in_order.push_back(problem.AddResidualBlock(
           new ceres::AutoDiffCostFunction<PrintedResidual, 2, 9, 6>(new PrintedResidual{
               board[i].x, board[i].y, views[v].printed_px[i].x, views[v].printed_px[i].y}),
-          nullptr, cam, pose(v));
+          nullptr, cam, pose(v))),
+          is_projector.push_back(false);
     for (size_t j = 0; j < pattern.size(); ++j) {
-      problem.AddResidualBlock(
+      blocks_in_order.push_back(problem.AddResidualBlock(
           new ceres::AutoDiffCostFunction<DotCameraResidual, 2, 9, 6, 2>(
               new DotCameraResidual{views[v].projected_px[j].x, views[v].projected_px[j].y}),
-          nullptr, cam, pose(v), dot(v, j));
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DotProjectorResidual, 2, 9, 6, 6, 2>(
-                                   new DotProjectorResidual{pattern[j].x, pattern[j].y}),
-                               nullptr, proj, stereo, pose(v), dot(v, j));
+          nullptr, cam, pose(v), dot(v, j)));
+      is_projector.push_back(false);
+      blocks_in_order.push_back(problem.AddResidualBlock(
+          new ceres::AutoDiffCostFunction<DotProjectorResidual, 2, 9, 6, 6, 2>(
+              new DotProjectorResidual{pattern[j].x, pattern[j].y}),
+          nullptr, proj, stereo, pose(v), dot(v, j)));
+      is_projector.push_back(true);
     }
   }
   if (o.fix_k3) {
@@ -323,6 +332,52 @@ std::optional<ProcamBundleResult> BundleAdjustProcam(const std::vector<ProcamVie
     }
   r.camera_rms_px = std::sqrt(sc / nc);
   r.projector_rms_px = std::sqrt(sp / np);
+  // The degrees of freedom each device's residuals gave to the fit: the sum of
+  // their leverages, the diagonal of the hat matrix J (J^T J)^-1 J^T at the
+  // solution (they add up to the number of free parameters). A residual of
+  // leverage h has expected square sigma^2 (1 - h), so each device's RMS
+  // divided by sqrt(1 - its mean leverage) estimates its measurement noise.
+  // Written here, with Eigen, because Ceres reports the covariance of
+  // parameters, not the residuals' leverages.
+  {
+    ceres::Problem::EvaluateOptions eo;
+    eo.residual_blocks = blocks_in_order;
+    eo.parameter_blocks = {cam, proj, stereo};
+    for (size_t v = 0; v < nv; ++v) eo.parameter_blocks.push_back(pose(v));
+    for (size_t v = 0; v < nv; ++v)
+      for (size_t j = 0; j < nd; ++j) eo.parameter_blocks.push_back(dot(v, j));
+    ceres::CRSMatrix crs;
+    problem.Evaluate(eo, nullptr, nullptr, nullptr, &crs);
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+    for (int i = 0; i < crs.num_rows; ++i)
+      for (int k = crs.rows[i]; k < crs.rows[i + 1]; ++k) J(i, crs.cols[k]) = crs.values[k];
+    // Columns that never act (k3 held by its manifold, if Ceres keeps them) leave the fit.
+    std::vector<int> live;
+    for (int c2 = 0; c2 < J.cols(); ++c2)
+      if (J.col(c2).squaredNorm() > 0) live.push_back(c2);
+    Eigen::MatrixXd Jl(J.rows(), Eigen::Index(live.size()));
+    for (size_t c2 = 0; c2 < live.size(); ++c2) Jl.col(Eigen::Index(c2)) = J.col(live[c2]);
+    const Eigen::LLT<Eigen::MatrixXd> llt(Jl.transpose() * Jl);
+    if (llt.info() == Eigen::Success) {
+      // h_ii = |L^-1 j_i|^2 with J^T J = L L^T.
+      const Eigen::MatrixXd W = llt.matrixL().solve(Jl.transpose());
+      double hc = 0, hp = 0;
+      for (size_t b = 0; b < is_projector.size(); ++b)
+        for (int k = 0; k < 2; ++k) {
+          const double h = W.col(Eigen::Index(2 * b + k)).squaredNorm();
+          (is_projector[b] ? hp : hc) += h;
+        }
+      r.camera_leverage = hc, r.projector_leverage = hp;
+      r.free_parameters = int(live.size());
+      auto corrected = [](double s2, int n, double h) {
+        return 2.0 * n > h ? std::sqrt(s2 / ((2.0 * n - h) / 2)) : NAN;
+      };
+      r.camera_rms_px_dof = corrected(sc, nc, hc);
+      r.projector_rms_px_dof = corrected(sp, np, hp);
+      const double dof = double(n_res) - double(live.size());
+      r.rms_after_px_dof = dof > 0 ? std::sqrt(2 * summary.final_cost / dof) : NAN;
+    }
+  }
 
   // Covariance of the projector-side parameters, scaled by the residual variance.
   ceres::Covariance::Options co;

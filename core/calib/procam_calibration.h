@@ -9,6 +9,8 @@
 // extrinsics (R, T: camera frame -> projector frame) follow with intrinsics fixed.
 #pragma once
 
+#include <cmath>
+
 #include <optional>
 #include <string>
 #include <vector>
@@ -78,6 +80,12 @@ std::optional<ProcamCalibration> CalibrateProcam(const std::vector<ProcamView>& 
 struct ProcamBundleResult {
   double rms_before_px = 0, rms_after_px = 0;
   double camera_rms_px = 0, projector_rms_px = 0;  // after, per device
+  // Corrected for the degrees of freedom the fit took from each device's
+  // residuals (their leverages; see DofCorrectedRms for one device's own fit);
+  // NaN if J^T J is singular.
+  double camera_rms_px_dof = NAN, projector_rms_px_dof = NAN, rms_after_px_dof = NAN;
+  double camera_leverage = 0, projector_leverage = 0;  // sum over the device's scalar residuals
+  int free_parameters = 0;
   bool covariance_ok = false;
   // 15 x 15: [fx fy cx cy k1 k2 p1 p2 k3] of the projector, then the stereo
   // [angle-axis (3), translation (3)] of projector_from_camera.

@@ -38,15 +38,17 @@ struct Truth {
   }();
 };
 
-TEST(ProcamCalibrationTest, RecoversBothDevicesFromExactViews) {
-  const Truth t;
-  CircleGrid printed{4, 5, 0.035, -0.175, 0.07};
-  DotPattern dots;
-  dots.cols = 6, dots.rows = 5, dots.spacing_px = 60, dots.centre_px = {600, 400};
+// Synthetic views of the truth's rig; each camera measurement moved by
+// Gaussian noise of std camera_px per axis, each dot put where a projector
+// pixel off by projector_px (per axis) would land.
+std::vector<ProcamView> MakeViews(const Truth& t, const CircleGrid& printed, const DotPattern& dots,
+                                  int count, double camera_px = 0, double projector_px = 0) {
   std::vector<ProcamView> views;
   Rng rng(StreamKey(1, 0, "views"));
+  Rng noise(StreamKey(1, 0, "noise"));
+  auto jitter = [&](double s) { return s > 0 ? noise.Normal(0, s) : 0.0; };
   const Rigid3 camera_from_projector = t.projector_from_camera.inverse();
-  for (int v = 0; v < 12; ++v) {
+  for (int v = 0; v < count; ++v) {
     // Board facing the rig, 0.8-1.0 m away, tilted up to 35 deg.
     Rigid3 camera_from_board = Rigid3::Identity();
     camera_from_board.linear() = RotationFromEulerXyzDeg(
@@ -56,20 +58,32 @@ TEST(ProcamCalibrationTest, RecoversBothDevicesFromExactViews) {
     ProcamView view;
     for (const auto& p : printed.Points()) {
       const Eigen::Vector2d px = t.cam.Project(camera_from_board * Eigen::Vector3d(p.x, p.y, p.z));
-      view.printed_px.emplace_back(float(px.x()), float(px.y()));
+      view.printed_px.emplace_back(float(px.x() + jitter(camera_px)),
+                                   float(px.y() + jitter(camera_px)));
     }
     // Board plane in the camera frame: n . X = d.
     const Eigen::Vector3d n = camera_from_board.linear().col(2);
     const double d = n.dot(camera_from_board.translation());
     for (const auto& q : dots.Centres()) {
-      const Eigen::Vector3d ray = camera_from_projector.linear() * t.proj.Unproject({q.x, q.y});
+      const Eigen::Vector2d qn(q.x + jitter(projector_px), q.y + jitter(projector_px));
+      const Eigen::Vector3d ray = camera_from_projector.linear() * t.proj.Unproject(qn);
       const Eigen::Vector3d o = camera_from_projector.translation();
       const Eigen::Vector3d x = o + ray * ((d - n.dot(o)) / n.dot(ray));
       const Eigen::Vector2d px = t.cam.Project(x);
-      view.projected_px.emplace_back(float(px.x()), float(px.y()));
+      view.projected_px.emplace_back(float(px.x() + jitter(camera_px)),
+                                     float(px.y() + jitter(camera_px)));
     }
     views.push_back(view);
   }
+  return views;
+}
+
+TEST(ProcamCalibrationTest, RecoversBothDevicesFromExactViews) {
+  const Truth t;
+  CircleGrid printed{4, 5, 0.035, -0.175, 0.07};
+  DotPattern dots;
+  dots.cols = 6, dots.rows = 5, dots.spacing_px = 60, dots.centre_px = {600, 400};
+  const std::vector<ProcamView> views = MakeViews(t, printed, dots, 12);
   const auto c = CalibrateProcam(views, printed, dots, {640, 480}, {1024, 768}, {});
   ASSERT_TRUE(c);
   EXPECT_LT(c->camera_rms_px, 1e-3);
@@ -86,6 +100,35 @@ TEST(ProcamCalibrationTest, RecoversBothDevicesFromExactViews) {
   EXPECT_NEAR(e.y, q.y(), 0.5);
   EXPECT_FALSE(CalibrateProcam({views.begin(), views.begin() + 2}, printed, dots, {640, 480},
                                {1024, 768}, {}));
+}
+
+// The bundle's degrees-of-freedom correction recovers the measurement noise:
+// 0.3 px per axis in both devices, so a point's RMS of sqrt(2) times that;
+// the raw RMS sits below it, by the parameters fitted. (The correction
+// assumes the same noise in both: a dot's camera and projector residuals
+// share one discrepancy, which cannot tell the devices' noise apart.)
+TEST(ProcamCalibrationTest, BundleDofCorrectionRecoversEachDevicesNoise) {
+  const Truth t;
+  CircleGrid printed{4, 5, 0.035, -0.175, 0.07};
+  DotPattern dots;
+  dots.cols = 6, dots.rows = 5, dots.spacing_px = 60, dots.centre_px = {600, 400};
+  const int nv = 12;
+  const std::vector<ProcamView> views = MakeViews(t, printed, dots, nv, 0.3, 0.3);
+  auto c = CalibrateProcam(views, printed, dots, {640, 480}, {1024, 768}, {});
+  ASSERT_TRUE(c);
+  const auto ba = BundleAdjustProcam(views, printed, dots, {}, &*c);
+  ASSERT_TRUE(ba);
+  // The leverages add up to the free parameters: two lenses of 8 (k3 held),
+  // the stereo pose, a pose per board, and each dot's place on its board.
+  const int nd = dots.cols * dots.rows;
+  EXPECT_EQ(ba->free_parameters, 8 + 8 + 6 + 6 * nv + 2 * nv * nd);
+  EXPECT_NEAR(ba->camera_leverage + ba->projector_leverage, ba->free_parameters, 1e-6);
+  const double sigma = 0.3 * std::sqrt(2.0);
+  EXPECT_NEAR(ba->camera_rms_px_dof, sigma, 0.1 * sigma);
+  EXPECT_NEAR(ba->projector_rms_px_dof, sigma, 0.15 * sigma);
+  EXPECT_LT(ba->camera_rms_px, 0.95 * ba->camera_rms_px_dof);
+  EXPECT_LT(ba->projector_rms_px, 0.8 * ba->projector_rms_px_dof);
+  EXPECT_GT(ba->rms_after_px_dof, ba->rms_after_px);
 }
 
 TEST(ProcamCalibrationTest, DotPatternImageHasItsDotsWhereItSays) {
