@@ -52,8 +52,44 @@ Material ParseMaterial(YamlMap& m) {
     if (mat.albedo[i] < 0 || mat.albedo[i] > 1)
       throw m.Error("albedo", "expected three values in [0, 1]");
   mat.ir_reflectivity = m.DoubleIn("ir_reflectivity", mat.ir_reflectivity, 0, 1);
+  mat.specular = m.DoubleIn("specular", mat.specular, 0, 1);
+  mat.shininess = m.DoubleIn("shininess", mat.shininess, 1, 10000);
   return mat;
 }
+
+Eigen::Vector3d SunDirection(double elevation_deg, double azimuth_deg) {
+  const double el = elevation_deg * M_PI / 180, az = azimuth_deg * M_PI / 180;
+  return {std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)};
+}
+
+namespace {
+
+// world.sun: illuminance_lux (on a surface facing the sun), elevation_deg,
+// azimuth_deg (of the direction toward the sun, from world +x toward +y), and
+// an optional window {centre_m, facing_deg (its normal into the room), width_m, height_m}.
+SunLight ParseSun(YamlMap& m) {
+  SunLight sun;
+  sun.illuminance_lux = m.DoubleIn("illuminance_lux", 70000, 0, 200000);
+  sun.to_sun = SunDirection(m.DoubleIn("elevation_deg", 35, 0.5, 90),
+                            m.DoubleIn("azimuth_deg", 0, -360, 360));
+  if (auto w = m.OptionalMap("window")) {
+    sun.window = true;
+    sun.window_centre_m = WorldVec3(*w, "centre_m", Eigen::Vector3d::Zero());
+    const double f = w->DoubleIn("facing_deg", 0, -360, 360) * M_PI / 180;
+    sun.window_normal = Eigen::Vector3d(std::cos(f), std::sin(f), 0);
+    sun.window_width_m = w->DoubleIn("width_m", 1.2, 0.01, 1000);
+    sun.window_height_m = w->DoubleIn("height_m", 1.2, 0.01, 1000);
+    w->ReportUnused();
+    if (!sun.ThroughWindow(sun.window_centre_m - sun.window_normal))
+      throw m.Error("window",
+                    "the sun (azimuth_deg, elevation_deg) is behind this window's wall: "
+                    "it cannot shine in through it");
+  }
+  m.ReportUnused();
+  return sun;
+}
+
+}  // namespace
 
 void Finish(YamlMap& m, const std::string& validation) {
   if (!validation.empty()) {
@@ -505,6 +541,7 @@ Scenario LoadScenario(const std::string& path) {
   size_t texels_left = 8192ull * 8192;  // checked from each texture's header before it is decoded
   for (YamlMap& om : world.MapList("objects"))
     sc.world.objects.push_back(ParseObject(om, dir, &sc.inputs, &texels_left));
+  if (auto sun = world.OptionalMap("sun")) sc.world.sun = ParseSun(*sun);
   world.ReportUnused();
   // What the world costs in memory, before the ray tracer builds it: objects and
   // triangles (Embree takes ~100 bytes each); texels were counted above.

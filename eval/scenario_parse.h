@@ -33,6 +33,9 @@ Distribution ParseDistribution(YamlMap& parent, const std::string& key, Distribu
                                double lo, double hi);
 
 std::string ParseAmbient(YamlMap& m, const std::string& key, const std::string& fallback);
+// The unit vector toward a sun at elevation_deg above the horizon and
+// azimuth_deg (from world +x toward +y).
+Eigen::Vector3d SunDirection(double elevation_deg, double azimuth_deg);
 // `surface_object_id` (default 1), which must name an object of the world.
 int ParseSurfaceId(YamlMap& m, const Scene& world);
 // Values that name metrics (heights_m -> mean_abs_error_mm_at_0p90m): no two

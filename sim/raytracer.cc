@@ -467,6 +467,47 @@ bool RayTracer::Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& 
   return true;
 }
 
+void RayTracer::OccludeTowardLight(const CameraRays& rays, const Rigid3& world_from_camera,
+                                   const HitBuffer& hits, const Eigen::Vector3d& to_light,
+                                   ThreadPool& pool, std::vector<uint8_t>* lit) const {
+  const int W = rays.width, H = rays.height;
+  // Rigid tracers take the rays into their own frame.
+  const Rigid3 frame_from_world = impl_->pose.inverse();
+  const Eigen::Matrix3f Rw = world_from_camera.linear().cast<float>();
+  const Eigen::Vector3f Cw = world_from_camera.translation().cast<float>();
+  const Eigen::Matrix3f Rf = frame_from_world.linear().cast<float>();
+  const Eigen::Vector3f tf = frame_from_world.translation().cast<float>();
+  const Eigen::Vector3f l = (frame_from_world.linear() * to_light).cast<float>();
+  pool.ParallelFor(H, [&](int v) {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    for (int u0 = 0; u0 < W; u0 += 16) {
+      alignas(64) int valid[16];
+      alignas(64) RTCRay16 sr;
+      bool any = false;
+      for (int i = 0; i < 16; ++i) {
+        const int u = u0 + i;
+        const size_t p = size_t(v) * W + u;
+        valid[i] = u < W && hits.object_id[p] && (*lit)[p] ? -1 : 0;
+        if (!valid[i]) {
+          SetLane(sr, i, Eigen::Vector3f::Zero(), 0, 0, 1, 0.f);
+          continue;
+        }
+        any = true;
+        const Eigen::Vector3f d = Rw * Eigen::Vector3f(rays.dx[p], rays.dy[p], rays.dz[p]);
+        const Eigen::Vector3f n(hits.nx[p], hits.ny[p], hits.nz[p]);
+        const Eigen::Vector3f o = Rf * (Cw + hits.distance_m[p] * d + kShadowEpsilonM * n) + tf;
+        SetLane(sr, i, o, l.x(), l.y(), l.z(), std::numeric_limits<float>::infinity());
+      }
+      if (!any) continue;
+      rtcOccluded16(valid, impl_->scene, &ctx, &sr);
+      for (int i = 0; i < 16; ++i)
+        if (valid[i] && !(sr.tfar[i] >= 0.f)) (*lit)[size_t(v) * W + u0 + i] = 0;
+    }
+  });
+}
+
 void RayTracer::CastCamera(const CameraRays& rays, const Rigid3& world_from_camera,
                            const Eigen::Vector3d* visibility_point_in_world, ThreadPool& pool,
                            HitBuffer* out, CastMode mode, bool with_normals) const {

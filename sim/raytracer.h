@@ -112,6 +112,15 @@ class RayTracer {
                       ThreadPool& pool, HitBuffer* out, std::vector<uint32_t>* changed,
                       const PixelRect& region = {}) const;
 
+  // Shadow rays toward a distant light (the sun): for each pixel p of `hits`
+  // (a cast of `rays` from `world_from_camera`, with normals) whose `lit[p]`
+  // is 1 on entry, a ray from its hit point, nudged off the surface along the
+  // normal, along the unit world direction `to_light`; `lit[p]` becomes 0 if
+  // this scene is in the way. 16-wide packets over runs of a row.
+  void OccludeTowardLight(const CameraRays& rays, const Rigid3& world_from_camera,
+                          const HitBuffer& hits, const Eigen::Vector3d& to_light, ThreadPool& pool,
+                          std::vector<uint8_t>* lit) const;
+
   // One ray (unit direction); false if it hits nothing. For sparse queries
   // (ground-truth lookups), not for images.
   struct Hit {

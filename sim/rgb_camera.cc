@@ -179,7 +179,8 @@ const std::vector<uint8_t>& SrgbTable() {
 void RgbCamera::Shade(size_t sample, const CameraRays& rays, const HitBuffer& hits,
                       const Scene& statics, const Scene* moving, const Rigid3& world_from_camera,
                       const Projector* projector, double timestamp_s, double ambient_lux,
-                      ThreadPool& pool, std::vector<Eigen::Vector3f>* radiance) const {
+                      const std::vector<uint8_t>* sunlit, ThreadPool& pool,
+                      std::vector<Eigen::Vector3f>* radiance) const {
   const RgbCameraOptions& o = options_;
   const int W = o.intrinsics.width, H = o.intrinsics.height;
   const Eigen::Matrix3f Rf = world_from_camera.linear().cast<float>();
@@ -203,6 +204,19 @@ void RgbCamera::Shade(size_t sample, const CameraRays& rays, const HitBuffer& hi
           projector->ApertureSample(int(sample), int(sample_rays_.size()), j));
   const int n_lens = int(lens_points.size());
   const uint64_t turn_key = StreamKey(0x7475726eULL, 0, "projector_lens_turn");
+  const SunLight& sun = statics.sun;
+  const Eigen::Vector3f to_sun = sun.to_sun.cast<float>();
+  const Eigen::Vector3f proj_centre =
+      projector ? Eigen::Vector3f(projector->centre_in_world().cast<float>())
+                : Eigen::Vector3f::Zero();
+  // The glossy coat's normalized Blinn-Phong lobe for light from unit `l`
+  // seen from unit `view`, times the light's irradiance on the surface.
+  auto glossy = [](const Material& m, const Eigen::Vector3f& n, const Eigen::Vector3f& l,
+                   const Eigen::Vector3f& view) {
+    const Eigen::Vector3f h = (l + view).normalized();
+    const float nh = std::max(0.f, n.dot(h));
+    return float(m.specular * (m.shininess + 8) / (8 * M_PI)) * std::pow(nh, float(m.shininess));
+  };
   pool.ParallelFor(H, [&](int v) {
     for (int u = 0; u < W; ++u) {
       const size_t p = size_t(v) * W + u;
@@ -215,6 +229,13 @@ void RgbCamera::Shade(size_t sample, const CameraRays& rays, const HitBuffer& hi
       // Overhead: E_h (1 + n_z) / 2; uniform: E_h.
       Eigen::Vector3f e =
           Eigen::Vector3f::Constant(float(ambient_lux) * (overhead ? 0.5f * (1 + n.z()) : 1.f));
+      Eigen::Vector3f gloss = Eigen::Vector3f::Zero();  // the glossy coat's radiance
+      const bool coated = obj.material.specular > 0;
+      if (sunlit && (*sunlit)[p]) {
+        const float e_sun = float(sun.illuminance_lux) * std::max(0.f, n.dot(to_sun));
+        e += Eigen::Vector3f::Constant(e_sun);
+        if (coated) gloss += Eigen::Vector3f::Constant(e_sun * glossy(obj.material, n, to_sun, -d));
+      }
       if (projector && hits.visible[p]) {
         Eigen::Vector2f turned[64];
         if (defocus) {
@@ -225,14 +246,44 @@ void RgbCamera::Shade(size_t sample, const CameraRays& rays, const HitBuffer& hi
             turned[j] = {c * lens_points[j].x() - s * lens_points[j].y(),
                          s * lens_points[j].x() + c * lens_points[j].y()};
         }
-        e += integrate ? projector->IrradianceOver(spans, t0, t1, point, n, turned, n_lens)
-                       : projector->Irradiance(*shown, point, n, turned, n_lens);
+        const Eigen::Vector3f e_proj =
+            integrate ? projector->IrradianceOver(spans, t0, t1, point, n, turned, n_lens)
+                      : projector->Irradiance(*shown, point, n, turned, n_lens);
+        e += e_proj;
+        if (coated)
+          gloss += e_proj * glossy(obj.material, n, (proj_centre - point).normalized(), -d);
       }
       const Eigen::Vector3f albedo = obj.material.texture ? obj.AlbedoAt(point.cast<double>())
                                                           : obj.material.albedo.cast<float>();
       (*radiance)[p] += albedo.cwiseProduct(e) * float(inv_samples / M_PI);
+      if (coated) (*radiance)[p] += gloss * inv_samples;
     }
   });
+}
+
+void RgbCamera::SunVisibility(const CameraRays& rays, const HitBuffer& hits,
+                              const Rigid3& world_from_camera, const RayTracer& statics,
+                              const RayTracer* moving, ThreadPool& pool,
+                              std::vector<uint8_t>* sunlit) const {
+  const SunLight& sun = statics.scene().sun;
+  const int W = rays.width, H = rays.height;
+  sunlit->assign(size_t(W) * H, 0);
+  const Eigen::Matrix3d R = world_from_camera.linear();
+  const Eigen::Vector3d C = world_from_camera.translation();
+  pool.ParallelFor(H, [&](int v) {
+    for (int u = 0; u < W; ++u) {
+      const size_t p = size_t(v) * W + u;
+      if (!hits.object_id[p]) continue;
+      const Eigen::Vector3d n(hits.nx[p], hits.ny[p], hits.nz[p]);
+      if (!(n.dot(sun.to_sun) > 0)) continue;
+      const Eigen::Vector3d point =
+          C +
+          double(hits.distance_m[p]) * (R * Eigen::Vector3d(rays.dx[p], rays.dy[p], rays.dz[p]));
+      (*sunlit)[p] = sun.ThroughWindow(point) ? 1 : 0;
+    }
+  });
+  statics.OccludeTowardLight(rays, world_from_camera, hits, sun.to_sun, pool, sunlit);
+  if (moving) moving->OccludeTowardLight(rays, world_from_camera, hits, sun.to_sun, pool, sunlit);
 }
 
 void RgbCamera::Develop(const std::vector<Eigen::Vector3f>& radiance, uint64_t noise_key,
@@ -386,8 +437,11 @@ RgbCapture RgbCamera::CaptureOver(const RgbBackground& bg, const RayTracer& movi
     moving.CastCameraOver(*bg.statics, bg.hits[s], bg.far_z_m[s], sample_rays_[s], pose,
                           projector ? &c : nullptr, uint16_t(statics.objects.size()), pool,
                           &ws->hits[s], &ws->changed[s]);
+    std::vector<uint8_t> sunlit;
+    if (statics.sun.On())
+      SunVisibility(sample_rays_[s], ws->hits[s], pose, *bg.statics, &moving, pool, &sunlit);
     Shade(s, sample_rays_[s], ws->hits[s], statics, &moving.scene(), pose, projector, timestamp_s,
-          ambient_lux, pool, &radiance);
+          ambient_lux, statics.sun.On() ? &sunlit : nullptr, pool, &radiance);
   }
   RgbCapture cap;
   cap.timestamp_s = timestamp_s;
@@ -414,8 +468,11 @@ RgbCapture RgbCamera::Capture(const RayTracer& tracer, const Rigid3& world_from_
     const Rigid3 pose = SamplePose(s, world_from_camera);
     tracer.CastCamera(sample_rays_[s], pose, projector ? &proj_centre : nullptr, pool, &hits,
                       CastMode::kPackets16, true);
+    std::vector<uint8_t> sunlit;
+    const bool sun = tracer.scene().sun.On();
+    if (sun) SunVisibility(sample_rays_[s], hits, pose, tracer, nullptr, pool, &sunlit);
     Shade(s, sample_rays_[s], hits, tracer.scene(), nullptr, pose, projector, timestamp_s,
-          ambient_lux, pool, &radiance);
+          ambient_lux, sun ? &sunlit : nullptr, pool, &radiance);
   }
   RgbCapture cap;
   cap.timestamp_s = timestamp_s;

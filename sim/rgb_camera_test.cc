@@ -215,6 +215,102 @@ TEST(RgbCameraTest, ShadowOfAnOccluderAndTruthUv) {
   EXPECT_NEAR(uv[1], expect.y(), 0.01);
 }
 
+// The radiance (cd/m^2, green channel) the exact camera at `pose` measures at
+// the pixel that sees `world_point`, with the room at `ambient_lux`, no projector
+// (8-bit sRGB: one code step is ~0.7% near the top, ~3% at a tenth of it).
+double RadianceAt(const RayTracer& tracer, const Rigid3& pose, const Eigen::Vector3d& world_point,
+                  double ambient_lux, double exposure_s = 0.015) {
+  RgbCameraOptions o = Exact();
+  o.exposure_s = exposure_s;  // 600 lx on white near the top of the 8 bits (fine steps)
+  const RgbCamera cam(o);
+  ThreadPool pool(2);
+  const RgbCapture c = cam.Capture(tracer, pose, nullptr, 0.0, ambient_lux, 1, pool);
+  const Eigen::Vector2d px = o.intrinsics.Project(pose.inverse() * world_point);
+  const int u = int(std::lround(px.x())), v = int(std::lround(px.y()));
+  if (u < 0 || v < 0 || u >= c.image.cols || v >= c.image.rows) {
+    ADD_FAILURE() << "the point is outside the image";
+    return NAN;
+  }
+  const double dn = c.image(v, u)[1] / 255.0;
+  return SrgbDecode(dn) * o.full_well_e / o.gain / (o.sensitivity_e_per_nit_s * o.exposure_s);
+}
+
+// A white table in the sun (1000 lx on a surface facing it, 30 deg above
+// the horizon toward +x) and a room light of 100 lx: lit E = 100 + 1000 sin 30;
+// a 0.2 m tall post shadows the table for 0.2 / tan 30 = 0.346 m toward -x.
+TEST(RgbCameraTest, SunLightsByTheCosineLawAndObjectsShadowIt) {
+  Scene s;
+  SceneObject table = MakeBox(1, {3, 3, 0.02}, {0, 0, -0.01});
+  table.material.albedo = {1, 1, 1};
+  s.objects.push_back(table);
+  s.objects.push_back(MakeBox(2, {0.1, 0.1, 0.2}, {0, 0, 0.1}));
+  s.sun.illuminance_lux = 1000;
+  s.sun.to_sun = Eigen::Vector3d(std::cos(M_PI / 6), 0, std::sin(M_PI / 6));
+  const RayTracer tracer(s);
+  const Rigid3 pose = WorldFromCameraLookAt({-0.2, -0.3, 1.2}, {-0.2, 0, 0});
+  auto E = [&](double x, double y) { return M_PI * RadianceAt(tracer, pose, {x, y, 0}, 100); };
+  EXPECT_NEAR(E(-0.5, 0.3), 600, 600 * 0.01);   // in the sun
+  EXPECT_NEAR(E(-0.2, 0.0), 100, 100 * 0.04);   // in the post's shadow
+  EXPECT_NEAR(E(-0.35, 0.0), 100, 100 * 0.04);  // near its tip (0.05 + 0.346 = 0.396 m)
+  EXPECT_NEAR(E(-0.45, 0.0), 600, 600 * 0.01);  // past it
+  EXPECT_NEAR(E(-0.2, 0.1), 600, 600 * 0.01);   // beside it
+}
+
+// The same sun through a 1 m x 0.4 m window in a wall at x = 2 (its centre
+// 1 m up): a table point is lit when its ray toward the sun meets the window,
+// z = (2 - x) tan 30 in [0.8, 1.2], i.e. x in [-0.078, 0.614].
+TEST(RgbCameraTest, SunComesInOnlyThroughTheWindow) {
+  Scene s;
+  SceneObject table = MakeBox(1, {3, 3, 0.02}, {0, 0, -0.01});
+  table.material.albedo = {1, 1, 1};
+  s.objects.push_back(table);
+  s.sun.illuminance_lux = 1000;
+  s.sun.to_sun = Eigen::Vector3d(std::cos(M_PI / 6), 0, std::sin(M_PI / 6));
+  s.sun.window = true;
+  s.sun.window_centre_m = {2, 0, 1};
+  s.sun.window_normal = {-1, 0, 0};
+  s.sun.window_width_m = 1, s.sun.window_height_m = 0.4;
+  ASSERT_EQ(s.Validate(), "");
+  const RayTracer tracer(s);
+  const Rigid3 pose = WorldFromCameraLookAt({0.25, -0.3, 1.5}, {0.25, 0, 0});
+  auto E = [&](double x, double y) { return M_PI * RadianceAt(tracer, pose, {x, y, 0}, 100); };
+  EXPECT_NEAR(E(0.3, 0.0), 600, 6);
+  EXPECT_NEAR(E(-0.03, 0.0), 600, 6);
+  EXPECT_NEAR(E(-0.13, 0.0), 100, 4);
+  EXPECT_NEAR(E(0.58, 0.0), 600, 6);
+  EXPECT_NEAR(E(0.66, 0.0), 100, 4);
+  EXPECT_NEAR(E(0.3, 0.45), 600, 6);   // within the window's half width
+  EXPECT_NEAR(E(0.3, -0.56), 100, 4);  // outside it
+}
+
+// A glossy coat (specular 0.04, shininess 50) on a grey table, the sun 45 deg
+// up toward +x and the camera in its mirror direction: at the mirror point
+// L = E cos45 (albedo / pi + 0.04 (50 + 8) / (8 pi)); elsewhere the lobe
+// falls as (n.h)^50 (28 cd/m^2 still at 0.3 m aside, n.h = 0.983).
+TEST(RgbCameraTest, GlossyCoatReflectsTheSunAsItsBlinnPhongLobe) {
+  Scene s;
+  SceneObject table = MakeBox(1, {3, 3, 0.02}, {0, 0, -0.01});
+  table.material.albedo = {0.5, 0.5, 0.5};
+  table.material.specular = 0.04, table.material.shininess = 50;
+  s.objects.push_back(table);
+  s.sun.illuminance_lux = 1000;
+  s.sun.to_sun = Eigen::Vector3d(1, 0, 1).normalized();
+  const RayTracer tracer(s);
+  const Eigen::Vector3d eye(-0.8, 0, 0.8);
+  const Rigid3 pose = WorldFromCameraLookAt(eye, {0, 0, 0});
+  const double e = 1000 * std::cos(M_PI / 4);
+  auto expected = [&](const Eigen::Vector3d& x) {
+    const Eigen::Vector3d h = (s.sun.to_sun + (eye - x).normalized()).normalized();
+    return e * (0.5 / M_PI + 0.04 * 58 / (8 * M_PI) * std::pow(h.z(), 50));
+  };
+  for (const Eigen::Vector3d x :
+       {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, 0.3, 0), Eigen::Vector3d(0.2, 0.25, 0)})
+    EXPECT_NEAR(RadianceAt(tracer, pose, x, 0, 0.01), expected(x), expected(x) * 0.015)
+        << x.transpose();
+  // The mirror point is brighter than the matte table by the lobe's peak.
+  EXPECT_GT(RadianceAt(tracer, pose, {0, 0, 0}, 0, 0.01), 1.5 * e * 0.5 / M_PI);
+}
+
 // A moving box over a fixed table, rendered over the table's cast once, looks
 // as the union scene does; its shadow falls on the table.
 TEST(RgbCameraTest, CaptureOverAFixedSceneMatchesTheUnion) {
@@ -227,18 +323,26 @@ TEST(RgbCameraTest, CaptureOverAFixedSceneMatchesTheUnion) {
   pose.linear() = RotationFromEulerXyzDeg({0, 0, 30});
   const Rigid3 pose0 = pose;
   RayTracer hand(moving, RayTracer::RigidTag{});
-  Scene both = table;
-  both.objects.push_back(moving.objects[0]);
-  both.objects.back().world_from_object = pose * moving.objects[0].world_from_object;
-  const RayTracer fixed(table), all(both);
   ProjectorOptions po;
   po.black_level = 0;
   Projector proj(po, WorldFromCameraLookAt({0.1, 0, 1.0}, {0, 0, 0}));
   proj.ShowStill(cv::Mat3b(768, 1024, cv::Vec3b(255, 255, 255)));
-  for (const bool sensor : {false, true}) {
+  // The third case puts the room in the sun: the box's sun shadow too.
+  for (const int variant : {0, 1, 2}) {
+    const bool sensor = variant == 1;
+    Scene lit_table = table;
+    if (variant == 2)
+      lit_table.sun.illuminance_lux = 3000,
+      lit_table.sun.to_sun = Eigen::Vector3d(0.5, 0.3, 1).normalized();
+    Scene both = lit_table;
+    both.objects.push_back(moving.objects[0]);
+    both.objects.back().world_from_object = pose0 * moving.objects[0].world_from_object;
+    const RayTracer fixed(lit_table), all(both);
+    pose = pose0;
     hand.SetPose(pose0);
-    SCOPED_TRACE(sensor ? "the default sensor (Bayer, vignetting, fixed pattern, 10-bit ADC)"
-                        : "ideal");
+    SCOPED_TRACE(variant == 1 ? "the default sensor (Bayer, vignetting, fixed pattern, 10-bit ADC)"
+                 : variant == 2 ? "ideal, in the sun"
+                                : "ideal");
     RgbCameraOptions o = sensor ? RgbCameraOptions() : Exact();
     o.intrinsics.width = 160, o.intrinsics.height = 120, o.intrinsics.cx = 79.5,
     o.intrinsics.cy = 59.5, o.intrinsics.fx = o.intrinsics.fy = 150;

@@ -145,9 +145,36 @@ Eigen::Vector3f SceneObject::AlbedoAt(const Eigen::Vector3d& p_world) const {
   return {c[0], c[1], c[2]};
 }
 
+bool SunLight::ThroughWindow(const Eigen::Vector3d& point) const {
+  if (!window) return true;
+  // The ray leaves the room through the wall: against the window's normal.
+  const double along = to_sun.dot(window_normal);
+  if (!(along < 0)) return false;
+  const double t = (window_centre_m - point).dot(window_normal) / along;
+  if (!(t > 0)) return false;
+  const Eigen::Vector3d x = point + t * to_sun - window_centre_m;
+  const Eigen::Vector3d across = Eigen::Vector3d::UnitZ().cross(window_normal).normalized();
+  return std::abs(x.dot(across)) <= window_width_m / 2 && std::abs(x.z()) <= window_height_m / 2;
+}
+
+std::string SunLight::Validate() const {
+  if (!(illuminance_lux >= 0 && illuminance_lux <= 200000))
+    return "sun: illuminance_lux must be in [0, 200000]";
+  if (!(std::abs(to_sun.norm() - 1) < 1e-9)) return "sun: direction must be a unit vector";
+  if (window) {
+    if (!(std::abs(window_normal.norm() - 1) < 1e-9 && std::abs(window_normal.z()) < 1e-9))
+      return "sun: the window's normal must be a horizontal unit vector";
+    if (!(window_width_m > 0 && window_height_m > 0 && window_width_m <= 1000 &&
+          window_height_m <= 1000))
+      return "sun: the window's width_m and height_m must be in (0, 1000]";
+  }
+  return "";
+}
+
 std::string Scene::Validate() const {
   std::ostringstream e;
   std::set<int> ids;
+  if (const std::string s = sun.Validate(); !s.empty()) return s;
   for (const auto& o : objects) {
     const std::string what = std::string(ShapeTypeName(o.type)) + " id " + std::to_string(o.id);
     if (o.id < 1 || o.id > 65535) return what + ": id must be in 1..65535";
@@ -156,6 +183,10 @@ std::string Scene::Validate() const {
     if (!(a.minCoeff() >= 0 && a.maxCoeff() <= 1)) return what + ": albedo must be in [0, 1]";
     if (!(o.material.ir_reflectivity >= 0 && o.material.ir_reflectivity <= 1))
       return what + ": ir_reflectivity must be in [0, 1]";
+    if (!(o.material.specular >= 0 && o.material.specular <= 1))
+      return what + ": specular must be in [0, 1]";
+    if (!(o.material.shininess >= 1 && o.material.shininess <= 10000))
+      return what + ": shininess must be in [1, 10000]";
     if (o.material.texture &&
         (o.material.texture->empty() || (o.type != ShapeType::kPlane && o.type != ShapeType::kBox)))
       return what + ": a texture needs a non-empty image on a plane or a box";

@@ -26,6 +26,30 @@ struct Material {
   // +z face, stretched over its full extent: column 0 at -x, row 0 at +y, so
   // it reads upright seen from above with +y up. Elsewhere `albedo` applies.
   std::shared_ptr<const cv::Mat3f> texture;
+  // A glossy coat (lacquer, laminate, a glossy print) seen by the RGB camera:
+  // a normalized Blinn-Phong lobe added to the Lambertian term,
+  // f = specular * (shininess + 8) / (8 pi) * (n.h)^shininess, white (a
+  // dielectric's reflection keeps the light's colour). specular 0: matte.
+  double specular = 0;    // 0..1; ~0.04 is the reflectance of glass or lacquer at normal incidence
+  double shininess = 50;  // 1..10000: larger is a sharper highlight
+};
+
+// Direct sunlight (any distant source): a parallel beam of illuminance
+// `illuminance_lux` on a surface facing it, from the unit direction
+// `to_sun` (world). Objects cast shadows (shadow rays); if `window` is set,
+// the beam enters only through that rectangle of a wall the scene does not
+// otherwise hold (the rest of the room is in the wall's shadow).
+struct SunLight {
+  double illuminance_lux = 0;  // 0: no sun
+  Eigen::Vector3d to_sun{0, 0, 1};
+  bool window = false;
+  Eigen::Vector3d window_centre_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d window_normal{1, 0, 0};  // horizontal, into the room
+  double window_width_m = 1, window_height_m = 1;
+  bool On() const { return illuminance_lux > 0; }
+  // True if the sun ray from `point` passes through the window (always without one).
+  bool ThroughWindow(const Eigen::Vector3d& point) const;
+  std::string Validate() const;  // empty if valid
 };
 
 struct TriangleMesh {
@@ -66,6 +90,7 @@ struct SceneObject {
 
 struct Scene {
   std::vector<SceneObject> objects;
+  SunLight sun;
   std::string Validate() const;  // empty if valid
   size_t TriangleCount() const;  // of the ray-traced representation
 };
