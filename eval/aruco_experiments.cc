@@ -1,5 +1,6 @@
 #include "eval/aruco_experiments.h"
 #include "eval/input_error.h"
+#include "eval/metrics.h"
 #include "eval/scenario_parse.h"
 #include "eval/yaml_reader.h"
 #include "eval/progress.h"
@@ -68,10 +69,16 @@ ArucoRunner::ArucoRunner(const Scenario& sc)
       frames_.push_back({index, 0, proj0, cam0, AmbientLux(t->ambient), k * dt, 0, 0});
   } else if (const auto* t = std::any_cast<ArucoAmbientTrials>(&sc.trials)) {
     surface_id_ = t->surface_object_id;
-    for (size_t l = 0; l < t->ambient_levels.size(); ++l)
-      for (int i = 0; i < t->trials_per_level; ++i, ++index) {
-        // Every trial draws from its own stream: (seed, level, trial).
-        Rng rng(StreamKey(sc.seed, l * 1000003 + i, "aruco_ambient_trial"));
+    // The sun's group follows the levels'; its trials draw from streams of their own.
+    const size_t groups = t->level_lux.size() + (t->sun.on ? 1 : 0);
+    for (size_t l = 0; l < groups; ++l) {
+      const bool sun = l == t->level_lux.size();
+      const int trials = sun ? t->sun.trials : t->trials_per_level;
+      for (int i = 0; i < trials; ++i, ++index) {
+        // Every trial draws from its own stream: (seed, level, trial); the
+        // sun's trials from streams of their own, whatever the number of levels.
+        Rng rng(sun ? StreamKey(sc.seed, i, "aruco_ambient_sun_trial")
+                    : StreamKey(sc.seed, l * 1000003 + i, "aruco_ambient_trial"));
         const double albedo = t->albedo.Sample(rng);
         const Eigen::Vector3d shift(t->position_jitter_m.Sample(rng),
                                     t->position_jitter_m.Sample(rng),
@@ -84,11 +91,20 @@ ArucoRunner::ArucoRunner(const Scenario& sc)
         move.translate(-sc.projector->look_at_m);
         Rigid3 shift_t = Rigid3::Identity();
         shift_t.translation() = shift;
-        tracers_.push_back(std::make_unique<RayTracer>(WithAlbedo(sc.world, surface_id_, albedo)));
+        Scene world = WithAlbedo(sc.world, surface_id_, albedo);
+        if (sun) {
+          Rng srng(StreamKey(sc.seed, i, "aruco_ambient_sun"));
+          const double el = t->sun.elevation_deg.Sample(srng);
+          world.sun.to_sun = SunDirection(el, t->sun.azimuth_deg.Sample(srng));
+        } else {
+          world.sun.illuminance_lux = 0;  // the uniform levels: the room's light alone
+        }
+        tracers_.push_back(std::make_unique<RayTracer>(world));
         frames_.push_back({index, int(tracers_.size()) - 1, shift_t * move * proj0,
-                           shift_t * move * cam0, AmbientLux(t->ambient_levels[l]), 0.0, i,
-                           int(l)});
+                           shift_t * move * cam0,
+                           sun ? AmbientLux(t->sun.ambient) : t->level_lux[l], 0.0, i, int(l)});
       }
+    }
   } else if (const auto* t = std::any_cast<PlatformPoseTrials>(&sc.trials)) {
     surface_id_ = t->surface_object_id, grid_cols_ = t->grid_cols, grid_rows_ = t->grid_rows;
     tracers_.push_back(std::make_unique<RayTracer>(sc.world));
@@ -190,7 +206,9 @@ Metrics ArucoRunner::RunHomography(ThreadPool& pool, bool progress, int* frames_
 
 Metrics ArucoRunner::RunAmbient(ThreadPool& pool, bool progress, int* frames_rendered) const {
   const auto& t = sc_.Trials<ArucoAmbientTrials>();
-  std::vector<int> found(t.ambient_levels.size(), 0), markers(t.ambient_levels.size(), 0);
+  const size_t levels = t.level_lux.size();
+  std::vector<int> found(levels + 1, 0), markers(levels + 1, 0);
+  int sunlit_markers = 0;
   Progress bar(sc_.name, int(frames_.size()), progress);
   for (const RgbFrameSpec& f : frames_) {
     const RgbCapture c = Render(f, pool, false);
@@ -198,13 +216,49 @@ Metrics ArucoRunner::RunAmbient(ThreadPool& pool, bool progress, int* frames_ren
     const auto centres = DetectMarkerCentres(c.image, aruco_.pattern.dictionary);
     found[f.group] += centres.size() == 4;
     markers[f.group] += int(centres.size());
+    if (size_t(f.group) == levels) {
+      // Truth: which markers' centres the sun reaches on the surface.
+      const RayTracer& tracer = *tracers_[f.world];
+      const SunLight& sun = tracer.scene().sun;
+      const Projector projector(sc_.projector->options, f.world_from_projector);
+      for (const cv::Point2f& q : pattern_.centres) {
+        Eigen::Vector3d o, d;
+        projector.PixelRay({q.x, q.y}, &o, &d);
+        RayTracer::Hit hit;
+        if (!tracer.Intersect(o, d, &hit)) continue;
+        const Eigen::Vector3d x = o + hit.distance_m * d + 1e-4 * hit.normal_world;
+        RayTracer::Hit blocker;
+        sunlit_markers += hit.normal_world.dot(sun.to_sun) > 0 && sun.ThroughWindow(x) &&
+                          !tracer.Intersect(x, sun.to_sun, &blocker);
+      }
+    }
     bar.Step();
   }
   Metrics m;
-  for (size_t l = 0; l < t.ambient_levels.size(); ++l) {
-    m["detect_rate_" + t.ambient_levels[l]] = double(found[l]) / t.trials_per_level;
-    m["markers_found_rate_" + t.ambient_levels[l]] =
-        double(markers[l]) / (4.0 * t.trials_per_level);
+  for (size_t l = 0; l < levels; ++l) {
+    m["detect_rate_" + t.level_tags[l]] = double(found[l]) / t.trials_per_level;
+    m["markers_found_rate_" + t.level_tags[l]] = double(markers[l]) / (4.0 * t.trials_per_level);
+  }
+  // Where detection falls through 70%: between the brightest level at or above
+  // it and the next brighter level below it, linear in log illuminance. Left
+  // out when no level pair brackets it.
+  std::vector<size_t> order(levels);
+  for (size_t l = 0; l < levels; ++l) order[l] = l;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return t.level_lux[a] < t.level_lux[b]; });
+  for (size_t k = 0; k + 1 < order.size(); ++k) {
+    const size_t a = order[k], b = order[k + 1];
+    const double ra = m["detect_rate_" + t.level_tags[a]], rb = m["detect_rate_" + t.level_tags[b]];
+    if (ra >= 0.7 && rb < 0.7 && t.level_lux[a] > 0) {
+      const double la = std::log(t.level_lux[a]), lb = std::log(t.level_lux[b]);
+      m["detect_rate_70pct_lux"] = std::exp(la + (lb - la) * (ra - 0.7) / (ra - rb));
+      break;
+    }
+  }
+  if (t.sun.on) {
+    m["detect_rate_direct_sun"] = double(found[levels]) / t.sun.trials;
+    m["markers_found_rate_direct_sun"] = double(markers[levels]) / (4.0 * t.sun.trials);
+    m["sunlit_marker_fraction"] = double(sunlit_markers) / (4.0 * t.sun.trials);
   }
   return m;
 }
@@ -306,17 +360,46 @@ ArucoAmbientTrials ParseArucoAmbient(YamlMap& m, const Scenario& sc) {
   if (!m.Has("ambient_levels"))
     throw InputError(m.WhereMap(), "missing required key 'ambient_levels' in trials");
   t.ambient_levels = m.Strings("ambient_levels");
-  for (const auto& l : t.ambient_levels)
-    if (std::find(AmbientNames().begin(), AmbientNames().end(), l) == AmbientNames().end()) {
-      const std::string hint = DidYouMean(l, AmbientNames());
-      throw m.Error("ambient_levels", "unknown ambient level '" + l + "'" +
-                                          (hint.empty() ? "" : "; did you mean '" + hint + "'?"));
+  for (const auto& l : t.ambient_levels) {
+    if (std::find(AmbientNames().begin(), AmbientNames().end(), l) != AmbientNames().end()) {
+      t.level_lux.push_back(AmbientLux(l)), t.level_tags.push_back(l);
+      continue;
     }
-  for (size_t i = 1; i < t.ambient_levels.size(); ++i)
-    if (std::find(t.ambient_levels.begin(), t.ambient_levels.begin() + i, t.ambient_levels[i]) !=
-        t.ambient_levels.begin() + i)
+    char* end = nullptr;
+    const double lux = std::strtod(l.c_str(), &end);
+    if (!l.empty() && end && *end == 0 && std::isfinite(lux)) {
+      if (!(lux >= 0 && lux <= 200000))
+        throw m.Error("ambient_levels",
+                      "an illuminance must be in [0, 200000] lux (got " + l + ")");
+      t.level_lux.push_back(lux), t.level_tags.push_back(ValueTag(lux, "lx"));
+      continue;
+    }
+    const std::string hint = DidYouMean(l, AmbientNames());
+    throw m.Error("ambient_levels", "unknown ambient level '" + l + "'" +
+                                        (hint.empty() ? "" : "; did you mean '" + hint + "'?") +
+                                        " (a level's name or an illuminance in lux)");
+  }
+  for (size_t i = 1; i < t.level_tags.size(); ++i)
+    if (std::find(t.level_tags.begin(), t.level_tags.begin() + i, t.level_tags[i]) !=
+        t.level_tags.begin() + i)
       throw m.Error("ambient_levels", "'" + t.ambient_levels[i] + "' is given twice");
+  if (auto sm = m.OptionalMap("sun")) {
+    if (!sc.world.sun.On())
+      throw InputError(sm->WhereMap(),
+                       "trials.sun needs world.sun (the sun's illuminance and window)");
+    t.sun.on = true;
+    t.sun.trials = int(sm->IntIn("trials", t.sun.trials, 1, 1000000));
+    t.sun.ambient = ParseAmbient(*sm, "ambient", t.sun.ambient);
+    t.sun.elevation_deg = ParseDistribution(*sm, "elevation_deg", t.sun.elevation_deg, 0.5, 90);
+    t.sun.azimuth_deg = ParseDistribution(*sm, "azimuth_deg", t.sun.azimuth_deg, -360, 360);
+    sm->ReportUnused();
+  }
   t.trials_per_level = int(m.IntIn("trials_per_level", t.trials_per_level, 1, 1000000));
+  // Each trial holds a scene of its own until the run ends.
+  if (double(t.trials_per_level) * double(t.level_lux.size()) + (t.sun.on ? t.sun.trials : 0) >
+      20000)
+    throw m.Error("trials_per_level",
+                  "levels x trials_per_level (plus the sun's trials) must be at most 20000");
   t.surface_object_id = ParseSurfaceId(m, world);
   t.albedo = ParseDistribution(m, "albedo", t.albedo, 0, 1);
   t.position_jitter_m = ParseDistribution(m, "position_jitter_m", t.position_jitter_m, -0.5, 0.5);

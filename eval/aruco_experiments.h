@@ -43,8 +43,22 @@ struct ArucoHomographyTrials {
 // jitter, surface albedo); a trial succeeds if one frame shows all four markers.
 struct ArucoAmbientTrials {
   ArucoSpec aruco;
+  // Named levels (AmbientNames) or illuminances in lux ("7000"); the metrics
+  // take the name, or the number as a tag (detect_rate_7000lx).
   std::vector<std::string> ambient_levels;
+  std::vector<double> level_lux;        // each level's illuminance
+  std::vector<std::string> level_tags;  // each level's name in the metrics
   int trials_per_level = 30;
+  // Direct sun (world.sun) on top of a room level: per trial the sun's
+  // elevation and azimuth are drawn, so its patch (through the window) lands
+  // on a different part of the table; metrics *_direct_sun.
+  struct Sun {
+    bool on = false;
+    int trials = 40;
+    std::string ambient = "window_daylight";
+    Distribution elevation_deg = Distribution::Fixed(35);
+    Distribution azimuth_deg = Distribution::Fixed(0);
+  } sun;
   int surface_object_id = 1;
   Distribution albedo = Distribution::Fixed(0.8);
   Distribution position_jitter_m = Distribution::Fixed(0);

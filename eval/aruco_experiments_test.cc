@@ -94,5 +94,44 @@ TEST(ArucoExperimentsTest, RenderedCalibrationIsSubPixelAndDeterministic) {
   EXPECT_NEAR(a.at("offplane_rms_px_at_25mm"), parallax, 0.5);
 }
 
+// Uniform levels bracket 70% detection: office (400 lx) detects every time,
+// 10000 lx never, so detect_rate_70pct_lux = 400 (10000 / 400)^0.3. The sun
+// over the whole table (no window) lights every marker and none is found; the
+// same sun through a window that lets it onto the floor only lights none.
+TEST(ArucoExperimentsTest, AmbientLevelsTheSeventyPercentPointAndTheSun) {
+  for (const bool window : {false, true}) {
+    SCOPED_TRACE(window ? "the sun through a window, onto the floor" : "the sun over the table");
+    Scenario sc = HomographyScenario();
+    sc.experiment = "aruco_ambient";
+    sc.world.sun.illuminance_lux = 70000;
+    sc.world.sun.to_sun = Eigen::Vector3d(-1, 0, 1.5).normalized();
+    if (window) {
+      sc.world.sun.window = true;
+      sc.world.sun.window_centre_m = {-1.5, 0, 0.2};  // low: the beam lands short of the table
+      sc.world.sun.window_normal = {1, 0, 0};
+      sc.world.sun.window_width_m = 1.2, sc.world.sun.window_height_m = 0.3;
+    }
+    ArucoAmbientTrials t;
+    t.ambient_levels = {"office", "10000"};
+    t.level_lux = {400, 10000};
+    t.level_tags = {"office", "10000lx"};
+    t.trials_per_level = 3;
+    t.sun.on = true, t.sun.trials = 3, t.sun.ambient = "office";
+    t.sun.elevation_deg = Distribution::Fixed(56.31);  // atan(1.5): the direction above
+    t.sun.azimuth_deg = Distribution::Fixed(180);
+    sc.trials = t;
+    const ArucoRunner runner(sc);
+    ThreadPool pool(2);
+    int frames = 0;
+    const Metrics m = runner.Run(pool, false, &frames);
+    EXPECT_EQ(frames, 9);
+    EXPECT_EQ(m.at("detect_rate_office"), 1);
+    EXPECT_EQ(m.at("detect_rate_10000lx"), 0);
+    EXPECT_NEAR(m.at("detect_rate_70pct_lux"), 400 * std::pow(25.0, 0.3), 1e-6);
+    EXPECT_EQ(m.at("sunlit_marker_fraction"), window ? 0 : 1);
+    EXPECT_EQ(m.at("detect_rate_direct_sun"), window ? 1 : 0);
+  }
+}
+
 }  // namespace
 }  // namespace procamsim

@@ -80,7 +80,7 @@ SunLight ParseSun(YamlMap& m) {
     sun.window_width_m = w->DoubleIn("width_m", 1.2, 0.01, 1000);
     sun.window_height_m = w->DoubleIn("height_m", 1.2, 0.01, 1000);
     w->ReportUnused();
-    if (!sun.ThroughWindow(sun.window_centre_m - sun.window_normal))
+    if (!(sun.to_sun.dot(sun.window_normal) < 0))
       throw m.Error("window",
                     "the sun (azimuth_deg, elevation_deg) is behind this window's wall: "
                     "it cannot shine in through it");
@@ -478,6 +478,10 @@ RgbCameraSpec ParseRgbCamera(YamlMap& m) {
   o.exposure_s = m.DoubleIn("exposure_s", o.exposure_s, 0, 1, true);
   o.ae_percentile = m.DoubleIn("ae_percentile", o.ae_percentile, 0, 1, true);
   o.ae_target = m.DoubleIn("ae_target", o.ae_target, 0, 1, true);
+  o.ae_metering = m.Choice("ae_metering", "percentile", {"percentile", "mean"}) == "mean"
+                      ? AeMetering::kMean
+                      : AeMetering::kPercentile;
+  o.ae_mean_target = m.DoubleIn("ae_mean_target", o.ae_mean_target, 0, 1, true);
   o.sensitivity_e_per_nit_s =
       m.DoubleIn("sensitivity_e_per_nit_s", o.sensitivity_e_per_nit_s, 0, 1e9, true);
   o.gain = m.DoubleIn("gain", o.gain, 0, 1e4, true);

@@ -48,6 +48,7 @@ std::string RgbCameraOptions::Validate() const {
     return "exposure_s must be at most a frame period (1 / fps)";
   if (!(ae_percentile > 0 && ae_percentile <= 1)) return "ae_percentile must be in (0, 1]";
   if (!(ae_target > 0 && ae_target <= 1)) return "ae_target must be in (0, 1]";
+  if (!(ae_mean_target > 0 && ae_mean_target <= 1)) return "ae_mean_target must be in (0, 1]";
   if (!(sensitivity_e_per_nit_s > 0)) return "sensitivity_e_per_nit_s must be positive";
   if (!(gain > 0)) return "gain must be positive";
   if (!(full_well_e >= 10)) return "full_well_e must be >= 10";
@@ -229,8 +230,12 @@ void RgbCamera::Shade(size_t sample, const CameraRays& rays, const HitBuffer& hi
       // Overhead: E_h (1 + n_z) / 2; uniform: E_h.
       Eigen::Vector3f e =
           Eigen::Vector3f::Constant(float(ambient_lux) * (overhead ? 0.5f * (1 + n.z()) : 1.f));
-      Eigen::Vector3f gloss = Eigen::Vector3f::Zero();  // the glossy coat's radiance
+      // The glossy coat's radiance; of the room's light (diffuse, from every
+      // direction) it reflects `specular` of the radiance it receives (the
+      // normalized lobe integrates to ~1 over the hemisphere).
       const bool coated = obj.material.specular > 0;
+      Eigen::Vector3f gloss = coated ? Eigen::Vector3f(e * float(obj.material.specular / M_PI))
+                                     : Eigen::Vector3f::Zero();
       if (sunlit && (*sunlit)[p]) {
         const float e_sun = float(sun.illuminance_lux) * std::max(0.f, n.dot(to_sun));
         e += Eigen::Vector3f::Constant(e_sun);
@@ -294,7 +299,15 @@ void RgbCamera::Develop(const std::vector<Eigen::Vector3f>& radiance, uint64_t n
   RgbCapture& cap = *out;
   const double k = o.sensitivity_e_per_nit_s;
   const bool sensor = o.SensorEffects();
-  if (o.auto_exposure) {
+  if (o.auto_exposure && o.ae_metering == AeMetering::kMean) {
+    double sum = 0;  // in a fixed order: the same exposure whatever the thread count
+    for (size_t p = 0; p < N; ++p)
+      sum += (0.2126 * radiance[p].x() + 0.7152 * radiance[p].y() + 0.0722 * radiance[p].z()) *
+             (sensor ? vignette_[p] : 1.f);
+    const double level = std::max(1e-6, sum / double(N));
+    cap.exposure_s =
+        std::clamp(o.ae_mean_target * o.full_well_e / (o.gain * level * k), 1e-6, 1.0 / o.fps);
+  } else if (o.auto_exposure) {
     std::vector<float> peak(N);
     for (size_t p = 0; p < N; ++p) peak[p] = radiance[p].maxCoeff() * (sensor ? vignette_[p] : 1.f);
     const size_t nth = std::min(N - 1, size_t(o.ae_percentile * double(N - 1)));

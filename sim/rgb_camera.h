@@ -46,6 +46,12 @@ const std::vector<std::string>& AmbientNames();
 
 enum class AmbientModel { kOverhead, kUniform };
 enum class Demosaic { kBilinear, kEdgeAware };
+// How auto exposure meters the frame: `percentile` puts a percentile of the
+// pixels' brightest channel at ae_target of full scale (protects highlights,
+// as machine-vision cameras' highlight modes do); `mean` puts the frame's
+// mean luminance at ae_mean_target (average metering, as consumer webcams
+// commonly do: a bright patch clips, the rest stays exposed).
+enum class AeMetering { kPercentile, kMean };
 
 struct RgbCameraOptions {
   CameraIntrinsics intrinsics = [] {
@@ -58,6 +64,8 @@ struct RgbCameraOptions {
   double exposure_s = 1.0 / 60;  // used when auto_exposure is off
   double ae_percentile = 0.99;
   double ae_target = 0.8;
+  AeMetering ae_metering = AeMetering::kPercentile;
+  double ae_mean_target = 0.18;           // linear fraction of full scale: mid-grey (sRGB ~0.46)
   double sensitivity_e_per_nit_s = 2400;  // electrons per (cd/m^2 * s)
   double gain = 1.0;
   double full_well_e = 10000;

@@ -309,6 +309,32 @@ TEST(RgbCameraTest, GlossyCoatReflectsTheSunAsItsBlinnPhongLobe) {
         << x.transpose();
   // The mirror point is brighter than the matte table by the lobe's peak.
   EXPECT_GT(RadianceAt(tracer, pose, {0, 0, 0}, 0, 0.01), 1.5 * e * 0.5 / M_PI);
+  // Of the room's diffuse light (1000 lx, no sun) the coat adds `specular` of it.
+  s.sun.illuminance_lux = 0;
+  const RayTracer room(s);
+  EXPECT_NEAR(RadianceAt(room, pose, {0, 0.3, 0}, 1000, 0.01), 1000 * (0.5 + 0.04) / M_PI,
+              1000 * 0.54 / M_PI * 0.015);
+}
+
+// Mean metering puts a flat grey frame's mean at mid-grey, 0.18 of full
+// scale (sRGB code 118); percentile metering puts it at ae_target, 0.8 (231).
+TEST(RgbCameraTest, MeanMeteringPutsAFlatFrameAtMidGrey) {
+  Scene s;
+  SceneObject table = MakeBox(1, {10, 10, 0.02}, {0, 0, -0.01});
+  table.material.albedo = {0.5, 0.5, 0.5};
+  s.objects.push_back(table);
+  const RayTracer tracer(s);
+  ThreadPool pool(2);
+  for (const bool mean : {true, false}) {
+    RgbCameraOptions o = Exact();
+    o.auto_exposure = true;
+    o.ambient_model = AmbientModel::kUniform;
+    o.ae_metering = mean ? AeMetering::kMean : AeMetering::kPercentile;
+    const RgbCamera cam(o);
+    const RgbCapture c =
+        cam.Capture(tracer, WorldFromCameraLookAt({0, 0, 1}, {0, 0, 0}), nullptr, 0, 1000, 1, pool);
+    EXPECT_EQ(c.image(240, 320)[1], mean ? 118 : 231);
+  }
 }
 
 // A moving box over a fixed table, rendered over the table's cast once, looks
