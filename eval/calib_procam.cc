@@ -152,6 +152,15 @@ SceneObject HeldBoard(const Projector& proj, const Eigen::Vector2d& target_px, d
   return board;
 }
 
+void BoardImperfection::Apply(SceneObject* board) const {
+  board->size_m.x() *= print_scale.x(), board->size_m.y() *= print_scale.y();
+  board->bow_m = bow_m;
+}
+
+Eigen::Vector3d BoardImperfection::TruePoint(const SceneObject& board, double x, double y) const {
+  return board.world_from_object * board.PlanePoint(print_scale.x() * x, print_scale.y() * y);
+}
+
 Scene CalibProcamRunner::BoardScene(int view, uint64_t seed) const {
   // The operator holds the board so the projected dots land on its white part.
   Rng rng(StreamKey(seed, view, "board_pose"));
@@ -162,6 +171,7 @@ Scene CalibProcamRunner::BoardScene(int view, uint64_t seed) const {
   s.objects.push_back(HeldBoard(projector_, {t_.projected.centre_px.x, t_.projected.centre_px.y},
                                 distance, tx, ty, rng.Uniform(-10, 10), t_.projected_on_board_m,
                                 {t_.board_width_m, t_.board_height_m}, board_texture_));
+  t_.board.Apply(&s.objects.back());
   return s;
 }
 

@@ -60,6 +60,19 @@ SceneObject HeldBoard(const Projector& projector, const Eigen::Vector2d& target_
                       const Eigen::Vector2d& on_board_m, const Eigen::Vector2d& size_m,
                       std::shared_ptr<const cv::Mat3f> texture);
 
+// A board as made, not as specified (both calibration experiments): printed
+// at `print_scale` of its nominal size per axis (a printer's scale error) and
+// bowed by `bow_m` (SceneObject::bow_m, metres). The calibration is told the
+// nominal board.
+struct BoardImperfection {
+  Eigen::Vector2d print_scale{1, 1};
+  Eigen::Vector2d bow_m = Eigen::Vector2d::Zero();
+  // Applies it to a board HeldBoard made.
+  void Apply(SceneObject* board) const;
+  // Where the nominal board point (x, y) really is, in the world.
+  Eigen::Vector3d TruePoint(const SceneObject& board, double x, double y) const;
+};
+
 // The trials keys both calibration experiments share (T: CalibProcamTrials,
 // CalibGrayCodeTrials): the held boards' poses, the light, the held-out
 // volume and the repetitions. `views` starts at the calibration's minimum.
@@ -74,6 +87,21 @@ void ParseHeldBoards(YamlMap& m, int min_views, T* t) {
   t->tilt_deg = m.DoubleIn("tilt_deg", t->tilt_deg, 0, 60);
   t->volume_points = int(m.IntIn("volume_points", t->volume_points, 1, 1000000));
   t->repetitions = int(m.IntIn("repetitions", t->repetitions, 1, 10000));
+  if (m.Has("board_print_scale")) {
+    const std::vector<double> s = m.Doubles("board_print_scale", 2);
+    if (s.size() != 2 || !(s[0] >= 0.9 && s[0] <= 1.1 && s[1] >= 0.9 && s[1] <= 1.1))
+      throw m.Error("board_print_scale", "expected two scale factors [x, y] in [0.9, 1.1]");
+    t->board.print_scale = {s[0], s[1]};
+  }
+  if (m.Has("board_bow_mm")) {
+    const std::vector<double> b = m.Doubles("board_bow_mm", 2);
+    const double limit = 250 * std::min(t->board_width_m, t->board_height_m);
+    if (b.size() != 2 || !(std::abs(b[0]) + std::abs(b[1]) <= limit))
+      throw m.Error("board_bow_mm",
+                    "expected two deflections [along x, along y] in mm, together "
+                    "at most a quarter of the board's smaller side");
+    t->board.bow_m = {b[0] / 1000, b[1] / 1000};
+  }
   if (int64_t(t->views) * t->repetitions > 10000)
     throw m.Error("repetitions", "views x repetitions must be at most 10000 board poses (got " +
                                      std::to_string(int64_t(t->views) * t->repetitions) + ")");
@@ -98,6 +126,7 @@ struct CalibProcamTrials {
   int repetitions = 1;  // independent calibrations: means of the metrics, and the Monte-Carlo check
                         // of the covariance
   ProcamCalibrationOptions calibration;
+  BoardImperfection board;  // flat and true to size unless the scenario says
 };
 
 class CalibProcamRunner {

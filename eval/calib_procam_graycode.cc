@@ -58,6 +58,7 @@ Scene CalibGrayCodeRunner::BoardScene(int view, uint64_t seed) const {
   Scene s = sc_.world;
   s.objects.push_back(HeldBoard(projector, target, distance, tx, ty, rng.Uniform(-10, 10), {0, 0},
                                 {t_.board_width_m, t_.board_height_m}, board_texture_));
+  t_.board.Apply(&s.objects.back());
   return s;
 }
 
@@ -131,7 +132,7 @@ Metrics CalibGrayCodeRunner::Run(ThreadPool& pool, bool progress, int* frames_re
       const SceneObject& board = scene.objects.back();
       const auto pts = t_.corners.Points();
       for (int k = 0; k < n_corners; ++k) {
-        const Eigen::Vector3d X = board.world_from_object * Eigen::Vector3d(pts[k].x, pts[k].y, 0);
+        const Eigen::Vector3d X = t_.board.TruePoint(board, pts[k].x, pts[k].y);
         const Eigen::Vector2d c = kc.Project(camera_from_world * X);
         cam_e2 += std::pow(v.camera_px[k].x - c.x(), 2) + std::pow(v.camera_px[k].y - c.y(), 2);
         ++cam_n;
@@ -139,7 +140,7 @@ Metrics CalibGrayCodeRunner::Run(ThreadPool& pool, bool progress, int* frames_re
       for (size_t k = 0; k < v.projector_index.size(); ++k) {
         const auto& p = pts[v.projector_index[k]];
         Eigen::Vector2d q;
-        projector.ProjectToPixel(board.world_from_object * Eigen::Vector3d(p.x, p.y, 0), &q);
+        projector.ProjectToPixel(t_.board.TruePoint(board, p.x, p.y), &q);
         proj_e2 +=
             std::pow(v.projector_px[k].x - q.x(), 2) + std::pow(v.projector_px[k].y - q.y(), 2);
 

@@ -41,6 +41,7 @@ struct CalibGrayCodeTrials {
   double volume_min_depth_m = 0.6, volume_max_depth_m = 1.2;
   int repetitions = 1;  // independent calibrations (means of the metrics)
   GrayCodeOptions graycode;
+  BoardImperfection board;  // flat and true to size unless the scenario says
 };
 
 class CalibGrayCodeRunner {

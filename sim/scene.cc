@@ -109,7 +109,22 @@ TriangleMesh SceneObject::WorldTriangles() const {
       m = BoxMesh(size_m);
       break;
     case ShapeType::kPlane:
-      m = PlaneMesh(size_m);
+      if (bow_m.isZero()) {
+        m = PlaneMesh(size_m);
+      } else {
+        constexpr int n = 32;
+        for (int j = 0; j <= n; ++j)
+          for (int i = 0; i <= n; ++i)
+            m.vertices.push_back(
+                PlanePoint(size_m.x() * (double(i) / n - 0.5), size_m.y() * (double(j) / n - 0.5))
+                    .cast<float>());
+        for (int j = 0; j < n; ++j)
+          for (int i = 0; i < n; ++i) {
+            const int a = j * (n + 1) + i;
+            m.triangles.emplace_back(a, a + 1, a + n + 2);
+            m.triangles.emplace_back(a, a + n + 2, a + n + 1);
+          }
+      }
       break;
     case ShapeType::kCylinder:
       m = CylinderMesh(radius_m, height_m, segments);
@@ -123,6 +138,11 @@ TriangleMesh SceneObject::WorldTriangles() const {
   }
   m.Transform(world_from_object);
   return m;
+}
+
+Eigen::Vector3d SceneObject::PlanePoint(double x, double y) const {
+  const double u = 2 * x / size_m.x(), v = 2 * y / size_m.y();
+  return {x, y, bow_m.x() * (1 - u * u) + bow_m.y() * (1 - v * v)};
 }
 
 Eigen::Vector3f SceneObject::AlbedoAt(const Eigen::Vector3d& p_world) const {
@@ -183,6 +203,7 @@ std::string Scene::Validate() const {
     if (!(a.minCoeff() >= 0 && a.maxCoeff() <= 1)) return what + ": albedo must be in [0, 1]";
     if (!(o.material.ir_reflectivity >= 0 && o.material.ir_reflectivity <= 1))
       return what + ": ir_reflectivity must be in [0, 1]";
+    if (o.type != ShapeType::kPlane && !o.bow_m.isZero()) return what + ": only a plane can bow";
     if (!(o.material.specular >= 0 && o.material.specular <= 1))
       return what + ": specular must be in [0, 1]";
     if (!(o.material.shininess >= 1 && o.material.shininess <= 10000))
@@ -197,6 +218,9 @@ std::string Scene::Validate() const {
         break;
       case ShapeType::kPlane:
         if (!(o.size_m.x() > 0 && o.size_m.y() > 0)) return what + ": size_m must be positive";
+        if (!(std::abs(o.bow_m.x()) + std::abs(o.bow_m.y()) <=
+              0.25 * std::min(o.size_m.x(), o.size_m.y())))
+          return what + ": bow must be at most a quarter of the plane's smaller side";
         break;
       case ShapeType::kCylinder:
         if (!(o.radius_m > 0 && o.height_m > 0))

@@ -79,6 +79,13 @@ struct SceneObject {
   double height_m = 0.1;
   TriangleMesh mesh;
   int segments = 128;  // tessellation of cylinders (and of spheres for rasterizers)
+  // Planes only: a warped sheet (mrcal's board model, two axis-aligned
+  // parabolas), z = bow_m.x (1 - (2x / size_x)^2) + bow_m.y (1 - (2y / size_y)^2):
+  // flat at the edges, deflected by their sum at the centre; tessellated into
+  // 32 x 32 quads. A texture stays mapped by (x, y).
+  Eigen::Vector2d bow_m = Eigen::Vector2d::Zero();
+  // A point of a plane's surface at (x, y) of its own frame (bow included).
+  Eigen::Vector3d PlanePoint(double x, double y) const;
 
   // Triangles in world coordinates. Spheres are tessellated with `segments`
   // around and segments/2 along, for consumers that need triangles.

@@ -64,5 +64,30 @@ TEST(SceneTest, TriangleCountSkipsExactSpheres) {
   EXPECT_EQ(s.TriangleCount(), 12u + 12u + 4u * 128);
 }
 
+// A bowed plane (mrcal's two parabolas): its triangles follow PlanePoint,
+// flat at the edges, deflected by bx + by at the centre, within the 32 x 32
+// tessellation's chord error (bow / 32^2 at most).
+TEST(SceneTest, BowedPlaneFollowsItsTwoParabolas) {
+  SceneObject p;
+  p.type = ShapeType::kPlane;
+  p.size_m = {0.4, 0.3, 0};
+  p.bow_m = {0.002, 0.001};
+  EXPECT_EQ(Scene{{p}}.Validate(), "");
+  EXPECT_NEAR(p.PlanePoint(0, 0).z(), 0.003, 1e-15);
+  EXPECT_NEAR(p.PlanePoint(0.2, 0.15).z(), 0, 1e-15);
+  EXPECT_NEAR(p.PlanePoint(0.1, 0).z(), 0.002 * 0.75 + 0.001, 1e-15);
+  const TriangleMesh m = p.WorldTriangles();
+  EXPECT_EQ(m.size(), 2u * 32 * 32);
+  double worst = 0;
+  for (const auto& v : m.vertices)
+    worst = std::max(worst, std::abs(v.z() - p.PlanePoint(v.x(), v.y()).z()));
+  EXPECT_LT(worst, 1e-7);  // the vertices lie on it (float)
+  p.bow_m = {0.1, 0};
+  EXPECT_NE(Scene{{p}}.Validate().find("bow"), std::string::npos);
+  SceneObject box = p;
+  box.type = ShapeType::kBox, box.size_m = {1, 1, 1}, box.bow_m = {0.001, 0};
+  EXPECT_NE(Scene{{box}}.Validate().find("only a plane can bow"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace procamsim
