@@ -1,5 +1,7 @@
 #include "sim/rgb_camera.h"
 
+#include <opencv2/imgcodecs.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -49,6 +51,7 @@ std::string RgbCameraOptions::Validate() const {
   if (!(ae_percentile > 0 && ae_percentile <= 1)) return "ae_percentile must be in (0, 1]";
   if (!(ae_target > 0 && ae_target <= 1)) return "ae_target must be in (0, 1]";
   if (!(ae_mean_target > 0 && ae_mean_target <= 1)) return "ae_mean_target must be in (0, 1]";
+  if (!(jpeg_quality >= 0 && jpeg_quality <= 100)) return "jpeg_quality must be in [0, 100]";
   if (!(sensitivity_e_per_nit_s > 0)) return "sensitivity_e_per_nit_s must be positive";
   if (!(gain > 0)) return "gain must be positive";
   if (!(full_well_e >= 10)) return "full_well_e must be >= 10";
@@ -73,6 +76,7 @@ RgbCameraOptions RgbCameraOptions::Ideal() const {
   RgbCameraOptions o = *this;
   o.aperture_mm = 0;
   o.vignetting = 0, o.bayer = false, o.prnu = 0, o.dsnu_e = 0, o.adc_bits = 0;
+  o.jpeg_quality = 0;
   return o;
 }
 
@@ -320,8 +324,23 @@ void RgbCamera::Develop(const std::vector<Eigen::Vector3f>& radiance, uint64_t n
   }
   if (sensor) {
     DevelopSensor(radiance, noise_key, pool, &cap);
-    return;
+  } else {
+    DevelopFlat(radiance, noise_key, pool, &cap);
   }
+  if (o.jpeg_quality > 0) {
+    // The USB camera's MJPEG: libjpeg through OpenCV (4:2:0 chroma, its default).
+    std::vector<uchar> bytes;
+    cv::imencode(".jpg", cap.image, bytes, {cv::IMWRITE_JPEG_QUALITY, o.jpeg_quality});
+    cap.image = cv::imdecode(bytes, cv::IMREAD_COLOR);
+  }
+}
+
+void RgbCamera::DevelopFlat(const std::vector<Eigen::Vector3f>& radiance, uint64_t noise_key,
+                            ThreadPool& pool, RgbCapture* out) const {
+  const RgbCameraOptions& o = options_;
+  const int W = o.intrinsics.width, H = o.intrinsics.height;
+  RgbCapture& cap = *out;
+  const double k = o.sensitivity_e_per_nit_s;
   const float e_scale = float(k * cap.exposure_s);
   const float to_unit = float(o.gain / o.full_well_e);
   const float read = float(o.read_noise_e);

@@ -91,6 +91,9 @@ struct RgbCameraOptions {
   int adc_bits = 10;    // raw ADC depth; 0: none (the only quantization is the 8-bit sRGB)
   int sensor_seed = 1;  // the device (its fixed pattern)
   int sensor_x0 = 0, sensor_y0 = 0;  // the image's top-left pixel on the sensor (crops)
+  // MJPEG, as many USB cameras deliver their frames: the 8-bit image through a
+  // JPEG encoder and decoder at this quality (1..100; 0, the default: raw frames).
+  int jpeg_quality = 0;
   // True if any of the above departs from an ideal flat three-channel sensor.
   bool SensorEffects() const {
     return vignetting > 0 || bayer || prnu > 0 || dsnu_e > 0 || adc_bits > 0;
@@ -165,6 +168,8 @@ class RgbCamera {
   void Develop(const std::vector<Eigen::Vector3f>& radiance, uint64_t noise_key, ThreadPool& pool,
                RgbCapture* cap) const;
   // The same through the sensor's effects (SensorEffects()), at exposure cap->exposure_s.
+  void DevelopFlat(const std::vector<Eigen::Vector3f>& radiance, uint64_t noise_key,
+                   ThreadPool& pool, RgbCapture* cap) const;
   void DevelopSensor(const std::vector<Eigen::Vector3f>& radiance, uint64_t noise_key,
                      ThreadPool& pool, RgbCapture* cap) const;
   RgbCameraOptions options_;

@@ -337,6 +337,43 @@ TEST(RgbCameraTest, MeanMeteringPutsAFlatFrameAtMidGrey) {
   }
 }
 
+// MJPEG: the frame through libjpeg. A flat grey keeps its level; the edges of
+// a projected checkerboard ring and blur (the 8x8 DCT's quantization), more
+// at quality 50 than at 95.
+TEST(RgbCameraTest, JpegKeepsFlatLevelsAndDisturbsEdges) {
+  Scene s;
+  SceneObject table = MakeBox(1, {10, 10, 0.02}, {0, 0, -0.01});
+  s.objects.push_back(table);
+  const RayTracer tracer(s);
+  ThreadPool pool(2);
+  Projector proj(ProjectorOptions(), WorldFromCameraLookAt({0, 0, 1.0}, {0, 0, 0}));
+  cv::Mat3b checker(768, 1024);
+  for (int v = 0; v < 768; ++v)
+    for (int u = 0; u < 1024; ++u)
+      checker(v, u) = ((u / 64 + v / 64) % 2) ? cv::Vec3b(255, 255, 255) : cv::Vec3b(0, 0, 0);
+  proj.ShowStill(checker);
+  const Rigid3 pose = WorldFromCameraLookAt({0.05, 0, 1.0}, {0.05, 0, 0});
+  auto capture = [&](int quality) {
+    RgbCameraOptions o = Exact();
+    o.jpeg_quality = quality;
+    return RgbCamera(o).Capture(tracer, pose, &proj, 0, 100, 1, pool).image;
+  };
+  const cv::Mat3b raw = capture(0), q95 = capture(95), q50 = capture(50);
+  auto worst = [&](const cv::Mat3b& a) {
+    cv::Mat d;
+    cv::absdiff(a, raw, d);
+    double w;
+    cv::minMaxLoc(d.reshape(1), nullptr, &w);
+    return w;
+  };
+  EXPECT_GT(worst(q50), worst(q95));
+  EXPECT_GT(worst(q50), 8);
+  EXPECT_NEAR(cv::mean(q50)[1], cv::mean(raw)[1], 1.0);  // levels kept on average
+  RgbCameraOptions bad = Exact();
+  bad.jpeg_quality = 101;
+  EXPECT_NE(bad.Validate().find("jpeg_quality"), std::string::npos);
+}
+
 // A moving box over a fixed table, rendered over the table's cast once, looks
 // as the union scene does; its shadow falls on the table.
 TEST(RgbCameraTest, CaptureOverAFixedSceneMatchesTheUnion) {
