@@ -315,6 +315,7 @@ CASES = [
     ("board bow 100 mm", {"s.yaml": GRAY + "  board_bow_mm: [100, 0]\n"}, None, "file", "quarter of the board"),
     ("board bow one value", {"s.yaml": GRAY + "  board_bow_mm: [1]\n"}, None, "file", "board_bow_mm"),
     ("board print scale 1.5", {"s.yaml": GRAY + "  board_print_scale: [1.5, 1]\n"}, None, "file", "[0.9, 1.1]"),
+    ("hand_held_mm 100", {"s.yaml": GRAY + "  hand_held_mm: 100\n"}, None, "file", "'hand_held_mm'"),
     ("graycode views below the calibration's minimum", {"s.yaml": sub(GRAY, "views: 10", "views: 3")}, None, "file", "[4, 1000]"),
     ("graycode window too small to fit", {"s.yaml": sub(GRAY, "window_half_px: 12", "window_half_px: 2")}, None, "file", "[3, 200]"),
     ("graycode views x repetitions", {"s.yaml": sub(sub(GRAY, "views: 10", "views: 1000"), "repetitions: 1", "repetitions: 11")}, None, "file", "at most 10000 board poses"),

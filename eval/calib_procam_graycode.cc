@@ -1,5 +1,7 @@
 #include "eval/calib_procam_graycode.h"
 
+#include <optional>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -62,9 +64,38 @@ Scene CalibGrayCodeRunner::BoardScene(int view, uint64_t seed) const {
   return s;
 }
 
+Rigid3 HandMotion(const CalibGrayCodeTrials& t, int view, uint64_t seed, double dt,
+                  const Eigen::Vector3d& centre) {
+  static constexpr double kHz[3] = {0.4, 0.9, 9.0}, kWeight[3] = {1, 0.5, 0.1};
+  // sin(w dt + phase) - sin(phase) has mean square 1/2 + sin^2(phase): 1 over
+  // the phases, so the displacement from the white frame has RMS ~1 per unit.
+  const double norm = std::sqrt(1 + 0.25 + 0.01);
+  Rng rng(StreamKey(seed, view, "graycode_hand_held"));
+  Eigen::Vector3d shift = Eigen::Vector3d::Zero(), turn = Eigen::Vector3d::Zero();
+  for (int axis = 0; axis < 6; ++axis)
+    for (int i = 0; i < 3; ++i) {
+      const double phase = rng.Uniform(0, 2 * M_PI);
+      // Zero at the white frame: sin(w dt + phase) - sin(phase).
+      const double v =
+          kWeight[i] * (std::sin(2 * M_PI * kHz[i] * dt + phase) - std::sin(phase)) / norm;
+      if (axis < 3)
+        shift[axis] += t.hand_held_mm / 1000 * v;
+      else
+        turn[axis - 3] += t.hand_held_deg * M_PI / 180 * v;
+    }
+  Rigid3 m = Rigid3::Identity();
+  m.translation() = centre + shift;
+  if (turn.norm() > 0) m.rotate(Eigen::AngleAxisd(turn.norm(), turn.normalized()));
+  m.translate(-centre);
+  return m;
+}
+
 std::vector<RgbCapture> CalibGrayCodeRunner::RenderView(int view, uint64_t seed, ThreadPool& pool,
                                                         bool with_truth) const {
-  const RayTracer tracer(BoardScene(view, seed));
+  const Scene still = BoardScene(view, seed);
+  const bool held = t_.hand_held_mm > 0 || t_.hand_held_deg > 0;
+  std::optional<RayTracer> fixed;
+  if (!held) fixed.emplace(still);
   Projector projector(sc_.projector->options, sc_.projector->WorldFromSensor());
   const Rigid3 world_from_camera = sc_.rgb_camera->WorldFromSensor();
   const double lux = AmbientLux(t_.ambient);
@@ -77,6 +108,16 @@ std::vector<RgbCapture> CalibGrayCodeRunner::RenderView(int view, uint64_t seed,
     cv::cvtColor(frames_[k], bgr, cv::COLOR_GRAY2BGR);
     projector.ShowStill(bgr);
     const RgbCamera& cam = locked ? *locked : camera_;
+    std::optional<RayTracer> moved;
+    if (held) {
+      Scene s = still;
+      SceneObject& board = s.objects.back();
+      board.world_from_object = HandMotion(t_, view, seed, k / camera_.options().fps,
+                                           board.world_from_object.translation()) *
+                                board.world_from_object;
+      moved.emplace(s);
+    }
+    const RayTracer& tracer = held ? *moved : *fixed;
     out.push_back(
         cam.Capture(tracer, world_from_camera, &projector, (view * n + k) / camera_.options().fps,
                     lux, StreamKey(seed, view * n + k, "graycode_rgb_noise"), pool, with_truth));
@@ -230,6 +271,8 @@ CalibGrayCodeTrials ParseCalibGrayCode(YamlMap& m) {
   CalibGrayCodeTrials t;
   ParseHeldBoards(m, t.graycode.calibration.min_views, &t);
   t.spread = m.DoubleIn("spread", t.spread, 0, 1);
+  t.hand_held_mm = m.DoubleIn("hand_held_mm", t.hand_held_mm, 0, 50);
+  t.hand_held_deg = m.DoubleIn("hand_held_deg", t.hand_held_deg, 0, 10);
   t.graycode.bit_threshold = int(m.IntIn("bit_threshold", t.graycode.bit_threshold, 0, 255));
   t.graycode.lit_threshold = int(m.IntIn("lit_threshold", t.graycode.lit_threshold, 0, 255));
   // A window of (2h + 1)^2 pixels must be able to hold min_window_pixels (40): h >= 3.

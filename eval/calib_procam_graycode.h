@@ -42,7 +42,21 @@ struct CalibGrayCodeTrials {
   int repetitions = 1;  // independent calibrations (means of the metrics)
   GrayCodeOptions graycode;
   BoardImperfection board;  // flat and true to size unless the scenario says
+  // A hand-held board (0: on a stand): it sways during a view's frames, each
+  // axis a sum of three sinusoids (0.4, 0.9 Hz sway and 9 Hz tremor, weights
+  // 1, 0.5, 0.1, seeded phases) whose displacement from the white frame has
+  // RMS hand_held_mm (position; on average over the phases) and hand_held_deg
+  // (rotation about its centre); it is where BoardScene says at
+  // the white frame, the one the corners are found in. Each frame is a
+  // still of its instant: at a few mm/s, an exposure's motion blur is ~0.1 mm.
+  double hand_held_mm = 0, hand_held_deg = 0;
 };
+
+// The hand's motion of a held board (t.hand_held_mm, t.hand_held_deg) in the
+// world, `dt` seconds after view `view`'s white frame: a rotation about the
+// board's centre `centre`, then a shift; the identity at dt = 0.
+Rigid3 HandMotion(const CalibGrayCodeTrials& t, int view, uint64_t seed, double dt,
+                  const Eigen::Vector3d& centre);
 
 class CalibGrayCodeRunner {
  public:

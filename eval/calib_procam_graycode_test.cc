@@ -79,5 +79,28 @@ TEST(CalibGrayCodeTest, RenderedViewsDecodeToTheTrueCorners) {
   EXPECT_LT(m.at("true_rms_px_volume"), 30);
 }
 
+// The held board's sway: still at the white frame, and of the stated RMS per
+// axis over a long time (position; the rotation likewise).
+TEST(CalibProcamGrayCodeTest, HandMotionIsStillAtTheWhiteFrameAndOfItsRms) {
+  CalibGrayCodeTrials t;
+  t.hand_held_mm = 2, t.hand_held_deg = 0.5;
+  const Eigen::Vector3d c(0.1, -0.2, 0.9);
+  const Rigid3 m0 = HandMotion(t, 3, 7, 0, c);
+  EXPECT_LT((m0.matrix() - Rigid3::Identity().matrix()).norm(), 1e-15);
+  double s2 = 0, a2 = 0;
+  const int n = 20000;
+  for (int i = 0; i < n; ++i) {
+    const Rigid3 m = HandMotion(t, 3, 7, i * 0.01, c);
+    const Eigen::Vector3d d = 1000 * (m * c - c);  // the centre moves by the shift alone
+    s2 += d.squaredNorm() / 3;
+    a2 += std::pow(Eigen::AngleAxisd(m.linear()).angle() * 180 / M_PI, 2) / 3;
+  }
+  // One view's phases: within ~40% of the stated RMS (its mean over phases).
+  EXPECT_NEAR(std::sqrt(s2 / n), 2, 0.8);
+  EXPECT_NEAR(std::sqrt(a2 / n), 0.5, 0.2);
+  EXPECT_EQ((HandMotion(t, 3, 7, 0.3, c).matrix() - HandMotion(t, 3, 7, 0.3, c).matrix()).norm(),
+            0);
+}
+
 }  // namespace
 }  // namespace procamsim
