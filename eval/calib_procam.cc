@@ -1,4 +1,6 @@
 #include "eval/calib_procam.h"
+
+#include <optional>
 #include "eval/input_error.h"
 #include "eval/scenario_parse.h"
 #include "eval/yaml_reader.h"
@@ -119,13 +121,29 @@ CalibProcamRunner::CalibProcamRunner(const Scenario& sc)
   projector_.ShowStill(t_.projected.Image());  // the app shows its dot grid
 }
 
-RgbCapture CalibProcamRunner::RenderView(int i, uint64_t seed, ThreadPool& pool,
-                                         bool with_truth) const {
-  const RayTracer tracer(BoardScene(i, seed));
-  return camera_.Capture(tracer, sc_.rgb_camera->WorldFromSensor(), &projector_,
+RgbCapture CalibProcamRunner::RenderView(int i, uint64_t seed, ThreadPool& pool, bool with_truth,
+                                         DotPattern* pattern) const {
+  DotPattern shown;
+  const RayTracer tracer(BoardScene(i, seed, &shown));
+  if (pattern) *pattern = shown;
+  std::optional<Projector> moved;  // the app's grid where it put it for this view
+  if (t_.camera_spread > 0) {
+    moved.emplace(sc_.projector->options, sc_.projector->WorldFromSensor());
+    moved->ShowStill(shown.Image());
+  }
+  return camera_.Capture(tracer, sc_.rgb_camera->WorldFromSensor(), moved ? &*moved : &projector_,
                          i / camera_.options().fps, AmbientLux(t_.ambient),
                          StreamKey(seed, i, "rgb_noise"), pool, with_truth);
 }
+
+namespace {
+bool GridFits(const DotPattern& d) {
+  const double half_w = (d.cols - 1) / 2.0 * d.spacing_px + d.radius_px,
+               half_h = (d.rows - 1) / 2.0 * d.spacing_px + d.radius_px;
+  return d.centre_px.x - half_w >= 0 && d.centre_px.x + half_w <= d.width &&
+         d.centre_px.y - half_h >= 0 && d.centre_px.y + half_h <= d.height;
+}
+}  // namespace
 
 SceneObject HeldBoard(const Projector& proj, const Eigen::Vector2d& target_px, double distance_m,
                       double tilt_x_deg, double tilt_y_deg, double roll_deg,
@@ -161,17 +179,61 @@ Eigen::Vector3d BoardImperfection::TruePoint(const SceneObject& board, double x,
   return board.world_from_object * board.PlanePoint(print_scale.x() * x, print_scale.y() * y);
 }
 
-Scene CalibProcamRunner::BoardScene(int view, uint64_t seed) const {
+Scene CalibProcamRunner::BoardScene(int view, uint64_t seed, DotPattern* pattern) const {
   // The operator holds the board so the projected dots land on its white part.
   Rng rng(StreamKey(seed, view, "board_pose"));
   const double distance = rng.Uniform(t_.min_distance_m, t_.max_distance_m);
   const double tx = rng.Uniform(-t_.tilt_deg, t_.tilt_deg),
                ty = rng.Uniform(-t_.tilt_deg, t_.tilt_deg);
+  const double roll = rng.Uniform(-10, 10);
+  const Eigen::Vector2d size(t_.board_width_m, t_.board_height_m);
   Scene s = sc_.world;
-  s.objects.push_back(HeldBoard(projector_, {t_.projected.centre_px.x, t_.projected.centre_px.y},
-                                distance, tx, ty, rng.Uniform(-10, 10), t_.projected_on_board_m,
-                                {t_.board_width_m, t_.board_height_m}, board_texture_));
-  t_.board.Apply(&s.objects.back());
+  DotPattern shown = t_.projected;
+  if (t_.camera_spread > 0) {
+    const CameraIntrinsics& kc = sc_.rgb_camera->options.intrinsics;
+    const Rigid3 world_from_camera = sc_.rgb_camera->WorldFromSensor();
+    const Rigid3 camera_from_world = world_from_camera.inverse();
+    Eigen::Vector2d printed_centre = Eigen::Vector2d::Zero();
+    for (const auto& p : t_.printed.Points()) printed_centre += Eigen::Vector2d(p.x, p.y);
+    printed_centre /= double(t_.printed.Points().size());
+    Rng aim(StreamKey(seed, view, "board_aim"));
+    for (int attempt = 0; attempt < 1000; ++attempt) {
+      const Eigen::Vector2d c(kc.width * (0.5 + t_.camera_spread * (aim.Uniform() - 0.5)),
+                              kc.height * (0.5 + t_.camera_spread * (aim.Uniform() - 0.5)));
+      const Eigen::Vector3d P = world_from_camera * (distance * kc.Unproject(c).normalized());
+      Eigen::Vector2d q0, q;
+      if (!projector_.ProjectToPixel(P, &q0)) continue;
+      SceneObject board = HeldBoard(projector_, q0, (P - projector_.centre_in_world()).norm(), tx,
+                                    ty, roll, printed_centre, size, board_texture_);
+      t_.board.Apply(&board);
+      // The board whole in the camera's image; the grid on its white part, inside the projector.
+      bool seen = true;
+      for (const double sx : {-0.5, 0.5})
+        for (const double sy : {-0.5, 0.5}) {
+          const Eigen::Vector3d x =
+              camera_from_world * (board.world_from_object *
+                                   board.PlanePoint(sx * board.size_m.x(), sy * board.size_m.y()));
+          const Eigen::Vector2d px = kc.Project(x);
+          seen &= x.z() > 0 && px.x() >= 0 && px.y() >= 0 && px.x() <= kc.width - 1 &&
+                  px.y() <= kc.height - 1;
+        }
+      const Eigen::Vector3d white =
+          board.world_from_object *
+          Eigen::Vector3d(t_.projected_on_board_m.x(), t_.projected_on_board_m.y(), 0);
+      if (!seen || !projector_.ProjectToPixel(white, &q)) continue;
+      shown.centre_px = {q.x(), q.y()};
+      if (!GridFits(shown)) continue;
+      s.objects.push_back(board);
+      break;
+    }
+  }
+  if (s.objects.size() == sc_.world.objects.size()) {  // the fixed grid (or no pose fitted)
+    shown = t_.projected;
+    s.objects.push_back(HeldBoard(projector_, {shown.centre_px.x, shown.centre_px.y}, distance, tx,
+                                  ty, roll, t_.projected_on_board_m, size, board_texture_));
+    t_.board.Apply(&s.objects.back());
+  }
+  if (pattern) *pattern = shown;
   return s;
 }
 
@@ -194,10 +256,14 @@ Metrics CalibProcamRunner::Run(ThreadPool& pool, bool progress, int* frames_rend
     const uint64_t seed = r == 0 ? sc_.seed : StreamKey(sc_.seed, r, "calib_procam_repetition");
     std::vector<ProcamView> views;
     for (int i = 0; i < t_.views; ++i) {
-      const RgbCapture c = RenderView(i, seed, pool, false);
+      DotPattern shown;
+      const RgbCapture c = RenderView(i, seed, pool, false, &shown);
       ++*frames_rendered;
       ProcamView v;
-      if (DetectProcamView(c.image, t_.printed, t_.projected, &v)) views.push_back(v);
+      if (DetectProcamView(c.image, t_.printed, shown, &v)) {
+        if (t_.camera_spread > 0) v.pattern_px = shown.Centres();
+        views.push_back(v);
+      }
       bar.Step();
     }
     Metrics m;
@@ -266,6 +332,7 @@ namespace {
 CalibProcamTrials ParseCalibProcam(YamlMap& m) {
   CalibProcamTrials t;
   ParseHeldBoards(m, t.calibration.min_views, &t);
+  t.camera_spread = m.DoubleIn("camera_spread", t.camera_spread, 0, 1);
   m.ReportUnused();
   return t;
 }

@@ -118,6 +118,13 @@ struct CalibProcamTrials {
   DotPattern projected;
   Eigen::Vector2d projected_on_board_m{0.09,
                                        0.0};  // where the dot grid's centre lands on the board
+  // 0: every board is aimed at the app's fixed dot grid (the same few
+  // projector pixels in every view). > 0: the printed circles' centre is
+  // aimed at a seeded camera pixel within this share of the image (boards
+  // reach its corners) and the app moves its grid onto the board's white part
+  // (the projector's field is covered); poses whose grid would leave the
+  // projector image, or whose board the camera cannot see whole, are drawn again.
+  double camera_spread = 0;
   double min_distance_m = 0.75, max_distance_m = 1.05;
   double tilt_deg = 20;
   std::string ambient = "office";
@@ -133,10 +140,12 @@ class CalibProcamRunner {
  public:
   explicit CalibProcamRunner(const Scenario& scenario);
   // The board in view i of the calibration seeded `seed`.
-  Scene BoardScene(int view, uint64_t seed) const;
+  // `pattern` (optional): the dot grid the app shows for this view.
+  Scene BoardScene(int view, uint64_t seed, DotPattern* pattern = nullptr) const;
   int views() const { return t_.views; }
   double ambient_lux() const { return AmbientLux(t_.ambient); }
-  RgbCapture RenderView(int view, uint64_t seed, ThreadPool& pool, bool with_truth) const;
+  RgbCapture RenderView(int view, uint64_t seed, ThreadPool& pool, bool with_truth,
+                        DotPattern* pattern = nullptr) const;
   // `solve_s` (optional) accumulates the wall time spent calibrating (OpenCV stages + bundle).
   Metrics Run(ThreadPool& pool, bool progress, int* frames_rendered,
               double* solve_s = nullptr) const;

@@ -120,7 +120,8 @@ std::optional<ProcamCalibration> CalibrateProcam(const std::vector<ProcamView>& 
     std::vector<cv::Point3f> pts;
     for (const auto& p : on_board) pts.emplace_back(p.x, p.y, 0.f);
     obj_proj.push_back(pts);
-    img_proj.push_back(dots);
+    if (!v.pattern_px.empty() && v.pattern_px.size() != dots.size()) return std::nullopt;
+    img_proj.push_back(v.pattern_px.empty() ? dots : v.pattern_px);
     img_cam_dots.push_back(v.projected_px);
   }
   cv::Mat Kp, Dp;
@@ -250,8 +251,12 @@ std::optional<ProcamBundleResult> BundleAdjustProcam(const std::vector<ProcamVie
   ceres::Problem problem;
   std::vector<cv::Point2f> board_xy;
   for (const auto& p : board) board_xy.emplace_back(p.x, p.y);
+  // Each view's dots in the projector (the app may move its grid between views).
+  auto pattern_of = [&](size_t v) -> const std::vector<cv::Point2f>& {
+    return views[v].pattern_px.empty() ? pattern : views[v].pattern_px;
+  };
   for (size_t v = 0; v < views.size(); ++v) {
-    if (views[v].projected_px.size() != nd) return std::nullopt;
+    if (views[v].projected_px.size() != nd || pattern_of(v).size() != nd) return std::nullopt;
     for (int i = 0; i < 3; ++i)
       pose(v)[i] = c->board_rvecs[v][i], pose(v)[3 + i] = c->board_tvecs[v][i];
     // Start each dot where the board homography puts it.
@@ -281,7 +286,7 @@ std::optional<ProcamBundleResult> BundleAdjustProcam(const std::vector<ProcamVie
       is_projector.push_back(false);
       blocks_in_order.push_back(problem.AddResidualBlock(
           new ceres::AutoDiffCostFunction<DotProjectorResidual, 2, 9, 6, 6, 2>(
-              new DotProjectorResidual{pattern[j].x, pattern[j].y}),
+              new DotProjectorResidual{pattern_of(v)[j].x, pattern_of(v)[j].y}),
           nullptr, proj, stereo, pose(v), dot(v, j)));
       is_projector.push_back(true);
     }
@@ -317,7 +322,8 @@ std::optional<ProcamBundleResult> BundleAdjustProcam(const std::vector<ProcamVie
   for (size_t v = 0; v < views.size(); ++v)
     for (size_t j = 0; j < pattern.size(); ++j) {
       double rr[2];
-      DotProjectorResidual{pattern[j].x, pattern[j].y}(proj, stereo, pose(v), dot(v, j), rr);
+      DotProjectorResidual{pattern_of(v)[j].x, pattern_of(v)[j].y}(proj, stereo, pose(v), dot(v, j),
+                                                                   rr);
       sp += rr[0] * rr[0] + rr[1] * rr[1], ++np;
       DotCameraResidual{views[v].projected_px[j].x, views[v].projected_px[j].y}(cam, pose(v),
                                                                                 dot(v, j), rr);

@@ -43,6 +43,9 @@ struct DotPattern {
 struct ProcamView {
   std::vector<cv::Point2f> printed_px;    // printed circle centres in the camera image
   std::vector<cv::Point2f> projected_px;  // projected dot centres in the camera image
+  // The dots' projector pixels in this view, when the app moved its grid
+  // (same count and order as the pattern's); empty: the pattern's Centres().
+  std::vector<cv::Point2f> pattern_px;
 };
 
 // Both grids in one camera image (BGR or gray); false if either is not found whole.

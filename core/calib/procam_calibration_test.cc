@@ -41,8 +41,9 @@ struct Truth {
 // Synthetic views of the truth's rig; each camera measurement moved by
 // Gaussian noise of std camera_px per axis, each dot put where a projector
 // pixel off by projector_px (per axis) would land.
-std::vector<ProcamView> MakeViews(const Truth& t, const CircleGrid& printed, const DotPattern& dots,
-                                  int count, double camera_px = 0, double projector_px = 0) {
+std::vector<ProcamView> MakeViews(const Truth& t, const CircleGrid& printed,
+                                  const DotPattern& fixed_dots, int count, double camera_px = 0,
+                                  double projector_px = 0, bool moving_grid = false) {
   std::vector<ProcamView> views;
   Rng rng(StreamKey(1, 0, "views"));
   Rng noise(StreamKey(1, 0, "noise"));
@@ -56,6 +57,12 @@ std::vector<ProcamView> MakeViews(const Truth& t, const CircleGrid& printed, con
     camera_from_board.translation() =
         Eigen::Vector3d(rng.Uniform(-0.05, 0.05), rng.Uniform(-0.05, 0.05), rng.Uniform(0.8, 1.0));
     ProcamView view;
+    // A moving grid: the app shows it elsewhere in each view, and says where.
+    DotPattern dots = fixed_dots;
+    if (moving_grid) {
+      dots.centre_px = {rng.Uniform(300, 724), rng.Uniform(250, 518)};
+      view.pattern_px = dots.Centres();
+    }
     for (const auto& p : printed.Points()) {
       const Eigen::Vector2d px = t.cam.Project(camera_from_board * Eigen::Vector3d(p.x, p.y, p.z));
       view.printed_px.emplace_back(float(px.x() + jitter(camera_px)),
@@ -100,6 +107,29 @@ TEST(ProcamCalibrationTest, RecoversBothDevicesFromExactViews) {
   EXPECT_NEAR(e.y, q.y(), 0.5);
   EXPECT_FALSE(CalibrateProcam({views.begin(), views.begin() + 2}, printed, dots, {640, 480},
                                {1024, 768}, {}));
+}
+
+// The app moves its dot grid between views (each view carries its own dots'
+// projector pixels): the calibration and the bundle use them and recover the
+// projector; with the fixed grid's pixels instead they cannot.
+TEST(ProcamCalibrationTest, AMovingGridCalibratesWithEachViewsOwnDots) {
+  const Truth t;
+  CircleGrid printed{4, 5, 0.035, -0.175, 0.07};
+  DotPattern dots;
+  dots.cols = 6, dots.rows = 5, dots.spacing_px = 60, dots.centre_px = {600, 400};
+  std::vector<ProcamView> views = MakeViews(t, printed, dots, 12, 0, 0, true);
+  auto c = CalibrateProcam(views, printed, dots, {640, 480}, {1024, 768}, {});
+  ASSERT_TRUE(c);
+  ASSERT_TRUE(BundleAdjustProcam(views, printed, dots, {}, &*c));
+  EXPECT_NEAR(c->K_projector(0, 0), 1450, 1.0);
+  EXPECT_NEAR(c->K_projector(0, 2), 511.5, 1.0);
+  EXPECT_NEAR(c->T[0], -0.15, 1e-3);
+  for (auto& v : views) v.pattern_px.clear();  // as if the grid had not moved
+  auto wrong = CalibrateProcam(views, printed, dots, {640, 480}, {1024, 768}, {});
+  EXPECT_TRUE(!wrong || std::abs(wrong->K_projector(0, 0) - 1450) > 10 ||
+              wrong->projector_rms_px > 1);
+  views[0].pattern_px.resize(3);  // a view whose dots do not match the pattern's count
+  EXPECT_FALSE(CalibrateProcam(views, printed, dots, {640, 480}, {1024, 768}, {}));
 }
 
 // The bundle's degrees-of-freedom correction recovers the measurement noise:
