@@ -49,8 +49,9 @@ void Shrink(Scenario* sc) {
   } else if (auto* t = As<ArucoHomographyTrials>(sc)) {
     Keep(&t->offplane_heights_mm, 1);
   } else if (auto* t = As<ArucoAmbientTrials>(sc)) {
-    Keep(&t->ambient_levels, 2);
+    Keep(&t->ambient_levels, 2), Keep(&t->level_lux, 2), Keep(&t->level_tags, 2);
     t->trials_per_level = 2;
+    t->sun.trials = std::min(t->sun.trials, 2);
   } else if (auto* t = As<PlatformPoseTrials>(sc)) {
     Keep(&t->angles_deg, 1);
   } else if (auto* t = As<CalibDltTrials>(sc)) {

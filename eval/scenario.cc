@@ -547,6 +547,19 @@ Scenario LoadScenario(const std::string& path) {
   for (YamlMap& om : world.MapList("objects"))
     sc.world.objects.push_back(ParseObject(om, dir, &sc.inputs, &texels_left));
   if (auto sun = world.OptionalMap("sun")) sc.world.sun = ParseSun(*sun);
+  if (world.Has("lamps")) {
+    std::vector<YamlMap> lamps = world.MapList("lamps");
+    if (lamps.size() > 16) throw world.Error("lamps", "at most 16 lamps");
+    for (YamlMap& lm : lamps) {
+      PointLight l;
+      l.position_m = lm.Vec3("position_m");  // required
+      if (l.position_m.cwiseAbs().maxCoeff() > kMaxWorldM)
+        throw lm.Error("position_m", "expected coordinates within +-1000 m");
+      l.intensity_cd = lm.DoubleIn("intensity_cd", 100, 0, 1e6);
+      lm.ReportUnused();
+      sc.world.lamps.push_back(l);
+    }
+  }
   world.ReportUnused();
   // What the world costs in memory, before the ray tracer builds it: objects and
   // triangles (Embree takes ~100 bytes each); texels were counted above.

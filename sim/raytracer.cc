@@ -470,6 +470,18 @@ bool RayTracer::Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& 
 void RayTracer::OccludeTowardLight(const CameraRays& rays, const Rigid3& world_from_camera,
                                    const HitBuffer& hits, const Eigen::Vector3d& to_light,
                                    ThreadPool& pool, std::vector<uint8_t>* lit) const {
+  OccludeToward(rays, world_from_camera, hits, to_light, false, pool, lit);
+}
+
+void RayTracer::OccludeTowardPoint(const CameraRays& rays, const Rigid3& world_from_camera,
+                                   const HitBuffer& hits, const Eigen::Vector3d& light_in_world,
+                                   ThreadPool& pool, std::vector<uint8_t>* lit) const {
+  OccludeToward(rays, world_from_camera, hits, light_in_world, true, pool, lit);
+}
+
+void RayTracer::OccludeToward(const CameraRays& rays, const Rigid3& world_from_camera,
+                              const HitBuffer& hits, const Eigen::Vector3d& light, bool point,
+                              ThreadPool& pool, std::vector<uint8_t>* lit) const {
   const int W = rays.width, H = rays.height;
   // Rigid tracers take the rays into their own frame.
   const Rigid3 frame_from_world = impl_->pose.inverse();
@@ -477,7 +489,10 @@ void RayTracer::OccludeTowardLight(const CameraRays& rays, const Rigid3& world_f
   const Eigen::Vector3f Cw = world_from_camera.translation().cast<float>();
   const Eigen::Matrix3f Rf = frame_from_world.linear().cast<float>();
   const Eigen::Vector3f tf = frame_from_world.translation().cast<float>();
-  const Eigen::Vector3f l = (frame_from_world.linear() * to_light).cast<float>();
+  // In the tracer's frame: the direction toward a distant light, or the light's position.
+  const Eigen::Vector3f l = (point ? Eigen::Vector3d(frame_from_world * light)
+                                   : Eigen::Vector3d(frame_from_world.linear() * light))
+                                .cast<float>();
   pool.ParallelFor(H, [&](int v) {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
@@ -498,7 +513,13 @@ void RayTracer::OccludeTowardLight(const CameraRays& rays, const Rigid3& world_f
         const Eigen::Vector3f d = Rw * Eigen::Vector3f(rays.dx[p], rays.dy[p], rays.dz[p]);
         const Eigen::Vector3f n(hits.nx[p], hits.ny[p], hits.nz[p]);
         const Eigen::Vector3f o = Rf * (Cw + hits.distance_m[p] * d + kShadowEpsilonM * n) + tf;
-        SetLane(sr, i, o, l.x(), l.y(), l.z(), std::numeric_limits<float>::infinity());
+        if (point) {  // up to the light, short of it by the shadow epsilon
+          const Eigen::Vector3f w = l - o;
+          SetLane(sr, i, o, w.x(), w.y(), w.z(),
+                  std::max(0.f, 1.f - kShadowEpsilonM / std::max(w.norm(), 1e-6f)));
+        } else {
+          SetLane(sr, i, o, l.x(), l.y(), l.z(), std::numeric_limits<float>::infinity());
+        }
       }
       if (!any) continue;
       rtcOccluded16(valid, impl_->scene, &ctx, &sr);

@@ -120,6 +120,10 @@ class RayTracer {
   void OccludeTowardLight(const CameraRays& rays, const Rigid3& world_from_camera,
                           const HitBuffer& hits, const Eigen::Vector3d& to_light, ThreadPool& pool,
                           std::vector<uint8_t>* lit) const;
+  // The same toward a point light at `light_in_world` (each ray up to it).
+  void OccludeTowardPoint(const CameraRays& rays, const Rigid3& world_from_camera,
+                          const HitBuffer& hits, const Eigen::Vector3d& light_in_world,
+                          ThreadPool& pool, std::vector<uint8_t>* lit) const;
 
   // One ray (unit direction); false if it hits nothing. For sparse queries
   // (ground-truth lookups), not for images.
@@ -134,6 +138,10 @@ class RayTracer {
 
  private:
   struct Impl;
+  // Either a direction (distant light) or a point (`point` true).
+  void OccludeToward(const CameraRays& rays, const Rigid3& world_from_camera, const HitBuffer& hits,
+                     const Eigen::Vector3d& light, bool point, ThreadPool& pool,
+                     std::vector<uint8_t>* lit) const;
   Scene scene_;
   std::unique_ptr<Impl> impl_;
 };

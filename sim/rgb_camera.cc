@@ -1,5 +1,7 @@
 #include "sim/rgb_camera.h"
 
+#include <functional>
+
 #include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
@@ -184,7 +186,7 @@ const std::vector<uint8_t>& SrgbTable() {
 void RgbCamera::Shade(size_t sample, const CameraRays& rays, const HitBuffer& hits,
                       const Scene& statics, const Scene* moving, const Rigid3& world_from_camera,
                       const Projector* projector, double timestamp_s, double ambient_lux,
-                      const std::vector<uint8_t>* sunlit, ThreadPool& pool,
+                      const std::vector<std::vector<uint8_t>>* lit, ThreadPool& pool,
                       std::vector<Eigen::Vector3f>* radiance) const {
   const RgbCameraOptions& o = options_;
   const int W = o.intrinsics.width, H = o.intrinsics.height;
@@ -240,10 +242,23 @@ void RgbCamera::Shade(size_t sample, const CameraRays& rays, const HitBuffer& hi
       const bool coated = obj.material.specular > 0;
       Eigen::Vector3f gloss = coated ? Eigen::Vector3f(e * float(obj.material.specular / M_PI))
                                      : Eigen::Vector3f::Zero();
-      if (sunlit && (*sunlit)[p]) {
-        const float e_sun = float(sun.illuminance_lux) * std::max(0.f, n.dot(to_sun));
-        e += Eigen::Vector3f::Constant(e_sun);
-        if (coated) gloss += Eigen::Vector3f::Constant(e_sun * glossy(obj.material, n, to_sun, -d));
+      if (lit) {
+        size_t k = 0;
+        if (sun.On() && (*lit)[k++][p]) {
+          const float e_sun = float(sun.illuminance_lux) * std::max(0.f, n.dot(to_sun));
+          e += Eigen::Vector3f::Constant(e_sun);
+          if (coated)
+            gloss += Eigen::Vector3f::Constant(e_sun * glossy(obj.material, n, to_sun, -d));
+        }
+        for (const PointLight& lamp : statics.lamps)
+          if ((*lit)[k++][p]) {
+            const Eigen::Vector3f w = lamp.position_m.cast<float>() - point;
+            const float d2 = w.squaredNorm();
+            const Eigen::Vector3f l = w / std::sqrt(d2);
+            const float e_lamp = float(lamp.intensity_cd) * std::max(0.f, n.dot(l)) / d2;
+            e += Eigen::Vector3f::Constant(e_lamp);
+            if (coated) gloss += Eigen::Vector3f::Constant(e_lamp * glossy(obj.material, n, l, -d));
+          }
       }
       if (projector && hits.visible[p]) {
         Eigen::Vector2f turned[64];
@@ -270,29 +285,48 @@ void RgbCamera::Shade(size_t sample, const CameraRays& rays, const HitBuffer& hi
   });
 }
 
-void RgbCamera::SunVisibility(const CameraRays& rays, const HitBuffer& hits,
-                              const Rigid3& world_from_camera, const RayTracer& statics,
-                              const RayTracer* moving, ThreadPool& pool,
-                              std::vector<uint8_t>* sunlit) const {
-  const SunLight& sun = statics.scene().sun;
+std::vector<std::vector<uint8_t>> RgbCamera::LightVisibility(
+    const CameraRays& rays, const HitBuffer& hits, const Rigid3& world_from_camera,
+    const RayTracer& statics, const RayTracer* moving, ThreadPool& pool) const {
+  const Scene& scene = statics.scene();
+  const SunLight& sun = scene.sun;
+  std::vector<std::vector<uint8_t>> lit;
   const int W = rays.width, H = rays.height;
-  sunlit->assign(size_t(W) * H, 0);
   const Eigen::Matrix3d R = world_from_camera.linear();
   const Eigen::Vector3d C = world_from_camera.translation();
-  pool.ParallelFor(H, [&](int v) {
-    for (int u = 0; u < W; ++u) {
-      const size_t p = size_t(v) * W + u;
-      if (!hits.object_id[p]) continue;
-      const Eigen::Vector3d n(hits.nx[p], hits.ny[p], hits.nz[p]);
-      if (!(n.dot(sun.to_sun) > 0)) continue;
-      const Eigen::Vector3d point =
-          C +
-          double(hits.distance_m[p]) * (R * Eigen::Vector3d(rays.dx[p], rays.dy[p], rays.dz[p]));
-      (*sunlit)[p] = sun.ThroughWindow(point) ? 1 : 0;
-    }
-  });
-  statics.OccludeTowardLight(rays, world_from_camera, hits, sun.to_sun, pool, sunlit);
-  if (moving) moving->OccludeTowardLight(rays, world_from_camera, hits, sun.to_sun, pool, sunlit);
+  // Facing the light (and, for the sun, through its window), then the shadow rays.
+  auto mask = [&](const std::function<bool(const Eigen::Vector3d&, const Eigen::Vector3d&)>& open) {
+    std::vector<uint8_t> m(size_t(W) * H, 0);
+    pool.ParallelFor(H, [&](int v) {
+      for (int u = 0; u < W; ++u) {
+        const size_t p = size_t(v) * W + u;
+        if (!hits.object_id[p]) continue;
+        const Eigen::Vector3d n(hits.nx[p], hits.ny[p], hits.nz[p]);
+        const Eigen::Vector3d point =
+            C +
+            double(hits.distance_m[p]) * (R * Eigen::Vector3d(rays.dx[p], rays.dy[p], rays.dz[p]));
+        m[p] = open(point, n) ? 1 : 0;
+      }
+    });
+    return m;
+  };
+  if (sun.On()) {
+    lit.push_back(mask([&](const Eigen::Vector3d& x, const Eigen::Vector3d& n) {
+      return n.dot(sun.to_sun) > 0 && sun.ThroughWindow(x);
+    }));
+    statics.OccludeTowardLight(rays, world_from_camera, hits, sun.to_sun, pool, &lit.back());
+    if (moving)
+      moving->OccludeTowardLight(rays, world_from_camera, hits, sun.to_sun, pool, &lit.back());
+  }
+  for (const PointLight& lamp : scene.lamps) {
+    lit.push_back(mask([&](const Eigen::Vector3d& x, const Eigen::Vector3d& n) {
+      return n.dot(lamp.position_m - x) > 0;
+    }));
+    statics.OccludeTowardPoint(rays, world_from_camera, hits, lamp.position_m, pool, &lit.back());
+    if (moving)
+      moving->OccludeTowardPoint(rays, world_from_camera, hits, lamp.position_m, pool, &lit.back());
+  }
+  return lit;
 }
 
 void RgbCamera::Develop(const std::vector<Eigen::Vector3f>& radiance, uint64_t noise_key,
@@ -469,11 +503,10 @@ RgbCapture RgbCamera::CaptureOver(const RgbBackground& bg, const RayTracer& movi
     moving.CastCameraOver(*bg.statics, bg.hits[s], bg.far_z_m[s], sample_rays_[s], pose,
                           projector ? &c : nullptr, uint16_t(statics.objects.size()), pool,
                           &ws->hits[s], &ws->changed[s]);
-    std::vector<uint8_t> sunlit;
-    if (statics.sun.On())
-      SunVisibility(sample_rays_[s], ws->hits[s], pose, *bg.statics, &moving, pool, &sunlit);
+    const auto lit =
+        LightVisibility(sample_rays_[s], ws->hits[s], pose, *bg.statics, &moving, pool);
     Shade(s, sample_rays_[s], ws->hits[s], statics, &moving.scene(), pose, projector, timestamp_s,
-          ambient_lux, statics.sun.On() ? &sunlit : nullptr, pool, &radiance);
+          ambient_lux, lit.empty() ? nullptr : &lit, pool, &radiance);
   }
   RgbCapture cap;
   cap.timestamp_s = timestamp_s;
@@ -500,11 +533,9 @@ RgbCapture RgbCamera::Capture(const RayTracer& tracer, const Rigid3& world_from_
     const Rigid3 pose = SamplePose(s, world_from_camera);
     tracer.CastCamera(sample_rays_[s], pose, projector ? &proj_centre : nullptr, pool, &hits,
                       CastMode::kPackets16, true);
-    std::vector<uint8_t> sunlit;
-    const bool sun = tracer.scene().sun.On();
-    if (sun) SunVisibility(sample_rays_[s], hits, pose, tracer, nullptr, pool, &sunlit);
+    const auto lit = LightVisibility(sample_rays_[s], hits, pose, tracer, nullptr, pool);
     Shade(s, sample_rays_[s], hits, tracer.scene(), nullptr, pose, projector, timestamp_s,
-          ambient_lux, sun ? &sunlit : nullptr, pool, &radiance);
+          ambient_lux, lit.empty() ? nullptr : &lit, pool, &radiance);
   }
   RgbCapture cap;
   cap.timestamp_s = timestamp_s;

@@ -154,16 +154,20 @@ class RgbCamera {
  private:
   // Adds one sample's shaded radiance; objects at index >= statics' count are `moving`'s.
   // Sample `sample` (its projector aperture point among the samples').
-  // `sunlit` (when the statics have a sun): per pixel, 1 where the sun reaches the hit.
+  // `lit` (when the statics have a sun or lamps; else null): per light, the
+  // sun first if it is on, then the lamps, 1 per pixel where it reaches the hit.
   void Shade(size_t sample, const CameraRays& rays, const HitBuffer& hits, const Scene& statics,
              const Scene* moving, const Rigid3& world_from_camera, const Projector* projector,
-             double timestamp_s, double ambient_lux, const std::vector<uint8_t>* sunlit,
+             double timestamp_s, double ambient_lux, const std::vector<std::vector<uint8_t>>* lit,
              ThreadPool& pool, std::vector<Eigen::Vector3f>* radiance) const;
-  // Where the statics' sun reaches each hit of `hits`: facing it, through its
-  // window, and no object of `statics` or `moving` (may be null) in the way.
-  void SunVisibility(const CameraRays& rays, const HitBuffer& hits, const Rigid3& world_from_camera,
-                     const RayTracer& statics, const RayTracer* moving, ThreadPool& pool,
-                     std::vector<uint8_t>* sunlit) const;
+  // Where each of the statics' lights reaches each hit of `hits`: facing it,
+  // through the sun's window, and no object of `statics` or `moving` (may be
+  // null) in the way. Empty without lights.
+  std::vector<std::vector<uint8_t>> LightVisibility(const CameraRays& rays, const HitBuffer& hits,
+                                                    const Rigid3& world_from_camera,
+                                                    const RayTracer& statics,
+                                                    const RayTracer* moving,
+                                                    ThreadPool& pool) const;
   // Exposure, noise and the 8-bit encoding of a radiance image.
   void Develop(const std::vector<Eigen::Vector3f>& radiance, uint64_t noise_key, ThreadPool& pool,
                RgbCapture* cap) const;

@@ -283,6 +283,28 @@ TEST(RgbCameraTest, SunComesInOnlyThroughTheWindow) {
   EXPECT_NEAR(E(0.3, -0.56), 100, 4);  // outside it
 }
 
+// A bare bulb of 2000 cd 1 m above a white table: E = I cos(theta) / d^2 =
+// I h / d^3 (2000 lx below it, 2000 / 1.25^1.5 = 1431 lx 0.5 m aside), and a
+// 0.2 m post 0.3 m aside shadows the table beyond it (its top's shadow ends
+// 0.3 / 0.8 = 0.375 m from the point below the bulb, scaled by 1 / 0.8).
+TEST(RgbCameraTest, LampLightsByTheInverseSquareLawAndCastsShadows) {
+  Scene s;
+  SceneObject table = MakeBox(1, {3, 3, 0.02}, {0, 0, -0.01});
+  table.material.albedo = {1, 1, 1};
+  s.objects.push_back(table);
+  s.objects.push_back(MakeBox(2, {0.02, 0.02, 0.2}, {-0.3, 0, 0.1}));
+  s.lamps.push_back({{0, 0, 1}, 1000});
+  s.lamps.push_back({{0, 0, 1}, 1000});  // two lamps add
+  ASSERT_EQ(s.Validate(), "");
+  const RayTracer tracer(s);
+  const Rigid3 pose = WorldFromCameraLookAt({0.1, -0.4, 1.4}, {0, 0, 0});
+  auto E = [&](double x, double y) { return M_PI * RadianceAt(tracer, pose, {x, y, 0}, 0, 0.003); };
+  EXPECT_NEAR(E(0, 0), 2000, 20);
+  EXPECT_NEAR(E(0.5, 0), 2000 / std::pow(1.25, 1.5), 15);
+  EXPECT_LT(E(-0.34, 0), 60);  // the post's shadow: between its foot (0.3) and 0.375
+  EXPECT_NEAR(E(-0.4, 0), 2000 / std::pow(1.16, 1.5), 15);  // past it
+}
+
 // A glossy coat (specular 0.04, shininess 50) on a grey table, the sun 45 deg
 // up toward +x and the camera in its mirror direction: at the mirror point
 // L = E cos45 (albedo / pi + 0.04 (50 + 8) / (8 pi)); elsewhere the lobe

@@ -195,6 +195,10 @@ std::string Scene::Validate() const {
   std::ostringstream e;
   std::set<int> ids;
   if (const std::string s = sun.Validate(); !s.empty()) return s;
+  if (lamps.size() > 16) return "at most 16 lamps";
+  for (const auto& l : lamps)
+    if (!(l.intensity_cd >= 0 && l.intensity_cd <= 1e6) || !l.position_m.allFinite())
+      return "lamps: intensity_cd must be in [0, 1e6] and the position finite";
   for (const auto& o : objects) {
     const std::string what = std::string(ShapeTypeName(o.type)) + " id " + std::to_string(o.id);
     if (o.id < 1 || o.id > 65535) return what + ": id must be in 1..65535";

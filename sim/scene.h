@@ -95,9 +95,18 @@ struct SceneObject {
   Eigen::Vector3f AlbedoAt(const Eigen::Vector3d& point_in_world) const;
 };
 
+// A lamp: an isotropic point source of `intensity_cd` candela at
+// `position_m` (a bare bulb; ~64 cd for 800 lm), E = I cos(theta) / d^2 where
+// a shadow ray to it is free. RGB camera only, as the sun.
+struct PointLight {
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  double intensity_cd = 0;
+};
+
 struct Scene {
   std::vector<SceneObject> objects;
   SunLight sun;
+  std::vector<PointLight> lamps;  // at most 16
   std::string Validate() const;  // empty if valid
   size_t TriangleCount() const;  // of the ray-traced representation
 };
