@@ -119,6 +119,19 @@ RgbCamera::RgbCamera(const RgbCameraOptions& options)
       sample_rays_.push_back(CameraRays::ThroughLens(options.intrinsics, (i + 0.5) / n - 0.5,
                                                      (j + 0.5) / n - 0.5, lens, options.focus_m));
     }
+  // The projector lens's turn per sensor pixel (see Shade), as cos and sin.
+  {
+    const int W = options.intrinsics.width, H = options.intrinsics.height;
+    lens_turn_.resize(size_t(W) * H);
+    const uint64_t turn_key = StreamKey(0x7475726eULL, 0, "projector_lens_turn");
+    for (int v = 0; v < H; ++v)
+      for (int u = 0; u < W; ++u) {
+        const double turn = 2 * M_PI *
+                            UniformAt(turn_key, uint64_t(v + options.sensor_y0) * 65536 +
+                                                    uint64_t(u + options.sensor_x0));
+        lens_turn_[size_t(v) * W + u] = {float(std::cos(turn)), float(std::sin(turn))};
+      }
+  }
   if (!options.SensorEffects()) return;
   // The fixed pattern is drawn per sensor pixel (the crop's offset added), so a
   // crop sees the full frame's; the vignetting follows each pixel's chief ray
@@ -210,7 +223,6 @@ void RgbCamera::Shade(size_t sample, const CameraRays& rays, const HitBuffer& hi
       lens_points.push_back(
           projector->ApertureSample(int(sample), int(sample_rays_.size()), j));
   const int n_lens = int(lens_points.size());
-  const uint64_t turn_key = StreamKey(0x7475726eULL, 0, "projector_lens_turn");
   const SunLight& sun = statics.sun;
   const Eigen::Vector3f to_sun = sun.to_sun.cast<float>();
   const Eigen::Vector3f proj_centre =
@@ -263,9 +275,7 @@ void RgbCamera::Shade(size_t sample, const CameraRays& rays, const HitBuffer& hi
       if (projector && hits.visible[p]) {
         Eigen::Vector2f turned[64];
         if (defocus) {
-          const double turn = 2 * M_PI * UniformAt(turn_key, uint64_t(v + o.sensor_y0) * 65536 +
-                                                                 uint64_t(u + o.sensor_x0));
-          const float c = float(std::cos(turn)), s = float(std::sin(turn));
+          const float c = lens_turn_[p].x(), s = lens_turn_[p].y();
           for (int j = 0; j < n_lens; ++j)
             turned[j] = {c * lens_points[j].x() - s * lens_points[j].y(),
                          s * lens_points[j].x() + c * lens_points[j].y()};

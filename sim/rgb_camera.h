@@ -185,6 +185,9 @@ class RgbCamera {
   // Per pixel, when SensorEffects(): the vignetting factor, the gain (1 + PRNU draw)
   // and the dark offset (electrons).
   std::vector<float> vignette_, pixel_gain_, dark_e_;
+  // Per pixel, the cos and sin of the turn of the projector lens's points
+  // (a seeded angle of the sensor pixel; drawn once, not in every Shade).
+  std::vector<Eigen::Vector2f> lens_turn_;
 };
 
 }  // namespace procamsim
