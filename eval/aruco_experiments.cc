@@ -6,6 +6,9 @@
 #include "eval/progress.h"
 
 #include <algorithm>
+#include <sstream>
+#include <set>
+#include <map>
 #include <cmath>
 
 #include "eval/progress.h"
@@ -121,6 +124,8 @@ ArucoRunner::ArucoRunner(const Scenario& sc)
 }
 
 ArucoRunner::~ArucoRunner() = default;
+
+const Scene& ArucoRunner::WorldOf(const RgbFrameSpec& f) const { return tracers_[f.world]->scene(); }
 
 RgbCapture ArucoRunner::Render(const RgbFrameSpec& f, ThreadPool& pool, bool with_truth) const {
   Projector projector(sc_.projector->options, f.world_from_projector);
@@ -353,6 +358,13 @@ ArucoHomographyTrials ParseArucoHomography(YamlMap& m, const Scenario& sc) {
   return t;
 }
 
+// A number for a message (six significant digits).
+std::string Plain(double v) {
+  std::ostringstream o;
+  o << v;
+  return o.str();
+}
+
 ArucoAmbientTrials ParseArucoAmbient(YamlMap& m, const Scenario& sc) {
   const Scene& world = sc.world;
   ArucoAmbientTrials t;
@@ -360,6 +372,9 @@ ArucoAmbientTrials ParseArucoAmbient(YamlMap& m, const Scenario& sc) {
   if (!m.Has("ambient_levels"))
     throw InputError(m.WhereMap(), "missing required key 'ambient_levels' in trials");
   t.ambient_levels = m.Strings("ambient_levels");
+  // Every level takes at least one trial, and trials are capped below.
+  if (t.ambient_levels.size() > 20000)
+    throw m.Error("ambient_levels", "at most 20000 levels");
   for (const auto& l : t.ambient_levels) {
     if (std::find(AmbientNames().begin(), AmbientNames().end(), l) != AmbientNames().end()) {
       t.level_lux.push_back(AmbientLux(l)), t.level_tags.push_back(l);
@@ -379,19 +394,53 @@ ArucoAmbientTrials ParseArucoAmbient(YamlMap& m, const Scenario& sc) {
                                         (hint.empty() ? "" : "; did you mean '" + hint + "'?") +
                                         " (a level's name or an illuminance in lux)");
   }
-  for (size_t i = 1; i < t.level_tags.size(); ++i)
-    if (std::find(t.level_tags.begin(), t.level_tags.begin() + i, t.level_tags[i]) !=
-        t.level_tags.begin() + i)
-      throw m.Error("ambient_levels", "'" + t.ambient_levels[i] + "' is given twice");
+  {
+    std::map<double, size_t> seen;  // by illuminance: one level under two names is one level
+    std::set<std::string> tags;
+    for (size_t i = 0; i < t.level_lux.size(); ++i)
+      if (!seen.emplace(t.level_lux[i], i).second || !tags.insert(t.level_tags[i]).second)
+        throw m.Error("ambient_levels", "'" + t.ambient_levels[i] + "' is given twice (as " +
+                                            Plain(t.level_lux[i]) + " lx)");
+  }
   if (auto sm = m.OptionalMap("sun")) {
     if (!sc.world.sun.On())
       throw InputError(sm->WhereMap(),
-                       "trials.sun needs world.sun (the sun's illuminance and window)");
+                       "trials.sun needs world.sun with illuminance_lux above 0 (the sun's "
+                       "illuminance and window)");
     t.sun.on = true;
     t.sun.trials = int(sm->IntIn("trials", t.sun.trials, 1, 1000000));
     t.sun.ambient = ParseAmbient(*sm, "ambient", t.sun.ambient);
     t.sun.elevation_deg = ParseDistribution(*sm, "elevation_deg", t.sun.elevation_deg, 0.5, 90);
     t.sun.azimuth_deg = ParseDistribution(*sm, "azimuth_deg", t.sun.azimuth_deg, -360, 360);
+    // Through a window every drawn direction must come in: the draws' range
+    // (a uniform's bounds, a normal's mean +- 4 std, the fixed value) within
+    // the half turn in front of the wall, and below the zenith.
+    if (sc.world.sun.window) {
+      const Distribution& az = t.sun.azimuth_deg;
+      const Eigen::Vector3d& n = sc.world.sun.window_normal;
+      const double facing = std::atan2(n.y(), n.x()) * 180 / M_PI;
+      double lo = az.a, hi = az.a;
+      if (az.kind == Distribution::kUniform) lo = std::min(az.a, az.b), hi = std::max(az.a, az.b);
+      if (az.kind == Distribution::kNormal) lo = az.a - 4 * az.b, hi = az.a + 4 * az.b;
+      // In front: the direction toward the sun against the window's normal,
+      // |azimuth - (facing + 180)| < 90 (mod 360).
+      auto in_front = [&](double a) {
+        const double d = std::remainder(a - (facing + 180), 360.0);
+        return std::abs(d) < 90;
+      };
+      if (!(hi - lo < 180 && in_front(lo) && in_front(hi)))
+        throw sm->Error("azimuth_deg", "the sun's azimuths must all lie in front of the window "
+                                       "(within 90 deg of " +
+                                           Plain(std::remainder(facing + 180, 360.0)) + " deg" +
+                                           "): from behind its wall it cannot shine in");
+      const Distribution& el = t.sun.elevation_deg;
+      const double el_hi = el.kind == Distribution::kUniform  ? std::max(el.a, el.b)
+                           : el.kind == Distribution::kNormal ? el.a + 4 * el.b
+                                                              : el.a;
+      if (!(el_hi < 90))
+        throw sm->Error("elevation_deg",
+                        "through a window in a wall the sun must stand below 90 deg");
+    }
     sm->ReportUnused();
   }
   t.trials_per_level = int(m.IntIn("trials_per_level", t.trials_per_level, 1, 1000000));
@@ -434,7 +483,7 @@ int RenderAruco(const Scenario& sc, int max_frames, ThreadPool& pool, const Outp
     const RgbFrameSpec& f = runner.frames()[i];
     const RgbCapture c = runner.Render(f, pool, true);
     WriteColorFrame(out, i, sc.rgb_camera->options, sc.projector->options, f.world_from_camera,
-                    f.world_from_projector, c, f.ambient_lux, f.index);
+                    f.world_from_projector, c, f.ambient_lux, f.index, &runner.WorldOf(f));
     bar.Step();
   }
   return n;

@@ -97,6 +97,7 @@ class ArucoRunner {
 
   const std::vector<RgbFrameSpec>& frames() const { return frames_; }
   RgbCapture Render(const RgbFrameSpec& f, ThreadPool& pool, bool with_truth) const;
+  const Scene& WorldOf(const RgbFrameSpec& f) const;  // the frame's world (its albedo, its sun)
   Metrics Run(ThreadPool& pool, bool progress, int* frames_rendered) const;
 
   const ArucoPattern& pattern() const { return pattern_; }

@@ -377,7 +377,7 @@ ExperimentKind CalibProcamExperiment() {
       const RgbCapture c = runner.RenderView(i, sc.seed, pool, true);
       WriteColorFrame(out, i, sc.rgb_camera->options, sc.projector->options,
                       sc.rgb_camera->WorldFromSensor(), sc.projector->WorldFromSensor(), c,
-                      runner.ambient_lux(), i);
+                      runner.ambient_lux(), i, &sc.world);
       bar.Step();
     }
     return n;

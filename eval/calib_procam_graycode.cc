@@ -329,7 +329,7 @@ ExperimentKind CalibGrayCodeExperiment() {
       for (int f = 0; f < per_view && written < n; ++f, ++written) {
         WriteColorFrame(out, written, sc.rgb_camera->options, sc.projector->options,
                         sc.rgb_camera->WorldFromSensor(), sc.projector->WorldFromSensor(), caps[f],
-                        AmbientLux(sc.Trials<CalibGrayCodeTrials>().ambient), written);
+                        AmbientLux(sc.Trials<CalibGrayCodeTrials>().ambient), written, &sc.world);
         bar.Step();
       }
     }

@@ -555,13 +555,41 @@ nlohmann::json IntrinsicsJson(const CameraIntrinsics& k) {
           {"fy", k.fy},
           {"cx", k.cx},
           {"cy", k.cy},
-          {"distortion",
-           {{"model", "brown_conrady"},
-            {"k1", k.distortion.k1},
-            {"k2", k.distortion.k2},
-            {"p1", k.distortion.p1},
-            {"p2", k.distortion.p2},
-            {"k3", k.distortion.k3}}}};
+          {"distortion", [&] {
+             nlohmann::json d = {{"model", k.distortion.HasThinPrism() ? "brown_conrady_thin_prism"
+                                                                        : "brown_conrady"},
+                                 {"k1", k.distortion.k1},
+                                 {"k2", k.distortion.k2},
+                                 {"p1", k.distortion.p1},
+                                 {"p2", k.distortion.p2},
+                                 {"k3", k.distortion.k3}};
+             if (k.distortion.HasThinPrism()) {
+               d["s1"] = k.distortion.s1, d["s2"] = k.distortion.s2;
+               d["s3"] = k.distortion.s3, d["s4"] = k.distortion.s4;
+               d["opencv"] = k.distortion.OpenCvCoefficients();
+             }
+             return d;
+           }()}};
+}
+
+nlohmann::json LightsJson(const Scene& world) {
+  nlohmann::json sun = nullptr;
+  if (world.sun.On()) {
+    const SunLight& s = world.sun;
+    sun = {{"illuminance_lux", s.illuminance_lux},
+           {"to_sun", {s.to_sun.x(), s.to_sun.y(), s.to_sun.z()}}};
+    if (s.window)
+      sun["window"] = {
+          {"centre_m", {s.window_centre_m.x(), s.window_centre_m.y(), s.window_centre_m.z()}},
+          {"normal", {s.window_normal.x(), s.window_normal.y(), s.window_normal.z()}},
+          {"width_m", s.window_width_m},
+          {"height_m", s.window_height_m}};
+  }
+  nlohmann::json lamps = nlohmann::json::array();
+  for (const PointLight& l : world.lamps)
+    lamps.push_back({{"position_m", {l.position_m.x(), l.position_m.y(), l.position_m.z()}},
+                     {"intensity_cd", l.intensity_cd}});
+  return {{"sun", sun}, {"lamps", lamps}};
 }
 
 nlohmann::json ColorSidecar(const RgbCameraOptions& c, const Rigid3& world_from_camera,
@@ -655,11 +683,12 @@ void WriteDepthFrame(const OutputDir& out, int i, const DepthSensorOptions& cam,
 void WriteColorFrame(const OutputDir& out, int i, const RgbCameraOptions& camera,
                      const ProjectorOptions& projector, const Rigid3& world_from_camera,
                      const Rigid3& world_from_projector, const RgbCapture& c, double ambient_lux,
-                     int frame) {
+                     int frame, const Scene* world) {
   WriteSrgbPng(out.Path(FrameStem("color", i) + ".png"), c.image);
-  WriteJson(out.Path(FrameStem("color", i) + ".json"),
-            ColorSidecar(camera, world_from_camera, world_from_projector, projector, c.timestamp_s,
-                         c.exposure_s, ambient_lux, frame));
+  nlohmann::json sidecar = ColorSidecar(camera, world_from_camera, world_from_projector, projector,
+                                        c.timestamp_s, c.exposure_s, ambient_lux, frame);
+  if (world) sidecar["lights"] = LightsJson(*world);
+  WriteJson(out.Path(FrameStem("color", i) + ".json"), sidecar);
   WriteProjectorUvExr(out.Path(FrameStem("gt_projector_uv", i) + ".exr"), c.gt_projector_uv);
   WriteImage(out.Path(FrameStem("gt_ids", i) + ".png"), c.gt_ids);
 }

@@ -107,11 +107,12 @@ int FrameCount(int max_frames, size_t available);
 void WriteDepthFrame(const OutputDir& out, int i, const DepthSensorOptions& camera,
                      const Rigid3& world_from_camera, const DepthCapture& capture,
                      double timestamp_s, int frame);
-// Frame i of an RGB camera: sRGB PNG + sidecar, projector-uv truth EXR, truth ids.
+// Frame i of an RGB camera: sRGB PNG + sidecar, projector-uv truth EXR, truth
+// ids; with `world`, the sidecar also records its sun and lamps.
 void WriteColorFrame(const OutputDir& out, int i, const RgbCameraOptions& camera,
                      const ProjectorOptions& projector, const Rigid3& world_from_camera,
                      const Rigid3& world_from_projector, const RgbCapture& capture,
-                     double ambient_lux, int frame);
+                     double ambient_lux, int frame, const Scene* world = nullptr);
 
 nlohmann::json PoseJson(const Rigid3& world_from_sensor);
 nlohmann::json DepthSensorJson(const DepthSensorOptions& o);

@@ -309,6 +309,13 @@ CameraIntrinsics ParseIntrinsics(YamlMap& m, CameraIntrinsics k) {
         throw m.Error("thin_prism", "thin-prism coefficients s1..s4 must be within +-1");
     k.distortion.s1 = s[0], k.distortion.s2 = s[1], k.distortion.s3 = s[2], k.distortion.s4 = s[3];
   }
+  Eigen::Vector2d bad;
+  if (!k.InvertibleOverImage(&bad)) {
+    std::ostringstream e;
+    e << "this lens cannot be undistorted over the image (pixel (" << bad.x() << ", " << bad.y()
+      << ") does not come back): its coefficients are too strong for a real lens";
+    throw m.Error(m.Has("thin_prism") ? "thin_prism" : "distortion", e.str());
+  }
   return k;
 }
 
@@ -594,6 +601,11 @@ Scenario LoadScenario(const std::string& path) {
     if (!present)
       throw InputError(rig.WhereMap(), "experiment " + sc.experiment + " needs rig." + sensor);
   }
+  // The sun and the lamps light what the RGB camera sees, nothing else.
+  if ((world.Has("sun") || world.Has("lamps")) && !sc.rgb_camera)
+    throw world.Error(world.Has("sun") ? "sun" : "lamps",
+                      "the sun and lamps light only the RGB camera's images, and this rig has "
+                      "no rgb_camera (the depth camera's IR does not see them)");
 
   YamlMap trials = root.Map("trials");
   sc.trials = kind->parse(trials, sc);

@@ -1,5 +1,6 @@
 #include "core/geometry/camera.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -75,6 +76,29 @@ Eigen::Vector3d CameraIntrinsics::Unproject(const Eigen::Vector2d& px) const {
   const Eigen::Vector2d xy =
       distortion.Undistort(Eigen::Vector2d((px.x() - cx) / fx, (px.y() - cy) / fy));
   return {xy.x(), xy.y(), 1.0};
+}
+
+bool CameraIntrinsics::InvertibleOverImage(Eigen::Vector2d* bad_pixel) const {
+  if (distortion.IsZero()) return true;
+  const int step = std::max(4, std::max(width, height) / 256);
+  auto back = [&](int u, int v) {
+    const Eigen::Vector2d px(u, v);
+    const Eigen::Vector3d ray = Unproject(px);
+    if (!ray.allFinite()) return false;
+    const Eigen::Vector2d q = Project(ray);
+    return q.allFinite() && (q - px).norm() < 1e-6;
+  };
+  for (int v = 0;; v = std::min(v + step, height - 1)) {
+    for (int u = 0;; u = std::min(u + step, width - 1)) {
+      if (!back(u, v)) {
+        if (bad_pixel) *bad_pixel = Eigen::Vector2d(u, v);
+        return false;
+      }
+      if (u == width - 1) break;
+    }
+    if (v == height - 1) break;
+  }
+  return true;
 }
 
 }  // namespace procamsim

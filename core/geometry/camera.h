@@ -48,6 +48,11 @@ struct CameraIntrinsics {
   Eigen::Vector2d Project(const Eigen::Vector3d& point_in_camera) const;
   // Pixel -> ray direction in camera frame with z = 1 (undistorted).
   Eigen::Vector3d Unproject(const Eigen::Vector2d& pixel) const;
+  // True if Unproject inverts Project over the image (a grid of pixels every
+  // few pixels, edges included, each back to within 1e-6 px): distortion
+  // coefficients too strong for the lens to be undistorted fail. Else
+  // `bad_pixel` (optional) gets the first pixel that does not come back.
+  bool InvertibleOverImage(Eigen::Vector2d* bad_pixel = nullptr) const;
 };
 
 }  // namespace procamsim

@@ -70,6 +70,21 @@ TEST(CameraTest, UnprojectInvertsProjectAcrossTheImage) {
   ExpectUnprojectInvertsProject(Prism());
 }
 
+// Coefficients too strong to undistort (a tangential 0.5, a prism 0.5) are
+// found over the image; the real lenses above are invertible.
+TEST(CameraTest, InvertibleOverImageFindsLensesThatCannotBeUndistorted) {
+  EXPECT_TRUE(Distorted().InvertibleOverImage());
+  EXPECT_TRUE(Prism().InvertibleOverImage());
+  EXPECT_TRUE(CameraIntrinsics().InvertibleOverImage());
+  CameraIntrinsics k;
+  k.distortion.p1 = 0.5;
+  Eigen::Vector2d bad(-1, -1);
+  EXPECT_FALSE(k.InvertibleOverImage(&bad));
+  EXPECT_GE(bad.x(), 0);
+  k.distortion.p1 = 0, k.distortion.s1 = 0.5;
+  EXPECT_FALSE(k.InvertibleOverImage());
+}
+
 TEST(CameraTest, ValidationRejectsBadValues) {
   CameraIntrinsics k;
   EXPECT_TRUE(k.Check());
