@@ -408,6 +408,10 @@ ArucoAmbientTrials ParseArucoAmbient(YamlMap& m, const Scenario& sc) {
                        "trials.sun needs world.sun with illuminance_lux above 0 (the sun's "
                        "illuminance and window)");
     t.sun.on = true;
+    // By default every trial has world.sun's own direction.
+    const Eigen::Vector3d& d = sc.world.sun.to_sun;
+    t.sun.azimuth_deg = Distribution::Fixed(std::atan2(d.y(), d.x()) * 180 / M_PI);
+    t.sun.elevation_deg = Distribution::Fixed(std::asin(std::clamp(d.z(), -1.0, 1.0)) * 180 / M_PI);
     t.sun.trials = int(sm->IntIn("trials", t.sun.trials, 1, 1000000));
     t.sun.ambient = ParseAmbient(*sm, "ambient", t.sun.ambient);
     t.sun.elevation_deg = ParseDistribution(*sm, "elevation_deg", t.sun.elevation_deg, 0.5, 90);

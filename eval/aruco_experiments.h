@@ -56,8 +56,8 @@ struct ArucoAmbientTrials {
     bool on = false;
     int trials = 40;
     std::string ambient = "window_daylight";
-    Distribution elevation_deg = Distribution::Fixed(35);
-    Distribution azimuth_deg = Distribution::Fixed(0);
+    Distribution elevation_deg = Distribution::Fixed(35);  // the parser's default: world.sun's
+    Distribution azimuth_deg = Distribution::Fixed(0);     // the parser's default: world.sun's
   } sun;
   int surface_object_id = 1;
   Distribution albedo = Distribution::Fixed(0.8);

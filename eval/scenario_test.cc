@@ -197,6 +197,44 @@ TEST_F(ScenarioTest, CorruptMeshAndBrokenYaml) {
   EXPECT_THROW(LoadScenario((dir_ / "missing.yaml").string()), InputError);
 }
 
+// The sun, its window and a lamp in the world; aruco_ambient's levels in lux
+// and its sun trials, whose direction defaults to world.sun's own.
+TEST_F(ScenarioTest, SunLampsAndAmbientLevelsInLux) {
+  const std::string text = R"(name: sun
+experiment: aruco_ambient
+seed: 1
+world:
+  objects:
+    - {type: box, id: 1, size_m: [1, 1, 0.02], specular: 0.04, shininess: 30}
+  sun: {illuminance_lux: 60000, elevation_deg: 30, azimuth_deg: 170, window: {centre_m: [-1.5, 0, 0.7], facing_deg: 0}}
+  lamps: [{position_m: [0.3, 0, 1.5], intensity_cd: 250}]
+rig:
+  projector: {position_m: [0, 0, 1.2]}
+  rgb_camera: {position_m: [0.1, 0, 1], ae_metering: mean, jpeg_quality: 80, thin_prism: [0.001, 0, 0, 0]}
+trials:
+  ambient_levels: [office, 7000, 7500.5]
+  trials_per_level: 2
+  sun: {trials: 3}
+)";
+  const Scenario sc = LoadScenario(Write(text));
+  EXPECT_EQ(sc.world.sun.illuminance_lux, 60000);
+  EXPECT_NEAR(sc.world.sun.to_sun.z(), 0.5, 1e-12);
+  EXPECT_TRUE(sc.world.sun.window);
+  ASSERT_EQ(sc.world.lamps.size(), 1u);
+  EXPECT_EQ(sc.world.lamps[0].intensity_cd, 250);
+  EXPECT_EQ(sc.world.objects[0].material.specular, 0.04);
+  EXPECT_EQ(sc.rgb_camera->options.ae_metering, AeMetering::kMean);
+  EXPECT_EQ(sc.rgb_camera->options.jpeg_quality, 80);
+  EXPECT_EQ(sc.rgb_camera->options.intrinsics.distortion.s1, 0.001);
+  const auto& t = sc.Trials<ArucoAmbientTrials>();
+  EXPECT_EQ(t.level_lux, (std::vector<double>{400, 7000, 7500.5}));
+  EXPECT_EQ(t.level_tags, (std::vector<std::string>{"office", "7000lx", "7500p50lx"}));
+  EXPECT_TRUE(t.sun.on);
+  EXPECT_EQ(t.sun.trials, 3);
+  EXPECT_NEAR(t.sun.azimuth_deg.a, 170, 1e-9);
+  EXPECT_NEAR(t.sun.elevation_deg.a, 30, 1e-9);
+}
+
 TEST_F(ScenarioTest, ProcamScenarioWithDistributions) {
   const std::string text = R"(name: amb
 experiment: aruco_ambient
