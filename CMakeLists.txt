@@ -17,6 +17,13 @@ if(PROCAMSIM_SANITIZE)
   # work once under the sanitizers: memory errors show in one run, and the
   # agreement itself is checked by the same tests in the normal build.
   add_compile_definitions(PROCAMSIM_SANITIZED=1)
+  # Eigen stops trusting glibc's 16-byte-aligned malloc under __SANITIZE_ADDRESS__
+  # and switches to its own offset allocations, while Debian's libceres was built
+  # trusting it: an Eigen matrix resized by our copy of an Eigen template and freed
+  # inside Ceres was a bad free (AddressSanitizer, Covariance::GetCovarianceBlock,
+  # once procam_calibration.cc instantiated dynamic matrices). Tell our code what
+  # libceres assumes (true here: ASan's malloc aligns to 16, Eigen's default).
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 # LLVM's linker (Debian's lld, installed by scripts/setup) when the compiler
