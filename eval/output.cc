@@ -141,17 +141,24 @@ std::vector<std::string> Contents(const fs::path& dir) {
   return out;
 }
 
+// What the marker in `dir` lists (false: no marker of procamsim's there).
+bool Listed(const fs::path& dir, std::set<std::string>* listed) {
+  std::ifstream marker(dir / kOutputMarker);
+  std::string line;
+  if (!marker || !std::getline(marker, line) || line != kOutputMarkerHeader) return false;
+  while (std::getline(marker, line))
+    if (line != kOutputMarkerAdopted) listed->insert(line);
+  return true;
+}
+
 // A directory procamsim may replace: empty, or marked and holding nothing but
 // what the marker lists (a file a user put in is never deleted with it).
 // `foreign` gets the first entry that is not procamsim's.
 bool IsReplaceable(const fs::path& dir, std::string* foreign = nullptr) {
   std::error_code ec;
   if (fs::is_empty(dir, ec)) return true;
-  std::ifstream marker(dir / kOutputMarker);
-  std::string line;
-  if (!marker || !std::getline(marker, line) || line != kOutputMarkerHeader) return false;
   std::set<std::string> listed;
-  while (std::getline(marker, line)) listed.insert(line);
+  if (!Listed(dir, &listed)) return false;
   for (const auto& entry : Contents(dir))
     if (!listed.count(entry)) {
       if (foreign) *foreign = entry;
@@ -452,10 +459,24 @@ void OutputDir::CommitInPlace() {
   const fs::path aside = Sibling(fs::absolute(dir_), "old");
   if (fs::exists(fs::symlink_status(aside, ec)))
     throw InputError(dir_, "cannot replace: " + aside.string() + " exists and is not procamsim's");
+  PauseForTests("PROCAMSIM_TEST_INPLACE_PAUSE_MS");  // after the run's last check
   int target_lock = LockPath(dir_);
   if (target_lock < 0) throw InputError(dir_, "cannot replace: another run is replacing it");
   const std::vector<std::string> fresh = Contents(tmp_);
-  const std::vector<fs::path> previous = TopEntries(target);
+  // Checked again under the lock, and only what the marker lists is moved: a
+  // file the user put in since the run's last check is never taken aside
+  // (and deleted with the aside copy).
+  std::set<std::string> listed;
+  Listed(target, &listed);
+  std::vector<fs::path> previous = TopEntries(target);
+  for (const auto& p : previous)
+    if (!listed.count(p.filename().string())) {
+      Unlock(&target_lock);
+      throw InputError(dir_, "refusing to use as output directory: it holds '" +
+                                 p.filename().string() +
+                                 "', which procamsim did not write there; move it or choose a "
+                                 "new path");
+    }
   int aside_lock = -1;
   bool marker_in = false;
   std::vector<fs::path> moved;  // previous entries now aside

@@ -206,6 +206,38 @@ TEST_F(OutputRulesTest, AUsersEmptyDirectoryIsFilledInPlaceAndKeepsItsInodeAndMo
   EXPECT_TRUE(fs::exists(target / "b.txt"));
 }
 
+// A file the user drops into their directory after the run's last check, while
+// its commit is about to fill the directory in place, is neither moved aside
+// nor deleted: the commit refuses, for an empty directory and a filled one.
+TEST_F(OutputRulesTest, AFileDroppedInJustBeforeAnInPlaceCommitIsKept) {
+  const fs::path target = root_ / "mine";
+  fs::create_directories(target);
+  for (int round = 0; round < 2; ++round) {
+    if (round == 1) {  // a filled, adopted directory this time
+      fs::remove(target / "late.txt");
+      OutputDir out(target.string());
+      std::ofstream(out.Path("a.txt")) << "a";
+      out.Commit();
+    }
+    OutputDir out(target.string());
+    std::ofstream(out.Path("b.txt")) << "b";
+    ::setenv("PROCAMSIM_TEST_INPLACE_PAUSE_MS", "300", 1);
+    std::thread user([&] {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      std::ofstream(target / "late.txt") << "user data";
+    });
+    EXPECT_THROW(out.Commit(), InputError) << "round " << round;
+    user.join();
+    ::unsetenv("PROCAMSIM_TEST_INPLACE_PAUSE_MS");
+    std::ifstream late(target / "late.txt");
+    std::string text;
+    std::getline(late, text);
+    EXPECT_EQ(text, "user data") << "round " << round;
+    EXPECT_EQ(fs::exists(target / "a.txt"), round == 1);
+    EXPECT_FALSE(fs::exists(target / "b.txt"));
+  }
+}
+
 // What a kill inside an in-place commit leaves (the new marker and part of the
 // new files in the target, the rest in the partial, the previous files aside):
 // the next run removes the leftovers and fills the same directory again.
