@@ -27,6 +27,7 @@ add_library(procamsim_eval
   golden.cc
   experiment.cc
   registry.cc
+  sweep.cc
   cli.cc)
 procamsim_use_pch(procamsim_eval lib)
 find_library(STB_LIBRARY stb REQUIRED)
@@ -78,6 +79,7 @@ procamsim_test(eval/depth_validation_test depth_validation_test.cc procamsim_eva
 procamsim_test(eval/golden_test golden_test.cc procamsim_eval)
 procamsim_test(eval/output_test output_test.cc procamsim_eval)
 procamsim_test(eval/cli_test cli_test.cc procamsim_eval)
+procamsim_test(eval/sweep_test sweep_test.cc procamsim_eval)
 procamsim_test(eval/quiet_test quiet_test.cc procamsim_eval)
 # One test per shipped scenario, in two ctest entries: the POI scenarios, and the others.
 if(PROCAMSIM_SANITIZE)

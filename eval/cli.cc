@@ -23,6 +23,7 @@
 #include "eval/quiet.h"
 #include "eval/yaml_reader.h"
 #include "eval/scenario.h"
+#include "eval/sweep.h"
 #include "sim/depth_models.h"
 #include "sim/gltf_mesh.h"
 #include "sim/hand.h"
@@ -281,6 +282,47 @@ int CmdScore(const std::string& path, const std::string& events, const std::stri
   return 0;
 }
 
+// "K/N" with 1 <= K <= N <= 100000.
+std::pair<int, int> ParseShard(const std::string& text) {
+  const size_t slash = text.find('/');
+  auto num = [&](const std::string& s) {
+    if (s.empty() || s.size() > 6 || s.find_first_not_of("0123456789") != std::string::npos)
+      throw InputError("--shard", "expected K/N (e.g. 2/4), got '" + text + "'");
+    return std::stoi(s);
+  };
+  if (slash == std::string::npos)
+    throw InputError("--shard", "expected K/N (e.g. 2/4), got '" + text + "'");
+  const int k = num(text.substr(0, slash)), n = num(text.substr(slash + 1));
+  if (k < 1 || k > n || n > 100000)
+    throw InputError("--shard", "expected K/N with 1 <= K <= N <= 100000, got '" + text + "'");
+  return {k, n};
+}
+
+int CmdSweep(const std::string& path, const std::string& out, const std::string& shard_text,
+             int threads, bool progress) {
+  const auto [k, n] = shard_text.empty() ? std::pair<int, int>{1, 1} : ParseShard(shard_text);
+  const SweepPlan plan = LoadSweep(path);
+  int shared = 0;
+  for (const auto& u : plan.units) shared += u.shared && u.points.size() > 1;
+  std::printf("%s: %zu points x %zu seeds in %zu units (%d shared runs)\n", plan.name.c_str(),
+              plan.points.size(), plan.seeds.size(), plan.units.size(), shared);
+  const SweepRunReport r = RunSweep(plan, out, k, n, threads, progress);
+  std::printf("shard %d/%d: ran %d units, %d already done, %d left to other shards (%.2f s)\n", k,
+              n, r.run, r.skipped, r.other_shards, r.wall_s);
+  if (r.complete)
+    std::printf("wrote %s/results.csv and %s/summary.json\n", out.c_str(), out.c_str());
+  else
+    std::printf("%d units are not done yet: run the other shards, then procamsim merge\n",
+                r.missing);
+  return 0;
+}
+
+int CmdMerge(const std::vector<std::string>& dirs, const std::string& out) {
+  const int units = MergeSweeps(dirs, out);
+  std::printf("merged %d units into %s (results.csv, summary.json)\n", units, out.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int RunCli(int argc, const char* const* argv) {
@@ -366,6 +408,24 @@ int RunCli(int argc, const char* const* argv) {
                     "the seed the events were made with, as run --seed (0 .. 2^63-1)");
   score->add_option("--threads", threads, "worker threads")->check(CLI::Range(1, 256));
 
+  std::string shard;
+  auto* sweep = app.add_subcommand(
+      "sweep", "run a parameter sweep over a base scenario (DIR/results.csv, DIR/summary.json)");
+  sweep->add_option("sweep", scenario, "sweep YAML file (see the README: Sweeps)")->required();
+  sweep
+      ->add_option("--out", out,
+                   "sweep directory: new, empty, or this sweep's own (finished units are kept "
+                   "and skipped)")
+      ->required();
+  sweep->add_option("--shard", shard, "run every N-th unit only: K/N (1 <= K <= N)");
+  sweep->add_option("--threads", threads, "worker threads (results do not depend on it)")
+      ->check(CLI::Range(1, 256));
+  std::vector<std::string> merge_dirs;
+  auto* merge = app.add_subcommand(
+      "merge", "combine the directories of a sharded sweep into one (byte-identical to one run)");
+  merge->add_option("dirs", merge_dirs, "sweep directories (the shards)")->required();
+  merge->add_option("--out", out, "merged sweep directory")->required();
+
   auto* list = app.add_subcommand(
       "list", "print the scenario catalogue, the experiments, depth models and touch detectors");
   auto* list_dir =
@@ -418,6 +478,8 @@ int RunCli(int argc, const char* const* argv) {
     if (*render) return CmdRender(scenario, out, seed, frames, threads, progress);
     if (*regress)
       return CmdRegress(golden_dir, scenario_dir, junit, regress_out, threads, progress);
+    if (*sweep) return CmdSweep(scenario, out, shard, threads, progress);
+    if (*merge) return CmdMerge(merge_dirs, out);
     if (*list) return CmdList(scenario_dir, list_dir->count() > 0);
     if (*score) return CmdScore(scenario, events, out, seed, threads);
     if (*make_hand) {

@@ -65,6 +65,11 @@ struct PoiClickRunner::Rig {
     int tf = 0;  // > 0: a Tf variant of the first detector
     std::unique_ptr<TouchDetector> detector;
     bool set_up = false;
+    // An earlier POI slot that measures every frame as this one does (the
+    // same band, opening and plate; another Tf or debouncing): this one
+    // decides on its measurement of the frame (exact: the same events), so
+    // a sweep over Tf measures each frame once. -1: none.
+    int measured_by = -1;
   };
   std::vector<Slot> slots;
   std::vector<int> tfs;  // the first detector's Tf, then extra_min_pixels
@@ -304,6 +309,17 @@ std::unique_ptr<PoiClickRunner::Rig> PoiClickRunner::BuildRig(ThreadPool& pool,
     const cv::Rect roi = slot.detector->InputRoi();
     if (roi.area() == 0) whole_frame = true;
     u = u.area() ? (u | roi) : roi;
+  }
+  // (Not with measured processing times: there a slot's own wall time is its chain's input.)
+  for (size_t i = 0; i < r.slots.size() && !t_.latency.measured_processing; ++i) {
+    const auto* a = dynamic_cast<const PoiTouchDetector*>(r.slots[i].detector.get());
+    for (size_t j = 0; j < i && a && r.slots[i].set_up && i < set_up_slots; ++j) {
+      const auto* b = dynamic_cast<const PoiTouchDetector*>(r.slots[j].detector.get());
+      if (b && r.slots[j].set_up && r.slots[j].measured_by < 0 && a->MeasuresLike(*b)) {
+        r.slots[i].measured_by = int(j);
+        break;
+      }
+    }
   }
   // The first detector failing to set up fails the run as a missing plate did.
   if (!r.slots[0].set_up) {
@@ -738,12 +754,18 @@ void SeeFeedback(const PoiClickRunner::Rig& r, const ChainFrame& frame, const To
 // busy): the detector runs, its wall time goes to *seconds (if given), and a reacting
 // `user` (the first detector's) sees each click-down's highlight. The events
 // (none for a dropped frame) go to `log`.
-void TakeFrame(const PoiClickRunner::Rig& r, const PoiClickTrials& t, int trial,
+// `measured` (if given) is an earlier slot's detector that MeasuresLike `det`
+// and processed this frame just now. Returns whether `det` took the frame.
+bool TakeFrame(const PoiClickRunner::Rig& r, const PoiClickTrials& t, int trial,
                const TrialFrame& f, TouchDetector& det, LatencyChain& chain,
-               PoiClickRunner::Plan* user, double* seconds, std::vector<LoggedEvent>* log) {
-  if (!chain.Takes(f.index)) return;
+               PoiClickRunner::Plan* user, double* seconds, std::vector<LoggedEvent>* log,
+               const TouchDetector* measured = nullptr) {
+  if (!chain.Takes(f.index)) return false;
   const auto start = std::chrono::steady_clock::now();
-  const std::vector<TouchEvent> out = det.Process(f.capture->frame);
+  const std::vector<TouchEvent> out =
+      measured ? static_cast<PoiTouchDetector&>(det).ProcessMeasured(
+                     static_cast<const PoiTouchDetector&>(*measured), f.capture->frame.timestamp_s)
+               : det.Process(f.capture->frame);
   const double took =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (seconds) *seconds += took;
@@ -752,6 +774,7 @@ void TakeFrame(const PoiClickRunner::Rig& r, const PoiClickTrials& t, int trial,
     if (log) log->push_back({trial, f.index, e});
     if (user && e.kind == TouchEvent::kDown) SeeFeedback(r, chain.frames().back(), e, user);
   }
+  return true;
 }
 
 // What the latency observer saw of one touch.
@@ -1130,13 +1153,18 @@ Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
                                          : r.observer->default_images[size_t(pressed + 1)]);
     };
     if (filming) draw_app(-1);
+    std::vector<char> took(n_slots, 0);  // which slots processed the current frame
     ForEachFrame(
         r, plans[trial], trial, sc_, t_, inline_pool, &ws, r.roi, [&](const TrialFrame& f) {
           ++frames[trial];
           for (size_t s = 0; s < n_slots; ++s) {
+            took[s] = false;
             if (!dets[s]) continue;
-            TakeFrame(r, t_, trial, f, *dets[s], chain[s], s == 0 ? &plans[trial] : nullptr,
-                      &seconds[trial][s], &logs[s][trial]);
+            const int m = r.slots[s].measured_by;
+            took[s] =
+                TakeFrame(r, t_, trial, f, *dets[s], chain[s], s == 0 ? &plans[trial] : nullptr,
+                          &seconds[trial][s], &logs[s][trial],
+                          m >= 0 && took[size_t(m)] ? dets[size_t(m)].get() : nullptr);
             if (s == 0 && filming) draw_app(f.index);
           }
           return true;
@@ -1397,9 +1425,9 @@ void ParseDetectors(YamlMap& m, const std::string& scenario_dir, std::vector<std
   std::string known_list;
   for (const auto& k : known) known_list += (known_list.empty() ? "" : ", ") + k;
   auto items = m.NamesOrMaps("detectors");
-  if (items.size() > 16)
+  if (items.size() > 32)
     throw m.Error("detectors",
-                  "at most 16 detectors in one run (" + std::to_string(items.size()) + " given)");
+                  "at most 32 detectors in one run (" + std::to_string(items.size()) + " given)");
   for (auto& item : items) {
     std::string kind = item.name, label;
     if (item.map) {

@@ -535,6 +535,16 @@ RgbCameraSpec ParseRgbCamera(YamlMap& m) {
 
 Scenario LoadScenario(const std::string& path) {
   YamlMap root = YamlMap::LoadFile(path);
+  return ParseScenario(root, path);
+}
+
+Scenario LoadScenarioFromTree(const YAML::Node& tree, const std::string& path) {
+  if (!tree.IsMap()) throw InputError(path, "expected a YAML map at the top level");
+  YamlMap root(tree, path, "");
+  return ParseScenario(root, path);
+}
+
+Scenario ParseScenario(YamlMap& root, const std::string& path) {
   Scenario sc;
   sc.file = path;
   sc.inputs = {path};

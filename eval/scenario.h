@@ -10,6 +10,8 @@
 #include <any>
 #include <vector>
 
+#include <yaml-cpp/yaml.h>
+
 #include "core/util/random.h"
 #include "sim/depth_sensor.h"
 #include "sim/projector.h"
@@ -76,5 +78,10 @@ struct Scenario {
 
 // Parses and validates; throws InputError naming file:line:column.
 Scenario LoadScenario(const std::string& path);
+// The same from a YAML tree standing for the file at `path` (a sweep's point:
+// the file with some values set); relative paths resolve against `path`'s folder.
+Scenario LoadScenarioFromTree(const YAML::Node& tree, const std::string& path);
+class YamlMap;
+Scenario ParseScenario(YamlMap& root, const std::string& path);
 
 }  // namespace procamsim

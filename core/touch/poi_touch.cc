@@ -128,8 +128,37 @@ bool PoiTouchPipeline::DetectPlate(const DepthFrame& frame) {
 }
 
 std::vector<TouchEvent> PoiTouchPipeline::Process(const DepthFrame& frame) {
-  std::vector<TouchEvent> events;
-  last_candidate_ = -1, last_count_ = 0;
+  Measure(frame);
+  return Decide(menu_mask_, best_, best_count_, frame.timestamp_s);
+}
+
+bool PoiTouchPipeline::MeasuresLike(const PoiTouchPipeline& o) const {
+  if (!reference_ || !plate_ || !o.reference_ || !o.plate_) return false;
+  const auto same33 = [](const cv::Matx33d& a, const cv::Matx33d& b) {
+    for (int i = 0; i < 9; ++i)
+      if (a.val[i] != b.val[i]) return false;
+    return true;
+  };
+  bool same = options_.band_low_mm == o.options_.band_low_mm &&
+              options_.band_high_mm == o.options_.band_high_mm &&
+              std::max(0, options_.open_iterations) == std::max(0, o.options_.open_iterations) &&
+              menu_.size == o.menu_.size && menu_.buttons == o.menu_.buttons &&
+              reference_->normal == o.reference_->normal && reference_->d == o.reference_->d &&
+              plate_->height_mm == o.plate_->height_mm &&
+              plate_->camera_roi == o.plate_->camera_roi &&
+              same33(plate_->camera_to_menu, o.plate_->camera_to_menu) &&
+              same33(plate_->menu_to_camera, o.plate_->menu_to_camera) &&
+              n_dot_ray_.size() == o.n_dot_ray_.size();
+  return same && cv::norm(n_dot_ray_, o.n_dot_ray_, cv::NORM_INF) == 0;
+}
+
+std::vector<TouchEvent> PoiTouchPipeline::ProcessMeasured(const PoiTouchPipeline& measured,
+                                                          double timestamp_s) {
+  return Decide(measured.menu_mask_, measured.best_, measured.best_count_, timestamp_s);
+}
+
+void PoiTouchPipeline::Measure(const DepthFrame& frame) {
+  best_ = -1, best_count_ = 0;
   if (reference_ && plate_) {
     const cv::Rect& r = plate_->camera_roi;
     const cv::Mat1f h = HeightMapMm(frame.depth_mm(r), n_dot_ray_(r), *reference_);
@@ -170,16 +199,22 @@ std::vector<TouchEvent> PoiTouchPipeline::Process(const DepthFrame& frame) {
     }
     for (size_t b = 0; b < menu_.buttons.size(); ++b) {
       const int n = cv::countNonZero(menu_mask_(menu_.buttons[b]));
-      if (n > last_count_) last_count_ = n, last_candidate_ = int(b);
+      if (n > best_count_) best_count_ = n, best_ = int(b);
     }
-    if (last_count_ < options_.min_pixels) last_candidate_ = -1;
   }
+}
+
+std::vector<TouchEvent> PoiTouchPipeline::Decide(const cv::Mat1b& mask, int best, int count,
+                                                 double timestamp_s) {
+  std::vector<TouchEvent> events;
+  last_candidate_ = best, last_count_ = count;
+  if (last_count_ < options_.min_pixels) last_candidate_ = -1;
   // Debouncing; the click position is the band's centroid in the winning button.
   debounce_.Step(
-      last_candidate_, frame.timestamp_s,
+      last_candidate_, timestamp_s,
       [&] {
         const cv::Rect& b = menu_.buttons[last_candidate_];
-        const cv::Moments mo = cv::moments(menu_mask_(b), true);
+        const cv::Moments mo = cv::moments(mask(b), true);
         return mo.m00 > 0 ? cv::Point2f(float(mo.m10 / mo.m00 + b.x), float(mo.m01 / mo.m00 + b.y))
                           : cv::Point2f();
       },

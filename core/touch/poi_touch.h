@@ -64,6 +64,15 @@ class PoiTouchPipeline {
 
   // One frame: returns the events it completes.
   std::vector<TouchEvent> Process(const DepthFrame& frame);
+  // Whether `other` measures every frame exactly as this one does: the same
+  // band, opening, menu, reference plane and plate (so the same opened band
+  // image and button counts); Tf and the debouncing may differ.
+  bool MeasuresLike(const PoiTouchPipeline& other) const;
+  // Process for a frame `measured` (MeasuresLike this one) has just
+  // processed: its measurement, this pipeline's Tf and debouncing; the same
+  // events Process would return. (For evaluation: detectors that differ only
+  // in Tf or debouncing measure a frame once. last_menu_mask() stays as it was.)
+  std::vector<TouchEvent> ProcessMeasured(const PoiTouchPipeline& measured, double timestamp_s);
   // The winning button of the last frame (-1 none), its pixel count, and the opened band image.
   int last_candidate() const { return last_candidate_; }
   int last_count() const { return last_count_; }
@@ -80,7 +89,12 @@ class PoiTouchPipeline {
   std::optional<Plane> reference_;
   cv::Mat1f n_dot_ray_;  // NormalDotRays of the reference plane, made once
   std::optional<PlateGeometry> plate_;
+  // The band image, warped and opened, and the button with most of its
+  // pixels (-1 none) with their count, before Tf.
+  void Measure(const DepthFrame& frame);
+  std::vector<TouchEvent> Decide(const cv::Mat1b& mask, int best, int count, double timestamp_s);
   cv::Mat1b menu_mask_;
+  int best_ = -1, best_count_ = 0;
   int last_candidate_ = -1, last_count_ = 0;
   ButtonDebouncer debounce_;
 };

@@ -116,6 +116,54 @@ TEST(PoiTouchTest, HoverAndSmallFingersDoNotClickUnlessTfIsLowered) {
   EXPECT_EQ(downs, 1);
 }
 
+// A pipeline that differs from another only in Tf and debouncing measures
+// like it: deciding on the other's measurement of each frame gives the events
+// its own Process gives. Another band does not measure like it.
+TEST(PoiTouchTest, ADetectorDecidingOnAnothersMeasurementGivesItsOwnEvents) {
+  Rig rig;
+  auto make = [&](const PoiTouchOptions& o) {
+    PoiTouchPipeline p(o, rig.menu, CamToProj);
+    EXPECT_TRUE(p.SetReference(Flat()));
+    EXPECT_TRUE(p.DetectPlate(rig.WithPlate()));
+    return p;
+  };
+  PoiTouchPipeline a = make(rig.options);
+  PoiTouchOptions lower = rig.options;
+  lower.min_pixels = 40, lower.press_frames = 1, lower.release_frames = 3;
+  PoiTouchPipeline own = make(lower), shared = make(lower);
+  PoiTouchOptions other_band = rig.options;
+  other_band.band_low_mm = 3;
+  EXPECT_TRUE(own.MeasuresLike(a));
+  EXPECT_FALSE(make(other_band).MeasuresLike(a));
+  PoiTouchPipeline unset(rig.options, rig.menu, CamToProj);
+  EXPECT_FALSE(unset.MeasuresLike(a));
+  double t = 0;
+  int downs = 0, events = 0;
+  for (int b = 0; b < 6; ++b)
+    for (int k = 0; k < 9; ++k, t += 1.0 / 30) {
+      // Small fingers (Tf 40 clicks them, 150 not), then big ones, then the plate alone.
+      const DepthFrame f = k < 3   ? rig.WithFinger(a, b, 12, 4, t)
+                           : k < 6 ? rig.WithFinger(a, b, 12, 9, t)
+                                   : rig.WithPlate(t);
+      a.Process(f);
+      const auto want = own.Process(f);
+      const auto got = shared.ProcessMeasured(a, f.timestamp_s);
+      ASSERT_EQ(got.size(), want.size()) << "button " << b << " frame " << k;
+      for (size_t i = 0; i < got.size(); ++i) {
+        EXPECT_EQ(got[i].kind, want[i].kind);
+        EXPECT_EQ(got[i].button, want[i].button);
+        EXPECT_EQ(got[i].timestamp_s, want[i].timestamp_s);
+        EXPECT_EQ(got[i].menu_px, want[i].menu_px);
+        downs += got[i].kind == TouchEvent::kDown;
+      }
+      events += int(got.size());
+      EXPECT_EQ(shared.last_candidate(), own.last_candidate());
+      EXPECT_EQ(shared.pressed(), own.pressed());
+    }
+  EXPECT_EQ(downs, 6);  // the test has events to compare
+  EXPECT_EQ(events, 12);
+}
+
 TEST(PoiTouchTest, ProjectorImageHighlightsThePressedButtonWhereItLands) {
   Rig rig;
   PoiTouchPipeline p(rig.options, rig.menu, CamToProj);

@@ -84,6 +84,13 @@ class PoiTouchDetector final : public TouchDetector {
   std::optional<cv::Mat3b> ProjectorImage(cv::Size size) const override {
     return pipeline_->ProjectorImage(size);
   }
+  // See PoiTouchPipeline::MeasuresLike and ProcessMeasured.
+  bool MeasuresLike(const PoiTouchDetector& other) const {
+    return pipeline_ && other.pipeline_ && pipeline_->MeasuresLike(*other.pipeline_);
+  }
+  std::vector<TouchEvent> ProcessMeasured(const PoiTouchDetector& measured, double timestamp_s) {
+    return pipeline_->ProcessMeasured(*measured.pipeline_, timestamp_s);
+  }
   const PoiTouchPipeline& pipeline() const { return *pipeline_; }
   const PoiTouchOptions& options() const { return options_; }
 
