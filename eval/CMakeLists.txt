@@ -134,6 +134,22 @@ if(PROCAMSIM_SANITIZE)
 else()
   set(PROCAMSIM_KILLS 20)
 endif()
+# A sweep killed after its first unit resumes, skips it and gives the bytes of
+# an uninterrupted run.
+add_test(NAME eval/sweep_kill_test COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/sweep_kill_test.py $<TARGET_FILE:procamsim>)
+# A real single-node Slurm (scripts/slurm/local_cluster): a 4-task array and the
+# merge job give the bytes of a one-process sweep. Only where Slurm and munge
+# are installed (scripts/setup --with-slurm) and ctest runs as root (slurmd).
+find_program(PROCAMSIM_SLURMCTLD slurmctld PATHS /usr/sbin)
+find_program(PROCAMSIM_MUNGED munged PATHS /usr/sbin)
+execute_process(COMMAND id -u OUTPUT_VARIABLE PROCAMSIM_UID OUTPUT_STRIP_TRAILING_WHITESPACE)
+if(PROCAMSIM_SLURMCTLD AND PROCAMSIM_MUNGED AND PROCAMSIM_UID STREQUAL "0" AND NOT PROCAMSIM_SANITIZE)
+  add_test(NAME slurm/sweep_array COMMAND ${CMAKE_SOURCE_DIR}/scripts/slurm/slurm_test $<TARGET_FILE:procamsim>
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(slurm/sweep_array PROPERTIES RUN_SERIAL TRUE)
+else()
+  message(STATUS "procamsim: no Slurm test (needs slurmctld, munged and root; scripts/setup --with-slurm)")
+endif()
 add_test(NAME eval/kill_test COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/kill_test.py $<TARGET_FILE:procamsim> ${PROCAMSIM_KILLS})
 # (Its comparison over 9 trials instead of 22 under the sanitizers: 451 s there.)
 if(PROCAMSIM_SANITIZE)

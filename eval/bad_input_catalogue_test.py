@@ -497,6 +497,46 @@ CASES = [
 ]
 
 
+# Sweeps over POI (p.yaml); the sweep file is s.yaml.
+SWEEP = """name: w
+base: p.yaml
+set:
+  trials.detectors: [{poi: {}}]
+"""
+
+
+def sweep_case(body, extra=None):
+    files = {"p.yaml": POI, "s.yaml": SWEEP + body}
+    files.update(extra or {})
+    return files
+
+
+G100 = "grid:\n  trials.detectors[0].poi.min_pixels: [100]\n"
+SWEEP_RUN = ["sweep", "s.yaml", "--out", "o"]
+CASES += [
+    ("sweep unknown key", sweep_case(G100 + "seeed: [1]\n"), SWEEP_RUN, "file", "seeed"),
+    ("sweep grid and points", sweep_case(G100 + "points:\n  - trials.detectors[0].poi.min_pixels: 100\n"), SWEEP_RUN, "file", "exactly one of grid:, points: or random:"),
+    ("sweep no points", sweep_case(""), SWEEP_RUN, "file", "exactly one of grid:, points: or random:"),
+    ("sweep empty path segment", sweep_case("grid:\n  trials..min_pixels: [100]\n"), SWEEP_RUN, "file", "an empty key"),
+    ("sweep list index past the end", sweep_case("grid:\n  trials.detectors[3].poi.min_pixels: [100]\n"), SWEEP_RUN, "file", "no trials.detectors[3]"),
+    ("sweep value of the wrong type", sweep_case("grid:\n  trials.detectors[0].poi.min_pixels: [100, lots]\n"), SWEEP_RUN, "file", "point 1"),
+    ("sweep value out of range", sweep_case("grid:\n  trials.detectors[0].poi.band_low_mm: [30]\n"), SWEEP_RUN, "file", "point 0"),
+    ("sweep steps zero", sweep_case("grid:\n  trials.detectors[0].poi.min_pixels: {from: 1, to: 2, steps: 0}\n"), SWEEP_RUN, "file", "steps"),
+    ("sweep grid too large", sweep_case("grid:\n  trials.detectors[0].poi.min_pixels: {from: 1, to: 200, steps: 200}\n  trials.detectors[0].poi.band_low_mm: {from: 1, to: 4, steps: 100}\n"), SWEEP_RUN, "file", "more than 10000 points"),
+    ("sweep missing base", {"s.yaml": SWEEP.replace("p.yaml", "nothere.yaml") + G100}, SWEEP_RUN, "file", "no such scenario file"),
+    ("sweep negative seed", sweep_case(G100 + "seeds: [-1]\n"), SWEEP_RUN, "file", "seeds"),
+    ("sweep seed twice", sweep_case(G100 + "seeds: [4, 4]\n"), SWEEP_RUN, "file", "given twice"),
+    ("sweep parameter also in set", sweep_case("grid:\n  trials.detectors: [[poi]]\n"), SWEEP_RUN, "file", "also in set"),
+    ("sweep unknown draw", sweep_case("random:\n  samples: 3\n  parameters:\n    trials.detectors[0].poi.min_pixels: {gaussian: [1, 2]}\n"), SWEEP_RUN, "file", "unknown draw 'gaussian'"),
+    ("sweep maximize and minimize", sweep_case(G100 + "objective: {maximize: click_tpr, minimize: click_tnr}\n"), SWEEP_RUN, "file", "one of maximize"),
+    ("sweep shard K over N", sweep_case(G100), SWEEP_RUN + ["--shard", "3/2"], "any", "1 <= K <= N"),
+    ("sweep shard not a fraction", sweep_case(G100), SWEEP_RUN + ["--shard", "two"], "any", "expected K/N"),
+    ("sweep into a foreign directory", sweep_case(G100, {"o/mine.txt": "user data"}), SWEEP_RUN, "any", "procamsim did not write"),
+    ("sweep without --out", sweep_case(G100), ["sweep", "s.yaml"], "any", "--check"),
+    ("merge a non-sweep directory", {"o/mine.txt": "x"}, ["merge", "o", "--out", "m"], "any", "not a sweep directory"),
+]
+
+
 def listing(root):
     out = {}
     for dirpath, dirnames, filenames in os.walk(root):

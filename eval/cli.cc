@@ -299,13 +299,15 @@ std::pair<int, int> ParseShard(const std::string& text) {
 }
 
 int CmdSweep(const std::string& path, const std::string& out, const std::string& shard_text,
-             int threads, bool progress) {
+             bool check, int threads, bool progress) {
   const auto [k, n] = shard_text.empty() ? std::pair<int, int>{1, 1} : ParseShard(shard_text);
   const SweepPlan plan = LoadSweep(path);
   int shared = 0;
   for (const auto& u : plan.units) shared += u.shared && u.points.size() > 1;
   std::printf("%s: %zu points x %zu seeds in %zu units (%d shared runs)\n", plan.name.c_str(),
               plan.points.size(), plan.seeds.size(), plan.units.size(), shared);
+  if (check) return 0;
+  if (out.empty()) throw InputError("--out", "required (or --check: only check the sweep)");
   const SweepRunReport r = RunSweep(plan, out, k, n, threads, progress);
   std::printf("shard %d/%d: ran %d units, %d already done, %d left to other shards (%.2f s)\n", k,
               n, r.run, r.skipped, r.other_shards, r.wall_s);
@@ -412,11 +414,11 @@ int RunCli(int argc, const char* const* argv) {
   auto* sweep = app.add_subcommand(
       "sweep", "run a parameter sweep over a base scenario (DIR/results.csv, DIR/summary.json)");
   sweep->add_option("sweep", scenario, "sweep YAML file (see the README: Sweeps)")->required();
-  sweep
-      ->add_option("--out", out,
-                   "sweep directory: new, empty, or this sweep's own (finished units are kept "
-                   "and skipped)")
-      ->required();
+  sweep->add_option("--out", out,
+                    "sweep directory: new, empty, or this sweep's own (finished units are kept "
+                    "and skipped); required unless --check");
+  bool sweep_check = false;
+  sweep->add_flag("--check", sweep_check, "check the sweep and print its plan; run nothing");
   sweep->add_option("--shard", shard, "run every N-th unit only: K/N (1 <= K <= N)");
   sweep->add_option("--threads", threads, "worker threads (results do not depend on it)")
       ->check(CLI::Range(1, 256));
@@ -478,7 +480,7 @@ int RunCli(int argc, const char* const* argv) {
     if (*render) return CmdRender(scenario, out, seed, frames, threads, progress);
     if (*regress)
       return CmdRegress(golden_dir, scenario_dir, junit, regress_out, threads, progress);
-    if (*sweep) return CmdSweep(scenario, out, shard, threads, progress);
+    if (*sweep) return CmdSweep(scenario, out, shard, sweep_check, threads, progress);
     if (*merge) return CmdMerge(merge_dirs, out);
     if (*list) return CmdList(scenario_dir, list_dir->count() > 0);
     if (*score) return CmdScore(scenario, events, out, seed, threads);

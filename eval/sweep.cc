@@ -229,6 +229,13 @@ std::string Hex(uint64_t v) {
   return b;
 }
 
+// "<where>: error: <message>" -> "<where>: <message>" (quoted inside another message).
+std::string WithoutErrorTag(std::string m) {
+  const size_t at = m.find(": error: ");
+  if (at != std::string::npos) m.replace(at, 9, ": ");
+  return m;
+}
+
 std::string ReadAll(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::ostringstream s;
@@ -256,7 +263,7 @@ SweepPlan LoadSweep(const std::string& path) {
     (void)b;
     base = YAML::LoadFile(plan.base);
   } catch (const InputError& e) {
-    throw InputError(root.Where("base"), std::string("base scenario: ") + e.what());
+    throw InputError(root.Where("base"), "base scenario: " + WithoutErrorTag(e.what()));
   }
   std::set<std::string> swept;
   // set: path -> value, for every point
@@ -506,11 +513,9 @@ SweepPlan LoadSweep(const std::string& path) {
       for (const auto& in : sc.inputs) inputs.insert(in);
       pt.detectors = Shareable(sc) ? int(DetectorItems(pt.tree).size()) : 0;
     } catch (const InputError& e) {
-      std::string inner = e.what();  // "<where>: error: <message>" -> "<where>: <message>"
-      const size_t at = inner.find(": error: ");
-      if (at != std::string::npos) inner.replace(at, 9, ": ");
-      throw InputError(values[p].empty() ? path : values[p][0].where,
-                       "point " + std::to_string(p) + " (" + label + "): " + inner);
+      throw InputError(
+          values[p].empty() ? path : values[p][0].where,
+          "point " + std::to_string(p) + " (" + label + "): " + WithoutErrorTag(e.what()));
     }
     h = HashBytes(h, YAML::Dump(pt.tree));
     plan.points.push_back(pt);
@@ -760,6 +765,28 @@ std::string G17(double v) {
   return b;
 }
 
+// The objective's and the curve's metrics are among `names` (a run's).
+void CheckMetricNames(const SweepPlan& plan, const std::set<std::string>& names) {
+  auto check = [&](const std::string& what, const std::string& metric) {
+    if (names.count(metric)) return;
+    const std::string hint =
+        DidYouMean(metric, std::vector<std::string>(names.begin(), names.end()));
+    throw InputError(plan.file, what + ": the runs have no metric '" + metric + "'" +
+                                    (hint.empty() ? "" : " (did you mean '" + hint + "'?)") +
+                                    "; finished units are kept: fix the sweep and run it again");
+  };
+  if (!plan.objective_metric.empty()) check("objective", plan.objective_metric);
+  for (const auto& c : plan.constraints) check("objective.subject_to", c.metric);
+  if (!plan.curve_x.empty()) check("curve.x", plan.curve_x), check("curve.y", plan.curve_y);
+}
+
+std::set<std::string> MetricNames(const nlohmann::json& unit) {
+  std::set<std::string> names;
+  for (const auto& r : unit["runs"])
+    for (const auto& [k, v] : r["metrics"].items()) names.insert(k);
+  return names;
+}
+
 // results.csv, summary.json and curve.csv from the unit files alone.
 void WriteResults(const SweepPlan& plan, const fs::path& dir,
                   const std::vector<nlohmann::json>& units) {
@@ -772,18 +799,7 @@ void WriteResults(const SweepPlan& plan, const fs::path& dir,
       auto& m = runs[r["point"].get<size_t>()][u["seed"].get<uint64_t>()];
       for (const auto& [k, v] : r["metrics"].items()) m[k] = v.get<double>(), names.insert(k);
     }
-  auto check_metric = [&](const std::string& what, const std::string& metric) {
-    if (names.count(metric)) return;
-    const std::string hint =
-        DidYouMean(metric, std::vector<std::string>(names.begin(), names.end()));
-    throw InputError(plan.file, what + ": no point has the metric '" + metric + "'" +
-                                    (hint.empty() ? "" : " (did you mean '" + hint + "'?)") +
-                                    "; the units are kept: fix the sweep and run it again");
-  };
-  if (!plan.objective_metric.empty()) check_metric("objective", plan.objective_metric);
-  for (const auto& c : plan.constraints) check_metric("objective.subject_to", c.metric);
-  if (!plan.curve_x.empty())
-    check_metric("curve.x", plan.curve_x), check_metric("curve.y", plan.curve_y);
+  CheckMetricNames(plan, names);
 
   std::string csv = "point,seed";
   for (const auto& p : plan.parameters) csv += "," + CsvField(p);
@@ -910,6 +926,8 @@ SweepRunReport RunSweep(const SweepPlan& plan, const std::string& out, int shard
   for (size_t u : todo) {
     const nlohmann::json j = RunUnit(plan, u, pool);
     WriteAtomic(dir / "units" / UnitName(u), j.dump(1) + "\n");
+    // A misspelt objective fails after the first unit, not after the sweep.
+    if (rep.run == 0) CheckMetricNames(plan, MetricNames(j));
     ++rep.run;
     bar.Step();
   }
