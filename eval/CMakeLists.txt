@@ -28,6 +28,7 @@ add_library(procamsim_eval
   experiment.cc
   registry.cc
   sweep.cc
+  report.cc
   cli.cc)
 procamsim_use_pch(procamsim_eval lib)
 find_library(STB_LIBRARY stb REQUIRED)
@@ -80,6 +81,10 @@ procamsim_test(eval/golden_test golden_test.cc procamsim_eval)
 procamsim_test(eval/output_test output_test.cc procamsim_eval)
 procamsim_test(eval/cli_test cli_test.cc procamsim_eval)
 procamsim_test(eval/sweep_test sweep_test.cc procamsim_eval)
+procamsim_test(eval/report_test report_test.cc procamsim_eval)
+# The report opened in headless chromium (puppeteer-core from build/node).
+add_test(NAME eval/report_browser_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report_browser_test $<TARGET_FILE:procamsim>
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 procamsim_test(eval/quiet_test quiet_test.cc procamsim_eval)
 # One test per shipped scenario, in two ctest entries: the POI scenarios, and the others.
 if(PROCAMSIM_SANITIZE)

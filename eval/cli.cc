@@ -23,6 +23,7 @@
 #include "eval/quiet.h"
 #include "eval/yaml_reader.h"
 #include "eval/scenario.h"
+#include "eval/report.h"
 #include "eval/sweep.h"
 #include "sim/depth_models.h"
 #include "sim/gltf_mesh.h"
@@ -319,6 +320,20 @@ int CmdSweep(const std::string& path, const std::string& out, const std::string&
   return 0;
 }
 
+int CmdReport(const std::string& dir, const std::string& out) {
+  OutputFile file(out, [](const std::string& head) {
+    return head.find("<!-- procamsim report -->") != std::string::npos;
+  });
+  ReportSummary sum;
+  const std::string html = BuildReport(dir, &sum);
+  WriteText(file.partial(), html);
+  file.Commit();
+  std::printf(
+      "wrote %s (%d scenario runs, %d sweeps, %d paper rows, %d plots, %d frames; %zu bytes)\n",
+      out.c_str(), sum.scenarios, sum.sweeps, sum.paper_rows, sum.plots, sum.frames, html.size());
+  return 0;
+}
+
 int CmdMerge(const std::vector<std::string>& dirs, const std::string& out) {
   const int units = MergeSweeps(dirs, out);
   std::printf("merged %d units into %s (results.csv, summary.json)\n", units, out.c_str());
@@ -428,6 +443,14 @@ int RunCli(int argc, const char* const* argv) {
   merge->add_option("dirs", merge_dirs, "sweep directories (the shards)")->required();
   merge->add_option("--out", out, "merged sweep directory")->required();
 
+  std::string report_dir;
+  auto* report = app.add_subcommand(
+      "report",
+      "one self-contained HTML report of a run, regress --out, render or sweep directory");
+  report->add_option("dir", report_dir, "the directory to report")->required();
+  report->add_option("--out", out, "the HTML file (replaced only if procamsim wrote it)")
+      ->required();
+
   auto* list = app.add_subcommand(
       "list", "print the scenario catalogue, the experiments, depth models and touch detectors");
   auto* list_dir =
@@ -482,6 +505,7 @@ int RunCli(int argc, const char* const* argv) {
       return CmdRegress(golden_dir, scenario_dir, junit, regress_out, threads, progress);
     if (*sweep) return CmdSweep(scenario, out, shard, sweep_check, threads, progress);
     if (*merge) return CmdMerge(merge_dirs, out);
+    if (*report) return CmdReport(report_dir, out);
     if (*list) return CmdList(scenario_dir, list_dir->count() > 0);
     if (*score) return CmdScore(scenario, events, out, seed, threads);
     if (*make_hand) {

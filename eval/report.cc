@@ -1,0 +1,614 @@
+#include "eval/report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "eval/input_error.h"
+
+namespace procamsim {
+
+namespace fs = std::filesystem;
+
+const std::vector<PaperFigure>& PaperFigures() {
+  static const std::vector<PaperFigure> rows = {
+      {"depth_accuracy_kinect_v1", "Kinect error at the ground plane, camera 0.7-1.2 m above it",
+       "< 5 mm", "worst_mean_abs_error_mm", "tabletop AR, section IV"},
+      {"depth_accuracy_kinect_v1", "Kinect axial noise at 1 m", "1.88 mm", "noise_std_mm_at_1m",
+       "Nguyen et al. 2012 (the model implemented)"},
+      {"depth_accuracy_kinect_v1", "Kinect axial noise at 2 m", "6.06 mm", "noise_std_mm_at_2m",
+       "Nguyen et al. 2012 (the model implemented)"},
+      {"depth_accuracy_kinect_v1", "Kinect axial noise at 3 m", "14.04 mm", "noise_std_mm_at_3m",
+       "Nguyen et al. 2012 (the model implemented)"},
+      {"tabletop_heightmap", "Height above the registered marker at the ground plane", "< 5 mm",
+       "worst_ground_error_mm_mean", "tabletop AR, sections III-B, III-C, IV"},
+      {"aruco_homography_indoor", "Four-marker ArUco homography, 48 points: RMS", "0.32 px",
+       "grid48_rms_px", "ECE 445, sections 2.4.1 and 3.2"},
+      {"aruco_homography_indoor", "Four-marker ArUco homography, 48 points: max", "0.87 px",
+       "grid48_max_px", "ECE 445, sections 2.4.1 and 3.2"},
+      {"aruco_ambient", "ArUco detection in direct sunlight", "~70%", "detect_rate_direct_sun",
+       "ECE 445, section 5.2"},
+      {"calib_procam_board", "Projector-camera calibration reprojection RMS, camera",
+       "0.12-0.35 px (real rigs)", "camera_reproj_rms_px", "Moreno & Taubin 2012; Huang et al."},
+      {"calib_procam_board", "Projector-camera calibration reprojection RMS, projector",
+       "0.64-1.59 px (real rigs)", "projector_reproj_rms_px", "Moreno & Taubin 2012; Huang et al."},
+      {"calib_procam_graycode", "Gray-code calibration reprojection RMS, camera",
+       "0.12-0.35 px (real rigs)", "camera_reproj_rms_px", "Moreno & Taubin 2012"},
+      {"calib_procam_graycode", "Gray-code calibration reprojection RMS, projector",
+       "0.64-1.59 px (real rigs)", "projector_reproj_rms_px", "Moreno & Taubin 2012"},
+      {"calib_dlt_disks", "About 30 disks give reasonable precision (true RMS, 30 points)",
+       "qualitative", "true_rms_px_n30", "POI, section 3.4"},
+      {"poi_click_paper", "POI virtual buttons (Tf 150, T1..T2 5..20 mm): click TPR",
+       "works (no rate given)", "click_tpr", "POI, section 3.5"},
+      {"poi_click_paper", "POI virtual buttons: click TNR", "works (no rate given)", "click_tnr",
+       "POI, section 3.5"},
+      {"poi_click_child", "Children need Tf 70-100: click TPR at Tf 85", "qualitative",
+       "click_tpr_tf85", "POI, section 3.5"},
+      {"pinch_click_paper", "Pinch click, 50 pinches: TPR", "94%", "pinch_tpr",
+       "ECE 445, section 3.2"},
+      {"pinch_click_paper", "Pinch click, 50 hovers: TNR", "92%", "hover_tnr",
+       "ECE 445, section 3.2"},
+      {"cursor_jitter", "Cursor jitter, x, raw", "4.7 px", "jitter_std_px_x_raw",
+       "ECE 445, section 3.2"},
+      {"cursor_jitter", "Cursor jitter, x, after the EMA", "1.1 px", "jitter_std_px_x_ema",
+       "ECE 445, section 3.2"},
+      {"pinch_latency", "Pinch to visible response, filmed at 120 fps: mean", "72 ms (± 18)",
+       "latency_ms_mean", "ECE 445, section 3.2"},
+      {"pinch_latency", "Pinch to visible response, filmed at 120 fps: max", "105 ms",
+       "latency_ms_max", "ECE 445, section 3.2"},
+      {"poi_latency", "Touch to visible response, filmed as ECE 445 filmed pinches: mean",
+       "72 ms (± 18; their rig)", "observed_latency_ms_mean", "ECE 445, section 3.2"},
+      {"tabletop_highlight", "Tabletop objects found and highlighted: detection rate",
+       "qualitative", "detection_rate", "projection-mapping UI, sections 2.2-2.3"},
+      {"tabletop_highlight", "Tabletop objects highlighted: IoU in the projector image",
+       "qualitative", "highlight_iou_mean", "projection-mapping UI, sections 2.2-2.3"},
+      {"tabletop_fingertips", "Coloured fingertip markers and pinch: pinch TPR", "qualitative",
+       "pinch_tpr", "tabletop AR, section VI (ARBlocks)"},
+  };
+  return rows;
+}
+
+namespace {
+
+constexpr uintmax_t kMaxTextBytes = 64u << 20;
+constexpr uintmax_t kMaxImageBytes = 64u << 20;
+constexpr int kMaxFramesPerKind = 3;
+
+std::string ReadText(const fs::path& p) {
+  std::error_code ec;
+  const uintmax_t size = fs::file_size(p, ec);
+  if (ec) throw InputError(p.string(), "cannot read: " + ec.message());
+  if (size > kMaxTextBytes) throw InputError(p.string(), "larger than 64 MiB: not procamsim's");
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+nlohmann::json ReadJson(const fs::path& p) {
+  try {
+    return nlohmann::json::parse(ReadText(p));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(p.string(), std::string("not valid JSON: ") + e.what());
+  }
+}
+
+// Rows of a CSV file with a header (quoted fields as procamsim writes them).
+std::vector<std::vector<std::string>> ReadCsv(const fs::path& p) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(ReadText(p));
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> row;
+    std::string f;
+    bool quoted = false;
+    for (size_t i = 0; i < line.size(); ++i) {
+      const char c = line[i];
+      if (quoted) {
+        if (c == '"' && i + 1 < line.size() && line[i + 1] == '"')
+          f += '"', ++i;
+        else if (c == '"')
+          quoted = false;
+        else
+          f += c;
+      } else if (c == '"') {
+        quoted = true;
+      } else if (c == ',') {
+        row.push_back(f), f.clear();
+      } else {
+        f += c;
+      }
+    }
+    row.push_back(f);
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+std::string Esc(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    switch (c) {
+      case '&':
+        o += "&amp;";
+        break;
+      case '<':
+        o += "&lt;";
+        break;
+      case '>':
+        o += "&gt;";
+        break;
+      case '"':
+        o += "&quot;";
+        break;
+      default:
+        o += c;
+    }
+  }
+  return o;
+}
+
+std::string Num(double v) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+
+bool ToDouble(const std::string& s, double* v) {
+  if (s.empty()) return false;
+  char* end = nullptr;
+  *v = std::strtod(s.c_str(), &end);
+  return end && *end == '\0' && std::isfinite(*v);
+}
+
+// Base64 of bytes, for images inline (data: URIs). Written by hand: none of
+// procamsim's dependencies offers a public encoder.
+std::string Base64(const std::vector<uchar>& in) {
+  static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string o;
+  o.reserve((in.size() + 2) / 3 * 4);
+  for (size_t i = 0; i < in.size(); i += 3) {
+    const uint32_t n = (uint32_t(in[i]) << 16) |
+                       (i + 1 < in.size() ? uint32_t(in[i + 1]) << 8 : 0) |
+                       (i + 2 < in.size() ? uint32_t(in[i + 2]) : 0);
+    o += t[(n >> 18) & 63], o += t[(n >> 12) & 63];
+    o += i + 1 < in.size() ? t[(n >> 6) & 63] : '=';
+    o += i + 2 < in.size() ? t[n & 63] : '=';
+  }
+  return o;
+}
+
+// A line or scatter plot as inline SVG. Written by hand: no dependency here
+// draws SVG (the report must open with no network and no script).
+struct Series {
+  std::string name;
+  std::vector<std::pair<double, double>> xy;
+  bool line = true;
+};
+
+double NiceStep(double span) {
+  const double raw = span / 5;
+  const double mag = std::pow(10, std::floor(std::log10(raw)));
+  for (double m : {1.0, 2.0, 2.5, 5.0, 10.0})
+    if (raw <= m * mag) return m * mag;
+  return 10 * mag;
+}
+
+std::string Plot(const std::string& title, const std::string& xlabel, const std::string& ylabel,
+                 const std::vector<Series>& series, const std::vector<std::string>& notes = {}) {
+  static const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd",
+                                  "#ff7f0e", "#8c564b", "#e377c2", "#17becf"};
+  double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+  for (const auto& s : series)
+    for (const auto& [x, y] : s.xy)
+      x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+  if (!(x0 <= x1)) return "";
+  if (x1 - x0 < 1e-12) x0 -= 0.5, x1 += 0.5;
+  if (y1 - y0 < 1e-12) y0 -= 0.5, y1 += 0.5;
+  const double xs = NiceStep(x1 - x0), ys = NiceStep(y1 - y0);
+  x0 = std::floor(x0 / xs) * xs, x1 = std::ceil(x1 / xs) * xs;
+  y0 = std::floor(y0 / ys) * ys, y1 = std::ceil(y1 / ys) * ys;
+  const double W = 600, H = 340, L = 70, R = 170, T = 30, B = 50;
+  auto px = [&](double x) { return L + (x - x0) / (x1 - x0) * (W - L - R); };
+  auto py = [&](double y) { return H - B - (y - y0) / (y1 - y0) * (H - T - B); };
+  std::ostringstream o;
+  o << "<figure><svg class=\"plot\" xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W
+    << "\" height=\"" << H << "\" viewBox=\"0 0 " << W << " " << H << "\">";
+  o << "<text x=\"" << L << "\" y=\"18\" font-size=\"14\" font-weight=\"bold\">" << Esc(title)
+    << "</text>";
+  o << "<rect x=\"" << L << "\" y=\"" << T << "\" width=\"" << W - L - R << "\" height=\""
+    << H - T - B << "\" fill=\"none\" stroke=\"#444\"/>";
+  for (double x = x0; x <= x1 + xs * 1e-6; x += xs)
+    o << "<line x1=\"" << px(x) << "\" x2=\"" << px(x) << "\" y1=\"" << H - B << "\" y2=\""
+      << H - B + 5 << "\" stroke=\"#444\"/><text x=\"" << px(x) << "\" y=\"" << H - B + 18
+      << "\" font-size=\"11\" text-anchor=\"middle\">" << Num(x) << "</text>";
+  for (double y = y0; y <= y1 + ys * 1e-6; y += ys)
+    o << "<line x1=\"" << L - 5 << "\" x2=\"" << W - R << "\" y1=\"" << py(y) << "\" y2=\"" << py(y)
+      << "\" stroke=\"#ddd\"/><text x=\"" << L - 8 << "\" y=\"" << py(y) + 4
+      << "\" font-size=\"11\" text-anchor=\"end\">" << Num(y) << "</text>";
+  o << "<text x=\"" << (L + W - R) / 2 << "\" y=\"" << H - 10
+    << "\" font-size=\"12\" text-anchor=\"middle\">" << Esc(xlabel) << "</text>";
+  o << "<text x=\"14\" y=\"" << (T + H - B) / 2 << "\" font-size=\"12\" text-anchor=\"middle\" "
+    << "transform=\"rotate(-90 14 " << (T + H - B) / 2 << ")\">" << Esc(ylabel) << "</text>";
+  for (size_t i = 0; i < series.size(); ++i) {
+    const auto& s = series[i];
+    const char* c = colours[i % 8];
+    if (s.line && s.xy.size() > 1) {
+      o << "<polyline class=\"series\" fill=\"none\" stroke=\"" << c
+        << "\" stroke-width=\"1.8\" points=\"";
+      for (const auto& [x, y] : s.xy) o << px(x) << "," << py(y) << " ";
+      o << "\"/>";
+    }
+    if (!s.line || s.xy.size() <= 40)
+      for (const auto& [x, y] : s.xy)
+        o << "<circle class=\"point\" cx=\"" << px(x) << "\" cy=\"" << py(y) << "\" r=\"3\" fill=\""
+          << c << "\"/>";
+    o << "<rect x=\"" << W - R + 12 << "\" y=\"" << T + 4 + 18 * i
+      << "\" width=\"12\" height=\"12\" fill=\"" << c << "\"/><text x=\"" << W - R + 30 << "\" y=\""
+      << T + 14 + 18 * i << "\" font-size=\"11\">" << Esc(s.name.substr(0, 24)) << "</text>";
+  }
+  o << "</svg>";
+  for (const auto& n : notes) o << "<figcaption>" << Esc(n) << "</figcaption>";
+  o << "</figure>\n";
+  return o.str();
+}
+
+std::string Table(const std::vector<std::string>& header,
+                  const std::vector<std::vector<std::string>>& rows, const std::string& cls = "") {
+  std::ostringstream o;
+  o << "<table" << (cls.empty() ? "" : " class=\"" + cls + "\"") << "><tr>";
+  for (const auto& h : header) o << "<th>" << Esc(h) << "</th>";
+  o << "</tr>\n";
+  for (const auto& r : rows) {
+    o << "<tr>";
+    for (const auto& c : r) o << "<td>" << Esc(c) << "</td>";
+    o << "</tr>\n";
+  }
+  o << "</table>\n";
+  return o.str();
+}
+
+// Plots from a run's metric names: calibration error vs points
+// (true_rms_px_n<N>) and anything measured at a distance, height, angle or
+// light level (<name>_at_<v>[p<frac>]<unit>).
+std::vector<std::string> MetricPlots(const std::map<std::string, double>& m) {
+  std::vector<std::string> plots;
+  static const std::regex n_points(R"(^(.*)_n(\d+)$)");
+  static const std::regex at(R"(^(.*)_at_(\d+)(?:p(\d+))?(m|mm|deg|lx)(?:_(.*))?$)");
+  std::map<std::string, Series> by_points;
+  std::map<std::string, std::map<std::string, Series>> by_unit;  // unit -> series
+  for (const auto& [k, v] : m) {
+    std::smatch s;
+    if (std::regex_match(k, s, n_points) && s[1].str().find("rms") != std::string::npos) {
+      auto& ser = by_points[s[1]];
+      ser.name = s[1];
+      ser.xy.push_back({std::stod(s[2]), v});
+    } else if (std::regex_match(k, s, at)) {
+      const double x = std::stod(s[2].str() + (s[3].matched ? "." + s[3].str() : ""));
+      const std::string name = s[1].str() + (s[5].matched ? " (" + s[5].str() + ")" : "");
+      auto& ser = by_unit[s[4]][name];
+      ser.name = name;
+      ser.xy.push_back({x, v});
+    }
+  }
+  std::vector<Series> pts;
+  for (auto& [k, s] : by_points)
+    if (s.xy.size() > 1) std::sort(s.xy.begin(), s.xy.end()), pts.push_back(s);
+  if (!pts.empty())
+    plots.push_back(Plot("Calibration error against the number of points", "points", "px", pts));
+  static const std::map<std::string, std::string> unit_names = {{"m", "distance (m)"},
+                                                                {"mm", "height (mm)"},
+                                                                {"deg", "angle (deg)"},
+                                                                {"lx", "illuminance (lx)"}};
+  for (auto& [unit, group] : by_unit) {
+    std::vector<Series> ss;
+    for (auto& [k, s] : group)
+      if (s.xy.size() > 1) std::sort(s.xy.begin(), s.xy.end()), ss.push_back(s);
+    if (ss.size() > 8) ss.resize(8);
+    if (!ss.empty())
+      plots.push_back(
+          Plot("Metrics against " + unit_names.at(unit), unit_names.at(unit), "value", ss));
+  }
+  return plots;
+}
+
+// The curves a poi_click run writes beside its metrics.
+std::vector<std::string> CurvePlots(const fs::path& dir) {
+  std::vector<std::string> plots;
+  std::error_code ec;
+  if (fs::is_regular_file(dir / "latency_survival.csv", ec)) {
+    std::map<std::string, Series> by;
+    const auto rows = ReadCsv(dir / "latency_survival.csv");
+    for (size_t i = 1; i < rows.size(); ++i) {
+      double x, y;
+      if (rows[i].size() == 3 && ToDouble(rows[i][1], &x) && ToDouble(rows[i][2], &y))
+        by[rows[i][0]].name = rows[i][0], by[rows[i][0]].xy.push_back({x, y});
+    }
+    std::vector<Series> ss;
+    for (auto& [k, s] : by) ss.push_back(s);
+    if (!ss.empty())
+      plots.push_back(
+          Plot("Touches not yet clicked against the time since contact", "ms since contact",
+               "share not clicked", ss,
+               {"latency_survival.csv: the latency distribution of every touch trial"}));
+  }
+  if (fs::is_regular_file(dir / "click_by_height.csv", ec)) {
+    std::map<std::string, Series> by;
+    const auto rows = ReadCsv(dir / "click_by_height.csv");
+    for (size_t i = 1; i < rows.size(); ++i) {
+      double a, b, r;
+      if (rows[i].size() == 6 && ToDouble(rows[i][1], &a) && ToDouble(rows[i][2], &b) &&
+          ToDouble(rows[i][5], &r))
+        by[rows[i][0]].name = rows[i][0], by[rows[i][0]].xy.push_back({(a + b) / 2, r});
+    }
+    std::vector<Series> ss;
+    for (auto& [k, s] : by) ss.push_back(s);
+    if (!ss.empty())
+      plots.push_back(Plot("Click rate against the fingertip's lowest height", "lowest height (mm)",
+                           "click rate", ss, {"click_by_height.csv: 1 mm bins over every pass"}));
+  }
+  return plots;
+}
+
+std::string ImageTag(const cv::Mat& img, const std::string& caption) {
+  cv::Mat shown = img;
+  if (shown.cols > 480)
+    cv::resize(img, shown, {480, int(std::lround(480.0 * img.rows / img.cols))}, 0, 0,
+               cv::INTER_AREA);
+  std::vector<uchar> png;
+  cv::imencode(".png", shown, png);
+  return "<figure class=\"frame\"><img alt=\"" + Esc(caption) + "\" src=\"data:image/png;base64," +
+         Base64(png) + "\"/><figcaption>" + Esc(caption) + "</figcaption></figure>\n";
+}
+
+// A 16-bit depth image in millimetres, colourized between its 1st and 99th
+// percentiles of valid depth (invalid pixels black).
+cv::Mat Colourize(const cv::Mat& depth) {
+  std::vector<uint16_t> v;
+  for (int r = 0; r < depth.rows; ++r)
+    for (int c = 0; c < depth.cols; ++c)
+      if (const uint16_t d = depth.at<uint16_t>(r, c)) v.push_back(d);
+  cv::Mat out(depth.size(), CV_8UC3, cv::Scalar(0, 0, 0));
+  if (v.empty()) return out;
+  std::sort(v.begin(), v.end());
+  const double lo = v[v.size() / 100], hi = std::max<double>(lo + 1, v[v.size() * 99 / 100]);
+  cv::Mat1b g(depth.size());
+  for (int r = 0; r < depth.rows; ++r)
+    for (int c = 0; c < depth.cols; ++c)
+      g(r, c) = uchar(std::clamp((depth.at<uint16_t>(r, c) - lo) / (hi - lo) * 255, 0.0, 255.0));
+  cv::applyColorMap(g, out, cv::COLORMAP_TURBO);
+  for (int r = 0; r < depth.rows; ++r)
+    for (int c = 0; c < depth.cols; ++c)
+      if (!depth.at<uint16_t>(r, c)) out.at<cv::Vec3b>(r, c) = {0, 0, 0};
+  return out;
+}
+
+// The first frames of each kind a render directory holds.
+std::string FramesSection(const fs::path& dir, int* count) {
+  std::map<std::string, std::vector<fs::path>> kinds;
+  static const std::regex frame(R"(^(depth|color|highlight|filmed|ir)_(\d{4,})\.png$)");
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    std::smatch s;
+    const std::string n = e.path().filename().string();
+    if (e.is_regular_file(ec) && std::regex_match(n, s, frame)) kinds[s[1]].push_back(e.path());
+  }
+  std::string html;
+  for (auto& [kind, files] : kinds) {
+    std::sort(files.begin(), files.end());
+    for (size_t i = 0; i < files.size() && int(i) < kMaxFramesPerKind; ++i) {
+      if (fs::file_size(files[i], ec) > kMaxImageBytes) continue;
+      const cv::Mat img = cv::imread(files[i].string(), cv::IMREAD_UNCHANGED);
+      if (img.empty()) throw InputError(files[i].string(), "not a readable PNG");
+      cv::Mat shown = img;
+      std::string caption = files[i].filename().string();
+      if (kind == "depth" && img.type() == CV_16UC1)
+        shown = Colourize(img), caption += " (colourized: near blue, far red; black: no depth)";
+      else if (img.depth() == CV_16U)
+        img.convertTo(shown, CV_8U, 1.0 / 256);
+      html += ImageTag(shown, caption);
+      ++*count;
+    }
+  }
+  return html.empty() ? "" : "<h3>Sample frames</h3>\n<div class=\"frames\">" + html + "</div>\n";
+}
+
+struct RunSection {
+  std::string name, experiment, html;
+  std::map<std::string, double> metrics;
+};
+
+RunSection RunOf(const fs::path& dir, ReportSummary* sum) {
+  const nlohmann::json j = ReadJson(dir / "metrics.json");
+  RunSection r;
+  if (!j.is_object() || !j.contains("metrics") || !j["metrics"].is_object())
+    throw InputError((dir / "metrics.json").string(),
+                     "not a procamsim metrics.json (no \"metrics\" map)");
+  r.name = j.value("scenario", dir.filename().string());
+  r.experiment = j.value("experiment", "");
+  for (const auto& [k, v] : j["metrics"].items())
+    if (v.is_number()) r.metrics[k] = v.get<double>();
+  std::ostringstream o;
+  o << "<section class=\"run\" id=\"run-" << Esc(r.name) << "\"><h2>" << Esc(r.name) << "</h2>\n";
+  o << "<p>experiment <code>" << Esc(r.experiment) << "</code>, seed "
+    << Esc(j.contains("seed") ? j["seed"].dump() : "?") << ", from <code>" << Esc(dir.string())
+    << "</code></p>\n";
+  std::vector<std::vector<std::string>> paper;
+  for (const auto& f : PaperFigures())
+    if (f.scenario == r.name && r.metrics.count(f.metric))
+      paper.push_back({f.claim, f.paper, Num(r.metrics.at(f.metric)), f.metric, f.source});
+  if (!paper.empty())
+    o << "<h3>Paper vs procamsim</h3>\n"
+      << Table({"claim", "paper", "procamsim", "metric", "source"}, paper, "paper");
+  for (const auto& p : MetricPlots(r.metrics)) o << p, ++sum->plots;
+  for (const auto& p : CurvePlots(dir)) o << p, ++sum->plots;
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& [k, v] : r.metrics) rows.push_back({k, Num(v)});
+  o << "<h3>Metrics</h3>\n" << Table({"metric", "value"}, rows, "metrics");
+  if (fs::is_regular_file(dir / "timing.json")) {
+    const nlohmann::json t = ReadJson(dir / "timing.json");
+    o << "<p class=\"timing\">" << t.value("frames", 0) << " frames in "
+      << Num(t.value("wall_s", 0.0)) << " s (realtime factor "
+      << Num(t.value("realtime_factor", 0.0)) << ")</p>\n";
+  }
+  o << FramesSection(dir, &sum->frames);
+  o << "</section>\n";
+  r.html = o.str();
+  sum->paper_rows += int(paper.size());
+  return r;
+}
+
+std::string SweepSection(const fs::path& dir, ReportSummary* sum) {
+  const nlohmann::json s = ReadJson(dir / "summary.json");
+  std::ostringstream o;
+  const std::string name = s.value("sweep", "sweep");
+  o << "<section class=\"sweep\" id=\"sweep-" << Esc(name) << "\"><h2>Sweep " << Esc(name)
+    << "</h2>\n";
+  o << "<p>" << Esc(s.value("description", "")) << "</p>\n<p>base <code>"
+    << Esc(s.value("base", "")) << "</code>; " << s["points"].size() << " points x "
+    << s["seeds"].size() << " seeds</p>\n";
+  std::vector<std::string> params = s.value("parameters", std::vector<std::string>{});
+  // The metrics the sweep names first, then a few of the rest.
+  std::vector<std::string> shown;
+  auto add = [&](const std::string& m) {
+    if (!m.empty() && std::find(shown.begin(), shown.end(), m) == shown.end()) shown.push_back(m);
+  };
+  std::string objective;
+  bool maximize = true;
+  if (s.contains("objective")) {
+    maximize = s["objective"].contains("maximize");
+    objective = s["objective"].value(maximize ? "maximize" : "minimize", "");
+    add(objective);
+    if (s["objective"].contains("subject_to"))
+      for (const auto& [k, v] : s["objective"]["subject_to"].items()) add(k);
+  }
+  std::string cx, cy;
+  if (s.contains("curve"))
+    cx = s["curve"].value("x", ""), cy = s["curve"].value("y", ""), add(cx), add(cy);
+  if (!s["points"].empty())
+    for (const auto& [k, v] : s["points"][0]["metrics"].items())
+      if (shown.size() < 8) add(k);
+  int best = -1;
+  if (s.contains("best_point") && s["best_point"].is_object())
+    best = s["best_point"].value("point", -1);
+  if (!objective.empty())
+    o << "<p class=\"best\">best point (" << (maximize ? "maximize " : "minimize ")
+      << Esc(objective)
+      << (s["objective"].contains("subject_to")
+              ? ", subject to " + Esc(s["objective"]["subject_to"].dump())
+              : "")
+      << "): " << (best < 0 ? "none satisfies the constraints" : "point " + std::to_string(best))
+      << "</p>\n";
+  if (!cx.empty() && fs::is_regular_file(dir / "curve.csv")) {
+    Series all{"points", {}, false}, front{"frontier", {}, true}, b{"best point", {}, false};
+    const auto rows = ReadCsv(dir / "curve.csv");
+    for (size_t i = 1; i < rows.size(); ++i) {
+      double x, y;
+      if (rows[i].size() != 4 || !ToDouble(rows[i][1], &x) || !ToDouble(rows[i][2], &y)) continue;
+      all.xy.push_back({x, y});
+      if (rows[i][3] == "1") front.xy.push_back({x, y});
+      if (rows[i][0] == std::to_string(best)) b.xy.push_back({x, y});
+    }
+    std::vector<Series> ss = {all, front};
+    if (!b.xy.empty()) ss.push_back(b);
+    o << Plot(
+        cy + " against " + cx + " over the sweep's points", cx, cy, ss,
+        {"curve.csv: each point's mean over its seeds; the frontier joins the points no other "
+         "point beats in both"});
+    ++sum->plots;
+  }
+  std::vector<std::string> header = {"point"};
+  for (const auto& p : params) header.push_back(p);
+  for (const auto& m : shown) header.push_back(m);
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& p : s["points"]) {
+    std::vector<std::string> row = {std::to_string(p.value("point", -1)) +
+                                    (p.value("point", -1) == best ? " (best)" : "")};
+    for (const auto& q : params) row.push_back(p["values"].value(q, ""));
+    for (const auto& m : shown)
+      row.push_back(p["metrics"].contains(m) ? Num(p["metrics"][m].get<double>()) : "");
+    rows.push_back(row);
+  }
+  o << Table(header, rows, "sweep-points") << "</section>\n";
+  ++sum->sweeps;
+  return o.str();
+}
+
+}  // namespace
+
+std::string BuildReport(const std::string& dir_text, ReportSummary* sum) {
+  const fs::path dir(dir_text);
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw InputError(dir_text, "no such directory");
+  std::vector<std::string> sections;
+  std::vector<RunSection> runs;
+  if (fs::is_regular_file(dir / ".procamsim-sweep", ec) &&
+      fs::is_regular_file(dir / "summary.json", ec))
+    sections.push_back(SweepSection(dir, sum));
+  if (fs::is_regular_file(dir / "metrics.json", ec)) runs.push_back(RunOf(dir, sum));
+  std::vector<fs::path> subs;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.is_directory(ec) && !e.is_symlink(ec)) subs.push_back(e.path());
+  std::sort(subs.begin(), subs.end());
+  for (const auto& s : subs) {
+    if (fs::is_regular_file(s / "metrics.json", ec))
+      runs.push_back(RunOf(s, sum));
+    else if (fs::is_regular_file(s / ".procamsim-sweep", ec) &&
+             fs::is_regular_file(s / "summary.json", ec))
+      sections.push_back(SweepSection(s, sum));
+    else if (const std::string f = FramesSection(s, &sum->frames); !f.empty())
+      sections.push_back("<section class=\"render\"><h2>Rendered frames: " +
+                         Esc(s.filename().string()) + "</h2>\n" + f + "</section>\n");
+  }
+  int frames = 0;
+  const std::string loose_frames = runs.empty() || !fs::is_regular_file(dir / "metrics.json", ec)
+                                       ? FramesSection(dir, &frames)
+                                       : "";
+  sum->frames += frames;
+  sum->scenarios = int(runs.size());
+  if (runs.empty() && sections.empty() && loose_frames.empty())
+    throw InputError(dir_text,
+                     "nothing to report: expected a run (metrics.json), regress --out, "
+                     "render or sweep directory");
+  std::ostringstream o;
+  o << "<!DOCTYPE html>\n<!-- procamsim report -->\n<html lang=\"en\"><head><meta "
+       "charset=\"utf-8\">"
+    << "<title>procamsim report: " << Esc(dir.filename().string()) << "</title><style>"
+    << "body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}"
+    << "table{border-collapse:collapse;margin:0.5em 0 1em}td,th{border:1px solid #ccc;padding:3px "
+       "8px;"
+    << "font-size:13px;text-align:left}th{background:#f2f2f2}code{background:#f4f4f4}"
+    << "figure{display:inline-block;margin:0.5em}figcaption{font-size:12px;color:#555;max-width:"
+       "600px}"
+    << ".frames img{border:1px solid #ccc}section{border-top:2px solid "
+       "#ddd;margin-top:1.5em}</style>"
+    << "</head><body>\n<h1>procamsim report</h1>\n<p>from <code>" << Esc(dir_text)
+    << "</code>: " << runs.size() << " scenario run(s), " << sum->sweeps << " sweep(s)</p>\n";
+  // The paper table over every scenario here first.
+  std::vector<std::vector<std::string>> paper;
+  for (const auto& r : runs)
+    for (const auto& f : PaperFigures())
+      if (f.scenario == r.name && r.metrics.count(f.metric))
+        paper.push_back({r.name, f.claim, f.paper, Num(r.metrics.at(f.metric)), f.source});
+  if (!paper.empty())
+    o << "<h2>Paper vs procamsim</h2>\n"
+      << Table({"scenario", "claim", "paper", "procamsim", "source"}, paper, "paper");
+  for (const auto& s : sections) o << s;
+  for (const auto& r : runs) o << r.html;
+  if (!loose_frames.empty())
+    o << "<section class=\"render\"><h2>Rendered frames</h2>\n" << loose_frames << "</section>\n";
+  o << "</body></html>\n";
+  return o.str();
+}
+
+}  // namespace procamsim
