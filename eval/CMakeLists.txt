@@ -82,9 +82,16 @@ procamsim_test(eval/output_test output_test.cc procamsim_eval)
 procamsim_test(eval/cli_test cli_test.cc procamsim_eval)
 procamsim_test(eval/sweep_test sweep_test.cc procamsim_eval)
 procamsim_test(eval/report_test report_test.cc procamsim_eval)
-# The report opened in headless chromium (puppeteer-core from build/node).
-add_test(NAME eval/report_browser_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report_browser_test $<TARGET_FILE:procamsim>
-         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+# The report opened in headless chromium (puppeteer-core from build/node), and
+# a sweep killed and resumed: in the normal build only (the code they drive
+# runs sanitized in eval/report_test and eval/sweep_test; CI's sanitized ctest
+# is packed to its time limit).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+if(NOT PROCAMSIM_SANITIZE)
+  add_test(NAME eval/report_browser_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report_browser_test $<TARGET_FILE:procamsim>
+           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  add_test(NAME eval/sweep_kill_test COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/sweep_kill_test.py $<TARGET_FILE:procamsim>)
+endif()
 procamsim_test(eval/quiet_test quiet_test.cc procamsim_eval)
 # One test per shipped scenario, in two ctest entries: the POI scenarios, and the others.
 if(PROCAMSIM_SANITIZE)
@@ -139,9 +146,6 @@ if(PROCAMSIM_SANITIZE)
 else()
   set(PROCAMSIM_KILLS 20)
 endif()
-# A sweep killed after its first unit resumes, skips it and gives the bytes of
-# an uninterrupted run.
-add_test(NAME eval/sweep_kill_test COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/sweep_kill_test.py $<TARGET_FILE:procamsim>)
 # A real single-node Slurm (scripts/slurm/local_cluster): a 4-task array and the
 # merge job give the bytes of a one-process sweep. Only where Slurm and munge
 # are installed (scripts/setup --with-slurm) and ctest runs as root (slurmd).

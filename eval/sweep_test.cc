@@ -23,6 +23,15 @@ std::string Read(const fs::path& p) {
   return s.str();
 }
 
+// Few trials; fewer under the sanitizers (~8x slower), the same code paths.
+#ifdef PROCAMSIM_SANITIZED
+constexpr const char* kTrials =
+    "  trials.touch_trials: 1\n  trials.hover_trials: 1\n  trials.near_miss_trials: 1\n";
+#else
+constexpr const char* kTrials =
+    "  trials.touch_trials: 3\n  trials.hover_trials: 2\n  trials.near_miss_trials: 2\n";
+#endif
+
 class SweepTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -37,8 +46,9 @@ class SweepTest : public ::testing::Test {
   fs::path Write(const std::string& body, const std::string& reacts = "false") {
     const fs::path f = root_ / "s.yaml";
     std::ofstream(f) << "name: t\nbase: " << fs::absolute("scenarios/poi_click_paper.yaml").string()
-                     << "\nset:\n  trials.touch_trials: 3\n  trials.hover_trials: 2\n"
-                        "  trials.near_miss_trials: 2\n  trials.drag_trials: 0\n"
+                     << "\nset:\n"
+                     << kTrials
+                     << "  trials.drag_trials: 0\n"
                         "  trials.user: {reacts: "
                      << reacts << "}\n"
                      << body;
@@ -61,7 +71,7 @@ TEST_F(SweepTest, AGridSetsEveryCombinationAtItsPathAndSharesOneRunPerSeed) {
   EXPECT_EQ(plan.points[1].values, (std::vector<std::string>{"3", "150"}));
   EXPECT_EQ(plan.points[5].values, (std::vector<std::string>{"5", "200"}));
   EXPECT_EQ(plan.points[4].tree["trials"]["detectors"][0]["poi"]["min_pixels"].as<int>(), 150);
-  EXPECT_EQ(plan.points[4].tree["trials"]["touch_trials"].as<int>(), 3);
+  EXPECT_EQ(plan.points[4].tree["trials"]["drag_trials"].as<int>(), 0);
   ASSERT_EQ(plan.units.size(), 2u);  // one shared run per seed
   EXPECT_TRUE(plan.units[0].shared);
   EXPECT_EQ(plan.units[0].points.size(), 6u);
