@@ -118,7 +118,6 @@ std::string FormatVerdictTable(const std::vector<Verdict>& verdicts) {
   return s.str();
 }
 
-namespace {
 std::string XmlEscape(const std::string& in) {
   std::string out;
   for (char c : in) {
@@ -141,7 +140,6 @@ std::string XmlEscape(const std::string& in) {
   }
   return out;
 }
-}  // namespace
 
 std::string JunitXml(const std::vector<Verdict>& verdicts,
                      const std::map<std::string, double>& seconds) {

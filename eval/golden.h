@@ -37,6 +37,9 @@ struct Verdict {
 std::vector<Verdict> Compare(const Golden& golden, const std::map<std::string, double>& got);
 
 // A fixed-width table: metric, golden, got, tolerance, verdict.
+// &, <, > and " as entities (XML and HTML text and attributes).
+std::string XmlEscape(const std::string& in);
+
 std::string FormatVerdictTable(const std::vector<Verdict>& verdicts);
 
 // JUnit XML, one testsuite per scenario, one testcase per metric.

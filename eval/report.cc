@@ -14,6 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "eval/golden.h"
 #include "eval/input_error.h"
 
 namespace procamsim {
@@ -135,28 +136,7 @@ std::vector<std::vector<std::string>> ReadCsv(const fs::path& p) {
   return rows;
 }
 
-std::string Esc(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        o += "&amp;";
-        break;
-      case '<':
-        o += "&lt;";
-        break;
-      case '>':
-        o += "&gt;";
-        break;
-      case '"':
-        o += "&quot;";
-        break;
-      default:
-        o += c;
-    }
-  }
-  return o;
-}
+std::string Esc(const std::string& s) { return XmlEscape(s); }
 
 std::string Num(double v) {
   char b[40];

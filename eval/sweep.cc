@@ -600,7 +600,9 @@ std::string MarkerText(const SweepPlan& plan) {
 }
 
 // Opens (makes, adopts an empty one, or resumes) a sweep directory of this plan.
-void OpenSweepDir(const SweepPlan& plan, const std::string& out) {
+// `also` are files besides the plan's inputs it may not hold (the sweep file).
+void OpenSweepDir(const SweepPlan& plan, const std::string& out,
+                  const std::vector<std::string>& also = {}) {
   if (out.empty()) throw InputError("--out", "empty output path");
   std::error_code ec;
   const fs::path o(out);
@@ -609,7 +611,9 @@ void OpenSweepDir(const SweepPlan& plan, const std::string& out) {
     throw InputError(out, "refusing to use as sweep directory: " + why);
   };
   const fs::path canon = fs::weakly_canonical(fs::absolute(o), ec);
-  for (const auto& in : plan.inputs) {
+  std::vector<std::string> inputs = plan.inputs;
+  inputs.insert(inputs.end(), also.begin(), also.end());
+  for (const auto& in : inputs) {
     const fs::path ip = fs::weakly_canonical(fs::absolute(in), ec);
     const auto rel = ip.lexically_relative(canon);
     if (ip == canon || (!rel.empty() && *rel.begin() != ".."))
@@ -906,7 +910,7 @@ SweepRunReport RunSweep(const SweepPlan& plan, const std::string& out, int shard
   if (shards < 1 || shard < 1 || shard > shards)
     throw InputError("--shard", "expected K/N with 1 <= K <= N");
   const auto start = std::chrono::steady_clock::now();
-  OpenSweepDir(plan, out);
+  OpenSweepDir(plan, out, {plan.file});
   const fs::path dir(out);
   WriteAtomic(dir / "plan.json", PlanJson(plan).dump(2) + "\n");
   SweepRunReport rep;
