@@ -529,6 +529,7 @@ CASES += [
     ("sweep parameter also in set", sweep_case("grid:\n  trials.detectors: [[poi]]\n"), SWEEP_RUN, "file", "also in set"),
     ("sweep unknown draw", sweep_case("random:\n  samples: 3\n  parameters:\n    trials.detectors[0].poi.min_pixels: {gaussian: [1, 2]}\n"), SWEEP_RUN, "file", "unknown draw 'gaussian'"),
     ("sweep maximize and minimize", sweep_case(G100 + "objective: {maximize: click_tpr, minimize: click_tnr}\n"), SWEEP_RUN, "file", "one of maximize"),
+    ("sweep over the seed", sweep_case("grid:\n  seed: [1, 2]\n"), SWEEP_RUN, "file", "seeds: or repeats:"),
     ("sweep shard K over N", sweep_case(G100), SWEEP_RUN + ["--shard", "3/2"], "any", "1 <= K <= N"),
     ("sweep shard not a fraction", sweep_case(G100), SWEEP_RUN + ["--shard", "two"], "any", "expected K/N"),
     ("sweep into a foreign directory", sweep_case(G100, {"o/mine.txt": "user data"}), SWEEP_RUN, "any", "procamsim did not write"),

@@ -79,6 +79,8 @@ std::vector<Segment> ParsePath(const std::string& path, const std::string& where
                                 "trials.detectors[0].poi.min_pixels)");
   };
   if (path.empty() || path.size() > 200) bad("expected 1-200 characters");
+  if (path == "seed")
+    throw InputError(where, "the seed is not a parameter: give the sweep's seeds: or repeats:");
   while (std::getline(ss, part, '.')) {
     Segment s;
     const size_t br = part.find('[');
