@@ -685,14 +685,14 @@ std::string UnitName(size_t u) {
 
 // One unit's runs: each point's metrics as `procamsim run` of its scenario
 // gives them (shared runs: its detectors' metrics, split out; see sweep.h).
-nlohmann::json RunUnit(const SweepPlan& plan, size_t u, ThreadPool& pool) {
+nlohmann::json RunUnit(const SweepPlan& plan, size_t u, ThreadPool& pool, bool progress) {
   const SweepPlan::Unit& unit = plan.units[u];
   const YAML::Node tree =
       unit.shared ? SharedTree(plan, unit.points) : plan.points[size_t(unit.points[0])].tree;
   Scenario sc = LoadScenarioFromTree(tree, plan.base);
   sc.seed = unit.seed;
   RunStats stats;
-  const Metrics all = RunExperiment(sc, pool, false, &stats);
+  const Metrics all = RunExperiment(sc, pool, progress, &stats);
   nlohmann::json j = {
       {"unit", u}, {"seed", unit.seed}, {"points", unit.points}, {"frames", stats.frames}};
   j["runs"] = nlohmann::json::array();
@@ -928,9 +928,11 @@ SweepRunReport RunSweep(const SweepPlan& plan, const std::string& out, int shard
       todo.push_back(u);
   }
   ThreadPool pool(threads);
-  Progress bar(plan.name, int(todo.size()), progress);
+  // One unit to run (a shared run, say): its own progress, trial by trial.
+  const bool inner = progress && todo.size() == 1;
+  Progress bar(plan.name, int(todo.size()), progress && !inner);
   for (size_t u : todo) {
-    const nlohmann::json j = RunUnit(plan, u, pool);
+    const nlohmann::json j = RunUnit(plan, u, pool, inner);
     WriteAtomic(dir / "units" / UnitName(u), j.dump(1) + "\n");
     // A misspelt objective fails after the first unit, not after the sweep.
     if (rep.run == 0) CheckMetricNames(plan, MetricNames(j));
