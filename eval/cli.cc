@@ -307,11 +307,24 @@ int CmdSweep(const std::string& path, const std::string& out, const std::string&
   for (const auto& u : plan.units) shared += u.shared && u.points.size() > 1;
   std::printf("%s: %zu points x %zu seeds in %zu units (%d shared runs)\n", plan.name.c_str(),
               plan.points.size(), plan.seeds.size(), plan.units.size(), shared);
-  if (check) return 0;
+  if (check) {  // the points (the first 50) and the units this shard would run
+    for (size_t i = 0; i < plan.points.size() && i < 50; ++i) {
+      std::string line;
+      for (size_t a = 0; a < plan.parameters.size(); ++a)
+        line += (a ? ", " : "") + plan.parameters[a] + " = " + plan.points[i].values[a];
+      std::printf("  point %zu: %s\n", i, line.c_str());
+    }
+    if (plan.points.size() > 50) std::printf("  ... %zu more points\n", plan.points.size() - 50);
+    int mine = 0;
+    for (size_t u = 0; u < plan.units.size(); ++u) mine += int(u % size_t(n)) == k - 1;
+    std::printf("shard %d/%d would run %d of the %zu units\n", k, n, mine, plan.units.size());
+    return 0;
+  }
   if (out.empty()) throw InputError("--out", "required (or --check: only check the sweep)");
   const SweepRunReport r = RunSweep(plan, out, k, n, threads, progress);
-  std::printf("shard %d/%d: ran %d units, %d already done, %d left to other shards (%.2f s)\n", k,
-              n, r.run, r.skipped, r.other_shards, r.wall_s);
+  std::printf(
+      "shard %d/%d: ran %d unit%s, %d already done, %d not done by other shards yet (%.2f s)\n", k,
+      n, r.run, r.run == 1 ? "" : "s", r.skipped, r.other_shards, r.wall_s);
   if (r.complete)
     std::printf("wrote %s/results.csv and %s/summary.json\n", out.c_str(), out.c_str());
   else
@@ -322,7 +335,7 @@ int CmdSweep(const std::string& path, const std::string& out, const std::string&
 
 int CmdReport(const std::string& dir, const std::string& out) {
   OutputFile file(out, [](const std::string& head) {
-    return head.find("<!-- procamsim report -->") != std::string::npos;
+    return head.rfind("<!DOCTYPE html>\n<!-- procamsim report -->\n", 0) == 0;
   });
   ReportSummary sum;
   const std::string html = BuildReport(dir, &sum);

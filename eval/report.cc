@@ -9,6 +9,7 @@
 #include <regex>
 #include <set>
 #include <sstream>
+#include <cstring>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -177,6 +178,7 @@ struct Series {
 };
 
 double NiceStep(double span) {
+  if (!(span > 0) || !std::isfinite(span)) return 1;
   const double raw = span / 5;
   const double mag = std::pow(10, std::floor(std::log10(raw)));
   for (double m : {1.0, 2.0, 2.5, 5.0, 10.0})
@@ -184,20 +186,42 @@ double NiceStep(double span) {
   return 10 * mag;
 }
 
+// `unit_range`: the values are shares (rates, fractions): the axis stays in [0, 1].
 std::string Plot(const std::string& title, const std::string& xlabel, const std::string& ylabel,
-                 const std::vector<Series>& series, const std::vector<std::string>& notes = {}) {
+                 std::vector<Series> series, const std::vector<std::string>& notes = {},
+                 bool y_unit_range = false, bool x_unit_range = false) {
   static const char* colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd",
                                   "#ff7f0e", "#8c564b", "#e377c2", "#17becf"};
   double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
-  for (const auto& s : series)
+  for (auto& s : series) {
+    s.xy.erase(std::remove_if(s.xy.begin(), s.xy.end(),
+                              [](const auto& p) {
+                                return !std::isfinite(p.first) || !std::isfinite(p.second) ||
+                                       std::abs(p.first) > 1e15 || std::abs(p.second) > 1e15;
+                              }),
+               s.xy.end());
     for (const auto& [x, y] : s.xy)
       x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
-  if (!(x0 <= x1)) return "";
-  if (x1 - x0 < 1e-12) x0 -= 0.5, x1 += 0.5;
-  if (y1 - y0 < 1e-12) y0 -= 0.5, y1 += 0.5;
-  const double xs = NiceStep(x1 - x0), ys = NiceStep(y1 - y0);
-  x0 = std::floor(x0 / xs) * xs, x1 = std::ceil(x1 / xs) * xs;
-  y0 = std::floor(y0 / ys) * ys, y1 = std::ceil(y1 / ys) * ys;
+  }
+  if (!(x0 <= x1) || !(y0 <= y1)) return "";  // nothing finite to draw
+  // A range with room around the marks (5% a side), nice steps, at most ~8 ticks.
+  auto range = [](double* lo, double* hi, bool unit) {
+    const double span = *hi - *lo;
+    const double pad = span > 1e-12 * std::max(1.0, std::abs(*hi))
+                           ? 0.05 * span
+                           : std::max(0.05, 0.05 * std::abs(*hi));
+    *lo -= pad, *hi += pad;
+    if (unit) *lo = std::max(*lo, 0.0), *hi = std::min(*hi, 1.0);
+    const double step = NiceStep(*hi - *lo);
+    *lo = std::floor(*lo / step) * step, *hi = std::ceil(*hi / step) * step;
+    if (unit) *lo = std::max(*lo, 0.0), *hi = std::min(*hi, 1.0);
+    return step;
+  };
+  const double xs = range(&x0, &x1, x_unit_range), ys = range(&y0, &y1, y_unit_range);
+  const int nx = int(std::lround((x1 - x0) / xs)), ny = int(std::lround((y1 - y0) / ys));
+  if (!(xs > 0) || !(ys > 0) || nx < 1 || ny < 1 || nx > 20 || ny > 20) return "";
+  // A tick's label: its value rounded to the step (no -5.55e-17 for 0).
+  auto tick = [](double v, double step) { return Num(std::round(v / step) * step + 0.0); };
   const double W = 600, H = 340, L = 70, R = 170, T = 30, B = 50;
   auto px = [&](double x) { return L + (x - x0) / (x1 - x0) * (W - L - R); };
   auto py = [&](double y) { return H - B - (y - y0) / (y1 - y0) * (H - T - B); };
@@ -208,14 +232,18 @@ std::string Plot(const std::string& title, const std::string& xlabel, const std:
     << "</text>";
   o << "<rect x=\"" << L << "\" y=\"" << T << "\" width=\"" << W - L - R << "\" height=\""
     << H - T - B << "\" fill=\"none\" stroke=\"#444\"/>";
-  for (double x = x0; x <= x1 + xs * 1e-6; x += xs)
+  for (int i = 0; i <= nx; ++i) {
+    const double x = x0 + i * xs;
     o << "<line x1=\"" << px(x) << "\" x2=\"" << px(x) << "\" y1=\"" << H - B << "\" y2=\""
       << H - B + 5 << "\" stroke=\"#444\"/><text x=\"" << px(x) << "\" y=\"" << H - B + 18
-      << "\" font-size=\"11\" text-anchor=\"middle\">" << Num(x) << "</text>";
-  for (double y = y0; y <= y1 + ys * 1e-6; y += ys)
+      << "\" font-size=\"11\" text-anchor=\"middle\">" << tick(x, xs) << "</text>";
+  }
+  for (int i = 0; i <= ny; ++i) {
+    const double y = y0 + i * ys;
     o << "<line x1=\"" << L - 5 << "\" x2=\"" << W - R << "\" y1=\"" << py(y) << "\" y2=\"" << py(y)
       << "\" stroke=\"#ddd\"/><text x=\"" << L - 8 << "\" y=\"" << py(y) + 4
-      << "\" font-size=\"11\" text-anchor=\"end\">" << Num(y) << "</text>";
+      << "\" font-size=\"11\" text-anchor=\"end\">" << tick(y, ys) << "</text>";
+  }
   o << "<text x=\"" << (L + W - R) / 2 << "\" y=\"" << H - 10
     << "\" font-size=\"12\" text-anchor=\"middle\">" << Esc(xlabel) << "</text>";
   o << "<text x=\"14\" y=\"" << (T + H - B) / 2 << "\" font-size=\"12\" text-anchor=\"middle\" "
@@ -246,7 +274,7 @@ std::string Plot(const std::string& title, const std::string& xlabel, const std:
 std::string Table(const std::vector<std::string>& header,
                   const std::vector<std::vector<std::string>>& rows, const std::string& cls = "") {
   std::ostringstream o;
-  o << "<table" << (cls.empty() ? "" : " class=\"" + cls + "\"") << "><tr>";
+  o << "<div class=\"scroll\"><table" << (cls.empty() ? "" : " class=\"" + cls + "\"") << "><tr>";
   for (const auto& h : header) o << "<th>" << Esc(h) << "</th>";
   o << "</tr>\n";
   for (const auto& r : rows) {
@@ -254,13 +282,23 @@ std::string Table(const std::vector<std::string>& header,
     for (const auto& c : r) o << "<td>" << Esc(c) << "</td>";
     o << "</tr>\n";
   }
-  o << "</table>\n";
+  o << "</table></div>\n";
   return o.str();
 }
 
 // Plots from a run's metric names: calibration error vs points
 // (true_rms_px_n<N>) and anything measured at a distance, height, angle or
 // light level (<name>_at_<v>[p<frac>]<unit>).
+// What a metric measures, from its name: a share (0..1), mm, px or other.
+std::string Quantity(const std::string& name) {
+  for (const char* share : {"rate", "fraction", "tpr", "tnr", "share"})
+    if (name.find(share) != std::string::npos) return "share";
+  if (name.find("_mm") != std::string::npos) return "mm";
+  if (name.find("_px") != std::string::npos) return "px";
+  if (name.find("_deg") != std::string::npos) return "deg";
+  return "value";
+}
+
 std::vector<std::string> MetricPlots(const std::map<std::string, double>& m) {
   std::vector<std::string> plots;
   static const std::regex n_points(R"(^(.*)_n(\d+)$)");
@@ -269,14 +307,18 @@ std::vector<std::string> MetricPlots(const std::map<std::string, double>& m) {
   std::map<std::string, std::map<std::string, Series>> by_unit;  // unit -> series
   for (const auto& [k, v] : m) {
     std::smatch s;
-    if (std::regex_match(k, s, n_points) && s[1].str().find("rms") != std::string::npos) {
+    double x = 0;
+    if (k.size() > 200) continue;
+    if (std::regex_match(k, s, n_points) && s[1].str().find("rms") != std::string::npos &&
+        ToDouble(s[2], &x)) {
       auto& ser = by_points[s[1]];
       ser.name = s[1];
-      ser.xy.push_back({std::stod(s[2]), v});
-    } else if (std::regex_match(k, s, at)) {
-      const double x = std::stod(s[2].str() + (s[3].matched ? "." + s[3].str() : ""));
+      ser.xy.push_back({x, v});
+    } else if (std::regex_match(k, s, at) &&
+               ToDouble(s[2].str() + (s[3].matched ? "." + s[3].str() : ""), &x)) {
       const std::string name = s[1].str() + (s[5].matched ? " (" + s[5].str() + ")" : "");
-      auto& ser = by_unit[s[4]][name];
+      // One plot per axis unit and measured quantity (no mm beside a fraction).
+      auto& ser = by_unit[s[4].str() + "|" + Quantity(s[1].str())][name];
       ser.name = name;
       ser.xy.push_back({x, v});
     }
@@ -284,20 +326,26 @@ std::vector<std::string> MetricPlots(const std::map<std::string, double>& m) {
   std::vector<Series> pts;
   for (auto& [k, s] : by_points)
     if (s.xy.size() > 1) std::sort(s.xy.begin(), s.xy.end()), pts.push_back(s);
-  if (!pts.empty())
-    plots.push_back(Plot("Calibration error against the number of points", "points", "px", pts));
+  if (!pts.empty()) {
+    const std::string p =
+        Plot("Calibration error against the number of points", "points", "px", pts);
+    if (!p.empty()) plots.push_back(p);
+  }
   static const std::map<std::string, std::string> unit_names = {{"m", "distance (m)"},
                                                                 {"mm", "height (mm)"},
                                                                 {"deg", "angle (deg)"},
                                                                 {"lx", "illuminance (lx)"}};
-  for (auto& [unit, group] : by_unit) {
+  for (auto& [key, group] : by_unit) {
+    const std::string unit = key.substr(0, key.find('|')), what = key.substr(key.find('|') + 1);
     std::vector<Series> ss;
     for (auto& [k, s] : group)
       if (s.xy.size() > 1) std::sort(s.xy.begin(), s.xy.end()), ss.push_back(s);
     if (ss.size() > 8) ss.resize(8);
-    if (!ss.empty())
-      plots.push_back(
-          Plot("Metrics against " + unit_names.at(unit), unit_names.at(unit), "value", ss));
+    if (ss.empty()) continue;
+    const std::string p = Plot(
+        (what == "share" ? "Shares" : "Metrics in " + what) + " against " + unit_names.at(unit),
+        unit_names.at(unit), what, ss, {}, what == "share");
+    if (!p.empty()) plots.push_back(p);
   }
   return plots;
 }
@@ -317,10 +365,10 @@ std::vector<std::string> CurvePlots(const fs::path& dir) {
     std::vector<Series> ss;
     for (auto& [k, s] : by) ss.push_back(s);
     if (!ss.empty())
-      plots.push_back(
-          Plot("Touches not yet clicked against the time since contact", "ms since contact",
-               "share not clicked", ss,
-               {"latency_survival.csv: the latency distribution of every touch trial"}));
+      plots.push_back(Plot("Touches not yet clicked against the time since contact",
+                           "ms since contact", "share not clicked", ss,
+                           {"latency_survival.csv: the latency distribution of every touch trial"},
+                           true));
   }
   if (fs::is_regular_file(dir / "click_by_height.csv", ec)) {
     std::map<std::string, Series> by;
@@ -335,7 +383,8 @@ std::vector<std::string> CurvePlots(const fs::path& dir) {
     for (auto& [k, s] : by) ss.push_back(s);
     if (!ss.empty())
       plots.push_back(Plot("Click rate against the fingertip's lowest height", "lowest height (mm)",
-                           "click rate", ss, {"click_by_height.csv: 1 mm bins over every pass"}));
+                           "click rate", ss, {"click_by_height.csv: 1 mm bins over every pass"},
+                           true));
   }
   return plots;
 }
@@ -388,6 +437,19 @@ std::string FramesSection(const fs::path& dir, int* count) {
     std::sort(files.begin(), files.end());
     for (size_t i = 0; i < files.size() && int(i) < kMaxFramesPerKind; ++i) {
       if (fs::file_size(files[i], ec) > kMaxImageBytes) continue;
+      // Its size from the PNG header, bounded before it is decoded.
+      {
+        std::ifstream in(files[i], std::ios::binary);
+        unsigned char h[24] = {};
+        in.read(reinterpret_cast<char*>(h), 24);
+        const uint64_t w = (uint64_t(h[16]) << 24) | (h[17] << 16) | (h[18] << 8) | h[19];
+        const uint64_t ht = (uint64_t(h[20]) << 24) | (h[21] << 16) | (h[22] << 8) | h[23];
+        if (in.gcount() != 24 || std::memcmp(h + 12, "IHDR", 4) != 0)
+          throw InputError(files[i].string(), "not a PNG (no IHDR header)");
+        if (w == 0 || ht == 0 || w > 8192 || ht > 8192)
+          throw InputError(files[i].string(), "a " + std::to_string(w) + "x" + std::to_string(ht) +
+                                                  " image: frames are at most 8192x8192");
+      }
       const cv::Mat img = cv::imread(files[i].string(), cv::IMREAD_UNCHANGED);
       if (img.empty()) throw InputError(files[i].string(), "not a readable PNG");
       cv::Mat shown = img;
@@ -404,39 +466,35 @@ std::string FramesSection(const fs::path& dir, int* count) {
 }
 
 struct RunSection {
-  std::string name, experiment, html;
+  std::string name, experiment, html, dir;
   std::map<std::string, double> metrics;
 };
 
 RunSection RunOf(const fs::path& dir, ReportSummary* sum) {
-  const nlohmann::json j = ReadJson(dir / "metrics.json");
+  nlohmann::json j = ReadJson(dir / "metrics.json");  // (not const: see SweepSection)
   RunSection r;
   if (!j.is_object() || !j.contains("metrics") || !j["metrics"].is_object())
     throw InputError((dir / "metrics.json").string(),
                      "not a procamsim metrics.json (no \"metrics\" map)");
+  r.dir = dir.string();
   r.name = j.value("scenario", dir.filename().string());
   r.experiment = j.value("experiment", "");
   for (const auto& [k, v] : j["metrics"].items())
     if (v.is_number()) r.metrics[k] = v.get<double>();
   std::ostringstream o;
-  o << "<section class=\"run\" id=\"run-" << Esc(r.name) << "\"><h2>" << Esc(r.name) << "</h2>\n";
+  o << "<section class=\"run\"><h2>" << Esc(r.name) << "</h2>\n";
   o << "<p>experiment <code>" << Esc(r.experiment) << "</code>, seed "
     << Esc(j.contains("seed") ? j["seed"].dump() : "?") << ", from <code>" << Esc(dir.string())
     << "</code></p>\n";
-  std::vector<std::vector<std::string>> paper;
-  for (const auto& f : PaperFigures())
-    if (f.scenario == r.name && r.metrics.count(f.metric))
-      paper.push_back({f.claim, f.paper, Num(r.metrics.at(f.metric)), f.metric, f.source});
-  if (!paper.empty())
-    o << "<h3>Paper vs procamsim</h3>\n"
-      << Table({"claim", "paper", "procamsim", "metric", "source"}, paper, "paper");
+  int paper = 0;  // its rows are in the report's paper table, at the top
+  for (const auto& f : PaperFigures()) paper += f.scenario == r.name && r.metrics.count(f.metric);
   for (const auto& p : MetricPlots(r.metrics)) o << p, ++sum->plots;
   for (const auto& p : CurvePlots(dir)) o << p, ++sum->plots;
   std::vector<std::vector<std::string>> rows;
   for (const auto& [k, v] : r.metrics) rows.push_back({k, Num(v)});
   o << "<h3>Metrics</h3>\n" << Table({"metric", "value"}, rows, "metrics");
   if (fs::is_regular_file(dir / "timing.json")) {
-    const nlohmann::json t = ReadJson(dir / "timing.json");
+    nlohmann::json t = ReadJson(dir / "timing.json");
     o << "<p class=\"timing\">" << t.value("frames", 0) << " frames in "
       << Num(t.value("wall_s", 0.0)) << " s (realtime factor "
       << Num(t.value("realtime_factor", 0.0)) << ")</p>\n";
@@ -444,19 +502,21 @@ RunSection RunOf(const fs::path& dir, ReportSummary* sum) {
   o << FramesSection(dir, &sum->frames);
   o << "</section>\n";
   r.html = o.str();
-  sum->paper_rows += int(paper.size());
+  sum->paper_rows += paper;
   return r;
 }
 
 std::string SweepSection(const fs::path& dir, ReportSummary* sum) {
-  const nlohmann::json s = ReadJson(dir / "summary.json");
+  nlohmann::json s =
+      ReadJson(dir / "summary.json");  // not const: a missing key reads as null, then a type error
   std::ostringstream o;
   const std::string name = s.value("sweep", "sweep");
-  o << "<section class=\"sweep\" id=\"sweep-" << Esc(name) << "\"><h2>Sweep " << Esc(name)
-    << "</h2>\n";
-  o << "<p>" << Esc(s.value("description", "")) << "</p>\n<p>base <code>"
-    << Esc(s.value("base", "")) << "</code>; " << s["points"].size() << " points x "
-    << s["seeds"].size() << " seeds</p>\n";
+  o << "<section class=\"sweep\"><h2>Sweep " << Esc(name) << "</h2>\n";
+  if (!s.value("description", "").empty())
+    o << "<p>" << Esc(s.value("description", "")) << "</p>\n";
+  o << "<p>from <code>" << Esc(dir.string()) << "</code>; base <code>" << Esc(s.value("base", ""))
+    << "</code>; " << s.at("points").size() << " points x " << s.at("seeds").size()
+    << " seeds</p>\n";
   std::vector<std::string> params = s.value("parameters", std::vector<std::string>{});
   // The metrics the sweep names first, then a few of the rest.
   std::vector<std::string> shown;
@@ -501,17 +561,18 @@ std::string SweepSection(const fs::path& dir, ReportSummary* sum) {
     }
     std::vector<Series> ss = {all, front};
     if (!b.xy.empty()) ss.push_back(b);
-    o << Plot(
-        cy + " against " + cx + " over the sweep's points", cx, cy, ss,
-        {"curve.csv: each point's mean over its seeds; the frontier joins the points no other "
-         "point beats in both"});
-    ++sum->plots;
+    const std::string plot =
+        Plot(cy + " against " + cx + " over the sweep's points", cx, cy, ss,
+             {"curve.csv: each point's mean over its seeds; the frontier joins the points no "
+              "other point matches in both and beats in one"},
+             Quantity(cy) == "share", Quantity(cx) == "share");
+    if (!plot.empty()) o << plot, ++sum->plots;
   }
   std::vector<std::string> header = {"point"};
   for (const auto& p : params) header.push_back(p);
   for (const auto& m : shown) header.push_back(m);
   std::vector<std::vector<std::string>> rows;
-  for (const auto& p : s["points"]) {
+  for (auto& p : s["points"]) {
     std::vector<std::string> row = {std::to_string(p.value("point", -1)) +
                                     (p.value("point", -1) == best ? " (best)" : "")};
     for (const auto& q : params) row.push_back(p["values"].value(q, ""));
@@ -524,6 +585,24 @@ std::string SweepSection(const fs::path& dir, ReportSummary* sum) {
   return o.str();
 }
 
+// A directory's JSON with unexpected types or keys: an InputError naming it.
+template <class F>
+auto Guarded(const fs::path& dir, const char* files, F fn) {
+  try {
+    return fn();
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(dir.string(),
+                     std::string("unexpected content in its ") + files + " (" + e.what() + ")");
+  }
+}
+
+RunSection Run(const fs::path& d, ReportSummary* sum) {
+  return Guarded(d, "metrics.json or timing.json", [&] { return RunOf(d, sum); });
+}
+std::string Sweep(const fs::path& d, ReportSummary* sum) {
+  return Guarded(d, "summary.json", [&] { return SweepSection(d, sum); });
+}
+
 }  // namespace
 
 std::string BuildReport(const std::string& dir_text, ReportSummary* sum) {
@@ -534,18 +613,18 @@ std::string BuildReport(const std::string& dir_text, ReportSummary* sum) {
   std::vector<RunSection> runs;
   if (fs::is_regular_file(dir / ".procamsim-sweep", ec) &&
       fs::is_regular_file(dir / "summary.json", ec))
-    sections.push_back(SweepSection(dir, sum));
-  if (fs::is_regular_file(dir / "metrics.json", ec)) runs.push_back(RunOf(dir, sum));
+    sections.push_back(Sweep(dir, sum));
+  if (fs::is_regular_file(dir / "metrics.json", ec)) runs.push_back(Run(dir, sum));
   std::vector<fs::path> subs;
   for (const auto& e : fs::directory_iterator(dir, ec))
-    if (e.is_directory(ec) && !e.is_symlink(ec)) subs.push_back(e.path());
+    if (e.is_directory(ec)) subs.push_back(e.path());  // a link to a directory too (one level)
   std::sort(subs.begin(), subs.end());
   for (const auto& s : subs) {
     if (fs::is_regular_file(s / "metrics.json", ec))
-      runs.push_back(RunOf(s, sum));
+      runs.push_back(Run(s, sum));
     else if (fs::is_regular_file(s / ".procamsim-sweep", ec) &&
              fs::is_regular_file(s / "summary.json", ec))
-      sections.push_back(SweepSection(s, sum));
+      sections.push_back(Sweep(s, sum));
     else if (const std::string f = FramesSection(s, &sum->frames); !f.empty())
       sections.push_back("<section class=\"render\"><h2>Rendered frames: " +
                          Esc(s.filename().string()) + "</h2>\n" + f + "</section>\n");
@@ -556,6 +635,11 @@ std::string BuildReport(const std::string& dir_text, ReportSummary* sum) {
                                        : "";
   sum->frames += frames;
   sum->scenarios = int(runs.size());
+  if (runs.empty() && sections.empty() && loose_frames.empty() &&
+      fs::is_regular_file(dir / ".procamsim-sweep", ec))
+    throw InputError(dir_text,
+                     "a sweep without its results yet: run its other shards, or merge "
+                     "them, then report the complete directory");
   if (runs.empty() && sections.empty() && loose_frames.empty())
     throw InputError(dir_text,
                      "nothing to report: expected a run (metrics.json), regress --out, "
@@ -568,6 +652,7 @@ std::string BuildReport(const std::string& dir_text, ReportSummary* sum) {
     << "table{border-collapse:collapse;margin:0.5em 0 1em}td,th{border:1px solid #ccc;padding:3px "
        "8px;"
     << "font-size:13px;text-align:left}th{background:#f2f2f2}code{background:#f4f4f4}"
+    << ".scroll{overflow-x:auto;max-width:100%}"
     << "figure{display:inline-block;margin:0.5em}figcaption{font-size:12px;color:#555;max-width:"
        "600px}"
     << ".frames img{border:1px solid #ccc}section{border-top:2px solid "
@@ -579,10 +664,11 @@ std::string BuildReport(const std::string& dir_text, ReportSummary* sum) {
   for (const auto& r : runs)
     for (const auto& f : PaperFigures())
       if (f.scenario == r.name && r.metrics.count(f.metric))
-        paper.push_back({r.name, f.claim, f.paper, Num(r.metrics.at(f.metric)), f.source});
+        paper.push_back({r.name, f.claim, f.paper, Num(r.metrics.at(f.metric)), f.source, r.dir});
   if (!paper.empty())
-    o << "<h2>Paper vs procamsim</h2>\n"
-      << Table({"scenario", "claim", "paper", "procamsim", "source"}, paper, "paper");
+    o << "<h2>Paper vs procamsim</h2>\n<p>Rows are matched by scenario name: a scenario you "
+         "changed but did not rename is shown against the paper too.</p>\n"
+      << Table({"scenario", "claim", "paper", "procamsim", "source", "from"}, paper, "paper");
   for (const auto& s : sections) o << s;
   for (const auto& r : runs) o << r.html;
   if (!loose_frames.empty())

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <map>
 #include <set>
+#include <regex>
 #include <sstream>
 
 #include <signal.h>
@@ -93,7 +94,7 @@ std::vector<Segment> ParsePath(const std::string& path, const std::string& where
       const std::string idx = part.substr(br + 1);
       if (idx.size() < 2 || idx.back() != ']' ||
           idx.substr(0, idx.size() - 1).find_first_not_of("0123456789") != std::string::npos ||
-          idx.size() > 5)
+          idx.size() > 4)
         bad("a list index other than [0]..[999]");
       s.index = std::stoi(idx.substr(0, idx.size() - 1));
     }
@@ -238,7 +239,13 @@ std::string WithoutErrorTag(std::string m) {
   return m;
 }
 
-std::string ReadAll(const std::string& path) {
+// A regular file's bytes, at most `max_bytes` (no FIFO, device or huge file).
+std::string ReadAll(const std::string& path, uintmax_t max_bytes = 64u << 20) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) throw InputError(path, "not a regular file");
+  const uintmax_t size = fs::file_size(path, ec);
+  if (ec || size > max_bytes)
+    throw InputError(path, "larger than " + std::to_string(max_bytes >> 20) + " MiB");
   std::ifstream in(path, std::ios::binary);
   std::ostringstream s;
   s << in.rdbuf();
@@ -270,6 +277,7 @@ SweepPlan LoadSweep(const std::string& path) {
   std::set<std::string> swept;
   // set: path -> value, for every point
   std::vector<std::pair<std::string, YAML::Node>> fixed;
+  std::vector<std::string> fixed_where;
   if (root.Has("set")) {
     const YAML::Node s = raw["set"];
     if (!s.IsMap()) throw root.Error("set", "expected a map of parameter paths to values");
@@ -277,6 +285,7 @@ SweepPlan LoadSweep(const std::string& path) {
       const std::string where = At(path, kv.first.Mark());
       ParsePath(kv.first.Scalar(), where);
       fixed.push_back({kv.first.Scalar(), kv.second});
+      fixed_where.push_back(where);
     }
   }
   // The points: each a list of (path, value, where).
@@ -367,10 +376,10 @@ SweepPlan LoadSweep(const std::string& path) {
     }
   } else {
     YamlMap r = root.Map("random");
+    if (!r.Has("samples")) throw r.Error("samples", "required: how many points to draw");
     const int samples = int(r.IntIn("samples", 0, 1, kMaxSweepPoints));
-    if (samples == 0) throw r.Error("samples", "required: how many points to draw");
     const uint64_t seed = uint64_t(r.IntIn("seed", 0, 0, INT64_MAX));
-    r.Has("parameters");
+    if (!r.Has("parameters")) throw r.Error("parameters", "required: the parameters to draw");
     const YAML::Node ps = raw["random"]["parameters"];
     if (!ps.IsMap() || ps.size() == 0)
       throw r.Error("parameters",
@@ -466,6 +475,8 @@ SweepPlan LoadSweep(const std::string& path) {
     }
   } else {
     const int repeats = int(root.IntIn("repeats", 1, 1, kMaxSweepSeeds));
+    if (base_seed > uint64_t(INT64_MAX) - uint64_t(repeats - 1))
+      throw root.Error("repeats", "the base's seed + repeats - 1 is beyond 2^63-1; give seeds:");
     for (int i = 0; i < repeats; ++i) plan.seeds.push_back(base_seed + uint64_t(i));
   }
   if (double(values.size()) * double(plan.seeds.size()) > kMaxSweepRuns)
@@ -504,7 +515,8 @@ SweepPlan LoadSweep(const std::string& path) {
     SweepPlan::Point pt;
     pt.tree = Unmarked(base);
     std::string label;
-    for (const auto& [f, v] : fixed) SetAt(pt.tree, f, Unmarked(v), path);
+    for (size_t i = 0; i < fixed.size(); ++i)
+      SetAt(pt.tree, fixed[i].first, Unmarked(fixed[i].second), fixed_where[i]);
     for (size_t a = 0; a < values[p].size(); ++a) {
       SetAt(pt.tree, plan.parameters[a], Unmarked(values[p][a].node), wheres[a]);
       pt.values.push_back(Flow(values[p][a].node));
@@ -524,7 +536,7 @@ SweepPlan LoadSweep(const std::string& path) {
   }
   for (uint64_t s : plan.seeds) h = HashBytes(h, std::to_string(s));
   plan.inputs.assign(inputs.begin(), inputs.end());
-  for (const auto& in : plan.inputs) h = HashBytes(h, in + "\n" + ReadAll(in));
+  for (const auto& in : plan.inputs) h = HashBytes(h, in + "\n" + ReadAll(in, 1u << 30));
 
   // Units: shareable points grouped by everything but their detectors, in
   // point order, at most kMaxSharedSlots detectors a run; then every seed.
@@ -579,7 +591,12 @@ void WriteAtomic(const fs::path& file, const std::string& text) {
       throw InputError(file.string(), "cannot write");
     }
   }
-  fs::rename(tmp, file);
+  std::error_code ec;
+  fs::rename(tmp, file, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw InputError(file.string(), "cannot write (" + ec.message() + ")");
+  }
 }
 
 // Partials of killed runs (their process gone) are removed.
@@ -589,9 +606,13 @@ void RemoveStalePartials(const fs::path& dir) {
     const std::string n = e.path().filename().string();
     const size_t at = n.rfind(".partial-");
     if (n.empty() || n[0] != '.' || at == std::string::npos) continue;
-    const std::string pid = n.substr(at + 9);
+    const std::string pid = n.substr(at + 9), base = n.substr(1, at - 1);
     if (pid.empty() || pid.find_first_not_of("0123456789") != std::string::npos || pid.size() > 9)
       continue;
+    // Only the names procamsim writes here: a user's file is never removed.
+    static const std::regex ours(
+        R"(^(plan\.json|results\.csv|summary\.json|curve\.csv|\.procamsim-sweep|u\d{6}\.json)$)");
+    if (!std::regex_match(base, ours)) continue;
     if (::kill(std::stoi(pid), 0) == 0 && std::stoi(pid) != ::getpid()) continue;  // alive
     fs::remove(e.path(), ec);
   }
@@ -607,7 +628,8 @@ void OpenSweepDir(const SweepPlan& plan, const std::string& out,
                   const std::vector<std::string>& also = {}) {
   if (out.empty()) throw InputError("--out", "empty output path");
   std::error_code ec;
-  const fs::path o(out);
+  fs::path o = fs::path(out).lexically_normal();  // "o/" and "o/." name o (and its link)
+  while (!o.empty() && !o.has_filename() && o != o.root_path()) o = o.parent_path();
   const fs::file_status st = fs::symlink_status(o, ec);
   auto refuse = [&](const std::string& why) {
     throw InputError(out, "refusing to use as sweep directory: " + why);
@@ -645,8 +667,16 @@ void OpenSweepDir(const SweepPlan& plan, const std::string& out,
     fs::create_directory(o, ec);
     if (ec && !fs::is_directory(o)) refuse("cannot create it: " + ec.message());
   }
+  for (const char* name : {kSweepMarker, "plan.json", "results.csv", "summary.json", "curve.csv"}) {
+    const fs::file_status fst = fs::symlink_status(o / name, ec);
+    if (fs::exists(fst) && !fs::is_regular_file(fst))
+      refuse(std::string(name) + " in it is not a regular file");
+  }
+  const fs::file_status ust = fs::symlink_status(o / "units", ec);
+  if (fs::exists(ust) && !fs::is_directory(ust)) refuse("units in it is not a directory");
   if (!fs::exists(o / kSweepMarker)) WriteAtomic(o / kSweepMarker, MarkerText(plan));
   fs::create_directory(o / "units", ec);
+  if (!fs::is_directory(o / "units", ec)) refuse("cannot make its units folder");
   RemoveStalePartials(o);
   RemoveStalePartials(o / "units");
 }
@@ -745,17 +775,33 @@ std::optional<nlohmann::json> ReadUnit(const SweepPlan& plan, const fs::path& di
     throw InputError(f.string(), std::string("corrupt unit file (") + e.what() +
                                      "); remove it to run the unit again");
   }
-  if (!j.is_object() || j.value("unit", -1) != int(u) || !j.contains("runs") ||
-      j["points"] != nlohmann::json(plan.units[u].points) ||
-      j["seed"] != nlohmann::json(plan.units[u].seed))
+  if (!j.is_object() || !j.contains("unit") || j["unit"] != nlohmann::json(u) ||
+      !j.contains("points") || j["points"] != nlohmann::json(plan.units[u].points) ||
+      !j.contains("seed") || j["seed"] != nlohmann::json(plan.units[u].seed))
     throw InputError(f.string(), "unit file of another plan; remove it to run the unit again");
+  // Every run: its point, in order, and a map of finite numbers.
+  const auto& pts = plan.units[u].points;
+  bool ok = j.contains("runs") && j["runs"].is_array() && j["runs"].size() == pts.size();
+  for (size_t i = 0; ok && i < pts.size(); ++i) {
+    const auto& r = j["runs"][i];
+    ok = r.is_object() && r.contains("point") && r["point"] == nlohmann::json(pts[i]) &&
+         r.contains("metrics") && r["metrics"].is_object();
+    if (ok)
+      for (const auto& [k, v] : r["metrics"].items())
+        ok = ok && v.is_number() && std::isfinite(v.get<double>()) && !k.empty() && k.size() <= 200;
+  }
+  if (!ok)
+    throw InputError(f.string(),
+                     "corrupt unit file (expected one run per point of the unit, each "
+                     "a map of finite metrics); remove it to run the unit again");
   return j;
 }
 
+// Running mean: finite for finite values, however large.
 double Mean(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return s / double(v.size());
+  double m = 0;
+  for (size_t i = 0; i < v.size(); ++i) m += (v[i] - m) / double(i + 1);
+  return m;
 }
 
 std::string CsvField(const std::string& s) {
@@ -839,7 +885,8 @@ void WriteResults(const SweepPlan& plan, const fs::path& dir,
       if (plan.seeds.size() > 1) {
         double s2 = 0;
         for (double x : v) s2 += (x - means[p][n]) * (x - means[p][n]);
-        pj["std"][n] = v.size() > 1 ? std::sqrt(s2 / double(v.size() - 1)) : 0.0;
+        const double sd = v.size() > 1 ? std::sqrt(s2 / double(v.size() - 1)) : 0.0;
+        if (std::isfinite(sd)) pj["std"][n] = sd;
         pj["runs"][n] = v.size();
       }
     }
@@ -914,19 +961,23 @@ SweepRunReport RunSweep(const SweepPlan& plan, const std::string& out, int shard
   const auto start = std::chrono::steady_clock::now();
   OpenSweepDir(plan, out, {plan.file});
   const fs::path dir(out);
-  WriteAtomic(dir / "plan.json", PlanJson(plan).dump(2) + "\n");
   SweepRunReport rep;
   std::vector<size_t> todo;
+  std::optional<nlohmann::json> some_unit;  // one already here, for the metric-name check
   for (size_t u = 0; u < plan.units.size(); ++u) {
+    auto j = ReadUnit(plan, dir, u);  // a corrupt one is refused before anything is written
+    if (j && !some_unit) some_unit = j;
     if (int(u % size_t(shards)) != shard - 1) {
-      ++rep.other_shards;
+      rep.other_shards += !j;
       continue;
     }
-    if (ReadUnit(plan, dir, u))
+    if (j)
       ++rep.skipped;
     else
       todo.push_back(u);
   }
+  if (some_unit) CheckMetricNames(plan, MetricNames(*some_unit));
+  WriteAtomic(dir / "plan.json", PlanJson(plan).dump(2) + "\n");
   ThreadPool pool(threads);
   // One unit to run (a shared run, say): its own progress, trial by trial.
   const bool inner = progress && todo.size() == 1;
@@ -935,7 +986,7 @@ SweepRunReport RunSweep(const SweepPlan& plan, const std::string& out, int shard
     const nlohmann::json j = RunUnit(plan, u, pool, inner);
     WriteAtomic(dir / "units" / UnitName(u), j.dump(1) + "\n");
     // A misspelt objective fails after the first unit, not after the sweep.
-    if (rep.run == 0) CheckMetricNames(plan, MetricNames(j));
+    if (rep.run == 0 && !some_unit) CheckMetricNames(plan, MetricNames(j));
     ++rep.run;
     bar.Step();
   }
@@ -946,43 +997,48 @@ SweepRunReport RunSweep(const SweepPlan& plan, const std::string& out, int shard
   return rep;
 }
 
-int MergeSweeps(const std::vector<std::string>& dirs, const std::string& out) {
-  if (dirs.empty()) throw InputError("merge", "name the sweep directories to merge");
-  // The plan from the first directory; the others must hold the same.
-  std::string plan_text;
-  for (const auto& d : dirs) {
-    if (!fs::is_regular_file(fs::path(d) / kSweepMarker) ||
-        !fs::is_regular_file(fs::path(d) / "plan.json"))
-      throw InputError(
-          d, "not a sweep directory (no " + std::string(kSweepMarker) + " and plan.json)");
-    const std::string t = ReadAll((fs::path(d) / "plan.json").string());
-    if (plan_text.empty())
-      plan_text = t;
-    else if (t != plan_text)
-      throw InputError(d, "holds another sweep's plan than " + dirs[0] + " (plan.json differs)");
-  }
-  nlohmann::json pj;
-  try {
-    pj = nlohmann::json::parse(plan_text);
-  } catch (const nlohmann::json::exception&) {
-    throw InputError(dirs[0] + "/plan.json", "corrupt plan");
-  }
-  // A plan rebuilt from plan.json: enough to read units and write results.
+namespace {
+
+// A plan rebuilt from a sweep directory's plan.json (enough to read its
+// units and write its results), checked against the directory's marker and
+// for indices in range.
+SweepPlan PlanFromDir(const std::string& d) {
+  const fs::path pj_path = fs::path(d) / "plan.json";
+  if (!fs::is_regular_file(fs::path(d) / kSweepMarker) || !fs::is_regular_file(pj_path))
+    throw InputError(d,
+                     "not a sweep directory (no " + std::string(kSweepMarker) + " and plan.json)");
   SweepPlan plan;
+  plan.file = pj_path.string();
   try {
-    plan.file = dirs[0] + "/plan.json";
+    const nlohmann::json pj = nlohmann::json::parse(ReadAll(pj_path.string()));
     plan.name = pj.at("sweep"), plan.description = pj.at("description");
     plan.base_text = pj.at("base"), plan.hash = pj.at("hash");
     plan.parameters = pj.at("parameters").get<std::vector<std::string>>();
     plan.seeds = pj.at("seeds").get<std::vector<uint64_t>>();
+    if (pj.at("points").size() > size_t(kMaxSweepPoints) ||
+        plan.seeds.size() > size_t(kMaxSweepSeeds))
+      throw InputError(pj_path.string(), "more points or seeds than a sweep has");
     for (const auto& v : pj.at("points")) {
       SweepPlan::Point p;
       p.values = v.get<std::vector<std::string>>();
+      if (p.values.size() != plan.parameters.size())
+        throw InputError(pj_path.string(), "a point without a value for every parameter");
       plan.points.push_back(p);
     }
-    for (const auto& u : pj.at("units"))
-      plan.units.push_back({u.at("points").get<std::vector<int>>(), u.at("seed").get<uint64_t>(),
-                            u.at("shared").get<bool>()});
+    if (pj.at("units").size() > size_t(kMaxSweepRuns))
+      throw InputError(pj_path.string(), "more units than a sweep has");
+    for (const auto& u : pj.at("units")) {
+      SweepPlan::Unit unit{u.at("points").get<std::vector<int>>(), u.at("seed").get<uint64_t>(),
+                           u.at("shared").get<bool>()};
+      if (unit.points.empty() ||
+          std::find(plan.seeds.begin(), plan.seeds.end(), unit.seed) == plan.seeds.end())
+        throw InputError(pj_path.string(), "a unit with no point or a seed not in the plan");
+      for (int q : unit.points)
+        if (q < 0 || q >= int(plan.points.size()))
+          throw InputError(pj_path.string(), "a unit names point " + std::to_string(q) +
+                                                 ", which the plan does not have");
+      plan.units.push_back(unit);
+    }
     if (pj.contains("objective")) {
       const auto& o = pj["objective"];
       plan.maximize = o.contains("maximize");
@@ -998,33 +1054,75 @@ int MergeSweeps(const std::vector<std::string>& dirs, const std::string& out) {
     if (pj.contains("curve"))
       plan.curve_x = pj["curve"].at("x"), plan.curve_y = pj["curve"].at("y");
   } catch (const nlohmann::json::exception& e) {
-    throw InputError(dirs[0] + "/plan.json", std::string("corrupt plan: ") + e.what());
+    throw InputError(pj_path.string(), std::string("corrupt plan: ") + e.what());
   }
-  for (const auto& d : dirs) {
-    const std::string m = ReadAll((fs::path(d) / kSweepMarker).string());
-    if (m != MarkerText(plan)) throw InputError(d, "its marker does not match its plan.json");
-  }
-  OpenSweepDir(plan, out);
-  const fs::path o(out);
+  if (ReadAll((fs::path(d) / kSweepMarker).string()) != MarkerText(plan))
+    throw InputError(d, "its marker does not match its plan.json");
+  return plan;
+}
+
+bool SameWork(const SweepPlan& a, const SweepPlan& b) {
+  if (a.hash != b.hash || a.parameters != b.parameters || a.seeds != b.seeds ||
+      a.points.size() != b.points.size() || a.units.size() != b.units.size())
+    return false;
+  for (size_t i = 0; i < a.points.size(); ++i)
+    if (a.points[i].values != b.points[i].values) return false;
+  for (size_t i = 0; i < a.units.size(); ++i)
+    if (a.units[i].points != b.units[i].points || a.units[i].seed != b.units[i].seed ||
+        a.units[i].shared != b.units[i].shared)
+      return false;
+  return true;
+}
+
+}  // namespace
+
+int MergeSweeps(const std::vector<std::string>& dirs, const std::string& out) {
+  if (dirs.empty()) throw InputError("merge", "name the sweep directories to merge");
+  // The work from the first directory (its objective and curve too); the
+  // others must hold the same points, seeds and units.
+  const SweepPlan plan = PlanFromDir(dirs[0]);
+  for (size_t i = 1; i < dirs.size(); ++i)
+    if (!SameWork(PlanFromDir(dirs[i]), plan))
+      throw InputError(
+          dirs[i], "holds another sweep than " + dirs[0] + " (other points, seeds or input files)");
+  // Every unit found and checked before anything is written; the output's
+  // own units count too (merging into a directory of the same sweep).
+  std::vector<std::string> dirs_and_out = dirs;
+  std::error_code ec;
+  if (fs::is_regular_file(fs::path(out) / kSweepMarker, ec) &&
+      ReadAll((fs::path(out) / kSweepMarker).string()) == MarkerText(plan))
+    dirs_and_out.push_back(out);
+  std::vector<std::string> texts(plan.units.size());
   for (size_t u = 0; u < plan.units.size(); ++u) {
-    std::string text;
-    for (const auto& d : dirs) {
+    for (const auto& d : dirs_and_out) {
       if (!ReadUnit(plan, d, u)) continue;
       const std::string t = ReadAll((fs::path(d) / "units" / UnitName(u)).string());
-      if (!text.empty() && t != text)
+      if (!texts[u].empty() && t != texts[u])
         throw InputError(d + "/units/" + UnitName(u),
                          "differs from the same unit in another directory (not deterministic?)");
-      text = t;
+      texts[u] = t;
     }
-    if (text.empty())
+    if (texts[u].empty())
       throw InputError(dirs[0], "unit " + std::to_string(u) + " of " +
                                     std::to_string(plan.units.size()) +
                                     " is in none of the directories: run its shard first");
-    if (fs::weakly_canonical(o) != fs::weakly_canonical(dirs[0]) || !ReadUnit(plan, o, u))
-      WriteAtomic(o / "units" / UnitName(u), text);
   }
-  WriteAtomic(o / "plan.json", plan_text);
   int missing = 0;
+  {
+    std::vector<nlohmann::json> units;
+    for (const auto& t : texts) units.push_back(nlohmann::json::parse(t));
+    std::set<std::string> names;
+    for (const auto& j : units)
+      for (const auto& n : MetricNames(j)) names.insert(n);
+    CheckMetricNames(plan, names);
+  }
+  OpenSweepDir(plan, out);
+  const fs::path o(out);
+  for (size_t u = 0; u < plan.units.size(); ++u)
+    if (!fs::exists(o / "units" / UnitName(u), ec) ||
+        ReadAll((o / "units" / UnitName(u)).string()) != texts[u])
+      WriteAtomic(o / "units" / UnitName(u), texts[u]);
+  WriteAtomic(o / "plan.json", ReadAll((fs::path(dirs[0]) / "plan.json").string()));
   WriteResults(plan, o, AllUnits(plan, o, &missing));
   return int(plan.units.size());
 }

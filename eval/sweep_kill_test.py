@@ -57,7 +57,7 @@ def main():
         if os.path.exists(os.path.join(out, "results.csv")):
             problems.append("results.csv written by a sweep killed before its end")
         r = subprocess.run(cmd, capture_output=True, text=True)
-        m = re.search(r"ran (\d+) units, (\d+) already done", r.stdout)
+        m = re.search(r"ran (\d+) units?, (\d+) already done", r.stdout)
         if r.returncode != 0 or not m:
             problems.append("the second run failed: rc=%d %r" % (r.returncode, r.stderr[-300:]))
         elif int(m.group(2)) < 1 or int(m.group(1)) + int(m.group(2)) != 3:

@@ -167,6 +167,23 @@ TEST_F(SweepTest, SharedRunsGiveEachPointItsOwnRunsMetricsAndShardsMergeByteForB
   double best = -1;
   for (const auto& p : s["points"]) best = std::max(best, p["metrics"]["click_tpr"].get<double>());
   EXPECT_EQ(s["best_point"]["metrics"]["click_tpr"].get<double>(), best);
+  // A merge missing a unit writes nothing; a corrupt unit file is refused,
+  // naming it; a user's file named like a partial is left alone.
+  EXPECT_THROW(MergeSweeps({(root_ / "a").string()}, (root_ / "m2").string()), InputError);
+  EXPECT_FALSE(fs::exists(root_ / "m2"));
+  std::ofstream(root_ / "a/.notes.partial-99999") << "mine";
+  {
+    nlohmann::json u = nlohmann::json::parse(Read(root_ / "a/units/u000000.json"));
+    u["runs"] = nlohmann::json::array();
+    std::ofstream(root_ / "a/units/u000000.json") << u.dump();
+  }
+  try {
+    RunSweep(plan, (root_ / "a").string(), 1, 2, 1, false);
+    ADD_FAILURE() << "a corrupt unit was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("u000000.json"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(fs::exists(root_ / "a/.notes.partial-99999"));
   // Another plan may not add its units to this directory.
   const SweepPlan other = LoadSweep(Write("points:\n  - {trials.detectors: [poi]}\n").string());
   EXPECT_THROW(RunSweep(other, whole.string(), 1, 1, 1, false), InputError);
