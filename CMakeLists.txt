@@ -122,6 +122,22 @@ function(procamsim_test name src)
   add_test(NAME ${name} COMMAND ${target} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 endfunction()
 
+# procamsim_test_sanitized_filter(<dir/name> <source> <gtest filter> <libs...>):
+# as procamsim_test, but under the sanitizers only the tests the filter names
+# (the reason goes in a comment at the call).
+function(procamsim_test_sanitized_filter name src filter)
+  if(PROCAMSIM_FUZZ)
+    return()
+  endif()
+  if(NOT PROCAMSIM_SANITIZE)
+    procamsim_test(${name} ${src} ${ARGN})
+    return()
+  endif()
+  procamsim_test_binary(${name} ${src} ${ARGN})
+  string(REPLACE "/" "_" target ${name})
+  add_test(NAME ${name} COMMAND ${target} --gtest_filter=${filter} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+endfunction()
+
 # A long test binary as two ctest entries, so that ctest -j2 can run its
 # halves side by side: name/1 runs the tests `first` (a gtest filter) names,
 # name/2 all the others (a test added later lands there, never nowhere).

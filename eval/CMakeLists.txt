@@ -47,24 +47,19 @@ procamsim_test(eval/progress_test progress_test.cc procamsim_eval)
 procamsim_test(eval/experiment_test experiment_test.cc procamsim_eval)
 procamsim_test(eval/metrics_test metrics_test.cc procamsim_eval)
 procamsim_test(eval/aruco_experiments_test aruco_experiments_test.cc procamsim_eval)
-if(PROCAMSIM_SANITIZE)
-  # Under the sanitizers, the tests that reach a code path no other one here
-  # does: ideal depth, a pose changing every frame, drags, render, kinect_v1
-  # with the Wilson baseline and the event log's scoring, the skinned glTF
-  # hand, near misses' curves. Left to the normal build: tilted approaches,
-  # the thread and ROI agreements, the DLT, Wilson on ideal depth (the same
-  # paths, other numbers; the DLT runs sanitized in determinism_test's
-  # poi_click_calibrated). All of it took 841.55 s and 1152.01 s in two
-  # halves here, the longest jobs of CI, which then ran past its 5400 s.
-  procamsim_test_binary(eval/poi_click_test poi_click_test.cc procamsim_eval)
-  add_test(NAME eval/poi_click_test COMMAND eval_poi_click_test
-           "--gtest_filter=PoiClickTest.IdealDepthClicksEveryTouch*:PoiClickTest.IdealDepthClicksWithAPose*:PoiClickTest.IdealDepthTracksDrags:PoiClickTest.RenderShows*:PoiClickTest.ScoringRuns*:PoiClickTest.Skinned*:PoiClickTest.NearMisses*:PoiClickTest.HalfClick*:PoiClickTest.OffsetCorrection*"
-           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-else()
-  # 71.5 s here since Small() stopped running poi_click_paper's 50 drags
-  # (395 s in two halves before).
-  procamsim_test(eval/poi_click_test poi_click_test.cc procamsim_eval)
-endif()
+# Under the sanitizers, the tests that reach a code path no other one here
+# does: ideal depth, a pose changing every frame, drags, render, kinect_v1
+# with the Wilson baseline and the event log's scoring, the skinned glTF
+# hand, near misses' curves. Left to the normal build: tilted approaches,
+# the thread and ROI agreements, the DLT, Wilson on ideal depth (the same
+# paths, other numbers; the DLT runs sanitized in determinism_test's
+# poi_click_calibrated). All of it took 841.55 s and 1152.01 s in two
+# halves here, the longest jobs of CI, which then ran past its 5400 s. In
+# the normal build 71.5 s here since Small() stopped running
+# poi_click_paper's 50 drags (395 s in two halves before).
+procamsim_test_sanitized_filter(eval/poi_click_test poi_click_test.cc
+  "PoiClickTest.IdealDepthClicksEveryTouch*:PoiClickTest.IdealDepthClicksWithAPose*:PoiClickTest.IdealDepthTracksDrags:PoiClickTest.RenderShows*:PoiClickTest.ScoringRuns*:PoiClickTest.Skinned*:PoiClickTest.NearMisses*:PoiClickTest.HalfClick*:PoiClickTest.OffsetCorrection*"
+  procamsim_eval)
 # Not under the sanitizers (400 s there): its code paths (the chain, the
 # observer's CaptureOver, reacting users) run under them in determinism_test's
 # poi_latency run and in poi_click_test; its agreements are checked here.
@@ -110,18 +105,12 @@ procamsim_test(eval/protocol_child_test protocol_child_test.cc procamsim_eval)
 procamsim_test(eval/external_landmarks_test external_landmarks_test.cc procamsim_eval)
 procamsim_test(eval/hand_realism_test hand_realism_test.cc procamsim_eval)
 procamsim_test(eval/tabletop_common_test tabletop_common_test.cc procamsim_eval)
-if(PROCAMSIM_SANITIZE)
-  # Under the sanitizers without the app-calibration test (60 s there, 2 s in
-  # the normal build): the calibration it runs (CalibProcamRunner::Calibrate,
-  # the held board's renders and detection, the bundle) runs sanitized in
-  # eval/calib_procam_test; its chain of poses is checked in the normal build.
-  procamsim_test_binary(eval/tabletop_highlight_test tabletop_highlight_test.cc procamsim_eval)
-  add_test(NAME eval/tabletop_highlight_test COMMAND eval_tabletop_highlight_test
-           "--gtest_filter=-TabletopHighlight.TheAppsOwnCalibration*"
-           WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-else()
-  procamsim_test(eval/tabletop_highlight_test tabletop_highlight_test.cc procamsim_eval)
-endif()
+# Under the sanitizers without the app-calibration test (60 s there, 2 s in
+# the normal build): the calibration it runs (CalibProcamRunner::Calibrate,
+# the held board's renders and detection, the bundle) runs sanitized in
+# eval/calib_procam_test; its chain of poses is checked in the normal build.
+procamsim_test_sanitized_filter(eval/tabletop_highlight_test tabletop_highlight_test.cc
+  "-TabletopHighlight.TheAppsOwnCalibration*" procamsim_eval)
 procamsim_test(eval/tabletop_heightmap_test tabletop_heightmap_test.cc procamsim_eval)
 procamsim_test(eval/tabletop_fingertips_test tabletop_fingertips_test.cc procamsim_eval)
 

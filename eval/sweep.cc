@@ -232,12 +232,8 @@ std::string Hex(uint64_t v) {
   return b;
 }
 
-// "<where>: error: <message>" -> "<where>: <message>" (quoted inside another message).
-std::string WithoutErrorTag(std::string m) {
-  const size_t at = m.find(": error: ");
-  if (at != std::string::npos) m.replace(at, 9, ": ");
-  return m;
-}
+// "<where>: <message>", to quote inside another message.
+std::string Quoted(const InputError& e) { return e.where + ": " + e.message; }
 
 // A regular file's bytes, at most `max_bytes` (no FIFO, device or huge file).
 std::string ReadAll(const std::string& path, uintmax_t max_bytes = 64u << 20) {
@@ -272,7 +268,7 @@ SweepPlan LoadSweep(const std::string& path) {
     (void)b;
     base = YAML::LoadFile(plan.base);
   } catch (const InputError& e) {
-    throw InputError(root.Where("base"), "base scenario: " + WithoutErrorTag(e.what()));
+    throw InputError(root.Where("base"), "base scenario: " + Quoted(e));
   }
   std::set<std::string> swept;
   // set: path -> value, for every point
@@ -527,9 +523,8 @@ SweepPlan LoadSweep(const std::string& path) {
       for (const auto& in : sc.inputs) inputs.insert(in);
       pt.detectors = Shareable(sc) ? int(DetectorItems(pt.tree).size()) : 0;
     } catch (const InputError& e) {
-      throw InputError(
-          values[p].empty() ? path : values[p][0].where,
-          "point " + std::to_string(p) + " (" + label + "): " + WithoutErrorTag(e.what()));
+      throw InputError(values[p].empty() ? path : values[p][0].where,
+                       "point " + std::to_string(p) + " (" + label + "): " + Quoted(e));
     }
     h = HashBytes(h, YAML::Dump(pt.tree));
     plan.points.push_back(pt);
