@@ -363,10 +363,12 @@ int RunCli(int argc, const char* const* argv) {
   app.footer("\n" + RegistryText());
   app.fallthrough();  // global flags may also follow the subcommand
   int threads = DefaultThreads();
-  bool no_progress = false;
+  bool no_progress = false, progress_lines = false;
   app.add_option("--threads", threads, "worker threads (results do not depend on it)")
       ->check(CLI::Range(1, 256));
-  app.add_flag("--no-progress", no_progress, "no progress lines on stderr");
+  app.add_flag("--no-progress", no_progress, "no progress on stderr");
+  app.add_flag("--progress", progress_lines,
+               "progress on stderr even when it is not a terminal (a line every 5 s)");
 
   std::string scenario, out, seed_text;
   std::optional<uint64_t> seed;
@@ -500,7 +502,8 @@ int RunCli(int argc, const char* const* argv) {
     std::fprintf(stderr, "procamsim: error: %s (see procamsim --help)\n", msg.c_str());
     return 2;
   }
-  const bool progress = !no_progress;
+  // On a terminal by default; a log (CI, a batch job) gets it with --progress.
+  const bool progress = !no_progress && (progress_lines || isatty(2));
   SilenceLibraryLogs();
   try {
     if (!seed_text.empty()) {

@@ -1,5 +1,6 @@
 // Progress with ETA on stderr for long work: rewritten in place on a terminal,
-// a line every few seconds otherwise. Never affects results.
+// a line every few seconds otherwise (the command line enables it off a
+// terminal only with --progress). Never affects results.
 #pragma once
 
 #include <chrono>

@@ -14,5 +14,5 @@ n="${SLURM_ARRAY_TASK_COUNT:?run as an array task: sbatch --array=1-N}"
 # Task ids start at the array's minimum: count from it (--array=1-N or 0-(N-1)).
 k=$(( k - ${SLURM_ARRAY_TASK_MIN:-1} + 1 ))
 mkdir -p "$dir"
-exec "$procamsim" --no-progress sweep "$sweep" --out "$dir/shard-$k" --shard "$k/$n" \
+exec "$procamsim" --progress sweep "$sweep" --out "$dir/shard-$k" --shard "$k/$n" \
   --threads "${SLURM_CPUS_PER_TASK:-1}"
