@@ -515,8 +515,13 @@ G100 = "grid:\n  trials.detectors[0].poi.min_pixels: [100]\n"
 SWEEP_RUN = ["sweep", "s.yaml", "--out", "o"]
 CASES += [
     ("sweep unknown key", sweep_case(G100 + "seeed: [1]\n"), SWEEP_RUN, "file", "seeed"),
-    ("sweep grid and points", sweep_case(G100 + "points:\n  - trials.detectors[0].poi.min_pixels: 100\n"), SWEEP_RUN, "file", "exactly one of grid:, points: or random:"),
-    ("sweep no points", sweep_case(""), SWEEP_RUN, "file", "exactly one of grid:, points: or random:"),
+    ("sweep grid and points", sweep_case(G100 + "points:\n  - trials.detectors[0].poi.min_pixels: 100\n"), SWEEP_RUN, "file", "exactly one of grid:, grids:, points: or random:"),
+    ("sweep grids not a list", sweep_case("grids: {a: 1}\n"), SWEEP_RUN, "file", "expected a list of 1-100 parts"),
+    ("sweep grids part unknown key", sweep_case("grids:\n  - name: a\n    grd:\n      trials.detectors[0].poi.min_pixels: [100]\n"), SWEEP_RUN, "file", "did you mean 'grid'"),
+    ("sweep grids part without a name", sweep_case("grids:\n  - grid:\n      trials.detectors[0].poi.min_pixels: [100]\n"), SWEEP_RUN, "file", "a part needs name:"),
+    ("sweep grids part named twice", sweep_case("grids:\n  - name: a\n    grid:\n      trials.detectors[0].poi.min_pixels: [100]\n  - name: a\n    grid:\n      trials.detectors[0].poi.min_pixels: [200]\n"), SWEEP_RUN, "file", "named twice"),
+    ("sweep grids bad value names the part", sweep_case("grids:\n  - name: a\n    grid:\n      trials.detectors[0].poi.min_pixels: [lots]\n"), SWEEP_RUN, "file", "point 0 (part a"),
+    ("sweep no points", sweep_case(""), SWEEP_RUN, "file", "exactly one of grid:, grids:, points: or random:"),
     ("sweep empty path segment", sweep_case("grid:\n  trials..min_pixels: [100]\n"), SWEEP_RUN, "file", "an empty key"),
     ("sweep list index past the end", sweep_case("grid:\n  trials.detectors[3].poi.min_pixels: [100]\n"), SWEEP_RUN, "file", "no trials.detectors[3]"),
     ("sweep value of the wrong type", sweep_case("grid:\n  trials.detectors[0].poi.min_pixels: [100, lots]\n"), SWEEP_RUN, "file", "point 1"),

@@ -309,9 +309,11 @@ int CmdSweep(const std::string& path, const std::string& out, const std::string&
               plan.points.size(), plan.seeds.size(), plan.units.size(), shared);
   if (check) {  // the points (the first 50) and the units this shard would run
     for (size_t i = 0; i < plan.points.size() && i < 50; ++i) {
-      std::string line;
+      std::string line = plan.points[i].part.empty() ? "" : "(" + plan.points[i].part + ")";
       for (size_t a = 0; a < plan.parameters.size(); ++a)
-        line += (a ? ", " : "") + plan.parameters[a] + " = " + plan.points[i].values[a];
+        if (!plan.points[i].values[a].empty())
+          line +=
+              (line.empty() ? "" : ", ") + plan.parameters[a] + " = " + plan.points[i].values[a];
       std::printf("  point %zu: %s\n", i, line.c_str());
     }
     if (plan.points.size() > 50) std::printf("  ... %zu more points\n", plan.points.size() - 50);

@@ -312,9 +312,9 @@ std::unique_ptr<PoiClickRunner::Rig> PoiClickRunner::BuildRig(ThreadPool& pool,
   }
   // (Not with measured processing times: there a slot's own wall time is its chain's input.)
   for (size_t i = 0; i < r.slots.size() && !t_.latency.measured_processing; ++i) {
-    const auto* a = dynamic_cast<const PoiTouchDetector*>(r.slots[i].detector.get());
+    const TouchDetector* a = r.slots[i].detector.get();
     for (size_t j = 0; j < i && a && r.slots[i].set_up && i < set_up_slots; ++j) {
-      const auto* b = dynamic_cast<const PoiTouchDetector*>(r.slots[j].detector.get());
+      const TouchDetector* b = r.slots[j].detector.get();
       if (b && r.slots[j].set_up && r.slots[j].measured_by < 0 && a->MeasuresLike(*b)) {
         r.slots[i].measured_by = int(j);
         break;
@@ -763,9 +763,7 @@ bool TakeFrame(const PoiClickRunner::Rig& r, const PoiClickTrials& t, int trial,
   if (!chain.Takes(f.index)) return false;
   const auto start = std::chrono::steady_clock::now();
   const std::vector<TouchEvent> out =
-      measured ? static_cast<PoiTouchDetector&>(det).ProcessMeasured(
-                     static_cast<const PoiTouchDetector&>(*measured), f.capture->frame.timestamp_s)
-               : det.Process(f.capture->frame);
+      measured ? det.ProcessMeasured(*measured, f.capture->frame) : det.Process(f.capture->frame);
   const double took =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (seconds) *seconds += took;

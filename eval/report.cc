@@ -369,6 +369,36 @@ std::vector<std::string> CurvePlots(const fs::path& dir) {
                            "ms since contact", "share not clicked", ss,
                            {"latency_survival.csv: the latency distribution of every touch trial"},
                            true));
+    // The histogram: the share of all touches first clicked in each bin (the
+    // survival's drop over it), drawn as steps between the first and last
+    // bins that hold a click.
+    std::vector<Series> hs;
+    double lo = INFINITY, hi = -INFINITY;
+    for (auto& s : ss) {
+      std::sort(s.xy.begin(), s.xy.end());
+      Series h{s.name, {}, true};
+      for (size_t i = 1; i < s.xy.size(); ++i) {
+        const double drop = s.xy[i - 1].second - s.xy[i].second;
+        if (!(s.xy[i].first > s.xy[i - 1].first)) continue;
+        h.xy.push_back({s.xy[i - 1].first, drop});
+        h.xy.push_back({s.xy[i].first, drop});
+        if (drop > 0) lo = std::min(lo, s.xy[i - 1].first), hi = std::max(hi, s.xy[i].first);
+      }
+      hs.push_back(h);
+    }
+    if (lo < hi) {
+      for (auto& h : hs)
+        h.xy.erase(std::remove_if(h.xy.begin(), h.xy.end(),
+                                  [&](const auto& p) { return p.first < lo || p.first > hi; }),
+                   h.xy.end());
+      const double bin = ss[0].xy.size() > 1 ? ss[0].xy[1].first - ss[0].xy[0].first : 0;
+      plots.push_back(
+          Plot("Latency histogram: touches first clicked in each " + Num(bin) + " ms since contact",
+               "ms since contact", "share of touches", hs,
+               {"latency_survival.csv: the drop of the share not clicked over each bin; "
+                "touches never clicked are not in it"},
+               true));
+    }
   }
   if (fs::is_regular_file(dir / "click_by_height.csv", ec)) {
     std::map<std::string, Series> by;
@@ -506,6 +536,78 @@ RunSection RunOf(const fs::path& dir, ReportSummary* sum) {
   return r;
 }
 
+// Series keys: (part, the other parameters' values), numbers compared as numbers.
+struct SeriesKeyLess {
+  bool operator()(const std::vector<std::string>& a, const std::vector<std::string>& b) const {
+    for (size_t i = 0; i < a.size() && i < b.size(); ++i) {
+      double x, y;
+      if (a[i] == b[i]) continue;
+      if (ToDouble(a[i], &x) && ToDouble(b[i], &y) && x != y) return x < y;
+      return a[i] < b[i];
+    }
+    return a.size() < b.size();
+  }
+};
+
+// `metric` against each numeric parameter the points vary: one series per
+// setting of the point's other parameters (and its part), at most 8 a plot.
+std::vector<std::string> ParameterPlots(const nlohmann::json& points,
+                                        const std::vector<std::string>& params,
+                                        const std::string& metric) {
+  std::vector<std::string> plots;
+  auto last = [](const std::string& q) { return q.substr(q.rfind('.') + 1); };
+  for (const std::string& x : params) {
+    std::map<std::vector<std::string>, Series, SeriesKeyLess> by;
+    std::set<double> xs;
+    std::set<std::string> parts;
+    for (const auto& p : points) {
+      if (!p.is_object() || !p.contains("values") || !p["values"].is_object() ||
+          !p.contains("metrics") || !p["metrics"].is_object())
+        continue;
+      const auto& vals = p["values"];
+      double xv;
+      if (!vals.contains(x) || !vals[x].is_string() || !ToDouble(vals[x].get<std::string>(), &xv) ||
+          !p["metrics"].contains(metric) || !p["metrics"][metric].is_number())
+        continue;
+      const std::string part = p.contains("part") ? p["part"].get<std::string>() : "";
+      std::vector<std::string> key = {part};
+      std::string name;
+      for (const auto& q : params)
+        if (q != x && vals.contains(q) && vals[q].is_string()) {
+          key.push_back(vals[q].get<std::string>());
+          name += (name.empty() ? "" : ", ") + last(q) + " " + key.back();
+        }
+      auto& ser = by[key];
+      ser.name = name;
+      ser.xy.push_back({xv, p["metrics"][metric].get<double>()});
+      xs.insert(xv);
+      parts.insert(part);
+    }
+    if (xs.size() < 2) continue;
+    std::vector<Series> ss;
+    for (auto& [k, ser] : by) {
+      if (ser.xy.size() < 2) continue;
+      // The part in the legend only where the plot has several.
+      if (parts.size() > 1) ser.name = k[0] + (ser.name.empty() ? "" : ": " + ser.name);
+      if (ser.name.empty()) ser.name = "points";
+      std::sort(ser.xy.begin(), ser.xy.end());
+      ss.push_back(ser);
+    }
+    if (ss.empty()) continue;
+    std::vector<std::string> notes = {"summary.json: each point's mean over its seeds; x: " + x};
+    if (ss.size() > 8) {
+      notes.push_back("the first 8 of " + std::to_string(ss.size()) + " series");
+      ss.resize(8);
+    }
+    const std::string title =
+        metric + " against " + last(x) +
+        (parts.size() == 1 && !parts.begin()->empty() ? " (part " + *parts.begin() + ")" : "");
+    const std::string plot = Plot(title, last(x), metric, ss, notes, Quantity(metric) == "share");
+    if (!plot.empty()) plots.push_back(plot);
+  }
+  return plots;
+}
+
 std::string SweepSection(const fs::path& dir, ReportSummary* sum) {
   nlohmann::json s =
       ReadJson(dir / "summary.json");  // not const: a missing key reads as null, then a type error
@@ -568,13 +670,48 @@ std::string SweepSection(const fs::path& dir, ReportSummary* sum) {
              Quantity(cy) == "share", Quantity(cx) == "share");
     if (!plot.empty()) o << plot, ++sum->plots;
   }
+  // The objective, then each constraint.
+  std::vector<std::string> decisive;
+  if (!objective.empty()) decisive.push_back(objective);
+  if (s.contains("objective") && s["objective"].contains("subject_to"))
+    for (const auto& [k, v] : s["objective"]["subject_to"].items()) decisive.push_back(k);
+  if (s.contains("best_by_part") && s["best_by_part"].is_object()) {
+    o << "<ul class=\"best-by-part\">";
+    for (const auto& [part, b] : s["best_by_part"].items()) {
+      std::string what = "none satisfies the constraints";
+      if (b.is_object()) {
+        what = "point " + std::to_string(b.value("point", -1));
+        std::string vs;
+        if (b.contains("values") && b["values"].is_object())
+          for (const auto& [k, v] : b["values"].items())
+            if (v.is_string())
+              vs += (vs.empty() ? "" : ", ") + k.substr(k.rfind('.') + 1) + " " +
+                    v.get<std::string>();
+        std::string ms;
+        for (const auto& m : decisive)
+          if (b.contains("metrics") && b["metrics"].contains(m) && b["metrics"][m].is_number())
+            ms += (ms.empty() ? "" : ", ") + m + " " + Num(b["metrics"][m].get<double>());
+        if (!vs.empty() || !ms.empty()) what += " (" + vs + (ms.empty() ? "" : ": " + ms) + ")";
+      }
+      o << "<li>best of part " << Esc(part) << ": " << Esc(what) << "</li>";
+    }
+    o << "</ul>\n";
+  }
+  // The objective and constraints (or the curve's y) against each parameter.
+  std::vector<std::string> against = decisive;
+  if (against.empty() && !cy.empty()) against.push_back(cy);
+  for (const auto& m : against)
+    for (const auto& plot : ParameterPlots(s["points"], params, m)) o << plot, ++sum->plots;
+  const bool parts = !s["points"].empty() && s["points"][0].contains("part");
   std::vector<std::string> header = {"point"};
+  if (parts) header.push_back("part");
   for (const auto& p : params) header.push_back(p);
   for (const auto& m : shown) header.push_back(m);
   std::vector<std::vector<std::string>> rows;
   for (auto& p : s["points"]) {
     std::vector<std::string> row = {std::to_string(p.value("point", -1)) +
                                     (p.value("point", -1) == best ? " (best)" : "")};
+    if (parts) row.push_back(p.value("part", ""));
     for (const auto& q : params) row.push_back(p["values"].value(q, ""));
     for (const auto& m : shown)
       row.push_back(p["metrics"].contains(m) ? Num(p["metrics"][m].get<double>()) : "");

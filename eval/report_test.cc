@@ -59,6 +59,63 @@ TEST_F(ReportTest, ARegressDirectoryGivesPaperRowsMetricTablesAndPlots) {
   EXPECT_EQ(html.find("http://"), html.find("http://www.w3.org/2000/svg"));      // no fetch
 }
 
+// A sweep of named parts: each part's best with its values, the objective
+// and the constraint against each numeric parameter (a series per setting of
+// the others, the part in the title), the part column; a run's latency
+// survival gives its histogram (the survival's drop per bin).
+TEST_F(ReportTest, ASweepOfPartsGetsParameterPlotsAndARunItsLatencyHistogram) {
+  fs::create_directories(root_ / "sweep");
+  std::ofstream(root_ / "sweep/.procamsim-sweep") << "plan";
+  std::ofstream(root_ / "sweep/summary.json") << R"({"sweep": "s", "base": "b.yaml",
+    "parameters": ["d[0].poi.t1", "d[0].poi.tf", "d[0].w.near"], "seeds": [1],
+    "objective": {"maximize": "click_tpr", "subject_to": {"click_tnr": {"min": 0.9}}},
+    "points": [
+      {"point": 0, "part": "poi", "values": {"d[0].poi.t1": "3", "d[0].poi.tf": "100"},
+       "metrics": {"click_tpr": 0.7, "click_tnr": 0.95}},
+      {"point": 1, "part": "poi", "values": {"d[0].poi.t1": "3", "d[0].poi.tf": "150"},
+       "metrics": {"click_tpr": 0.6, "click_tnr": 0.99}},
+      {"point": 2, "part": "poi", "values": {"d[0].poi.t1": "5", "d[0].poi.tf": "100"},
+       "metrics": {"click_tpr": 0.65, "click_tnr": 0.96}},
+      {"point": 3, "part": "poi", "values": {"d[0].poi.t1": "5", "d[0].poi.tf": "150"},
+       "metrics": {"click_tpr": 0.55, "click_tnr": 0.99}},
+      {"point": 4, "part": "w", "values": {"d[0].w.near": "14"},
+       "metrics": {"click_tpr": 0.2, "click_tnr": 1}},
+      {"point": 5, "part": "w", "values": {"d[0].w.near": "20"},
+       "metrics": {"click_tpr": 0.6, "click_tnr": 0.8}}],
+    "feasible_points": 3,
+    "best_point": {"point": 1, "part": "poi", "values": {}, "metrics": {}},
+    "best_by_part": {"poi": {"point": 1, "part": "poi",
+                             "values": {"d[0].poi.t1": "3", "d[0].poi.tf": "150"},
+                             "metrics": {"click_tpr": 0.6, "click_tnr": 0.99}},
+                     "w": {"point": 4, "values": {"d[0].w.near": "14"},
+                           "metrics": {"click_tpr": 0.2, "click_tnr": 1}}}})";
+  fs::create_directories(root_ / "run");
+  std::ofstream(root_ / "run/metrics.json")
+      << R"({"scenario": "mine", "metrics": {"click_tpr": 0.5}})";
+  // Half the touches clicked at 60-70 ms, a quarter at 90-100 ms.
+  {
+    std::ofstream c(root_ / "run/latency_survival.csv");
+    c << "detector,ms_since_contact,share_not_clicked\n";
+    for (int ms = 0; ms <= 200; ms += 10)
+      c << "poi," << ms << "," << (ms < 70 ? 1.0 : ms < 100 ? 0.5 : 0.25) << "\n";
+  }
+  ReportSummary sum;
+  const std::string html = BuildReport(root_.string(), &sum);
+  // click_tpr and click_tnr against t1, tf (part poi) and near (part w).
+  for (const char* t : {"click_tpr against t1 (part poi)", "click_tpr against tf (part poi)",
+                        "click_tnr against near (part w)", "click_tnr against tf (part poi)"})
+    EXPECT_NE(html.find(t), std::string::npos) << t;
+  EXPECT_NE(html.find(">tf 100<"), std::string::npos);  // a series per setting of the other
+  EXPECT_NE(html.find("best of part poi: point 1 (t1 3, tf 150: click_tpr 0.6, click_tnr 0.99)"),
+            std::string::npos);
+  EXPECT_NE(html.find("<td>poi</td>"), std::string::npos);  // the part column
+  // The histogram: 0.5 in the bin from 60 ms, 0.25 from 90 ms, drawn 60..100.
+  const size_t h = html.find("Latency histogram: touches first clicked in each 10 ms");
+  ASSERT_NE(h, std::string::npos);
+  EXPECT_NE(html.find("Touches not yet clicked against the time since contact"), std::string::npos);
+  EXPECT_EQ(sum.plots, 6 + 2);
+}
+
 TEST_F(ReportTest, NothingToReportOrACorruptMetricsFileIsRefused) {
   ReportSummary sum;
   EXPECT_THROW(BuildReport(root_.string(), &sum), InputError);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <map>
 #include <set>
@@ -288,30 +289,56 @@ SweepPlan LoadSweep(const std::string& path) {
   struct Value {
     YAML::Node node;
     std::string where;
+    bool given = true;  // false: a grids: part that does not vary this parameter
   };
   std::vector<std::vector<Value>> values;  // [point][parameter]
   std::vector<std::string> wheres;         // per parameter: its line
-  const int modes = int(root.Has("grid")) + int(root.Has("points")) + int(root.Has("random"));
+  // grids: parts, each with its own set: values on top of the sweep's.
+  struct Part {
+    std::string name, where;
+    std::vector<std::pair<std::string, YAML::Node>> fixed;
+    std::vector<std::string> fixed_where;
+  };
+  std::vector<Part> parts;
+  std::vector<int> part_of;  // per point, -1 without grids:
+  const int modes = int(root.Has("grid")) + int(root.Has("grids")) + int(root.Has("points")) +
+                    int(root.Has("random"));
   if (modes != 1)
-    throw InputError(path, "give exactly one of grid:, points: or random: (" +
+    throw InputError(path, "give exactly one of grid:, grids:, points: or random: (" +
                                std::to_string(modes) + " given)");
-  auto add_parameter = [&](const std::string& p, const std::string& where) {
+  // A parameter's column: a new one, or (grids: parts) the one an earlier part made.
+  auto add_parameter = [&](const std::string& p, const std::string& where,
+                           bool shared_column = false) {
     ParsePath(p, where);
-    if (!swept.insert(p).second) throw InputError(where, "parameter '" + p + "' given twice");
     for (const auto& [f, v] : fixed)
       if (f == p) throw InputError(where, "parameter '" + p + "' is also in set:");
+    if (!swept.insert(p).second) {
+      if (!shared_column) throw InputError(where, "parameter '" + p + "' given twice");
+      return size_t(std::find(plan.parameters.begin(), plan.parameters.end(), p) -
+                    plan.parameters.begin());
+    }
     plan.parameters.push_back(p);
     wheres.push_back(where);
+    return plan.parameters.size() - 1;
   };
-  if (root.Has("grid")) {
-    const YAML::Node g = raw["grid"];
+  // One grid: every combination of its axes, the last fastest; `part` >= 0
+  // for a grids: part (its columns shared with the other parts').
+  auto add_grid = [&](const YAML::Node& g, const std::string& gwhere, int part) {
     if (!g.IsMap() || g.size() == 0)
-      throw root.Error("grid", "expected a map of parameter paths to value lists");
+      throw InputError(gwhere, "expected a map of parameter paths to value lists");
     std::vector<std::vector<Value>> axes;
+    std::vector<size_t> columns;
+    std::set<std::string> here;
     double total = 1;
     for (const auto& kv : g) {
       const std::string where = At(path, kv.first.Mark());
-      add_parameter(kv.first.Scalar(), where);
+      if (!here.insert(kv.first.Scalar()).second)
+        throw InputError(where, "parameter '" + kv.first.Scalar() + "' given twice");
+      if (part >= 0)
+        for (const auto& [f, v] : parts[size_t(part)].fixed)
+          if (f == kv.first.Scalar())
+            throw InputError(where, "parameter '" + f + "' is also in this part's set:");
+      columns.push_back(add_parameter(kv.first.Scalar(), where, part >= 0));
       std::vector<Value> axis;
       if (kv.second.IsSequence()) {
         for (const auto& v : kv.second) axis.push_back({v, At(path, v.Mark())});
@@ -330,21 +357,82 @@ SweepPlan LoadSweep(const std::string& path) {
       }
       if (axis.empty()) throw InputError(where, "expected at least one value");
       total *= double(axis.size());
-      if (total > kMaxSweepPoints)
+      if (total + double(values.size()) > kMaxSweepPoints)
         throw InputError(where,
-                         "the grid has more than " + std::to_string(kMaxSweepPoints) + " points");
+                         "the sweep has more than " + std::to_string(kMaxSweepPoints) + " points");
       axes.push_back(axis);
     }
     std::vector<size_t> idx(axes.size(), 0);
     for (int p = 0; p < int(total); ++p) {
-      std::vector<Value> row;
-      for (size_t a = 0; a < axes.size(); ++a) row.push_back(axes[a][idx[a]]);
+      std::vector<Value> row(plan.parameters.size(), Value{YAML::Node(), "", false});
+      for (size_t a = 0; a < axes.size(); ++a) row[columns[a]] = axes[a][idx[a]];
       values.push_back(row);
+      part_of.push_back(part);
       for (int a = int(axes.size()) - 1; a >= 0; --a) {  // the last parameter fastest
         if (++idx[size_t(a)] < axes[size_t(a)].size()) break;
         idx[size_t(a)] = 0;
       }
     }
+  };
+  if (root.Has("grid")) {
+    add_grid(raw["grid"], root.Where("grid"), -1);
+  } else if (root.Has("grids")) {
+    const YAML::Node gs = raw["grids"];
+    if (!gs.IsSequence() || gs.size() == 0 || gs.size() > 100)
+      throw root.Error("grids",
+                       "expected a list of 1-100 parts {name: N, set: {...}, grid: {...}}");
+    std::set<std::string> names;
+    for (const auto& item : gs) {
+      const std::string where = At(path, item.Mark());
+      if (!item.IsMap())
+        throw InputError(where, "expected a part {name: N, set: {...}, grid: {...}}");
+      Part part;
+      part.where = where;
+      for (const auto& kv : item) {
+        const std::string k = kv.first.Scalar();
+        if (k != "name" && k != "set" && k != "grid") {
+          const std::string hint = DidYouMean(k, {"name", "set", "grid"});
+          throw InputError(At(path, kv.first.Mark()),
+                           "unknown key '" + k + "' in a grids: part" +
+                               (hint.empty() ? "" : " (did you mean '" + hint + "'?)") +
+                               "; expected name, set and grid");
+        }
+      }
+      if (!item["name"] || !item["name"].IsScalar() || item["name"].Scalar().empty() ||
+          item["name"].Scalar().size() > 64 ||
+          item["name"].Scalar().find_first_of(",\"\n\r") != std::string::npos)
+        throw InputError(where, "a part needs name: (1-64 characters, no comma or quote)");
+      part.name = item["name"].Scalar();
+      if (!names.insert(part.name).second)
+        throw InputError(At(path, item["name"].Mark()), "part '" + part.name + "' named twice");
+      if (item["set"]) {
+        const YAML::Node ps = item["set"];
+        if (!ps.IsMap())
+          throw InputError(At(path, ps.Mark()), "expected a map of parameter paths to values");
+        for (const auto& kv : ps) {
+          const std::string w = At(path, kv.first.Mark());
+          ParsePath(kv.first.Scalar(), w);
+          for (const auto& [f, v] : fixed)
+            if (f == kv.first.Scalar())
+              throw InputError(w, "'" + f + "' is also in the sweep's set:");
+          part.fixed.push_back({kv.first.Scalar(), kv.second});
+          part.fixed_where.push_back(w);
+        }
+      }
+      if (!item["grid"]) throw InputError(where, "a part needs grid: (parameter paths to values)");
+      parts.push_back(part);
+      add_grid(item["grid"], At(path, item["grid"].Mark()), int(parts.size()) - 1);
+    }
+    // Earlier parts' rows: a column for every parameter.
+    for (auto& row : values) row.resize(plan.parameters.size(), Value{YAML::Node(), "", false});
+    // A parameter one part varies and another sets: the column shows the set value.
+    for (size_t p = 0; p < values.size(); ++p)
+      for (size_t a = 0; a < plan.parameters.size(); ++a) {
+        const Part& part = parts[size_t(part_of[p])];
+        for (size_t f = 0; f < part.fixed.size(); ++f)
+          if (!values[p][a].given && part.fixed[f].first == plan.parameters[a])
+            values[p][a] = {part.fixed[f].second, part.fixed_where[f], true};
+      }
   } else if (root.Has("points")) {
     const YAML::Node ps = raw["points"];
     if (!ps.IsSequence() || ps.size() == 0 || ps.size() > size_t(kMaxSweepPoints))
@@ -438,6 +526,7 @@ SweepPlan LoadSweep(const std::string& path) {
       values.push_back(row);
     }
   }
+  part_of.resize(values.size(), -1);
   // Seeds: a list, or `repeats: N` (the base's seed and the N-1 after it).
   const uint64_t base_seed = [&] {
     const YAML::Node s = base["seed"];
@@ -513,8 +602,20 @@ SweepPlan LoadSweep(const std::string& path) {
     std::string label;
     for (size_t i = 0; i < fixed.size(); ++i)
       SetAt(pt.tree, fixed[i].first, Unmarked(fixed[i].second), fixed_where[i]);
+    if (part_of[p] >= 0) {
+      const Part& part = parts[size_t(part_of[p])];
+      pt.part = part.name;
+      label = "part " + part.name;
+      for (size_t i = 0; i < part.fixed.size(); ++i)
+        SetAt(pt.tree, part.fixed[i].first, Unmarked(part.fixed[i].second), part.fixed_where[i]);
+    }
     for (size_t a = 0; a < values[p].size(); ++a) {
-      SetAt(pt.tree, plan.parameters[a], Unmarked(values[p][a].node), wheres[a]);
+      if (!values[p][a].given) {
+        pt.values.push_back("");
+        continue;
+      }
+      SetAt(pt.tree, plan.parameters[a], Unmarked(values[p][a].node),
+            part_of[p] >= 0 ? values[p][a].where : wheres[a]);
       pt.values.push_back(Flow(values[p][a].node));
       label += (label.empty() ? "" : ", ") + plan.parameters[a] + " = " + pt.values.back();
     }
@@ -523,10 +624,15 @@ SweepPlan LoadSweep(const std::string& path) {
       for (const auto& in : sc.inputs) inputs.insert(in);
       pt.detectors = Shareable(sc) ? int(DetectorItems(pt.tree).size()) : 0;
     } catch (const InputError& e) {
-      throw InputError(values[p].empty() ? path : values[p][0].where,
-                       "point " + std::to_string(p) + " (" + label + "): " + Quoted(e));
+      std::string where = part_of[p] >= 0 ? parts[size_t(part_of[p])].where : path;
+      for (const auto& v : values[p])
+        if (v.given) {
+          where = v.where;
+          break;
+        }
+      throw InputError(where, "point " + std::to_string(p) + " (" + label + "): " + Quoted(e));
     }
-    h = HashBytes(h, YAML::Dump(pt.tree));
+    h = HashBytes(h, YAML::Dump(pt.tree) + "\npart " + pt.part);
     plan.points.push_back(pt);
   }
   for (uint64_t s : plan.seeds) h = HashBytes(h, std::to_string(s));
@@ -676,6 +782,10 @@ void OpenSweepDir(const SweepPlan& plan, const std::string& out,
   RemoveStalePartials(o / "units");
 }
 
+bool HasParts(const SweepPlan& plan) {
+  return !plan.points.empty() && !plan.points[0].part.empty();
+}
+
 nlohmann::json PlanJson(const SweepPlan& plan) {
   nlohmann::json j;
   j["sweep"] = plan.name;
@@ -686,6 +796,10 @@ nlohmann::json PlanJson(const SweepPlan& plan) {
   j["seeds"] = plan.seeds;
   j["points"] = nlohmann::json::array();
   for (const auto& p : plan.points) j["points"].push_back(p.values);
+  if (HasParts(plan)) {
+    j["parts"] = nlohmann::json::array();
+    for (const auto& p : plan.points) j["parts"].push_back(p.part);
+  }
   j["units"] = nlohmann::json::array();
   for (const auto& u : plan.units)
     j["units"].push_back({{"points", u.points}, {"seed", u.seed}, {"shared", u.shared}});
@@ -848,23 +962,29 @@ void WriteResults(const SweepPlan& plan, const fs::path& dir,
     }
   CheckMetricNames(plan, names);
 
-  std::string csv = "point,seed";
+  const bool parts = HasParts(plan);
+  std::string csv = parts ? "point,seed,part" : "point,seed";
   for (const auto& p : plan.parameters) csv += "," + CsvField(p);
   for (const auto& n : names) csv += "," + CsvField(n);
   csv += "\n";
   nlohmann::json summary = PlanJson(plan);
   summary.erase("units");
+  summary.erase("parts");  // each point names its own
   summary["points"] = nlohmann::json::array();
   std::vector<std::map<std::string, double>> means(np);
   for (size_t p = 0; p < np; ++p) {
     nlohmann::json pj;
     pj["point"] = p;
+    if (parts) pj["part"] = plan.points[p].part;
+    pj["values"] = nlohmann::json::object();
     for (size_t a = 0; a < plan.parameters.size(); ++a)
-      pj["values"][plan.parameters[a]] = plan.points[p].values[a];
+      if (!plan.points[p].values[a].empty() || !parts)
+        pj["values"][plan.parameters[a]] = plan.points[p].values[a];
     std::map<std::string, std::vector<double>> per;
     for (uint64_t s : plan.seeds) {
       const auto& m = runs[p][s];
       csv += std::to_string(p) + "," + std::to_string(s);
+      if (parts) csv += "," + CsvField(plan.points[p].part);
       for (const auto& v : plan.points[p].values) csv += "," + CsvField(v);
       for (const auto& n : names) {
         const auto it = m.find(n);
@@ -888,25 +1008,40 @@ void WriteResults(const SweepPlan& plan, const fs::path& dir,
     summary["points"].push_back(pj);
   }
   if (!plan.objective_metric.empty()) {
-    int best = -1;
-    int feasible = 0;
-    for (size_t p = 0; p < np; ++p) {
-      const auto& m = means[p];
-      if (!m.count(plan.objective_metric)) continue;
-      bool ok = true;
-      for (const auto& c : plan.constraints) {
-        const auto it = m.find(c.metric);
-        ok &= it != m.end() && (!c.min || it->second >= *c.min) && (!c.max || it->second <= *c.max);
+    // The best feasible point among those `in` takes (ties: the first point).
+    auto best_of = [&](const std::function<bool(size_t)>& in, int* feasible) {
+      int best = -1;
+      for (size_t p = 0; p < np; ++p) {
+        const auto& m = means[p];
+        if (!in(p) || !m.count(plan.objective_metric)) continue;
+        bool ok = true;
+        for (const auto& c : plan.constraints) {
+          const auto it = m.find(c.metric);
+          ok &=
+              it != m.end() && (!c.min || it->second >= *c.min) && (!c.max || it->second <= *c.max);
+        }
+        if (!ok) continue;
+        ++*feasible;
+        const double v = m.at(plan.objective_metric);
+        if (best < 0 || (plan.maximize ? v > means[size_t(best)].at(plan.objective_metric)
+                                       : v < means[size_t(best)].at(plan.objective_metric)))
+          best = int(p);
       }
-      if (!ok) continue;
-      ++feasible;
-      const double v = m.at(plan.objective_metric);
-      if (best < 0 || (plan.maximize ? v > means[size_t(best)].at(plan.objective_metric)
-                                     : v < means[size_t(best)].at(plan.objective_metric)))
-        best = int(p);  // ties: the first point
-    }
+      return best < 0 ? nlohmann::json() : summary["points"][size_t(best)];
+    };
+    int feasible = 0;
+    summary["best_point"] = best_of([](size_t) { return true; }, &feasible);
     summary["feasible_points"] = feasible;
-    summary["best_point"] = best < 0 ? nlohmann::json() : summary["points"][size_t(best)];
+    if (parts) {
+      summary["best_by_part"] = nlohmann::json::object();
+      for (size_t p = 0; p < np; ++p) {
+        const std::string& name = plan.points[p].part;
+        if (summary["best_by_part"].contains(name)) continue;
+        int f = 0;
+        summary["best_by_part"][name] =
+            best_of([&](size_t q) { return plan.points[q].part == name; }, &f);
+      }
+    }
   }
   if (!plan.curve_x.empty()) {
     struct C {
@@ -1020,6 +1155,15 @@ SweepPlan PlanFromDir(const std::string& d) {
         throw InputError(pj_path.string(), "a point without a value for every parameter");
       plan.points.push_back(p);
     }
+    if (pj.contains("parts")) {
+      const auto parts = pj["parts"].get<std::vector<std::string>>();
+      if (parts.size() != plan.points.size())
+        throw InputError(pj_path.string(), "parts: not one per point");
+      for (size_t i = 0; i < parts.size(); ++i) {
+        if (parts[i].empty()) throw InputError(pj_path.string(), "parts: an empty name");
+        plan.points[i].part = parts[i];
+      }
+    }
     if (pj.at("units").size() > size_t(kMaxSweepRuns))
       throw InputError(pj_path.string(), "more units than a sweep has");
     for (const auto& u : pj.at("units")) {
@@ -1061,7 +1205,8 @@ bool SameWork(const SweepPlan& a, const SweepPlan& b) {
       a.points.size() != b.points.size() || a.units.size() != b.units.size())
     return false;
   for (size_t i = 0; i < a.points.size(); ++i)
-    if (a.points[i].values != b.points[i].values) return false;
+    if (a.points[i].values != b.points[i].values || a.points[i].part != b.points[i].part)
+      return false;
   for (size_t i = 0; i < a.units.size(); ++i)
     if (a.units[i].points != b.units[i].points || a.units[i].seed != b.units[i].seed ||
         a.units[i].shared != b.units[i].shared)

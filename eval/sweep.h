@@ -40,7 +40,8 @@ struct SweepPlan {
   std::string base_text;                // as written in the sweep file
   std::vector<std::string> parameters;  // the swept paths, in column order
   struct Point {
-    std::vector<std::string> values;  // one per parameter, as flow YAML
+    std::vector<std::string> values;  // one per parameter, as flow YAML ("": not varied)
+    std::string part;                 // grids: its part's name ("" otherwise)
     YAML::Node tree;                  // the base with set: and the point's values
     int detectors = 0;                // shareable points: their detectors' count
   };

@@ -123,18 +123,20 @@ TEST_F(SweepTest, SharedRunsGiveEachPointItsOwnRunsMetricsAndShardsMergeByteForB
             "  - {trials.detectors: [{poi: {band_low_mm: 3, min_pixels: 100}}]}\n"
             "  - {trials.detectors: [{wilson2010: {near_mm: 12}}, {poi: {}, label: p2}]}\n"
             "  - {trials.detectors: [{poi: {min_pixels: 90, press_frames: 1}}]}\n"
+            "  - {trials.detectors: [{wilson2010: {near_mm: 12, min_blob_px: 40, press_frames: "
+            "1}}]}\n"
             "seeds: [41, 5]\nobjective: {maximize: click_tpr, subject_to: {click_tnr: {min: 0}}}\n"
             "curve: {x: click_tnr, y: click_tpr}\n")
           .string());
   ASSERT_EQ(plan.units.size(), 2u);
-  ASSERT_EQ(plan.units[0].points.size(), 4u);
+  ASSERT_EQ(plan.units[0].points.size(), 5u);
   const fs::path whole = root_ / "whole";
   const SweepRunReport r = RunSweep(plan, whole.string(), 1, 1, 2, false);
   EXPECT_EQ(r.run, 2);
   EXPECT_TRUE(r.complete);
   const nlohmann::json unit = nlohmann::json::parse(Read(whole / "units/u000000.json"));
   ThreadPool pool(2);
-  for (int p = 0; p < 4; ++p) {
+  for (int p = 0; p < 5; ++p) {
     Scenario sc = LoadScenarioFromTree(plan.points[size_t(p)].tree, plan.base);
     sc.seed = 41;
     RunStats stats;
@@ -187,6 +189,91 @@ TEST_F(SweepTest, SharedRunsGiveEachPointItsOwnRunsMetricsAndShardsMergeByteForB
   // Another plan may not add its units to this directory.
   const SweepPlan other = LoadSweep(Write("points:\n  - {trials.detectors: [poi]}\n").string());
   EXPECT_THROW(RunSweep(other, whole.string(), 1, 1, 1, false), InputError);
+}
+
+// grids: a union of named grids, each with its own set: on top of the
+// sweep's; columns shared by name, "" where a part does not vary one; one
+// shared run for all; the best point of each part beside the best overall.
+TEST_F(SweepTest, GridsAreTheUnionOfTheirPartsAndEachPartGetsItsBestPoint) {
+  const SweepPlan plan = LoadSweep(
+      Write("grids:\n"
+            "  - name: poi\n    set: {trials.detectors: [{poi: {}}]}\n"
+            "    grid: {'trials.detectors[0].poi.min_pixels': [100, 200]}\n"
+            "  - name: wilson\n    set: {trials.detectors: [{wilson2010: {}}]}\n"
+            "    grid: {'trials.detectors[0].wilson2010.near_mm': [14, 20]}\n"
+            "  - name: poi_t1\n    set: {trials.detectors: [{poi: {}}]}\n"
+            "    grid:\n      trials.detectors[0].poi.band_low_mm: [3]\n"
+            "      trials.detectors[0].poi.min_pixels: [120]\n"
+            // A cap that some points pass and some do not (TNR is 1 at these few trials).
+            "seeds: [41]\nobjective: {maximize: click_tpr, subject_to: {click_tpr: {max: 0.9}}}\n")
+          .string());
+  ASSERT_EQ(plan.points.size(), 5u);
+  EXPECT_EQ(plan.parameters, (std::vector<std::string>{"trials.detectors[0].poi.min_pixels",
+                                                       "trials.detectors[0].wilson2010.near_mm",
+                                                       "trials.detectors[0].poi.band_low_mm"}));
+  EXPECT_EQ(plan.points[1].values, (std::vector<std::string>{"200", "", ""}));
+  EXPECT_EQ(plan.points[2].values, (std::vector<std::string>{"", "14", ""}));
+  EXPECT_EQ(plan.points[4].values, (std::vector<std::string>{"120", "", "3"}));
+  EXPECT_EQ(plan.points[0].part, "poi");
+  EXPECT_EQ(plan.points[3].part, "wilson");
+  EXPECT_EQ(plan.points[3].tree["trials"]["detectors"][0]["wilson2010"]["near_mm"].as<int>(), 20);
+  EXPECT_FALSE(plan.points[3].tree["trials"]["detectors"][0]["poi"].IsDefined());
+  EXPECT_EQ(plan.points[4].tree["trials"]["detectors"][0]["poi"]["band_low_mm"].as<int>(), 3);
+  EXPECT_EQ(plan.points[4].tree["trials"]["drag_trials"].as<int>(), 0);  // the sweep's set:
+  ASSERT_EQ(plan.units.size(), 1u);
+  EXPECT_EQ(plan.units[0].points.size(), 5u);
+  const fs::path d = root_ / "g";
+  ASSERT_TRUE(RunSweep(plan, d.string(), 1, 1, 2, false).complete);
+  const std::string csv = Read(d / "results.csv");
+  EXPECT_EQ(csv.rfind("point,seed,part,trials.detectors[0].poi.min_pixels,", 0), 0u) << csv;
+  EXPECT_NE(csv.find("\n2,41,wilson,,14,,"), std::string::npos) << csv;
+  const nlohmann::json s = nlohmann::json::parse(Read(d / "summary.json"));
+  EXPECT_EQ(s["points"][2]["part"], "wilson");
+  EXPECT_EQ(s["points"][2]["values"].size(), 1u);  // only what its part varies
+  // Each part's best, recomputed from the points' means.
+  int feasible = 0;
+  for (const std::string part : {"poi", "wilson", "poi_t1"}) {
+    int best = -1;
+    double best_tpr = -1;
+    for (const auto& p : s["points"]) {
+      if (p["part"] != part || p["metrics"]["click_tpr"].get<double>() > 0.9) continue;
+      ++feasible;
+      if (p["metrics"]["click_tpr"].get<double>() > best_tpr)
+        best_tpr = p["metrics"]["click_tpr"].get<double>(), best = p["point"].get<int>();
+    }
+    if (best < 0)
+      EXPECT_TRUE(s["best_by_part"][part].is_null()) << part;
+    else
+      EXPECT_EQ(s["best_by_part"][part]["point"].get<int>(), best) << part;
+  }
+  EXPECT_EQ(s["feasible_points"].get<int>(), feasible);
+  EXPECT_FALSE(s.contains("parts"));
+  // Merged from itself: the parts are part of the plan.
+  EXPECT_EQ(MergeSweeps({d.string()}, (root_ / "m").string()), 1);
+  EXPECT_EQ(Read(root_ / "m/summary.json"), Read(d / "summary.json"));
+  // Bad parts, each at its line.
+  auto refused = [&](const std::string& body, const std::string& what) {
+    try {
+      LoadSweep(Write(body).string());
+      ADD_FAILURE() << "accepted: " << body;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("s.yaml:"), std::string::npos) << e.what();
+    }
+  };
+  refused("grids:\n  - {name: a, grd: {trials.min_pixels: [1]}}\n", "did you mean 'grid'");
+  refused("grids:\n  - {grid: {trials.min_pixels: [100]}}\n", "a part needs name:");
+  refused(
+      "grids:\n  - {name: a, grid: {trials.min_pixels: [100]}}\n"
+      "  - {name: a, grid: {trials.min_pixels: [200]}}\n",
+      "part 'a' named twice");
+  refused("grids:\n  - {name: a, set: {trials.min_pixels: 1}, grid: {trials.min_pixels: [100]}}\n",
+          "also in this part's set:");
+  refused("grids:\n  - {name: a, set: {trials.drag_trials: 1}, grid: {trials.min_pixels: [100]}}\n",
+          "also in the sweep's set:");
+  refused("grids:\n  - {name: a, grid: {trials.min_pixels: [lots]}}\n", "point 0 (part a");
+  refused("grid: {trials.min_pixels: [1]}\ngrids:\n  - {name: a, grid: {trials.x: [1]}}\n",
+          "exactly one of");
 }
 
 }  // namespace

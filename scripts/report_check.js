@@ -54,7 +54,7 @@ try {
       };
     });
     found.network_requests = requests.length;
-    if (shot) await page.screenshot({path: shot, fullPage: false});
+    if (shot) await page.screenshot({path: shot, fullPage: process.env.PROCAMSIM_REPORT_FULL === "1"});
     process.stdout.write(JSON.stringify(found) + '\n');
     const problems = [];
     if (found.title !== 'procamsim report') problems.push('no title');

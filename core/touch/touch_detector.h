@@ -54,6 +54,18 @@ class TouchDetector {
   virtual void BeginTrial(int trial) {}
   // One frame; the events it completes.
   virtual std::vector<TouchEvent> Process(const DepthFrame& frame) = 0;
+  // For evaluation (sweeps, several detectors on one run): whether this
+  // detector measures every frame exactly as `other` does (all it computes
+  // before its decision: thresholds, filters, blobs), so that it may decide
+  // on other's measurement. Default: never.
+  virtual bool MeasuresLike(const TouchDetector& other) const { return false; }
+  // Process for `frame`, which `measured` (MeasuresLike this one) has just
+  // processed: its measurement, this detector's decision; the same events
+  // Process would return. The default processes the frame itself.
+  virtual std::vector<TouchEvent> ProcessMeasured(const TouchDetector& measured,
+                                                  const DepthFrame& frame) {
+    return Process(frame);
+  }
   // The button held pressed now (-1 none).
   virtual int pressed() const = 0;
   // The app's projector image the detector would show now, if it draws one.
@@ -84,12 +96,16 @@ class PoiTouchDetector final : public TouchDetector {
   std::optional<cv::Mat3b> ProjectorImage(cv::Size size) const override {
     return pipeline_->ProjectorImage(size);
   }
-  // See PoiTouchPipeline::MeasuresLike and ProcessMeasured.
-  bool MeasuresLike(const PoiTouchDetector& other) const {
-    return pipeline_ && other.pipeline_ && pipeline_->MeasuresLike(*other.pipeline_);
+  // See PoiTouchPipeline::MeasuresLike and ProcessMeasured: Tf and the
+  // debouncing may differ.
+  bool MeasuresLike(const TouchDetector& other) const override {
+    const auto* o = dynamic_cast<const PoiTouchDetector*>(&other);
+    return o && pipeline_ && o->pipeline_ && pipeline_->MeasuresLike(*o->pipeline_);
   }
-  std::vector<TouchEvent> ProcessMeasured(const PoiTouchDetector& measured, double timestamp_s) {
-    return pipeline_->ProcessMeasured(*measured.pipeline_, timestamp_s);
+  std::vector<TouchEvent> ProcessMeasured(const TouchDetector& measured,
+                                          const DepthFrame& frame) override {
+    return pipeline_->ProcessMeasured(*static_cast<const PoiTouchDetector&>(measured).pipeline_,
+                                      frame.timestamp_s);
   }
   const PoiTouchPipeline& pipeline() const { return *pipeline_; }
   const PoiTouchOptions& options() const { return options_; }

@@ -62,7 +62,29 @@ bool WilsonTouchDetector::SetUp(const TouchSetup& setup, const TouchSetupFrames&
 }
 
 std::vector<TouchEvent> WilsonTouchDetector::Process(const DepthFrame& frame) {
-  std::vector<TouchEvent> events;
+  Measure(frame);
+  return Decide(stats_, centroids_, blobs_, frame.timestamp_s);
+}
+
+bool WilsonTouchDetector::MeasuresLike(const TouchDetector& other) const {
+  const auto* o = dynamic_cast<const WilsonTouchDetector*>(&other);
+  if (!o || near_mm_.empty() || o->near_mm_.empty()) return false;
+  const WilsonTouchOptions &a = options_, &b = o->options_;
+  const auto same = [](const cv::Mat1f& x, const cv::Mat1f& y) {
+    return x.size() == y.size() && cv::norm(x, y, cv::NORM_INF) == 0;
+  };
+  return a.background_frames == b.background_frames && a.far_margin_mm == b.far_margin_mm &&
+         a.near_mm == b.near_mm && a.smooth_px == b.smooth_px && same(near_mm_, o->near_mm_) &&
+         same(far_mm_, o->far_mm_) && same(surface_height_mm_, o->surface_height_mm_);
+}
+
+std::vector<TouchEvent> WilsonTouchDetector::ProcessMeasured(const TouchDetector& measured,
+                                                             const DepthFrame& frame) {
+  const auto& m = static_cast<const WilsonTouchDetector&>(measured);
+  return Decide(m.stats_, m.centroids_, m.blobs_, frame.timestamp_s);
+}
+
+void WilsonTouchDetector::Measure(const DepthFrame& frame) {
   if (touch_.u && touch_.u->refcount > 1)
     touch_ = cv::Mat1b(touch_.size(), uchar(0));  // a clone's own image
   for (int v = 0; v < touch_.rows; ++v) {
@@ -73,10 +95,17 @@ std::vector<TouchEvent> WilsonTouchDetector::Process(const DepthFrame& frame) {
       t[u] = d[u] && hi[u] > 0 && d[u] > lo[u] && d[u] < hi[u] ? 255 : 0;
   }
   if (options_.smooth_px > 1) cv::medianBlur(touch_, touch_, options_.smooth_px);
-  cv::Mat labels, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(touch_, labels, stats, centroids, 8, CV_32S);
+  cv::Mat labels;
+  // (New matrices each frame: a clone must not write into its original's.)
+  stats_ = cv::Mat(), centroids_ = cv::Mat();
+  blobs_ = cv::connectedComponentsWithStats(touch_, labels, stats_, centroids_, 8, CV_32S);
+}
+
+std::vector<TouchEvent> WilsonTouchDetector::Decide(const cv::Mat& stats, const cv::Mat& centroids,
+                                                    int blobs, double timestamp_s) {
+  std::vector<TouchEvent> events;
   int best = -1, best_area = options_.min_blob_px - 1;
-  for (int i = 1; i < n; ++i)
+  for (int i = 1; i < blobs; ++i)
     if (const int a = stats.at<int>(i, cv::CC_STAT_AREA); a > best_area) best = i, best_area = a;
   last_point_.reset();
   int candidate = -1;
@@ -93,7 +122,7 @@ std::vector<TouchEvent> WilsonTouchDetector::Process(const DepthFrame& frame) {
     candidate = setup_.menu.ButtonAt(menu_px);
   }
   debounce_.Step(
-      candidate, frame.timestamp_s, [&] { return menu_px; }, &events);
+      candidate, timestamp_s, [&] { return menu_px; }, &events);
   return events;
 }
 

@@ -48,6 +48,11 @@ class WilsonTouchDetector final : public TouchDetector {
     return std::make_unique<WilsonTouchDetector>(*this);
   }
   std::vector<TouchEvent> Process(const DepthFrame& frame) override;
+  // The same background, far margin, near threshold and smoothing (so the
+  // same touch image and blobs); the smallest blob and debouncing may differ.
+  bool MeasuresLike(const TouchDetector& other) const override;
+  std::vector<TouchEvent> ProcessMeasured(const TouchDetector& measured,
+                                          const DepthFrame& frame) override;
   int pressed() const override { return debounce_.pressed(); }
 
   // The last frame's touch image (after smoothing) and touch point (camera px; nullopt: none).
@@ -61,7 +66,14 @@ class WilsonTouchDetector final : public TouchDetector {
   std::optional<Plane> table_;
   cv::Mat1f near_mm_, far_mm_;   // per-pixel depth window (mm); 0 where the background is unknown
   cv::Mat1f surface_height_mm_;  // the background's height above the table
+  // The touch image, then its blobs: the frame's measurement.
+  void Measure(const DepthFrame& frame);
+  // The largest blob of at least min_blob_px, through the debouncer.
+  std::vector<TouchEvent> Decide(const cv::Mat& stats, const cv::Mat& centroids, int blobs,
+                                 double timestamp_s);
   cv::Mat1b touch_;
+  cv::Mat stats_, centroids_;
+  int blobs_ = 0;  // connected components of touch_, the background's included
   std::optional<cv::Point2f> last_point_;
   ButtonDebouncer debounce_{2, 2};
 };

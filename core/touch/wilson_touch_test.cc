@@ -75,6 +75,47 @@ TEST(WilsonTouchTest, AFingertipInTheBandClicksItsButtonAndAHoverDoesNot) {
   EXPECT_EQ(all[1].kind, TouchEvent::kUp);
 }
 
+// Detectors that differ only in the smallest blob and the debouncing measure
+// alike: deciding on another's measurement gives the events of their own
+// Process, frame by frame, over touches with blobs of 5 to 150 pixels.
+TEST(WilsonTouchTest, ProcessMeasuredGivesTheEventsOfItsOwnProcess) {
+  Rig rig;
+  WilsonTouchOptions oa, ob, oc;
+  ob.min_blob_px = 40, ob.press_frames = 1, ob.release_frames = 3;
+  oc.near_mm = 12;
+  WilsonTouchDetector a(oa), b(ob), own(ob), c(oc);
+  rig.SetUp(&a, 100), rig.SetUp(&b, 100), rig.SetUp(&own, 100), rig.SetUp(&c, 100);
+  EXPECT_TRUE(b.MeasuresLike(a));
+  EXPECT_TRUE(a.MeasuresLike(b));
+  EXPECT_FALSE(c.MeasuresLike(a));  // another near threshold: another touch image
+  WilsonTouchDetector later(ob);
+  rig.SetUp(&later, 500);  // another background
+  EXPECT_FALSE(later.MeasuresLike(a));
+  int events = 0, downs = 0, seed = 1000;
+  for (const cv::Point tip : {cv::Point(100, 100), cv::Point(300, 300), cv::Point(500, 120)})
+    for (const int radius : {1, 3, 5, 7})
+      for (int k = 0; k < 8; ++k) {
+        const DepthFrame f = k < 4 ? rig.Frame(seed++, tip, radius, 8) : rig.Frame(seed++);
+        a.Process(f);
+        const auto want = own.Process(f);
+        const auto got = b.ProcessMeasured(a, f);
+        ASSERT_EQ(got.size(), want.size()) << "radius " << radius << " frame " << k;
+        for (size_t i = 0; i < got.size(); ++i) {
+          EXPECT_EQ(got[i].kind, want[i].kind);
+          EXPECT_EQ(got[i].button, want[i].button);
+          EXPECT_EQ(got[i].timestamp_s, want[i].timestamp_s);
+          EXPECT_EQ(got[i].menu_px, want[i].menu_px);
+          downs += got[i].kind == TouchEvent::kDown;
+        }
+        events += int(got.size());
+        EXPECT_EQ(b.pressed(), own.pressed());
+        EXPECT_EQ(b.last_point().has_value(), own.last_point().has_value());
+      }
+  // Discs of ~81 and ~149 px click; ~5 and ~29 px (below 40) do not.
+  EXPECT_EQ(downs, 6);
+  EXPECT_EQ(events, 2 * downs);
+}
+
 TEST(WilsonTouchTest, TheSurfaceItselfNeverTouches) {
   Rig rig;
   WilsonTouchDetector det{WilsonTouchOptions()};

@@ -1,5 +1,5 @@
 name: poi_thresholds_base
-description: "poi_thresholds' base point alone (T1 = 5 mm, Tf = 150: the paper's values): the run whose wall time the 20-point sweep is measured against"
+description: "poi_t1_tf's base point alone (T1 = 5 mm, Tf = 150: the paper's values): the run whose wall time the 20-point sweep is measured against"
 base: ../poi_click_paper.yaml
 set:
   trials.user: {reacts: false}
