@@ -584,6 +584,21 @@ std::vector<uchar> WithSrgbChunk(std::vector<uchar> png) {
 
 }  // namespace
 
+std::string ReadRegularFile(const std::string& path, uintmax_t max_bytes) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) throw InputError(path, "not a regular file");
+  const uintmax_t size = fs::file_size(path, ec);
+  if (ec) throw InputError(path, "cannot read: " + ec.message());
+  if (size > max_bytes)
+    throw InputError(path, "larger than " + std::to_string(max_bytes >> 20) +
+                               " MiB: not a file procamsim reads");
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  if (!in && !in.eof()) throw InputError(path, "cannot read");
+  return s.str();
+}
+
 void WriteText(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
   out << text;

@@ -2,6 +2,7 @@
 // at all, sorted-key JSON, 16-bit depth PNGs with JSON sidecars, float EXRs.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <string>
@@ -98,6 +99,10 @@ class OutputFile {
   bool committed_ = false;
   int lock_fd_ = -1;  // flock on the partial while this run lives
 };
+
+// A regular file's bytes, at most `max_bytes` (a FIFO, device or directory
+// is refused, never opened): an InputError naming the file otherwise.
+std::string ReadRegularFile(const std::string& path, uintmax_t max_bytes = uintmax_t(64) << 20);
 
 // Pretty JSON (objects have sorted keys) with a trailing newline.
 // The bytes of `text`, as they are.

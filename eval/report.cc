@@ -17,6 +17,7 @@
 
 #include "eval/golden.h"
 #include "eval/input_error.h"
+#include "eval/output.h"
 
 namespace procamsim {
 
@@ -86,16 +87,7 @@ constexpr uintmax_t kMaxTextBytes = 64u << 20;
 constexpr uintmax_t kMaxImageBytes = 64u << 20;
 constexpr int kMaxFramesPerKind = 3;
 
-std::string ReadText(const fs::path& p) {
-  std::error_code ec;
-  const uintmax_t size = fs::file_size(p, ec);
-  if (ec) throw InputError(p.string(), "cannot read: " + ec.message());
-  if (size > kMaxTextBytes) throw InputError(p.string(), "larger than 64 MiB: not procamsim's");
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string ReadText(const fs::path& p) { return ReadRegularFile(p.string(), kMaxTextBytes); }
 
 nlohmann::json ReadJson(const fs::path& p) {
   try {

@@ -20,6 +20,7 @@
 #include "core/util/random.h"
 #include "eval/experiment.h"
 #include "eval/input_error.h"
+#include "eval/output.h"
 #include "eval/poi_click.h"
 #include "eval/progress.h"
 #include "eval/scenario.h"
@@ -35,11 +36,6 @@ constexpr const char* kSweepMarker = ".procamsim-sweep";
 constexpr const char* kSweepMarkerHeader =
     "This directory holds a procamsim sweep: procamsim adds its units here and rewrites its "
     "results. Plan:";
-
-std::string At(const std::string& file, const YAML::Mark& m) {
-  return m.line < 0 ? file
-                    : file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
-}
 
 // A copy without the source's marks: a value set from the sweep file would
 // otherwise be reported at the sweep's line under the base scenario's name.
@@ -236,19 +232,6 @@ std::string Hex(uint64_t v) {
 // "<where>: <message>", to quote inside another message.
 std::string Quoted(const InputError& e) { return e.where + ": " + e.message; }
 
-// A regular file's bytes, at most `max_bytes` (no FIFO, device or huge file).
-std::string ReadAll(const std::string& path, uintmax_t max_bytes = 64u << 20) {
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw InputError(path, "not a regular file");
-  const uintmax_t size = fs::file_size(path, ec);
-  if (ec || size > max_bytes)
-    throw InputError(path, "larger than " + std::to_string(max_bytes >> 20) + " MiB");
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 }  // namespace
 
 SweepPlan LoadSweep(const std::string& path) {
@@ -279,7 +262,7 @@ SweepPlan LoadSweep(const std::string& path) {
     const YAML::Node s = raw["set"];
     if (!s.IsMap()) throw root.Error("set", "expected a map of parameter paths to values");
     for (const auto& kv : s) {
-      const std::string where = At(path, kv.first.Mark());
+      const std::string where = YamlAt(path, kv.first.Mark());
       ParsePath(kv.first.Scalar(), where);
       fixed.push_back({kv.first.Scalar(), kv.second});
       fixed_where.push_back(where);
@@ -331,7 +314,7 @@ SweepPlan LoadSweep(const std::string& path) {
     std::set<std::string> here;
     double total = 1;
     for (const auto& kv : g) {
-      const std::string where = At(path, kv.first.Mark());
+      const std::string where = YamlAt(path, kv.first.Mark());
       if (!here.insert(kv.first.Scalar()).second)
         throw InputError(where, "parameter '" + kv.first.Scalar() + "' given twice");
       if (part >= 0)
@@ -341,7 +324,7 @@ SweepPlan LoadSweep(const std::string& path) {
       columns.push_back(add_parameter(kv.first.Scalar(), where, part >= 0));
       std::vector<Value> axis;
       if (kv.second.IsSequence()) {
-        for (const auto& v : kv.second) axis.push_back({v, At(path, v.Mark())});
+        for (const auto& v : kv.second) axis.push_back({v, YamlAt(path, v.Mark())});
       } else if (kv.second.IsMap() && kv.second["from"] && kv.second["to"] && kv.second["steps"] &&
                  kv.second.size() == 3) {
         const double a = ScalarDouble(kv.second["from"], where, "from");
@@ -383,7 +366,7 @@ SweepPlan LoadSweep(const std::string& path) {
                        "expected a list of 1-100 parts {name: N, set: {...}, grid: {...}}");
     std::set<std::string> names;
     for (const auto& item : gs) {
-      const std::string where = At(path, item.Mark());
+      const std::string where = YamlAt(path, item.Mark());
       if (!item.IsMap())
         throw InputError(where, "expected a part {name: N, set: {...}, grid: {...}}");
       Part part;
@@ -392,7 +375,7 @@ SweepPlan LoadSweep(const std::string& path) {
         const std::string k = kv.first.Scalar();
         if (k != "name" && k != "set" && k != "grid") {
           const std::string hint = DidYouMean(k, {"name", "set", "grid"});
-          throw InputError(At(path, kv.first.Mark()),
+          throw InputError(YamlAt(path, kv.first.Mark()),
                            "unknown key '" + k + "' in a grids: part" +
                                (hint.empty() ? "" : " (did you mean '" + hint + "'?)") +
                                "; expected name, set and grid");
@@ -404,13 +387,13 @@ SweepPlan LoadSweep(const std::string& path) {
         throw InputError(where, "a part needs name: (1-64 characters, no comma or quote)");
       part.name = item["name"].Scalar();
       if (!names.insert(part.name).second)
-        throw InputError(At(path, item["name"].Mark()), "part '" + part.name + "' named twice");
+        throw InputError(YamlAt(path, item["name"].Mark()), "part '" + part.name + "' named twice");
       if (item["set"]) {
         const YAML::Node ps = item["set"];
         if (!ps.IsMap())
-          throw InputError(At(path, ps.Mark()), "expected a map of parameter paths to values");
+          throw InputError(YamlAt(path, ps.Mark()), "expected a map of parameter paths to values");
         for (const auto& kv : ps) {
-          const std::string w = At(path, kv.first.Mark());
+          const std::string w = YamlAt(path, kv.first.Mark());
           ParsePath(kv.first.Scalar(), w);
           for (const auto& [f, v] : fixed)
             if (f == kv.first.Scalar())
@@ -421,7 +404,7 @@ SweepPlan LoadSweep(const std::string& path) {
       }
       if (!item["grid"]) throw InputError(where, "a part needs grid: (parameter paths to values)");
       parts.push_back(part);
-      add_grid(item["grid"], At(path, item["grid"].Mark()), int(parts.size()) - 1);
+      add_grid(item["grid"], YamlAt(path, item["grid"].Mark()), int(parts.size()) - 1);
     }
     // Earlier parts' rows: a column for every parameter.
     for (auto& row : values) row.resize(plan.parameters.size(), Value{YAML::Node(), "", false});
@@ -439,11 +422,11 @@ SweepPlan LoadSweep(const std::string& path) {
       throw root.Error("points", "expected a list of 1-" + std::to_string(kMaxSweepPoints) +
                                      " maps of parameter paths to values");
     for (const auto& item : ps) {
-      const std::string where = At(path, item.Mark());
+      const std::string where = YamlAt(path, item.Mark());
       if (!item.IsMap() || item.size() == 0)
         throw InputError(where, "expected a map of parameter paths to values");
       if (plan.parameters.empty())
-        for (const auto& kv : item) add_parameter(kv.first.Scalar(), At(path, kv.first.Mark()));
+        for (const auto& kv : item) add_parameter(kv.first.Scalar(), YamlAt(path, kv.first.Mark()));
       std::vector<Value> row(plan.parameters.size());
       if (item.size() != plan.parameters.size())
         throw InputError(where, "every point sets the same parameters as the first (" +
@@ -452,9 +435,9 @@ SweepPlan LoadSweep(const std::string& path) {
         const auto it =
             std::find(plan.parameters.begin(), plan.parameters.end(), kv.first.Scalar());
         if (it == plan.parameters.end())
-          throw InputError(At(path, kv.first.Mark()),
+          throw InputError(YamlAt(path, kv.first.Mark()),
                            "'" + kv.first.Scalar() + "' is not among the first point's parameters");
-        row[size_t(it - plan.parameters.begin())] = {kv.second, At(path, kv.second.Mark())};
+        row[size_t(it - plan.parameters.begin())] = {kv.second, YamlAt(path, kv.second.Mark())};
       }
       values.push_back(row);
     }
@@ -477,7 +460,7 @@ SweepPlan LoadSweep(const std::string& path) {
     };
     std::vector<Draw> draws;
     for (const auto& kv : ps) {
-      const std::string where = At(path, kv.first.Mark());
+      const std::string where = YamlAt(path, kv.first.Mark());
       add_parameter(kv.first.Scalar(), where);
       Draw d;
       d.where = where;
@@ -552,10 +535,10 @@ SweepPlan LoadSweep(const std::string& path) {
           throw YAML::Exception(e.Mark(), "");
         v = std::stoull(t);
       } catch (const YAML::Exception&) {
-        throw InputError(At(path, e.Mark()), "seeds: expected whole numbers in [0, 2^63-1]");
+        throw InputError(YamlAt(path, e.Mark()), "seeds: expected whole numbers in [0, 2^63-1]");
       }
       if (std::find(plan.seeds.begin(), plan.seeds.end(), v) != plan.seeds.end())
-        throw InputError(At(path, e.Mark()), "seed " + std::to_string(v) + " given twice");
+        throw InputError(YamlAt(path, e.Mark()), "seed " + std::to_string(v) + " given twice");
       plan.seeds.push_back(v);
     }
   } else {
@@ -637,7 +620,7 @@ SweepPlan LoadSweep(const std::string& path) {
   }
   for (uint64_t s : plan.seeds) h = HashBytes(h, std::to_string(s));
   plan.inputs.assign(inputs.begin(), inputs.end());
-  for (const auto& in : plan.inputs) h = HashBytes(h, in + "\n" + ReadAll(in, 1u << 30));
+  for (const auto& in : plan.inputs) h = HashBytes(h, in + "\n" + ReadRegularFile(in, 1u << 30));
 
   // Units: shareable points grouped by everything but their detectors, in
   // point order, at most kMaxSharedSlots detectors a run; then every seed.
@@ -751,7 +734,7 @@ void OpenSweepDir(const SweepPlan& plan, const std::string& out,
     if (!fs::is_directory(st)) refuse("it exists and is not a directory");
     if (::access(out.c_str(), W_OK | X_OK) != 0) refuse("it is not writable");
     if (fs::exists(o / kSweepMarker)) {
-      const std::string m = ReadAll((o / kSweepMarker).string());
+      const std::string m = ReadRegularFile((o / kSweepMarker).string());
       if (m.rfind(kSweepMarkerHeader, 0) != 0)
         refuse(std::string(kSweepMarker) + " is not procamsim's");
       if (m != MarkerText(plan))
@@ -879,7 +862,7 @@ std::optional<nlohmann::json> ReadUnit(const SweepPlan& plan, const fs::path& di
   if (!fs::exists(f, ec)) return std::nullopt;
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(ReadAll(f.string()));
+    j = nlohmann::json::parse(ReadRegularFile(f.string()));
   } catch (const nlohmann::json::exception& e) {
     throw InputError(f.string(), std::string("corrupt unit file (") + e.what() +
                                      "); remove it to run the unit again");
@@ -1140,7 +1123,7 @@ SweepPlan PlanFromDir(const std::string& d) {
   SweepPlan plan;
   plan.file = pj_path.string();
   try {
-    const nlohmann::json pj = nlohmann::json::parse(ReadAll(pj_path.string()));
+    const nlohmann::json pj = nlohmann::json::parse(ReadRegularFile(pj_path.string()));
     plan.name = pj.at("sweep"), plan.description = pj.at("description");
     plan.base_text = pj.at("base"), plan.hash = pj.at("hash");
     plan.parameters = pj.at("parameters").get<std::vector<std::string>>();
@@ -1195,7 +1178,7 @@ SweepPlan PlanFromDir(const std::string& d) {
   } catch (const nlohmann::json::exception& e) {
     throw InputError(pj_path.string(), std::string("corrupt plan: ") + e.what());
   }
-  if (ReadAll((fs::path(d) / kSweepMarker).string()) != MarkerText(plan))
+  if (ReadRegularFile((fs::path(d) / kSweepMarker).string()) != MarkerText(plan))
     throw InputError(d, "its marker does not match its plan.json");
   return plan;
 }
@@ -1230,13 +1213,13 @@ int MergeSweeps(const std::vector<std::string>& dirs, const std::string& out) {
   std::vector<std::string> dirs_and_out = dirs;
   std::error_code ec;
   if (fs::is_regular_file(fs::path(out) / kSweepMarker, ec) &&
-      ReadAll((fs::path(out) / kSweepMarker).string()) == MarkerText(plan))
+      ReadRegularFile((fs::path(out) / kSweepMarker).string()) == MarkerText(plan))
     dirs_and_out.push_back(out);
   std::vector<std::string> texts(plan.units.size());
   for (size_t u = 0; u < plan.units.size(); ++u) {
     for (const auto& d : dirs_and_out) {
       if (!ReadUnit(plan, d, u)) continue;
-      const std::string t = ReadAll((fs::path(d) / "units" / UnitName(u)).string());
+      const std::string t = ReadRegularFile((fs::path(d) / "units" / UnitName(u)).string());
       if (!texts[u].empty() && t != texts[u])
         throw InputError(d + "/units/" + UnitName(u),
                          "differs from the same unit in another directory (not deterministic?)");
@@ -1260,9 +1243,9 @@ int MergeSweeps(const std::vector<std::string>& dirs, const std::string& out) {
   const fs::path o(out);
   for (size_t u = 0; u < plan.units.size(); ++u)
     if (!fs::exists(o / "units" / UnitName(u), ec) ||
-        ReadAll((o / "units" / UnitName(u)).string()) != texts[u])
+        ReadRegularFile((o / "units" / UnitName(u)).string()) != texts[u])
       WriteAtomic(o / "units" / UnitName(u), texts[u]);
-  WriteAtomic(o / "plan.json", ReadAll((fs::path(dirs[0]) / "plan.json").string()));
+  WriteAtomic(o / "plan.json", ReadRegularFile((fs::path(dirs[0]) / "plan.json").string()));
   WriteResults(plan, o, AllUnits(plan, o, &missing));
   return int(plan.units.size());
 }

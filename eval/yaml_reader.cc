@@ -42,20 +42,21 @@ YamlMap::YamlMap(const YAML::Node& node, std::string file, std::string context)
       context_(std::move(context)),
       asked_(std::make_shared<std::set<std::string>>()) {}
 
-namespace {
-
-std::string At(const std::string& path, const YAML::Mark& m) {
+std::string YamlAt(const std::string& path, const YAML::Mark& m) {
   return m.line < 0 ? path
                     : path + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
 }
+
+namespace {
 
 // Every map key a name, none twice; a bounded number of nodes (aliases can
 // make a small file a huge tree).
 void CheckTree(const YAML::Node& n, const std::string& path, size_t* budget, int depth = 0) {
   if (*budget == 0)
-    throw InputError(At(path, n.Mark()), "too many YAML nodes (more than 1000000; aliases?)");
+    throw InputError(YamlAt(path, n.Mark()), "too many YAML nodes (more than 1000000; aliases?)");
   if (depth > 200)
-    throw InputError(At(path, n.Mark()), "nested more than 200 levels deep (a recursive alias?)");
+    throw InputError(YamlAt(path, n.Mark()),
+                     "nested more than 200 levels deep (a recursive alias?)");
   --*budget;
   if (n.IsSequence()) {
     for (const auto& e : n) CheckTree(e, path, budget, depth + 1);
@@ -63,7 +64,7 @@ void CheckTree(const YAML::Node& n, const std::string& path, size_t* budget, int
     std::map<std::string, YAML::Mark> seen;
     for (auto it = n.begin(); it != n.end(); ++it) {
       if (!it->first.IsScalar())
-        throw InputError(At(path, it->first.Mark()),
+        throw InputError(YamlAt(path, it->first.Mark()),
                          "expected a key name, got a " +
                              std::string(it->first.IsMap()        ? "map"
                                          : it->first.IsSequence() ? "list"
@@ -72,7 +73,7 @@ void CheckTree(const YAML::Node& n, const std::string& path, size_t* budget, int
       const std::string& key = it->first.Scalar();
       const auto [first, fresh] = seen.emplace(key, it->first.Mark());
       if (!fresh)
-        throw InputError(At(path, it->first.Mark()),
+        throw InputError(YamlAt(path, it->first.Mark()),
                          "duplicate key '" + key + "' (first given at line " +
                              std::to_string(first->second.line + 1) + ")");
       CheckTree(it->second, path, budget, depth + 1);
@@ -130,10 +131,10 @@ YamlMap YamlMap::LoadFile(const std::string& path) {
     YAML::Parser parser(again);
     RootMark first, second;
     if (parser.HandleNextDocument(first) && parser.HandleNextDocument(second))
-      throw InputError(At(path, second.mark),
+      throw InputError(YamlAt(path, second.mark),
                        "a second YAML document: a scenario file holds one ('---' starts another)");
   } catch (const YAML::ParserException& e) {
-    throw InputError(At(path, e.mark), "YAML syntax error: " + e.msg);
+    throw InputError(YamlAt(path, e.mark), "YAML syntax error: " + e.msg);
   } catch (const YAML::Exception& e) {
     throw InputError(path, std::string("cannot read: ") + e.msg);
   }

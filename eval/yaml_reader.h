@@ -17,6 +17,9 @@
 
 namespace procamsim {
 
+// "file:line:col" of a mark (1-based), or the file alone for a mark with no line.
+std::string YamlAt(const std::string& path, const YAML::Mark& m);
+
 // Levenshtein distance, for did-you-mean suggestions.
 int EditDistance(const std::string& a, const std::string& b);
 // The closest candidate within a small edit distance, or "".
