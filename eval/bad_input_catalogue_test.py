@@ -262,7 +262,7 @@ CASES = [
     ("detector duplicate label", {"s.yaml": POI + "  detectors: [poi, poi]\n"}, None, "file", "a second detector labelled 'poi'"),
     ("detector bad label", {"s.yaml": POI + "  detectors: [{poi: {}, label: a.b}]\n"}, None, "file", "must be 1-64 of a-z"),
     ("detector option out of range", {"s.yaml": POI + "  detectors: [{wilson2010: {near_mm: 1}}]\n"}, None, "file", "'near_mm'"),
-    ("too many detectors", {"s.yaml": POI + "  detectors: [" + ", ".join("{poi: {}, label: p%d}" % i for i in range(33)) + "]\n"}, None, "file", "at most 32 detectors"),
+    ("too many detectors", {"s.yaml": POI + "  detectors: [" + ", ".join("{poi: {}, label: p%d}" % i for i in range(65)) + "]\n"}, None, "file", "at most 64 detectors"),
     ("extra_min_pixels without poi first", {"s.yaml": POI + "  extra_min_pixels: [85]\n  detectors: [wilson2010]\n"}, None, "file", "applies to the poi detector"),
     ("external without command", {"s.yaml": POI + "  detectors: [{external: {}}]\n"}, None, "file", "command"),
     ("score missing events", {"s.yaml": POI}, ["score", "s.yaml", "--events", "nothere.jsonl"], "any", "no such file"),

@@ -1423,9 +1423,10 @@ void ParseDetectors(YamlMap& m, const std::string& scenario_dir, std::vector<std
   std::string known_list;
   for (const auto& k : known) known_list += (known_list.empty() ? "" : ", ") + k;
   auto items = m.NamesOrMaps("detectors");
-  if (items.size() > 32)
-    throw m.Error("detectors",
-                  "at most 32 detectors in one run (" + std::to_string(items.size()) + " given)");
+  if (items.size() > size_t(kMaxPoiClickDetectors))
+    throw m.Error("detectors", "at most " + std::to_string(kMaxPoiClickDetectors) +
+                                   " detectors in one run (" + std::to_string(items.size()) +
+                                   " given)");
   for (auto& item : items) {
     std::string kind = item.name, label;
     if (item.map) {

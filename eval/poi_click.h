@@ -71,6 +71,9 @@
 
 namespace procamsim {
 
+// Detectors side by side on one run's frames (a sweep's shared runs fill them).
+inline constexpr int kMaxPoiClickDetectors = 64;
+
 // experiment: poi_click (POI, seed 000 section 3.5). A pointing hand taps the
 // menu buttons projected onto a plate (touch trials), passes over it (hover)
 // or stops just short of it (near miss); the core POI pipeline runs on the

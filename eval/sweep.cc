@@ -30,6 +30,8 @@ namespace procamsim {
 
 namespace fs = std::filesystem;
 
+static_assert(kMaxSharedSlots <= kMaxPoiClickDetectors, "a shared run is one poi_click run");
+
 namespace {
 
 constexpr const char* kSweepMarker = ".procamsim-sweep";

@@ -26,7 +26,7 @@ namespace procamsim {
 inline constexpr int kMaxSweepPoints = 10000;
 inline constexpr int kMaxSweepSeeds = 1000;
 inline constexpr int kMaxSweepRuns = 100000;  // points x seeds
-inline constexpr int kMaxSharedSlots = 32;    // detectors in one shared run
+inline constexpr int kMaxSharedSlots = 64;    // detectors in one shared run
 
 struct SweepConstraint {
   std::string metric;

@@ -1,5 +1,5 @@
 name: poi_thresholds
-description: "The POI detector's thresholds (T1 with Tf, then T2, then the opening's iterations) and Wilson's ITS 2010 baseline beside it, over poi_click_paper's rig, hands and trials, with users who hold each touch once (frames that do not depend on the detector: the 47 points share two rendered runs per seed); which settings of each click most touches at a TNR of at least 0.99"
+description: "The POI detector's thresholds (T1 with Tf, then T2, then the opening's iterations) and Wilson's ITS 2010 baseline beside it, over poi_click_paper's rig, hands and trials, with users who hold each touch once (frames that do not depend on the detector: the 47 points share one rendered run per seed); which settings of each click most touches at a TNR of at least 0.99"
 base: ../poi_click_paper.yaml
 set:
   trials.user: {reacts: false}
