@@ -148,14 +148,8 @@ TEST(PoiTouchTest, ADetectorDecidingOnAnothersMeasurementGivesItsOwnEvents) {
       a.Process(f);
       const auto want = own.Process(f);
       const auto got = shared.ProcessMeasured(a, f.timestamp_s);
-      ASSERT_EQ(got.size(), want.size()) << "button " << b << " frame " << k;
-      for (size_t i = 0; i < got.size(); ++i) {
-        EXPECT_EQ(got[i].kind, want[i].kind);
-        EXPECT_EQ(got[i].button, want[i].button);
-        EXPECT_EQ(got[i].timestamp_s, want[i].timestamp_s);
-        EXPECT_EQ(got[i].menu_px, want[i].menu_px);
-        downs += got[i].kind == TouchEvent::kDown;
-      }
+      ASSERT_EQ(got, want) << "button " << b << " frame " << k;  // kind, button, time, menu px
+      for (const TouchEvent& e : got) downs += e.kind == TouchEvent::kDown;
       events += int(got.size());
       EXPECT_EQ(shared.last_candidate(), own.last_candidate());
       EXPECT_EQ(shared.pressed(), own.pressed());

@@ -25,6 +25,7 @@ struct TouchEvent {
   int button = -1;
   double timestamp_s = 0;
   cv::Point2f menu_px;  // fingertip centroid in menu pixels (for kDown)
+  bool operator==(const TouchEvent&) const = default;
 };
 
 // A simple press/release debouncer over per-frame candidate buttons, shared by

@@ -99,14 +99,9 @@ TEST(WilsonTouchTest, ProcessMeasuredGivesTheEventsOfItsOwnProcess) {
         a.Process(f);
         const auto want = own.Process(f);
         const auto got = b.ProcessMeasured(a, f);
-        ASSERT_EQ(got.size(), want.size()) << "radius " << radius << " frame " << k;
-        for (size_t i = 0; i < got.size(); ++i) {
-          EXPECT_EQ(got[i].kind, want[i].kind);
-          EXPECT_EQ(got[i].button, want[i].button);
-          EXPECT_EQ(got[i].timestamp_s, want[i].timestamp_s);
-          EXPECT_EQ(got[i].menu_px, want[i].menu_px);
-          downs += got[i].kind == TouchEvent::kDown;
-        }
+        ASSERT_EQ(got, want) << "radius " << radius << " frame "
+                             << k;  // kind, button, time, menu px
+        for (const TouchEvent& e : got) downs += e.kind == TouchEvent::kDown;
         events += int(got.size());
         EXPECT_EQ(b.pressed(), own.pressed());
         EXPECT_EQ(b.last_point().has_value(), own.last_point().has_value());
