@@ -305,8 +305,20 @@ int CmdSweep(const std::string& path, const std::string& out, const std::string&
   const SweepPlan plan = LoadSweep(path);
   int shared = 0;
   for (const auto& u : plan.units) shared += u.shared && u.points.size() > 1;
-  std::printf("%s: %zu points x %zu seeds in %zu units (%d shared runs)\n", plan.name.c_str(),
-              plan.points.size(), plan.seeds.size(), plan.units.size(), shared);
+  auto count = [](size_t n, const char* one, const char* many) {
+    return std::to_string(n) + " " + (n == 1 ? one : many);
+  };
+  std::printf("%s: %s x %s in %s (%s)\n", plan.name.c_str(),
+              count(plan.points.size(), "point", "points").c_str(),
+              count(plan.seeds.size(), "seed", "seeds").c_str(),
+              count(plan.units.size(), "unit", "units").c_str(),
+              count(size_t(shared), "shared run", "shared runs").c_str());
+  // Shards past the unit count have nothing to run: say so (a shared run is one unit).
+  if (size_t(n) > plan.units.size())
+    std::fprintf(stderr,
+                 "procamsim: warning: %d shards for %s: shards %zu..%d have nothing to run "
+                 "(points that share a run are one unit; give more seeds or fewer shards)\n",
+                 n, count(plan.units.size(), "unit", "units").c_str(), plan.units.size() + 1, n);
   if (check) {  // the points (the first 50) and the units this shard would run
     for (size_t i = 0; i < plan.points.size() && i < 50; ++i) {
       std::string line = plan.points[i].part.empty() ? "" : "(" + plan.points[i].part + ")";
@@ -328,10 +340,13 @@ int CmdSweep(const std::string& path, const std::string& out, const std::string&
       "shard %d/%d: ran %d unit%s, %d already done, %d not done by other shards yet (%.2f s)\n", k,
       n, r.run, r.run == 1 ? "" : "s", r.skipped, r.other_shards, r.wall_s);
   if (r.complete)
-    std::printf("wrote %s/results.csv and %s/summary.json\n", out.c_str(), out.c_str());
+    std::printf("wrote %s/results.csv, summary.json%s\n", out.c_str(),
+                plan.curve_x.empty() ? "" : " and curve.csv");
   else
-    std::printf("%d units are not done yet: run the other shards, then procamsim merge\n",
-                r.missing);
+    std::printf(
+        "%s not done yet: run the other shards, then procamsim merge\n",
+        (r.missing == 1 ? std::string("1 unit is") : std::to_string(r.missing) + " units are")
+            .c_str());
   return 0;
 }
 
@@ -351,7 +366,10 @@ int CmdReport(const std::string& dir, const std::string& out) {
 
 int CmdMerge(const std::vector<std::string>& dirs, const std::string& out) {
   const int units = MergeSweeps(dirs, out);
-  std::printf("merged %d units into %s (results.csv, summary.json)\n", units, out.c_str());
+  std::printf(
+      "merged %d unit%s into %s (results.csv, summary.json and, with a curve:, "
+      "curve.csv)\n",
+      units, units == 1 ? "" : "s", out.c_str());
   return 0;
 }
 
@@ -368,9 +386,10 @@ int RunCli(int argc, const char* const* argv) {
   bool no_progress = false, progress_lines = false;
   app.add_option("--threads", threads, "worker threads (results do not depend on it)")
       ->check(CLI::Range(1, 256));
-  app.add_flag("--no-progress", no_progress, "no progress on stderr");
+  CLI::Option* quiet = app.add_flag("--no-progress", no_progress, "no progress on stderr");
   app.add_flag("--progress", progress_lines,
-               "progress on stderr even when it is not a terminal (a line every 5 s)");
+               "progress on stderr even when it is not a terminal (a line every 5 s)")
+      ->excludes(quiet);
 
   std::string scenario, out, seed_text;
   std::optional<uint64_t> seed;
@@ -508,6 +527,11 @@ int RunCli(int argc, const char* const* argv) {
   const bool progress = !no_progress && (progress_lines || isatty(2));
   SilenceLibraryLogs();
   try {
+    // `--out --progress` takes the flag as the path: refused, not written.
+    for (const std::string* o : {&out, &regress_out})
+      if (!o->empty() && (*o)[0] == '-')
+        throw InputError("--out", "'" + *o + "' looks like an option, not a path (give ./" + *o +
+                                      " for a name that starts with '-')");
     if (!seed_text.empty()) {
       // 0 .. 2^63-1, as in scenario files; no wrapping of -1 or 2^64.
       const bool digits =

@@ -18,6 +18,7 @@
 #include "eval/golden.h"
 #include "eval/input_error.h"
 #include "eval/output.h"
+#include "eval/sweep.h"
 
 namespace procamsim {
 
@@ -98,11 +99,17 @@ nlohmann::json ReadJson(const fs::path& p) {
 }
 
 // Rows of a CSV file with a header (quoted fields as procamsim writes them).
-std::vector<std::vector<std::string>> ReadCsv(const fs::path& p) {
+// At most `max_rows` lines (procamsim's CSVs have at most ~10000): a row
+// object per line costs ~75x the file's bytes.
+std::vector<std::vector<std::string>> ReadCsv(const fs::path& p, size_t max_rows = 20000) {
   std::vector<std::vector<std::string>> rows;
   std::istringstream in(ReadText(p));
   std::string line;
   while (std::getline(in, line)) {
+    if (rows.size() >= max_rows)
+      throw InputError(p.string(), "more than " + std::to_string(max_rows) +
+                                       " lines: not a file procamsim writes");
+    if (!line.empty() && line.back() == '\r') line.pop_back();  // CRLF
     std::vector<std::string> row;
     std::string f;
     bool quoted = false;
@@ -169,6 +176,14 @@ struct Series {
   bool line = true;
 };
 
+// At most `bytes` bytes of `s`, not cut inside a UTF-8 sequence.
+std::string Utf8Prefix(const std::string& s, size_t bytes) {
+  if (s.size() <= bytes) return s;
+  size_t n = bytes;
+  while (n > 0 && (static_cast<unsigned char>(s[n]) & 0xC0) == 0x80) --n;
+  return s.substr(0, n);
+}
+
 double NiceStep(double span) {
   if (!(span > 0) || !std::isfinite(span)) return 1;
   const double raw = span / 5;
@@ -210,6 +225,15 @@ std::string Plot(const std::string& title, const std::string& xlabel, const std:
     return step;
   };
   const double xs = range(&x0, &x1, x_unit_range), ys = range(&y0, &y1, y_unit_range);
+  // Marks outside a clamped axis (a share below 0 or above 1) are left out:
+  // every mark is inside the frame.
+  for (auto& s : series)
+    s.xy.erase(std::remove_if(s.xy.begin(), s.xy.end(),
+                              [&](const auto& p) {
+                                return p.first < x0 || p.first > x1 || p.second < y0 ||
+                                       p.second > y1;
+                              }),
+               s.xy.end());
   const int nx = int(std::lround((x1 - x0) / xs)), ny = int(std::lround((y1 - y0) / ys));
   if (!(xs > 0) || !(ys > 0) || nx < 1 || ny < 1 || nx > 20 || ny > 20) return "";
   // A tick's label: its value rounded to the step (no -5.55e-17 for 0).
@@ -255,7 +279,7 @@ std::string Plot(const std::string& title, const std::string& xlabel, const std:
           << c << "\"/>";
     o << "<rect x=\"" << W - R + 12 << "\" y=\"" << T + 4 + 18 * i
       << "\" width=\"12\" height=\"12\" fill=\"" << c << "\"/><text x=\"" << W - R + 30 << "\" y=\""
-      << T + 14 + 18 * i << "\" font-size=\"11\">" << Esc(s.name.substr(0, 24)) << "</text>";
+      << T + 14 + 18 * i << "\" font-size=\"11\">" << Esc(Utf8Prefix(s.name, 24)) << "</text>";
   }
   o << "</svg>";
   for (const auto& n : notes) o << "<figcaption>" << Esc(n) << "</figcaption>";
@@ -600,6 +624,28 @@ std::vector<std::string> ParameterPlots(const nlohmann::json& points,
   return plots;
 }
 
+// "point 12 (band_low_mm 7, min_pixels 150: click_tpr 0.525, click_tnr 0.99)"
+// of a summary point, with the metrics named (and its part, if `with_part`).
+std::string PointText(const nlohmann::json& b, const std::vector<std::string>& metrics,
+                      bool with_part) {
+  if (!b.is_object()) return "none satisfies the constraints";
+  std::string what = "point " + std::to_string(b.value("point", -1));
+  if (with_part && b.contains("part") && b["part"].is_string())
+    what += " of part " + b["part"].get<std::string>();
+  std::string vs;
+  if (b.contains("values") && b["values"].is_object())
+    for (const auto& [k, v] : b["values"].items())
+      if (v.is_string() && !v.get<std::string>().empty())
+        vs += (vs.empty() ? "" : ", ") + k.substr(k.rfind('.') + 1) + " " + v.get<std::string>();
+  std::string ms;
+  for (const auto& m : metrics)
+    if (b.contains("metrics") && b["metrics"].is_object() && b["metrics"].contains(m) &&
+        b["metrics"][m].is_number())
+      ms += (ms.empty() ? "" : ", ") + m + " " + Num(b["metrics"][m].get<double>());
+  if (!vs.empty() || !ms.empty()) what += " (" + vs + (ms.empty() ? "" : ": " + ms) + ")";
+  return what;
+}
+
 std::string SweepSection(const fs::path& dir, ReportSummary* sum) {
   nlohmann::json s =
       ReadJson(dir / "summary.json");  // not const: a missing key reads as null, then a type error
@@ -612,6 +658,12 @@ std::string SweepSection(const fs::path& dir, ReportSummary* sum) {
     << "</code>; " << s.at("points").size() << " points x " << s.at("seeds").size()
     << " seeds</p>\n";
   std::vector<std::string> params = s.value("parameters", std::vector<std::string>{});
+  if (!s.at("points").is_array() || s["points"].size() > size_t(kMaxSweepPoints) ||
+      params.size() > size_t(kMaxSweepParameters))
+    throw InputError((dir / "summary.json").string(),
+                     "more than " + std::to_string(kMaxSweepPoints) + " points or " +
+                         std::to_string(kMaxSweepParameters) +
+                         " parameters: not a summary procamsim writes");
   // The metrics the sweep names first, then a few of the rest.
   std::vector<std::string> shown;
   auto add = [&](const std::string& m) {
@@ -632,6 +684,11 @@ std::string SweepSection(const fs::path& dir, ReportSummary* sum) {
   if (!s["points"].empty())
     for (const auto& [k, v] : s["points"][0]["metrics"].items())
       if (shown.size() < 8) add(k);
+  // The objective, then each constraint.
+  std::vector<std::string> decisive;
+  if (!objective.empty()) decisive.push_back(objective);
+  if (s.contains("objective") && s["objective"].contains("subject_to"))
+    for (const auto& [k, v] : s["objective"]["subject_to"].items()) decisive.push_back(k);
   int best = -1;
   if (s.contains("best_point") && s["best_point"].is_object())
     best = s["best_point"].value("point", -1);
@@ -641,19 +698,37 @@ std::string SweepSection(const fs::path& dir, ReportSummary* sum) {
       << (s["objective"].contains("subject_to")
               ? ", subject to " + Esc(s["objective"]["subject_to"].dump())
               : "")
-      << "): " << (best < 0 ? "none satisfies the constraints" : "point " + std::to_string(best))
+      << "): "
+      << Esc(best < 0 ? std::string("none satisfies the constraints")
+                      : PointText(s["best_point"], decisive, true))
       << "</p>\n";
   if (!cx.empty() && fs::is_regular_file(dir / "curve.csv")) {
     Series all{"points", {}, false}, front{"frontier", {}, true}, b{"best point", {}, false};
+    // With grids:, the points of each part in their own colour.
+    std::map<std::string, std::string> part_of;  // point index -> part
+    for (const auto& p : s["points"])
+      if (p.is_object() && p.contains("part") && p["part"].is_string())
+        part_of[std::to_string(p.value("point", -1))] = p["part"].get<std::string>();
+    std::map<std::string, Series> by_part;
     const auto rows = ReadCsv(dir / "curve.csv");
     for (size_t i = 1; i < rows.size(); ++i) {
       double x, y;
       if (rows[i].size() != 4 || !ToDouble(rows[i][1], &x) || !ToDouble(rows[i][2], &y)) continue;
+      if (const auto it = part_of.find(rows[i][0]); it != part_of.end()) {
+        by_part[it->second].name = it->second;
+        by_part[it->second].line = false;
+        by_part[it->second].xy.push_back({x, y});
+      }
       all.xy.push_back({x, y});
       if (rows[i][3] == "1") front.xy.push_back({x, y});
       if (rows[i][0] == std::to_string(best)) b.xy.push_back({x, y});
     }
-    std::vector<Series> ss = {all, front};
+    std::vector<Series> ss;
+    if (by_part.empty() || by_part.size() > 6)
+      ss.push_back(all);
+    else
+      for (auto& [k, ser] : by_part) ss.push_back(ser);
+    ss.push_back(front);
     if (!b.xy.empty()) ss.push_back(b);
     const std::string plot =
         Plot(cy + " against " + cx + " over the sweep's points", cx, cy, ss,
@@ -662,29 +737,10 @@ std::string SweepSection(const fs::path& dir, ReportSummary* sum) {
              Quantity(cy) == "share", Quantity(cx) == "share");
     if (!plot.empty()) o << plot, ++sum->plots;
   }
-  // The objective, then each constraint.
-  std::vector<std::string> decisive;
-  if (!objective.empty()) decisive.push_back(objective);
-  if (s.contains("objective") && s["objective"].contains("subject_to"))
-    for (const auto& [k, v] : s["objective"]["subject_to"].items()) decisive.push_back(k);
   if (s.contains("best_by_part") && s["best_by_part"].is_object()) {
     o << "<ul class=\"best-by-part\">";
     for (const auto& [part, b] : s["best_by_part"].items()) {
-      std::string what = "none satisfies the constraints";
-      if (b.is_object()) {
-        what = "point " + std::to_string(b.value("point", -1));
-        std::string vs;
-        if (b.contains("values") && b["values"].is_object())
-          for (const auto& [k, v] : b["values"].items())
-            if (v.is_string())
-              vs += (vs.empty() ? "" : ", ") + k.substr(k.rfind('.') + 1) + " " +
-                    v.get<std::string>();
-        std::string ms;
-        for (const auto& m : decisive)
-          if (b.contains("metrics") && b["metrics"].contains(m) && b["metrics"][m].is_number())
-            ms += (ms.empty() ? "" : ", ") + m + " " + Num(b["metrics"][m].get<double>());
-        if (!vs.empty() || !ms.empty()) what += " (" + vs + (ms.empty() ? "" : ": " + ms) + ")";
-      }
+      const std::string what = PointText(b, decisive, false);
       o << "<li>best of part " << Esc(part) << ": " << Esc(what) << "</li>";
     }
     o << "</ul>\n";

@@ -302,6 +302,8 @@ SweepPlan LoadSweep(const std::string& path) {
       return size_t(std::find(plan.parameters.begin(), plan.parameters.end(), p) -
                     plan.parameters.begin());
     }
+    if (plan.parameters.size() >= size_t(kMaxSweepParameters))
+      throw InputError(where, "more than " + std::to_string(kMaxSweepParameters) + " parameters");
     plan.parameters.push_back(p);
     wheres.push_back(where);
     return plan.parameters.size() - 1;
@@ -383,10 +385,18 @@ SweepPlan LoadSweep(const std::string& path) {
                                "; expected name, set and grid");
         }
       }
-      if (!item["name"] || !item["name"].IsScalar() || item["name"].Scalar().empty() ||
-          item["name"].Scalar().size() > 64 ||
-          item["name"].Scalar().find_first_of(",\"\n\r") != std::string::npos)
-        throw InputError(where, "a part needs name: (1-64 characters, no comma or quote)");
+      const auto name_ok = [](const std::string& n) {
+        size_t chars = 0;
+        for (unsigned char c : n) {
+          if (c < 0x20 || c == 0x7f || c == ',' || c == '"') return false;
+          chars += (c & 0xC0) != 0x80;  // UTF-8: count the lead bytes
+        }
+        return chars >= 1 && chars <= 64 && n.find_first_not_of(' ') != std::string::npos;
+      };
+      if (!item["name"] || !item["name"].IsScalar() || !name_ok(item["name"].Scalar()))
+        throw InputError(where,
+                         "a part needs name: (1-64 characters, no comma, quote or control "
+                         "character, not only spaces)");
       part.name = item["name"].Scalar();
       if (!names.insert(part.name).second)
         throw InputError(YamlAt(path, item["name"].Mark()), "part '" + part.name + "' named twice");
@@ -578,6 +588,22 @@ SweepPlan LoadSweep(const std::string& path) {
   }
   root.ReportUnused();
 
+  // Every point holds its own tree of the base: bounded before they are built
+  // (a yaml-cpp node takes ~1 KB; a 600 KB base took 60 MB a point).
+  {
+    std::function<size_t(const YAML::Node&)> count = [&](const YAML::Node& n) -> size_t {
+      size_t c = 1;
+      if (n.IsSequence() || n.IsMap())
+        for (const auto& e : n) c += n.IsMap() ? count(e.second) + 1 : count(e);
+      return c;
+    };
+    const double copies = double(count(base)) * double(values.size());
+    if (copies > kMaxSweepNodeCopies)
+      throw InputError(path, std::to_string(values.size()) + " points of a base scenario of " +
+                                 std::to_string(count(base)) + " YAML nodes: more than " +
+                                 std::to_string(int(kMaxSweepNodeCopies)) +
+                                 " node copies; split the sweep or shrink the base");
+  }
   // Every point's scenario, checked now: a bad value fails before any run.
   uint64_t h = HashName("procamsim sweep v1");
   std::set<std::string> inputs;
@@ -704,8 +730,17 @@ void RemoveStalePartials(const fs::path& dir) {
   }
 }
 
+nlohmann::json PlanJson(const SweepPlan& plan);
+
+// The marker: the plan's hash (of its scenarios, seeds and input files) and a
+// hash of the work plan.json describes (parameters, seeds, points, parts,
+// units), so a plan.json edited after the run is refused. The objective and
+// curve are not in it: a sweep run again with another objective re-scores.
 std::string MarkerText(const SweepPlan& plan) {
-  return std::string(kSweepMarkerHeader) + "\n" + plan.hash + "\n";
+  nlohmann::json w = PlanJson(plan);
+  for (const char* k : {"sweep", "description", "base", "objective", "curve"}) w.erase(k);
+  return std::string(kSweepMarkerHeader) + "\n" + plan.hash + "\nwork " +
+         Hex(HashBytes(HashName("procamsim sweep work v1"), w.dump())) + "\n";
 }
 
 // Opens (makes, adopts an empty one, or resumes) a sweep directory of this plan.
@@ -894,7 +929,8 @@ std::optional<nlohmann::json> ReadUnit(const SweepPlan& plan, const fs::path& di
 // Running mean: finite for finite values, however large.
 double Mean(const std::vector<double>& v) {
   double m = 0;
-  for (size_t i = 0; i < v.size(); ++i) m += (v[i] - m) / double(i + 1);
+  // (x - m can overflow for finite values of opposite signs; x/n - m/n cannot.)
+  for (size_t i = 0; i < v.size(); ++i) m += v[i] / double(i + 1) - m / double(i + 1);
   return m;
 }
 
@@ -912,11 +948,16 @@ std::string G17(double v) {
 }
 
 // The objective's and the curve's metrics are among `names` (a run's).
-void CheckMetricNames(const SweepPlan& plan, const std::set<std::string>& names) {
+// `final`: `names` are every unit's (a metric none has is an error). Before
+// that (one unit done), only a likely misspelling fails early: a point that
+// never clicks has no latency, say, and another unit may have it.
+void CheckMetricNames(const SweepPlan& plan, const std::set<std::string>& names,
+                      bool final = true) {
   auto check = [&](const std::string& what, const std::string& metric) {
     if (names.count(metric)) return;
     const std::string hint =
         DidYouMean(metric, std::vector<std::string>(names.begin(), names.end()));
+    if (!final && hint.empty()) return;
     throw InputError(plan.file, what + ": the runs have no metric '" + metric + "'" +
                                     (hint.empty() ? "" : " (did you mean '" + hint + "'?)") +
                                     "; finished units are kept: fix the sweep and run it again");
@@ -1091,7 +1132,7 @@ SweepRunReport RunSweep(const SweepPlan& plan, const std::string& out, int shard
     else
       todo.push_back(u);
   }
-  if (some_unit) CheckMetricNames(plan, MetricNames(*some_unit));
+  if (some_unit) CheckMetricNames(plan, MetricNames(*some_unit), false);
   WriteAtomic(dir / "plan.json", PlanJson(plan).dump(2) + "\n");
   ThreadPool pool(threads);
   // One unit to run (a shared run, say): its own progress, trial by trial.
@@ -1101,7 +1142,7 @@ SweepRunReport RunSweep(const SweepPlan& plan, const std::string& out, int shard
     const nlohmann::json j = RunUnit(plan, u, pool, inner);
     WriteAtomic(dir / "units" / UnitName(u), j.dump(1) + "\n");
     // A misspelt objective fails after the first unit, not after the sweep.
-    if (rep.run == 0 && !some_unit) CheckMetricNames(plan, MetricNames(j));
+    if (rep.run == 0 && !some_unit) CheckMetricNames(plan, MetricNames(j), false);
     ++rep.run;
     bar.Step();
   }
@@ -1129,6 +1170,10 @@ SweepPlan PlanFromDir(const std::string& d) {
     plan.name = pj.at("sweep"), plan.description = pj.at("description");
     plan.base_text = pj.at("base"), plan.hash = pj.at("hash");
     plan.parameters = pj.at("parameters").get<std::vector<std::string>>();
+    if (plan.parameters.size() > size_t(kMaxSweepParameters))
+      throw InputError(pj_path.string(), "more parameters than a sweep has");
+    for (const auto& e : pj.at("seeds"))
+      if (!e.is_number_unsigned()) throw InputError(pj_path.string(), "seeds: not whole numbers");
     plan.seeds = pj.at("seeds").get<std::vector<uint64_t>>();
     if (pj.at("points").size() > size_t(kMaxSweepPoints) ||
         plan.seeds.size() > size_t(kMaxSweepSeeds))
@@ -1152,6 +1197,9 @@ SweepPlan PlanFromDir(const std::string& d) {
     if (pj.at("units").size() > size_t(kMaxSweepRuns))
       throw InputError(pj_path.string(), "more units than a sweep has");
     for (const auto& u : pj.at("units")) {
+      for (const auto& q : u.at("points"))
+        if (!q.is_number_integer())
+          throw InputError(pj_path.string(), "a unit's points: not indices");
       SweepPlan::Unit unit{u.at("points").get<std::vector<int>>(), u.at("seed").get<uint64_t>(),
                            u.at("shared").get<bool>()};
       if (unit.points.empty() ||
@@ -1165,6 +1213,13 @@ SweepPlan PlanFromDir(const std::string& d) {
     }
     if (pj.contains("objective")) {
       const auto& o = pj["objective"];
+      if (!o.is_object() || o.contains("maximize") == o.contains("minimize") ||
+          (o.contains("subject_to") && !o["subject_to"].is_object()))
+        throw InputError(pj_path.string(), "objective: not one of maximize or minimize");
+      if (o.contains("subject_to"))
+        for (const auto& [k, b] : o["subject_to"].items())
+          if (!b.is_object() || (!b.contains("min") && !b.contains("max")))
+            throw InputError(pj_path.string(), "objective.subject_to." + k + ": no min or max");
       plan.maximize = o.contains("maximize");
       plan.objective_metric = o.at(plan.maximize ? "maximize" : "minimize");
       if (o.contains("subject_to"))
@@ -1219,12 +1274,15 @@ int MergeSweeps(const std::vector<std::string>& dirs, const std::string& out) {
     dirs_and_out.push_back(out);
   std::vector<std::string> texts(plan.units.size());
   for (size_t u = 0; u < plan.units.size(); ++u) {
+    std::string first;  // the directory texts[u] came from
     for (const auto& d : dirs_and_out) {
       if (!ReadUnit(plan, d, u)) continue;
       const std::string t = ReadRegularFile((fs::path(d) / "units" / UnitName(u)).string());
       if (!texts[u].empty() && t != texts[u])
         throw InputError(d + "/units/" + UnitName(u),
-                         "differs from the same unit in another directory (not deterministic?)");
+                         "differs from the same unit in " + first +
+                             "/units/ (one of the two was edited, or a run is not deterministic)");
+      if (texts[u].empty()) first = d;
       texts[u] = t;
     }
     if (texts[u].empty())

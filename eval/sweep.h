@@ -25,7 +25,9 @@ namespace procamsim {
 
 inline constexpr int kMaxSweepPoints = 10000;
 inline constexpr int kMaxSweepSeeds = 1000;
+inline constexpr int kMaxSweepParameters = 100;
 inline constexpr int kMaxSweepRuns = 100000;  // points x seeds
+inline constexpr double kMaxSweepNodeCopies = 2e6;  // points x the base's YAML nodes
 inline constexpr int kMaxSharedSlots = 64;    // detectors in one shared run
 
 struct SweepConstraint {

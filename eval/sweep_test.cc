@@ -276,5 +276,36 @@ TEST_F(SweepTest, GridsAreTheUnionOfTheirPartsAndEachPartGetsItsBestPoint) {
           "exactly one of");
 }
 
+// A metric the first unit lacks (its detector never clicks: no latency) but
+// another has is not a misspelling: the sweep runs every unit and scores.
+TEST_F(SweepTest, AMetricTheFirstUnitLacksIsFoundInTheOthers) {
+  const SweepPlan plan = LoadSweep(
+      Write("grids:\n"
+            "  - {name: never, set: {trials.detectors: [{poi: {}}], trials.plate_rotation_deg: "
+            "10}, grid: {'trials.detectors[0].poi.min_pixels': [1000000]}}\n"
+            "  - {name: normal, set: {trials.detectors: [{poi: {}}], trials.plate_rotation_deg: "
+            "20}, grid: {'trials.detectors[0].poi.min_pixels': [100]}}\n"
+            "objective: {minimize: latency_ms_mean}\n")
+          .string());
+  ASSERT_EQ(plan.units.size(), 2u);
+  const SweepRunReport r = RunSweep(plan, (root_ / "o").string(), 1, 1, 2, false);
+  EXPECT_TRUE(r.complete);
+  const nlohmann::json s = nlohmann::json::parse(Read(root_ / "o/summary.json"));
+  EXPECT_FALSE(s["points"][0]["metrics"].contains("latency_ms_mean"));
+  EXPECT_EQ(s["best_point"]["point"], 1);
+  // A misspelt metric still fails after the first unit, naming the likely one.
+  const SweepPlan typo = LoadSweep(
+      Write("  trials.detectors: [{poi: {}}]\ngrid: {'trials.detectors[0].poi.min_pixels': "
+            "[100]}\nobjective: {maximize: click_tpx}\n")
+          .string());
+  try {
+    RunSweep(typo, (root_ / "t").string(), 1, 1, 2, false);
+    ADD_FAILURE() << "a misspelt objective was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("did you mean 'click_tpr'"), std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace procamsim
