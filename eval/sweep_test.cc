@@ -149,7 +149,9 @@ TEST_F(SweepTest, SharedRunsGiveEachPointItsOwnRunsMetricsAndShardsMergeByteForB
       ASSERT_TRUE(got.contains(k)) << "point " << p << " lacks " << k;
       EXPECT_EQ(got[k].get<double>(), v) << "point " << p << " " << k;
     }
-    if (p == 2) EXPECT_TRUE(got.contains("p2.click_tpr"));
+    if (p == 2) {
+      EXPECT_TRUE(got.contains("p2.click_tpr"));
+    }
   }
   // Run again: nothing to do.
   EXPECT_EQ(RunSweep(plan, whole.string(), 1, 1, 2, false).skipped, 2);
@@ -241,10 +243,11 @@ TEST_F(SweepTest, GridsAreTheUnionOfTheirPartsAndEachPartGetsItsBestPoint) {
       if (p["metrics"]["click_tpr"].get<double>() > best_tpr)
         best_tpr = p["metrics"]["click_tpr"].get<double>(), best = p["point"].get<int>();
     }
-    if (best < 0)
+    if (best < 0) {
       EXPECT_TRUE(s["best_by_part"][part].is_null()) << part;
-    else
+    } else {
       EXPECT_EQ(s["best_by_part"][part]["point"].get<int>(), best) << part;
+    }
   }
   EXPECT_EQ(s["feasible_points"].get<int>(), feasible);
   EXPECT_FALSE(s.contains("parts"));
