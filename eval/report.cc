@@ -552,6 +552,9 @@ RunSection RunOf(const fs::path& dir, ReportSummary* sum) {
   return r;
 }
 
+// A parameter path's last key: `min_pixels` of `trials.detectors[0].poi.min_pixels`.
+std::string LastKey(const std::string& path) { return path.substr(path.rfind('.') + 1); }
+
 // Series keys: (part, the other parameters' values), numbers compared as numbers.
 struct SeriesKeyLess {
   bool operator()(const std::vector<std::string>& a, const std::vector<std::string>& b) const {
@@ -571,7 +574,6 @@ std::vector<std::string> ParameterPlots(const nlohmann::json& points,
                                         const std::vector<std::string>& params,
                                         const std::string& metric) {
   std::vector<std::string> plots;
-  auto last = [](const std::string& q) { return q.substr(q.rfind('.') + 1); };
   for (const std::string& x : params) {
     std::map<std::vector<std::string>, Series, SeriesKeyLess> by;
     std::set<double> xs;
@@ -591,7 +593,7 @@ std::vector<std::string> ParameterPlots(const nlohmann::json& points,
       for (const auto& q : params)
         if (q != x && vals.contains(q) && vals[q].is_string()) {
           key.push_back(vals[q].get<std::string>());
-          name += (name.empty() ? "" : ", ") + last(q) + " " + key.back();
+          name += (name.empty() ? "" : ", ") + LastKey(q) + " " + key.back();
         }
       auto& ser = by[key];
       ser.name = name;
@@ -616,9 +618,10 @@ std::vector<std::string> ParameterPlots(const nlohmann::json& points,
       ss.resize(8);
     }
     const std::string title =
-        metric + " against " + last(x) +
+        metric + " against " + LastKey(x) +
         (parts.size() == 1 && !parts.begin()->empty() ? " (part " + *parts.begin() + ")" : "");
-    const std::string plot = Plot(title, last(x), metric, ss, notes, Quantity(metric) == "share");
+    const std::string plot =
+        Plot(title, LastKey(x), metric, ss, notes, Quantity(metric) == "share");
     if (!plot.empty()) plots.push_back(plot);
   }
   return plots;
@@ -636,7 +639,7 @@ std::string PointText(const nlohmann::json& b, const std::vector<std::string>& m
   if (b.contains("values") && b["values"].is_object())
     for (const auto& [k, v] : b["values"].items())
       if (v.is_string() && !v.get<std::string>().empty())
-        vs += (vs.empty() ? "" : ", ") + k.substr(k.rfind('.') + 1) + " " + v.get<std::string>();
+        vs += (vs.empty() ? "" : ", ") + LastKey(k) + " " + v.get<std::string>();
   std::string ms;
   for (const auto& m : metrics)
     if (b.contains("metrics") && b["metrics"].is_object() && b["metrics"].contains(m) &&

@@ -597,10 +597,10 @@ SweepPlan LoadSweep(const std::string& path) {
         for (const auto& e : n) c += n.IsMap() ? count(e.second) + 1 : count(e);
       return c;
     };
-    const double copies = double(count(base)) * double(values.size());
-    if (copies > kMaxSweepNodeCopies)
+    const size_t nodes = count(base);
+    if (double(nodes) * double(values.size()) > kMaxSweepNodeCopies)
       throw InputError(path, std::to_string(values.size()) + " points of a base scenario of " +
-                                 std::to_string(count(base)) + " YAML nodes: more than " +
+                                 std::to_string(nodes) + " YAML nodes: more than " +
                                  std::to_string(int(kMaxSweepNodeCopies)) +
                                  " node copies; split the sweep or shrink the base");
   }
