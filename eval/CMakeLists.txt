@@ -27,6 +27,7 @@ add_library(procamsim_eval
   golden.cc
   experiment.cc
   registry.cc
+  frame_cache.cc
   sweep.cc
   report.cc
   cli.cc)
@@ -76,6 +77,7 @@ procamsim_test(eval/golden_test golden_test.cc procamsim_eval)
 procamsim_test(eval/output_test output_test.cc procamsim_eval)
 procamsim_test(eval/cli_test cli_test.cc procamsim_eval)
 procamsim_test(eval/sweep_test sweep_test.cc procamsim_eval)
+procamsim_test(eval/frame_cache_test frame_cache_test.cc procamsim_eval)
 procamsim_test(eval/report_test report_test.cc procamsim_eval)
 # The report opened in headless chromium (puppeteer-core from build/node), and
 # a sweep killed and resumed: in the normal build only (the code they drive

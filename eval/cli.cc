@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "eval/experiment.h"
+#include "eval/frame_cache.h"
 #include "eval/registry.h"
 #include "eval/touch_detectors.h"
 #include "eval/golden.h"
@@ -79,6 +80,36 @@ std::vector<fs::path> FilesIn(const std::string& dir, const std::string& ext) {
   return files;
 }
 
+// The frame cache of `--frame-cache DIR` (none for ""): not the output
+// directory, inside it or holding it (a replaced output would take it along).
+std::shared_ptr<const FrameCache> OpenFrameCache(const std::string& dir, const std::string& out) {
+  if (dir.empty()) return nullptr;
+  if (dir[0] == '-')
+    throw InputError("--frame-cache", "'" + dir + "' looks like an option, not a path (give ./" +
+                                          dir + " for a name that starts with '-')");
+  std::error_code ec;
+  const fs::path c = fs::weakly_canonical(fs::absolute(dir), ec);
+  const fs::path o = fs::weakly_canonical(fs::absolute(out), ec);
+  const auto within = [](const fs::path& inner, const fs::path& outer) {
+    auto i = inner.begin();
+    for (auto p = outer.begin(); p != outer.end(); ++p, ++i)
+      if (i == inner.end() || *i != *p) return false;
+    return true;
+  };
+  if (!out.empty() && (within(c, o) || within(o, c)))
+    throw InputError("--frame-cache", "'" + dir + "' is, holds or lies inside the output '" + out +
+                                          "': give the cache a directory of its own");
+  return std::make_shared<const FrameCache>(dir);
+}
+
+// The cache's counts after a run (stdout), as timing.json records them.
+void PrintFrameCache(const FrameCache* cache) {
+  if (cache)
+    std::printf("frame cache %s: %d trial%s read, %d rendered and stored\n", cache->dir().c_str(),
+                cache->trials_read(), cache->trials_read() == 1 ? "" : "s",
+                cache->trials_written());
+}
+
 void WriteRunOutputs(OutputDir& dir, const Scenario& sc, const Timed& t, int threads) {
   WriteJson(dir.Path("metrics.json"), MetricsJson(sc, t.metrics));
   nlohmann::json timing = {{"scenario", sc.name},
@@ -92,22 +123,28 @@ void WriteRunOutputs(OutputDir& dir, const Scenario& sc, const Timed& t, int thr
     timing["solve_s"] = t.stats.solve_s, timing["solve_fraction"] = t.stats.solve_s / t.wall_s;
   for (const auto& [label, ms] : t.stats.detector_ms_per_frame)
     timing["detector_ms_per_frame"][label] = ms;
+  if (sc.frame_cache)
+    timing["frame_cache"] = {{"dir", sc.frame_cache->dir()},
+                             {"trials_read", sc.frame_cache->trials_read()},
+                             {"trials_rendered_and_stored", sc.frame_cache->trials_written()}};
   WriteJson(dir.Path("timing.json"), timing);
   for (const auto& [name, write] : t.stats.artifacts) write(dir.Path(name));
   dir.Commit();
 }
 
 int CmdRun(const std::string& path, const std::string& out, std::optional<uint64_t> seed,
-           int threads, bool progress) {
+           int threads, bool progress, const std::string& frame_cache) {
   RecoverOutput(out);
   Scenario sc = LoadScenario(path);
   if (seed) sc.seed = *seed;
   OutputDir dir(out, sc.inputs);  // refused or unwritable: before any work
+  sc.frame_cache = OpenFrameCache(frame_cache, out);
   const Timed t = RunTimed(sc, threads, progress);
   WriteRunOutputs(dir, sc, t, threads);
   for (const auto& [k, v] : t.metrics) std::printf("%-36s %.6g\n", k.c_str(), v);
   std::printf("wrote %s/metrics.json (%d frames in %.2f s, realtime factor %.1f)\n",
               dir.target().c_str(), t.stats.frames, t.wall_s, t.stats.simulated_s / t.wall_s);
+  PrintFrameCache(sc.frame_cache.get());
   return 0;
 }
 
@@ -300,7 +337,7 @@ std::pair<int, int> ParseShard(const std::string& text) {
 }
 
 int CmdSweep(const std::string& path, const std::string& out, const std::string& shard_text,
-             bool check, int threads, bool progress) {
+             bool check, int threads, bool progress, const std::string& frame_cache) {
   const auto [k, n] = shard_text.empty() ? std::pair<int, int>{1, 1} : ParseShard(shard_text);
   const SweepPlan plan = LoadSweep(path);
   int shared = 0;
@@ -335,7 +372,9 @@ int CmdSweep(const std::string& path, const std::string& out, const std::string&
     return 0;
   }
   if (out.empty()) throw InputError("--out", "required (or --check: only check the sweep)");
-  const SweepRunReport r = RunSweep(plan, out, k, n, threads, progress);
+  const auto cache = OpenFrameCache(frame_cache, out);
+  const SweepRunReport r = RunSweep(plan, out, k, n, threads, progress, cache);
+  PrintFrameCache(cache.get());
   std::printf(
       "shard %d/%d: ran %d unit%s, %d already done, %d not done by other shards yet (%.2f s)\n", k,
       n, r.run, r.run == 1 ? "" : "s", r.skipped, r.other_shards, r.wall_s);
@@ -401,6 +440,12 @@ int RunCli(int argc, const char* const* argv) {
                   "(replaced), or an empty one you made (filled in place))")
       ->required();
   run->add_option("--seed", seed_text, "override the scenario's seed (0 .. 2^63-1)");
+  std::string frame_cache;
+  const char* frame_cache_help =
+      "on-disk frame cache: trials whose frames depend only on the world are read from it, or "
+      "rendered and stored (a new or empty directory, or a cache procamsim made; see the "
+      "README: The frame cache)";
+  run->add_option("--frame-cache", frame_cache, frame_cache_help);
   run->add_option("--threads", threads, "worker threads (results do not depend on it)")
       ->check(CLI::Range(1, 256));
 
@@ -471,6 +516,7 @@ int RunCli(int argc, const char* const* argv) {
   bool sweep_check = false;
   sweep->add_flag("--check", sweep_check, "check the sweep and print its plan; run nothing");
   sweep->add_option("--shard", shard, "run every N-th unit only: K/N (1 <= K <= N)");
+  sweep->add_option("--frame-cache", frame_cache, frame_cache_help);
   sweep->add_option("--threads", threads, "worker threads (results do not depend on it)")
       ->check(CLI::Range(1, 256));
   std::vector<std::string> merge_dirs;
@@ -541,11 +587,11 @@ int RunCli(int argc, const char* const* argv) {
                                        seed_text + "'");
       seed = std::stoull(seed_text);
     }
-    if (*run) return CmdRun(scenario, out, seed, threads, progress);
+    if (*run) return CmdRun(scenario, out, seed, threads, progress, frame_cache);
     if (*render) return CmdRender(scenario, out, seed, frames, threads, progress);
     if (*regress)
       return CmdRegress(golden_dir, scenario_dir, junit, regress_out, threads, progress);
-    if (*sweep) return CmdSweep(scenario, out, shard, sweep_check, threads, progress);
+    if (*sweep) return CmdSweep(scenario, out, shard, sweep_check, threads, progress, frame_cache);
     if (*merge) return CmdMerge(merge_dirs, out);
     if (*report) return CmdReport(report_dir, out);
     if (*list) return CmdList(scenario_dir, list_dir->count() > 0);

@@ -1,5 +1,7 @@
 #include "eval/poi_click.h"
 #include "eval/external_detector.h"
+#include "eval/frame_cache.h"
+#include "eval/output.h"
 #include "eval/input_error.h"
 #include "eval/scenario_parse.h"
 #include "eval/yaml_reader.h"
@@ -615,24 +617,60 @@ uint64_t ChainKey(const Scenario& sc, int trial) {
 
 // A trial's frames in order; `fn` returns false to stop early. `fn` may
 // change the plan's future (Plan::React).
+//
+// With `stored` (the trial's frames read from the frame cache: the region
+// `roi` of each, which must be inside the image), no hand is posed and
+// nothing is rendered: each frame is its stored region, 0 outside it, as
+// CaptureOver gives it (TrialFrame::hand is null). With `record`, the
+// region of each rendered frame is appended to it.
 void ForEachFrame(const PoiClickRunner::Rig& r, const PoiClickRunner::Plan& pl, int trial,
                   const Scenario& sc, const PoiClickTrials& t, ThreadPool& pool, DepthWorkspace* ws,
-                  const PixelRect& roi, const std::function<bool(const TrialFrame&)>& fn) {
-  TrialHand hand(pl, Skin(), t.hand_gltf);
+                  const PixelRect& roi, const std::function<bool(const TrialFrame&)>& fn,
+                  const std::vector<cv::Mat1w>* stored = nullptr,
+                  std::vector<cv::Mat1w>* record = nullptr) {
+  std::optional<TrialHand> hand;
+  if (!stored) hand.emplace(pl, Skin(), t.hand_gltf);
+  const auto& k = r.sensor->options().intrinsics;
+  const cv::Rect region = cv::Rect(roi.x0, roi.y0, roi.x1 - roi.x0, roi.y1 - roi.y0) &
+                          cv::Rect(0, 0, k.width, k.height);
+  if (stored) {
+    ws->capture.frame.intrinsics = k;
+    ws->capture.frame.depth_mm = cv::Mat1w::zeros(k.height, k.width);
+    ws->capture.gt_planar_z_m.release(), ws->capture.gt_ids.release();
+  }
   // The path may change as the frames go (a reacting user): its end is read
   // every frame; the times are FrameTimes'.
   const double dt = 1.0 / r.sensor->options().fps;
   double time = 0.5 * dt;
   for (int frame = 0; time <= pl.path.end_s() + 0.2; ++frame, time += dt) {
     TrialFrame f;
-    f.t = time, f.index = frame, f.hand = &hand.model();
-    f.world_from_hand = hand.At(time);
-    f.capture = &r.sensor->CaptureOver(
-        r.background, hand.tracer(),
-        StreamKey(sc.seed, (uint64_t(trial) << 16) + frame, "depth_noise"), time, pool, ws, roi);
+    f.t = time, f.index = frame;
+    if (stored) {
+      ws->capture.frame.timestamp_s = time;
+      (*stored)[size_t(frame)].copyTo(ws->capture.frame.depth_mm(region));
+      f.capture = &ws->capture;
+    } else {
+      f.hand = &hand->model();
+      f.world_from_hand = hand->At(time);
+      f.capture = &r.sensor->CaptureOver(
+          r.background, hand->tracer(),
+          StreamKey(sc.seed, (uint64_t(trial) << 16) + frame, "depth_noise"), time, pool, ws, roi);
+      if (record) record->push_back(f.capture->frame.depth_mm(region).clone());
+    }
     f.in_contact = pl.path.PositionAt(time).z() - r.plate_top <= t.contact_threshold_mm / 1000;
     if (!fn(f)) return;
   }
+}
+
+// The frame cache's key of a run's trials (eval/frame_cache.h): this program,
+// the scenario's frames_text, the files it reads, the seed and the region.
+std::string FramesKey(const Scenario& sc, const PixelRect& roi) {
+  Hash128 h;
+  h.Add(CodeIdentity()).Add(sc.frames_text).Add(sc.seed);
+  for (int v : {roi.x0, roi.y0, roi.x1, roi.y1}) h.Add(uint64_t(int64_t(v)));
+  for (size_t i = 1; i < sc.inputs.size(); ++i)
+    h.Add(sc.inputs[i]).Add(ReadRegularFile(sc.inputs[i], uintmax_t(1) << 30));
+  return h.Hex();
 }
 
 const char* KindName(TrialKind k) {
@@ -1126,8 +1164,20 @@ Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
   // chains[slot][trial]: the frames that slot's app took, with their instants.
   std::vector<std::vector<std::vector<ChainFrame>>> chains(
       n_slots, std::vector<std::vector<ChainFrame>>(n_trials));
+  // The frame cache: trials whose frames depend only on the world (users who
+  // do not react) are read from it, or rendered and stored in it.
+  const auto& k = r.sensor->options().intrinsics;
+  const PixelRect region{std::max(r.roi.x0, 0), std::max(r.roi.y0, 0), std::min(r.roi.x1, k.width),
+                         std::min(r.roi.y1, k.height)};
+  const FrameCache* cache = t_.user.reacts ? nullptr : sc_.frame_cache.get();
+  const std::string cache_key = cache ? FramesKey(sc_, region) : "";
   // One trial per thread: its frames are rendered and processed in order on it.
   const auto run_trial = [&](int trial) {
+    std::optional<std::vector<cv::Mat1w>> stored;
+    std::vector<cv::Mat1w> record;
+    if (cache)
+      stored = cache->Read(cache_key, trial, int(FrameTimes(r, plans[trial]).size()),
+                           {region.x1 - region.x0, region.y1 - region.y0});
     ThreadPool inline_pool(1);
     DepthWorkspace ws;
     std::vector<std::unique_ptr<TouchDetector>> dets(n_slots);
@@ -1153,7 +1203,8 @@ Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
     if (filming) draw_app(-1);
     std::vector<char> took(n_slots, 0);  // which slots processed the current frame
     ForEachFrame(
-        r, plans[trial], trial, sc_, t_, inline_pool, &ws, r.roi, [&](const TrialFrame& f) {
+        r, plans[trial], trial, sc_, t_, inline_pool, &ws, r.roi,
+        [&](const TrialFrame& f) {
           ++frames[trial];
           for (size_t s = 0; s < n_slots; ++s) {
             took[s] = false;
@@ -1166,7 +1217,9 @@ Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
             if (s == 0 && filming) draw_app(f.index);
           }
           return true;
-        });
+        },
+        stored ? &*stored : nullptr, cache && !stored ? &record : nullptr);
+    if (cache && !stored) cache->Write(cache_key, trial, record);
     for (size_t s = 0; s < n_slots; ++s) chains[s][trial] = chain[s].frames();
     if (filming) {
       RgbWorkspace rgb_ws;

@@ -642,6 +642,12 @@ Scenario ParseScenario(YamlMap& root, const std::string& path) {
   YamlMap trials = root.Map("trials");
   sc.trials = kind->parse(trials, sc);
   root.ReportUnused();
+  {
+    YAML::Node key = YAML::Clone(root.node());
+    for (const char* k : {"name", "description", "seed"}) key.remove(k);
+    if (key["trials"].IsMap()) key["trials"].remove("detectors");
+    sc.frames_text = YAML::Dump(key);
+  }
   return sc;
 }
 

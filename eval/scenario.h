@@ -50,6 +50,8 @@ struct RgbCameraSpec : SensorPlacement {
   RgbCameraOptions options;
 };
 
+class FrameCache;
+
 struct Scenario {
   std::string file;
   std::vector<std::string>
@@ -66,6 +68,13 @@ struct Scenario {
   // The experiment's own options (its trials: map, parsed by the experiment's
   // registry entry); read with Trials<T>().
   std::any trials;
+  // What determines the scenario's frames as written: the file (or sweep
+  // point) without its name, description, seed and trials.detectors, as YAML
+  // (a part of the frame cache's key, eval/frame_cache.h).
+  std::string frames_text;
+  // Not from the file: the on-disk frame cache a run reads and fills (run /
+  // sweep --frame-cache), or none.
+  std::shared_ptr<const FrameCache> frame_cache;
   template <class T>
   const T& Trials() const {
     return std::any_cast<const T&>(trials);

@@ -1,4 +1,5 @@
 #include "eval/sweep.h"
+#include "eval/frame_cache.h"
 
 #include <algorithm>
 #include <chrono>
@@ -844,12 +845,14 @@ std::string UnitName(size_t u) {
 
 // One unit's runs: each point's metrics as `procamsim run` of its scenario
 // gives them (shared runs: its detectors' metrics, split out; see sweep.h).
-nlohmann::json RunUnit(const SweepPlan& plan, size_t u, ThreadPool& pool, bool progress) {
+nlohmann::json RunUnit(const SweepPlan& plan, size_t u, ThreadPool& pool, bool progress,
+                       const std::shared_ptr<const FrameCache>& cache) {
   const SweepPlan::Unit& unit = plan.units[u];
   const YAML::Node tree =
       unit.shared ? SharedTree(plan, unit.points) : plan.points[size_t(unit.points[0])].tree;
   Scenario sc = LoadScenarioFromTree(tree, plan.base);
   sc.seed = unit.seed;
+  sc.frame_cache = cache;
   RunStats stats;
   const Metrics all = RunExperiment(sc, pool, progress, &stats);
   nlohmann::json j = {
@@ -1111,7 +1114,7 @@ std::vector<nlohmann::json> AllUnits(const SweepPlan& plan, const fs::path& dir,
 }  // namespace
 
 SweepRunReport RunSweep(const SweepPlan& plan, const std::string& out, int shard, int shards,
-                        int threads, bool progress) {
+                        int threads, bool progress, std::shared_ptr<const FrameCache> cache) {
   if (shards < 1 || shard < 1 || shard > shards)
     throw InputError("--shard", "expected K/N with 1 <= K <= N");
   const auto start = std::chrono::steady_clock::now();
@@ -1139,7 +1142,7 @@ SweepRunReport RunSweep(const SweepPlan& plan, const std::string& out, int shard
   const bool inner = progress && todo.size() == 1;
   Progress bar(plan.name, int(todo.size()), progress && !inner);
   for (size_t u : todo) {
-    const nlohmann::json j = RunUnit(plan, u, pool, inner);
+    const nlohmann::json j = RunUnit(plan, u, pool, inner, cache);
     WriteAtomic(dir / "units" / UnitName(u), j.dump(1) + "\n");
     // A misspelt objective fails after the first unit, not after the sweep.
     if (rep.run == 0 && !some_unit) CheckMetricNames(plan, MetricNames(j), false);

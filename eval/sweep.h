@@ -15,6 +15,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -22,6 +23,8 @@
 #include <yaml-cpp/yaml.h>
 
 namespace procamsim {
+
+class FrameCache;
 
 inline constexpr int kMaxSweepPoints = 10000;
 inline constexpr int kMaxSweepSeeds = 1000;
@@ -74,8 +77,10 @@ struct SweepRunReport {
   bool complete = false;
   double wall_s = 0;
 };
+// `cache` (if given): the on-disk frame cache its runs read and fill.
 SweepRunReport RunSweep(const SweepPlan& plan, const std::string& out, int shard, int shards,
-                        int threads, bool progress);
+                        int threads, bool progress,
+                        std::shared_ptr<const FrameCache> cache = nullptr);
 
 // Combines sweep directories of the same plan into `out` (units and results).
 // Returns the number of units.

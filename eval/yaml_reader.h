@@ -74,6 +74,7 @@ class YamlMap {
 
   const std::string& file() const { return file_; }
   const std::string& context() const { return context_; }
+  const YAML::Node& node() const { return node_; }
 
  private:
   YAML::Node Required(const std::string& key);

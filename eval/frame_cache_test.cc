@@ -1,0 +1,228 @@
+#include "eval/frame_cache.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "eval/experiment.h"
+#include "eval/input_error.h"
+#include "eval/poi_click.h"
+#include "eval/scenario.h"
+#include "sim/thread_pool.h"
+
+namespace procamsim {
+namespace {
+
+namespace fs = std::filesystem;
+
+class FrameCacheTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    root_ = fs::temp_directory_path() /
+            ("procamsim_frame_cache_test_" +
+             std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(root_);
+    fs::create_directories(root_);
+  }
+  void TearDown() override { fs::remove_all(root_); }
+  fs::path root_;
+};
+
+std::vector<cv::Mat1w> Frames(int n, cv::Size size, int seed) {
+  std::vector<cv::Mat1w> out;
+  cv::RNG rng{uint64_t(seed)};
+  for (int i = 0; i < n; ++i) {
+    cv::Mat1w f(size);
+    rng.fill(f, cv::RNG::UNIFORM, 0, 65536);
+    f(cv::Rect(0, 0, size.width / 2, size.height / 2)) = 1000 + i;  // some runs, some noise
+    out.push_back(f);
+  }
+  return out;
+}
+
+bool Equal(const std::vector<cv::Mat1w>& a, const std::vector<cv::Mat1w>& b) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i)
+    if (a[i].size() != b[i].size() || cv::countNonZero(a[i] != b[i]) != 0) return false;
+  return true;
+}
+
+TEST(Hash128Test, LengthsAndOrderAreHashed) {
+  EXPECT_NE(Hash128().Add("ab").Add("c").Hex(), Hash128().Add("a").Add("bc").Hex());
+  EXPECT_NE(Hash128().Add("ab").Hex(), Hash128().Add("ba").Hex());
+  EXPECT_NE(Hash128().Add(std::string("\0", 1)).Hex(), Hash128().Add("").Hex());
+  EXPECT_EQ(Hash128().Add("procamsim").Add(7).Hex(), Hash128().Add("procamsim").Add(7).Hex());
+  EXPECT_EQ(Hash128().Hex().size(), 32u);
+  EXPECT_EQ(CodeIdentity(), CodeIdentity());
+  EXPECT_EQ(CodeIdentity().size(), 32u);
+}
+
+TEST_F(FrameCacheTest, ATrialReadsBackAsItWasStored) {
+  const FrameCache cache((root_ / "c").string());
+  EXPECT_TRUE(fs::is_regular_file(root_ / "c" / kFrameCacheMarker));
+  const auto frames = Frames(5, {37, 23}, 1);
+  EXPECT_FALSE(cache.Read("k", 3, 5, {37, 23}));  // absent: no entry, no warning
+  cache.Write("k", 3, frames);
+  const auto back = cache.Read("k", 3, 5, {37, 23});
+  ASSERT_TRUE(back);
+  EXPECT_TRUE(Equal(*back, frames));
+  EXPECT_EQ(cache.trials_written(), 1);
+  EXPECT_EQ(cache.trials_read(), 1);
+  // Another key or trial is another entry; a different count or size is refused.
+  EXPECT_FALSE(cache.Read("k2", 3, 5, {37, 23}));
+  EXPECT_FALSE(cache.Read("k", 4, 5, {37, 23}));
+  EXPECT_FALSE(cache.Read("k", 3, 4, {37, 23}));
+  EXPECT_FALSE(cache.Read("k", 3, 5, {23, 37}));
+  // A cache opened again (a later run) reads it.
+  const FrameCache again((root_ / "c").string());
+  EXPECT_TRUE(again.Read("k", 3, 5, {37, 23}));
+}
+
+TEST_F(FrameCacheTest, ADamagedEntryIsNotReadAndIsReplacedByTheNextWrite) {
+  const FrameCache cache((root_ / "c").string());
+  const auto frames = Frames(4, {64, 48}, 2);
+  cache.Write("k", 0, frames);
+  const fs::path entry = root_ / "c" / "k" / "t000000.frames";
+  ASSERT_TRUE(fs::is_regular_file(entry));
+  std::string bytes;
+  {
+    std::ifstream in(entry, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    bytes = s.str();
+  }
+  const auto damaged = [&](const std::string& b) {
+    std::ofstream(entry, std::ios::binary | std::ios::trunc) << b;
+    return !cache.Read("k", 0, 4, {64, 48});
+  };
+  std::string flipped = bytes;
+  flipped[bytes.size() / 2] ^= 0x10;
+  EXPECT_TRUE(damaged(flipped));                              // checksum
+  EXPECT_TRUE(damaged(bytes.substr(0, bytes.size() - 9)));    // truncated
+  EXPECT_TRUE(damaged(bytes + "xx"));                         // trailing bytes
+  EXPECT_TRUE(damaged(""));                                   // empty
+  EXPECT_TRUE(damaged(std::string(bytes.size() * 40, 'z')));  // too large for 4 frames
+  EXPECT_EQ(cache.trials_read(), 0);
+  cache.Write("k", 0, frames);
+  const auto back = cache.Read("k", 0, 4, {64, 48});
+  ASSERT_TRUE(back);
+  EXPECT_TRUE(Equal(*back, frames));
+}
+
+TEST_F(FrameCacheTest, OnlyANewAnEmptyOrAMarkedDirectoryIsACache) {
+  std::ofstream(root_ / "file") << "mine";
+  EXPECT_THROW(FrameCache((root_ / "file").string()), InputError);
+  EXPECT_EQ(fs::file_size(root_ / "file"), 4u);
+  fs::create_directories(root_ / "full");
+  std::ofstream(root_ / "full" / "notes.txt") << "mine";
+  try {
+    FrameCache c((root_ / "full").string());
+    ADD_FAILURE() << "a foreign directory was taken";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no .procamsim-frame-cache marker"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(fs::exists(root_ / "full" / kFrameCacheMarker));  // nothing written there
+  fs::create_directories(root_ / "empty");
+  FrameCache((root_ / "empty").string());
+  EXPECT_TRUE(fs::is_regular_file(root_ / "empty" / kFrameCacheMarker));
+  FrameCache((root_ / "new" / "deeper").string());
+  EXPECT_TRUE(fs::is_regular_file(root_ / "new" / "deeper" / kFrameCacheMarker));
+}
+
+TEST_F(FrameCacheTest, AKilledWritersPartialIsRemovedOthersAreLeft) {
+  const FrameCache cache((root_ / "c").string());
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  ::waitpid(child, nullptr, 0);  // a pid that is gone
+  char host[256] = {};
+  ::gethostname(host, sizeof host - 1);
+  std::string h(host);
+  for (char& c : h)
+    if (c == '/' || c == '-') c = '_';
+  fs::create_directories(root_ / "c" / "k");
+  const fs::path dead =
+      root_ / "c" / "k" / (".t000001.frames.partial-" + h + "-" + std::to_string(child));
+  const fs::path live = root_ / "c" / "k" / (".t000002.frames.partial-" + h + "-1");
+  const fs::path other =
+      root_ / "c" / "k" / (".t000003.frames.partial-elsewhere-" + std::to_string(child));
+  for (const auto& p : {dead, live, other}) std::ofstream(p) << "half";
+  cache.Write("k", 0, Frames(1, {8, 8}, 3));
+  EXPECT_FALSE(fs::exists(dead));
+  EXPECT_TRUE(fs::exists(live));   // pid 1 lives
+  EXPECT_TRUE(fs::exists(other));  // another host's: not ours to judge
+}
+
+// A poi_click run over few trials, as a sweep point makes it (a tree).
+Scenario Poi(const std::string& edit = "", bool reacts = false) {
+  YAML::Node tree = YAML::LoadFile("scenarios/poi_click_paper.yaml");
+#ifdef PROCAMSIM_SANITIZED
+  tree["trials"]["touch_trials"] = 1, tree["trials"]["hover_trials"] = 1;
+#else
+  tree["trials"]["touch_trials"] = 3, tree["trials"]["hover_trials"] = 2;
+#endif
+  tree["trials"]["near_miss_trials"] = 1, tree["trials"]["drag_trials"] = 0;
+  tree["trials"]["user"]["reacts"] = reacts;
+  if (reacts) tree["trials"]["user"]["max_dwell_s"] = 0.5, tree["trials"]["user"]["attempts"] = 1;
+  tree["trials"]["detectors"] = YAML::Load("[{poi: {}}]");
+  if (edit == "t1") tree["trials"]["detectors"] = YAML::Load("[{poi: {band_low_mm: 7}}]");
+  if (edit == "world") tree["trials"]["plate_rotation_deg"] = 10;
+  return LoadScenarioFromTree(tree, "scenarios/poi_click_paper.yaml");
+}
+
+TEST_F(FrameCacheTest, APoiRunReadsTheFramesItStoredAndScoresExactlyTheSame) {
+  ThreadPool pool(2);
+  const auto cache = std::make_shared<const FrameCache>((root_ / "c").string());
+  const auto run = [&](Scenario sc, bool cached) {
+    if (cached) sc.frame_cache = cache;
+    RunStats stats;
+    return RunExperiment(sc, pool, false, &stats);
+  };
+  const int trials = Poi().Trials<PoiClickTrials>().total_trials();
+  const Metrics rendered = run(Poi(), false);
+  ASSERT_TRUE(rendered.count("click_tpr"));
+  EXPECT_EQ(run(Poi(), true), rendered);  // rendered and stored
+  EXPECT_EQ(cache->trials_written(), trials);
+  std::vector<fs::path> keys;
+  for (const auto& d : fs::directory_iterator(root_ / "c"))
+    if (d.is_directory()) keys.push_back(d.path());
+  ASSERT_EQ(keys.size(), 1u);
+  const fs::path key_dir = keys[0];
+  EXPECT_EQ(cache->trials_read(), 0);
+  EXPECT_EQ(run(Poi(), true), rendered);  // read
+  EXPECT_EQ(cache->trials_read(), trials);
+  // Another threshold: the same frames, read; its own metrics.
+  const Metrics t1 = run(Poi("t1"), false);
+  EXPECT_EQ(run(Poi("t1"), true), t1);
+  EXPECT_EQ(cache->trials_read(), 2 * trials);
+  // Another world or seed: other frames, rendered.
+  EXPECT_EQ(run(Poi("world"), true), run(Poi("world"), false));
+  Scenario seeded = Poi();
+  seeded.seed = 99;
+  EXPECT_EQ(run(seeded, true), run(seeded, false));
+  EXPECT_EQ(cache->trials_read(), 2 * trials);
+  EXPECT_EQ(cache->trials_written(), 3 * trials);
+  // Users who react move with the detector's feedback: never cached.
+  const Metrics reacting = run(Poi("", true), true);
+  EXPECT_EQ(reacting, run(Poi("", true), false));
+  EXPECT_EQ(cache->trials_read(), 2 * trials);
+  EXPECT_EQ(cache->trials_written(), 3 * trials);
+  // A damaged entry: rendered again (the same metrics), and replaced.
+  const fs::path entry = key_dir / "t000000.frames";
+  ASSERT_TRUE(fs::is_regular_file(entry));
+  fs::resize_file(entry, fs::file_size(entry) / 2);
+  const int read = cache->trials_read(), written = cache->trials_written();
+  EXPECT_EQ(run(Poi(), true), rendered);
+  EXPECT_EQ(cache->trials_written(), written + 1);
+  EXPECT_EQ(cache->trials_read(), read + trials - 1);
+  EXPECT_EQ(run(Poi(), true), rendered);
+  EXPECT_EQ(cache->trials_read(), read + 2 * trials - 1);
+}
+
+}  // namespace
+}  // namespace procamsim
