@@ -540,6 +540,13 @@ CASES += [
     ("sweep into a foreign directory", sweep_case(G100, {"o/mine.txt": "user data"}), SWEEP_RUN, "any", "procamsim did not write"),
     ("sweep without --out", sweep_case(G100), ["sweep", "s.yaml"], "any", "--check"),
     ("merge a non-sweep directory", {"o/mine.txt": "x"}, ["merge", "o", "--out", "m"], "any", "not a sweep directory"),
+    # The frame cache: a directory procamsim made, an empty or a new one.
+    ("frame cache a file", {"p.yaml": POI, "c": "user data"}, ["run", "p.yaml", "--out", "o", "--frame-cache", "c"], "any", "not a directory"),
+    ("frame cache a foreign directory", {"p.yaml": POI, "c/mine.txt": "user data"}, ["run", "p.yaml", "--out", "o", "--frame-cache", "c"], "any", "no .procamsim-frame-cache marker"),
+    ("frame cache inside the output", {"p.yaml": POI}, ["run", "p.yaml", "--out", "o", "--frame-cache", "o/c"], "any", "lies inside the output"),
+    ("frame cache holding the output", {"p.yaml": POI}, ["run", "p.yaml", "--out", "c/o", "--frame-cache", "c"], "any", "lies inside the output"),
+    ("frame cache looks like an option", {"p.yaml": POI}, ["run", "p.yaml", "--out", "o", "--frame-cache", "-x"], "any", "looks like an option"),
+    ("sweep frame cache a foreign directory", sweep_case(G100, {"c/mine.txt": "user data"}), SWEEP_RUN + ["--frame-cache", "c"], "any", "no .procamsim-frame-cache marker"),
 ]
 
 

@@ -104,7 +104,10 @@ std::shared_ptr<const FrameCache> OpenFrameCache(const std::string& dir, const s
 
 // The cache's counts after a run (stdout), as timing.json records them.
 void PrintFrameCache(const FrameCache* cache) {
-  if (cache)
+  if (cache && cache->trials_read() == 0 && cache->trials_written() == 0)
+    std::printf("frame cache %s: not used (it holds poi_click trials whose users do not react)\n",
+                cache->dir().c_str());
+  else if (cache)
     std::printf("frame cache %s: %d trial%s read, %d rendered and stored\n", cache->dir().c_str(),
                 cache->trials_read(), cache->trials_read() == 1 ? "" : "s",
                 cache->trials_written());
@@ -374,10 +377,10 @@ int CmdSweep(const std::string& path, const std::string& out, const std::string&
   if (out.empty()) throw InputError("--out", "required (or --check: only check the sweep)");
   const auto cache = OpenFrameCache(frame_cache, out);
   const SweepRunReport r = RunSweep(plan, out, k, n, threads, progress, cache);
-  PrintFrameCache(cache.get());
   std::printf(
       "shard %d/%d: ran %d unit%s, %d already done, %d not done by other shards yet (%.2f s)\n", k,
       n, r.run, r.run == 1 ? "" : "s", r.skipped, r.other_shards, r.wall_s);
+  PrintFrameCache(cache.get());
   if (r.complete)
     std::printf("wrote %s/results.csv, summary.json%s\n", out.c_str(),
                 plan.curve_x.empty() ? "" : " and curve.csv");

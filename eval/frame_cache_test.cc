@@ -196,6 +196,9 @@ TEST_F(FrameCacheTest, APoiRunReadsTheFramesItStoredAndScoresExactlyTheSame) {
   EXPECT_EQ(cache->trials_read(), 0);
   EXPECT_EQ(run(Poi(), true), rendered);  // read
   EXPECT_EQ(cache->trials_read(), trials);
+  // (Under the sanitizers, ~8x slower, only the store, the read and the
+  // damaged entry: the key's cases below are the same code paths.)
+#ifndef PROCAMSIM_SANITIZED
   // Another threshold: the same frames, read; its own metrics.
   const Metrics t1 = run(Poi("t1"), false);
   EXPECT_EQ(run(Poi("t1"), true), t1);
@@ -212,6 +215,7 @@ TEST_F(FrameCacheTest, APoiRunReadsTheFramesItStoredAndScoresExactlyTheSame) {
   EXPECT_EQ(reacting, run(Poi("", true), false));
   EXPECT_EQ(cache->trials_read(), 2 * trials);
   EXPECT_EQ(cache->trials_written(), 3 * trials);
+#endif
   // A damaged entry: rendered again (the same metrics), and replaced.
   const fs::path entry = key_dir / "t000000.frames";
   ASSERT_TRUE(fs::is_regular_file(entry));

@@ -1419,9 +1419,10 @@ Metrics PoiClickRunner::Score(ThreadPool& pool,
 int PoiClickRunner::Render(
     int max_frames, ThreadPool& pool, const std::function<void(const PoiFrameTruth&)>& fn,
     const std::function<void(const TouchSetupFrames&, const TouchSetup&)>& setup) const {
-  // Reacting users react to the first detector's highlights: it runs here as
-  // in `run` (through its latency chain), so the trials go as they went there.
-  const std::unique_ptr<Rig> rig = BuildRig(pool, t_.user.reacts ? 1 : 0);
+  // The first detector runs here as in `run` (through its latency chain):
+  // its events go with the frames, and reacting users react to its
+  // highlights, so the trials go as they went there.
+  const std::unique_ptr<Rig> rig = BuildRig(pool, 1);
   if (!rig->plate_found)
     throw std::runtime_error(sc_.name + ": the POI plate was not found in the set-up frame");
   const Rig& r = *rig;
@@ -1431,15 +1432,20 @@ int PoiClickRunner::Render(
   int n = 0;
   for (int trial = 0; trial < n_trials && (max_frames < 0 || n < max_frames); ++trial) {
     Plan pl = PlanTrial(r, trial);
-    std::unique_ptr<TouchDetector> det;
-    std::optional<LatencyChain> chain;
-    if (pl.reacts) {  // (slot 0 is set up: BuildRig fails the rig otherwise)
-      det = r.slots[0].detector->Clone(), det->BeginTrial(trial);
-      chain.emplace(t_.latency, r.sensor->options().fps, ChainKey(sc_, trial));
-    }
+    // (Slot 0 is set up: BuildRig fails the rig otherwise.)
+    const std::unique_ptr<TouchDetector> det = r.slots[0].detector->Clone();
+    det->BeginTrial(trial);
+    LatencyChain chain(t_.latency, r.sensor->options().fps, ChainKey(sc_, trial));
+    std::vector<LoggedEvent> events;
     ForEachFrame(r, pl, trial, sc_, t_, pool, &ws, PixelRect(), [&](const TrialFrame& tf) {
-      if (det) TakeFrame(r, t_, trial, tf, *det, *chain, &pl, nullptr, nullptr);
+      events.clear();
+      TakeFrame(r, t_, trial, tf, *det, chain, pl.reacts ? &pl : nullptr, nullptr, &events);
       PoiFrameTruth f;
+      for (const LoggedEvent& e : events)
+        f.detections.emplace_back(
+            e.event, e.event.kind == TouchEvent::kDown
+                         ? ProjectorRayAtZ(*r.proj, Apply(r.M, e.event.menu_px), r.plate_top)
+                         : Eigen::Vector3d::Constant(std::nan("")));
       f.trial = trial, f.frame = tf.index, f.timestamp_s = tf.t, f.capture = tf.capture,
       f.hand_id = kHandId;
       for (int i = 0; i < 21; ++i)
@@ -1456,7 +1462,7 @@ int PoiClickRunner::Render(
   }
   // The first detector ends as in Run: an external program that exits badly
   // (or not at all) fails the render.
-  if (t_.user.reacts) r.slots[0].detector->Finish();
+  r.slots[0].detector->Finish();
   return n;
 }
 
@@ -1924,6 +1930,26 @@ ExperimentKind PoiClickExperiment() {
           t["in_contact"] = f.in_contact;
           t["target_world_m"] = vec(f.target_world);
           t["target_button"] = f.target_button;
+          // Where the depth camera sees the truth and the first detector's
+          // touches (pixels; the report draws them over the frame).
+          const auto& cam = *sc.depth_camera;
+          const Rigid3 sensor_from_world = cam.WorldFromSensor().inverse();
+          const auto px = [&](const Eigen::Vector3d& w) {
+            const Eigen::Vector2d q = cam.sensor.intrinsics.Project(sensor_from_world * w);
+            return nlohmann::json::array({q.x(), q.y()});
+          };
+          t["index_pad_depth_px"] = px(f.index_pad_world);
+          t["target_depth_px"] = px(f.target_world);
+          t["detector"] = sc.Trials<PoiClickTrials>().detectors[0].label;
+          t["detections"] = nlohmann::json::array();
+          for (const auto& [e, w] : f.detections) {
+            nlohmann::json d = {{"kind", e.kind == TouchEvent::kDown ? "down" : "up"},
+                                {"button", e.button}};
+            if (e.kind == TouchEvent::kDown)
+              d["menu_px"] = {e.menu_px.x, e.menu_px.y}, d["plate_world_m"] = vec(w),
+              d["depth_px"] = px(w);
+            t["detections"].push_back(d);
+          }
           WriteJson(out.Path(FrameStem("truth", i) + ".json"), t);
           ++i;
           bar.Step();

@@ -154,6 +154,10 @@ struct PoiFrameTruth {
   Eigen::Vector3d target_world;     // where the trial's finger lands (or passes over)
   int target_button = -1;  // touch trials: the button whose light falls on the contact point
   std::string kind;        // touch | hover | near_miss
+  // The first detector's events on this frame (none if it dropped the frame),
+  // each with the point on the plate its menu position stands for (down
+  // events; NaN for up events).
+  std::vector<std::pair<TouchEvent, Eigen::Vector3d>> detections;
 };
 
 // One detector's event, at the trial frame that completed it.
@@ -188,9 +192,10 @@ class PoiClickRunner {
   // Renders the trials' frames in order, from the first trial, until
   // `max_frames` (< 0: all); calls `fn` for each. Returns the frame count.
   // `setup` (if given) first receives the set-up frames (empty table, then the
-  // surface) and what the detectors are told about the app. With reacting
-  // users the first detector runs on the frames (through its latency chain)
-  // as in Run, so each trial lasts as long and moves as it did there.
+  // surface) and what the detectors are told about the app. The first
+  // detector runs on the frames (through its latency chain) as in Run: its
+  // events are the frames' `detections`, and reacting users react to it, so
+  // each trial lasts as long and moves as it did there.
   int Render(
       int max_frames, ThreadPool& pool, const std::function<void(const PoiFrameTruth&)>& fn,
       const std::function<void(const TouchSetupFrames&, const TouchSetup&)>& setup = {}) const;

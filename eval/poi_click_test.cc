@@ -330,12 +330,31 @@ TEST(PoiClickTest, RenderShowsUsersWhoReactAsTheRunWent) {
   ThreadPool pool(2);
   const auto frames_of = [&](bool reacts, int* run_frames) {
     sc.Trials<PoiClickTrials>().user.reacts = reacts;
-    PoiClickRunner(sc).Run(pool, false, run_frames);
+    std::map<std::string, std::vector<LoggedEvent>> events;
+    PoiClickRunner(sc).Run(pool, false, run_frames, &events);
     int contact = 0;
+    std::vector<LoggedEvent> seen;
     const int n = PoiClickRunner(sc).Render(-1, pool, [&](const PoiFrameTruth& f) {
       contact += f.in_contact;
+      for (const auto& [e, at] : f.detections) {
+        seen.push_back({f.trial, f.frame, e});
+        // A click-down's point is on the plate, near the finger that made it.
+        if (e.kind == TouchEvent::kDown) {
+          EXPECT_LT((at - f.index_pad_world).norm(), 0.03);
+        }
+      }
     });
     EXPECT_GT(contact, 0);
+    // The render's detections are the first detector's events in the run,
+    // frame for frame (users who react or not).
+    const auto& ran = events.at(sc.Trials<PoiClickTrials>().detectors[0].label);
+    EXPECT_GE(ran.size(), 2u);  // the two touches' downs at least
+    EXPECT_EQ(seen.size(), ran.size());
+    for (size_t i = 0; i < std::min(seen.size(), ran.size()); ++i) {
+      EXPECT_EQ(seen[i].trial, ran[i].trial);
+      EXPECT_EQ(seen[i].frame, ran[i].frame);
+      EXPECT_EQ(seen[i].event, ran[i].event);
+    }
     return n;
   };
   int run_reacting = 0, run_holding = 0;

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -468,6 +469,175 @@ cv::Mat Colourize(const cv::Mat& depth) {
   return out;
 }
 
+// The image at `file`, bounded by its PNG header (size on disk, at most
+// 8192x8192) before it is decoded.
+cv::Mat ReadFrame(const fs::path& file) {
+  std::error_code ec;
+  if (fs::file_size(file, ec) > kMaxImageBytes)
+    throw InputError(file.string(), "over " + std::to_string(kMaxImageBytes >> 20) + " MiB");
+  {
+    std::ifstream in(file, std::ios::binary);
+    unsigned char h[24] = {};
+    in.read(reinterpret_cast<char*>(h), 24);
+    const uint64_t w = (uint64_t(h[16]) << 24) | (h[17] << 16) | (h[18] << 8) | h[19];
+    const uint64_t ht = (uint64_t(h[20]) << 24) | (h[21] << 16) | (h[22] << 8) | h[23];
+    if (in.gcount() != 24 || std::memcmp(h + 12, "IHDR", 4) != 0)
+      throw InputError(file.string(), "not a PNG (no IHDR header)");
+    if (w == 0 || ht == 0 || w > 8192 || ht > 8192)
+      throw InputError(file.string(), "a " + std::to_string(w) + "x" + std::to_string(ht) +
+                                          " image: frames are at most 8192x8192");
+  }
+  const cv::Mat img = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
+  if (img.empty()) throw InputError(file.string(), "not a readable PNG");
+  return img;
+}
+
+// A [x, y] pixel of a truth file, if it is one (finite, within +-1e6).
+std::optional<cv::Point2d> PixelOf(const nlohmann::json& j) {
+  if (!j.is_array() || j.size() != 2 || !j[0].is_number() || !j[1].is_number()) return std::nullopt;
+  const cv::Point2d p(j[0].get<double>(), j[1].get<double>());
+  if (!std::isfinite(p.x) || !std::isfinite(p.y) || std::abs(p.x) > 1e6 || std::abs(p.y) > 1e6)
+    return std::nullopt;
+  return p;
+}
+
+// poi_click's render: frames of the first detector's touches against the
+// truth, drawn over the colourized depth: the first clicks of touch trials,
+// a touch it missed (in contact, no click in its trial) and a click where
+// there was no touch (a hover's or near miss's), each as it happened.
+std::string DetectionsSection(const fs::path& dir, int* count) {
+  static const std::regex truth(R"(^truth_(\d{4,})\.json$)");
+  std::vector<std::pair<std::string, fs::path>> files;  // (number, path)
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    std::smatch m;
+    const std::string n = e.path().filename().string();
+    if (e.is_regular_file(ec) && std::regex_match(n, m, truth)) files.push_back({m[1], e.path()});
+    if (files.size() > 100000)
+      throw InputError(dir.string(),
+                       "more than 100000 truth files: report a render of fewer frames");
+  }
+  std::sort(files.begin(), files.end());
+  struct Frame {
+    std::string number;
+    nlohmann::json t;
+  };
+  // Per trial: its kind, whether the detector clicked, its frames in contact.
+  struct Trial {
+    std::string kind;
+    bool clicked = false;
+    std::vector<Frame> downs, contact;
+  };
+  std::map<int, Trial> trials;
+  for (const auto& [number, path] : files) {
+    nlohmann::json t;
+    try {
+      t = nlohmann::json::parse(ReadRegularFile(path.string(), 1u << 20));
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(path.string(), std::string("not valid JSON: ") + e.what());
+    }
+    if (!t.is_object() || !t.contains("detections") || !t["detections"].is_array() ||
+        !t.contains("trial") || !t["trial"].is_number_integer())
+      continue;  // another experiment's truth, or a render before detections were written
+    Trial& tr = trials[t["trial"].get<int>()];
+    if (t.contains("trial_kind") && t["trial_kind"].is_string()) {
+      tr.kind = t["trial_kind"];
+      std::replace(tr.kind.begin(), tr.kind.end(), '_', ' ');  // "near miss"
+    }
+    bool down = false;
+    for (const auto& d : t["detections"])
+      down = down || (d.is_object() && d.value("kind", "") == "down");
+    if (down && !tr.clicked) tr.downs.push_back({number, t});
+    tr.clicked = tr.clicked || down;
+    if (t.value("in_contact", false) && tr.contact.size() < 1) tr.contact.push_back({number, t});
+  }
+  std::vector<std::pair<Frame, std::string>> shown;  // (frame, why)
+  int hits = 0, misses = 0, false_clicks = 0;
+  for (const auto& [n, tr] : trials) {
+    const bool touches = tr.kind == "touch" || tr.kind == "drag";  // (a drag lands, then slides)
+    if (touches && tr.clicked && hits < 2 && !tr.downs.empty())
+      shown.push_back({tr.downs[0], "a " + tr.kind + ", clicked"}), ++hits;
+    else if (touches && !tr.clicked && misses < 1 && !tr.contact.empty())
+      shown.push_back(
+          {tr.contact[0], "a " + tr.kind + " the detector missed (no click in its trial)"}),
+          ++misses;
+    else if (!touches && tr.clicked && false_clicks < 1 && !tr.downs.empty())
+      shown.push_back({tr.downs[0], "a click without a touch (a " + tr.kind + ")"}), ++false_clicks;
+  }
+  std::string html;
+  for (const auto& [f, why] : shown) {
+    const fs::path depth = dir / ("depth_" + f.number + ".png");
+    if (!fs::is_regular_file(depth, ec)) continue;
+    const cv::Mat d = ReadFrame(depth);
+    if (d.type() != CV_16UC1) continue;
+    cv::Mat full = Colourize(d);
+    const fs::path mask = dir / ("hand_mask_" + f.number + ".png");
+    if (fs::is_regular_file(mask, ec)) {
+      const cv::Mat m = ReadFrame(mask);
+      if (m.type() == CV_8UC1 && m.size() == full.size()) {
+        std::vector<std::vector<cv::Point>> contours;
+        cv::findContours(m, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+        cv::drawContours(full, contours, -1, {255, 255, 255}, 1);
+      }
+    }
+    const auto& t = f.t;
+    // A third of the frame around the fingertip, enlarged (nearest: the
+    // depth pixels stay visible), the marks drawn at that scale.
+    const auto pad_px = PixelOf(t.value("index_pad_depth_px", nlohmann::json()));
+    const cv::Size crop_size(std::max(1, full.cols / 3), std::max(1, full.rows / 3));
+    const cv::Point2d centre = pad_px ? *pad_px : cv::Point2d(full.cols / 2.0, full.rows / 2.0);
+    const cv::Rect crop(std::clamp(int(std::lround(centre.x)) - crop_size.width / 2, 0,
+                                   full.cols - crop_size.width),
+                        std::clamp(int(std::lround(centre.y)) - crop_size.height / 2, 0,
+                                   full.rows - crop_size.height),
+                        crop_size.width, crop_size.height);
+    const double k = 480.0 / crop.width;
+    cv::Mat img;
+    cv::resize(full(crop), img, {480, std::max(1, int(std::lround(k * crop.height)))}, 0, 0,
+               cv::INTER_NEAREST);
+    const auto at_scale = [&](const cv::Point2d& p) {
+      return cv::Point(int(std::lround((p.x - crop.x + 0.5) * k)),
+                       int(std::lround((p.y - crop.y + 0.5) * k)));
+    };
+    std::string caption = "truth_" + f.number + ": trial " + std::to_string(t.value("trial", -1)) +
+                          ", frame " + std::to_string(t.value("trial_frame", -1)) + ": " + why;
+    if (const auto p = PixelOf(t.value("target_depth_px", nlohmann::json())))
+      cv::drawMarker(img, at_scale(*p), {0, 200, 0}, cv::MARKER_CROSS, 24, 2);
+    if (pad_px) cv::circle(img, at_scale(*pad_px), 10, {0, 255, 0}, 2);
+    for (const auto& det : t["detections"]) {
+      if (!det.is_object() || det.value("kind", "") != "down") continue;
+      const auto p = PixelOf(det.value("depth_px", nlohmann::json()));
+      if (!p) continue;
+      cv::drawMarker(img, at_scale(*p), {255, 0, 255}, cv::MARKER_TILTED_CROSS, 24, 2);
+      caption += "; " + t.value("detector", std::string("detector")) + " down on button " +
+                 std::to_string(det.value("button", -1));
+      const auto pad = t.value("index_pad_world_m", nlohmann::json());
+      const auto at = det.value("plate_world_m", nlohmann::json());
+      if (pad.is_array() && at.is_array() && pad.size() == 3 && at.size() == 3) {
+        double d2 = 0;
+        bool ok = true;
+        for (int i = 0; i < 3; ++i) {
+          ok = ok && pad[i].is_number() && at[i].is_number();
+          if (ok) d2 += std::pow(pad[i].get<double>() - at[i].get<double>(), 2);
+        }
+        char b[64];
+        std::snprintf(b, sizeof b, ", %.1f mm from the fingertip", 1000 * std::sqrt(d2));
+        if (ok && std::isfinite(d2)) caption += b;
+      }
+    }
+    html += ImageTag(img, caption);
+    ++*count;
+  }
+  return html.empty()
+             ? ""
+             : "<h3>Detections against truth</h3>\n<p class=\"legend\">Colourized depth around the "
+               "fingertip (a third of the frame, enlarged); white: "
+               "the true hand outline; green circle: the true fingertip (index pad); green "
+               "cross: the trial's target; magenta x: where the first detector's click-down "
+               "says the touch is (its menu position on the plate).</p>\n<div class=\"frames\">" +
+                   html + "</div>\n";
+}
+
 // The first frames of each kind a render directory holds.
 std::string FramesSection(const fs::path& dir, int* count) {
   std::map<std::string, std::vector<fs::path>> kinds;
@@ -483,21 +653,7 @@ std::string FramesSection(const fs::path& dir, int* count) {
     std::sort(files.begin(), files.end());
     for (size_t i = 0; i < files.size() && int(i) < kMaxFramesPerKind; ++i) {
       if (fs::file_size(files[i], ec) > kMaxImageBytes) continue;
-      // Its size from the PNG header, bounded before it is decoded.
-      {
-        std::ifstream in(files[i], std::ios::binary);
-        unsigned char h[24] = {};
-        in.read(reinterpret_cast<char*>(h), 24);
-        const uint64_t w = (uint64_t(h[16]) << 24) | (h[17] << 16) | (h[18] << 8) | h[19];
-        const uint64_t ht = (uint64_t(h[20]) << 24) | (h[21] << 16) | (h[22] << 8) | h[23];
-        if (in.gcount() != 24 || std::memcmp(h + 12, "IHDR", 4) != 0)
-          throw InputError(files[i].string(), "not a PNG (no IHDR header)");
-        if (w == 0 || ht == 0 || w > 8192 || ht > 8192)
-          throw InputError(files[i].string(), "a " + std::to_string(w) + "x" + std::to_string(ht) +
-                                                  " image: frames are at most 8192x8192");
-      }
-      const cv::Mat img = cv::imread(files[i].string(), cv::IMREAD_UNCHANGED);
-      if (img.empty()) throw InputError(files[i].string(), "not a readable PNG");
+      const cv::Mat img = ReadFrame(files[i]);
       cv::Mat shown = img;
       std::string caption = files[i].filename().string();
       if (kind == "depth" && img.type() == CV_16UC1)
@@ -508,7 +664,10 @@ std::string FramesSection(const fs::path& dir, int* count) {
       ++*count;
     }
   }
-  return html.empty() ? "" : "<h3>Sample frames</h3>\n<div class=\"frames\">" + html + "</div>\n";
+  const std::string detections = DetectionsSection(dir, count);
+  return (html.empty() ? ""
+                       : "<h3>Sample frames</h3>\n<div class=\"frames\">" + html + "</div>\n") +
+         detections;
 }
 
 struct RunSection {

@@ -5,6 +5,7 @@
 #include <regex>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "eval/input_error.h"
@@ -114,6 +115,75 @@ TEST_F(ReportTest, ASweepOfPartsGetsParameterPlotsAndARunItsLatencyHistogram) {
   ASSERT_NE(h, std::string::npos);
   EXPECT_NE(html.find("Touches not yet clicked against the time since contact"), std::string::npos);
   EXPECT_EQ(sum.plots, 6 + 2);
+}
+
+// A poi_click render: a touch clicked, a touch missed and a hover clicked
+// are drawn over their depth frames, captioned with the click's distance
+// from the true fingertip; a trial with no such frame shows none.
+TEST_F(ReportTest, APoiRenderShowsItsDetectionsAgainstTheTruth) {
+  const fs::path r = root_ / "render";
+  fs::create_directories(r);
+  // trial, frame, kind, in contact, a click-down (its plate point x offset from the pad, m)
+  struct F {
+    int trial, frame;
+    const char* kind;
+    bool contact, down;
+    double dx;
+  };
+  const F frames[] = {{0, 0, "touch", false, false, 0},
+                      {0, 1, "touch", true, true, 0.012},
+                      {1, 0, "touch", true, false, 0},
+                      {2, 0, "hover", false, true, 0.0},
+                      {3, 0, "hover", false, false, 0}};
+  for (size_t i = 0; i < std::size(frames); ++i) {
+    const F& f = frames[i];
+    char n[8];
+    std::snprintf(n, sizeof n, "%04zu", i);
+    cv::Mat1w depth(96, 128, uint16_t(1000));
+    depth(cv::Rect(40, 30, 20, 20)) = 950;
+    cv::imwrite((r / ("depth_" + std::string(n) + ".png")).string(), depth);
+    cv::imwrite((r / ("hand_mask_" + std::string(n) + ".png")).string(), cv::Mat1b(depth == 950));
+    nlohmann::json t = {{"trial", f.trial},
+                        {"trial_frame", f.frame},
+                        {"trial_kind", f.kind},
+                        {"in_contact", f.contact},
+                        {"index_pad_world_m", {0.1, 0.2, 0.02}},
+                        {"index_pad_depth_px", {50, 40}},
+                        {"target_depth_px", {52, 41}},
+                        {"detector", "poi"},
+                        {"detections", nlohmann::json::array()}};
+    if (f.down)
+      t["detections"].push_back({{"kind", "down"},
+                                 {"button", 4},
+                                 {"menu_px", {10, 20}},
+                                 {"plate_world_m", {0.1 + f.dx, 0.2, 0.02}},
+                                 {"depth_px", {55, 40}}});
+    std::ofstream(r / ("truth_" + std::string(n) + ".json")) << t.dump();
+  }
+  ReportSummary sum;
+  const std::string html = BuildReport(r.string(), &sum);
+  const size_t at = html.find("<h3>Detections against truth</h3>");
+  ASSERT_NE(at, std::string::npos);
+  const std::string section = html.substr(at);
+  EXPECT_EQ(Count(section, "<figure"), 3);
+  EXPECT_NE(section.find("truth_0001: trial 0, frame 1: a touch, clicked; poi down on button 4, "
+                         "12.0 mm from the fingertip"),
+            std::string::npos);
+  EXPECT_NE(section.find("truth_0002: trial 1, frame 0: a touch the detector missed"),
+            std::string::npos);
+  EXPECT_NE(section.find("truth_0003: trial 2, frame 0: a click without a touch (a hover); poi "
+                         "down on button 4, 0.0 mm from the fingertip"),
+            std::string::npos);
+  EXPECT_EQ(section.find("truth_0004"), std::string::npos);  // a hover not clicked: not shown
+  EXPECT_EQ(sum.frames, 3 + 3);  // three sample depth frames, three with detections
+  // A truth file that is not JSON is named.
+  std::ofstream(r / "truth_0005.json") << "{not json";
+  try {
+    BuildReport(r.string(), &sum);
+    ADD_FAILURE() << "a corrupt truth file was read";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("truth_0005.json"), std::string::npos) << e.what();
+  }
 }
 
 TEST_F(ReportTest, NothingToReportOrACorruptMetricsFileIsRefused) {
