@@ -545,6 +545,10 @@ CASES += [
     ("frame cache a foreign directory", {"p.yaml": POI, "c/mine.txt": "user data"}, ["run", "p.yaml", "--out", "o", "--frame-cache", "c"], "any", "no .procamsim-frame-cache marker"),
     ("frame cache inside the output", {"p.yaml": POI}, ["run", "p.yaml", "--out", "o", "--frame-cache", "o/c"], "any", "lies inside the output"),
     ("frame cache holding the output", {"p.yaml": POI}, ["run", "p.yaml", "--out", "c/o", "--frame-cache", "c"], "any", "lies inside the output"),
+    ("frame cache through a missing folder", {"p.yaml": POI, "c/mine.txt": "user data"}, ["run", "p.yaml", "--out", "o", "--frame-cache", "c/missing/.."], "any", "no .procamsim-frame-cache marker"),
+    ("frame cache inside the output with a slash", {"p.yaml": POI}, ["run", "p.yaml", "--out", "o/", "--frame-cache", "o/c"], "any", "lies inside the output"),
+    ("frame cache holding the output via ..", {"p.yaml": POI}, ["run", "p.yaml", "--out", "o", "--frame-cache", "o/.."], "any", "lies inside the output"),
+    ("sweep frame cache with --out a file", sweep_case(G100, {"o": "user data"}), SWEEP_RUN + ["--frame-cache", "c"], "any", "not a directory"),
     ("frame cache looks like an option", {"p.yaml": POI}, ["run", "p.yaml", "--out", "o", "--frame-cache", "-x"], "any", "looks like an option"),
     ("sweep frame cache a foreign directory", sweep_case(G100, {"c/mine.txt": "user data"}), SWEEP_RUN + ["--frame-cache", "c"], "any", "no .procamsim-frame-cache marker"),
 ]

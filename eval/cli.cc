@@ -87,9 +87,8 @@ std::shared_ptr<const FrameCache> OpenFrameCache(const std::string& dir, const s
   if (dir[0] == '-')
     throw InputError("--frame-cache", "'" + dir + "' looks like an option, not a path (give ./" +
                                           dir + " for a name that starts with '-')");
-  std::error_code ec;
-  const fs::path c = fs::weakly_canonical(fs::absolute(dir), ec);
-  const fs::path o = fs::weakly_canonical(fs::absolute(out), ec);
+  const fs::path c = ResolvedPath(dir);
+  const fs::path o = out.empty() ? fs::path() : ResolvedPath(out);
   const auto within = [](const fs::path& inner, const fs::path& outer) {
     auto i = inner.begin();
     for (auto p = outer.begin(); p != outer.end(); ++p, ++i)
@@ -99,7 +98,7 @@ std::shared_ptr<const FrameCache> OpenFrameCache(const std::string& dir, const s
   if (!out.empty() && (within(c, o) || within(o, c)))
     throw InputError("--frame-cache", "'" + dir + "' is, holds or lies inside the output '" + out +
                                           "': give the cache a directory of its own");
-  return std::make_shared<const FrameCache>(dir);
+  return std::make_shared<const FrameCache>(dir);  // (nothing made on disk yet)
 }
 
 // The cache's counts after a run (stdout), as timing.json records them.

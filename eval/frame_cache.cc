@@ -1,5 +1,6 @@
 #include "eval/frame_cache.h"
 
+#include <fcntl.h>
 #include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -22,12 +23,21 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr char kMagic[] = "procamsim-frames 1\n";
+constexpr char kMagic[] = "procamsim-frames 2\n";
 constexpr size_t kMagicSize = sizeof kMagic - 1;
 constexpr char kMarkerText[] =
     "This directory is a procamsim frame cache: rendered depth frames, one file per trial,\n"
     "under a key that hashes everything that determines them. procamsim adds and replaces\n"
     "entries here; delete the directory whenever you like.\n";
+
+// The header after the magic: the key (kKeySize bytes, padded), then the
+// trial, the frame count, the width and the height (little-endian u32).
+constexpr size_t kKeySize = 64, kHeader = kKeySize + 16;
+std::string KeyField(const std::string& key) {
+  std::string k = key.substr(0, kKeySize);
+  k.resize(kKeySize, ' ');
+  return k;
+}
 
 void PutU32(std::string* s, uint32_t v) {
   for (int i = 0; i < 4; ++i) s->push_back(char((v >> (8 * i)) & 0xff));
@@ -132,26 +142,67 @@ const std::string& CodeIdentity() {
   return id;
 }
 
-FrameCache::FrameCache(const std::string& dir) : dir_(dir) {
+fs::path ResolvedPath(const std::string& path) {
   std::error_code ec;
-  const fs::path d(dir);
+  fs::path p = fs::weakly_canonical(fs::absolute(path), ec);
+  if (ec || p.empty()) throw InputError(path, "cannot resolve the path: " + ec.message());
+  if (p.filename().empty()) p = p.parent_path();  // "dir/" and "dir/.." end in an empty part
+  return p;
+}
+
+namespace {
+
+// The marker procamsim wrote: a regular file (not a link) whose first line is
+// the marker's.
+bool IsMarker(const fs::path& p) {
+  std::error_code ec;
+  if (!fs::is_regular_file(fs::symlink_status(p, ec)) || fs::file_size(p, ec) > 4096) return false;
+  std::ifstream in(p, std::ios::binary);
+  std::string line;
+  std::getline(in, line);
+  const std::string text = kMarkerText;
+  return line == text.substr(0, text.find('\n'));
+}
+
+}  // namespace
+
+FrameCache::FrameCache(const std::string& dir) : dir_(ResolvedPath(dir).string()) {
+  std::error_code ec;
+  const fs::path d(dir_);
   const auto st = fs::status(d, ec);
   if (fs::exists(st) && !fs::is_directory(st))
     throw InputError(dir, "not a directory (the frame cache is a directory procamsim makes)");
-  if (fs::exists(st)) {
-    if (fs::is_regular_file(d / kFrameCacheMarker, ec)) return;
-    if (!fs::is_empty(d, ec) || ec)
-      throw InputError(dir, "holds files and no " + std::string(kFrameCacheMarker) +
-                                " marker: not a frame cache procamsim made (give a new or an "
-                                "empty directory)");
-  } else {
-    fs::create_directories(d, ec);
-    if (ec) throw InputError(dir, "cannot make the frame cache directory: " + ec.message());
+  if (fs::exists(st) && !IsMarker(d / kFrameCacheMarker) && (!fs::is_empty(d, ec) || ec))
+    throw InputError(dir, "holds files and no " + std::string(kFrameCacheMarker) +
+                              " marker: not a frame cache procamsim made (give a new or an "
+                              "empty directory)");
+  // Made (with its marker) by the first entry written: a run that fails
+  // first, or stores nothing, leaves nothing.
+}
+
+bool FrameCache::Made() const {
+  std::lock_guard<std::mutex> lock(made_mu_);
+  if (made_ || unusable_) return made_;
+  std::error_code ec;
+  const fs::path d(dir_);
+  fs::create_directories(d, ec);
+  if (IsMarker(d / kFrameCacheMarker)) return made_ = true;
+  std::string why;
+  if (!fs::is_directory(d, ec))
+    why = "cannot make the directory";
+  else if (!fs::is_empty(d, ec))
+    why = "it holds files and no marker now";
+  else {
+    std::ofstream m(d / kFrameCacheMarker, std::ios::binary);
+    m << kMarkerText;
+    m.close();
+    if (m) return made_ = true;
+    why = "cannot write its marker";
   }
-  std::ofstream m(d / kFrameCacheMarker, std::ios::binary);
-  m << kMarkerText;
-  m.close();
-  if (!m) throw InputError(dir, "cannot write the frame cache's marker (is it writable?)");
+  unusable_ = true;
+  std::fprintf(stderr, "procamsim: warning: frame cache %s: %s; nothing is stored\n", dir_.c_str(),
+               why.c_str());
+  return false;
 }
 
 std::string FrameCache::EntryPath(const std::string& key, int trial) const {
@@ -168,10 +219,10 @@ std::optional<std::vector<cv::Mat1w>> FrameCache::Read(const std::string& key, i
   // Bounded before it is read: a deflated frame is at most its raw bytes plus
   // zlib's stored-block overhead (compressBound).
   const uint64_t per_frame = 4 + compressBound(uLong(2 * uint64_t(size.area())));
-  const uint64_t max_bytes = kMagicSize + 12 + uint64_t(frames) * per_frame + 4;
+  const uint64_t max_bytes = kMagicSize + kHeader + uint64_t(frames) * per_frame + 4;
   const uint64_t bytes = fs::file_size(path, ec);
   if (ec) return Warn(path, "cannot read its size: " + ec.message()), std::nullopt;
-  if (bytes > max_bytes || bytes < kMagicSize + 16)
+  if (bytes > max_bytes || bytes < kMagicSize + kHeader + 4)
     return Warn(path, std::to_string(bytes) + " bytes, not a trial of " + std::to_string(frames) +
                           " frames"),
            std::nullopt;
@@ -185,18 +236,21 @@ std::optional<std::vector<cv::Mat1w>> FrameCache::Read(const std::string& key, i
       uint32_t(crc32(0L, reinterpret_cast<const Bytef*>(s.data()), uInt(bytes - 4)));
   if (s.compare(0, kMagicSize, kMagic) != 0 || GetU32(s, bytes - 4) != crc)
     return Warn(path, "not a whole entry (its header or checksum does not match)"), std::nullopt;
-  if (GetU32(s, kMagicSize) != uint32_t(frames) ||
-      GetU32(s, kMagicSize + 4) != uint32_t(size.width) ||
-      GetU32(s, kMagicSize + 8) != uint32_t(size.height))
-    return Warn(path, "holds " + std::to_string(GetU32(s, kMagicSize)) + " frames of " +
-                          std::to_string(GetU32(s, kMagicSize + 4)) + "x" +
-                          std::to_string(GetU32(s, kMagicSize + 8)) + ", expected " +
+  // The entry's own key and trial: one copied or moved to another name is not read.
+  const size_t h = kMagicSize + kKeySize;
+  if (s.compare(kMagicSize, kKeySize, KeyField(key)) != 0 || GetU32(s, h) != uint32_t(trial))
+    return Warn(path, "holds another key's or trial's frames"), std::nullopt;
+  if (GetU32(s, h + 4) != uint32_t(frames) || GetU32(s, h + 8) != uint32_t(size.width) ||
+      GetU32(s, h + 12) != uint32_t(size.height))
+    return Warn(path, "holds " + std::to_string(GetU32(s, h + 4)) + " frames of " +
+                          std::to_string(GetU32(s, h + 8)) + "x" +
+                          std::to_string(GetU32(s, h + 12)) + ", expected " +
                           std::to_string(frames) + " of " + std::to_string(size.width) + "x" +
                           std::to_string(size.height)),
            std::nullopt;
   std::vector<cv::Mat1w> out;
   out.reserve(size_t(frames));
-  size_t at = kMagicSize + 12;
+  size_t at = kMagicSize + kHeader;
   const size_t n_px = size_t(size.area());
   std::vector<Bytef> planes(2 * n_px);
   for (int f = 0; f < frames; ++f) {
@@ -222,12 +276,15 @@ std::optional<std::vector<cv::Mat1w>> FrameCache::Read(const std::string& key, i
 
 void FrameCache::Write(const std::string& key, int trial,
                        const std::vector<cv::Mat1w>& frames) const {
+  if (!Made()) return;
   const fs::path path = EntryPath(key, trial);
   std::error_code ec;
   fs::create_directories(path.parent_path(), ec);
   RemoveDeadPartials(path.parent_path());
   std::string s(kMagic, kMagicSize);
   const cv::Size size = frames.empty() ? cv::Size() : frames[0].size();
+  s += KeyField(key);
+  PutU32(&s, uint32_t(trial));
   PutU32(&s, uint32_t(frames.size()));
   PutU32(&s, uint32_t(size.width));
   PutU32(&s, uint32_t(size.height));
@@ -256,13 +313,25 @@ void FrameCache::Write(const std::string& key, int trial,
   name += ".partial-" + HostName() + "-" + std::to_string(::getpid());
   const fs::path tmp = path.parent_path() / name;
   {
-    std::ofstream out(tmp, std::ios::binary);
-    out.write(s.data(), std::streamsize(s.size()));
-    out.close();
-    if (!out) {
-      fs::remove(tmp, ec);
-      std::fprintf(stderr, "procamsim: warning: frame cache %s: cannot write it (disk full?)\n",
-                   path.c_str());
+    // A new file, never through a link someone left at the partial's name
+    // (a shared cache directory): O_EXCL | O_NOFOLLOW, a leftover removed once.
+    const auto open_new = [&] {
+      return ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+    };
+    int fd = open_new();
+    if (fd < 0 && errno == EEXIST && fs::remove(tmp, ec)) fd = open_new();
+    bool ok = fd >= 0;
+    for (size_t at = 0; ok && at < s.size();) {
+      const ssize_t n = ::write(fd, s.data() + at, s.size() - at);
+      if (n < 0 && errno == EINTR) continue;
+      ok = n > 0;
+      if (ok) at += size_t(n);
+    }
+    if (fd >= 0 && ::close(fd) != 0) ok = false;
+    if (!ok) {
+      if (fd >= 0) fs::remove(tmp, ec);
+      std::fprintf(stderr, "procamsim: warning: frame cache %s: cannot write it (%s)\n",
+                   path.c_str(), fd < 0 ? "cannot make its partial file" : "disk full?");
       return;
     }
   }

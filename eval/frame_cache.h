@@ -16,6 +16,8 @@
 #pragma once
 
 #include <atomic>
+#include <filesystem>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -43,11 +45,16 @@ class Hash128 {
 // changes every key).
 const std::string& CodeIdentity();
 
+// An absolute path with links and ".." resolved (as far as it exists) and no
+// trailing separator; an InputError if it cannot be resolved.
+std::filesystem::path ResolvedPath(const std::string& path);
+
 class FrameCache {
  public:
-  // Opens DIR, making it (and its marker) if it is missing or empty; refuses,
-  // with an InputError, a path that is not a directory or a directory that
-  // holds files and no marker (not a cache procamsim made).
+  // Opens DIR (resolved: links and ".." followed, dir() is the result);
+  // refuses, with an InputError, a path that is not a directory or a
+  // directory that holds files and no marker (not a cache procamsim made).
+  // Nothing is made on disk until the first entry is written.
   explicit FrameCache(const std::string& dir);
   const std::string& dir() const { return dir_; }
 
@@ -63,9 +70,14 @@ class FrameCache {
 
  private:
   std::string EntryPath(const std::string& key, int trial) const;
+  // Makes the directory and its marker on first use; false (warned once) if
+  // it cannot be made or has been filled with something else meanwhile.
+  bool Made() const;
 
   std::string dir_;
   mutable std::atomic<int> read_{0}, written_{0};
+  mutable std::mutex made_mu_;
+  mutable bool made_ = false, unusable_ = false;
 };
 
 }  // namespace procamsim

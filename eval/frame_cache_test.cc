@@ -64,10 +64,11 @@ TEST(Hash128Test, LengthsAndOrderAreHashed) {
 
 TEST_F(FrameCacheTest, ATrialReadsBackAsItWasStored) {
   const FrameCache cache((root_ / "c").string());
-  EXPECT_TRUE(fs::is_regular_file(root_ / "c" / kFrameCacheMarker));
+  EXPECT_FALSE(fs::exists(root_ / "c"));  // made by the first entry
   const auto frames = Frames(5, {37, 23}, 1);
   EXPECT_FALSE(cache.Read("k", 3, 5, {37, 23}));  // absent: no entry, no warning
   cache.Write("k", 3, frames);
+  EXPECT_TRUE(fs::is_regular_file(root_ / "c" / kFrameCacheMarker));
   const auto back = cache.Read("k", 3, 5, {37, 23});
   ASSERT_TRUE(back);
   EXPECT_TRUE(Equal(*back, frames));
@@ -75,9 +76,14 @@ TEST_F(FrameCacheTest, ATrialReadsBackAsItWasStored) {
   EXPECT_EQ(cache.trials_read(), 1);
   // Another key or trial is another entry; a different count or size is refused.
   EXPECT_FALSE(cache.Read("k2", 3, 5, {37, 23}));
-  EXPECT_FALSE(cache.Read("k", 4, 5, {37, 23}));
   EXPECT_FALSE(cache.Read("k", 3, 4, {37, 23}));
   EXPECT_FALSE(cache.Read("k", 3, 5, {23, 37}));
+  // An entry copied to another trial's name, or another key's, is not read.
+  fs::create_directories(root_ / "c" / "k2");
+  fs::copy_file(root_ / "c" / "k" / "t000003.frames", root_ / "c" / "k" / "t000004.frames");
+  fs::copy_file(root_ / "c" / "k" / "t000003.frames", root_ / "c" / "k2" / "t000003.frames");
+  EXPECT_FALSE(cache.Read("k", 4, 5, {37, 23}));
+  EXPECT_FALSE(cache.Read("k2", 3, 5, {37, 23}));
   // A cache opened again (a later run) reads it.
   const FrameCache again((root_ / "c").string());
   EXPECT_TRUE(again.Read("k", 3, 5, {37, 23}));
@@ -128,15 +134,31 @@ TEST_F(FrameCacheTest, OnlyANewAnEmptyOrAMarkedDirectoryIsACache) {
         << e.what();
   }
   EXPECT_FALSE(fs::exists(root_ / "full" / kFrameCacheMarker));  // nothing written there
+  // The same through a missing folder and "..", or a trailing separator.
+  EXPECT_THROW(FrameCache((root_ / "full" / "missing" / "..").string()), InputError);
+  EXPECT_THROW(FrameCache((root_ / "full").string() + "/"), InputError);
+  EXPECT_FALSE(fs::exists(root_ / "full" / "missing"));
+  // A marker must be procamsim's: not a link to some file, not another text.
+  fs::create_symlink(root_ / "full" / "notes.txt", root_ / "full" / kFrameCacheMarker);
+  EXPECT_THROW(FrameCache((root_ / "full").string()), InputError);
+  fs::remove(root_ / "full" / kFrameCacheMarker);
+  std::ofstream(root_ / "full" / kFrameCacheMarker) << "my own notes\n";
+  EXPECT_THROW(FrameCache((root_ / "full").string()), InputError);
   fs::create_directories(root_ / "empty");
-  FrameCache((root_ / "empty").string());
+  const FrameCache empty((root_ / "empty").string());
+  empty.Write("k", 0, Frames(1, {4, 4}, 5));
   EXPECT_TRUE(fs::is_regular_file(root_ / "empty" / kFrameCacheMarker));
-  FrameCache((root_ / "new" / "deeper").string());
+  const FrameCache fresh((root_ / "new" / "deeper").string());
+  EXPECT_EQ(fresh.dir(), (fs::absolute(root_) / "new" / "deeper").string());
+  EXPECT_FALSE(fs::exists(root_ / "new"));
+  fresh.Write("k", 0, Frames(1, {4, 4}, 5));
   EXPECT_TRUE(fs::is_regular_file(root_ / "new" / "deeper" / kFrameCacheMarker));
+  EXPECT_TRUE(FrameCache((root_ / "new" / "deeper").string()).Read("k", 0, 1, {4, 4}));
 }
 
 TEST_F(FrameCacheTest, AKilledWritersPartialIsRemovedOthersAreLeft) {
   const FrameCache cache((root_ / "c").string());
+  cache.Write("other", 0, Frames(1, {8, 8}, 3));  // the cache is made
   const pid_t child = ::fork();
   if (child == 0) ::_exit(0);
   ::waitpid(child, nullptr, 0);  // a pid that is gone
@@ -156,6 +178,17 @@ TEST_F(FrameCacheTest, AKilledWritersPartialIsRemovedOthersAreLeft) {
   EXPECT_FALSE(fs::exists(dead));
   EXPECT_TRUE(fs::exists(live));   // pid 1 lives
   EXPECT_TRUE(fs::exists(other));  // another host's: not ours to judge
+  // A link left at this process's own partial name is not written through.
+  std::ofstream(root_ / "victim") << "user data";
+  fs::create_symlink(
+      root_ / "victim",
+      root_ / "c" / "k" / (".t000005.frames.partial-" + h + "-" + std::to_string(::getpid())));
+  cache.Write("k", 5, Frames(2, {8, 8}, 4));
+  std::ifstream victim(root_ / "victim");
+  std::string text;
+  std::getline(victim, text);
+  EXPECT_EQ(text, "user data");
+  EXPECT_TRUE(cache.Read("k", 5, 2, {8, 8}));
 }
 
 // A poi_click run over few trials, as a sweep point makes it (a tree).

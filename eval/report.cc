@@ -19,6 +19,7 @@
 #include "eval/golden.h"
 #include "eval/input_error.h"
 #include "eval/output.h"
+#include "eval/quiet.h"
 #include "eval/sweep.h"
 
 namespace procamsim {
@@ -91,12 +92,38 @@ constexpr int kMaxFramesPerKind = 3;
 
 std::string ReadText(const fs::path& p) { return ReadRegularFile(p.string(), kMaxTextBytes); }
 
-nlohmann::json ReadJson(const fs::path& p) {
+// JSON text, its nesting bounded before it is parsed (the parser recurses:
+// 150000 nested arrays overflowed the stack).
+nlohmann::json ParseJson(const std::string& text, const fs::path& p) {
+  int depth = 0;
+  bool in_string = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\')
+        ++i;
+      else if (c == '"')
+        in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if ((c == '[' || c == '{') && ++depth > 64) {
+      throw InputError(p.string(), "JSON nested more than 64 deep");
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
   try {
-    return nlohmann::json::parse(ReadText(p));
+    return nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
     throw InputError(p.string(), std::string("not valid JSON: ") + e.what());
   }
+}
+
+nlohmann::json ReadJson(const fs::path& p) { return ParseJson(ReadText(p), p); }
+
+// Numbered files in their numbers' order (truth_10000 after truth_9999).
+bool NumberLess(const std::string& a, const std::string& b) {
+  return a.size() != b.size() ? a.size() < b.size() : a < b;
 }
 
 // Rows of a CSV file with a header (quoted fields as procamsim writes them).
@@ -481,13 +508,21 @@ cv::Mat ReadFrame(const fs::path& file) {
     in.read(reinterpret_cast<char*>(h), 24);
     const uint64_t w = (uint64_t(h[16]) << 24) | (h[17] << 16) | (h[18] << 8) | h[19];
     const uint64_t ht = (uint64_t(h[20]) << 24) | (h[21] << 16) | (h[22] << 8) | h[23];
-    if (in.gcount() != 24 || std::memcmp(h + 12, "IHDR", 4) != 0)
-      throw InputError(file.string(), "not a PNG (no IHDR header)");
+    static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    if (in.gcount() != 24 || std::memcmp(h, kPng, 8) != 0 || std::memcmp(h + 12, "IHDR", 4) != 0)
+      throw InputError(file.string(), "not a PNG (no PNG signature and IHDR header)");
     if (w == 0 || ht == 0 || w > 8192 || ht > 8192)
       throw InputError(file.string(), "a " + std::to_string(w) + "x" + std::to_string(ht) +
                                           " image: frames are at most 8192x8192");
   }
-  const cv::Mat img = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
+  cv::Mat img;
+  {
+    const QuietStderr quiet;  // libpng's own lines (the report runs on one thread)
+    try {
+      img = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
+    } catch (const cv::Exception&) {
+    }
+  }
   if (img.empty()) throw InputError(file.string(), "not a readable PNG");
   return img;
 }
@@ -517,10 +552,11 @@ std::string DetectionsSection(const fs::path& dir, int* count) {
       throw InputError(dir.string(),
                        "more than 100000 truth files: report a render of fewer frames");
   }
-  std::sort(files.begin(), files.end());
+  std::sort(files.begin(), files.end(),
+            [](const auto& a, const auto& b) { return NumberLess(a.first, b.first); });
   struct Frame {
     std::string number;
-    nlohmann::json t;
+    fs::path path;  // read again when drawn (kept whole, 100000 truths could take GBs)
   };
   // Per trial: its kind, whether the detector clicked, its frames in contact.
   struct Trial {
@@ -528,28 +564,34 @@ std::string DetectionsSection(const fs::path& dir, int* count) {
     bool clicked = false;
     std::vector<Frame> downs, contact;
   };
+  // A truth file's JSON; a wrong type in it is an InputError naming it.
+  const auto read_truth = [](const fs::path& path) {
+    return ParseJson(ReadRegularFile(path.string(), 1u << 20), path);
+  };
   std::map<int, Trial> trials;
   for (const auto& [number, path] : files) {
-    nlohmann::json t;
     try {
-      t = nlohmann::json::parse(ReadRegularFile(path.string(), 1u << 20));
+      const nlohmann::json t = read_truth(path);
+      if (!t.is_object() || !t.contains("detections") || !t["detections"].is_array() ||
+          !t.contains("trial"))
+        continue;  // another experiment's truth, or a render before detections were written
+      if (!t["trial"].is_number_integer() || t["trial"].get<int64_t>() < 0 ||
+          t["trial"].get<int64_t>() > 1000000000)
+        throw InputError(path.string(), "\"trial\": expected a whole number in [0, 10^9]");
+      Trial& tr = trials[int(t["trial"].get<int64_t>())];
+      if (t.contains("trial_kind")) {
+        tr.kind = t["trial_kind"].get<std::string>();
+        std::replace(tr.kind.begin(), tr.kind.end(), '_', ' ');  // "near miss"
+      }
+      bool down = false;
+      for (const auto& d : t["detections"])
+        down = down || (d.is_object() && d.value("kind", "") == "down");
+      if (down && !tr.clicked) tr.downs.push_back({number, path});
+      tr.clicked = tr.clicked || down;
+      if (t.value("in_contact", false) && tr.contact.empty()) tr.contact.push_back({number, path});
     } catch (const nlohmann::json::exception& e) {
-      throw InputError(path.string(), std::string("not valid JSON: ") + e.what());
+      throw InputError(path.string(), std::string("unexpected content: ") + e.what());
     }
-    if (!t.is_object() || !t.contains("detections") || !t["detections"].is_array() ||
-        !t.contains("trial") || !t["trial"].is_number_integer())
-      continue;  // another experiment's truth, or a render before detections were written
-    Trial& tr = trials[t["trial"].get<int>()];
-    if (t.contains("trial_kind") && t["trial_kind"].is_string()) {
-      tr.kind = t["trial_kind"];
-      std::replace(tr.kind.begin(), tr.kind.end(), '_', ' ');  // "near miss"
-    }
-    bool down = false;
-    for (const auto& d : t["detections"])
-      down = down || (d.is_object() && d.value("kind", "") == "down");
-    if (down && !tr.clicked) tr.downs.push_back({number, t});
-    tr.clicked = tr.clicked || down;
-    if (t.value("in_contact", false) && tr.contact.size() < 1) tr.contact.push_back({number, t});
   }
   std::vector<std::pair<Frame, std::string>> shown;  // (frame, why)
   int hits = 0, misses = 0, false_clicks = 0;
@@ -566,75 +608,86 @@ std::string DetectionsSection(const fs::path& dir, int* count) {
   }
   std::string html;
   for (const auto& [f, why] : shown) {
-    const fs::path depth = dir / ("depth_" + f.number + ".png");
-    if (!fs::is_regular_file(depth, ec)) continue;
-    const cv::Mat d = ReadFrame(depth);
-    if (d.type() != CV_16UC1) continue;
-    cv::Mat full = Colourize(d);
-    const fs::path mask = dir / ("hand_mask_" + f.number + ".png");
-    if (fs::is_regular_file(mask, ec)) {
-      const cv::Mat m = ReadFrame(mask);
-      if (m.type() == CV_8UC1 && m.size() == full.size()) {
-        std::vector<std::vector<cv::Point>> contours;
-        cv::findContours(m, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
-        cv::drawContours(full, contours, -1, {255, 255, 255}, 1);
-      }
-    }
-    const auto& t = f.t;
-    // A third of the frame around the fingertip, enlarged (nearest: the
-    // depth pixels stay visible), the marks drawn at that scale.
-    const auto pad_px = PixelOf(t.value("index_pad_depth_px", nlohmann::json()));
-    const cv::Size crop_size(std::max(1, full.cols / 3), std::max(1, full.rows / 3));
-    const cv::Point2d centre = pad_px ? *pad_px : cv::Point2d(full.cols / 2.0, full.rows / 2.0);
-    const cv::Rect crop(std::clamp(int(std::lround(centre.x)) - crop_size.width / 2, 0,
-                                   full.cols - crop_size.width),
-                        std::clamp(int(std::lround(centre.y)) - crop_size.height / 2, 0,
-                                   full.rows - crop_size.height),
-                        crop_size.width, crop_size.height);
-    const double k = 480.0 / crop.width;
-    cv::Mat img;
-    cv::resize(full(crop), img, {480, std::max(1, int(std::lround(k * crop.height)))}, 0, 0,
-               cv::INTER_NEAREST);
-    const auto at_scale = [&](const cv::Point2d& p) {
-      return cv::Point(int(std::lround((p.x - crop.x + 0.5) * k)),
-                       int(std::lround((p.y - crop.y + 0.5) * k)));
-    };
-    std::string caption = "truth_" + f.number + ": trial " + std::to_string(t.value("trial", -1)) +
-                          ", frame " + std::to_string(t.value("trial_frame", -1)) + ": " + why;
-    if (const auto p = PixelOf(t.value("target_depth_px", nlohmann::json())))
-      cv::drawMarker(img, at_scale(*p), {0, 200, 0}, cv::MARKER_CROSS, 24, 2);
-    if (pad_px) cv::circle(img, at_scale(*pad_px), 10, {0, 255, 0}, 2);
-    for (const auto& det : t["detections"]) {
-      if (!det.is_object() || det.value("kind", "") != "down") continue;
-      const auto p = PixelOf(det.value("depth_px", nlohmann::json()));
-      if (!p) continue;
-      cv::drawMarker(img, at_scale(*p), {255, 0, 255}, cv::MARKER_TILTED_CROSS, 24, 2);
-      caption += "; " + t.value("detector", std::string("detector")) + " down on button " +
-                 std::to_string(det.value("button", -1));
-      const auto pad = t.value("index_pad_world_m", nlohmann::json());
-      const auto at = det.value("plate_world_m", nlohmann::json());
-      if (pad.is_array() && at.is_array() && pad.size() == 3 && at.size() == 3) {
-        double d2 = 0;
-        bool ok = true;
-        for (int i = 0; i < 3; ++i) {
-          ok = ok && pad[i].is_number() && at[i].is_number();
-          if (ok) d2 += std::pow(pad[i].get<double>() - at[i].get<double>(), 2);
+    try {
+      const fs::path depth = dir / ("depth_" + f.number + ".png");
+      if (!fs::is_regular_file(depth, ec)) continue;
+      const cv::Mat d = ReadFrame(depth);
+      if (d.type() != CV_16UC1) continue;
+      cv::Mat full = Colourize(d);
+      const fs::path mask = dir / ("hand_mask_" + f.number + ".png");
+      if (fs::is_regular_file(mask, ec)) {
+        const cv::Mat m = ReadFrame(mask);
+        if (m.type() == CV_8UC1 && m.size() == full.size()) {
+          std::vector<std::vector<cv::Point>> contours;
+          cv::findContours(m, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+          cv::drawContours(full, contours, -1, {255, 255, 255}, 1);
         }
-        char b[64];
-        std::snprintf(b, sizeof b, ", %.1f mm from the fingertip", 1000 * std::sqrt(d2));
-        if (ok && std::isfinite(d2)) caption += b;
       }
+      const nlohmann::json t = read_truth(f.path);
+      // A third of the frame around the fingertip, enlarged (nearest: the
+      // depth pixels stay visible), the marks drawn at that scale.
+      const auto pad_px = PixelOf(t.value("index_pad_depth_px", nlohmann::json()));
+      const cv::Size crop_size(std::max(1, full.cols / 3), std::max(1, full.rows / 3));
+      const cv::Point2d centre = pad_px ? *pad_px : cv::Point2d(full.cols / 2.0, full.rows / 2.0);
+      const cv::Rect crop(std::clamp(int(std::lround(centre.x)) - crop_size.width / 2, 0,
+                                     full.cols - crop_size.width),
+                          std::clamp(int(std::lround(centre.y)) - crop_size.height / 2, 0,
+                                     full.rows - crop_size.height),
+                          crop_size.width, crop_size.height);
+      const double k = std::min(480.0 / crop.width, 480.0 / crop.height);  // within 480x480
+      cv::Mat img;
+      cv::resize(full(crop), img,
+                 {std::max(1, int(std::lround(k * crop.width))),
+                  std::max(1, int(std::lround(k * crop.height)))},
+                 0, 0, cv::INTER_NEAREST);
+      const auto at_scale = [&](const cv::Point2d& p) {
+        return cv::Point(int(std::lround((p.x - crop.x + 0.5) * k)),
+                         int(std::lround((p.y - crop.y + 0.5) * k)));
+      };
+      std::string caption = "truth_" + f.number + ": trial " +
+                            std::to_string(t.value("trial", -1)) + ", frame " +
+                            std::to_string(t.value("trial_frame", -1)) + ": " + why;
+      if (pad_px) cv::circle(img, at_scale(*pad_px), 10, {0, 255, 0}, 2);
+      for (const auto& det : t.at("detections")) {
+        if (!det.is_object() || det.value("kind", "") != "down") continue;
+        const auto p = PixelOf(det.value("depth_px", nlohmann::json()));
+        if (!p) continue;
+        cv::drawMarker(img, at_scale(*p), {255, 0, 255}, cv::MARKER_TILTED_CROSS, 24, 2);
+        caption += "; " + t.value("detector", std::string("detector")) + " down on button " +
+                   std::to_string(det.value("button", -1));
+        // From the target (where the finger lands): what the run's position error measures.
+        const auto pad = t.value("target_world_m", nlohmann::json());
+        const auto at = det.value("plate_world_m", nlohmann::json());
+        if (pad.is_array() && at.is_array() && pad.size() == 3 && at.size() == 3) {
+          double d2 = 0;
+          bool ok = true;
+          for (int i = 0; i < 3; ++i) {
+            ok = ok && pad[i].is_number() && at[i].is_number();
+            if (ok) d2 += std::pow(pad[i].get<double>() - at[i].get<double>(), 2);
+          }
+          char b[64];
+          std::snprintf(b, sizeof b, ", %.1f mm from the target", 1000 * std::sqrt(d2));
+          if (ok && std::isfinite(d2)) caption += b;
+        }
+      }
+      // The target last, thin, in yellow: visible over the click's mark.
+      if (const auto p = PixelOf(t.value("target_depth_px", nlohmann::json())))
+        cv::drawMarker(img, at_scale(*p), {0, 255, 255}, cv::MARKER_CROSS, 28, 1);
+      html += ImageTag(img, caption);
+      ++*count;
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(f.path.string(), std::string("unexpected content: ") + e.what());
     }
-    html += ImageTag(img, caption);
-    ++*count;
   }
   return html.empty()
              ? ""
              : "<h3>Detections against truth</h3>\n<p class=\"legend\">Colourized depth around the "
                "fingertip (a third of the frame, enlarged); white: "
-               "the true hand outline; green circle: the true fingertip (index pad); green "
-               "cross: the trial's target; magenta x: where the first detector's click-down "
-               "says the touch is (its menu position on the plate).</p>\n<div class=\"frames\">" +
+               "the true hand outline; green circle: the index fingertip's pad; yellow "
+               "cross: the trial's target, where the finger lands on the plate; magenta x: "
+               "where the first detector's click-down says the touch is (its menu position "
+               "on the plate); the distance is the click's from the target, as the run's "
+               "position error measures it.</p>\n<div class=\"frames\">" +
                    html + "</div>\n";
 }
 
@@ -650,7 +703,9 @@ std::string FramesSection(const fs::path& dir, int* count) {
   }
   std::string html;
   for (auto& [kind, files] : kinds) {
-    std::sort(files.begin(), files.end());
+    std::sort(files.begin(), files.end(), [](const fs::path& a, const fs::path& b) {
+      return NumberLess(a.filename().string(), b.filename().string());  // (one kind's prefix)
+    });
     for (size_t i = 0; i < files.size() && int(i) < kMaxFramesPerKind; ++i) {
       if (fs::file_size(files[i], ec) > kMaxImageBytes) continue;
       const cv::Mat img = ReadFrame(files[i]);

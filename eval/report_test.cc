@@ -147,7 +147,8 @@ TEST_F(ReportTest, APoiRenderShowsItsDetectionsAgainstTheTruth) {
                         {"trial_frame", f.frame},
                         {"trial_kind", f.kind},
                         {"in_contact", f.contact},
-                        {"index_pad_world_m", {0.1, 0.2, 0.02}},
+                        {"index_pad_world_m", {0.1, 0.21, 0.024}},
+                        {"target_world_m", {0.1, 0.2, 0.02}},
                         {"index_pad_depth_px", {50, 40}},
                         {"target_depth_px", {52, 41}},
                         {"detector", "poi"},
@@ -167,23 +168,54 @@ TEST_F(ReportTest, APoiRenderShowsItsDetectionsAgainstTheTruth) {
   const std::string section = html.substr(at);
   EXPECT_EQ(Count(section, "<figure"), 3);
   EXPECT_NE(section.find("truth_0001: trial 0, frame 1: a touch, clicked; poi down on button 4, "
-                         "12.0 mm from the fingertip"),
+                         "12.0 mm from the target"),
             std::string::npos);
   EXPECT_NE(section.find("truth_0002: trial 1, frame 0: a touch the detector missed"),
             std::string::npos);
   EXPECT_NE(section.find("truth_0003: trial 2, frame 0: a click without a touch (a hover); poi "
-                         "down on button 4, 0.0 mm from the fingertip"),
+                         "down on button 4, 0.0 mm from the target"),
             std::string::npos);
   EXPECT_EQ(section.find("truth_0004"), std::string::npos);  // a hover not clicked: not shown
   EXPECT_EQ(sum.frames, 3 + 3);  // three sample depth frames, three with detections
-  // A truth file that is not JSON is named.
-  std::ofstream(r / "truth_0005.json") << "{not json";
-  try {
-    BuildReport(r.string(), &sum);
-    ADD_FAILURE() << "a corrupt truth file was read";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("truth_0005.json"), std::string::npos) << e.what();
+  // Bad truth files are named: not JSON, a wrong type, nested too deep, a
+  // trial out of range; a depth frame that is not a PNG is refused.
+  const auto refused = [&](const std::string& file, const std::string& text,
+                           const std::string& says) {
+    std::ofstream(r / file, std::ios::binary | std::ios::trunc) << text;
+    try {
+      BuildReport(r.string(), &sum);
+      ADD_FAILURE() << file << " was read: " << text.substr(0, 60);
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(file), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
+    }
+    fs::remove(r / file);
+  };
+  refused("truth_0005.json", "{not json", "not valid JSON");
+  refused("truth_0005.json", R"({"trial": 9, "trial_kind": 5, "detections": []})",
+          "unexpected content");
+  refused("truth_0005.json", R"({"trial": 1099511627776, "detections": []})", "[0, 10^9]");
+  refused("truth_0005.json",
+          "{\"trial\": 9, \"detections\": [], \"x\": " + std::string(100000, '[') +
+              std::string(100000, ']') + "}",
+          "nested more than 64 deep");
+  refused("depth_0001.png", "II*\0\0\0\0\0\0\0\0\0IHDR\0\0\0\x10\0\0\0\x10xxxx", "not a PNG");
+  // Past frame 9999 the numbers keep their order: truth_10000 comes after truth_9999.
+  fs::remove_all(r);
+  fs::create_directories(r);
+  for (const std::string n : {"9999", "10000"}) {
+    cv::imwrite((r / ("depth_" + n + ".png")).string(), cv::Mat1w(48, 64, uint16_t(1000)));
+    std::ofstream(r / ("truth_" + n + ".json"))
+        << nlohmann::json({{"trial", 0},
+                           {"trial_frame", n == "9999" ? 1 : 2},
+                           {"trial_kind", "touch"},
+                           {"in_contact", true},
+                           {"detections", {{{"kind", "down"}, {"button", 0}}}}})
+               .dump();
   }
+  const std::string later = BuildReport(r.string(), &sum);
+  EXPECT_NE(later.find("truth_9999: trial 0, frame 1: a touch, clicked"), std::string::npos);
+  EXPECT_EQ(later.find("truth_10000: trial 0"), std::string::npos);
 }
 
 TEST_F(ReportTest, NothingToReportOrACorruptMetricsFileIsRefused) {

@@ -544,6 +544,33 @@ Scenario LoadScenarioFromTree(const YAML::Node& tree, const std::string& path) {
   return ParseScenario(root, path);
 }
 
+namespace {
+
+// A YAML tree as text that depends neither on its style (flow or block) nor
+// on the order of its maps' keys: maps sorted by key, scalars length-prefixed.
+std::string CanonicalYaml(const YAML::Node& n) {
+  switch (n.Type()) {
+    case YAML::NodeType::Map: {
+      std::map<std::string, std::string> kv;
+      for (const auto& p : n) kv[CanonicalYaml(p.first)] = CanonicalYaml(p.second);
+      std::string s = "{";
+      for (const auto& [k, v] : kv) s += k + ":" + v + ",";
+      return s + "}";
+    }
+    case YAML::NodeType::Sequence: {
+      std::string s = "[";
+      for (const auto& item : n) s += CanonicalYaml(item) + ",";
+      return s + "]";
+    }
+    case YAML::NodeType::Scalar:
+      return std::to_string(n.Scalar().size()) + "'" + n.Scalar();
+    default:
+      return "~";
+  }
+}
+
+}  // namespace
+
 Scenario ParseScenario(YamlMap& root, const std::string& path) {
   Scenario sc;
   sc.file = path;
@@ -646,7 +673,7 @@ Scenario ParseScenario(YamlMap& root, const std::string& path) {
     YAML::Node key = YAML::Clone(root.node());
     for (const char* k : {"name", "description", "seed"}) key.remove(k);
     if (key["trials"].IsMap()) key["trials"].remove("detectors");
-    sc.frames_text = YAML::Dump(key);
+    sc.frames_text = CanonicalYaml(key);
   }
   return sc;
 }

@@ -69,8 +69,9 @@ struct Scenario {
   // registry entry); read with Trials<T>().
   std::any trials;
   // What determines the scenario's frames as written: the file (or sweep
-  // point) without its name, description, seed and trials.detectors, as YAML
-  // (a part of the frame cache's key, eval/frame_cache.h).
+  // point) without its name, description, seed and trials.detectors, as
+  // text that depends neither on YAML style nor on key order (a part of the
+  // frame cache's key, eval/frame_cache.h).
   std::string frames_text;
   // Not from the file: the on-disk frame cache a run reads and fills (run /
   // sweep --frame-cache), or none.
