@@ -584,6 +584,26 @@ std::vector<uchar> WithSrgbChunk(std::vector<uchar> png) {
 
 }  // namespace
 
+void CheckJsonNesting(const std::string& text, const std::string& where, int max_depth) {
+  int depth = 0;
+  bool in_string = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\')
+        ++i;
+      else if (c == '"')
+        in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if ((c == '[' || c == '{') && ++depth > max_depth) {
+      throw InputError(where, "JSON nested more than " + std::to_string(max_depth) + " deep");
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+}
+
 std::string ReadRegularFile(const std::string& path, uintmax_t max_bytes) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) throw InputError(path, "not a regular file");

@@ -103,6 +103,10 @@ class OutputFile {
 // A regular file's bytes, at most `max_bytes` (a FIFO, device or directory
 // is refused, never opened): an InputError naming the file otherwise.
 std::string ReadRegularFile(const std::string& path, uintmax_t max_bytes = uintmax_t(64) << 20);
+// JSON text nested at most `max_depth` arrays / objects deep, else an
+// InputError at `where`: checked before it is parsed (a parsed tree is
+// copied and printed recursively: 150000 nested arrays overflowed the stack).
+void CheckJsonNesting(const std::string& text, const std::string& where, int max_depth = 64);
 
 // Pretty JSON (objects have sorted keys) with a trailing newline.
 // The bytes of `text`, as they are.

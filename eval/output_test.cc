@@ -523,5 +523,25 @@ TEST_F(OutputRulesTest, APartialOfALiveOwnerIsKeptAndOfAReusedPidIsNot) {
   waitpid(child, nullptr, 0);
 }
 
+TEST(OutputTest, JsonNestingIsBoundedBeforeParsing) {
+  const auto nested = [](int n) {
+    return std::string(size_t(n), '[') + std::string(size_t(n), ']');
+  };
+  EXPECT_NO_THROW(CheckJsonNesting(nested(64), "f.json"));
+  EXPECT_THROW(CheckJsonNesting(nested(65), "f.json"), InputError);
+  EXPECT_THROW(CheckJsonNesting("{\"a\": " + nested(200000) + "}", "f.json"), InputError);
+  // Brackets inside strings, with escaped quotes, are text.
+  EXPECT_NO_THROW(CheckJsonNesting("{\"s\": \"" + std::string(100, '[') + "\\\"[[[\"}", "f.json"));
+  EXPECT_THROW(CheckJsonNesting("{\"s\": \"\\\"\", \"t\": " + nested(65) + "}", "f.json"),
+               InputError);
+  try {
+    CheckJsonNesting(nested(70), "units/u000001.json", 10);
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("units/u000001.json"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("nested more than 10 deep"), std::string::npos);
+  }
+}
+
 }  // namespace
 }  // namespace procamsim

@@ -92,26 +92,9 @@ constexpr int kMaxFramesPerKind = 3;
 
 std::string ReadText(const fs::path& p) { return ReadRegularFile(p.string(), kMaxTextBytes); }
 
-// JSON text, its nesting bounded before it is parsed (the parser recurses:
-// 150000 nested arrays overflowed the stack).
+// JSON text, its nesting bounded before it is parsed (CheckJsonNesting).
 nlohmann::json ParseJson(const std::string& text, const fs::path& p) {
-  int depth = 0;
-  bool in_string = false;
-  for (size_t i = 0; i < text.size(); ++i) {
-    const char c = text[i];
-    if (in_string) {
-      if (c == '\\')
-        ++i;
-      else if (c == '"')
-        in_string = false;
-    } else if (c == '"') {
-      in_string = true;
-    } else if ((c == '[' || c == '{') && ++depth > 64) {
-      throw InputError(p.string(), "JSON nested more than 64 deep");
-    } else if (c == ']' || c == '}') {
-      --depth;
-    }
-  }
+  CheckJsonNesting(text, p.string());
   try {
     return nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {

@@ -902,7 +902,9 @@ std::optional<nlohmann::json> ReadUnit(const SweepPlan& plan, const fs::path& di
   if (!fs::exists(f, ec)) return std::nullopt;
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(ReadRegularFile(f.string()));
+    const std::string text = ReadRegularFile(f.string());
+    CheckJsonNesting(text, f.string());
+    j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
     throw InputError(f.string(), std::string("corrupt unit file (") + e.what() +
                                      "); remove it to run the unit again");
@@ -1169,7 +1171,9 @@ SweepPlan PlanFromDir(const std::string& d) {
   SweepPlan plan;
   plan.file = pj_path.string();
   try {
-    const nlohmann::json pj = nlohmann::json::parse(ReadRegularFile(pj_path.string()));
+    const std::string pj_text = ReadRegularFile(pj_path.string());
+    CheckJsonNesting(pj_text, pj_path.string());
+    const nlohmann::json pj = nlohmann::json::parse(pj_text);
     plan.name = pj.at("sweep"), plan.description = pj.at("description");
     plan.base_text = pj.at("base"), plan.hash = pj.at("hash");
     plan.parameters = pj.at("parameters").get<std::vector<std::string>>();
