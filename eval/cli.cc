@@ -89,13 +89,7 @@ std::shared_ptr<const FrameCache> OpenFrameCache(const std::string& dir, const s
                                           dir + " for a name that starts with '-')");
   const fs::path c = ResolvedPath(dir);
   const fs::path o = out.empty() ? fs::path() : ResolvedPath(out);
-  const auto within = [](const fs::path& inner, const fs::path& outer) {
-    auto i = inner.begin();
-    for (auto p = outer.begin(); p != outer.end(); ++p, ++i)
-      if (i == inner.end() || *i != *p) return false;
-    return true;
-  };
-  if (!out.empty() && (within(c, o) || within(o, c)))
+  if (!out.empty() && (IsSameOrAncestor(o, c) || IsSameOrAncestor(c, o)))
     throw InputError("--frame-cache", "'" + dir + "' is, holds or lies inside the output '" + out +
                                           "': give the cache a directory of its own");
   return std::make_shared<const FrameCache>(dir);  // (nothing made on disk yet)

@@ -1,7 +1,6 @@
 #include "eval/frame_cache.h"
 
 #include <fcntl.h>
-#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 #include <zlib.h>
@@ -17,6 +16,7 @@
 
 #include "core/util/random.h"
 #include "eval/input_error.h"
+#include "eval/output.h"
 
 namespace procamsim {
 namespace fs = std::filesystem;
@@ -62,9 +62,13 @@ void Warn(const std::string& path, const std::string& why) {
                path.c_str(), why.c_str());
 }
 
-// Leftover partial entries of this host's processes that are gone, in one
-// key directory (once per directory and process).
-void RemoveDeadPartials(const fs::path& dir) {
+// Leftover partial entries of this host's processes that are gone, in the key
+// directory of `key` (once per directory and process). Only what procamsim
+// wrote there is removed: a regular file (not a link) named as its partials
+// are, of a pid that no longer runs, that begins with the entry magic and this
+// directory's key. Anything else, an empty partial of a run killed before
+// its first write included, is left alone.
+void RemoveDeadPartials(const fs::path& dir, const std::string& key) {
   static std::mutex mu;
   static std::set<std::string> done;
   {
@@ -72,46 +76,26 @@ void RemoveDeadPartials(const fs::path& dir) {
     if (!done.insert(dir.string()).second) return;
   }
   const std::string tag = ".partial-" + HostName() + "-";
+  const std::string head = std::string(kMagic, kMagicSize) + KeyField(key);
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(dir, ec)) {
     const std::string n = e.path().filename().string();
     const size_t at = n.rfind(tag);
     if (n.empty() || n[0] != '.' || at == std::string::npos) continue;
     const std::string pid = n.substr(at + tag.size());
-    if (pid.empty() || pid.size() > 9 || pid.find_first_not_of("0123456789") != std::string::npos)
+    if (pid.empty() || pid.size() > 9 || pid.find_first_not_of("0123456789") != std::string::npos ||
+        ProcessAlive(std::stol(pid)) || std::stol(pid) == long(::getpid()))
       continue;
-    const long p = std::stol(pid);
-    if (p > 0 && ::kill(pid_t(p), 0) != 0 && errno == ESRCH) fs::remove(e.path(), ec);
+    if (!fs::is_regular_file(fs::symlink_status(e.path(), ec))) continue;
+    std::ifstream in(e.path(), std::ios::binary);
+    std::string got(head.size(), '\0');
+    if (!in.read(got.data(), std::streamsize(got.size())) || got != head) continue;
+    in.close();
+    fs::remove(e.path(), ec);
   }
 }
 
 }  // namespace
-
-Hash128& Hash128::Add(uint64_t v) {
-  a_ = Mix64(a_ ^ v);
-  b_ = Mix64(b_ + v * 0x9e3779b97f4a7c15ULL + 0x632be59bd9b4e019ULL);
-  return *this;
-}
-
-Hash128& Hash128::Add(const std::string& bytes) {
-  Add(uint64_t(bytes.size()));
-  size_t i = 0;
-  for (; i + 8 <= bytes.size(); i += 8) {
-    uint64_t w;
-    std::memcpy(&w, bytes.data() + i, 8);
-    Add(w);
-  }
-  uint64_t tail = 0;
-  std::memcpy(&tail, bytes.data() + i, bytes.size() - i);
-  return Add(tail);
-}
-
-std::string Hash128::Hex() const {
-  char b[40];
-  std::snprintf(b, sizeof b, "%016llx%016llx", static_cast<unsigned long long>(a_),
-                static_cast<unsigned long long>(b_));
-  return b;
-}
 
 const std::string& CodeIdentity() {
   static const std::string id = [] {
@@ -140,14 +124,6 @@ const std::string& CodeIdentity() {
     return h.Hex();
   }();
   return id;
-}
-
-fs::path ResolvedPath(const std::string& path) {
-  std::error_code ec;
-  fs::path p = fs::weakly_canonical(fs::absolute(path), ec);
-  if (ec || p.empty()) throw InputError(path, "cannot resolve the path: " + ec.message());
-  if (p.filename().empty()) p = p.parent_path();  // "dir/" and "dir/.." end in an empty part
-  return p;
 }
 
 namespace {
@@ -280,7 +256,7 @@ void FrameCache::Write(const std::string& key, int trial,
   const fs::path path = EntryPath(key, trial);
   std::error_code ec;
   fs::create_directories(path.parent_path(), ec);
-  RemoveDeadPartials(path.parent_path());
+  RemoveDeadPartials(path.parent_path(), key);
   std::string s(kMagic, kMagicSize);
   const cv::Size size = frames.empty() ? cv::Size() : frames[0].size();
   s += KeyField(key);
@@ -314,12 +290,11 @@ void FrameCache::Write(const std::string& key, int trial,
   const fs::path tmp = path.parent_path() / name;
   {
     // A new file, never through a link someone left at the partial's name
-    // (a shared cache directory): O_EXCL | O_NOFOLLOW, a leftover removed once.
-    const auto open_new = [&] {
-      return ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
-    };
-    int fd = open_new();
-    if (fd < 0 && errno == EEXIST && fs::remove(tmp, ec)) fd = open_new();
+    // (a shared cache directory): O_EXCL | O_NOFOLLOW. Whatever holds the
+    // name already is not removed (procamsim may not have made it): the
+    // entry is then not stored.
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+    const int open_errno = errno;
     bool ok = fd >= 0;
     for (size_t at = 0; ok && at < s.size();) {
       const ssize_t n = ::write(fd, s.data() + at, s.size() - at);
@@ -330,8 +305,11 @@ void FrameCache::Write(const std::string& key, int trial,
     if (fd >= 0 && ::close(fd) != 0) ok = false;
     if (!ok) {
       if (fd >= 0) fs::remove(tmp, ec);
-      std::fprintf(stderr, "procamsim: warning: frame cache %s: cannot write it (%s)\n",
-                   path.c_str(), fd < 0 ? "cannot make its partial file" : "disk full?");
+      std::fprintf(stderr, "procamsim: warning: frame cache %s: not stored (%s)\n", path.c_str(),
+                   fd < 0 && open_errno == EEXIST
+                       ? ("something else already holds " + tmp.string()).c_str()
+                   : fd < 0 ? "cannot make its partial file"
+                            : "cannot write it: disk full?");
       return;
     }
   }

@@ -24,30 +24,16 @@
 
 #include <opencv2/core.hpp>
 
+#include "core/util/random.h"
+
 namespace procamsim {
 
 inline constexpr const char* kFrameCacheMarker = ".procamsim-frame-cache";
-
-// Incremental 128-bit hash (two 64-bit lanes of SplitMix64 over 8-byte
-// words), as 32 hex digits. Not cryptographic: a cache key.
-class Hash128 {
- public:
-  Hash128& Add(const std::string& bytes);  // its length first: "ab"+"c" != "a"+"bc"
-  Hash128& Add(uint64_t v);
-  std::string Hex() const;
-
- private:
-  uint64_t a_ = 0x243f6a8885a308d3ULL, b_ = 0x13198a2e03707344ULL;
-};
 
 // This executable's bytes and each mapped shared library's path, size and
 // modification time, hashed once per process (a rebuild or a library update
 // changes every key).
 const std::string& CodeIdentity();
-
-// An absolute path with links and ".." resolved (as far as it exists) and no
-// trailing separator; an InputError if it cannot be resolved.
-std::filesystem::path ResolvedPath(const std::string& path);
 
 class FrameCache {
  public:

@@ -52,12 +52,7 @@ bool Equal(const std::vector<cv::Mat1w>& a, const std::vector<cv::Mat1w>& b) {
   return true;
 }
 
-TEST(Hash128Test, LengthsAndOrderAreHashed) {
-  EXPECT_NE(Hash128().Add("ab").Add("c").Hex(), Hash128().Add("a").Add("bc").Hex());
-  EXPECT_NE(Hash128().Add("ab").Hex(), Hash128().Add("ba").Hex());
-  EXPECT_NE(Hash128().Add(std::string("\0", 1)).Hex(), Hash128().Add("").Hex());
-  EXPECT_EQ(Hash128().Add("procamsim").Add(7).Hex(), Hash128().Add("procamsim").Add(7).Hex());
-  EXPECT_EQ(Hash128().Hex().size(), 32u);
+TEST(CodeIdentityTest, IsOneHashPerProcess) {
   EXPECT_EQ(CodeIdentity(), CodeIdentity());
   EXPECT_EQ(CodeIdentity().size(), 32u);
 }
@@ -173,11 +168,18 @@ TEST_F(FrameCacheTest, AKilledWritersPartialIsRemovedOthersAreLeft) {
   const fs::path live = root_ / "c" / "k" / (".t000002.frames.partial-" + h + "-1");
   const fs::path other =
       root_ / "c" / "k" / (".t000003.frames.partial-elsewhere-" + std::to_string(child));
-  for (const auto& p : {dead, live, other}) std::ofstream(p) << "half";
+  const fs::path foreign =
+      root_ / "c" / "k" / (".t000004.frames.partial-" + h + "-" + std::to_string(child));
+  std::string key_field = "k";
+  key_field.resize(64, ' ');
+  const std::string ours = "procamsim-frames 2\n" + key_field + "half an entry";
+  for (const auto& p : {dead, live, other}) std::ofstream(p) << ours;
+  std::ofstream(foreign) << "a dead pid's name, not procamsim's bytes";
   cache.Write("k", 0, Frames(1, {8, 8}, 3));
   EXPECT_FALSE(fs::exists(dead));
-  EXPECT_TRUE(fs::exists(live));   // pid 1 lives
-  EXPECT_TRUE(fs::exists(other));  // another host's: not ours to judge
+  EXPECT_TRUE(fs::exists(live));     // pid 1 lives
+  EXPECT_TRUE(fs::exists(other));    // another host's: not ours to judge
+  EXPECT_TRUE(fs::exists(foreign));  // not what procamsim writes: not removed
   // A link left at this process's own partial name is not written through.
   std::ofstream(root_ / "victim") << "user data";
   fs::create_symlink(
@@ -188,7 +190,11 @@ TEST_F(FrameCacheTest, AKilledWritersPartialIsRemovedOthersAreLeft) {
   std::string text;
   std::getline(victim, text);
   EXPECT_EQ(text, "user data");
-  EXPECT_TRUE(cache.Read("k", 5, 2, {8, 8}));
+  // Nor removed: the entry is not stored, the link stays.
+  EXPECT_TRUE(fs::is_symlink(fs::symlink_status(
+      root_ / "c" / "k" / (".t000005.frames.partial-" + h + "-" + std::to_string(::getpid())))));
+  EXPECT_FALSE(cache.Read("k", 5, 2, {8, 8}));
+  EXPECT_EQ(cache.trials_written(), 2);
 }
 
 // A poi_click run over few trials, as a sweep point makes it (a tree).

@@ -11,12 +11,14 @@
 #include <nlohmann/json.hpp>
 
 #include "eval/input_error.h"
+#include "eval/output.h"
 
 namespace procamsim {
 
 Golden LoadGolden(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "cannot read golden file");
+  // Bounded in size and nesting before it is parsed.
+  const std::string text = ReadRegularFile(path, uintmax_t(16) << 20);
+  CheckJsonNesting(text, path);
   nlohmann::json j;
   // A key given twice in one object would silently keep the last value (a gate
   // that passes on the wrong number): refused.
@@ -31,7 +33,7 @@ Golden LoadGolden(const std::string& path) {
     return true;
   };
   try {
-    j = nlohmann::json::parse(in, check);
+    j = nlohmann::json::parse(text, check);
   } catch (const nlohmann::json::exception&
                e) {  // parse_error, and out_of_range for numbers beyond double (1e400)
     throw InputError(path, std::string("not valid JSON: ") + e.what());

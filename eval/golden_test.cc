@@ -122,5 +122,20 @@ TEST(GoldenTest, LoadRejectsNumberOverflow) {
   std::filesystem::remove(path);
 }
 
+// 150000 nested arrays overflowed the stack of the report's parser; goldens
+// are bounded the same way before they are parsed.
+TEST(GoldenTest, DeepNestingIsRefusedBeforeParsing) {
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "procamsim_golden_nesting_test.json").string();
+  std::ofstream(path) << std::string(150000, '[') + std::string(150000, ']');
+  try {
+    LoadGolden(path);
+    ADD_FAILURE() << "accepted 150000 nested arrays";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("nested more than 64"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(path);
+}
+
 }  // namespace
 }  // namespace procamsim

@@ -11,6 +11,8 @@
 
 #include "core/util/options.h"
 #include "core/util/random.h"
+#include "eval/input_error.h"
+#include "eval/output.h"
 
 namespace procamsim {
 
@@ -74,9 +76,15 @@ LandmarkModelParams LoadLandmarkModel(const std::string& path) {
   in.seekg(0, std::ios::end);
   if (in.tellg() > (1 << 20)) throw std::runtime_error(path + ": a landmark model is at most 1 MiB");
   in.seekg(0);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  try {
+    CheckJsonNesting(text, path);
+  } catch (const InputError& e) {
+    throw std::runtime_error(path + ": " + e.message);
+  }
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(in);
+    j = nlohmann::json::parse(text);
   } catch (const std::exception& e) {
     throw std::runtime_error(path + ": not JSON (" + e.what() + ")");
   }

@@ -177,6 +177,9 @@ TEST(LandmarkModel, LoadsTheFitsJsonAndNamesWhatIsWrong) {
     }
   };
   expect_error(write("bad.json", "{nope"), "not JSON");
+  expect_error(
+      write("deep.json", "{\"fps\": " + std::string(200000, '[') + std::string(200000, ']') + "}"),
+      "nested more than 64");
   std::string no_rho = good;
   no_rho.replace(no_rho.find("\"common_rho\": 0.7"), 17, "\"common_roh\": 0.7");
   expect_error(write("typo.json", no_rho), "unknown field 'common_roh'");

@@ -32,13 +32,14 @@ namespace procamsim {
 
 namespace fs = std::filesystem;
 
-namespace {
+namespace {}  // namespace
 
-// Absolute, with symbolic links and "." / ".." resolved, no trailing separator.
-fs::path Resolved(const std::string& p) {
-  fs::path r = fs::weakly_canonical(fs::absolute(p));
-  if (r.filename().empty() && r.has_parent_path() && r != r.root_path()) r = r.parent_path();
-  return r;
+fs::path ResolvedPath(const std::string& path) {
+  std::error_code ec;
+  fs::path p = fs::weakly_canonical(fs::absolute(path), ec);
+  if (ec || p.empty()) throw InputError(path, "cannot resolve the path: " + ec.message());
+  if (p.filename().empty() && p.has_parent_path() && p != p.root_path()) p = p.parent_path();
+  return p;
 }
 
 bool IsSameOrAncestor(const fs::path& a, const fs::path& b) {
@@ -51,6 +52,8 @@ bool IsSameOrAncestor(const fs::path& a, const fs::path& b) {
 bool ProcessAlive(long pid) {
   return pid == ::getpid() ? false : ::kill(pid_t(pid), 0) == 0 || errno == EPERM;
 }
+
+namespace {
 
 // Whether the live process `pid` may be the one that made `sibling` (named
 // after its pid). Pids are reused (pid_max is 32768 here, and a test suite
@@ -306,15 +309,15 @@ namespace {
 
 void CheckDirTarget(const std::string& dir, const std::vector<std::string>& inputs) {
   if (dir.empty()) throw InputError("--out", "empty output path");
-  const fs::path t = Resolved(dir);
+  const fs::path t = ResolvedPath(dir);
   auto refuse = [&](const std::string& why) {
     throw InputError(dir, "refusing to use as output directory: " + why);
   };
   if (t == t.root_path()) refuse("it is the root directory");
-  if (IsSameOrAncestor(t, Resolved(fs::current_path().string())))
+  if (IsSameOrAncestor(t, ResolvedPath(fs::current_path().string())))
     refuse("it is the current directory or one of its parents");
   for (const auto& in : inputs) {
-    const fs::path ip = Resolved(in);
+    const fs::path ip = ResolvedPath(in);
     if (t == ip) refuse("it is an input of this run");
     if (IsSameOrAncestor(t, ip)) refuse("it holds " + in + ", an input of this run");
   }

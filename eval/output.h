@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <string>
@@ -56,6 +57,14 @@ inline constexpr const char* kOutputMarkerAdopted =
 // commit for `dir` are put back / removed. The CLI calls it before parsing, so a
 // run that then fails on its input still restores the previous result.
 void RecoverOutput(const std::string& dir);
+
+// An absolute path with links and "." / ".." resolved (as far as it exists) and
+// no trailing separator; an InputError naming `path` if it cannot be resolved.
+std::filesystem::path ResolvedPath(const std::string& path);
+// Whether `a` is `b` or one of its ancestors (both resolved).
+bool IsSameOrAncestor(const std::filesystem::path& a, const std::filesystem::path& b);
+// Whether another process `pid` exists (this process's own pid: false).
+bool ProcessAlive(long pid);
 
 class OutputDir {
  public:

@@ -618,21 +618,23 @@ uint64_t ChainKey(const Scenario& sc, int trial) {
 // A trial's frames in order; `fn` returns false to stop early. `fn` may
 // change the plan's future (Plan::React).
 //
-// With `stored` (the trial's frames read from the frame cache: the region
-// `roi` of each, which must be inside the image), no hand is posed and
-// nothing is rendered: each frame is its stored region, 0 outside it, as
-// CaptureOver gives it (TrialFrame::hand is null). With `record`, the
-// region of each rendered frame is appended to it.
+// With `cached`: its `stored` frames (the trial's, read from the frame cache:
+// the region of each) replace rendering: no hand is posed and each frame is
+// its stored region, 0 outside it, as CaptureOver gives it (TrialFrame::hand
+// is null); or the region of each rendered frame is appended to its `record`.
+struct CachedFrames {
+  cv::Rect region;  // the part of each frame stored, inside the image
+  const std::vector<cv::Mat1w>* stored = nullptr;
+  std::vector<cv::Mat1w>* record = nullptr;
+};
 void ForEachFrame(const PoiClickRunner::Rig& r, const PoiClickRunner::Plan& pl, int trial,
                   const Scenario& sc, const PoiClickTrials& t, ThreadPool& pool, DepthWorkspace* ws,
                   const PixelRect& roi, const std::function<bool(const TrialFrame&)>& fn,
-                  const std::vector<cv::Mat1w>* stored = nullptr,
-                  std::vector<cv::Mat1w>* record = nullptr) {
+                  const CachedFrames& cached = {}) {
+  const std::vector<cv::Mat1w>* stored = cached.stored;
   std::optional<TrialHand> hand;
   if (!stored) hand.emplace(pl, Skin(), t.hand_gltf);
   const auto& k = r.sensor->options().intrinsics;
-  const cv::Rect region = cv::Rect(roi.x0, roi.y0, roi.x1 - roi.x0, roi.y1 - roi.y0) &
-                          cv::Rect(0, 0, k.width, k.height);
   if (stored) {
     ws->capture.frame.intrinsics = k;
     ws->capture.frame.depth_mm = cv::Mat1w::zeros(k.height, k.width);
@@ -647,7 +649,7 @@ void ForEachFrame(const PoiClickRunner::Rig& r, const PoiClickRunner::Plan& pl, 
     f.t = time, f.index = frame;
     if (stored) {
       ws->capture.frame.timestamp_s = time;
-      (*stored)[size_t(frame)].copyTo(ws->capture.frame.depth_mm(region));
+      (*stored)[size_t(frame)].copyTo(ws->capture.frame.depth_mm(cached.region));
       f.capture = &ws->capture;
     } else {
       f.hand = &hand->model();
@@ -655,7 +657,7 @@ void ForEachFrame(const PoiClickRunner::Rig& r, const PoiClickRunner::Plan& pl, 
       f.capture = &r.sensor->CaptureOver(
           r.background, hand->tracer(),
           StreamKey(sc.seed, (uint64_t(trial) << 16) + frame, "depth_noise"), time, pool, ws, roi);
-      if (record) record->push_back(f.capture->frame.depth_mm(region).clone());
+      if (cached.record) cached.record->push_back(f.capture->frame.depth_mm(cached.region).clone());
     }
     f.in_contact = pl.path.PositionAt(time).z() - r.plate_top <= t.contact_threshold_mm / 1000;
     if (!fn(f)) return;
@@ -664,10 +666,10 @@ void ForEachFrame(const PoiClickRunner::Rig& r, const PoiClickRunner::Plan& pl, 
 
 // The frame cache's key of a run's trials (eval/frame_cache.h): this program,
 // the scenario's frames_text, the files it reads, the seed and the region.
-std::string FramesKey(const Scenario& sc, const PixelRect& roi) {
+std::string FramesKey(const Scenario& sc, const cv::Rect& region) {
   Hash128 h;
   h.Add(CodeIdentity()).Add(sc.frames_text).Add(sc.seed);
-  for (int v : {roi.x0, roi.y0, roi.x1, roi.y1}) h.Add(uint64_t(int64_t(v)));
+  for (int v : {region.x, region.y, region.width, region.height}) h.Add(uint64_t(int64_t(v)));
   for (size_t i = 1; i < sc.inputs.size(); ++i)
     h.Add(sc.inputs[i]).Add(ReadRegularFile(sc.inputs[i], uintmax_t(1) << 30));
   return h.Hex();
@@ -1167,8 +1169,8 @@ Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
   // The frame cache: trials whose frames depend only on the world (users who
   // do not react) are read from it, or rendered and stored in it.
   const auto& k = r.sensor->options().intrinsics;
-  const PixelRect region{std::max(r.roi.x0, 0), std::max(r.roi.y0, 0), std::min(r.roi.x1, k.width),
-                         std::min(r.roi.y1, k.height)};
+  const cv::Rect region = cv::Rect(r.roi.x0, r.roi.y0, r.roi.x1 - r.roi.x0, r.roi.y1 - r.roi.y0) &
+                          cv::Rect(0, 0, k.width, k.height);
   const FrameCache* cache = t_.user.reacts ? nullptr : sc_.frame_cache.get();
   const std::string cache_key = cache ? FramesKey(sc_, region) : "";
   // One trial per thread: its frames are rendered and processed in order on it.
@@ -1176,8 +1178,8 @@ Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
     std::optional<std::vector<cv::Mat1w>> stored;
     std::vector<cv::Mat1w> record;
     if (cache)
-      stored = cache->Read(cache_key, trial, int(FrameTimes(r, plans[trial]).size()),
-                           {region.x1 - region.x0, region.y1 - region.y0});
+      stored =
+          cache->Read(cache_key, trial, int(FrameTimes(r, plans[trial]).size()), region.size());
     ThreadPool inline_pool(1);
     DepthWorkspace ws;
     std::vector<std::unique_ptr<TouchDetector>> dets(n_slots);
@@ -1218,7 +1220,7 @@ Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
           }
           return true;
         },
-        stored ? &*stored : nullptr, cache && !stored ? &record : nullptr);
+        CachedFrames{region, stored ? &*stored : nullptr, cache && !stored ? &record : nullptr});
     if (cache && !stored) cache->Write(cache_key, trial, record);
     for (size_t s = 0; s < n_slots; ++s) chains[s][trial] = chain[s].frames();
     if (filming) {

@@ -18,6 +18,7 @@
 #include <unistd.h>
 
 #include "eval/input_error.h"
+#include "eval/output.h"
 
 extern char** environ;
 
@@ -215,6 +216,11 @@ std::string ProtocolChild::ReadLine(double timeout_s) {
 
 nlohmann::json ProtocolChild::ReadJson(double timeout_s, const char* type) {
   const std::string line = ReadLine(timeout_s);
+  try {
+    CheckJsonNesting(line, "its answer");
+  } catch (const InputError& e) {
+    Fail("printed " + e.message + " (stdout is the protocol: one short JSON object a line)");
+  }
   nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
   if (j.is_discarded() || !j.is_object())
     Fail("printed something that is not a JSON object: '" + Clip(line) +

@@ -49,6 +49,15 @@ TEST(ProtocolChildTest, RoundTripTimeoutAndExit) {
     EXPECT_EQ(cat.Close(5), "");  // EOF on its stdin: cat exits 0
   }
   {
+    // An answer nested deeper than any message is refused before it is parsed.
+    ProtocolChild deep({"/bin/sh", "-c",
+                        "head -c 100000 /dev/zero | tr '\\0' '['; "
+                        "head -c 100000 /dev/zero | tr '\\0' ']'; echo; sleep 5"},
+                       "s.yaml:1:1", err);
+    const std::string e = Thrown([&] { deep.ReadJson(5, "ready"); });
+    EXPECT_NE(e.find("printed JSON nested more than 64 deep"), std::string::npos) << e;
+  }
+  {
     ProtocolChild sh({"/bin/sh", "-c", "echo broken >&2; exit 3"}, "s.yaml:1:1", err);
     const std::string e = Thrown([&] { sh.ReadLine(5); });
     EXPECT_NE(e.find("exited with status 3"), std::string::npos) << e;

@@ -222,16 +222,6 @@ bool Shareable(const Scenario& sc) {
   return !t.user.reacts && t.extra_min_pixels.empty();
 }
 
-uint64_t HashBytes(uint64_t h, const std::string& s) {
-  return Mix64(h ^ HashName(s) ^ (uint64_t(s.size()) << 1));
-}
-
-std::string Hex(uint64_t v) {
-  char b[20];
-  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(v));
-  return b;
-}
-
 // "<where>: <message>", to quote inside another message.
 std::string Quoted(const InputError& e) { return e.where + ": " + e.message; }
 
@@ -606,7 +596,8 @@ SweepPlan LoadSweep(const std::string& path) {
                                  " node copies; split the sweep or shrink the base");
   }
   // Every point's scenario, checked now: a bad value fails before any run.
-  uint64_t h = HashName("procamsim sweep v1");
+  Hash128 h;
+  h.Add("procamsim sweep v2");
   std::set<std::string> inputs;
   for (size_t p = 0; p < values.size(); ++p) {
     SweepPlan::Point pt;
@@ -644,12 +635,12 @@ SweepPlan LoadSweep(const std::string& path) {
         }
       throw InputError(where, "point " + std::to_string(p) + " (" + label + "): " + Quoted(e));
     }
-    h = HashBytes(h, YAML::Dump(pt.tree) + "\npart " + pt.part);
+    h.Add(YAML::Dump(pt.tree)).Add(pt.part);
     plan.points.push_back(pt);
   }
-  for (uint64_t s : plan.seeds) h = HashBytes(h, std::to_string(s));
+  for (uint64_t s : plan.seeds) h.Add(s);
   plan.inputs.assign(inputs.begin(), inputs.end());
-  for (const auto& in : plan.inputs) h = HashBytes(h, in + "\n" + ReadRegularFile(in, 1u << 30));
+  for (const auto& in : plan.inputs) h.Add(in).Add(ReadRegularFile(in, 1u << 30));
 
   // Units: shareable points grouped by everything but their detectors, in
   // point order, at most kMaxSharedSlots detectors a run; then every seed.
@@ -682,9 +673,9 @@ SweepPlan LoadSweep(const std::string& path) {
   for (const auto& u : plan.units) {
     std::string t = std::to_string(u.seed) + (u.shared ? " shared" : "");
     for (int p : u.points) t += " " + std::to_string(p);
-    h = HashBytes(h, t);
+    h.Add(t);
   }
-  plan.hash = Hex(h);
+  plan.hash = h.Hex();
   return plan;
 }
 
@@ -741,7 +732,7 @@ std::string MarkerText(const SweepPlan& plan) {
   nlohmann::json w = PlanJson(plan);
   for (const char* k : {"sweep", "description", "base", "objective", "curve"}) w.erase(k);
   return std::string(kSweepMarkerHeader) + "\n" + plan.hash + "\nwork " +
-         Hex(HashBytes(HashName("procamsim sweep work v1"), w.dump())) + "\n";
+         Hash128().Add("procamsim sweep work v2").Add(w.dump()).Hex() + "\n";
 }
 
 // Opens (makes, adopts an empty one, or resumes) a sweep directory of this plan.

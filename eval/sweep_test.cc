@@ -77,7 +77,7 @@ TEST_F(SweepTest, AGridSetsEveryCombinationAtItsPathAndSharesOneRunPerSeed) {
   EXPECT_EQ(plan.units[0].points.size(), 6u);
   EXPECT_EQ(plan.units[0].seed, 41u);
   EXPECT_EQ(plan.units[1].seed, 7u);
-  EXPECT_EQ(plan.hash.size(), 16u);
+  EXPECT_EQ(plan.hash.size(), 32u);
 }
 
 // Users who react to the first detector's highlight move as it lets them:

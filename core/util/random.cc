@@ -2,6 +2,8 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <vector>
 
 namespace procamsim {
@@ -10,6 +12,32 @@ uint64_t HashName(std::string_view name) {
   uint64_t h = 0xcbf29ce484222325ULL;
   for (unsigned char c : name) h = (h ^ c) * 0x100000001b3ULL;
   return Mix64(h);
+}
+
+Hash128& Hash128::Add(uint64_t v) {
+  a_ = Mix64(a_ ^ v);
+  b_ = Mix64(b_ + v * 0x9e3779b97f4a7c15ULL + 0x632be59bd9b4e019ULL);
+  return *this;
+}
+
+Hash128& Hash128::Add(std::string_view bytes) {
+  Add(uint64_t(bytes.size()));
+  size_t i = 0;
+  for (; i + 8 <= bytes.size(); i += 8) {
+    uint64_t w;
+    std::memcpy(&w, bytes.data() + i, 8);
+    Add(w);
+  }
+  uint64_t tail = 0;
+  std::memcpy(&tail, bytes.data() + i, bytes.size() - i);
+  return Add(tail);
+}
+
+std::string Hash128::Hex() const {
+  char b[40];
+  std::snprintf(b, sizeof b, "%016llx%016llx", static_cast<unsigned long long>(a_),
+                static_cast<unsigned long long>(b_));
+  return b;
 }
 
 uint64_t StreamKey(uint64_t seed, uint64_t index, std::string_view name) {

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <string_view>
 
 namespace procamsim {
@@ -21,6 +22,19 @@ constexpr uint64_t Mix64(uint64_t x) {
 
 // FNV-1a of a name, then mixed.
 uint64_t HashName(std::string_view name);
+
+// Incremental 128-bit hash of strings and numbers (two 64-bit lanes of
+// SplitMix64 over 8-byte words), as 32 hex digits: the key of content
+// (the frame cache's entries, a sweep's plan). Not cryptographic.
+class Hash128 {
+ public:
+  Hash128& Add(std::string_view bytes);  // its length first: "ab"+"c" != "a"+"bc"
+  Hash128& Add(uint64_t v);
+  std::string Hex() const;
+
+ private:
+  uint64_t a_ = 0x243f6a8885a308d3ULL, b_ = 0x13198a2e03707344ULL;
+};
 
 // Key of the stream `name` for `index` (trial, frame, ...) under `seed`.
 uint64_t StreamKey(uint64_t seed, uint64_t index, std::string_view name);

@@ -1,11 +1,20 @@
 #include "core/util/random.h"
 
 #include <cmath>
+#include <string>
 
 #include <gtest/gtest.h>
 
 namespace procamsim {
 namespace {
+
+TEST(Hash128Test, LengthsAndOrderAreHashed) {
+  EXPECT_NE(Hash128().Add("ab").Add("c").Hex(), Hash128().Add("a").Add("bc").Hex());
+  EXPECT_NE(Hash128().Add("ab").Hex(), Hash128().Add("ba").Hex());
+  EXPECT_NE(Hash128().Add(std::string("\0", 1)).Hex(), Hash128().Add("").Hex());
+  EXPECT_EQ(Hash128().Add("procamsim").Add(7).Hex(), Hash128().Add("procamsim").Add(7).Hex());
+  EXPECT_EQ(Hash128().Hex().size(), 32u);
+}
 
 TEST(RandomTest, StreamsDifferByEveryComponent) {
   const uint64_t k = StreamKey(7, 3, "depth_noise");
