@@ -98,8 +98,10 @@ std::shared_ptr<const FrameCache> OpenFrameCache(const std::string& dir, const s
 // The cache's counts after a run (stdout), as timing.json records them.
 void PrintFrameCache(const FrameCache* cache) {
   if (cache && cache->trials_read() == 0 && cache->trials_written() == 0)
-    std::printf("frame cache %s: not used (it holds poi_click trials whose users do not react)\n",
-                cache->dir().c_str());
+    std::printf(
+        "frame cache %s: not used (it holds the frames of poi_click trials whose users do not "
+        "react, tabletop_fingertips and tabletop_heightmap)\n",
+        cache->dir().c_str());
   else if (cache)
     std::printf("frame cache %s: %d trial%s read, %d rendered and stored\n", cache->dir().c_str(),
                 cache->trials_read(), cache->trials_read() == 1 ? "" : "s",

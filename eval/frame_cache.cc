@@ -17,22 +17,23 @@
 #include "core/util/random.h"
 #include "eval/input_error.h"
 #include "eval/output.h"
+#include "eval/scenario.h"
 
 namespace procamsim {
 namespace fs = std::filesystem;
 
 namespace {
 
-constexpr char kMagic[] = "procamsim-frames 2\n";
-constexpr size_t kMagicSize = sizeof kMagic - 1;
+constexpr const char* kMagic = kFrameCacheMagic;
+constexpr size_t kMagicSize = sizeof kFrameCacheMagic - 1;
 constexpr char kMarkerText[] =
     "This directory is a procamsim frame cache: rendered depth frames, one file per trial,\n"
     "under a key that hashes everything that determines them. procamsim adds and replaces\n"
     "entries here; delete the directory whenever you like.\n";
 
 // The header after the magic: the key (kKeySize bytes, padded), then the
-// trial, the frame count, the width and the height (little-endian u32).
-constexpr size_t kKeySize = 64, kHeader = kKeySize + 16;
+// trial and the number of images (little-endian u32); see Encode.
+constexpr size_t kKeySize = 64;
 std::string KeyField(const std::string& key) {
   std::string k = key.substr(0, kKeySize);
   k.resize(kKeySize, ' ');
@@ -156,6 +157,28 @@ FrameCache::FrameCache(const std::string& dir) : dir_(ResolvedPath(dir).string()
   // first, or stores nothing, leaves nothing.
 }
 
+std::string FramesKey(const Scenario& sc, const std::string& what) {
+  Hash128 h;
+  h.Add(CodeIdentity()).Add(sc.frames_text).Add(sc.seed).Add(what);
+  for (size_t i = 1; i < sc.inputs.size(); ++i)
+    h.Add(sc.inputs[i]).Add(ReadRegularFile(sc.inputs[i], uintmax_t(1) << 30));
+  return h.Hex();
+}
+
+std::shared_ptr<FrameCache> FrameCache::InMemory(std::shared_ptr<std::atomic<int64_t>> bytes_left) {
+  std::shared_ptr<FrameCache> c(new FrameCache());
+  c->memory_ = std::make_unique<Memory>();
+  c->memory_->bytes_left = std::move(bytes_left);
+  return c;
+}
+
+FrameCache::~FrameCache() {
+  if (!memory_) return;
+  int64_t held = 0;
+  for (const auto& [path, bytes] : memory_->entries) held += int64_t(bytes.size());
+  memory_->bytes_left->fetch_add(held);
+}
+
 bool FrameCache::Made() const {
   std::lock_guard<std::mutex> lock(made_mu_);
   if (made_ || unusable_) return made_;
@@ -187,103 +210,178 @@ std::string FrameCache::EntryPath(const std::string& key, int trial) const {
   return (fs::path(dir_) / key / b).string();
 }
 
-std::optional<std::vector<cv::Mat1w>> FrameCache::Read(const std::string& key, int trial,
-                                                       int frames, cv::Size size) const {
-  const std::string path = EntryPath(key, trial);
-  std::error_code ec;
-  if (!fs::exists(path, ec)) return std::nullopt;
-  // Bounded before it is read: a deflated frame is at most its raw bytes plus
-  // zlib's stored-block overhead (compressBound).
-  const uint64_t per_frame = 4 + compressBound(uLong(2 * uint64_t(size.area())));
-  const uint64_t max_bytes = kMagicSize + kHeader + uint64_t(frames) * per_frame + 4;
-  const uint64_t bytes = fs::file_size(path, ec);
-  if (ec) return Warn(path, "cannot read its size: " + ec.message()), std::nullopt;
-  if (bytes > max_bytes || bytes < kMagicSize + kHeader + 4)
-    return Warn(path, std::to_string(bytes) + " bytes, not a trial of " + std::to_string(frames) +
-                          " frames"),
-           std::nullopt;
-  std::string s(bytes, '\0');
-  {
-    std::ifstream in(path, std::ios::binary);
-    in.read(s.data(), std::streamsize(bytes));
-    if (in.gcount() != std::streamsize(bytes)) return Warn(path, "a short read"), std::nullopt;
-  }
-  const uint32_t crc =
-      uint32_t(crc32(0L, reinterpret_cast<const Bytef*>(s.data()), uInt(bytes - 4)));
-  if (s.compare(0, kMagicSize, kMagic) != 0 || GetU32(s, bytes - 4) != crc)
-    return Warn(path, "not a whole entry (its header or checksum does not match)"), std::nullopt;
-  // The entry's own key and trial: one copied or moved to another name is not read.
-  const size_t h = kMagicSize + kKeySize;
-  if (s.compare(kMagicSize, kKeySize, KeyField(key)) != 0 || GetU32(s, h) != uint32_t(trial))
-    return Warn(path, "holds another key's or trial's frames"), std::nullopt;
-  if (GetU32(s, h + 4) != uint32_t(frames) || GetU32(s, h + 8) != uint32_t(size.width) ||
-      GetU32(s, h + 12) != uint32_t(size.height))
-    return Warn(path, "holds " + std::to_string(GetU32(s, h + 4)) + " frames of " +
-                          std::to_string(GetU32(s, h + 8)) + "x" +
-                          std::to_string(GetU32(s, h + 12)) + ", expected " +
-                          std::to_string(frames) + " of " + std::to_string(size.width) + "x" +
-                          std::to_string(size.height)),
-           std::nullopt;
-  std::vector<cv::Mat1w> out;
-  out.reserve(size_t(frames));
-  size_t at = kMagicSize + kHeader;
-  const size_t n_px = size_t(size.area());
-  std::vector<Bytef> planes(2 * n_px);
-  for (int f = 0; f < frames; ++f) {
-    if (at + 4 > bytes - 4) return Warn(path, "ends early"), std::nullopt;
-    const uint32_t n = GetU32(s, at);
-    at += 4;
-    if (n > per_frame || at + n > bytes - 4) return Warn(path, "ends early"), std::nullopt;
-    uLongf got = uLongf(planes.size());
-    if (uncompress(planes.data(), &got, reinterpret_cast<const Bytef*>(s.data() + at), uLong(n)) !=
-            Z_OK ||
-        got != planes.size())
-      return Warn(path, "frame " + std::to_string(f) + " does not inflate"), std::nullopt;
-    at += n;
-    cv::Mat1w img(size);
-    uint16_t* px = img.ptr<uint16_t>();  // (continuous: made here)
-    for (size_t i = 0; i < n_px; ++i) px[i] = uint16_t((planes[i] << 8) | planes[n_px + i]);
-    out.push_back(img);
-  }
-  if (at != bytes - 4) return Warn(path, "has bytes after its last frame"), std::nullopt;
-  ++read_;
-  return out;
-}
+namespace {
 
-void FrameCache::Write(const std::string& key, int trial,
-                       const std::vector<cv::Mat1w>& frames) const {
-  if (!Made()) return;
-  const fs::path path = EntryPath(key, trial);
-  std::error_code ec;
-  fs::create_directories(path.parent_path(), ec);
-  RemoveDeadPartials(path.parent_path(), key);
+// An entry's bytes: the magic, the key field, the trial and the number of
+// images, then per image its OpenCV type, rows, columns and the deflated
+// (zlib level 2) byte planes of its elements (plane b holds byte b of every
+// element: the high and low bytes of 16-bit depth, a colour's channels),
+// then a CRC-32 of everything before it. Byte planes with zlib: 105 KB for a
+// noisy 640x480 Kinect frame (PNG at level 1: 153 KB, 3x slower), and one
+// format for every image type (PNG has no float).
+std::string Encode(const std::string& key, int trial, const std::vector<cv::Mat>& mats) {
   std::string s(kMagic, kMagicSize);
-  const cv::Size size = frames.empty() ? cv::Size() : frames[0].size();
   s += KeyField(key);
   PutU32(&s, uint32_t(trial));
-  PutU32(&s, uint32_t(frames.size()));
-  PutU32(&s, uint32_t(size.width));
-  PutU32(&s, uint32_t(size.height));
-  // Each frame's high bytes, then its low bytes, deflated (level 2): 105 KB
-  // for a noisy 640x480 Kinect frame (PNG at level 1: 153 KB, 3x slower).
-  // (zlib by hand, not PNG: the byte planes compress better than PNG's filters.)
+  PutU32(&s, uint32_t(mats.size()));
   std::vector<Bytef> planes, packed;
-  for (const cv::Mat1w& f : frames) {
-    const size_t n_px = size_t(f.total());
-    planes.resize(2 * n_px);
-    size_t i = 0;
-    for (int r = 0; r < f.rows; ++r) {
-      const uint16_t* row = f.ptr<uint16_t>(r);
-      for (int c = 0; c < f.cols; ++c, ++i)
-        planes[i] = Bytef(row[c] >> 8), planes[n_px + i] = Bytef(row[c] & 0xff);
-    }
+  for (const cv::Mat& m0 : mats) {
+    const cv::Mat m = m0.isContinuous() ? m0 : m0.clone();
+    const size_t n_px = m.total(), e = m.elemSize();
+    planes.resize(n_px * e);
+    const unsigned char* px = m.ptr<unsigned char>();
+    for (size_t i = 0; i < n_px; ++i)
+      for (size_t b = 0; b < e; ++b) planes[b * n_px + i] = px[i * e + b];
     uLongf n = compressBound(uLong(planes.size()));
     packed.resize(n);
     compress2(packed.data(), &n, planes.data(), uLong(planes.size()), 2);
+    PutU32(&s, uint32_t(m.type()));
+    PutU32(&s, uint32_t(m.rows));
+    PutU32(&s, uint32_t(m.cols));
     PutU32(&s, uint32_t(n));
     s.append(reinterpret_cast<const char*>(packed.data()), n);
   }
   PutU32(&s, uint32_t(crc32(0L, reinterpret_cast<const Bytef*>(s.data()), uInt(s.size()))));
+  return s;
+}
+
+std::string ShapeText(int type, int rows, int cols) {
+  return std::to_string(cols) + "x" + std::to_string(rows) + " " + cv::typeToString(type);
+}
+
+// The largest entry of these shapes (bounds a file before it is read).
+uint64_t MaxEntryBytes(const std::vector<ImageShape>& shapes) {
+  uint64_t n = kMagicSize + kKeySize + 8 + 4;
+  for (const ImageShape& sh : shapes)
+    n += 16 + compressBound(
+                  uLong(uint64_t(sh.rows) * uint64_t(sh.cols) * uint64_t(CV_ELEM_SIZE(sh.type))));
+  return n;
+}
+
+// The images of entry bytes `s` (read from `where`), or nullopt (warned) if
+// they are not whole, not the key's and trial's, or not of these shapes.
+std::optional<std::vector<cv::Mat>> Decode(const std::string& s, const std::string& where,
+                                           const std::string& key, int trial,
+                                           const std::vector<ImageShape>& shapes) {
+  const size_t bytes = s.size();
+  if (bytes < kMagicSize + kKeySize + 12)
+    return Warn(where, "not a whole entry (" + std::to_string(bytes) + " bytes)"), std::nullopt;
+  const uint32_t crc =
+      uint32_t(crc32(0L, reinterpret_cast<const Bytef*>(s.data()), uInt(bytes - 4)));
+  if (s.compare(0, kMagicSize, kMagic) != 0 || GetU32(s, bytes - 4) != crc)
+    return Warn(where, "not a whole entry (its header or checksum does not match)"), std::nullopt;
+  // The entry's own key and trial: one copied or moved to another name is not read.
+  size_t at = kMagicSize + kKeySize;
+  if (s.compare(kMagicSize, kKeySize, KeyField(key)) != 0 || GetU32(s, at) != uint32_t(trial))
+    return Warn(where, "holds another key's or trial's frames"), std::nullopt;
+  if (GetU32(s, at + 4) != uint32_t(shapes.size()))
+    return Warn(where, "holds " + std::to_string(GetU32(s, at + 4)) + " images, expected " +
+                           std::to_string(shapes.size())),
+           std::nullopt;
+  at += 8;
+  std::vector<cv::Mat> out;
+  out.reserve(shapes.size());
+  std::vector<Bytef> planes;
+  for (size_t k = 0; k < shapes.size(); ++k) {
+    const ImageShape& sh = shapes[k];
+    if (at + 16 > bytes - 4) return Warn(where, "ends early"), std::nullopt;
+    const int type = int(GetU32(s, at)), rows = int(GetU32(s, at + 4)),
+              cols = int(GetU32(s, at + 8));
+    if (type != sh.type || rows != sh.rows || cols != sh.cols)
+      return Warn(where, "image " + std::to_string(k) + " is " + ShapeText(type, rows, cols) +
+                             ", expected " + ShapeText(sh.type, sh.rows, sh.cols)),
+             std::nullopt;
+    const uint32_t n = GetU32(s, at + 12);
+    at += 16;
+    if (n > bytes - 4 - at) return Warn(where, "ends early"), std::nullopt;
+    cv::Mat m(rows, cols, type);
+    const size_t n_px = m.total(), e = m.elemSize();
+    planes.resize(n_px * e);
+    uLongf got = uLongf(planes.size());
+    if (uncompress(planes.data(), &got, reinterpret_cast<const Bytef*>(s.data() + at), uLong(n)) !=
+            Z_OK ||
+        got != planes.size())
+      return Warn(where, "image " + std::to_string(k) + " does not inflate"), std::nullopt;
+    at += n;
+    unsigned char* px = m.ptr<unsigned char>();  // (continuous: made here)
+    for (size_t i = 0; i < n_px; ++i)
+      for (size_t b = 0; b < e; ++b) px[i * e + b] = planes[b * n_px + i];
+    out.push_back(m);
+  }
+  if (at != bytes - 4) return Warn(where, "has bytes after its last image"), std::nullopt;
+  return out;
+}
+
+}  // namespace
+
+std::optional<std::vector<cv::Mat>> FrameCache::Read(const std::string& key, int trial,
+                                                     const std::vector<ImageShape>& shapes) const {
+  const std::string path = EntryPath(key, trial);
+  std::optional<std::vector<cv::Mat>> out;
+  if (memory_) {
+    std::string s;
+    {
+      std::lock_guard<std::mutex> lock(memory_->mu);
+      const auto it = memory_->entries.find(path);
+      if (it == memory_->entries.end()) return std::nullopt;
+      s = it->second;
+    }
+    out = Decode(s, "(in memory) " + path, key, trial, shapes);
+  } else {
+    std::error_code ec;
+    if (!fs::exists(path, ec)) return std::nullopt;
+    // Bounded before it is read.
+    const uint64_t max_bytes = MaxEntryBytes(shapes);
+    const uint64_t bytes = fs::file_size(path, ec);
+    if (ec) return Warn(path, "cannot read its size: " + ec.message()), std::nullopt;
+    if (bytes > max_bytes)
+      return Warn(path, std::to_string(bytes) + " bytes, more than an entry of " +
+                            std::to_string(shapes.size()) + " such images"),
+             std::nullopt;
+    std::string s(bytes, '\0');
+    {
+      std::ifstream in(path, std::ios::binary);
+      in.read(s.data(), std::streamsize(bytes));
+      if (in.gcount() != std::streamsize(bytes)) return Warn(path, "a short read"), std::nullopt;
+    }
+    out = Decode(s, path, key, trial, shapes);
+  }
+  if (out) ++read_;
+  return out;
+}
+
+std::optional<std::vector<cv::Mat1w>> FrameCache::Read(const std::string& key, int trial,
+                                                       int frames, cv::Size size) const {
+  const auto mats = Read(
+      key, trial, std::vector<ImageShape>(size_t(frames), {CV_16UC1, size.height, size.width}));
+  if (!mats) return std::nullopt;
+  return std::vector<cv::Mat1w>(mats->begin(), mats->end());
+}
+
+void FrameCache::Write(const std::string& key, int trial,
+                       const std::vector<cv::Mat1w>& frames) const {
+  Write(key, trial, std::vector<cv::Mat>(frames.begin(), frames.end()));
+}
+
+void FrameCache::Write(const std::string& key, int trial, const std::vector<cv::Mat>& mats) const {
+  const fs::path path = EntryPath(key, trial);
+  if (memory_) {
+    std::string s = Encode(key, trial, mats);
+    std::lock_guard<std::mutex> lock(memory_->mu);
+    if (memory_->bytes_left->fetch_sub(int64_t(s.size())) < int64_t(s.size())) {
+      memory_->bytes_left->fetch_add(int64_t(s.size()));
+      ++memory_->over_budget;
+      return;
+    }
+    memory_->entries[path.string()] = std::move(s);
+    ++written_;
+    return;
+  }
+  if (!Made()) return;
+  std::error_code ec;
+  fs::create_directories(path.parent_path(), ec);
+  RemoveDeadPartials(path.parent_path(), key);
+  const std::string s = Encode(key, trial, mats);
   std::string name = ".";  // (built up: g++ 12 warns falsely on "." + string here)
   name += path.filename().string();
   name += ".partial-" + HostName() + "-" + std::to_string(::getpid());

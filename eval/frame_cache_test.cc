@@ -3,7 +3,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstring>
 #include <filesystem>
+#include <limits>
 #include <fstream>
 #include <sstream>
 
@@ -82,6 +84,60 @@ TEST_F(FrameCacheTest, ATrialReadsBackAsItWasStored) {
   // A cache opened again (a later run) reads it.
   const FrameCache again((root_ / "c").string());
   EXPECT_TRUE(again.Read("k", 3, 5, {37, 23}));
+}
+
+TEST_F(FrameCacheTest, ImagesOfAnyTypeReadBackBitForBitInMemoryWithinItsBudget) {
+  cv::RNG rng(5);
+  cv::Mat3b colour(31, 17);
+  cv::Mat1f z(9, 11);
+  cv::Mat1w ids(9, 11);
+  rng.fill(colour, cv::RNG::UNIFORM, 0, 256);
+  rng.fill(z, cv::RNG::NORMAL, 1.0, 0.3);
+  rng.fill(ids, cv::RNG::UNIFORM, 0, 5);
+  z(2, 3) = std::numeric_limits<float>::quiet_NaN();  // NaN and -0 kept as bits
+  z(4, 4) = -0.0f;
+  const std::vector<cv::Mat> images = {colour, z, ids(cv::Rect(1, 1, 5, 4))};  // a view too
+  const std::vector<ImageShape> shapes = {{CV_8UC3, 31, 17}, {CV_32FC1, 9, 11}, {CV_16UC1, 4, 5}};
+  const auto same = [&](const std::vector<cv::Mat>& back) {
+    if (back.size() != images.size()) return false;
+    for (size_t i = 0; i < back.size(); ++i) {
+      const cv::Mat a = images[i].clone(), b = back[i];
+      if (a.type() != b.type() || a.size() != b.size() ||
+          std::memcmp(a.data, b.data, a.total() * a.elemSize()) != 0)
+        return false;
+    }
+    return true;
+  };
+  const FrameCache disk((root_ / "c").string());
+  disk.Write("k", 7, images);
+  const auto from_disk = disk.Read("k", 7, shapes);
+  ASSERT_TRUE(from_disk);
+  EXPECT_TRUE(same(*from_disk));
+  auto wrong = shapes;
+  wrong[1].type = CV_32FC2;
+  EXPECT_FALSE(disk.Read("k", 7, wrong));  // another shape: not read
+  wrong = shapes;
+  wrong.pop_back();
+  EXPECT_FALSE(disk.Read("k", 7, wrong));  // another count
+  // In memory: the same bytes, nothing on disk, the budget shared and given back.
+  const auto budget = std::make_shared<std::atomic<int64_t>>(int64_t(1) << 20);
+  {
+    const auto memory = FrameCache::InMemory(budget);
+    EXPECT_TRUE(memory->in_memory());
+    EXPECT_EQ(memory->dir(), "");
+    EXPECT_FALSE(memory->Read("k", 7, shapes));
+    memory->Write("k", 7, images);
+    const auto back = memory->Read("k", 7, shapes);
+    ASSERT_TRUE(back);
+    EXPECT_TRUE(same(*back));
+    EXPECT_LT(budget->load(), int64_t(1) << 20);
+    const auto tight = FrameCache::InMemory(std::make_shared<std::atomic<int64_t>>(100));
+    tight->Write("k", 7, images);  // over its budget: not kept, counted
+    EXPECT_FALSE(tight->Read("k", 7, shapes));
+    EXPECT_EQ(tight->trials_over_budget(), 1);
+    EXPECT_EQ(tight->trials_written(), 0);
+  }
+  EXPECT_EQ(budget->load(), int64_t(1) << 20);
 }
 
 TEST_F(FrameCacheTest, ADamagedEntryIsNotReadAndIsReplacedByTheNextWrite) {
@@ -172,7 +228,7 @@ TEST_F(FrameCacheTest, AKilledWritersPartialIsRemovedOthersAreLeft) {
       root_ / "c" / "k" / (".t000004.frames.partial-" + h + "-" + std::to_string(child));
   std::string key_field = "k";
   key_field.resize(64, ' ');
-  const std::string ours = "procamsim-frames 2\n" + key_field + "half an entry";
+  const std::string ours = kFrameCacheMagic + key_field + "half an entry";
   for (const auto& p : {dead, live, other}) std::ofstream(p) << ours;
   std::ofstream(foreign) << "a dead pid's name, not procamsim's bytes";
   cache.Write("k", 0, Frames(1, {8, 8}, 3));

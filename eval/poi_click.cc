@@ -664,17 +664,6 @@ void ForEachFrame(const PoiClickRunner::Rig& r, const PoiClickRunner::Plan& pl, 
   }
 }
 
-// The frame cache's key of a run's trials (eval/frame_cache.h): this program,
-// the scenario's frames_text, the files it reads, the seed and the region.
-std::string FramesKey(const Scenario& sc, const cv::Rect& region) {
-  Hash128 h;
-  h.Add(CodeIdentity()).Add(sc.frames_text).Add(sc.seed);
-  for (int v : {region.x, region.y, region.width, region.height}) h.Add(uint64_t(int64_t(v)));
-  for (size_t i = 1; i < sc.inputs.size(); ++i)
-    h.Add(sc.inputs[i]).Add(ReadRegularFile(sc.inputs[i], uintmax_t(1) << 30));
-  return h.Hex();
-}
-
 const char* KindName(TrialKind k) {
   return k == TrialKind::kTouch      ? "touch"
          : k == TrialKind::kHover    ? "hover"
@@ -1172,7 +1161,11 @@ Metrics PoiClickRunner::Run(ThreadPool& pool, bool progress, int* frames_rendere
   const cv::Rect region = cv::Rect(r.roi.x0, r.roi.y0, r.roi.x1 - r.roi.x0, r.roi.y1 - r.roi.y0) &
                           cv::Rect(0, 0, k.width, k.height);
   const FrameCache* cache = t_.user.reacts ? nullptr : sc_.frame_cache.get();
-  const std::string cache_key = cache ? FramesKey(sc_, region) : "";
+  const std::string cache_key =
+      cache ? FramesKey(sc_, "region " + std::to_string(region.x) + " " + std::to_string(region.y) +
+                                 " " + std::to_string(region.width) + " " +
+                                 std::to_string(region.height))
+            : "";
   // One trial per thread: its frames are rendered and processed in order on it.
   const auto run_trial = [&](int trial) {
     std::optional<std::vector<cv::Mat1w>> stored;
@@ -1841,6 +1834,7 @@ ExperimentKind PoiClickExperiment() {
       "a pointing hand taps projected buttons; a touch detector on depth frames, scored against "
       "contact truth";
   k.needs = {"depth_camera", "projector"};
+  k.algorithm_keys = {"detectors"};
   k.parse = [](YamlMap& m, Scenario& sc) -> std::any {
     if (sc.rgb_camera && !sc.rgb_camera->options.auto_exposure &&
         (sc.rgb_camera->options.fps < sc.projector->options.refresh_hz ||

@@ -56,6 +56,13 @@ struct ExperimentKind {
   // Scores an event log (`procamsim score`) with the code `run` scores with;
   // bad lines are InputErrors at file:line. Empty if the experiment has no events.
   std::function<Metrics(const Scenario&, ThreadPool&, const std::string& events_file)> score;
+  // Keys of `trials:` that change no rendered frame (the algorithm under test,
+  // how it is scored): left out of Scenario::frames_text, so scenarios and
+  // sweep points that differ only in them share their frames (the frame
+  // cache). An experiment that reads the frame cache lists them; a key listed
+  // here wrongly would give a point another point's frames, so the list is
+  // checked in eval/frame_sharing_test.
+  std::vector<std::string> algorithm_keys;
 };
 
 // In catalogue order.

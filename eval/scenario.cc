@@ -672,7 +672,8 @@ Scenario ParseScenario(YamlMap& root, const std::string& path) {
   {
     YAML::Node key = YAML::Clone(root.node());
     for (const char* k : {"name", "description", "seed"}) key.remove(k);
-    if (key["trials"].IsMap()) key["trials"].remove("detectors");
+    if (key["trials"].IsMap())
+      for (const std::string& k : kind->algorithm_keys) key["trials"].remove(k);
     sc.frames_text = CanonicalYaml(key);
   }
   return sc;

@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 
 #include "core/util/random.h"
+#include "eval/frame_cache.h"
 #include "eval/input_error.h"
 #include "eval/output.h"
 #include "eval/progress.h"
@@ -119,14 +120,37 @@ Metrics TabletopFingertipsRunner::RunFrames(int n, ThreadPool& pool, bool progre
   double dist_err = 0, open_gap = 0, pinch_gap = 0, depth_bias = 0;
   std::vector<double> errors;
   Progress bar(sc_.name, n, progress);
+  // The frame cache (not when rendering for `render`): each frame's depth,
+  // its object ids and the colour image, read or rendered and stored.
+  const FrameCache* cache = sink ? nullptr : sc_.frame_cache.get();
+  const CameraIntrinsics &dk = rig.depth, &ck = rig.colour;
+  const std::vector<ImageShape> shapes = {{CV_16UC1, dk.height, dk.width},
+                                          {CV_16UC1, dk.height, dk.width},
+                                          {CV_8UC3, ck.height, ck.width}};
+  const std::string cache_key = cache ? FramesKey(sc_, "depth, ids, colour") : "";
+  DepthCapture stored_cap;
   for (int i = 0; i < n; ++i) {
     const TabletopFingertipsFrame& f = frames_[size_t(i)];
-    const RayTracer moving(HandScene(f));
-    const DepthCapture& cap = sensor.CaptureOver(
-        dbg, moving, StreamKey(sc_.seed, uint64_t(i), "depth_noise"), f.timestamp_s, pool, &dws);
-    const RgbCapture colour =
-        camera.CaptureOver(cbg, moving, nullptr, f.timestamp_s, lux,
-                           StreamKey(sc_.seed, uint64_t(i), "colour_noise"), pool, &cws);
+    const DepthCapture* capture = &stored_cap;
+    RgbCapture colour;
+    const auto stored = cache ? cache->Read(cache_key, i, shapes) : std::nullopt;
+    if (stored) {
+      stored_cap.frame.depth_mm = (*stored)[0];
+      stored_cap.frame.intrinsics = dk;
+      stored_cap.frame.timestamp_s = colour.timestamp_s = f.timestamp_s;
+      stored_cap.gt_ids = (*stored)[1];
+      colour.image = (*stored)[2];
+    } else {
+      const RayTracer moving(HandScene(f));
+      capture = &sensor.CaptureOver(dbg, moving, StreamKey(sc_.seed, uint64_t(i), "depth_noise"),
+                                    f.timestamp_s, pool, &dws);
+      colour = camera.CaptureOver(cbg, moving, nullptr, f.timestamp_s, lux,
+                                  StreamKey(sc_.seed, uint64_t(i), "colour_noise"), pool, &cws);
+      if (cache)
+        cache->Write(cache_key, i,
+                     std::vector<cv::Mat>{capture->frame.depth_mm, capture->gt_ids, colour.image});
+    }
+    const DepthCapture& cap = *capture;
     const FingertipResult res = detector.Detect(colour.image, cap.frame, rig);
     int px[2] = {0, 0};
     for (const uint16_t id : cap.gt_ids) px[0] += id == kThumbCapId, px[1] += id == kIndexCapId;
@@ -327,11 +351,13 @@ TabletopFingertipsTrials ParseTabletopFingertips(YamlMap& m, Scenario& sc) {
 }  // namespace
 
 ExperimentKind TabletopFingertipsExperiment() {
-  return TabletopExperimentKind<TabletopFingertipsRunner>(
+  ExperimentKind k = TabletopExperimentKind<TabletopFingertipsRunner>(
       "tabletop_fingertips",
       "seed 001's ARBlocks fingertips: coloured thumb and index caps found by HSV segmentation, "
       "their 3D centres from registered depth, pinch by distance, scored against the truth",
       {"depth_camera", "rgb_camera"}, ParseTabletopFingertips);
+  k.algorithm_keys = {"detector", "min_visible_pixels"};
+  return k;
 }
 
 }  // namespace procamsim

@@ -11,6 +11,7 @@
 
 #include "core/calib/reference_plane.h"
 #include "core/util/random.h"
+#include "eval/frame_cache.h"
 #include "eval/input_error.h"
 #include "eval/output.h"
 #include "eval/progress.h"
@@ -159,22 +160,49 @@ Metrics TabletopHeightmapRunner::RunFrames(int n, ThreadPool& pool, bool progres
                                             {marker_size_m_.x(), 0, 0},
                                             {marker_size_m_.x(), -marker_size_m_.y(), 0},
                                             {0, -marker_size_m_.y(), 0}};
+  // The frame cache (not when rendering for `render`): each frame's depth,
+  // its truth (object ids, planar z) and, on a scene's first frame, the
+  // colour image, read or rendered and stored.
+  const FrameCache* cache = sink ? nullptr : sc_.frame_cache.get();
+  const CameraIntrinsics& ck = sc_.rgb_camera->options.intrinsics;
+  const std::string cache_key = cache ? FramesKey(sc_, "depth, ids, planar z, colour") : "";
   Progress bar(sc_.name, n, progress);
   for (int i = 0; i < n; ++i) {
     const TabletopHeightmapFrame& f = frames_[size_t(i)];
     const Rigid3 world_from_depth = WorldFromDepth(f.height);
-    if (f.changed || !tracer) {
-      tracer = std::make_unique<RayTracer>(SceneAt(f));
-      background = sensor_.Background(*tracer, world_from_depth, pool);
-    }
-    sensor_.Synthesize(background.hits, background.returns,
-                       StreamKey(sc_.seed, uint64_t(f.index), "depth_noise"), f.timestamp_s, pool,
-                       PixelRect(), &cap);
+    std::vector<ImageShape> shapes = {{CV_16UC1, dk.height, dk.width},
+                                      {CV_16UC1, dk.height, dk.width},
+                                      {CV_32FC1, dk.height, dk.width}};
+    if (f.frame_in_scene == 0) shapes.push_back({CV_8UC3, ck.height, ck.width});
+    const auto stored = cache ? cache->Read(cache_key, i, shapes) : std::nullopt;
     RgbCapture colour;
+    if (stored) {
+      cap.frame.depth_mm = (*stored)[0];
+      cap.frame.intrinsics = dk;
+      cap.frame.timestamp_s = f.timestamp_s;
+      cap.gt_ids = (*stored)[1];
+      cap.gt_planar_z_m = (*stored)[2];
+      if (f.frame_in_scene == 0) colour.image = (*stored)[3], colour.timestamp_s = f.timestamp_s;
+      if (f.changed) tracer.reset();  // a later rendered frame of this arrangement builds its own
+    } else {
+      if (f.changed || !tracer) {
+        tracer = std::make_unique<RayTracer>(SceneAt(f));
+        background = sensor_.Background(*tracer, world_from_depth, pool);
+      }
+      sensor_.Synthesize(background.hits, background.returns,
+                         StreamKey(sc_.seed, uint64_t(f.index), "depth_noise"), f.timestamp_s, pool,
+                         PixelRect(), &cap);
+      if (f.frame_in_scene == 0)
+        colour = colour_camera.Capture(*tracer, WorldFromColour(f.height), nullptr, f.timestamp_s,
+                                       lux, StreamKey(sc_.seed, uint64_t(f.index), "colour_noise"),
+                                       pool, false);
+      if (cache) {
+        std::vector<cv::Mat> images = {cap.frame.depth_mm, cap.gt_ids, cap.gt_planar_z_m};
+        if (f.frame_in_scene == 0) images.push_back(colour.image);
+        cache->Write(cache_key, i, images);
+      }
+    }
     if (f.frame_in_scene == 0) {  // the initialization phase: register the marker
-      colour = colour_camera.Capture(*tracer, WorldFromColour(f.height), nullptr, f.timestamp_s,
-                                     lux, StreamKey(sc_.seed, uint64_t(f.index), "colour_noise"),
-                                     pool, false);
       reg = registrar.Register(colour.image, cap.frame, AppRig(f.scene));
       ++tot.scenes;
       mapper.reset();
@@ -503,11 +531,13 @@ TabletopHeightmapTrials ParseTabletopHeightmap(YamlMap& m, Scenario& sc) {
 }  // namespace
 
 ExperimentKind TabletopHeightmapExperiment() {
-  return TabletopExperimentKind<TabletopHeightmapRunner>(
+  ExperimentKind k = TabletopExperimentKind<TabletopHeightmapRunner>(
       "tabletop_heightmap",
       "seed 001's environment mapping: image-marker registration (colour + depth), inpainted "
       "160x120 height map above the marker's plane, scored against the truth",
       {"depth_camera", "rgb_camera"}, ParseTabletopHeightmap);
+  k.algorithm_keys = {"registration", "heightmap", "colour_calibration_error", "min_top_cells"};
+  return k;
 }
 
 }  // namespace procamsim
