@@ -323,5 +323,63 @@ TEST_F(FrameCacheTest, APoiRunReadsTheFramesItStoredAndScoresExactlyTheSame) {
   EXPECT_EQ(cache->trials_read(), read + 2 * trials - 1);
 }
 
+// The tabletop experiments that read the cache: a scenario that differs only
+// in its algorithm_keys (ExperimentKind) reads the frames another stored and
+// scores exactly as if it had rendered them (a key listed wrongly, one that
+// changes the frames, fails here); a world key misses.
+Scenario Tabletop(const std::string& file, const std::string& edit) {
+  YAML::Node tree = YAML::LoadFile(file);
+  YAML::Node t = tree["trials"];
+  if (file.find("fingertips") != std::string::npos) {
+    t["trials"] = 12;
+    if (edit == "algorithm")
+      t["detector"] = YAML::Load("{pinch_threshold_mm: 12, open_iterations: 2, centre: median}"),
+      t["min_visible_pixels"] = 60;
+    if (edit == "world") t["hand"]["scale"] = 1.1;
+  } else {
+    t["camera_heights_m"] = YAML::Load("[0.8, 1.1]");
+    t["scenes_per_height"] = 2, t["frames_per_scene"] = 2;
+    if (edit == "algorithm")
+      t["heightmap"] = YAML::Load("{inpaint: false}"),
+      t["registration"] = YAML::Load("{ratio: 0.7}"),
+      t["colour_calibration_error"] = YAML::Load("{rotation_deg: 0.5}"), t["min_top_cells"] = 3;
+    if (edit == "world") t["frames_per_scene"] = 3;
+  }
+  return LoadScenarioFromTree(tree, file);
+}
+
+TEST_F(FrameCacheTest, TabletopRunsShareFramesAcrossTheirAlgorithmKeysOnly) {
+  ThreadPool pool(2);
+#ifdef PROCAMSIM_SANITIZED  // (~8x slower: one of them; the code paths are the same)
+  for (const std::string file : {"scenarios/tabletop_fingertips.yaml"}) {
+#else
+  for (const std::string file :
+       {"scenarios/tabletop_fingertips.yaml", "scenarios/tabletop_heightmap.yaml"}) {
+#endif
+    SCOPED_TRACE(file);
+    const auto cache = std::make_shared<const FrameCache>((root_ / fs::path(file).stem()).string());
+    const auto run = [&](Scenario sc, bool cached) {
+      if (cached) sc.frame_cache = cache;
+      RunStats stats;
+      return RunExperiment(sc, pool, false, &stats);
+    };
+    EXPECT_EQ(Tabletop(file, "").frames_text, Tabletop(file, "algorithm").frames_text);
+    EXPECT_NE(Tabletop(file, "").frames_text, Tabletop(file, "world").frames_text);
+    const Metrics base = run(Tabletop(file, ""), false);
+    const Metrics other = run(Tabletop(file, "algorithm"), false);
+    EXPECT_NE(base, other);  // the algorithm keys matter: the check below is not vacuous
+    EXPECT_EQ(run(Tabletop(file, ""), true), base);  // rendered and stored
+    const int frames = cache->trials_written();
+    EXPECT_GT(frames, 0);
+    EXPECT_EQ(run(Tabletop(file, "algorithm"), true), other);  // read: another algorithm's frames
+    EXPECT_EQ(cache->trials_read(), frames);
+    EXPECT_EQ(cache->trials_written(), frames);
+#ifndef PROCAMSIM_SANITIZED
+    EXPECT_EQ(run(Tabletop(file, "world"), true), run(Tabletop(file, "world"), false));
+    EXPECT_EQ(cache->trials_read(), frames);  // another world: rendered
+#endif
+  }
+}
+
 }  // namespace
 }  // namespace procamsim

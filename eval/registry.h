@@ -61,7 +61,7 @@ struct ExperimentKind {
   // sweep points that differ only in them share their frames (the frame
   // cache). An experiment that reads the frame cache lists them; a key listed
   // here wrongly would give a point another point's frames, so the list is
-  // checked in eval/frame_sharing_test.
+  // checked in eval/frame_cache_test.
   std::vector<std::string> algorithm_keys;
 };
 
