@@ -376,6 +376,16 @@ int CmdSweep(const std::string& path, const std::string& out, const std::string&
       "shard %d/%d: ran %d unit%s, %d already done, %d not done by other shards yet (%.2f s)\n", k,
       n, r.run, r.run == 1 ? "" : "s", r.skipped, r.other_shards, r.wall_s);
   PrintFrameCache(cache.get());
+  if (r.memory_trials_kept + r.memory_trials_over_budget > 0)
+    std::printf(
+        "frames shared in memory by units that differ only in algorithm keys: %d trial%s "
+        "read, %d rendered and kept%s\n",
+        r.memory_trials_read, r.memory_trials_read == 1 ? "" : "s", r.memory_trials_kept,
+        r.memory_trials_over_budget
+            ? (", " + std::to_string(r.memory_trials_over_budget) + " not kept (over " +
+               std::to_string(kSweepMemoryBytes >> 30) + " GiB)")
+                  .c_str()
+            : "");
   if (r.complete)
     std::printf("wrote %s/results.csv, summary.json%s\n", out.c_str(),
                 plan.curve_x.empty() ? "" : " and curve.csv");

@@ -626,6 +626,7 @@ SweepPlan LoadSweep(const std::string& path) {
       const Scenario sc = LoadScenarioFromTree(pt.tree, plan.base);
       for (const auto& in : sc.inputs) inputs.insert(in);
       pt.detectors = Shareable(sc) ? int(DetectorItems(pt.tree).size()) : 0;
+      pt.frames = sc.experiment + "\n" + sc.frames_text;
     } catch (const InputError& e) {
       std::string where = part_of[p] >= 0 ? parts[size_t(part_of[p])].where : path;
       for (const auto& v : values[p])
@@ -1134,8 +1135,34 @@ SweepRunReport RunSweep(const SweepPlan& plan, const std::string& out, int shard
   // One unit to run (a shared run, say): its own progress, trial by trial.
   const bool inner = progress && todo.size() == 1;
   Progress bar(plan.name, int(todo.size()), progress && !inner);
+  // Units whose frames are the same (the same frames_text and seed: points
+  // that differ only in algorithm keys, beyond one shared run) share them in
+  // memory, from the first to the last of them, when no cache is given.
+  std::map<std::string, int> uses;  // frames + seed -> units of `todo` left
+  const auto frames_of = [&](size_t u) {
+    return plan.points[size_t(plan.units[u].points[0])].frames + "\nseed " +
+           std::to_string(plan.units[u].seed);
+  };
+  if (!cache)
+    for (size_t u : todo) ++uses[frames_of(u)];
+  const auto budget = std::make_shared<std::atomic<int64_t>>(kSweepMemoryBytes);
+  std::map<std::string, std::shared_ptr<FrameCache>> in_memory;
   for (size_t u : todo) {
-    const nlohmann::json j = RunUnit(plan, u, pool, inner, cache);
+    std::shared_ptr<const FrameCache> unit_cache = cache;
+    const std::string frames = cache ? "" : frames_of(u);
+    if (!cache && (in_memory.count(frames) || uses[frames] > 1)) {
+      auto& m = in_memory[frames];
+      if (!m) m = FrameCache::InMemory(budget);
+      unit_cache = m;
+    }
+    const nlohmann::json j = RunUnit(plan, u, pool, inner, unit_cache);
+    if (!cache && --uses[frames] == 0 && in_memory.count(frames)) {  // its last unit: freed
+      const auto& m = in_memory[frames];
+      rep.memory_trials_read += m->trials_read();
+      rep.memory_trials_kept += m->trials_written();
+      rep.memory_trials_over_budget += m->trials_over_budget();
+      in_memory.erase(frames);
+    }
     WriteAtomic(dir / "units" / UnitName(u), j.dump(1) + "\n");
     // A misspelt objective fails after the first unit, not after the sweep.
     if (rep.run == 0 && !some_unit) CheckMetricNames(plan, MetricNames(j), false);

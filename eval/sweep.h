@@ -49,6 +49,7 @@ struct SweepPlan {
     std::string part;                 // grids: its part's name ("" otherwise)
     YAML::Node tree;                  // the base with set: and the point's values
     int detectors = 0;                // shareable points: their detectors' count
+    std::string frames;  // what its frames depend on (experiment + frames_text); not in plan.json
   };
   std::vector<Point> points;
   std::vector<uint64_t> seeds;
@@ -76,8 +77,16 @@ struct SweepRunReport {
   int run = 0, skipped = 0, other_shards = 0, missing = 0;
   bool complete = false;
   double wall_s = 0;
+  // Without an on-disk cache: units of this shard whose frames are another's
+  // (points that differ only in algorithm keys, same seed) share them in
+  // memory: trials read, rendered and kept, not kept (over kSweepMemoryBytes).
+  int memory_trials_read = 0, memory_trials_kept = 0, memory_trials_over_budget = 0;
 };
-// `cache` (if given): the on-disk frame cache its runs read and fill.
+// Frames a sweep keeps in memory for its units that share them, at most
+// (compressed; beyond it, a unit renders its own).
+inline constexpr int64_t kSweepMemoryBytes = int64_t(2) << 30;
+// `cache` (if given): the on-disk frame cache its runs read and fill; if
+// not, units that share their frames share them in memory.
 SweepRunReport RunSweep(const SweepPlan& plan, const std::string& out, int shard, int shards,
                         int threads, bool progress,
                         std::shared_ptr<const FrameCache> cache = nullptr);
