@@ -193,6 +193,44 @@ TEST_F(SweepTest, SharedRunsGiveEachPointItsOwnRunsMetricsAndShardsMergeByteForB
   EXPECT_THROW(RunSweep(other, whole.string(), 1, 1, 1, false), InputError);
 }
 
+// Points of an experiment that is not shared in one run (tabletop_fingertips)
+// that differ only in algorithm keys share their frames in memory: the first
+// renders, the others read, and each point's metrics are its own run's.
+TEST_F(SweepTest, PointsThatDifferOnlyInAlgorithmKeysShareFramesInMemory) {
+  const fs::path f = root_ / "f.yaml";
+  std::ofstream(f)
+      << "name: f\nbase: " << fs::absolute("scenarios/tabletop_fingertips.yaml").string()
+#ifdef PROCAMSIM_SANITIZED
+      << "\nset: {trials.trials: 3}\n"
+#else
+      << "\nset: {trials.trials: 8}\n"
+#endif
+      << "points:\n  - {trials.detector.pinch_threshold_mm: 20, trials.hand.scale: 1}\n"
+         "  - {trials.detector.pinch_threshold_mm: 40, trials.hand.scale: 1}\n"
+         "  - {trials.detector.pinch_threshold_mm: 20, trials.hand.scale: 1.1}\n"
+         "seeds: [3, 4]\n";
+  const SweepPlan plan = LoadSweep(f.string());
+  ASSERT_EQ(plan.units.size(), 6u);
+  const SweepRunReport r = RunSweep(plan, (root_ / "out").string(), 1, 1, 2, false);
+  const int trials = plan.points[0].tree["trials"]["trials"].as<int>();
+  EXPECT_EQ(r.memory_trials_kept, 2 * trials);  // points 0 and 1, per seed; point 2 renders alone
+  EXPECT_EQ(r.memory_trials_read, 2 * trials);
+  EXPECT_EQ(r.memory_trials_over_budget, 0);
+  ThreadPool pool(2);
+  for (size_t u = 0; u < plan.units.size(); ++u) {
+    const nlohmann::json unit = nlohmann::json::parse(
+        Read(root_ / "out" / "units" / ("u00000" + std::to_string(u) + ".json")));
+    Scenario sc =
+        LoadScenarioFromTree(plan.points[size_t(plan.units[u].points[0])].tree, plan.base);
+    sc.seed = plan.units[u].seed;
+    RunStats stats;
+    const Metrics own = RunExperiment(sc, pool, false, &stats);
+    const nlohmann::json& got = unit["runs"][0]["metrics"];
+    EXPECT_EQ(got.size(), own.size()) << "unit " << u;
+    for (const auto& [k, v] : own) EXPECT_EQ(got.value(k, -1.0), v) << "unit " << u << " " << k;
+  }
+}
+
 // grids: a union of named grids, each with its own set: on top of the
 // sweep's; columns shared by name, "" where a part does not vary one; one
 // shared run for all; the best point of each part beside the best overall.
