@@ -231,6 +231,19 @@ TEST_F(SweepTest, PointsThatDifferOnlyInAlgorithmKeysShareFramesInMemory) {
   }
 }
 
+// Every sweep shipped in scenarios/sweeps/ loads (its points checked).
+TEST(SweepExamplesTest, EveryShippedSweepLoads) {
+  int n = 0;
+  for (const auto& e : fs::directory_iterator("scenarios/sweeps")) {
+    if (e.path().extension() != ".yaml") continue;
+    SCOPED_TRACE(e.path().string());
+    const SweepPlan plan = LoadSweep(e.path().string());
+    EXPECT_FALSE(plan.points.empty());
+    ++n;
+  }
+  EXPECT_GE(n, 4);
+}
+
 // grids: a union of named grids, each with its own set: on top of the
 // sweep's; columns shared by name, "" where a part does not vary one; one
 // shared run for all; the best point of each part beside the best overall.
