@@ -9,6 +9,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "eval/frame_cache.h"
 #include "eval/input_error.h"
 #include "eval/output.h"
 #include "eval/progress.h"
@@ -154,6 +155,10 @@ Metrics CalibGrayCodeRunner::Run(ThreadPool& pool, bool progress, int* frames_re
   // Parameters each OpenCV stage fits: 4 intrinsics, 4 or 5 distortion terms, 6 per board pose.
   const int lens_params = 4 + (t_.graycode.calibration.fix_k3 ? 4 : 5);
 
+  // The frame cache: each pose's camera images (the pattern sequence).
+  const FrameCache* cache = sc_.frame_cache.get();
+  const std::string cache_key = cache ? FramesKey(sc_, "graycode pose images") : "";
+  const std::vector<ImageShape> shapes(frames_.size(), {CV_8UC3, kc.height, kc.width});
   Progress bar(sc_.name, t_.repetitions * t_.views, progress);
   *frames_rendered = 0;
   Metrics measured, sum;  // over every repetition; over those that calibrated
@@ -166,13 +171,19 @@ Metrics CalibGrayCodeRunner::Run(ThreadPool& pool, bool progress, int* frames_re
     int cam_n = 0, proj_n = 0;
     long decoded = 0, window = 0;
     for (int i = 0; i < t_.views; ++i) {
-      const std::vector<RgbCapture> caps = RenderView(i, seed, pool, false);
-      *frames_rendered += int(caps.size());
-      std::vector<cv::Mat> images;
-      for (const auto& c : caps) images.push_back(c.image);
+      // A pose's camera images, read from the frame cache or rendered (and stored).
+      const int trial = r * t_.views + i;
+      std::optional<std::vector<cv::Mat>> images =
+          cache ? cache->Read(cache_key, trial, shapes) : std::nullopt;
+      if (!images) {
+        images.emplace();
+        for (const auto& c : RenderView(i, seed, pool, false)) images->push_back(c.image);
+        if (cache) cache->Write(cache_key, trial, *images);
+      }
+      *frames_rendered += int(images->size());
       GrayCodeView v;
       const auto t0 = std::chrono::steady_clock::now();
-      const bool found = DecodeGrayCodeView(images, t_.corners, proj_size, t_.graycode, &v);
+      const bool found = DecodeGrayCodeView(*images, t_.corners, proj_size, t_.graycode, &v);
       if (solve_s)
         *solve_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       bar.Step();
@@ -298,6 +309,7 @@ CalibGrayCodeTrials ParseCalibGrayCode(YamlMap& m) {
 
 ExperimentKind CalibGrayCodeExperiment() {
   ExperimentKind k;
+  k.algorithm_keys = {"bit_threshold", "lit_threshold", "window_half_px", "fix_k3", "corners"};
   k.name = "calib_procam_graycode";
   k.summary =
       "projector-camera calibration by Gray-code structured light and local homographies "

@@ -323,14 +323,17 @@ TEST_F(FrameCacheTest, APoiRunReadsTheFramesItStoredAndScoresExactlyTheSame) {
   EXPECT_EQ(cache->trials_read(), read + 2 * trials - 1);
 }
 
-// The tabletop experiments that read the cache: a scenario that differs only
+// The other experiments that read the cache: a scenario that differs only
 // in its algorithm_keys (ExperimentKind) reads the frames another stored and
 // scores exactly as if it had rendered them (a key listed wrongly, one that
 // changes the frames, fails here); a world key misses.
-Scenario Tabletop(const std::string& file, const std::string& edit) {
+Scenario Variant(const std::string& file, const std::string& edit) {
   YAML::Node tree = YAML::LoadFile(file);
   YAML::Node t = tree["trials"];
-  if (file.find("fingertips") != std::string::npos) {
+  if (file.find("graycode") != std::string::npos) {
+    if (edit == "algorithm") t["bit_threshold"] = 8, t["fix_k3"] = false;
+    if (edit == "world") t["tilt_deg"] = 25;
+  } else if (file.find("fingertips") != std::string::npos) {
     t["trials"] = 12;
     if (edit == "algorithm")
       t["detector"] = YAML::Load("{pinch_threshold_mm: 12, open_iterations: 2, centre: median}"),
@@ -348,13 +351,14 @@ Scenario Tabletop(const std::string& file, const std::string& edit) {
   return LoadScenarioFromTree(tree, file);
 }
 
-TEST_F(FrameCacheTest, TabletopRunsShareFramesAcrossTheirAlgorithmKeysOnly) {
+TEST_F(FrameCacheTest, RunsShareFramesAcrossTheirAlgorithmKeysOnly) {
   ThreadPool pool(2);
 #ifdef PROCAMSIM_SANITIZED  // (~8x slower: one of them; the code paths are the same)
   for (const std::string file : {"scenarios/tabletop_fingertips.yaml"}) {
 #else
   for (const std::string file :
-       {"scenarios/tabletop_fingertips.yaml", "scenarios/tabletop_heightmap.yaml"}) {
+       {"scenarios/tabletop_fingertips.yaml", "scenarios/tabletop_heightmap.yaml",
+        "scenarios/calib_procam_graycode.yaml"}) {
 #endif
     SCOPED_TRACE(file);
     const auto cache = std::make_shared<const FrameCache>((root_ / fs::path(file).stem()).string());
@@ -363,19 +367,24 @@ TEST_F(FrameCacheTest, TabletopRunsShareFramesAcrossTheirAlgorithmKeysOnly) {
       RunStats stats;
       return RunExperiment(sc, pool, false, &stats);
     };
-    EXPECT_EQ(Tabletop(file, "").frames_text, Tabletop(file, "algorithm").frames_text);
-    EXPECT_NE(Tabletop(file, "").frames_text, Tabletop(file, "world").frames_text);
-    const Metrics base = run(Tabletop(file, ""), false);
-    const Metrics other = run(Tabletop(file, "algorithm"), false);
-    EXPECT_NE(base, other);  // the algorithm keys matter: the check below is not vacuous
-    EXPECT_EQ(run(Tabletop(file, ""), true), base);  // rendered and stored
+    EXPECT_EQ(Variant(file, "").frames_text, Variant(file, "algorithm").frames_text);
+    EXPECT_NE(Variant(file, "").frames_text, Variant(file, "world").frames_text);
+    // (The Gray-code calibration renders 420 frames a run, ~30 s: its stored
+    // run is not compared with an uncached one, nor is its world changed;
+    // the other two check those paths.)
+    const bool full = file.find("graycode") == std::string::npos;
+    const Metrics other = run(Variant(file, "algorithm"), false);
+    const Metrics stored = run(Variant(file, ""), true);  // rendered and stored
+    if (full) EXPECT_EQ(stored, run(Variant(file, ""), false));
+    EXPECT_NE(stored, other);  // the algorithm keys matter: the check below is not vacuous
     const int frames = cache->trials_written();
     EXPECT_GT(frames, 0);
-    EXPECT_EQ(run(Tabletop(file, "algorithm"), true), other);  // read: another algorithm's frames
+    EXPECT_EQ(run(Variant(file, "algorithm"), true), other);  // read: another algorithm's frames
     EXPECT_EQ(cache->trials_read(), frames);
     EXPECT_EQ(cache->trials_written(), frames);
 #ifndef PROCAMSIM_SANITIZED
-    EXPECT_EQ(run(Tabletop(file, "world"), true), run(Tabletop(file, "world"), false));
+    if (!full) continue;
+    EXPECT_EQ(run(Variant(file, "world"), true), run(Variant(file, "world"), false));
     EXPECT_EQ(cache->trials_read(), frames);  // another world: rendered
 #endif
   }
