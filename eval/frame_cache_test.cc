@@ -382,10 +382,21 @@ TEST_F(FrameCacheTest, RunsShareFramesAcrossTheirAlgorithmKeysOnly) {
     EXPECT_EQ(run(Variant(file, "algorithm"), true), other);  // read: another algorithm's frames
     EXPECT_EQ(cache->trials_read(), frames);
     EXPECT_EQ(cache->trials_written(), frames);
+    // Some entries missing (trials 1 and 3: for the height map, the second
+    // frames of its first two tables, the second table's first frame read):
+    // those rendered, the rest read, the same metrics.
+    std::vector<fs::path> keys;
+    for (const auto& d : fs::directory_iterator(root_ / fs::path(file).stem()))
+      if (d.is_directory()) keys.push_back(d.path());
+    ASSERT_EQ(keys.size(), 1u);
+    for (const char* t : {"t000001.frames", "t000003.frames"}) ASSERT_TRUE(fs::remove(keys[0] / t));
+    EXPECT_EQ(run(Variant(file, ""), true), stored);
+    EXPECT_EQ(cache->trials_read(), 2 * frames - 2);
+    EXPECT_EQ(cache->trials_written(), frames + 2);
 #ifndef PROCAMSIM_SANITIZED
     if (!full) continue;
     EXPECT_EQ(run(Variant(file, "world"), true), run(Variant(file, "world"), false));
-    EXPECT_EQ(cache->trials_read(), frames);  // another world: rendered
+    EXPECT_EQ(cache->trials_read(), 2 * frames - 2);  // another world: rendered
 #endif
   }
 }
