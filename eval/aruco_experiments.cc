@@ -1,4 +1,5 @@
 #include "eval/aruco_experiments.h"
+#include "eval/frame_cache.h"
 #include "eval/input_error.h"
 #include "eval/metrics.h"
 #include "eval/scenario_parse.h"
@@ -135,16 +136,28 @@ RgbCapture ArucoRunner::Render(const RgbFrameSpec& f, ThreadPool& pool, bool wit
                          with_truth);
 }
 
+cv::Mat3b ArucoRunner::Image(const RgbFrameSpec& f, ThreadPool& pool) const {
+  const FrameCache* cache = sc_.frame_cache.get();
+  if (!cache) return Render(f, pool, false).image;
+  if (cache_key_.empty()) cache_key_ = FramesKey(sc_, "aruco camera image");
+  const CameraIntrinsics& k = camera_.options().intrinsics;
+  if (const auto stored = cache->Read(cache_key_, f.index, {{CV_8UC3, k.height, k.width}}))
+    return (*stored)[0];
+  cv::Mat3b image = Render(f, pool, false).image;
+  cache->Write(cache_key_, f.index, std::vector<cv::Mat>{image});
+  return image;
+}
+
 ArucoRunner::Calibration ArucoRunner::Calibrate(int trial, ThreadPool& pool,
                                                 int* frames_rendered) const {
   ArucoHomographyCalibrator cal(aruco_.calibration, pattern_, aruco_.pattern.dictionary);
   Calibration out;
   for (const RgbFrameSpec& f : frames_) {
     if (f.trial != trial) continue;
-    const RgbCapture c = Render(f, pool, false);
+    const cv::Mat3b image = Image(f, pool);
     ++out.frames;
     ++*frames_rendered;
-    if (cal.AddFrame(c.image)) {
+    if (cal.AddFrame(image)) {
       out.camera_to_projector = cal.camera_to_projector();
       break;
     }
@@ -216,9 +229,9 @@ Metrics ArucoRunner::RunAmbient(ThreadPool& pool, bool progress, int* frames_ren
   int sunlit_markers = 0;
   Progress bar(sc_.name, int(frames_.size()), progress);
   for (const RgbFrameSpec& f : frames_) {
-    const RgbCapture c = Render(f, pool, false);
+    const cv::Mat3b image = Image(f, pool);
     ++*frames_rendered;
-    const auto centres = DetectMarkerCentres(c.image, aruco_.pattern.dictionary);
+    const auto centres = DetectMarkerCentres(image, aruco_.pattern.dictionary);
     found[f.group] += centres.size() == 4;
     markers[f.group] += int(centres.size());
     if (size_t(f.group) == levels) {
@@ -507,6 +520,10 @@ ExperimentKind ArucoKind(const char* name, const char* summary,
   k.summary = summary;
   k.needs = {"projector", "rgb_camera"};
   k.parse = std::move(parse);
+  // The app's calibration loop (it stops when the homography is stable; each
+  // frame is the same whatever its settings).
+  k.algorithm_keys = {"aruco.ransac_threshold_px", "aruco.stable_frames",
+                      "aruco.stable_tolerance_px"};
   k.run = RunAruco;
   k.render = RenderAruco;
   return k;

@@ -97,6 +97,9 @@ class ArucoRunner {
 
   const std::vector<RgbFrameSpec>& frames() const { return frames_; }
   RgbCapture Render(const RgbFrameSpec& f, ThreadPool& pool, bool with_truth) const;
+  // The frame's camera image: from the scenario's frame cache if it holds it,
+  // else rendered (and stored there).
+  cv::Mat3b Image(const RgbFrameSpec& f, ThreadPool& pool) const;
   const Scene& WorldOf(const RgbFrameSpec& f) const;  // the frame's world (its albedo, its sun)
   Metrics Run(ThreadPool& pool, bool progress, int* frames_rendered) const;
 
@@ -130,6 +133,7 @@ class ArucoRunner {
   RgbCamera camera_;
   std::vector<std::unique_ptr<RayTracer>> tracers_;
   std::vector<RgbFrameSpec> frames_;
+  mutable std::string cache_key_;  // the frame cache's key, made on first use
 };
 
 // Projector pixels on a cols x rows grid of cell centres inside the quadrilateral of marker

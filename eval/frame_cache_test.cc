@@ -330,7 +330,13 @@ TEST_F(FrameCacheTest, APoiRunReadsTheFramesItStoredAndScoresExactlyTheSame) {
 Scenario Variant(const std::string& file, const std::string& edit) {
   YAML::Node tree = YAML::LoadFile(file);
   YAML::Node t = tree["trials"];
-  if (file.find("graycode") != std::string::npos) {
+  if (file.find("aruco") != std::string::npos) {
+    // (stable_frames 7: the app's loop takes two frames more than the base's 5.)
+    if (edit == "algorithm")
+      t["aruco"]["ransac_threshold_px"] = 2, t["aruco"]["stable_frames"] = 7,
+      t["aruco"]["stable_tolerance_px"] = 1.5;
+    if (edit == "world") t["ambient"] = "dim";
+  } else if (file.find("graycode") != std::string::npos) {
     if (edit == "algorithm") t["bit_threshold"] = 8, t["fix_k3"] = false;
     if (edit == "world") t["tilt_deg"] = 25;
   } else if (file.find("fingertips") != std::string::npos) {
@@ -353,12 +359,13 @@ Scenario Variant(const std::string& file, const std::string& edit) {
 
 TEST_F(FrameCacheTest, RunsShareFramesAcrossTheirAlgorithmKeysOnly) {
   ThreadPool pool(2);
-#ifdef PROCAMSIM_SANITIZED  // (~8x slower: one of them; the code paths are the same)
-  for (const std::string file : {"scenarios/tabletop_fingertips.yaml"}) {
+#ifdef PROCAMSIM_SANITIZED  // (~8x slower: two of them; the code paths are the same)
+  for (const std::string file :
+       {"scenarios/tabletop_fingertips.yaml", "scenarios/aruco_homography_indoor.yaml"}) {
 #else
   for (const std::string file :
        {"scenarios/tabletop_fingertips.yaml", "scenarios/tabletop_heightmap.yaml",
-        "scenarios/calib_procam_graycode.yaml"}) {
+        "scenarios/calib_procam_graycode.yaml", "scenarios/aruco_homography_indoor.yaml"}) {
 #endif
     SCOPED_TRACE(file);
     const auto cache = std::make_shared<const FrameCache>((root_ / fs::path(file).stem()).string());
@@ -380,8 +387,10 @@ TEST_F(FrameCacheTest, RunsShareFramesAcrossTheirAlgorithmKeysOnly) {
     const int frames = cache->trials_written();
     EXPECT_GT(frames, 0);
     EXPECT_EQ(run(Variant(file, "algorithm"), true), other);  // read: another algorithm's frames
+    // (The ArUco variant renders the two frames more that it takes.)
+    const int extra = file.find("aruco") != std::string::npos ? 2 : 0;
     EXPECT_EQ(cache->trials_read(), frames);
-    EXPECT_EQ(cache->trials_written(), frames);
+    EXPECT_EQ(cache->trials_written(), frames + extra);
     // Some entries missing (trials 1 and 3: for the height map, the second
     // frames of its first two tables, the second table's first frame read):
     // those rendered, the rest read, the same metrics.
@@ -392,7 +401,7 @@ TEST_F(FrameCacheTest, RunsShareFramesAcrossTheirAlgorithmKeysOnly) {
     for (const char* t : {"t000001.frames", "t000003.frames"}) ASSERT_TRUE(fs::remove(keys[0] / t));
     EXPECT_EQ(run(Variant(file, ""), true), stored);
     EXPECT_EQ(cache->trials_read(), 2 * frames - 2);
-    EXPECT_EQ(cache->trials_written(), frames + 2);
+    EXPECT_EQ(cache->trials_written(), frames + extra + 2);
 #ifndef PROCAMSIM_SANITIZED
     if (!full) continue;
     EXPECT_EQ(run(Variant(file, "world"), true), run(Variant(file, "world"), false));

@@ -672,8 +672,15 @@ Scenario ParseScenario(YamlMap& root, const std::string& path) {
   {
     YAML::Node key = YAML::Clone(root.node());
     for (const char* k : {"name", "description", "seed"}) key.remove(k);
-    if (key["trials"].IsMap())
-      for (const std::string& k : kind->algorithm_keys) key["trials"].remove(k);
+    // Each algorithm key: a key of trials, or a dotted path into its maps.
+    for (const std::string& k : kind->algorithm_keys) {
+      YAML::Node at = key["trials"];
+      std::string rest = k;
+      for (size_t dot; at.IsMap() && (dot = rest.find('.')) != std::string::npos;
+           rest = rest.substr(dot + 1))
+        at.reset(at[rest.substr(0, dot)]);  // (reset: rebinds; = would overwrite the tree)
+      if (at.IsMap()) at.remove(rest);
+    }
     sc.frames_text = CanonicalYaml(key);
   }
   return sc;
