@@ -522,8 +522,9 @@ ExperimentKind ArucoKind(const char* name, const char* summary,
   k.parse = std::move(parse);
   // The app's calibration loop (it stops when the homography is stable; each
   // frame is the same whatever its settings).
+  // The scoring (the off-plane heights, the grid of points scored) too.
   k.algorithm_keys = {"aruco.ransac_threshold_px", "aruco.stable_frames",
-                      "aruco.stable_tolerance_px"};
+                      "aruco.stable_tolerance_px", "offplane_heights_mm", "grid"};
   k.run = RunAruco;
   k.render = RenderAruco;
   return k;

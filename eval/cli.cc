@@ -97,12 +97,19 @@ std::shared_ptr<const FrameCache> OpenFrameCache(const std::string& dir, const s
 
 // The cache's counts after a run (stdout), as timing.json records them.
 void PrintFrameCache(const FrameCache* cache) {
-  if (cache && cache->trials_read() == 0 && cache->trials_written() == 0)
+  if (cache && cache->unusable()) {
     std::printf(
-        "frame cache %s: not used (it holds the frames of poi_click trials whose users do not "
-        "react, tabletop_fingertips and tabletop_heightmap)\n",
-        cache->dir().c_str());
-  else if (cache)
+        "frame cache %s: unusable (see the warning above): nothing stored, %d trial%s read\n",
+        cache->dir().c_str(), cache->trials_read(), cache->trials_read() == 1 ? "" : "s");
+  } else if (cache && cache->trials_read() == 0 && cache->trials_written() == 0) {
+    std::string users;  // the experiments that store frames (those with algorithm keys)
+    for (const ExperimentKind& k : Experiments())
+      if (!k.algorithm_keys.empty())
+        users += (users.empty() ? "" : ", ") + k.name +
+                 (k.name == "poi_click" ? " (users who do not react)" : "");
+    std::printf("frame cache %s: not used (it holds the frames of %s)\n", cache->dir().c_str(),
+                users.c_str());
+  } else if (cache)
     std::printf("frame cache %s: %d trial%s read, %d rendered and stored\n", cache->dir().c_str(),
                 cache->trials_read(), cache->trials_read() == 1 ? "" : "s",
                 cache->trials_written());

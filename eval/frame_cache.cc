@@ -1,5 +1,6 @@
 #include "eval/frame_cache.h"
 
+#include <dirent.h>
 #include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -27,6 +28,11 @@ namespace {
 constexpr const char* kMagic = kFrameCacheMagic;
 constexpr size_t kMagicSize = sizeof kFrameCacheMagic - 1;
 constexpr char kMarkerText[] =
+    "This directory is a procamsim frame cache: rendered frames (depth, colour, their truth),\n"
+    "one file per trial, under a key that hashes everything that determines them. procamsim\n"
+    "adds and replaces entries here; delete the directory whenever you like.\n";
+// The marker of caches made before (their entries are not read: another format).
+constexpr char kOldMarkerText[] =
     "This directory is a procamsim frame cache: rendered depth frames, one file per trial,\n"
     "under a key that hashes everything that determines them. procamsim adds and replaces\n"
     "entries here; delete the directory whenever you like.\n";
@@ -69,7 +75,7 @@ void Warn(const std::string& path, const std::string& why) {
 // are, of a pid that no longer runs, that begins with the entry magic and this
 // directory's key. Anything else, an empty partial of a run killed before
 // its first write included, is left alone.
-void RemoveDeadPartials(const fs::path& dir, const std::string& key) {
+void RemoveDeadPartials(int dir_fd, const fs::path& dir, const std::string& key) {
   static std::mutex mu;
   static std::set<std::string> done;
   {
@@ -78,21 +84,34 @@ void RemoveDeadPartials(const fs::path& dir, const std::string& key) {
   }
   const std::string tag = ".partial-" + HostName() + "-";
   const std::string head = std::string(kMagic, kMagicSize) + KeyField(key);
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator(dir, ec)) {
-    const std::string n = e.path().filename().string();
+  const int list_fd = ::dup(dir_fd);
+  DIR* d = list_fd < 0 ? nullptr : ::fdopendir(list_fd);
+  if (!d) {
+    if (list_fd >= 0) ::close(list_fd);
+    return;
+  }
+  std::vector<std::string> dead;
+  while (const dirent* e = ::readdir(d)) {
+    const std::string n = e->d_name;
     const size_t at = n.rfind(tag);
     if (n.empty() || n[0] != '.' || at == std::string::npos) continue;
     const std::string pid = n.substr(at + tag.size());
     if (pid.empty() || pid.size() > 9 || pid.find_first_not_of("0123456789") != std::string::npos ||
         ProcessAlive(std::stol(pid)) || std::stol(pid) == long(::getpid()))
       continue;
-    if (!fs::is_regular_file(fs::symlink_status(e.path(), ec))) continue;
-    std::ifstream in(e.path(), std::ios::binary);
+    dead.push_back(n);
+  }
+  ::closedir(d);
+  for (const std::string& n : dead) {
+    // Opened without following a link, in this directory (not through one).
+    const int fd = ::openat(dir_fd, n.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) continue;
+    struct stat st {};
     std::string got(head.size(), '\0');
-    if (!in.read(got.data(), std::streamsize(got.size())) || got != head) continue;
-    in.close();
-    fs::remove(e.path(), ec);
+    const bool ours = ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) &&
+                      ::read(fd, got.data(), got.size()) == ssize_t(got.size()) && got == head;
+    ::close(fd);
+    if (ours) ::unlinkat(dir_fd, n.c_str(), 0);
   }
 }
 
@@ -135,10 +154,9 @@ bool IsMarker(const fs::path& p) {
   std::error_code ec;
   if (!fs::is_regular_file(fs::symlink_status(p, ec)) || fs::file_size(p, ec) > 4096) return false;
   std::ifstream in(p, std::ios::binary);
-  std::string line;
-  std::getline(in, line);
-  const std::string text = kMarkerText;
-  return line == text.substr(0, text.find('\n'));
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str() == kMarkerText || text.str() == kOldMarkerText;  // all of it, as written
 }
 
 }  // namespace
@@ -149,6 +167,13 @@ FrameCache::FrameCache(const std::string& dir) : dir_(ResolvedPath(dir).string()
   const auto st = fs::status(d, ec);
   if (fs::exists(st) && !fs::is_directory(st))
     throw InputError(dir, "not a directory (the frame cache is a directory procamsim makes)");
+  // A new one is made inside its nearest existing ancestor: a directory.
+  fs::path up = d;
+  while (!fs::exists(fs::status(up, ec)) && up.has_parent_path() && up != up.parent_path())
+    up = up.parent_path();
+  if (!fs::is_directory(fs::status(up, ec)))
+    throw InputError(dir,
+                     up.string() + " is not a directory: the frame cache cannot be made in it");
   if (fs::exists(st) && !IsMarker(d / kFrameCacheMarker) && (!fs::is_empty(d, ec) || ec))
     throw InputError(dir, "holds files and no " + std::string(kFrameCacheMarker) +
                               " marker: not a frame cache procamsim made (give a new or an "
@@ -160,8 +185,10 @@ FrameCache::FrameCache(const std::string& dir) : dir_(ResolvedPath(dir).string()
 std::string FramesKey(const Scenario& sc, const std::string& what) {
   Hash128 h;
   h.Add(CodeIdentity()).Add(sc.frames_text).Add(sc.seed).Add(what);
+  // The files' bytes, not their paths: the same file reached another way (a
+  // relative path, a link, another host's mount) is the same frames.
   for (size_t i = 1; i < sc.inputs.size(); ++i)
-    h.Add(sc.inputs[i]).Add(ReadRegularFile(sc.inputs[i], uintmax_t(1) << 30));
+    h.Add(ReadRegularFile(sc.inputs[i], uintmax_t(1) << 30));
   return h.Hex();
 }
 
@@ -378,46 +405,47 @@ void FrameCache::Write(const std::string& key, int trial, const std::vector<cv::
     return;
   }
   if (!Made()) return;
-  std::error_code ec;
-  fs::create_directories(path.parent_path(), ec);
-  RemoveDeadPartials(path.parent_path(), key);
+  const auto warn = [&](const std::string& why) {
+    std::fprintf(stderr, "procamsim: warning: frame cache %s: not stored (%s)\n", path.c_str(),
+                 why.c_str());
+  };
+  // The key's directory, made here or already there, and used through its
+  // descriptor: never through a link left at its name (a shared cache).
+  const fs::path key_dir = path.parent_path();
+  ::mkdir(key_dir.c_str(), 0755);
+  const int dir_fd = ::open(key_dir.c_str(), O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+  if (dir_fd < 0) return warn(key_dir.string() + " is not a directory procamsim can use (a link?)");
+  RemoveDeadPartials(dir_fd, key_dir, key);
   const std::string s = Encode(key, trial, mats);
   std::string name = ".";  // (built up: g++ 12 warns falsely on "." + string here)
   name += path.filename().string();
   name += ".partial-" + HostName() + "-" + std::to_string(::getpid());
-  const fs::path tmp = path.parent_path() / name;
-  {
-    // A new file, never through a link someone left at the partial's name
-    // (a shared cache directory): O_EXCL | O_NOFOLLOW. Whatever holds the
-    // name already is not removed (procamsim may not have made it): the
-    // entry is then not stored.
-    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
-    const int open_errno = errno;
-    bool ok = fd >= 0;
-    for (size_t at = 0; ok && at < s.size();) {
-      const ssize_t n = ::write(fd, s.data() + at, s.size() - at);
-      if (n < 0 && errno == EINTR) continue;
-      ok = n > 0;
-      if (ok) at += size_t(n);
-    }
-    if (fd >= 0 && ::close(fd) != 0) ok = false;
-    if (!ok) {
-      if (fd >= 0) fs::remove(tmp, ec);
-      std::fprintf(stderr, "procamsim: warning: frame cache %s: not stored (%s)\n", path.c_str(),
-                   fd < 0 && open_errno == EEXIST
-                       ? ("something else already holds " + tmp.string()).c_str()
-                   : fd < 0 ? "cannot make its partial file"
-                            : "cannot write it: disk full?");
-      return;
-    }
+  // A new file, never through a link someone left at the partial's name:
+  // O_EXCL | O_NOFOLLOW. Whatever holds the name already is not removed
+  // (procamsim may not have made it): the entry is then not stored.
+  const int fd =
+      ::openat(dir_fd, name.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+  const int open_errno = errno;
+  bool ok = fd >= 0;
+  for (size_t at = 0; ok && at < s.size();) {
+    const ssize_t n = ::write(fd, s.data() + at, s.size() - at);
+    if (n < 0 && errno == EINTR) continue;
+    ok = n > 0;
+    if (ok) at += size_t(n);
   }
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    std::fprintf(stderr, "procamsim: warning: frame cache %s: cannot rename it into place\n",
-                 path.c_str());
-    return;
+  if (fd >= 0 && ::close(fd) != 0) ok = false;
+  if (ok && ::renameat(dir_fd, name.c_str(), dir_fd, path.filename().c_str()) != 0) {
+    ok = false;
+    warn("cannot rename it into place");
+  } else if (!ok) {
+    warn(fd < 0 && open_errno == EEXIST
+             ? "something else already holds " + (key_dir / name).string()
+         : fd < 0 ? "cannot make its partial file"
+                  : "cannot write it: disk full?");
   }
+  if (!ok && fd >= 0) ::unlinkat(dir_fd, name.c_str(), 0);  // the partial made here
+  ::close(dir_fd);
+  if (!ok) return;
   ++written_;
 }
 

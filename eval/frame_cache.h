@@ -83,6 +83,11 @@ class FrameCache {
                                              cv::Size size) const;
   void Write(const std::string& key, int trial, const std::vector<cv::Mat1w>& frames) const;
 
+  // On disk: whether it could not be made or used (warned once); nothing is stored then.
+  bool unusable() const {
+    std::lock_guard<std::mutex> lock(made_mu_);
+    return unusable_;
+  }
   int trials_read() const { return read_; }
   int trials_written() const { return written_; }
   // In memory: trials not kept because the budget was spent.

@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <limits>
@@ -195,6 +196,13 @@ TEST_F(FrameCacheTest, OnlyANewAnEmptyOrAMarkedDirectoryIsACache) {
   fs::remove(root_ / "full" / kFrameCacheMarker);
   std::ofstream(root_ / "full" / kFrameCacheMarker) << "my own notes\n";
   EXPECT_THROW(FrameCache((root_ / "full").string()), InputError);
+  // Nor procamsim's first line alone: the whole text.
+  std::ofstream(root_ / "full" / kFrameCacheMarker)
+      << "This directory is a procamsim frame cache: rendered frames (depth, colour, their "
+         "truth),\n";
+  EXPECT_THROW(FrameCache((root_ / "full").string()), InputError);
+  // Nor a new one under a file.
+  EXPECT_THROW(FrameCache((root_ / "file" / "sub").string()), InputError);
   fs::create_directories(root_ / "empty");
   const FrameCache empty((root_ / "empty").string());
   empty.Write("k", 0, Frames(1, {4, 4}, 5));
@@ -205,6 +213,58 @@ TEST_F(FrameCacheTest, OnlyANewAnEmptyOrAMarkedDirectoryIsACache) {
   fresh.Write("k", 0, Frames(1, {4, 4}, 5));
   EXPECT_TRUE(fs::is_regular_file(root_ / "new" / "deeper" / kFrameCacheMarker));
   EXPECT_TRUE(FrameCache((root_ / "new" / "deeper").string()).Read("k", 0, 1, {4, 4}));
+  // A key directory that is a link (a shared cache): not written through.
+  fs::create_directories(root_ / "victim");
+  std::ofstream(root_ / "victim" / "t000000.frames") << "precious";
+  fs::create_symlink(root_ / "victim", root_ / "new" / "deeper" / "k2");
+  fresh.Write("k2", 0, Frames(1, {4, 4}, 5));
+  fresh.Write("k2", 1, Frames(1, {4, 4}, 5));
+  std::ifstream victim(root_ / "victim" / "t000000.frames");
+  std::string text;
+  std::getline(victim, text);
+  EXPECT_EQ(text, "precious");
+  EXPECT_FALSE(fs::exists(root_ / "victim" / "t000001.frames"));
+  EXPECT_EQ(std::distance(fs::directory_iterator(root_ / "victim"), fs::directory_iterator()), 1);
+}
+
+// The key: a mesh's external buffer is an input (its bytes change the key);
+// the files' bytes count, not how their paths are spelled; an algorithm key
+// that leaves its map empty takes the map along.
+TEST_F(FrameCacheTest, TheKeyHashesEveryFileReadByItsBytes) {
+  const fs::path d = root_ / "s";
+  fs::create_directories(d);
+  std::ofstream(d / "tri.gltf")
+      << R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],)"
+         R"("meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],"accessors":[{"bufferView":0,)"
+         R"("componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[0.1,0.1,0]}],)"
+         R"("bufferViews":[{"buffer":0,"byteLength":36}],"buffers":[{"uri":"tri.bin","byteLength":36}]})";
+  const auto write_bin = [&](float s) {
+    const float v[9] = {0, 0, 0, s, 0, 0, 0, s, 0};
+    std::ofstream(d / "tri.bin", std::ios::binary)
+        .write(reinterpret_cast<const char*>(v), sizeof v);
+  };
+  write_bin(0.1f);
+  YAML::Node tree = YAML::LoadFile("scenarios/tabletop_fingertips.yaml");
+  tree["world"]["objects"].push_back(
+      YAML::Load("{type: mesh, id: 7, file: tri.gltf, position_m: [0.3, 0.3, 0.001]}"));
+  const std::string file = (d / "s.yaml").string();
+  std::ofstream(file) << YAML::Dump(tree);
+  const Scenario a = LoadScenario(file);
+  EXPECT_NE(
+      std::find_if(a.inputs.begin(), a.inputs.end(),
+                   [](const std::string& p) { return p.find("tri.bin") != std::string::npos; }),
+      a.inputs.end());
+  const std::string key = FramesKey(a, "x");
+  EXPECT_EQ(FramesKey(LoadScenario((d / "." / "s.yaml").string()), "x"), key);  // spelled otherwise
+  write_bin(0.05f);
+  EXPECT_NE(FramesKey(LoadScenario(file), "x"), key);  // the buffer changed
+  // aruco_ambient has no trials.aruco: setting only its algorithm keys is the same frames.
+  YAML::Node ar = YAML::LoadFile("scenarios/aruco_ambient.yaml");
+  const std::string plain = LoadScenarioFromTree(ar, "scenarios/aruco_ambient.yaml").frames_text;
+  ar["trials"]["aruco"] = YAML::Load("{ransac_threshold_px: 3, stable_frames: 7}");
+  EXPECT_EQ(LoadScenarioFromTree(ar, "scenarios/aruco_ambient.yaml").frames_text, plain);
+  ar["trials"]["aruco"]["marker_px"] = 150;  // a world key beside them: other frames
+  EXPECT_NE(LoadScenarioFromTree(ar, "scenarios/aruco_ambient.yaml").frames_text, plain);
 }
 
 TEST_F(FrameCacheTest, AKilledWritersPartialIsRemovedOthersAreLeft) {

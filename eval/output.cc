@@ -587,8 +587,10 @@ std::vector<uchar> WithSrgbChunk(std::vector<uchar> png) {
 
 }  // namespace
 
-void CheckJsonNesting(const std::string& text, const std::string& where, int max_depth) {
+void CheckJsonNesting(const std::string& text, const std::string& where, int max_depth,
+                      size_t max_values) {
   int depth = 0;
+  size_t separators = 0;  // ',' and ':' outside strings: the values, within one
   bool in_string = false;
   for (size_t i = 0; i < text.size(); ++i) {
     const char c = text[i];
@@ -603,6 +605,8 @@ void CheckJsonNesting(const std::string& text, const std::string& where, int max
       throw InputError(where, "JSON nested more than " + std::to_string(max_depth) + " deep");
     } else if (c == ']' || c == '}') {
       --depth;
+    } else if ((c == ',' || c == ':') && max_values && ++separators >= max_values) {
+      throw InputError(where, "JSON of more than " + std::to_string(max_values) + " values");
     }
   }
 }

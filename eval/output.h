@@ -115,7 +115,10 @@ std::string ReadRegularFile(const std::string& path, uintmax_t max_bytes = uintm
 // JSON text nested at most `max_depth` arrays / objects deep, else an
 // InputError at `where`: checked before it is parsed (a parsed tree is
 // copied and printed recursively: 150000 nested arrays overflowed the stack).
-void CheckJsonNesting(const std::string& text, const std::string& where, int max_depth = 64);
+// With `max_values` (not 0), also at most that many values (what the parsed
+// tree costs: a 60 MiB array of zeros took 1.2 GB).
+void CheckJsonNesting(const std::string& text, const std::string& where, int max_depth = 64,
+                      size_t max_values = 0);
 
 // Pretty JSON (objects have sorted keys) with a trailing newline.
 // The bytes of `text`, as they are.

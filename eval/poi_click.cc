@@ -1596,7 +1596,8 @@ PoiClickTrials ParsePoiClick(YamlMap& m, const Scene& world, const std::string& 
     const std::filesystem::path path = ResolvePath(scenario_dir, file);
     inputs->push_back(path.string());
     try {
-      auto mesh = std::make_shared<SkinnedMesh>(LoadSkinnedGltf(path.string()));
+      auto mesh =
+          std::make_shared<SkinnedMesh>(LoadSkinnedGltf(path.string(), inputs));  // (+ its buffers)
       const auto& names = HandJointNames();
       for (const auto& name : mesh->joint_names)
         if (std::find(names.begin(), names.end(), name) == names.end())

@@ -26,6 +26,9 @@ namespace procamsim {
 
 namespace {
 constexpr size_t kMaxLine = 64u << 20;  // an answer line: 64 MiB (a projector image as base64 fits)
+// The values in an answer at most (events, 21 landmarks of a few hands: a few
+// hundred); checked before the line is parsed.
+constexpr size_t kMaxAnswerValues = 1u << 16;
 }  // namespace
 
 std::string Joined(const std::vector<std::string>& argv) {
@@ -217,7 +220,7 @@ std::string ProtocolChild::ReadLine(double timeout_s) {
 nlohmann::json ProtocolChild::ReadJson(double timeout_s, const char* type) {
   const std::string line = ReadLine(timeout_s);
   try {
-    CheckJsonNesting(line, "its answer");
+    CheckJsonNesting(line, "its answer", 64, kMaxAnswerValues);
   } catch (const InputError& e) {
     Fail("printed " + e.message + " (stdout is the protocol: one short JSON object a line)");
   }

@@ -58,6 +58,15 @@ TEST(ProtocolChildTest, RoundTripTimeoutAndExit) {
     EXPECT_NE(e.find("printed JSON nested more than 64 deep"), std::string::npos) << e;
   }
   {
+    // A flat answer of 100000 values: refused before its tree is built.
+    ProtocolChild wide({"/bin/sh", "-c",
+                        "printf '{\"junk\": ['; head -c 100000 /dev/zero | tr '\\0' '1' | "
+                        "sed 's/1/0,/g'; echo '0]}'; sleep 5"},
+                       "s.yaml:1:1", err);
+    const std::string e = Thrown([&] { wide.ReadJson(5, "ready"); });
+    EXPECT_NE(e.find("printed JSON of more than 65536 values"), std::string::npos) << e;
+  }
+  {
     ProtocolChild sh({"/bin/sh", "-c", "echo broken >&2; exit 3"}, "s.yaml:1:1", err);
     const std::string e = Thrown([&] { sh.ReadLine(5); });
     EXPECT_NE(e.find("exited with status 3"), std::string::npos) << e;

@@ -267,7 +267,7 @@ SceneObject ParseObject(YamlMap& m, const std::string& scenario_dir,
     inputs->push_back(path.string());
     const double scale = positive("scale", 1.0);
     try {
-      o.mesh = LoadGltfMesh(path.string());
+      o.mesh = LoadGltfMesh(path.string(), kMaxGltfTriangles, inputs);  // (+ its buffers)
     } catch (const AssetError& e) {
       throw m.Error("file", std::string("cannot load mesh: ") + e.what());
     }
@@ -672,14 +672,21 @@ Scenario ParseScenario(YamlMap& root, const std::string& path) {
   {
     YAML::Node key = YAML::Clone(root.node());
     for (const char* k : {"name", "description", "seed"}) key.remove(k);
-    // Each algorithm key: a key of trials, or a dotted path into its maps.
+    // Each algorithm key: a key of trials, or a dotted path into its maps; a
+    // map it leaves empty goes too (`aruco: {}` reads as no `aruco:`).
     for (const std::string& k : kind->algorithm_keys) {
+      std::vector<std::pair<YAML::Node, std::string>> path;  // (map, key in it)
       YAML::Node at = key["trials"];
       std::string rest = k;
       for (size_t dot; at.IsMap() && (dot = rest.find('.')) != std::string::npos;
-           rest = rest.substr(dot + 1))
+           rest = rest.substr(dot + 1)) {
+        path.emplace_back(at, rest.substr(0, dot));
         at.reset(at[rest.substr(0, dot)]);  // (reset: rebinds; = would overwrite the tree)
-      if (at.IsMap()) at.remove(rest);
+      }
+      if (!at.IsMap() || !at[rest]) continue;
+      at.remove(rest);
+      for (auto p = path.rbegin(); p != path.rend() && p->first[p->second].size() == 0; ++p)
+        p->first.remove(p->second);
     }
     sc.frames_text = CanonicalYaml(key);
   }

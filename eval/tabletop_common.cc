@@ -56,7 +56,7 @@ void ParseTableLayout(YamlMap& m, Scenario& sc, TabletopLayoutOptions* out) {
       TriangleMesh mesh;
       // Every layout object holds its own copy: 64 objects of this at most.
       try {
-        mesh = LoadGltfMesh(path.string(), 200000);
+        mesh = LoadGltfMesh(path.string(), 200000, &sc.inputs);  // (+ its buffers)
       } catch (const AssetError& e) {
         throw mm.Error("file", std::string("cannot load mesh: ") + e.what());
       }

@@ -63,9 +63,10 @@ bool IsBinary(const std::string& path) {
 constexpr uintmax_t kMaxGltfBytes = 256u << 20;
 
 // Every file tinygltf reads (the asset, its external buffers) is a regular
-// file of at most 256 MiB: no FIFO, device or sparse giant.
+// file of at most 256 MiB: no FIFO, device or sparse giant. `files` (a
+// std::vector<std::string>*, or null) collects the paths read.
 bool ReadBoundedFile(std::vector<unsigned char>* out, std::string* err, const std::string& path,
-                     void*) {
+                     void* files) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) {
     if (err) *err += path + " is not a regular file";
@@ -83,6 +84,7 @@ bool ReadBoundedFile(std::vector<unsigned char>* out, std::string* err, const st
     if (err) *err += "cannot read " + path;
     return false;
   }
+  if (files) static_cast<std::vector<std::string>*>(files)->push_back(path);
   return true;
 }
 
@@ -117,7 +119,7 @@ int JsonDepth(const unsigned char* p, size_t n) {
   return max_depth;
 }
 
-tinygltf::Model ReadModel(const std::string& path) {
+tinygltf::Model ReadModel(const std::string& path, std::vector<std::string>* files) {
   std::error_code ec;
   const auto st = std::filesystem::status(path, ec);
   if (!std::filesystem::exists(st)) throw AssetError(path + ": no such file");
@@ -141,7 +143,7 @@ tinygltf::Model ReadModel(const std::string& path) {
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
   loader.SetFsCallbacks({&RegularFileExists, &tinygltf::ExpandFilePath, &ReadBoundedFile,
-                         &tinygltf::WriteWholeFile, nullptr});
+                         &tinygltf::WriteWholeFile, files});
   // Images are never decoded: procamsim uses no glTF texture, and stb_image
   // allocates what a PNG header claims (a 3 MB .gltf of four 12000x12000
   // zero PNGs took 2.9 GB).
@@ -233,8 +235,9 @@ int AddAccessor(tinygltf::Model& model, int view, int component, int type, size_
 
 }  // namespace
 
-TriangleMesh LoadGltfMesh(const std::string& path, size_t max_triangles) {
-  const tinygltf::Model model = ReadModel(path);
+TriangleMesh LoadGltfMesh(const std::string& path, size_t max_triangles,
+                          std::vector<std::string>* files) {
+  const tinygltf::Model model = ReadModel(path, files);
   TriangleMesh out;
   // A node may be a child of several (a DAG): instances are bounded, as are the
   // triangles they make (40 nodes with two shared children each expand to 2^40),
@@ -351,8 +354,8 @@ void SaveGltfMesh(const TriangleMesh& mesh, const std::string& path, const Eigen
   WriteModel(model, path, IsBinary(path));
 }
 
-SkinnedMesh LoadSkinnedGltf(const std::string& path) {
-  const tinygltf::Model model = ReadModel(path);
+SkinnedMesh LoadSkinnedGltf(const std::string& path, std::vector<std::string>* files) {
+  const tinygltf::Model model = ReadModel(path, files);
   // The first node (depth first, default scene) with both a mesh and a skin.
   std::vector<int> parent_of(model.nodes.size(), -1);
   for (size_t n = 0; n < model.nodes.size(); ++n)

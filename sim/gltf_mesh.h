@@ -4,6 +4,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "sim/scene.h"
 #include "sim/skinned_mesh.h"
@@ -16,9 +17,12 @@ struct AssetError : std::runtime_error {
 };
 
 // All triangle primitives of the default scene, in the glTF's root frame (metres),
-// at most `max_triangles` of them (counted before they are built).
+// at most `max_triangles` of them (counted before they are built). `files`
+// (if given) gets the external files the asset read (its buffers), whose
+// bytes the mesh depends on as much as on the asset's.
 inline constexpr size_t kMaxGltfTriangles = 20000000;
-TriangleMesh LoadGltfMesh(const std::string& path, size_t max_triangles = kMaxGltfTriangles);
+TriangleMesh LoadGltfMesh(const std::string& path, size_t max_triangles = kMaxGltfTriangles,
+                          std::vector<std::string>* files = nullptr);
 
 // Writes `mesh` as a single-node glTF (binary if the path ends in .glb), with
 // `node_translation` / `node_scale` stored as the node's TRS.
@@ -29,7 +33,7 @@ void SaveGltfMesh(const TriangleMesh& mesh, const std::string& path,
 // The first skinned mesh node of the default scene (POSITION, JOINTS_0 as
 // unsigned byte/short, WEIGHTS_0 as float or normalized byte/short, indices).
 // Throws AssetError (naming the file) for missing, corrupt or unskinned files.
-SkinnedMesh LoadSkinnedGltf(const std::string& path);
+SkinnedMesh LoadSkinnedGltf(const std::string& path, std::vector<std::string>* files = nullptr);
 // Writes `mesh` as glTF (binary if the path ends in .glb): one skinned mesh
 // node and the joint node hierarchy in its bind pose.
 void SaveSkinnedGltf(const SkinnedMesh& mesh, const std::string& path);
