@@ -200,11 +200,7 @@ TEST_F(SweepTest, PointsThatDifferOnlyInAlgorithmKeysShareFramesInMemory) {
   const fs::path f = root_ / "f.yaml";
   std::ofstream(f)
       << "name: f\nbase: " << fs::absolute("scenarios/tabletop_fingertips.yaml").string()
-#ifdef PROCAMSIM_SANITIZED
-      << "\nset: {trials.trials: 3}\n"
-#else
-      << "\nset: {trials.trials: 8}\n"
-#endif
+      << "\nset: {trials.trials: 8}\n"  // (fewer: a seed may draw no open hand)
       << "points:\n  - {trials.detector.pinch_threshold_mm: 20, trials.hand.scale: 1}\n"
          "  - {trials.detector.pinch_threshold_mm: 40, trials.hand.scale: 1}\n"
          "  - {trials.detector.pinch_threshold_mm: 20, trials.hand.scale: 1.1}\n"
