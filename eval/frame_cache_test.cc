@@ -55,9 +55,10 @@ bool Equal(const std::vector<cv::Mat1w>& a, const std::vector<cv::Mat1w>& b) {
   return true;
 }
 
-TEST(CodeIdentityTest, IsOneHashPerProcess) {
-  EXPECT_EQ(CodeIdentity(), CodeIdentity());
+TEST(CodeIdentityTest, IsA128BitHexHash) {
   EXPECT_EQ(CodeIdentity().size(), 32u);
+  EXPECT_EQ(CodeIdentity().find_first_not_of("0123456789abcdef"), std::string::npos);
+  EXPECT_NE(CodeIdentity(), Hash128().Hex());  // something was hashed
 }
 
 TEST_F(FrameCacheTest, ATrialReadsBackAsItWasStored) {
